@@ -1,0 +1,3 @@
+add_subdirectory(null)
+add_subdirectory(gl)
+add_subdirectory(vulkan)

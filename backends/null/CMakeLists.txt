@@ -1,0 +1,1 @@
+target_sources(opal_objects PRIVATE null_device.cpp)

@@ -1,0 +1,14 @@
+add_subdirectory(shaders)
+target_sources(opal_objects PRIVATE
+    core/allocator.cpp
+    core/context.cpp
+    core/result.cpp
+    core/math.cpp
+    core/structs.cpp
+    rhi/formats.cpp
+    capi/handles.cpp
+    capi/validate.cpp
+    capi/opal_core_api.cpp
+    capi/opal_backend_api.cpp
+    diagnostics/test_scenes.cpp
+    diagnostics/scene_geometry.cpp)

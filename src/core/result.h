@@ -1,0 +1,43 @@
+// Internal result type and error reporting shared by every layer below the C ABI.
+#pragma once
+
+#include <opal/opal.h>
+
+#include <cstdarg>
+
+namespace opal::core {
+
+using Result = opal_result;
+
+class Context;
+
+// Records a failure: formats the message (printf-style), stores it in the calling thread's
+// last-error slot and sends it to the context's log callback (when a context is known).
+// Returns `result` so call sites can write `return fail(...)`.
+Result fail(const Context* context, Result result, opal_message_id id, const char* format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
+// Same, from a va_list.
+Result fail_v(const Context* context, Result result, opal_message_id id, const char* format, va_list args);
+
+// Logs a non-error message to the context's callback (no last-error change).
+void log(const Context* context, opal_log_severity severity, opal_message_id id, const char* format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
+const char* last_error_message();
+uint32_t last_message_id();
+
+}  // namespace opal::core
+
+// Propagates a failing Result to the caller.
+#define OPAL_TRY(expr)                                   \
+    do {                                                 \
+        ::opal::core::Result opal_try_result_ = (expr);  \
+        if (opal_try_result_ != OPAL_OK) return opal_try_result_; \
+    } while (0)

@@ -1,0 +1,415 @@
+// The render hardware interface: what modules draw with and what every backend implements once.
+//
+// Conventions shared by all backends (docs/ARCHITECTURE.md explains the choices):
+// - Image rows: texel row 0 is where normalised-device y = -1 lands, on GL and Vulkan alike, so
+//   the same projection gives byte-identical images; read_texture returns rows from row 0 up.
+// - Front faces are counter-clockwise in NDC with +y up (GL's rule); the Vulkan backend maps it.
+// - Resources are bound by binding number in one namespace (shaders use OPAL_BINDING(n) from
+//   src/shaders/opal_bindings.glsl): uniform buffers, storage buffers, sampled textures and
+//   storage images share the numbers 0..kMaxBindings-1. Per-draw constants (<= 128 bytes, vec4
+//   aligned members only) go through push_constants().
+// - Hazards: command lists insert the barriers they need between passes and dispatches; modules
+//   declare a texture's next use with transition() before a render pass that samples it.
+// - Lifetime: objects are destroyed by dropping their Owned<> handle; on Vulkan the GPU must be
+//   done with them (the C ABI documents this for hosts).
+#pragma once
+
+#include "core/allocator.h"
+#include "core/result.h"
+
+#include <opal/opal.h>
+
+#include <cstddef>
+#include <cstdint>
+
+namespace opal::rhi {
+
+using core::Owned;
+using core::Result;
+
+constexpr uint32_t kMaxBindings = 12;
+constexpr uint32_t kMaxColorTargets = 4;
+constexpr uint32_t kMaxVertexAttributes = 8;
+constexpr uint32_t kMaxPushConstantBytes = 128;
+
+enum class BackendKind : uint32_t { Null = OPAL_BACKEND_TYPE_NULL, GL = OPAL_BACKEND_TYPE_GL, Vulkan = OPAL_BACKEND_TYPE_VULKAN };
+
+enum class Format : uint32_t {
+    Undefined,
+    RGBA8Unorm,
+    RGBA8Srgb,
+    BGRA8Unorm,
+    BGRA8Srgb,
+    RGBA16Float,
+    RGBA32Float,
+    R32Float,
+    Depth16,
+    Depth24Stencil8,
+    Depth32Float,
+    Depth32FloatStencil8,
+};
+
+bool is_depth_format(Format format);
+bool has_stencil(Format format);
+// Bytes of one texel as read_texture returns it (depth formats read back as 32-bit float).
+uint32_t readback_texel_bytes(Format format);
+// Bytes of one texel in GPU memory (for memory accounting).
+uint32_t storage_texel_bytes(Format format);
+const char* format_name(Format format);
+
+// ---- buffers ----------------------------------------------------------------------------------
+
+enum BufferUsage : uint32_t {
+    kBufferVertex = 1u << 0,
+    kBufferIndex = 1u << 1,
+    kBufferUniform = 1u << 2,
+    kBufferStorage = 1u << 3,
+    kBufferTransferSource = 1u << 4,      // staging
+    kBufferTransferDestination = 1u << 5, // update_buffer / write_buffer target
+};
+
+struct BufferDesc {
+    uint64_t size = 0;
+    uint32_t usage = 0;  // BufferUsage bits
+    const char* debug_name = nullptr;
+};
+
+class Buffer {
+public:
+    virtual ~Buffer() = default;
+    const BufferDesc& desc() const { return desc_; }
+
+protected:
+    explicit Buffer(const BufferDesc& desc) : desc_(desc) {}
+    BufferDesc desc_;
+};
+
+// ---- textures and samplers --------------------------------------------------------------------
+
+enum class TextureType : uint32_t { Texture2D, Texture3D, Cube };
+
+enum TextureUsage : uint32_t {
+    kTextureSampled = 1u << 0,
+    kTextureColorTarget = 1u << 1,
+    kTextureDepthTarget = 1u << 2,
+    kTextureStorage = 1u << 3,
+};
+
+struct TextureDesc {
+    TextureType type = TextureType::Texture2D;
+    Format format = Format::RGBA8Unorm;
+    uint32_t width = 1;
+    uint32_t height = 1;
+    uint32_t depth = 1;       // Texture3D only; 1 otherwise
+    uint32_t mip_levels = 1;
+    uint32_t usage = kTextureSampled;  // TextureUsage bits
+    const char* debug_name = nullptr;
+};
+
+// Where a texture is used next; Vulkan turns these into layouts and barriers, GL into
+// glMemoryBarrier where needed.
+enum class TextureState : uint32_t { Undefined, Sampled, ColorTarget, DepthTarget, DepthReadOnly, Storage, TransferSource, TransferDestination };
+
+class Texture {
+public:
+    virtual ~Texture() = default;
+    const TextureDesc& desc() const { return desc_; }
+    // True for host render targets wrapped for one frame (Opal does not own their memory).
+    bool is_host_target() const { return host_target_; }
+
+protected:
+    Texture(const TextureDesc& desc, bool host_target) : desc_(desc), host_target_(host_target) {}
+    TextureDesc desc_;
+    bool host_target_;
+};
+
+// Initial contents for create_texture: `data` holds mip 0 of every layer/slice, rows tightly
+// packed in texel row order (2D: height rows; 3D: depth slices of height rows; cube: 6 faces in
+// +X, -X, +Y, -Y, +Z, -Z order). Texel layout as readback_texel_bytes except depth (not allowed).
+struct TextureData {
+    const void* data = nullptr;
+    size_t size = 0;
+};
+
+enum class Filter : uint32_t { Nearest, Linear };
+enum class AddressMode : uint32_t { Repeat, ClampToEdge, MirroredRepeat };
+
+struct SamplerDesc {
+    Filter min_filter = Filter::Linear;
+    Filter mag_filter = Filter::Linear;
+    Filter mip_filter = Filter::Nearest;
+    AddressMode address_u = AddressMode::ClampToEdge;
+    AddressMode address_v = AddressMode::ClampToEdge;
+    AddressMode address_w = AddressMode::ClampToEdge;
+};
+
+class Sampler {
+public:
+    virtual ~Sampler() = default;
+    const SamplerDesc& desc() const { return desc_; }
+
+protected:
+    explicit Sampler(const SamplerDesc& desc) : desc_(desc) {}
+    SamplerDesc desc_;
+};
+
+// ---- shaders and pipelines --------------------------------------------------------------------
+
+enum class ShaderStage : uint32_t { Vertex, Fragment, Compute };
+
+// One shader compiled into the library by the build (src/shaders/embed_shaders.py): the GL
+// variant's preprocessed GLSL and the Vulkan variant's SPIR-V.
+struct EmbeddedShader {
+    const char* name;          // path below src/, e.g. "diagnostics/shaders/lit_mesh.vert"
+    ShaderStage stage;
+    const char* glsl;          // NUL-terminated, includes resolved
+    const uint32_t* spirv;
+    size_t spirv_words;
+};
+
+// Looks an embedded shader up by name; nullptr when the build has no such shader.
+const EmbeddedShader* find_shader(const char* name);
+
+enum StageBits : uint32_t { kStageVertex = 1u << 0, kStageFragment = 1u << 1, kStageCompute = 1u << 2 };
+
+enum class BindingType : uint32_t { UniformBuffer, StorageBuffer, SampledTexture, StorageTexture };
+
+struct BindingSlot {
+    uint32_t binding = 0;
+    BindingType type = BindingType::UniformBuffer;
+    uint32_t stages = 0;  // StageBits
+    // StorageTexture only: the texel format the shader declares (rgba32f, r32f, rgba16f, rgba8).
+    Format storage_format = Format::Undefined;
+};
+
+struct BindingLayout {
+    BindingSlot slots[kMaxBindings] = {};
+    uint32_t slot_count = 0;
+    uint32_t push_constant_bytes = 0;  // <= kMaxPushConstantBytes, multiple of 16
+    uint32_t push_constant_stages = 0;  // StageBits
+};
+
+enum class VertexFormat : uint32_t { Float1, Float2, Float3, Float4, UByte4Norm };
+
+struct VertexAttribute {
+    uint32_t location = 0;
+    VertexFormat format = VertexFormat::Float3;
+    uint32_t offset = 0;
+};
+
+struct VertexLayout {
+    uint32_t stride = 0;  // 0 with attribute_count 0: no vertex buffer (vertex-id driven)
+    VertexAttribute attributes[kMaxVertexAttributes] = {};
+    uint32_t attribute_count = 0;
+};
+
+enum class Topology : uint32_t { TriangleList, TriangleStrip, LineList, PointList };
+enum class CompareOp : uint32_t { Never, Less, LessEqual, Greater, GreaterEqual, Equal, NotEqual, Always };
+enum class CullMode : uint32_t { None, Back, Front };
+enum class BlendFactor : uint32_t { Zero, One, SrcColor, OneMinusSrcColor, DstColor, OneMinusDstColor, SrcAlpha, OneMinusSrcAlpha, DstAlpha, OneMinusDstAlpha };
+enum class BlendOp : uint32_t { Add, Subtract, ReverseSubtract, Min, Max };
+
+enum ColorMask : uint32_t { kColorR = 1, kColorG = 2, kColorB = 4, kColorA = 8, kColorAll = 15 };
+
+struct BlendState {
+    bool enable = false;
+    BlendFactor src_color = BlendFactor::One;
+    BlendFactor dst_color = BlendFactor::Zero;
+    BlendOp color_op = BlendOp::Add;
+    BlendFactor src_alpha = BlendFactor::One;
+    BlendFactor dst_alpha = BlendFactor::Zero;
+    BlendOp alpha_op = BlendOp::Add;
+    uint32_t write_mask = kColorAll;
+};
+
+struct GraphicsPipelineDesc {
+    const char* vertex_shader = nullptr;    // EmbeddedShader name
+    const char* fragment_shader = nullptr;  // EmbeddedShader name
+    VertexLayout vertex_layout;
+    Topology topology = Topology::TriangleList;
+    BindingLayout bindings;
+    uint32_t color_count = 1;
+    Format color_formats[kMaxColorTargets] = {};
+    BlendState blend[kMaxColorTargets] = {};
+    Format depth_format = Format::Undefined;  // Undefined: no depth attachment
+    bool depth_test = false;
+    bool depth_write = false;
+    CompareOp depth_compare = CompareOp::Less;
+    CullMode cull = CullMode::None;
+    const char* debug_name = nullptr;
+};
+
+struct ComputePipelineDesc {
+    const char* compute_shader = nullptr;
+    BindingLayout bindings;
+    const char* debug_name = nullptr;
+};
+
+class Pipeline {
+public:
+    virtual ~Pipeline() = default;
+    bool is_compute() const { return compute_; }
+
+protected:
+    explicit Pipeline(bool compute) : compute_(compute) {}
+    bool compute_;
+};
+
+// ---- command recording ------------------------------------------------------------------------
+
+enum class LoadOp : uint32_t { Load, Clear, DontCare };
+
+struct ColorAttachment {
+    Texture* texture = nullptr;
+    LoadOp load = LoadOp::Load;
+    float clear_color[4] = {0, 0, 0, 0};
+};
+
+struct DepthAttachment {
+    Texture* texture = nullptr;  // nullptr: no depth
+    LoadOp load = LoadOp::Load;
+    float clear_depth = 1.0f;
+    bool read_only = false;      // depth test without writes; the texture may be sampled meanwhile
+};
+
+struct Viewport {
+    float x = 0, y = 0, width = 0, height = 0;  // width 0: the whole attachment
+    float min_depth = 0, max_depth = 1;
+};
+
+struct RenderPassDesc {
+    ColorAttachment colors[kMaxColorTargets];
+    uint32_t color_count = 0;
+    DepthAttachment depth;
+    Viewport viewport;
+    // Mirror the front-face rule (the projection flips handedness); see opal_frame_desc.
+    bool mirror_winding = false;
+    // GL only: the clip-space depth range of the projection used in this pass.
+    opal_clip_depth clip_depth = OPAL_CLIP_DEPTH_BACKEND_DEFAULT;
+};
+
+enum class IndexType : uint32_t { Uint16, Uint32 };
+
+// Records GPU work. Frame command lists record into the host's frame (GL: execute immediately
+// on the host context; Vulkan: the host's VkCommandBuffer); standalone command lists are
+// submitted by Device::submit_and_wait (blocking).
+class CommandList {
+public:
+    virtual ~CommandList() = default;
+
+    virtual void transition(Texture& texture, TextureState next) = 0;
+    virtual void begin_render_pass(const RenderPassDesc& desc) = 0;
+    virtual void end_render_pass() = 0;
+    virtual void set_pipeline(Pipeline& pipeline) = 0;
+    virtual void set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) = 0;
+    virtual void bind_uniform_buffer(uint32_t binding, Buffer& buffer, uint64_t offset, uint64_t size) = 0;
+    virtual void bind_storage_buffer(uint32_t binding, Buffer& buffer, uint64_t offset, uint64_t size) = 0;
+    virtual void bind_texture(uint32_t binding, Texture& texture, Sampler& sampler) = 0;
+    virtual void bind_storage_texture(uint32_t binding, Texture& texture, uint32_t mip_level) = 0;
+    virtual void push_constants(const void* data, uint32_t size) = 0;
+    virtual void bind_vertex_buffer(Buffer& buffer, uint64_t offset) = 0;
+    virtual void bind_index_buffer(Buffer& buffer, uint64_t offset, IndexType type) = 0;
+    virtual void draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) = 0;
+    virtual void draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset, uint32_t first_instance) = 0;
+    virtual void dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) = 0;
+    // Writes `size` bytes (multiple of 4, <= 65536) into `buffer` in command order; outside
+    // render passes only.
+    virtual void update_buffer(Buffer& buffer, uint64_t offset, const void* data, uint32_t size) = 0;
+
+    // The first error recorded (recording functions cannot return one); OPAL_OK when clean.
+    Result status() const { return status_; }
+
+protected:
+    Result status_ = OPAL_OK;
+};
+
+// The host targets of one frame, wrapped as RHI textures for its duration.
+struct FrameTargets {
+    Texture* color = nullptr;
+    Texture* depth = nullptr;
+    uint32_t width = 0;
+    uint32_t height = 0;
+};
+
+// Everything a backend knows about one frame after begin_frame validated it.
+struct Frame {
+    CommandList* commands = nullptr;
+    FrameTargets targets;
+};
+
+struct DeviceInfo {
+    BackendKind kind = BackendKind::Null;
+    uint32_t api_version = 0;
+    char device_name[256] = {};
+};
+
+struct MemoryUsage {
+    uint64_t buffer_bytes = 0;
+    uint64_t texture_bytes = 0;
+    uint64_t buffer_count = 0;
+    uint64_t texture_count = 0;
+};
+
+class Device {
+public:
+    virtual ~Device() = default;
+
+    virtual const DeviceInfo& info() const = 0;
+    BackendKind kind() const { return info().kind; }
+    virtual MemoryUsage memory_usage() const = 0;
+
+    // GL saves the host's state on the outermost enter and restores it on the matching leave;
+    // other backends do nothing. The C ABI wraps every call in a HostCallScope.
+    virtual void enter_host_call() {}
+    virtual void leave_host_call() {}
+
+    // Creation. Initial data is uploaded before the call returns (BLOCKING on Vulkan).
+    virtual Result create_buffer(const BufferDesc& desc, const void* initial_data, Owned<Buffer>* out) = 0;
+    virtual Result create_texture(const TextureDesc& desc, const TextureData* initial_data, Owned<Texture>* out) = 0;
+    virtual Result create_sampler(const SamplerDesc& desc, Owned<Sampler>* out) = 0;
+    virtual Result create_graphics_pipeline(const GraphicsPipelineDesc& desc, Owned<Pipeline>* out) = 0;
+    virtual Result create_compute_pipeline(const ComputePipelineDesc& desc, Owned<Pipeline>* out) = 0;
+
+    // BLOCKING transfers, for bakes, tools and tests: wait until the GPU is idle with the
+    // resource, then copy. read_texture writes mip `mip_level` of layer `layer` as tightly packed
+    // rows (readback_texel_bytes each), row 0 first; `size` must be exactly the level's size.
+    virtual Result write_buffer(Buffer& buffer, uint64_t offset, const void* data, uint64_t size) = 0;
+    virtual Result read_buffer(Buffer& buffer, uint64_t offset, void* data, uint64_t size) = 0;
+    virtual Result read_texture(Texture& texture, uint32_t mip_level, uint32_t layer, void* data, size_t size) = 0;
+
+    // A frame in the host's targets: validates the targets chained into frame.header.next for
+    // this backend, wraps them, and returns the command list that records into the host's frame.
+    // end_frame finishes it (Vulkan: final layout transitions). Exactly one frame at a time.
+    virtual Result begin_frame(const opal_frame_desc& frame, Frame* out) = 0;
+    virtual Result end_frame() = 0;
+
+    // Standalone recording for off-frame work (tests, bakes): BLOCKING submit on Vulkan.
+    virtual Result begin_standalone(CommandList** out) = 0;
+    virtual Result submit_and_wait() = 0;
+
+protected:
+    Device() = default;
+};
+
+// Enters/leaves a host call on a device for the enclosing scope.
+class HostCallScope {
+public:
+    explicit HostCallScope(Device& device) : device_(device) { device_.enter_host_call(); }
+    ~HostCallScope() { device_.leave_host_call(); }
+    HostCallScope(const HostCallScope&) = delete;
+    HostCallScope& operator=(const HostCallScope&) = delete;
+
+private:
+    Device& device_;
+};
+
+}  // namespace opal::rhi
+
+namespace opal::core { class Context; }
+
+// Backend factories (backends/*/), called by src/capi after argument checks on the desc header.
+namespace opal::backends {
+rhi::Result create_null_device(core::Context& context, core::Owned<rhi::Device>* out);
+rhi::Result create_gl_device(core::Context& context, const struct ::opal_gl_backend_desc& desc, core::Owned<rhi::Device>* out);
+rhi::Result create_vulkan_device(core::Context& context, const struct ::opal_vulkan_backend_desc& desc, core::Owned<rhi::Device>* out);
+}  // namespace opal::backends
