@@ -6,8 +6,8 @@ target_sources(opal_objects PRIVATE
     core/math.cpp
     core/structs.cpp
     rhi/formats.cpp
+    rhi/frame_view.cpp
     capi/handles.cpp
-    capi/validate.cpp
     capi/opal_core_api.cpp
     capi/opal_backend_api.cpp
     diagnostics/test_scenes.cpp

@@ -352,7 +352,7 @@ typedef struct opal_test_scene_desc {
     float model[16];            /**< object -> world for the scene's geometry; all zero = identity */
     float light_direction[3];   /**< world direction towards the light; all zero = (0.3, 0.8, 0.5) */
     float base_color[4];        /**< linear RGBA albedo; all zero = (0.8, 0.8, 0.8, 1) */
-    float ambient;              /**< ambient term added to Lambert, >= 0; default 0 means 0.1 */
+    float ambient;              /**< ambient term added to Lambert, finite and >= 0 (default 0) */
     float quad_distance;        /**< HOST_DEPTH_TEST: view distance of the quad; 0 = 5 */
 } opal_test_scene_desc;
 

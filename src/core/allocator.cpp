@@ -15,10 +15,10 @@ void malloc_free(void* memory, size_t, void*) { std::free(memory); }
 
 }  // namespace
 
-Allocator::Allocator(opal_allocate_callback allocate, opal_free_callback free, void* user_data)
-    : allocate_(allocate ? allocate : malloc_allocate),
-      free_(allocate ? free : malloc_free),
-      user_data_(allocate ? user_data : nullptr) {}
+Allocator::Allocator(opal_allocate_callback allocate_callback, opal_free_callback free_callback, void* user_data)
+    : allocate_(allocate_callback ? allocate_callback : malloc_allocate),
+      free_(allocate_callback ? free_callback : malloc_free),
+      user_data_(allocate_callback ? user_data : nullptr) {}
 
 void* Allocator::allocate_bytes(std::size_t size, std::size_t alignment) noexcept {
     return allocate_(size, alignment, user_data_);

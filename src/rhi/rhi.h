@@ -407,9 +407,13 @@ private:
 
 namespace opal::core { class Context; }
 
+// The backend descs (opal_gl.h, opal_vulkan.h), declared here so the RHI needs neither header.
+struct opal_gl_backend_desc;
+struct opal_vulkan_backend_desc;
+
 // Backend factories (backends/*/), called by src/capi after argument checks on the desc header.
 namespace opal::backends {
 rhi::Result create_null_device(core::Context& context, core::Owned<rhi::Device>* out);
-rhi::Result create_gl_device(core::Context& context, const struct ::opal_gl_backend_desc& desc, core::Owned<rhi::Device>* out);
-rhi::Result create_vulkan_device(core::Context& context, const struct ::opal_vulkan_backend_desc& desc, core::Owned<rhi::Device>* out);
+rhi::Result create_gl_device(core::Context& context, const ::opal_gl_backend_desc& desc, core::Owned<rhi::Device>* out);
+rhi::Result create_vulkan_device(core::Context& context, const ::opal_vulkan_backend_desc& desc, core::Owned<rhi::Device>* out);
 }  // namespace opal::backends

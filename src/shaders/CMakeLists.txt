@@ -33,4 +33,8 @@ add_custom_command(OUTPUT ${embedded}
     DEPENDS ${embed_deps} ${embed_script}
     COMMENT "Embedding ${CMAKE_CURRENT_LIST_DIR} shaders"
     VERBATIM)
+# The rule lives in this directory, so a target here drives it; opal_objects (top level)
+# compiles the result.
+add_custom_target(opal_shaders DEPENDS ${embedded})
+add_dependencies(opal_objects opal_shaders)
 target_sources(opal_objects PRIVATE ${embedded})

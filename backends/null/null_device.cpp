@@ -1,0 +1,237 @@
+// The null backend: validates every call like a real backend and renders nothing. Buffers keep
+// their bytes on the CPU so transfers round-trip; textures read back as zeros.
+#include "core/context.h"
+#include "core/structs.h"
+#include "rhi/rhi.h"
+
+#include <opal/opal.h>
+
+#include <cstring>
+
+namespace opal::backends {
+namespace {
+
+using namespace rhi;
+
+uint64_t texture_bytes(const TextureDesc& desc);
+
+class NullBuffer final : public Buffer {
+public:
+    NullBuffer(const BufferDesc& desc, core::Allocator& allocator, MemoryUsage* usage)
+        : Buffer(desc), bytes(&allocator), usage_(usage) {
+        bytes.resize(desc.size);
+        usage_->buffer_bytes += desc.size;
+        ++usage_->buffer_count;
+    }
+    ~NullBuffer() override {
+        usage_->buffer_bytes -= desc_.size;
+        --usage_->buffer_count;
+    }
+    core::Vector<unsigned char> bytes;
+
+private:
+    MemoryUsage* usage_;
+};
+
+class NullTexture final : public Texture {
+public:
+    NullTexture(const TextureDesc& desc, bool host, MemoryUsage* usage) : Texture(desc, host), usage_(usage) {
+        if (usage_) {
+            usage_->texture_bytes += texture_bytes(desc);
+            ++usage_->texture_count;
+        }
+    }
+    ~NullTexture() override {
+        if (usage_) {
+            usage_->texture_bytes -= texture_bytes(desc_);
+            --usage_->texture_count;
+        }
+    }
+
+private:
+    MemoryUsage* usage_;
+};
+
+class NullSampler final : public Sampler {
+public:
+    explicit NullSampler(const SamplerDesc& desc) : Sampler(desc) {}
+};
+
+class NullPipeline final : public Pipeline {
+public:
+    explicit NullPipeline(bool compute) : Pipeline(compute) {}
+};
+
+class NullCommandList final : public CommandList {
+public:
+    void transition(Texture&, TextureState) override {}
+    void begin_render_pass(const RenderPassDesc&) override {}
+    void end_render_pass() override {}
+    void set_pipeline(Pipeline&) override {}
+    void set_scissor(int32_t, int32_t, uint32_t, uint32_t) override {}
+    void bind_uniform_buffer(uint32_t, Buffer&, uint64_t, uint64_t) override {}
+    void bind_storage_buffer(uint32_t, Buffer&, uint64_t, uint64_t) override {}
+    void bind_texture(uint32_t, Texture&, Sampler&) override {}
+    void bind_storage_texture(uint32_t, Texture&, uint32_t) override {}
+    void push_constants(const void*, uint32_t) override {}
+    void bind_vertex_buffer(Buffer&, uint64_t) override {}
+    void bind_index_buffer(Buffer&, uint64_t, IndexType) override {}
+    void draw(uint32_t, uint32_t, uint32_t, uint32_t) override {}
+    void draw_indexed(uint32_t, uint32_t, uint32_t, int32_t, uint32_t) override {}
+    void dispatch(uint32_t, uint32_t, uint32_t) override {}
+    void update_buffer(Buffer& buffer, uint64_t offset, const void* data, uint32_t size) override {
+        auto& null_buffer = static_cast<NullBuffer&>(buffer);
+        if (offset + size <= null_buffer.bytes.size()) std::memcpy(null_buffer.bytes.data() + offset, data, size);
+    }
+};
+
+uint64_t texture_bytes(const TextureDesc& desc) {
+    uint64_t total = 0;
+    uint32_t w = desc.width, h = desc.height, d = desc.depth;
+    const uint32_t layers = desc.type == TextureType::Cube ? 6 : 1;
+    for (uint32_t mip = 0; mip < desc.mip_levels; ++mip) {
+        total += uint64_t(w) * h * d * layers * storage_texel_bytes(desc.format);
+        w = w > 1 ? w / 2 : 1;
+        h = h > 1 ? h / 2 : 1;
+        d = d > 1 ? d / 2 : 1;
+    }
+    return total;
+}
+
+class NullDevice final : public Device {
+public:
+    explicit NullDevice(core::Context& context)
+        : context_(context),
+          color_(TextureDesc{TextureType::Texture2D, Format::RGBA8Unorm, 1, 1, 1, 1, kTextureColorTarget, "null.color"}, true, nullptr),
+          depth_(TextureDesc{TextureType::Texture2D, Format::Depth32Float, 1, 1, 1, 1, kTextureDepthTarget, "null.depth"}, true, nullptr) {
+        info_.kind = BackendKind::Null;
+        std::strcpy(info_.device_name, "Opal null backend");
+    }
+
+    const DeviceInfo& info() const override { return info_; }
+    MemoryUsage memory_usage() const override { return usage_; }
+
+    Result create_buffer(const BufferDesc& desc, const void* initial_data, Owned<Buffer>* out) override {
+        if (desc.size == 0)
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "buffer size is 0");
+        auto buffer = core::make_owned<NullBuffer>(context_.allocator(), desc, context_.allocator(), &usage_);
+        if (!buffer) return out_of_memory();
+        if (initial_data) std::memcpy(buffer->bytes.data(), initial_data, desc.size);
+        *out = core::owned_cast<Buffer>(std::move(buffer));
+        return OPAL_OK;
+    }
+
+    Result create_texture(const TextureDesc& desc, const TextureData*, Owned<Texture>* out) override {
+        if (desc.width == 0 || desc.height == 0 || desc.depth == 0 || desc.mip_levels == 0)
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "texture extent is 0");
+        auto texture = core::make_owned<NullTexture>(context_.allocator(), desc, false, &usage_);
+        if (!texture) return out_of_memory();
+        *out = core::owned_cast<Texture>(std::move(texture));
+        return OPAL_OK;
+    }
+
+    Result create_sampler(const SamplerDesc& desc, Owned<Sampler>* out) override {
+        auto sampler = core::make_owned<NullSampler>(context_.allocator(), desc);
+        if (!sampler) return out_of_memory();
+        *out = core::owned_cast<Sampler>(std::move(sampler));
+        return OPAL_OK;
+    }
+
+    Result create_graphics_pipeline(const GraphicsPipelineDesc& desc, Owned<Pipeline>* out) override {
+        OPAL_TRY(check_shader(desc.vertex_shader, ShaderStage::Vertex));
+        OPAL_TRY(check_shader(desc.fragment_shader, ShaderStage::Fragment));
+        return make_pipeline(false, out);
+    }
+
+    Result create_compute_pipeline(const ComputePipelineDesc& desc, Owned<Pipeline>* out) override {
+        OPAL_TRY(check_shader(desc.compute_shader, ShaderStage::Compute));
+        return make_pipeline(true, out);
+    }
+
+    Result write_buffer(Buffer& buffer, uint64_t offset, const void* data, uint64_t size) override {
+        auto& null_buffer = static_cast<NullBuffer&>(buffer);
+        OPAL_TRY(check_range(null_buffer, offset, size));
+        std::memcpy(null_buffer.bytes.data() + offset, data, size);
+        return OPAL_OK;
+    }
+
+    Result read_buffer(Buffer& buffer, uint64_t offset, void* data, uint64_t size) override {
+        auto& null_buffer = static_cast<NullBuffer&>(buffer);
+        OPAL_TRY(check_range(null_buffer, offset, size));
+        std::memcpy(data, null_buffer.bytes.data() + offset, size);
+        return OPAL_OK;
+    }
+
+    Result read_texture(Texture&, uint32_t, uint32_t, void* data, size_t size) override {
+        std::memset(data, 0, size);
+        return OPAL_OK;
+    }
+
+    Result begin_frame(const opal_frame_desc& frame, Frame* out) override {
+        // The null backend takes no targets, but still refuses anything it cannot identify.
+        const uint32_t allowed[2] = {OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS};
+        const void* found[2];
+        OPAL_TRY(core::walk_chain(&context_, frame.header.next, "frame->header.next", allowed, 2, found));
+        out->commands = &commands_;
+        out->targets = FrameTargets{&color_, &depth_, 1, 1};
+        return OPAL_OK;
+    }
+
+    Result end_frame() override { return OPAL_OK; }
+
+    Result begin_standalone(CommandList** out) override {
+        *out = &commands_;
+        return OPAL_OK;
+    }
+
+    Result submit_and_wait() override { return OPAL_OK; }
+
+private:
+    Result out_of_memory() {
+        return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY, "out of host memory");
+    }
+
+    Result check_shader(const char* name, ShaderStage stage) {
+        const EmbeddedShader* shader = find_shader(name);
+        if (!shader || shader->stage != stage)
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_SHADER_FAILED,
+                              "no embedded %s shader named \"%s\"",
+                              stage == ShaderStage::Vertex ? "vertex" : stage == ShaderStage::Fragment ? "fragment" : "compute",
+                              name ? name : "(null)");
+        return OPAL_OK;
+    }
+
+    Result make_pipeline(bool compute, Owned<Pipeline>* out) {
+        auto pipeline = core::make_owned<NullPipeline>(context_.allocator(), compute);
+        if (!pipeline) return out_of_memory();
+        *out = core::owned_cast<Pipeline>(std::move(pipeline));
+        return OPAL_OK;
+    }
+
+    Result check_range(const NullBuffer& buffer, uint64_t offset, uint64_t size) {
+        if (offset > buffer.bytes.size() || size > buffer.bytes.size() - offset)
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "range %llu+%llu exceeds the %zu-byte buffer", (unsigned long long)offset,
+                              (unsigned long long)size, buffer.bytes.size());
+        return OPAL_OK;
+    }
+
+    core::Context& context_;
+    DeviceInfo info_;
+    MemoryUsage usage_;  // declared before the textures that report into it
+    NullCommandList commands_;
+    NullTexture color_;
+    NullTexture depth_;
+};
+
+}  // namespace
+
+Result create_null_device(core::Context& context, core::Owned<Device>* out) {
+    auto device = core::make_owned<NullDevice>(context.allocator(), context);
+    if (!device)
+        return core::fail(&context, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY, "out of host memory");
+    *out = core::owned_cast<Device>(std::move(device));
+    return OPAL_OK;
+}
+
+}  // namespace opal::backends

@@ -1,0 +1,218 @@
+// C ABI: backends, frames and the integration test scenes.
+#include "capi/guard.h"
+#include "capi/handles.h"
+#include "core/structs.h"
+#include "diagnostics/test_scenes.h"
+#include "rhi/frame_view.h"
+
+#include <opal/opal.h>
+#include <opal/opal_gl.h>
+#include <opal/opal_vulkan.h>
+
+#include <cstring>
+
+using namespace opal;
+
+namespace {
+
+template <typename Desc>
+opal_result write_defaults(Desc* desc, opal_structure_type type) {
+    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
+    *desc = Desc{};
+    desc->header.type = type;
+    desc->header.size = sizeof(Desc);
+    return OPAL_OK;
+}
+
+// Wraps a freshly created device in a backend handle owned by `context`.
+opal_result adopt_device(opal_context context, core::Owned<rhi::Device> device, opal_backend* out) {
+    core::Context& core_context = context->core;
+    auto backend = core::make_owned<opal_backend_t>(core_context.allocator());
+    if (!backend)
+        return core::fail(&core_context, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                          "out of host memory for the backend object");
+    backend->context = context;
+    backend->device = std::move(device);
+    const rhi::DeviceInfo& info = backend->device->info();
+    core::log(&core_context, OPAL_LOG_SEVERITY_INFO, OPAL_MESSAGE_BACKEND_CREATED, "backend created: %s",
+              info.device_name);
+    ++core_context.live_backends;
+    opal_backend handle = backend.release();
+    capi::register_handle(handle, capi::HandleKind::Backend);
+    *out = handle;
+    return OPAL_OK;
+}
+
+// Shared shape of every backend factory: checks, desc copy, device creation, adoption.
+template <typename Desc, typename Create>
+opal_result create_backend(opal_context context, const Desc* desc, opal_backend* out, opal_structure_type type,
+                           Create&& create) {
+    OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+    *out = nullptr;
+    OPAL_TRY(capi::check_context(context, "context"));
+    const core::Context* ctx = &context->core;
+    Desc copy;
+    OPAL_TRY(core::read_struct(ctx, desc, type, sizeof(Desc), "desc", &copy));
+    const void* found = nullptr;
+    OPAL_TRY(core::walk_chain(ctx, copy.header.next, "desc->header.next", nullptr, 0, &found));
+    core::Owned<rhi::Device> device;
+    OPAL_TRY(create(context->core, copy, &device));
+    return adopt_device(context, std::move(device), out);
+}
+
+}  // namespace
+
+extern "C" {
+
+OPAL_API opal_result opal_null_backend_desc_defaults(opal_null_backend_desc* desc) {
+    return write_defaults(desc, OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC);
+}
+
+OPAL_API opal_result opal_gl_backend_desc_defaults(opal_gl_backend_desc* desc) {
+    return write_defaults(desc, OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC);
+}
+
+OPAL_API opal_result opal_vulkan_backend_desc_defaults(opal_vulkan_backend_desc* desc) {
+    return write_defaults(desc, OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC);
+}
+
+OPAL_API opal_result opal_frame_desc_defaults(opal_frame_desc* desc) {
+    OPAL_TRY(write_defaults(desc, OPAL_STRUCTURE_TYPE_FRAME_DESC));
+    const core::Mat4 identity = core::mat4_identity();
+    std::memcpy(desc->view, identity.m, sizeof(desc->view));
+    std::memcpy(desc->projection, identity.m, sizeof(desc->projection));
+    return OPAL_OK;
+}
+
+OPAL_API opal_result opal_test_scene_desc_defaults(opal_test_scene_desc* desc) {
+    OPAL_TRY(write_defaults(desc, OPAL_STRUCTURE_TYPE_TEST_SCENE_DESC));
+    diagnostics::fill_scene_defaults(desc);
+    return OPAL_OK;
+}
+
+OPAL_API opal_result opal_backend_create_null(opal_context context, const opal_null_backend_desc* desc,
+                                              opal_backend* out) {
+    return capi::guarded("opal_backend_create_null", [&]() -> opal_result {
+        return create_backend(context, desc, out, OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC,
+                              [](core::Context& ctx, const opal_null_backend_desc& copy, core::Owned<rhi::Device>* device) {
+                                  if (copy.reserved != 0)
+                                      return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                                        "desc->reserved must be 0");
+                                  return backends::create_null_device(ctx, device);
+                              });
+    });
+}
+
+OPAL_API opal_result opal_backend_create_gl(opal_context context, const opal_gl_backend_desc* desc, opal_backend* out) {
+    return capi::guarded("opal_backend_create_gl", [&]() -> opal_result {
+        return create_backend(context, desc, out, OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC,
+                              [](core::Context& ctx, const opal_gl_backend_desc& copy, core::Owned<rhi::Device>* device) {
+                                  OPAL_TRY(core::check_not_null(&ctx, reinterpret_cast<const void*>(copy.get_proc_address),
+                                                                "desc->get_proc_address"));
+                                  OPAL_TRY(core::check_bool(&ctx, copy.skip_state_restore, "desc->skip_state_restore"));
+                                  return backends::create_gl_device(ctx, copy, device);
+                              });
+    });
+}
+
+OPAL_API opal_result opal_backend_create_vulkan(opal_context context, const opal_vulkan_backend_desc* desc,
+                                                opal_backend* out) {
+    return capi::guarded("opal_backend_create_vulkan", [&]() -> opal_result {
+        return create_backend(
+            context, desc, out, OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC,
+            [](core::Context& ctx, const opal_vulkan_backend_desc& copy, core::Owned<rhi::Device>* device) {
+                OPAL_TRY(core::check_not_null(&ctx, copy.instance, "desc->instance"));
+                OPAL_TRY(core::check_not_null(&ctx, copy.physical_device, "desc->physical_device"));
+                OPAL_TRY(core::check_not_null(&ctx, copy.device, "desc->device"));
+                OPAL_TRY(core::check_not_null(&ctx, copy.queue, "desc->queue"));
+                OPAL_TRY(core::check_not_null(&ctx, reinterpret_cast<const void*>(copy.get_instance_proc_addr),
+                                              "desc->get_instance_proc_addr"));
+                return backends::create_vulkan_device(ctx, copy, device);
+            });
+    });
+}
+
+OPAL_API opal_result opal_backend_destroy(opal_backend backend) {
+    return capi::guarded("opal_backend_destroy", [&]() -> opal_result {
+        OPAL_TRY(capi::check_backend(backend, "backend"));
+        capi::unregister_handle(backend);
+        core::Context& context = backend->context->core;
+        {
+            rhi::HostCallScope scope(*backend->device);
+            backend->test_scenes.reset();
+        }
+        core::OwnedDeleter deleter{&context.allocator(), sizeof(opal_backend_t)};
+        deleter(backend);
+        --context.live_backends;
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_backend_get_info(opal_backend backend, opal_backend_info* info) {
+    return capi::guarded("opal_backend_get_info", [&]() -> opal_result {
+        OPAL_TRY(capi::check_backend(backend, "backend"));
+        const core::Context* ctx = &backend->context->core;
+        OPAL_TRY(core::check_output_struct(ctx, info, OPAL_STRUCTURE_TYPE_BACKEND_INFO, sizeof(opal_backend_info), "info"));
+        const rhi::DeviceInfo& device = backend->device->info();
+        info->backend_type = static_cast<uint32_t>(device.kind);
+        info->api_version = device.api_version;
+        std::memcpy(info->device_name, device.device_name, sizeof(info->device_name));
+        info->device_name[sizeof(info->device_name) - 1] = '\0';
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_backend_get_memory_usage(opal_backend backend, opal_memory_usage* usage) {
+    return capi::guarded("opal_backend_get_memory_usage", [&]() -> opal_result {
+        OPAL_TRY(capi::check_backend(backend, "backend"));
+        const core::Context* ctx = &backend->context->core;
+        OPAL_TRY(core::check_output_struct(ctx, usage, OPAL_STRUCTURE_TYPE_MEMORY_USAGE, sizeof(opal_memory_usage),
+                                           "usage"));
+        const rhi::MemoryUsage memory = backend->device->memory_usage();
+        usage->buffer_bytes = memory.buffer_bytes;
+        usage->texture_bytes = memory.texture_bytes;
+        usage->buffer_count = memory.buffer_count;
+        usage->texture_count = memory.texture_count;
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_test_scene_render(opal_backend backend, const opal_frame_desc* frame,
+                                            const opal_test_scene_desc* scene) {
+    return capi::guarded("opal_test_scene_render", [&]() -> opal_result {
+        OPAL_TRY(capi::check_backend(backend, "backend"));
+        core::Context& context = backend->context->core;
+        opal_test_scene_desc scene_copy;
+        OPAL_TRY(core::read_struct(&context, scene, OPAL_STRUCTURE_TYPE_TEST_SCENE_DESC, sizeof(opal_test_scene_desc),
+                                   "scene", &scene_copy));
+        const void* found = nullptr;
+        OPAL_TRY(core::walk_chain(&context, scene_copy.header.next, "scene->header.next", nullptr, 0, &found));
+        diagnostics::SceneParameters parameters;
+        OPAL_TRY(diagnostics::read_scene_parameters(context, scene_copy, &parameters));
+
+        rhi::Device& device = *backend->device;
+        opal_frame_desc frame_copy;
+        rhi::FrameView view;
+        OPAL_TRY(rhi::validate_frame_desc(context, device.kind(), frame, &frame_copy, &view));
+        if (backend->in_frame)
+            return core::fail(&context, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                              "opal_test_scene_render called while this backend is already inside a frame");
+
+        rhi::HostCallScope scope(device);
+        if (!backend->test_scenes) {
+            backend->test_scenes = core::make_owned<diagnostics::TestScenes>(context.allocator(), context, device);
+            if (!backend->test_scenes)
+                return core::fail(&context, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                                  "out of host memory for the test scenes");
+        }
+        OPAL_TRY(device.begin_frame(frame_copy, &view.frame));
+        backend->in_frame = true;
+        opal_result result = rhi::resolve_viewport(context, frame_copy, &view);
+        if (result == OPAL_OK) result = backend->test_scenes->render(view, parameters);
+        const opal_result end = device.end_frame();
+        backend->in_frame = false;
+        return result != OPAL_OK ? result : end;
+    });
+}
+
+}  // extern "C"
