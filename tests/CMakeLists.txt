@@ -10,7 +10,7 @@ add_executable(opal_unit_tests
     capi/bad_input_test.cpp)
 target_link_libraries(opal_unit_tests PRIVATE opal_internal GTest::gtest_main)
 target_compile_options(opal_unit_tests PRIVATE ${OPAL_WARNINGS})
-gtest_discover_tests(opal_unit_tests PROPERTIES LABELS "unit;capi" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(opal_unit_tests PROPERTIES LABELS "unit;capi;sanitize" DISCOVERY_TIMEOUT 60)
 
 # Backend-specific RHI and integration tests contributed per backend.
 file(GLOB backend_test_lists CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cmake)

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# Opal's one entry point on a fresh Debian 12 machine:
+#   ./opal.sh demo   install what is missing, build, render the gallery into out/gallery/
+#   ./opal.sh test   install what is missing, build, run every test (and the sanitizer build)
+#   ./opal.sh build  install what is missing and build only
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+cd "$ROOT"
+
+# Every package the build, the tests and the demo need (DESIGN §9). Installed only when missing.
+PACKAGES=(
+    build-essential cmake ninja-build ccache pkg-config python3 python3-clang binutils file
+    libglm-dev glslang-tools libcli11-dev libstb-dev libgtest-dev libgmock-dev libbenchmark-dev
+    libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
+    libosmesa6-dev libgl-dev
+    mono-mcs mono-runtime
+)
+
+log() { printf '\033[1m[opal]\033[0m %s\n' "$*"; }
+
+install_packages() {
+    local missing=()
+    for package in "${PACKAGES[@]}"; do
+        dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
+    done
+    [ ${#missing[@]} -eq 0 ] && return 0
+    local sudo=()
+    [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+    log "installing: ${missing[*]}"
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+jobs() { nproc 2>/dev/null || echo 2; }
+
+build_preset() {
+    local preset="$1"; shift
+    log "configuring and building ($preset)"
+    cmake --preset "$preset" >/dev/null
+    cmake --build --preset "$preset" -j "$(jobs)" "$@"
+}
+
+case "${1:-help}" in
+    build)
+        install_packages
+        build_preset release
+        ;;
+    demo)
+        install_packages
+        build_preset release --target opal-demo
+        log "rendering the gallery"
+        start=$(date +%s)
+        ./build/release/tools/demo/opal-demo --out out/gallery
+        log "gallery written to $ROOT/out/gallery ($(( $(date +%s) - start )) s)"
+        ;;
+    test)
+        install_packages
+        build_preset release
+        log "running the test suite"
+        ctest --test-dir build/release --output-on-failure -j "$(jobs)"
+        build_preset asan --target opal_unit_tests
+        log "running the unit and C API tests under AddressSanitizer + UndefinedBehaviorSanitizer"
+        ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" \
+        LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizers/lsan.supp:print_suppressions=0" \
+        UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+            ctest --test-dir build/asan --output-on-failure -L sanitize -j "$(jobs)"
+        ;;
+    *)
+        echo "usage: $0 demo|test|build" >&2
+        exit 2
+        ;;
+esac
