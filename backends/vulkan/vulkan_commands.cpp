@@ -1,0 +1,442 @@
+// Command recording: render passes with dynamic rendering, push descriptors, layout tracking.
+#include "vulkan_device.h"
+#include "vulkan_formats.h"
+
+#include "core/context.h"
+
+#include <cstdarg>
+#include <cstdio>
+
+namespace opal::backends::vulkan {
+
+// Conservative synchronisation (all commands, all memory) keeps every hazard covered with the
+// fewest rules; the barriers are placed per pass and dispatch, not per draw, so they stay few.
+void transition_image(const Functions& vk, VkCommandBuffer command_buffer, VulkanTexture& texture, VkImageLayout next) {
+    if (next == VK_IMAGE_LAYOUT_UNDEFINED) {
+        texture.layout = next;  // "contents may be discarded": the next transition starts from UNDEFINED
+        return;
+    }
+    VkImageMemoryBarrier barrier = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+    barrier.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+    barrier.oldLayout = texture.layout;
+    barrier.newLayout = next;
+    barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    barrier.image = texture.image;
+    barrier.subresourceRange = {full_aspects(texture.desc().format), 0, VK_REMAINING_MIP_LEVELS, 0,
+                                VK_REMAINING_ARRAY_LAYERS};
+    vk.vkCmdPipelineBarrier(command_buffer, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0,
+                            nullptr, 0, nullptr, 1, &barrier);
+    texture.layout = next;
+}
+
+void full_memory_barrier(const Functions& vk, VkCommandBuffer command_buffer) {
+    VkMemoryBarrier barrier = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    barrier.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+    vk.vkCmdPipelineBarrier(command_buffer, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 1,
+                            &barrier, 0, nullptr, 0, nullptr);
+}
+
+void VulkanCommandList::reset(VkCommandBuffer command_buffer, bool frame) {
+    command_buffer_ = command_buffer;
+    frame_ = frame;
+    in_render_pass_ = false;
+    pipeline_ = nullptr;
+    bindings_dirty_ = true;
+    for (BoundResource& resource : bound_) resource = BoundResource{};
+    depth_attachment_ = nullptr;
+    depth_read_only_ = false;
+    mirror_winding_ = false;
+    status_ = OPAL_OK;
+    error_message_[0] = '\0';
+}
+
+void VulkanCommandList::record_error(core::Result result, opal_message_id id, const char* format, ...) {
+    if (status_ != OPAL_OK) return;  // keep the first: later ones are usually its consequences
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(error_message_, sizeof(error_message_), format, args);
+    va_end(args);
+    status_ = result;
+    core::fail(&device_.context(), result, id, "%s", error_message_);
+}
+
+bool VulkanCommandList::usable(const char* command) {
+    if (status_ != OPAL_OK) return false;
+    if (!command_buffer_) {
+        record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                     "%s: the command list is not recording (no begin_frame or begin_standalone)", command);
+        return false;
+    }
+    return true;
+}
+
+void VulkanCommandList::memory_barrier() { full_memory_barrier(device_.vk(), command_buffer_); }
+
+void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next) {
+    if (!usable("transition")) return;
+    if (in_render_pass_) {
+        record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                     "transition: not allowed inside a render pass (declare the next use before begin_render_pass)");
+        return;
+    }
+    auto& target = static_cast<VulkanTexture&>(texture);
+    const bool depth = rhi::is_depth_format(target.desc().format);
+    const bool wants_depth = next == rhi::TextureState::DepthTarget || next == rhi::TextureState::DepthReadOnly;
+    if ((depth && (next == rhi::TextureState::ColorTarget || next == rhi::TextureState::Storage)) || (!depth && wants_depth)) {
+        record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "transition: %s cannot be used in state %u", rhi::format_name(target.desc().format),
+                     static_cast<unsigned>(next));
+        return;
+    }
+    transition_image(device_.vk(), command_buffer_, target, layout_for_state(target.desc().format, next));
+    bindings_dirty_ = true;  // descriptors carry the layout, so bound textures must be re-pushed
+}
+
+void VulkanCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
+    if (!usable("begin_render_pass")) return;
+    const Functions& vk = device_.vk();
+    if (in_render_pass_)
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                            "begin_render_pass: a render pass is already open");
+    if (desc.color_count > rhi::kMaxColorTargets || (desc.color_count == 0 && !desc.depth.texture))
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "begin_render_pass: %u colour attachments (at most %u) and %s depth", desc.color_count,
+                            rhi::kMaxColorTargets, desc.depth.texture ? "a" : "no");
+    uint32_t width = 0, height = 0;
+    auto check_extent = [&](const VulkanTexture& texture, const char* what) {
+        if (width == 0) {
+            width = texture.desc().width;
+            height = texture.desc().height;
+        }
+        if (texture.desc().width != width || texture.desc().height != height) {
+            record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+                         "begin_render_pass: %s is %ux%u, the other attachments %ux%u", what, texture.desc().width,
+                         texture.desc().height, width, height);
+            return false;
+        }
+        return true;
+    };
+    auto load_op = [](rhi::LoadOp op) {
+        return op == rhi::LoadOp::Clear  ? VK_ATTACHMENT_LOAD_OP_CLEAR
+               : op == rhi::LoadOp::Load ? VK_ATTACHMENT_LOAD_OP_LOAD
+                                         : VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+    };
+
+    VkRenderingAttachmentInfo colors[rhi::kMaxColorTargets] = {};
+    for (uint32_t i = 0; i < desc.color_count; ++i) {
+        auto* texture = static_cast<VulkanTexture*>(desc.colors[i].texture);
+        if (!texture || !texture->attachment_view || rhi::is_depth_format(texture->desc().format))
+            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                "begin_render_pass: colors[%u] is missing or not a colour target", i);
+        if (!check_extent(*texture, "a colour attachment")) return;
+        if (texture->layout != VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
+            transition_image(vk, command_buffer_, *texture, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+        colors[i].sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO;
+        colors[i].imageView = texture->attachment_view;
+        colors[i].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        colors[i].loadOp = load_op(desc.colors[i].load);
+        colors[i].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+        for (int c = 0; c < 4; ++c) colors[i].clearValue.color.float32[c] = desc.colors[i].clear_color[c];
+    }
+    VkRenderingAttachmentInfo depth = {VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    auto* depth_texture = static_cast<VulkanTexture*>(desc.depth.texture);
+    if (depth_texture) {
+        if (!depth_texture->attachment_view || !rhi::is_depth_format(depth_texture->desc().format))
+            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                "begin_render_pass: the depth attachment is not a depth target");
+        if (desc.depth.read_only && desc.depth.load == rhi::LoadOp::Clear)
+            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                "begin_render_pass: a read-only depth attachment cannot be cleared");
+        if (!check_extent(*depth_texture, "the depth attachment")) return;
+        // Read-only depth can be sampled in the same pass; the layout covers stencil too, which
+        // Opal leaves untouched.
+        const VkImageLayout layout = desc.depth.read_only ? VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL
+                                                          : VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
+        if (depth_texture->layout != layout) transition_image(vk, command_buffer_, *depth_texture, layout);
+        depth.imageView = depth_texture->attachment_view;
+        depth.imageLayout = layout;
+        depth.loadOp = load_op(desc.depth.load);
+        depth.storeOp = desc.depth.read_only ? VK_ATTACHMENT_STORE_OP_NONE : VK_ATTACHMENT_STORE_OP_STORE;
+        depth.clearValue.depthStencil.depth = desc.depth.clear_depth;
+    }
+
+    const rhi::Viewport& v = desc.viewport;
+    if (v.width < 0 || v.height < 0 || (v.width == 0) != (v.height == 0) || v.min_depth < 0 || v.max_depth > 1)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "begin_render_pass: viewport %gx%g depth [%g, %g] is invalid", double(v.width),
+                            double(v.height), double(v.min_depth), double(v.max_depth));
+
+    VkRenderingInfo rendering = {VK_STRUCTURE_TYPE_RENDERING_INFO};
+    rendering.renderArea = {{0, 0}, {width, height}};
+    rendering.layerCount = 1;
+    rendering.colorAttachmentCount = desc.color_count;
+    rendering.pColorAttachments = colors;
+    rendering.pDepthAttachment = depth_texture ? &depth : nullptr;
+    vk.vkCmdBeginRendering(command_buffer_, &rendering);
+    in_render_pass_ = true;
+    depth_attachment_ = depth_texture;
+    depth_read_only_ = desc.depth.read_only;
+    bindings_dirty_ = true;
+
+    // Positive height, no flip: texel row 0 receives NDC y = -1 as on GL (rhi.h conventions).
+    VkViewport viewport = {v.x, v.y, v.width, v.height, v.min_depth, v.max_depth};
+    if (v.width == 0) {
+        viewport.width = float(width);
+        viewport.height = float(height);
+    }
+    vk.vkCmdSetViewport(command_buffer_, 0, 1, &viewport);
+    VkRect2D scissor = {{0, 0}, {width, height}};
+    vk.vkCmdSetScissor(command_buffer_, 0, 1, &scissor);
+    // RHI front faces are CCW in NDC with +y up. Vulkan measures winding in framebuffer
+    // coordinates, whose y axis runs the other way round in its area formula, so CCW maps to
+    // VK_FRONT_FACE_CLOCKWISE; a mirroring projection swaps it back.
+    mirror_winding_ = desc.mirror_winding;
+    vk.vkCmdSetFrontFace(command_buffer_, desc.mirror_winding ? VK_FRONT_FACE_COUNTER_CLOCKWISE : VK_FRONT_FACE_CLOCKWISE);
+}
+
+void VulkanCommandList::end_render_pass() {
+    // Closed even after an error so the host's command buffer stays valid.
+    if (!in_render_pass_) {
+        if (usable("end_render_pass"))
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "end_render_pass: no render pass is open");
+        return;
+    }
+    device_.vk().vkCmdEndRendering(command_buffer_);
+    in_render_pass_ = false;
+    depth_attachment_ = nullptr;
+    memory_barrier();  // attachment writes become visible to whatever reads them next
+}
+
+void VulkanCommandList::set_pipeline(rhi::Pipeline& pipeline) {
+    if (!usable("set_pipeline")) return;
+    auto& target = static_cast<VulkanPipeline&>(pipeline);
+    device_.vk().vkCmdBindPipeline(command_buffer_,
+                                   target.is_compute() ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS,
+                                   target.pipeline);
+    pipeline_ = &target;
+    bindings_dirty_ = true;
+}
+
+void VulkanCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
+    if (!usable("set_scissor")) return;
+    if (!in_render_pass_ || x < 0 || y < 0)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "set_scissor: needs an open render pass and a non-negative origin (got %d, %d)", x, y);
+    VkRect2D scissor = {{x, y}, {width, height}};
+    device_.vk().vkCmdSetScissor(command_buffer_, 0, 1, &scissor);
+}
+
+void VulkanCommandList::bind(uint32_t binding, const BoundResource& resource, const char* command) {
+    if (!usable(command)) return;
+    if (binding >= rhi::kMaxBindings)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: binding %u is not below %u",
+                            command, binding, rhi::kMaxBindings);
+    bound_[binding] = resource;
+    bound_[binding].bound = true;
+    bindings_dirty_ = true;
+}
+
+static bool buffer_range_ok(const rhi::Buffer& buffer, uint64_t offset, uint64_t* size) {
+    const uint64_t capacity = buffer.desc().size;
+    if (offset >= capacity) return false;
+    if (*size == 0) *size = capacity - offset;  // 0: to the end of the buffer
+    return *size <= capacity - offset;
+}
+
+void VulkanCommandList::bind_uniform_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
+    if (!buffer_range_ok(buffer, offset, &size) || offset % device_.limits().minUniformBufferOffsetAlignment != 0)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "bind_uniform_buffer: range at offset %llu is outside the buffer or misaligned",
+                            static_cast<unsigned long long>(offset));
+    BoundResource resource;
+    resource.type = rhi::BindingType::UniformBuffer;
+    resource.buffer = static_cast<VulkanBuffer*>(&buffer);
+    resource.offset = offset;
+    resource.size = size;
+    bind(binding, resource, "bind_uniform_buffer");
+}
+
+void VulkanCommandList::bind_storage_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
+    if (!buffer_range_ok(buffer, offset, &size) || offset % device_.limits().minStorageBufferOffsetAlignment != 0)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "bind_storage_buffer: range at offset %llu is outside the buffer or misaligned",
+                            static_cast<unsigned long long>(offset));
+    BoundResource resource;
+    resource.type = rhi::BindingType::StorageBuffer;
+    resource.buffer = static_cast<VulkanBuffer*>(&buffer);
+    resource.offset = offset;
+    resource.size = size;
+    bind(binding, resource, "bind_storage_buffer");
+}
+
+void VulkanCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rhi::Sampler& sampler) {
+    auto& target = static_cast<VulkanTexture&>(texture);
+    if (!target.sampled_view)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "bind_texture: binding %u: the texture was not created for sampling", binding);
+    BoundResource resource;
+    resource.type = rhi::BindingType::SampledTexture;
+    resource.texture = &target;
+    resource.sampler = static_cast<VulkanSampler*>(&sampler);
+    bind(binding, resource, "bind_texture");
+}
+
+void VulkanCommandList::bind_storage_texture(uint32_t binding, rhi::Texture& texture, uint32_t mip_level) {
+    auto& target = static_cast<VulkanTexture&>(texture);
+    if (mip_level >= kMaxMipLevels || !target.storage_views[mip_level])
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "bind_storage_texture: binding %u: mip %u is not a storage mip of the texture", binding,
+                            mip_level);
+    BoundResource resource;
+    resource.type = rhi::BindingType::StorageTexture;
+    resource.texture = &target;
+    resource.mip_level = mip_level;
+    bind(binding, resource, "bind_storage_texture");
+}
+
+void VulkanCommandList::push_constants(const void* data, uint32_t size) {
+    if (!usable("push_constants")) return;
+    if (!pipeline_ || !data || size == 0 || size % 4 != 0 || size > pipeline_->bindings.push_constant_bytes)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "push_constants: %u bytes need a bound pipeline declaring at least that many (%u)", size,
+                            pipeline_ ? pipeline_->bindings.push_constant_bytes : 0);
+    device_.vk().vkCmdPushConstants(command_buffer_, pipeline_->layout,
+                                    to_vk_stages(pipeline_->bindings.push_constant_stages), 0, size, data);
+}
+
+void VulkanCommandList::bind_vertex_buffer(rhi::Buffer& buffer, uint64_t offset) {
+    if (!usable("bind_vertex_buffer")) return;
+    if (!(buffer.desc().usage & rhi::kBufferVertex) || offset >= buffer.desc().size)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "bind_vertex_buffer: not a vertex buffer, or offset %llu outside it",
+                            static_cast<unsigned long long>(offset));
+    VkBuffer handle = static_cast<VulkanBuffer&>(buffer).buffer;
+    VkDeviceSize vk_offset = offset;
+    device_.vk().vkCmdBindVertexBuffers(command_buffer_, 0, 1, &handle, &vk_offset);
+}
+
+void VulkanCommandList::bind_index_buffer(rhi::Buffer& buffer, uint64_t offset, rhi::IndexType type) {
+    if (!usable("bind_index_buffer")) return;
+    const uint64_t index_bytes = type == rhi::IndexType::Uint16 ? 2 : 4;
+    if (!(buffer.desc().usage & rhi::kBufferIndex) || offset >= buffer.desc().size || offset % index_bytes != 0)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "bind_index_buffer: not an index buffer, or offset %llu outside it or misaligned",
+                            static_cast<unsigned long long>(offset));
+    device_.vk().vkCmdBindIndexBuffer(command_buffer_, static_cast<VulkanBuffer&>(buffer).buffer, offset,
+                                      type == rhi::IndexType::Uint16 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32);
+}
+
+bool VulkanCommandList::flush_bindings(const char* command) {
+    if (!bindings_dirty_) return true;
+    const rhi::BindingLayout& layout = pipeline_->bindings;
+    VkWriteDescriptorSet writes[rhi::kMaxBindings] = {};
+    VkDescriptorBufferInfo buffers[rhi::kMaxBindings] = {};
+    VkDescriptorImageInfo images[rhi::kMaxBindings] = {};
+    for (uint32_t i = 0; i < layout.slot_count; ++i) {
+        const rhi::BindingSlot& slot = layout.slots[i];
+        const BoundResource& resource = bound_[slot.binding];
+        if (!resource.bound || resource.type != slot.type) {
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                         "%s: pipeline %s needs binding %u (type %u), which is %s", command, pipeline_->name,
+                         slot.binding, static_cast<unsigned>(slot.type),
+                         resource.bound ? "bound with another type" : "not bound");
+            return false;
+        }
+        VkWriteDescriptorSet& write = writes[i];
+        write.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+        write.dstBinding = slot.binding;
+        write.descriptorCount = 1;
+        write.descriptorType = to_vk_descriptor_type(slot.type);
+        if (resource.buffer) {
+            buffers[i] = {resource.buffer->buffer, resource.offset, resource.size};
+            write.pBufferInfo = &buffers[i];
+            continue;
+        }
+        const VulkanTexture& texture = *resource.texture;
+        const bool storage = slot.type == rhi::BindingType::StorageTexture;
+        if (storage ? texture.layout != VK_IMAGE_LAYOUT_GENERAL : !is_sampled_layout(texture.layout)) {
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                         "%s: the texture at binding %u is in layout %d; transition it to %s before the render pass",
+                         command, slot.binding, static_cast<int>(texture.layout), storage ? "Storage" : "Sampled");
+            return false;
+        }
+        images[i].imageView = storage ? texture.storage_views[resource.mip_level] : texture.sampled_view;
+        images[i].imageLayout = texture.layout;
+        images[i].sampler = storage ? VK_NULL_HANDLE : resource.sampler->sampler;
+        write.pImageInfo = &images[i];
+    }
+    if (layout.slot_count > 0)
+        device_.vk().vkCmdPushDescriptorSetKHR(
+            command_buffer_, pipeline_->is_compute() ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS,
+            pipeline_->layout, 0, layout.slot_count, writes);
+    bindings_dirty_ = false;
+    return true;
+}
+
+void VulkanCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex,
+                             uint32_t first_instance) {
+    if (!usable("draw")) return;
+    if (!in_render_pass_ || !pipeline_ || pipeline_->is_compute())
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                            "draw: needs an open render pass and a graphics pipeline");
+    if (!flush_bindings("draw")) return;
+    device_.vk().vkCmdDraw(command_buffer_, vertex_count, instance_count, first_vertex, first_instance);
+}
+
+void VulkanCommandList::draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
+                                     int32_t vertex_offset, uint32_t first_instance) {
+    if (!usable("draw_indexed")) return;
+    if (!in_render_pass_ || !pipeline_ || pipeline_->is_compute())
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                            "draw_indexed: needs an open render pass and a graphics pipeline");
+    if (!flush_bindings("draw_indexed")) return;
+    device_.vk().vkCmdDrawIndexed(command_buffer_, index_count, instance_count, first_index, vertex_offset, first_instance);
+}
+
+void VulkanCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) {
+    if (!usable("dispatch")) return;
+    if (in_render_pass_ || !pipeline_ || !pipeline_->is_compute())
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                            "dispatch: needs a compute pipeline and no open render pass");
+    // Outside render passes barriers are allowed, so textures move to the layout their binding
+    // needs here instead of asking modules for a transition before every dispatch.
+    const rhi::BindingLayout& layout = pipeline_->bindings;
+    for (uint32_t i = 0; i < layout.slot_count; ++i) {
+        const BoundResource& resource = bound_[layout.slots[i].binding];
+        if (!resource.bound || !resource.texture || resource.type != layout.slots[i].type) continue;
+        VulkanTexture& texture = *resource.texture;
+        const VkImageLayout wanted = resource.type == rhi::BindingType::StorageTexture
+                                         ? VK_IMAGE_LAYOUT_GENERAL
+                                         : layout_for_state(texture.desc().format, rhi::TextureState::Sampled);
+        if (texture.layout == wanted) continue;
+        if (texture.layout == VK_IMAGE_LAYOUT_UNDEFINED && resource.type == rhi::BindingType::SampledTexture)
+            return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                                "dispatch: the texture sampled at binding %u has no contents yet",
+                                layout.slots[i].binding);
+        transition_image(device_.vk(), command_buffer_, texture, wanted);
+        bindings_dirty_ = true;
+    }
+    if (!flush_bindings("dispatch")) return;
+    device_.vk().vkCmdDispatch(command_buffer_, groups_x, groups_y, groups_z);
+    memory_barrier();  // shader writes become visible to later passes, dispatches and copies
+}
+
+void VulkanCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint32_t size) {
+    if (!usable("update_buffer")) return;
+    if (in_render_pass_ || !data || size == 0 || size % 4 != 0 || size > 65536 || offset % 4 != 0 ||
+        offset > buffer.desc().size || size > buffer.desc().size - offset)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "update_buffer: %u bytes at %llu (multiples of 4, at most 65536, inside the %llu-byte "
+                            "buffer, outside render passes)",
+                            size, static_cast<unsigned long long>(offset),
+                            static_cast<unsigned long long>(buffer.desc().size));
+    // Earlier commands may still read the old contents; later ones must see the new.
+    memory_barrier();
+    device_.vk().vkCmdUpdateBuffer(command_buffer_, static_cast<VulkanBuffer&>(buffer).buffer, offset, size, data);
+    memory_barrier();
+}
+
+}  // namespace opal::backends::vulkan

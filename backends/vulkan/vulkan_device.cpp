@@ -1,0 +1,228 @@
+// Backend creation, memory, blocking submissions and object naming.
+#include "vulkan_device.h"
+
+#include "core/context.h"
+
+#include <cstdio>
+#include <cstring>
+
+namespace opal::backends::vulkan {
+
+VulkanDevice::VulkanDevice(core::Context& context, const opal_vulkan_backend_desc& desc)
+    : context_(context), desc_(desc), frame_list_(*this), standalone_list_(*this) {
+    info_.kind = rhi::BackendKind::Vulkan;
+}
+
+VulkanDevice::~VulkanDevice() {
+    // The wrappers of host targets own nothing; drop them before the device handles go.
+    frame_color_.reset();
+    frame_depth_.reset();
+    if (!vk_.vkDestroyCommandPool) return;  // initialisation failed before loading functions
+    VkDevice device = desc_.device;
+    if (fence_) vk_.vkDestroyFence(device, fence_, desc_.allocation_callbacks);
+    // Destroying the pool frees its command buffers.
+    if (command_pool_) vk_.vkDestroyCommandPool(device, command_pool_, desc_.allocation_callbacks);
+}
+
+core::Result VulkanDevice::initialize() {
+    const core::Context& context = context_;
+    OPAL_TRY(load_instance_functions(context, desc_.get_instance_proc_addr, desc_.instance, &vk_));
+
+    vk_.vkGetPhysicalDeviceProperties(desc_.physical_device, &properties_);
+    if (properties_.apiVersion < VK_API_VERSION_1_3)
+        return core::fail(&context, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
+                          "the Vulkan device \"%s\" reports apiVersion %u.%u.%u; Opal needs Vulkan 1.3",
+                          properties_.deviceName, VK_API_VERSION_MAJOR(properties_.apiVersion),
+                          VK_API_VERSION_MINOR(properties_.apiVersion), VK_API_VERSION_PATCH(properties_.apiVersion));
+    vk_.vkGetPhysicalDeviceMemoryProperties(desc_.physical_device, &memory_properties_);
+    OPAL_TRY(load_device_functions(context, desc_.get_instance_proc_addr, desc_.instance, desc_.device, &vk_));
+
+    info_.api_version = properties_.apiVersion;
+    std::snprintf(info_.device_name, sizeof(info_.device_name), "%s", properties_.deviceName);
+
+    VkCommandPoolCreateInfo pool_info = {VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pool_info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    pool_info.queueFamilyIndex = desc_.queue_family_index;
+    OPAL_TRY(vk_check(context, vk_.vkCreateCommandPool(desc_.device, &pool_info, desc_.allocation_callbacks, &command_pool_),
+                      "vkCreateCommandPool"));
+    set_name(VK_OBJECT_TYPE_COMMAND_POOL, reinterpret_cast<uint64_t>(command_pool_), "opal.command_pool");
+
+    VkCommandBuffer buffers[2] = {};
+    VkCommandBufferAllocateInfo allocate_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    allocate_info.commandPool = command_pool_;
+    allocate_info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    allocate_info.commandBufferCount = 2;
+    OPAL_TRY(vk_check(context, vk_.vkAllocateCommandBuffers(desc_.device, &allocate_info, buffers),
+                      "vkAllocateCommandBuffers"));
+    blocking_commands_ = buffers[0];
+    standalone_commands_ = buffers[1];
+
+    VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    OPAL_TRY(vk_check(context, vk_.vkCreateFence(desc_.device, &fence_info, desc_.allocation_callbacks, &fence_),
+                      "vkCreateFence"));
+    return OPAL_OK;
+}
+
+void VulkanDevice::track_buffer(int64_t sign, uint64_t bytes) {
+    usage_.buffer_bytes += static_cast<uint64_t>(sign) * bytes;
+    usage_.buffer_count += static_cast<uint64_t>(sign);
+}
+
+void VulkanDevice::track_texture(int64_t sign, uint64_t bytes) {
+    usage_.texture_bytes += static_cast<uint64_t>(sign) * bytes;
+    usage_.texture_count += static_cast<uint64_t>(sign);
+}
+
+core::Result VulkanDevice::allocate_memory(const VkMemoryRequirements& requirements, VkMemoryPropertyFlags required,
+                                           VkMemoryPropertyFlags preferred, const char* what, VkDeviceMemory* out,
+                                           VkMemoryPropertyFlags* properties) {
+    // Memory types are listed by the driver in its preference order, so the first that fits wins.
+    uint32_t chosen = UINT32_MAX;
+    for (int pass = 0; pass < 2 && chosen == UINT32_MAX; ++pass) {
+        const VkMemoryPropertyFlags wanted = pass == 0 ? (required | preferred) : required;
+        for (uint32_t i = 0; i < memory_properties_.memoryTypeCount; ++i) {
+            if (!(requirements.memoryTypeBits & (1u << i))) continue;
+            if ((memory_properties_.memoryTypes[i].propertyFlags & wanted) != wanted) continue;
+            chosen = i;
+            break;
+        }
+    }
+    if (chosen == UINT32_MAX)
+        return core::fail(&context_, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
+                          "no Vulkan memory type fits %s (type bits 0x%x, required property flags 0x%x)", what,
+                          requirements.memoryTypeBits, required);
+    VkMemoryAllocateInfo allocate_info = {VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    allocate_info.allocationSize = requirements.size;
+    allocate_info.memoryTypeIndex = chosen;
+    VkResult result = vk_.vkAllocateMemory(desc_.device, &allocate_info, desc_.allocation_callbacks, out);
+    if (result != VK_SUCCESS) {
+        char call[128];
+        std::snprintf(call, sizeof(call), "vkAllocateMemory of %llu bytes for %s",
+                      static_cast<unsigned long long>(requirements.size), what);
+        return vk_fail(context_, result, call);
+    }
+    *properties = memory_properties_.memoryTypes[chosen].propertyFlags;
+    return OPAL_OK;
+}
+
+void VulkanDevice::set_name(VkObjectType type, uint64_t handle, const char* name) const {
+    if (!vk_.vkSetDebugUtilsObjectNameEXT || !name || !handle) return;
+    VkDebugUtilsObjectNameInfoEXT name_info = {VK_STRUCTURE_TYPE_DEBUG_UTILS_OBJECT_NAME_INFO_EXT};
+    name_info.objectType = type;
+    name_info.objectHandle = handle;
+    name_info.pObjectName = name;
+    // Naming is a debugging aid: a failure changes nothing Opal relies on.
+    (void)vk_.vkSetDebugUtilsObjectNameEXT(desc_.device, &name_info);
+}
+
+core::Result VulkanDevice::begin_blocking(VkCommandBuffer* out) {
+    if (blocking_open_)
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "a blocking Vulkan transfer is already being recorded");
+    OPAL_TRY(vk_check(context_, vk_.vkResetCommandBuffer(blocking_commands_, 0), "vkResetCommandBuffer"));
+    VkCommandBufferBeginInfo begin_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin_info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    OPAL_TRY(vk_check(context_, vk_.vkBeginCommandBuffer(blocking_commands_, &begin_info), "vkBeginCommandBuffer"));
+    blocking_open_ = true;
+    *out = blocking_commands_;
+    return OPAL_OK;
+}
+
+// Submits `commands` on the host's queue and waits for them on the backend's fence.
+static core::Result submit_and_wait_on_fence(const core::Context& context, const Functions& vk, VkDevice device,
+                                             VkQueue queue, VkFence fence, VkCommandBuffer commands) {
+    OPAL_TRY(vk_check(context, vk.vkEndCommandBuffer(commands), "vkEndCommandBuffer"));
+    VkSubmitInfo submit = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    submit.commandBufferCount = 1;
+    submit.pCommandBuffers = &commands;
+    OPAL_TRY(vk_check(context, vk.vkQueueSubmit(queue, 1, &submit, fence), "vkQueueSubmit"));
+    VkResult waited = vk.vkWaitForFences(device, 1, &fence, VK_TRUE, UINT64_MAX);
+    // The fence is reset even after a failed wait so the next blocking call starts clean.
+    VkResult reset = vk.vkResetFences(device, 1, &fence);
+    OPAL_TRY(vk_check(context, waited, "vkWaitForFences"));
+    return vk_check(context, reset, "vkResetFences");
+}
+
+core::Result VulkanDevice::finish_blocking() {
+    blocking_open_ = false;
+    return submit_and_wait_on_fence(context_, vk_, desc_.device, desc_.queue, fence_, blocking_commands_);
+}
+
+core::Result VulkanDevice::wait_queue_idle() {
+    return vk_check(context_, vk_.vkQueueWaitIdle(desc_.queue), "vkQueueWaitIdle");
+}
+
+core::Result VulkanDevice::begin_standalone(rhi::CommandList** out) {
+    if (!out) return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "out must not be NULL");
+    *out = nullptr;
+    if (standalone_open_)
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "begin_standalone called while a standalone command list is already recording");
+    OPAL_TRY(vk_check(context_, vk_.vkResetCommandBuffer(standalone_commands_, 0), "vkResetCommandBuffer"));
+    VkCommandBufferBeginInfo begin_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin_info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    OPAL_TRY(vk_check(context_, vk_.vkBeginCommandBuffer(standalone_commands_, &begin_info), "vkBeginCommandBuffer"));
+    standalone_list_.reset(standalone_commands_, false);
+    standalone_open_ = true;
+    *out = &standalone_list_;
+    return OPAL_OK;
+}
+
+core::Result VulkanDevice::submit_and_wait() {
+    if (!standalone_open_)
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "submit_and_wait called without begin_standalone");
+    standalone_open_ = false;
+    if (standalone_list_.in_render_pass()) {
+        standalone_list_.end_render_pass();  // keeps the command buffer valid
+        if (standalone_list_.status() == OPAL_OK) {
+            (void)vk_.vkEndCommandBuffer(standalone_commands_);
+            return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                              "submit_and_wait: a render pass is still open; nothing was submitted");
+        }
+    }
+    if (standalone_list_.status() != OPAL_OK) {
+        // Nothing recorded after the first error is trustworthy: drop the commands.
+        (void)vk_.vkEndCommandBuffer(standalone_commands_);
+        const core::Result status = standalone_list_.status();
+        core::fail(&context_, status, OPAL_MESSAGE_INVALID_VALUE, "the standalone command list was not submitted: %s",
+                   standalone_list_.error_message());
+        standalone_list_.reset(VK_NULL_HANDLE, false);
+        return status;
+    }
+    standalone_list_.reset(VK_NULL_HANDLE, false);  // recording into it after this is an error
+    return submit_and_wait_on_fence(context_, vk_, desc_.device, desc_.queue, fence_, standalone_commands_);
+}
+
+}  // namespace opal::backends::vulkan
+
+namespace opal::backends {
+
+rhi::Result create_vulkan_device(core::Context& context, const opal_vulkan_backend_desc& desc,
+                                 core::Owned<rhi::Device>* out) {
+    *out = nullptr;
+    struct Required {
+        const void* handle;
+        const char* name;
+    };
+    const Required required[] = {
+        {reinterpret_cast<const void*>(desc.instance), "desc->instance"},
+        {reinterpret_cast<const void*>(desc.physical_device), "desc->physical_device"},
+        {reinterpret_cast<const void*>(desc.device), "desc->device"},
+        {reinterpret_cast<const void*>(desc.queue), "desc->queue"},
+        {reinterpret_cast<const void*>(desc.get_instance_proc_addr), "desc->get_instance_proc_addr"},
+    };
+    for (const Required& r : required)
+        if (!r.handle)
+            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s must not be NULL",
+                              r.name);
+    auto device = core::make_owned<vulkan::VulkanDevice>(context.allocator(), context, desc);
+    if (!device)
+        return core::fail(&context, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                          "allocating the Vulkan backend failed");
+    OPAL_TRY(device->initialize());
+    *out = core::owned_cast<rhi::Device>(std::move(device));
+    return OPAL_OK;
+}
+
+}  // namespace opal::backends

@@ -1,0 +1,247 @@
+// The Vulkan 1.3 backend: an rhi::Device over the host's VkDevice (opal_vulkan.h).
+//
+// Ownership: the host owns the instance, device, queue and its frame command buffers; the
+// backend owns what it creates (memory, buffers, images, views, samplers, pipelines, one command
+// pool for its blocking work). Resources keep a pointer to their VulkanDevice, which outlives
+// them (the C ABI destroys a backend's objects before the backend).
+//
+// Layouts are tracked per texture at record time (one layout for all its mips and layers). This
+// is correct because Opal's command buffers execute in the order they were recorded (the host
+// promises that for frames; standalone and blocking work is submitted and waited on at once).
+#pragma once
+
+#include "vulkan_functions.h"
+
+#include "core/allocator.h"
+#include "rhi/rhi.h"
+
+#include <opal/opal_vulkan.h>
+
+namespace opal::core { class Context; }
+
+namespace opal::backends::vulkan {
+
+class VulkanDevice;
+using core::Owned;
+
+// The most mip levels any texture may have (a 32768^2 texture has 16).
+constexpr uint32_t kMaxMipLevels = 16;
+
+class VulkanBuffer final : public rhi::Buffer {
+public:
+    VulkanBuffer(VulkanDevice& device, const rhi::BufferDesc& desc) : rhi::Buffer(desc), device_(&device) {}
+    ~VulkanBuffer() override;
+
+    VulkanDevice* device_;
+    VkBuffer buffer = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    void* mapped = nullptr;  // persistently mapped when the memory is host-visible and coherent
+    bool counted = false;    // included in memory_usage()
+};
+
+class VulkanTexture final : public rhi::Texture {
+public:
+    VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc, bool host_target)
+        : rhi::Texture(desc, host_target), device_(&device) {}
+    ~VulkanTexture() override;
+
+    VulkanDevice* device_;
+    VkImage image = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;  // null for host targets
+    VkFormat format = VK_FORMAT_UNDEFINED;
+    VkImageView sampled_view = VK_NULL_HANDLE;     // every mip; 2D, 3D or cube; depth aspect for depth
+    VkImageView attachment_view = VK_NULL_HANDLE;  // mip 0, layer 0 (2D colour/depth targets)
+    VkImageView storage_views[kMaxMipLevels] = {};  // one mip each (storage textures)
+    VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;  // at the end of what has been recorded
+    uint32_t layers = 1;
+    uint64_t counted_bytes = 0;  // included in memory_usage() when non-zero
+};
+
+class VulkanSampler final : public rhi::Sampler {
+public:
+    VulkanSampler(VulkanDevice& device, const rhi::SamplerDesc& desc) : rhi::Sampler(desc), device_(&device) {}
+    ~VulkanSampler() override;
+
+    VulkanDevice* device_;
+    VkSampler sampler = VK_NULL_HANDLE;
+};
+
+class VulkanPipeline final : public rhi::Pipeline {
+public:
+    VulkanPipeline(VulkanDevice& device, bool compute, const rhi::BindingLayout& binding_layout)
+        : rhi::Pipeline(compute), device_(&device), bindings(binding_layout) {}
+    ~VulkanPipeline() override;
+
+    VulkanDevice* device_;
+    rhi::BindingLayout bindings;
+    VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    char name[96] = {};  // the debug name or the first shader's, for messages
+};
+
+// What is bound at one binding number, waiting to be pushed at the next draw or dispatch.
+struct BoundResource {
+    bool bound = false;
+    rhi::BindingType type = rhi::BindingType::UniformBuffer;
+    VulkanBuffer* buffer = nullptr;
+    uint64_t offset = 0;
+    uint64_t size = 0;
+    VulkanTexture* texture = nullptr;
+    VulkanSampler* sampler = nullptr;
+    uint32_t mip_level = 0;
+};
+
+class VulkanCommandList final : public rhi::CommandList {
+public:
+    explicit VulkanCommandList(VulkanDevice& device) : device_(device) {}
+
+    // Starts recording into `command_buffer` (already in the recording state).
+    void reset(VkCommandBuffer command_buffer, bool frame);
+    VkCommandBuffer command_buffer() const { return command_buffer_; }
+    bool in_render_pass() const { return in_render_pass_; }
+    // The first recording error's message (status() holds its code).
+    const char* error_message() const { return error_message_; }
+
+    void transition(rhi::Texture& texture, rhi::TextureState next) override;
+    void begin_render_pass(const rhi::RenderPassDesc& desc) override;
+    void end_render_pass() override;
+    void set_pipeline(rhi::Pipeline& pipeline) override;
+    void set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) override;
+    void bind_uniform_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
+    void bind_storage_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
+    void bind_texture(uint32_t binding, rhi::Texture& texture, rhi::Sampler& sampler) override;
+    void bind_storage_texture(uint32_t binding, rhi::Texture& texture, uint32_t mip_level) override;
+    void push_constants(const void* data, uint32_t size) override;
+    void bind_vertex_buffer(rhi::Buffer& buffer, uint64_t offset) override;
+    void bind_index_buffer(rhi::Buffer& buffer, uint64_t offset, rhi::IndexType type) override;
+    void draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) override;
+    void draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
+                      uint32_t first_instance) override;
+    void dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) override;
+    void update_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint32_t size) override;
+
+private:
+    // Records the first error (reported through core::fail) and ignores later commands.
+    void record_error(core::Result result, opal_message_id id, const char* format, ...)
+#if defined(__GNUC__)
+        __attribute__((format(printf, 4, 5)))
+#endif
+        ;
+    bool usable(const char* command);
+    void bind(uint32_t binding, const BoundResource& resource, const char* command);
+    // Pushes the current pipeline's descriptors; false (with the error recorded) when one is
+    // missing, of the wrong type or in a layout it cannot be read in.
+    bool flush_bindings(const char* command);
+    void memory_barrier();
+
+    VulkanDevice& device_;
+    VkCommandBuffer command_buffer_ = VK_NULL_HANDLE;
+    bool frame_ = false;
+    bool in_render_pass_ = false;
+    VulkanPipeline* pipeline_ = nullptr;
+    bool bindings_dirty_ = true;
+    BoundResource bound_[rhi::kMaxBindings] = {};
+    VulkanTexture* depth_attachment_ = nullptr;  // of the open render pass
+    bool depth_read_only_ = false;
+    bool mirror_winding_ = false;
+    char error_message_[256] = {};
+};
+
+// Records a layout change of every mip and layer of `texture` with a conservative full
+// barrier (all commands, all memory), then tracks the new layout.
+void transition_image(const Functions& vk, VkCommandBuffer command_buffer, VulkanTexture& texture, VkImageLayout next);
+// Makes every earlier write visible to every later access.
+void full_memory_barrier(const Functions& vk, VkCommandBuffer command_buffer);
+
+class VulkanDevice final : public rhi::Device {
+public:
+    VulkanDevice(core::Context& context, const opal_vulkan_backend_desc& desc);
+    ~VulkanDevice() override;
+
+    core::Result initialize();
+
+    const rhi::DeviceInfo& info() const override { return info_; }
+    rhi::MemoryUsage memory_usage() const override { return usage_; }
+
+    core::Result create_buffer(const rhi::BufferDesc& desc, const void* initial_data, Owned<rhi::Buffer>* out) override;
+    core::Result create_texture(const rhi::TextureDesc& desc, const rhi::TextureData* initial_data,
+                                Owned<rhi::Texture>* out) override;
+    core::Result create_sampler(const rhi::SamplerDesc& desc, Owned<rhi::Sampler>* out) override;
+    core::Result create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc, Owned<rhi::Pipeline>* out) override;
+    core::Result create_compute_pipeline(const rhi::ComputePipelineDesc& desc, Owned<rhi::Pipeline>* out) override;
+
+    core::Result write_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint64_t size) override;
+    core::Result read_buffer(rhi::Buffer& buffer, uint64_t offset, void* data, uint64_t size) override;
+    core::Result read_texture(rhi::Texture& texture, uint32_t mip_level, uint32_t layer, void* data,
+                              size_t size) override;
+
+    core::Result begin_frame(const opal_frame_desc& frame, rhi::Frame* out) override;
+    core::Result end_frame() override;
+    core::Result begin_standalone(rhi::CommandList** out) override;
+    core::Result submit_and_wait() override;
+
+    core::Context& context() const { return context_; }
+    const Functions& vk() const { return vk_; }
+    VkDevice device() const { return desc_.device; }
+    const VkAllocationCallbacks* allocator() const { return desc_.allocation_callbacks; }
+    VkPipelineCache pipeline_cache() const { return desc_.pipeline_cache; }
+    const VkPhysicalDeviceLimits& limits() const { return properties_.limits; }
+
+    // Memory accounting, called by resource constructors/destructors.
+    void track_buffer(int64_t sign, uint64_t bytes);
+    void track_texture(int64_t sign, uint64_t bytes);
+
+    // Allocates and binds memory for `requirements`: `required` flags must all be present;
+    // `preferred` ones are used when some type offers them.
+    core::Result allocate_memory(const VkMemoryRequirements& requirements, VkMemoryPropertyFlags required,
+                                 VkMemoryPropertyFlags preferred, const char* what, VkDeviceMemory* out,
+                                 VkMemoryPropertyFlags* properties);
+    // Names a Vulkan object for the validation layer and captures (no-op without debug utils).
+    void set_name(VkObjectType type, uint64_t handle, const char* name) const;
+
+    // Blocking one-shot work on the backend's own command buffer: begin records, finish submits
+    // on the host's queue and waits on a fence. Both fail cleanly (nothing left recording).
+    core::Result begin_blocking(VkCommandBuffer* out);
+    core::Result finish_blocking();
+    // Waits until the queue has finished everything submitted to it (for blocking transfers of
+    // resources the GPU may still use).
+    core::Result wait_queue_idle();
+
+    bool recording_open() const { return frame_open_ || standalone_open_; }
+
+private:
+    core::Result create_texture_views(VulkanTexture& texture);
+    core::Result upload_texture(VulkanTexture& texture, const rhi::TextureData& data);
+    core::Result copy_buffer_blocking(VkBuffer source, uint64_t source_offset, VkBuffer destination,
+                                      uint64_t destination_offset, uint64_t size);
+    core::Result create_pipeline_layout(const rhi::BindingLayout& bindings, const char* name, VulkanPipeline& pipeline);
+    core::Result create_shader_module(const char* name, rhi::ShaderStage stage, VkShaderModule* out);
+    core::Result wrap_host_image(const opal_vulkan_image& image, rhi::Format format, bool depth,
+                                 Owned<VulkanTexture>* out);
+
+    core::Context& context_;
+    opal_vulkan_backend_desc desc_;
+    Functions vk_;
+    VkPhysicalDeviceProperties properties_ = {};
+    VkPhysicalDeviceMemoryProperties memory_properties_ = {};
+    rhi::DeviceInfo info_;
+    rhi::MemoryUsage usage_;
+
+    VkCommandPool command_pool_ = VK_NULL_HANDLE;
+    VkCommandBuffer blocking_commands_ = VK_NULL_HANDLE;
+    VkCommandBuffer standalone_commands_ = VK_NULL_HANDLE;
+    VkFence fence_ = VK_NULL_HANDLE;
+    bool blocking_open_ = false;
+
+    VulkanCommandList frame_list_;
+    VulkanCommandList standalone_list_;
+    bool frame_open_ = false;
+    bool standalone_open_ = false;
+    Owned<VulkanTexture> frame_color_;
+    Owned<VulkanTexture> frame_depth_;
+    VkImageLayout frame_color_after_ = VK_IMAGE_LAYOUT_UNDEFINED;
+    VkImageLayout frame_depth_after_ = VK_IMAGE_LAYOUT_UNDEFINED;
+};
+
+}  // namespace opal::backends::vulkan

@@ -1,0 +1,154 @@
+// Frames in the host's targets: validation of opal_vulkan_frame_targets, wrapping the host's
+// images, and the final layout transitions. Nothing here submits or waits.
+#include "vulkan_device.h"
+#include "vulkan_formats.h"
+
+#include "core/context.h"
+#include "core/structs.h"
+
+#include <opal/opal_gl.h>
+
+#include <cstdio>
+
+namespace opal::backends::vulkan {
+
+namespace {
+
+const char* layout_rule(VkImageLayout before, VkImageLayout after) {
+    if (!is_known_layout(before)) return "layout_before is not a VkImageLayout value";
+    if (!is_known_layout(after)) return "layout_after is not a VkImageLayout value";
+    if (after == VK_IMAGE_LAYOUT_UNDEFINED || after == VK_IMAGE_LAYOUT_PREINITIALIZED)
+        return "layout_after must not be UNDEFINED or PREINITIALIZED";
+    return nullptr;
+}
+
+}  // namespace
+
+core::Result VulkanDevice::wrap_host_image(const opal_vulkan_image& image, rhi::Format format, bool depth,
+                                           Owned<VulkanTexture>* out) {
+    rhi::TextureDesc desc;
+    desc.type = rhi::TextureType::Texture2D;
+    desc.format = format;
+    desc.width = image.width;
+    desc.height = image.height;
+    desc.usage = depth ? (rhi::kTextureDepthTarget | rhi::kTextureSampled) : rhi::kTextureColorTarget;
+    desc.debug_name = depth ? "host depth target" : "host colour target";
+    auto texture = core::make_owned<VulkanTexture>(context_.allocator(), *this, desc, true);
+    if (!texture)
+        return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                          "allocating the host target wrapper failed");
+    texture->image = image.image;
+    texture->format = image.format;
+    texture->attachment_view = image.view;
+    // Modules sample the host depth through the host's view (a single-aspect depth view: Vulkan
+    // samples one aspect at a time).
+    if (depth) texture->sampled_view = image.view;
+    texture->layout = image.layout_before;
+    *out = std::move(texture);
+    return OPAL_OK;
+}
+
+core::Result VulkanDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame* out) {
+    *out = rhi::Frame{};
+    if (frame_open_)
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "begin_frame called while a frame is open (end_frame first)");
+    const uint32_t allowed[2] = {OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS, OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS};
+    const void* found[2] = {};
+    OPAL_TRY(core::walk_chain(&context_, frame.header.next, "frame->header.next", allowed, 2, found));
+    if (found[1])
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_BACKEND,
+                          "frame->header.next chains opal_gl_frame_targets, but this is a Vulkan backend (chain "
+                          "opal_vulkan_frame_targets)");
+    if (!found[0])
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                          "frame->header.next (opal_vulkan_frame_targets) must not be NULL: a Vulkan frame needs the "
+                          "host's command buffer and targets");
+    opal_vulkan_frame_targets targets;
+    OPAL_TRY(core::read_struct(&context_, found[0], OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS,
+                               sizeof(opal_vulkan_frame_targets), "frame->header.next (opal_vulkan_frame_targets)",
+                               &targets));
+    if (targets.header.next)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT,
+                          "opal_vulkan_frame_targets.header.next must be NULL (no extensions are defined)");
+    if (!targets.command_buffer)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                          "opal_vulkan_frame_targets.command_buffer must not be NULL");
+
+    struct Target {
+        const opal_vulkan_image& image;
+        const char* name;
+        bool depth;
+    };
+    const Target checks[2] = {{targets.color, "opal_vulkan_frame_targets.color", false},
+                              {targets.depth, "opal_vulkan_frame_targets.depth", true}};
+    rhi::Format formats[2] = {};
+    for (int i = 0; i < 2; ++i) {
+        const opal_vulkan_image& image = checks[i].image;
+        const char* name = checks[i].name;
+        if (!image.image || !image.view)
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                              "%s.%s must not be VK_NULL_HANDLE", name, image.image ? "view" : "image");
+        if (image.width == 0 || image.height == 0)
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                              "%s is %ux%u; width and height must be > 0", name, image.width, image.height);
+        formats[i] = checks[i].depth ? from_vk_depth_format(image.format) : from_vk_color_format(image.format);
+        if (formats[i] == rhi::Format::Undefined)
+            return core::fail(&context_, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                              "%s.format is VkFormat %d, which Opal does not render to (see opal_vulkan_frame_targets)",
+                              name, static_cast<int>(image.format));
+        if (const char* why = layout_rule(image.layout_before, image.layout_after))
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE,
+                              "%s: %s (layout_before %d, layout_after %d)", name, why,
+                              static_cast<int>(image.layout_before), static_cast<int>(image.layout_after));
+    }
+    if (targets.color.width != targets.depth.width || targets.color.height != targets.depth.height)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+                          "the colour target is %ux%u but the depth target is %ux%u; they must match",
+                          targets.color.width, targets.color.height, targets.depth.width, targets.depth.height);
+
+    Owned<VulkanTexture> color, depth;
+    OPAL_TRY(wrap_host_image(targets.color, formats[0], false, &color));
+    OPAL_TRY(wrap_host_image(targets.depth, formats[1], true, &depth));
+    frame_color_ = std::move(color);
+    frame_depth_ = std::move(depth);
+    frame_color_after_ = targets.color.layout_after;
+    frame_depth_after_ = targets.depth.layout_after;
+    frame_list_.reset(targets.command_buffer, true);
+    frame_open_ = true;
+
+    out->commands = &frame_list_;
+    out->targets.color = frame_color_.get();
+    out->targets.depth = frame_depth_.get();
+    out->targets.width = targets.color.width;
+    out->targets.height = targets.color.height;
+    return OPAL_OK;
+}
+
+core::Result VulkanDevice::end_frame() {
+    if (!frame_open_)
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "end_frame called without begin_frame");
+    frame_open_ = false;
+    // Even after a recording error the host's command buffer must come back valid and with its
+    // images in layout_after: close the pass and do the final transitions regardless.
+    const bool pass_left_open = frame_list_.in_render_pass();
+    if (pass_left_open) frame_list_.end_render_pass();
+    VkCommandBuffer commands = frame_list_.command_buffer();
+    transition_image(vk_, commands, *frame_color_, frame_color_after_);
+    transition_image(vk_, commands, *frame_depth_, frame_depth_after_);
+    const core::Result status = frame_list_.status();
+    char message[256] = {};
+    std::snprintf(message, sizeof(message), "%s", frame_list_.error_message());
+    frame_list_.reset(VK_NULL_HANDLE, false);
+    frame_color_.reset();
+    frame_depth_.reset();
+    if (status != OPAL_OK)
+        return core::fail(&context_, status, OPAL_MESSAGE_INVALID_VALUE, "the frame's commands are incomplete: %s", message);
+    if (pass_left_open)
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "end_frame: a render pass was still open (closed now; its commands are kept)");
+    return OPAL_OK;
+}
+
+}  // namespace opal::backends::vulkan

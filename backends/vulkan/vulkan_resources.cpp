@@ -1,0 +1,470 @@
+// Buffers, textures and samplers: creation with initial data and the blocking transfers.
+#include "vulkan_device.h"
+#include "vulkan_formats.h"
+
+#include "core/context.h"
+
+#include <cstring>
+
+namespace opal::backends::vulkan {
+
+namespace {
+
+// A host-visible buffer that lives for one blocking transfer.
+struct Staging {
+    VulkanDevice* device = nullptr;
+    VkBuffer buffer = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    void* mapped = nullptr;
+
+    ~Staging() {
+        if (!device) return;
+        const Functions& vk = device->vk();
+        if (buffer) vk.vkDestroyBuffer(device->device(), buffer, device->allocator());
+        if (memory) vk.vkFreeMemory(device->device(), memory, device->allocator());
+    }
+};
+
+core::Result create_staging(VulkanDevice& device, uint64_t size, Staging* out) {
+    const Functions& vk = device.vk();
+    out->device = &device;
+    VkBufferCreateInfo info = {VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = size;
+    info.usage = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    OPAL_TRY(vk_check(device.context(), vk.vkCreateBuffer(device.device(), &info, device.allocator(), &out->buffer),
+                      "vkCreateBuffer (staging)"));
+    VkMemoryRequirements requirements;
+    vk.vkGetBufferMemoryRequirements(device.device(), out->buffer, &requirements);
+    VkMemoryPropertyFlags properties = 0;
+    // Cached memory makes read-back faster where the driver offers it coherent.
+    OPAL_TRY(device.allocate_memory(requirements, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                                    VK_MEMORY_PROPERTY_HOST_CACHED_BIT, "a staging buffer", &out->memory, &properties));
+    OPAL_TRY(vk_check(device.context(), vk.vkBindBufferMemory(device.device(), out->buffer, out->memory, 0),
+                      "vkBindBufferMemory (staging)"));
+    return vk_check(device.context(), vk.vkMapMemory(device.device(), out->memory, 0, VK_WHOLE_SIZE, 0, &out->mapped),
+                    "vkMapMemory (staging)");
+}
+
+uint32_t mip_extent(uint32_t extent, uint32_t level) {
+    uint32_t value = extent >> level;
+    return value ? value : 1;
+}
+
+uint32_t max_mip_levels(const rhi::TextureDesc& desc) {
+    uint32_t largest = desc.width > desc.height ? desc.width : desc.height;
+    if (desc.type == rhi::TextureType::Texture3D && desc.depth > largest) largest = desc.depth;
+    uint32_t levels = 1;
+    while (largest > 1) {
+        largest >>= 1;
+        ++levels;
+    }
+    return levels;
+}
+
+core::Result check_range(const core::Context& context, const rhi::Buffer& buffer, uint64_t offset, uint64_t size,
+                         const void* data, const char* call) {
+    if (size > 0 && !data)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s: data must not be NULL",
+                          call);
+    const uint64_t capacity = buffer.desc().size;
+    if (offset > capacity || size > capacity - offset)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s: bytes [%llu, %llu) lie outside the %llu-byte buffer", call,
+                          static_cast<unsigned long long>(offset), static_cast<unsigned long long>(offset + size),
+                          static_cast<unsigned long long>(capacity));
+    return OPAL_OK;
+}
+
+}  // namespace
+
+VulkanBuffer::~VulkanBuffer() {
+    const Functions& vk = device_->vk();
+    if (buffer) vk.vkDestroyBuffer(device_->device(), buffer, device_->allocator());
+    if (memory) vk.vkFreeMemory(device_->device(), memory, device_->allocator());  // also unmaps
+    if (counted) device_->track_buffer(-1, desc_.size);
+}
+
+VulkanTexture::~VulkanTexture() {
+    if (host_target_) return;  // the host's image and view
+    const Functions& vk = device_->vk();
+    VkDevice device = device_->device();
+    for (VkImageView view : storage_views)
+        if (view) vk.vkDestroyImageView(device, view, device_->allocator());
+    if (sampled_view) vk.vkDestroyImageView(device, sampled_view, device_->allocator());
+    if (attachment_view) vk.vkDestroyImageView(device, attachment_view, device_->allocator());
+    if (image) vk.vkDestroyImage(device, image, device_->allocator());
+    if (memory) vk.vkFreeMemory(device, memory, device_->allocator());
+    if (counted_bytes) device_->track_texture(-1, counted_bytes);
+}
+
+VulkanSampler::~VulkanSampler() {
+    if (sampler) device_->vk().vkDestroySampler(device_->device(), sampler, device_->allocator());
+}
+
+core::Result VulkanDevice::copy_buffer_blocking(VkBuffer source, uint64_t source_offset, VkBuffer destination,
+                                                uint64_t destination_offset, uint64_t size) {
+    VkCommandBuffer commands;
+    OPAL_TRY(begin_blocking(&commands));
+    VkBufferCopy region = {source_offset, destination_offset, size};
+    full_memory_barrier(vk_, commands);
+    vk_.vkCmdCopyBuffer(commands, source, destination, 1, &region);
+    full_memory_barrier(vk_, commands);
+    return finish_blocking();
+}
+
+core::Result VulkanDevice::create_buffer(const rhi::BufferDesc& desc, const void* initial_data, Owned<rhi::Buffer>* out) {
+    *out = nullptr;
+    const char* name = desc.debug_name ? desc.debug_name : "buffer";
+    if (desc.size == 0)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "%s: size must be > 0", name);
+    const uint32_t known = rhi::kBufferVertex | rhi::kBufferIndex | rhi::kBufferUniform | rhi::kBufferStorage |
+                           rhi::kBufferTransferSource | rhi::kBufferTransferDestination;
+    if (desc.usage == 0 || (desc.usage & ~known))
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s: usage 0x%x is empty or holds unknown bits", name, desc.usage);
+
+    auto buffer = core::make_owned<VulkanBuffer>(context_.allocator(), *this, desc);
+    if (!buffer)
+        return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY, "%s: allocation failed", name);
+
+    VkBufferCreateInfo info = {VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = desc.size;
+    // Transfers are always allowed: blocking reads and writes go through copies when the memory
+    // is not host-visible.
+    info.usage = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    if (desc.usage & rhi::kBufferVertex) info.usage |= VK_BUFFER_USAGE_VERTEX_BUFFER_BIT;
+    if (desc.usage & rhi::kBufferIndex) info.usage |= VK_BUFFER_USAGE_INDEX_BUFFER_BIT;
+    if (desc.usage & rhi::kBufferUniform) info.usage |= VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT;
+    if (desc.usage & rhi::kBufferStorage) info.usage |= VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    OPAL_TRY(vk_check(context_, vk_.vkCreateBuffer(desc_.device, &info, desc_.allocation_callbacks, &buffer->buffer),
+                      "vkCreateBuffer"));
+    set_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(buffer->buffer), desc.debug_name);
+
+    VkMemoryRequirements requirements;
+    vk_.vkGetBufferMemoryRequirements(desc_.device, buffer->buffer, &requirements);
+    // Staging buffers must be mappable; everything else prefers device-local memory (on unified
+    // memory and software devices that memory is mappable too, and transfers become memcpy).
+    const bool staging = (desc.usage & rhi::kBufferTransferSource) != 0;
+    const VkMemoryPropertyFlags required =
+        staging ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT : 0;
+    const VkMemoryPropertyFlags preferred = staging ? 0 : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+    VkMemoryPropertyFlags properties = 0;
+    OPAL_TRY(allocate_memory(requirements, required, preferred, name, &buffer->memory, &properties));
+    OPAL_TRY(vk_check(context_, vk_.vkBindBufferMemory(desc_.device, buffer->buffer, buffer->memory, 0),
+                      "vkBindBufferMemory"));
+    const VkMemoryPropertyFlags mappable = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    if ((properties & mappable) == mappable)
+        OPAL_TRY(vk_check(context_, vk_.vkMapMemory(desc_.device, buffer->memory, 0, VK_WHOLE_SIZE, 0, &buffer->mapped),
+                          "vkMapMemory"));
+
+    if (initial_data) {
+        if (buffer->mapped) {
+            std::memcpy(buffer->mapped, initial_data, desc.size);  // a new buffer: the GPU cannot be using it
+        } else {
+            Staging staging_buffer;
+            OPAL_TRY(create_staging(*this, desc.size, &staging_buffer));
+            std::memcpy(staging_buffer.mapped, initial_data, desc.size);
+            OPAL_TRY(copy_buffer_blocking(staging_buffer.buffer, 0, buffer->buffer, 0, desc.size));
+        }
+    }
+    buffer->counted = true;
+    track_buffer(1, desc.size);
+    *out = core::owned_cast<rhi::Buffer>(std::move(buffer));
+    return OPAL_OK;
+}
+
+core::Result VulkanDevice::write_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint64_t size) {
+    OPAL_TRY(check_range(context_, buffer, offset, size, data, "write_buffer"));
+    if (size == 0) return OPAL_OK;
+    auto& target = static_cast<VulkanBuffer&>(buffer);
+    // Frames the host already submitted may still read the buffer.
+    OPAL_TRY(wait_queue_idle());
+    if (target.mapped) {
+        std::memcpy(static_cast<unsigned char*>(target.mapped) + offset, data, size);
+        return OPAL_OK;
+    }
+    Staging staging;
+    OPAL_TRY(create_staging(*this, size, &staging));
+    std::memcpy(staging.mapped, data, size);
+    return copy_buffer_blocking(staging.buffer, 0, target.buffer, offset, size);
+}
+
+core::Result VulkanDevice::read_buffer(rhi::Buffer& buffer, uint64_t offset, void* data, uint64_t size) {
+    OPAL_TRY(check_range(context_, buffer, offset, size, data, "read_buffer"));
+    if (size == 0) return OPAL_OK;
+    auto& source = static_cast<VulkanBuffer&>(buffer);
+    OPAL_TRY(wait_queue_idle());
+    if (source.mapped) {
+        std::memcpy(data, static_cast<const unsigned char*>(source.mapped) + offset, size);
+        return OPAL_OK;
+    }
+    Staging staging;
+    OPAL_TRY(create_staging(*this, size, &staging));
+    OPAL_TRY(copy_buffer_blocking(source.buffer, offset, staging.buffer, 0, size));
+    std::memcpy(data, staging.mapped, size);
+    return OPAL_OK;
+}
+
+static core::Result check_texture_desc(const core::Context& context, const rhi::TextureDesc& desc, const char* name) {
+    const bool depth = rhi::is_depth_format(desc.format);
+    auto invalid = [&](const char* why) {
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: %s", name, why);
+    };
+    if (desc.format == rhi::Format::Undefined || to_vk_format(desc.format) == VK_FORMAT_UNDEFINED)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                          "%s: format %u is not a texture format", name, static_cast<unsigned>(desc.format));
+    if (desc.width == 0 || desc.height == 0 || desc.depth == 0 || desc.mip_levels == 0)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                          "%s: width %u, height %u, depth %u and mip_levels %u must all be > 0", name, desc.width,
+                          desc.height, desc.depth, desc.mip_levels);
+    if (desc.type != rhi::TextureType::Texture3D && desc.depth != 1) return invalid("depth must be 1 unless the type is 3D");
+    if (desc.type == rhi::TextureType::Cube && desc.width != desc.height) return invalid("cube faces must be square");
+    if (desc.mip_levels > max_mip_levels(desc) || desc.mip_levels > kMaxMipLevels)
+        return invalid("mip_levels exceeds the full mip chain of its size");
+    const uint32_t known = rhi::kTextureSampled | rhi::kTextureColorTarget | rhi::kTextureDepthTarget | rhi::kTextureStorage;
+    if (desc.usage == 0 || (desc.usage & ~known)) return invalid("usage is empty or holds unknown bits");
+    if ((desc.usage & rhi::kTextureColorTarget) && depth) return invalid("a depth format cannot be a colour target");
+    if ((desc.usage & rhi::kTextureDepthTarget) && !depth) return invalid("a colour format cannot be a depth target");
+    if ((desc.usage & rhi::kTextureStorage) && depth) return invalid("a depth format cannot be a storage texture");
+    if ((desc.usage & (rhi::kTextureColorTarget | rhi::kTextureDepthTarget)) && desc.type != rhi::TextureType::Texture2D)
+        return invalid("only 2D textures can be render targets");
+    if (depth && desc.type == rhi::TextureType::Texture3D) return invalid("3D textures cannot have a depth format");
+    return OPAL_OK;
+}
+
+core::Result VulkanDevice::create_texture(const rhi::TextureDesc& desc, const rhi::TextureData* initial_data,
+                                          Owned<rhi::Texture>* out) {
+    *out = nullptr;
+    const char* name = desc.debug_name ? desc.debug_name : "texture";
+    OPAL_TRY(check_texture_desc(context_, desc, name));
+    const uint32_t layers = desc.type == rhi::TextureType::Cube ? 6 : 1;
+    const uint32_t texel = rhi::readback_texel_bytes(desc.format);
+    const uint64_t level0_bytes = uint64_t(desc.width) * desc.height * desc.depth * layers * texel;
+    if (initial_data) {
+        if (rhi::is_depth_format(desc.format))
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "%s: depth textures take no initial data (render or clear them)", name);
+        if (!initial_data->data || initial_data->size != level0_bytes)
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "%s: initial data holds %zu bytes at %p; mip 0 of every layer needs exactly %llu", name,
+                              initial_data->size, initial_data->data, static_cast<unsigned long long>(level0_bytes));
+    }
+
+    const VkFormat format = to_vk_format(desc.format);
+    VkImageUsageFlags usage = VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+    VkFormatFeatureFlags features = VK_FORMAT_FEATURE_TRANSFER_SRC_BIT | VK_FORMAT_FEATURE_TRANSFER_DST_BIT;
+    if (desc.usage & rhi::kTextureSampled) {
+        usage |= VK_IMAGE_USAGE_SAMPLED_BIT;
+        features |= VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT;
+    }
+    if (desc.usage & rhi::kTextureColorTarget) {
+        usage |= VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT;
+        features |= VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT;
+    }
+    if (desc.usage & rhi::kTextureDepthTarget) {
+        usage |= VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
+        features |= VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT;
+    }
+    if (desc.usage & rhi::kTextureStorage) {
+        usage |= VK_IMAGE_USAGE_STORAGE_BIT;
+        features |= VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
+    }
+    VkFormatProperties format_properties;
+    vk_.vkGetPhysicalDeviceFormatProperties(desc_.physical_device, format, &format_properties);
+    if ((format_properties.optimalTilingFeatures & features) != features)
+        return core::fail(&context_, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                          "%s: the device does not support %s with usage 0x%x (optimal-tiling features 0x%x of 0x%x)",
+                          name, rhi::format_name(desc.format), desc.usage, format_properties.optimalTilingFeatures,
+                          features);
+
+    auto texture = core::make_owned<VulkanTexture>(context_.allocator(), *this, desc, false);
+    if (!texture)
+        return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY, "%s: allocation failed", name);
+    texture->format = format;
+    texture->layers = layers;
+
+    VkImageCreateInfo info = {VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    info.flags = desc.type == rhi::TextureType::Cube ? VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT : 0;
+    info.imageType = desc.type == rhi::TextureType::Texture3D ? VK_IMAGE_TYPE_3D : VK_IMAGE_TYPE_2D;
+    info.format = format;
+    info.extent = {desc.width, desc.height, desc.depth};
+    info.mipLevels = desc.mip_levels;
+    info.arrayLayers = layers;
+    info.samples = VK_SAMPLE_COUNT_1_BIT;
+    info.tiling = VK_IMAGE_TILING_OPTIMAL;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    VkResult created = vk_.vkCreateImage(desc_.device, &info, desc_.allocation_callbacks, &texture->image);
+    if (created == VK_ERROR_FORMAT_NOT_SUPPORTED)
+        return core::fail(&context_, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                          "%s: vkCreateImage does not support %s at %ux%ux%u", name, rhi::format_name(desc.format),
+                          desc.width, desc.height, desc.depth);
+    OPAL_TRY(vk_check(context_, created, "vkCreateImage"));
+    set_name(VK_OBJECT_TYPE_IMAGE, reinterpret_cast<uint64_t>(texture->image), desc.debug_name);
+
+    VkMemoryRequirements requirements;
+    vk_.vkGetImageMemoryRequirements(desc_.device, texture->image, &requirements);
+    VkMemoryPropertyFlags properties = 0;
+    OPAL_TRY(allocate_memory(requirements, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name, &texture->memory, &properties));
+    OPAL_TRY(vk_check(context_, vk_.vkBindImageMemory(desc_.device, texture->image, texture->memory, 0),
+                      "vkBindImageMemory"));
+    OPAL_TRY(create_texture_views(*texture));
+    if (initial_data) OPAL_TRY(upload_texture(*texture, *initial_data));
+
+    // Accounting follows rhi::storage_texel_bytes so every backend reports the same numbers.
+    uint64_t bytes = 0;
+    for (uint32_t level = 0; level < desc.mip_levels; ++level)
+        bytes += uint64_t(mip_extent(desc.width, level)) * mip_extent(desc.height, level) *
+                 mip_extent(desc.depth, level) * layers * rhi::storage_texel_bytes(desc.format);
+    texture->counted_bytes = bytes;
+    track_texture(1, bytes);
+    *out = core::owned_cast<rhi::Texture>(std::move(texture));
+    return OPAL_OK;
+}
+
+core::Result VulkanDevice::create_texture_views(VulkanTexture& texture) {
+    const rhi::TextureDesc& desc = texture.desc();
+    VkImageViewCreateInfo info = {VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    info.image = texture.image;
+    info.format = texture.format;
+    info.subresourceRange.aspectMask = view_aspect(desc.format);
+    auto make = [&](VkImageViewType type, uint32_t base_mip, uint32_t mips, uint32_t layer_count, VkImageView* view) {
+        info.viewType = type;
+        info.subresourceRange.baseMipLevel = base_mip;
+        info.subresourceRange.levelCount = mips;
+        info.subresourceRange.baseArrayLayer = 0;
+        info.subresourceRange.layerCount = layer_count;
+        return vk_check(context_, vk_.vkCreateImageView(desc_.device, &info, desc_.allocation_callbacks, view),
+                        "vkCreateImageView");
+    };
+    const VkImageViewType whole = desc.type == rhi::TextureType::Cube        ? VK_IMAGE_VIEW_TYPE_CUBE
+                                  : desc.type == rhi::TextureType::Texture3D ? VK_IMAGE_VIEW_TYPE_3D
+                                                                             : VK_IMAGE_VIEW_TYPE_2D;
+    if (desc.usage & rhi::kTextureSampled)
+        OPAL_TRY(make(whole, 0, desc.mip_levels, texture.layers, &texture.sampled_view));
+    if (desc.usage & (rhi::kTextureColorTarget | rhi::kTextureDepthTarget))
+        OPAL_TRY(make(VK_IMAGE_VIEW_TYPE_2D, 0, 1, 1, &texture.attachment_view));
+    if (desc.usage & rhi::kTextureStorage) {
+        // Storage images are bound one mip at a time; cube faces as a 2D array (image2DArray).
+        const VkImageViewType storage_type = desc.type == rhi::TextureType::Cube ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : whole;
+        for (uint32_t level = 0; level < desc.mip_levels; ++level)
+            OPAL_TRY(make(storage_type, level, 1, texture.layers, &texture.storage_views[level]));
+    }
+    return OPAL_OK;
+}
+
+core::Result VulkanDevice::upload_texture(VulkanTexture& texture, const rhi::TextureData& data) {
+    const rhi::TextureDesc& desc = texture.desc();
+    Staging staging;
+    OPAL_TRY(create_staging(*this, data.size, &staging));
+    std::memcpy(staging.mapped, data.data, data.size);
+    VkCommandBuffer commands;
+    OPAL_TRY(begin_blocking(&commands));
+    transition_image(vk_, commands, texture, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    // Rows, slices and cube faces are tightly packed in the order Vulkan copies them.
+    VkBufferImageCopy region = {};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, texture.layers};
+    region.imageExtent = {desc.width, desc.height, desc.depth};
+    vk_.vkCmdCopyBufferToImage(commands, staging.buffer, texture.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    const rhi::TextureState ready = (desc.usage & rhi::kTextureSampled)   ? rhi::TextureState::Sampled
+                                    : (desc.usage & rhi::kTextureStorage) ? rhi::TextureState::Storage
+                                                                          : rhi::TextureState::ColorTarget;
+    transition_image(vk_, commands, texture, layout_for_state(desc.format, ready));
+    return finish_blocking();
+}
+
+core::Result VulkanDevice::read_texture(rhi::Texture& texture, uint32_t mip_level, uint32_t layer, void* data,
+                                        size_t size) {
+    auto& source = static_cast<VulkanTexture&>(texture);
+    const rhi::TextureDesc& desc = source.desc();
+    const char* name = desc.debug_name ? desc.debug_name : "texture";
+    if (!data) return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "read_texture: data must not be NULL");
+    if (source.is_host_target())
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
+                          "read_texture: %s is a host target; the host reads its own images", name);
+    if (recording_open())
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "read_texture: not allowed while a frame or standalone command list is recording (the "
+                          "recorded commands have not run yet)");
+    if (mip_level >= desc.mip_levels || layer >= source.layers)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "read_texture: %s has %u mips and %u layers; mip %u layer %u does not exist", name,
+                          desc.mip_levels, source.layers, mip_level, layer);
+    // A 3D level is read whole (all its slices); 2D and cube levels one layer at a time.
+    const uint32_t width = mip_extent(desc.width, mip_level), height = mip_extent(desc.height, mip_level);
+    const uint32_t depth = mip_extent(desc.depth, mip_level);
+    const uint64_t texels = uint64_t(width) * height * depth;
+    const uint64_t expected = texels * rhi::readback_texel_bytes(desc.format);
+    if (size != expected)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "read_texture: size is %zu; mip %u of %s needs exactly %llu bytes", size, mip_level, name,
+                          static_cast<unsigned long long>(expected));
+    if (source.layout == VK_IMAGE_LAYOUT_UNDEFINED)
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "read_texture: %s has no contents yet (never uploaded, rendered or written)", name);
+
+    // The copy of a depth aspect is packed: D16 as 16 bits, D24 in the low 24 bits of 32, D32F
+    // (with or without stencil) as 32-bit floats.
+    const uint32_t copied_texel = desc.format == rhi::Format::Depth16 ? 2 : rhi::readback_texel_bytes(desc.format);
+    Staging staging;
+    OPAL_TRY(create_staging(*this, texels * copied_texel, &staging));
+    OPAL_TRY(wait_queue_idle());  // host frames that wrote the texture may still run
+    VkCommandBuffer commands;
+    OPAL_TRY(begin_blocking(&commands));
+    const VkImageLayout previous = source.layout;
+    transition_image(vk_, commands, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    VkBufferImageCopy region = {};
+    region.imageSubresource = {view_aspect(desc.format), mip_level, desc.type == rhi::TextureType::Texture3D ? 0 : layer, 1};
+    region.imageExtent = {width, height, depth};
+    vk_.vkCmdCopyImageToBuffer(commands, source.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.buffer, 1, &region);
+    // Back to where later recorded work expects it.
+    transition_image(vk_, commands, source, previous);
+    OPAL_TRY(finish_blocking());
+
+    if (desc.format == rhi::Format::Depth16 || desc.format == rhi::Format::Depth24Stencil8) {
+        auto* out_depth = static_cast<float*>(data);
+        for (uint64_t i = 0; i < texels; ++i) {
+            if (desc.format == rhi::Format::Depth16) {
+                uint16_t value;
+                std::memcpy(&value, static_cast<const unsigned char*>(staging.mapped) + 2 * i, 2);
+                out_depth[i] = float(value) / 65535.0f;
+            } else {
+                uint32_t value;
+                std::memcpy(&value, static_cast<const unsigned char*>(staging.mapped) + 4 * i, 4);
+                out_depth[i] = float(value & 0xFFFFFFu) / 16777215.0f;  // the top byte is undefined
+            }
+        }
+    } else {
+        std::memcpy(data, staging.mapped, size);
+    }
+    return OPAL_OK;
+}
+
+core::Result VulkanDevice::create_sampler(const rhi::SamplerDesc& desc, Owned<rhi::Sampler>* out) {
+    *out = nullptr;
+    auto sampler = core::make_owned<VulkanSampler>(context_.allocator(), *this, desc);
+    if (!sampler)
+        return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY, "sampler: allocation failed");
+    VkSamplerCreateInfo info = {VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    info.magFilter = to_vk_filter(desc.mag_filter);
+    info.minFilter = to_vk_filter(desc.min_filter);
+    info.mipmapMode = to_vk_mip_filter(desc.mip_filter);
+    info.addressModeU = to_vk_address(desc.address_u);
+    info.addressModeV = to_vk_address(desc.address_v);
+    info.addressModeW = to_vk_address(desc.address_w);
+    if (info.addressModeU == VK_SAMPLER_ADDRESS_MODE_MAX_ENUM || info.addressModeV == VK_SAMPLER_ADDRESS_MODE_MAX_ENUM ||
+        info.addressModeW == VK_SAMPLER_ADDRESS_MODE_MAX_ENUM)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE,
+                          "sampler: an address mode is out of range");
+    info.maxLod = VK_LOD_CLAMP_NONE;
+    info.borderColor = VK_BORDER_COLOR_FLOAT_TRANSPARENT_BLACK;
+    OPAL_TRY(vk_check(context_, vk_.vkCreateSampler(desc_.device, &info, desc_.allocation_callbacks, &sampler->sampler),
+                      "vkCreateSampler"));
+    *out = core::owned_cast<rhi::Sampler>(std::move(sampler));
+    return OPAL_OK;
+}
+
+}  // namespace opal::backends::vulkan

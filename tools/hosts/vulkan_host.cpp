@@ -1,0 +1,594 @@
+// The headless Vulkan test host: plays a game engine that owns its Vulkan 1.3 instance, device,
+// queue, render targets and frame command buffers, with the validation layer watching every
+// call (Opal's and its own). Test/tool code: it links the Vulkan loader; libopal does not.
+#include "hosts/host.h"
+
+#include <opal/opal_vulkan.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+
+namespace opal::hosts {
+
+// Fills `desc` with a Vulkan host's handles (for tests that create the RHI device directly).
+// Returns false when `host` is not a Vulkan host.
+bool vulkan_host_backend_desc(Host& host, opal_vulkan_backend_desc* desc);
+
+namespace {
+
+#define HOST_CHECK(call)                                                                     \
+    do {                                                                                     \
+        VkResult host_result_ = (call);                                                      \
+        if (host_result_ != VK_SUCCESS) return fail(#call " failed", host_result_);          \
+    } while (0)
+
+float half_to_float(uint16_t half) {
+    const uint32_t sign = (half >> 15) & 1, exponent = (half >> 10) & 31, mantissa = half & 1023;
+    float magnitude;
+    if (exponent == 0) magnitude = std::ldexp(float(mantissa), -24);                    // zero / subnormal
+    else if (exponent == 31) magnitude = mantissa ? NAN : INFINITY;
+    else magnitude = std::ldexp(float(mantissa + 1024), int(exponent) - 25);
+    return sign ? -magnitude : magnitude;
+}
+
+struct Image {
+    VkImage image = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    VkImageView view = VK_NULL_HANDLE;
+    VkFormat format = VK_FORMAT_UNDEFINED;
+    VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;  // after the last submitted host work
+    VkImageAspectFlags aspects = 0;                    // every aspect, for layout transitions
+};
+
+class VulkanHost final : public Host {
+public:
+    ~VulkanHost() override { destroy(); }
+
+    bool initialize();
+
+    opal_backend_type type() const override { return OPAL_BACKEND_TYPE_VULKAN; }
+    std::string description() const override {
+        return "Vulkan " + std::to_string(VK_API_VERSION_MAJOR(properties_.apiVersion)) + "." +
+               std::to_string(VK_API_VERSION_MINOR(properties_.apiVersion)) + " / " + properties_.deviceName;
+    }
+
+    opal_result create_backend(opal_context context, opal_backend* out) override {
+        opal_vulkan_backend_desc desc;
+        opal_result result = opal_vulkan_backend_desc_defaults(&desc);
+        if (result != OPAL_OK) return result;
+        fill_backend_desc(&desc);
+        return opal_backend_create_vulkan(context, &desc, out);
+    }
+
+    void fill_backend_desc(opal_vulkan_backend_desc* desc) const {
+        desc->instance = instance_;
+        desc->physical_device = physical_device_;
+        desc->device = device_;
+        desc->queue_family_index = queue_family_;
+        desc->queue = queue_;
+        desc->get_instance_proc_addr = vkGetInstanceProcAddr;
+        desc->allocation_callbacks = nullptr;
+        desc->pipeline_cache = VK_NULL_HANDLE;
+    }
+
+    bool create_targets(uint32_t width, uint32_t height, ColorFormat color, DepthFormat depth) override;
+    bool clear_targets(const float color[4], float depth) override;
+    bool write_depth(const std::vector<float>& depth) override;
+    const void* begin_frame() override;
+    bool end_frame() override;
+    bool read_color(std::vector<float>* rgba) override;
+    bool read_depth(std::vector<float>* depth) override;
+
+    uint32_t debug_message_count() const override {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return message_count_;
+    }
+    std::string debug_messages() const override {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return messages_;
+    }
+    void clear_debug_messages() override {
+        std::lock_guard<std::mutex> lock(mutex_);
+        message_count_ = 0;
+        messages_.clear();
+    }
+
+private:
+    static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                     VkDebugUtilsMessageTypeFlagsEXT,
+                                                     const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+        auto* host = static_cast<VulkanHost*>(user);
+        std::lock_guard<std::mutex> lock(host->mutex_);
+        ++host->message_count_;
+        host->messages_ += severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT ? "[error] " : "[warning] ";
+        host->messages_ += data && data->pMessage ? data->pMessage : "(no message)";
+        host->messages_ += "\n";
+        return VK_FALSE;
+    }
+
+    bool fail(const std::string& what, VkResult result = VK_SUCCESS) {
+        error_ = what;
+        if (result != VK_SUCCESS) error_ += " (VkResult " + std::to_string(int(result)) + ")";
+        return false;
+    }
+    bool pick_physical_device();
+    bool create_image(uint32_t width, uint32_t height, VkFormat format, bool depth, Image* out);
+    void destroy_image(Image* image);
+    void destroy_targets() {
+        destroy_image(&color_);
+        destroy_image(&depth_);
+    }
+    void destroy();
+    // One-shot host work on the host's own command buffer, submitted and waited on.
+    bool begin_commands();
+    bool submit_commands();
+    void transition(Image& image, VkImageLayout next);
+    bool create_buffer(VkDeviceSize size, VkBuffer* buffer, VkDeviceMemory* memory, void** mapped);
+    bool read_image(Image& image, VkImageAspectFlags aspect, uint32_t texel_bytes, std::vector<unsigned char>* bytes);
+    uint32_t memory_type(uint32_t bits, VkMemoryPropertyFlags flags) const;
+
+    VkInstance instance_ = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    VkPhysicalDevice physical_device_ = VK_NULL_HANDLE;
+    VkPhysicalDeviceProperties properties_ = {};
+    VkPhysicalDeviceMemoryProperties memory_properties_ = {};
+    VkDevice device_ = VK_NULL_HANDLE;
+    uint32_t queue_family_ = 0;
+    VkQueue queue_ = VK_NULL_HANDLE;
+    VkCommandPool pool_ = VK_NULL_HANDLE;
+    VkCommandBuffer commands_ = VK_NULL_HANDLE;
+    VkFence fence_ = VK_NULL_HANDLE;
+    Image color_, depth_;
+    ColorFormat color_format_ = ColorFormat::RGBA8;
+    DepthFormat depth_format_ = DepthFormat::Depth32F;
+    opal_vulkan_frame_targets targets_ = {};
+    bool frame_open_ = false;
+
+    mutable std::mutex mutex_;
+    uint32_t message_count_ = 0;
+    std::string messages_;
+};
+
+bool VulkanHost::initialize() {
+    uint32_t layer_count = 0;
+    HOST_CHECK(vkEnumerateInstanceLayerProperties(&layer_count, nullptr));
+    std::vector<VkLayerProperties> layers(layer_count);
+    HOST_CHECK(vkEnumerateInstanceLayerProperties(&layer_count, layers.data()));
+    bool has_validation = false;
+    for (const VkLayerProperties& layer : layers)
+        if (std::strcmp(layer.layerName, "VK_LAYER_KHRONOS_validation") == 0) has_validation = true;
+    if (!has_validation)
+        return fail("VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers); the Vulkan host "
+                    "refuses to run without it because tests must see every validation message");
+
+    // Warnings and errors of every type are counted: validation (spec violations), general
+    // (loader and layer problems) and performance (the default layer settings emit none of
+    // these as spam). Info and verbose messages are not problems and are ignored.
+    VkDebugUtilsMessengerCreateInfoEXT messenger_info = {VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    messenger_info.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messenger_info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                 VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messenger_info.pfnUserCallback = &VulkanHost::on_message;
+    messenger_info.pUserData = this;
+
+    VkApplicationInfo app = {VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "opal-vulkan-host";
+    app.apiVersion = VK_API_VERSION_1_3;
+    const char* layer_names[] = {"VK_LAYER_KHRONOS_validation"};
+    const char* extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+    VkInstanceCreateInfo instance_info = {VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    instance_info.pNext = &messenger_info;  // also catches messages of vkCreateInstance itself
+    instance_info.pApplicationInfo = &app;
+    instance_info.enabledLayerCount = 1;
+    instance_info.ppEnabledLayerNames = layer_names;
+    instance_info.enabledExtensionCount = 1;
+    instance_info.ppEnabledExtensionNames = extensions;
+    HOST_CHECK(vkCreateInstance(&instance_info, nullptr, &instance_));
+    auto create_messenger = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+    if (!create_messenger) return fail("vkCreateDebugUtilsMessengerEXT is missing");
+    HOST_CHECK(create_messenger(instance_, &messenger_info, nullptr, &messenger_));
+
+    if (!pick_physical_device()) return false;
+    vkGetPhysicalDeviceMemoryProperties(physical_device_, &memory_properties_);
+
+    const float priority = 1.0f;
+    VkDeviceQueueCreateInfo queue_info = {VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    queue_info.queueFamilyIndex = queue_family_;
+    queue_info.queueCount = 1;
+    queue_info.pQueuePriorities = &priority;
+    VkPhysicalDeviceVulkan13Features features13 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    features13.dynamicRendering = VK_TRUE;
+    const char* device_extensions[] = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
+    VkDeviceCreateInfo device_info = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    device_info.pNext = &features13;
+    device_info.queueCreateInfoCount = 1;
+    device_info.pQueueCreateInfos = &queue_info;
+    device_info.enabledExtensionCount = 1;
+    device_info.ppEnabledExtensionNames = device_extensions;
+    HOST_CHECK(vkCreateDevice(physical_device_, &device_info, nullptr, &device_));
+    vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+
+    VkCommandPoolCreateInfo pool_info = {VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pool_info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    pool_info.queueFamilyIndex = queue_family_;
+    HOST_CHECK(vkCreateCommandPool(device_, &pool_info, nullptr, &pool_));
+    VkCommandBufferAllocateInfo allocate_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    allocate_info.commandPool = pool_;
+    allocate_info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    allocate_info.commandBufferCount = 1;
+    HOST_CHECK(vkAllocateCommandBuffers(device_, &allocate_info, &commands_));
+    VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    HOST_CHECK(vkCreateFence(device_, &fence_info, nullptr, &fence_));
+    return true;
+}
+
+bool VulkanHost::pick_physical_device() {
+    uint32_t count = 0;
+    HOST_CHECK(vkEnumeratePhysicalDevices(instance_, &count, nullptr));
+    std::vector<VkPhysicalDevice> devices(count);
+    HOST_CHECK(vkEnumeratePhysicalDevices(instance_, &count, devices.data()));
+    const char* wanted = std::getenv("OPAL_VULKAN_DEVICE");
+    const bool want_cpu = wanted && std::strcmp(wanted, "cpu") == 0;
+    const bool want_gpu = wanted && std::strcmp(wanted, "gpu") == 0;
+    if (wanted && !want_cpu && !want_gpu) return fail(std::string("OPAL_VULKAN_DEVICE is \"") + wanted + "\"; use cpu or gpu");
+    int best_score = -1;
+    std::string rejected;
+    for (VkPhysicalDevice candidate : devices) {
+        VkPhysicalDeviceProperties properties;
+        vkGetPhysicalDeviceProperties(candidate, &properties);
+        const bool cpu = properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+        if ((want_cpu && !cpu) || (want_gpu && cpu)) continue;
+        VkPhysicalDeviceVulkan13Features features13 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+        VkPhysicalDeviceFeatures2 features = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+        features.pNext = &features13;
+        vkGetPhysicalDeviceFeatures2(candidate, &features);
+        uint32_t extension_count = 0;
+        vkEnumerateDeviceExtensionProperties(candidate, nullptr, &extension_count, nullptr);
+        std::vector<VkExtensionProperties> extensions(extension_count);
+        vkEnumerateDeviceExtensionProperties(candidate, nullptr, &extension_count, extensions.data());
+        bool push_descriptor = false;
+        for (const VkExtensionProperties& extension : extensions)
+            if (std::strcmp(extension.extensionName, VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME) == 0) push_descriptor = true;
+        uint32_t family_count = 0;
+        vkGetPhysicalDeviceQueueFamilyProperties(candidate, &family_count, nullptr);
+        std::vector<VkQueueFamilyProperties> families(family_count);
+        vkGetPhysicalDeviceQueueFamilyProperties(candidate, &family_count, families.data());
+        uint32_t family = UINT32_MAX;
+        for (uint32_t i = 0; i < family_count && family == UINT32_MAX; ++i)
+            if ((families[i].queueFlags & (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) ==
+                (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT))
+                family = i;
+        if (properties.apiVersion < VK_API_VERSION_1_3 || !features13.dynamicRendering || !push_descriptor ||
+            family == UINT32_MAX) {
+            rejected += std::string(" ") + properties.deviceName + " (needs 1.3, dynamicRendering, push descriptors, a "
+                                                                    "graphics+compute queue);";
+            continue;
+        }
+        const int score = properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU     ? 4
+                          : properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU ? 3
+                          : properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU    ? 2
+                                                                                            : 1;
+        if (score > best_score) {
+            best_score = score;
+            physical_device_ = candidate;
+            properties_ = properties;
+            queue_family_ = family;
+        }
+    }
+    if (!physical_device_)
+        return fail("no usable Vulkan device" + std::string(wanted ? " of the kind OPAL_VULKAN_DEVICE asks for" : "") +
+                    ":" + (rejected.empty() ? std::string(" none found") : rejected));
+    return true;
+}
+
+uint32_t VulkanHost::memory_type(uint32_t bits, VkMemoryPropertyFlags flags) const {
+    for (uint32_t i = 0; i < memory_properties_.memoryTypeCount; ++i)
+        if ((bits & (1u << i)) && (memory_properties_.memoryTypes[i].propertyFlags & flags) == flags) return i;
+    return UINT32_MAX;
+}
+
+bool VulkanHost::create_image(uint32_t width, uint32_t height, VkFormat format, bool depth, Image* out) {
+    out->format = format;
+    out->layout = VK_IMAGE_LAYOUT_UNDEFINED;
+    out->aspects = !depth ? VK_IMAGE_ASPECT_COLOR_BIT
+                   : format == VK_FORMAT_D32_SFLOAT ? VK_IMAGE_ASPECT_DEPTH_BIT
+                                                    : VK_IMAGE_ASPECT_DEPTH_BIT | VK_IMAGE_ASPECT_STENCIL_BIT;
+    VkImageCreateInfo info = {VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    info.imageType = VK_IMAGE_TYPE_2D;
+    info.format = format;
+    info.extent = {width, height, 1};
+    info.mipLevels = 1;
+    info.arrayLayers = 1;
+    info.samples = VK_SAMPLE_COUNT_1_BIT;
+    info.tiling = VK_IMAGE_TILING_OPTIMAL;
+    info.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                 (depth ? VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
+    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    HOST_CHECK(vkCreateImage(device_, &info, nullptr, &out->image));
+    VkMemoryRequirements requirements;
+    vkGetImageMemoryRequirements(device_, out->image, &requirements);
+    uint32_t type = memory_type(requirements.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    if (type == UINT32_MAX) type = memory_type(requirements.memoryTypeBits, 0);
+    VkMemoryAllocateInfo allocate = {VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, nullptr, requirements.size, type};
+    HOST_CHECK(vkAllocateMemory(device_, &allocate, nullptr, &out->memory));
+    HOST_CHECK(vkBindImageMemory(device_, out->image, out->memory, 0));
+    // The view shows the depth aspect only: Opal attaches and samples it, and Vulkan samples
+    // one aspect of a depth/stencil image at a time.
+    VkImageViewCreateInfo view = {VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    view.image = out->image;
+    view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    view.format = format;
+    view.subresourceRange = {depth ? VkImageAspectFlags(VK_IMAGE_ASPECT_DEPTH_BIT) : VkImageAspectFlags(VK_IMAGE_ASPECT_COLOR_BIT),
+                             0, 1, 0, 1};
+    HOST_CHECK(vkCreateImageView(device_, &view, nullptr, &out->view));
+    return true;
+}
+
+void VulkanHost::destroy_image(Image* image) {
+    if (image->view) vkDestroyImageView(device_, image->view, nullptr);
+    if (image->image) vkDestroyImage(device_, image->image, nullptr);
+    if (image->memory) vkFreeMemory(device_, image->memory, nullptr);
+    *image = Image{};
+}
+
+void VulkanHost::destroy() {
+    if (device_) {
+        vkDeviceWaitIdle(device_);
+        destroy_targets();
+        if (fence_) vkDestroyFence(device_, fence_, nullptr);
+        if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
+        vkDestroyDevice(device_, nullptr);
+        device_ = VK_NULL_HANDLE;
+    }
+    if (messenger_) {
+        auto destroy_messenger = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+        if (destroy_messenger) destroy_messenger(instance_, messenger_, nullptr);
+        messenger_ = VK_NULL_HANDLE;
+    }
+    if (instance_) vkDestroyInstance(instance_, nullptr);
+    instance_ = VK_NULL_HANDLE;
+}
+
+bool VulkanHost::create_targets(uint32_t width, uint32_t height, ColorFormat color, DepthFormat depth) {
+    if (frame_open_) return fail("create_targets during a frame");
+    if (width == 0 || height == 0) return fail("create_targets: zero size");
+    vkDeviceWaitIdle(device_);
+    destroy_targets();
+    const VkFormat color_format = color == ColorFormat::RGBA8     ? VK_FORMAT_R8G8B8A8_UNORM
+                                  : color == ColorFormat::RGBA16F ? VK_FORMAT_R16G16B16A16_SFLOAT
+                                                                  : VK_FORMAT_R32G32B32A32_SFLOAT;
+    const VkFormat depth_format = depth == DepthFormat::Depth32F ? VK_FORMAT_D32_SFLOAT : VK_FORMAT_D24_UNORM_S8_UINT;
+    if (!create_image(width, height, color_format, false, &color_) || !create_image(width, height, depth_format, true, &depth_))
+        return false;
+    width_ = width;
+    height_ = height;
+    color_format_ = color;
+    depth_format_ = depth;
+    const float black[4] = {0, 0, 0, 0};
+    return clear_targets(black, 1.0f);
+}
+
+bool VulkanHost::begin_commands() {
+    HOST_CHECK(vkResetCommandBuffer(commands_, 0));
+    VkCommandBufferBeginInfo begin = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    HOST_CHECK(vkBeginCommandBuffer(commands_, &begin));
+    return true;
+}
+
+bool VulkanHost::submit_commands() {
+    HOST_CHECK(vkEndCommandBuffer(commands_));
+    VkSubmitInfo submit = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    submit.commandBufferCount = 1;
+    submit.pCommandBuffers = &commands_;
+    HOST_CHECK(vkQueueSubmit(queue_, 1, &submit, fence_));
+    HOST_CHECK(vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX));
+    HOST_CHECK(vkResetFences(device_, 1, &fence_));
+    return true;
+}
+
+void VulkanHost::transition(Image& image, VkImageLayout next) {
+    VkImageMemoryBarrier barrier = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+    barrier.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
+    barrier.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+    barrier.oldLayout = image.layout;
+    barrier.newLayout = next;
+    barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    barrier.image = image.image;
+    barrier.subresourceRange = {image.aspects, 0, 1, 0, 1};
+    vkCmdPipelineBarrier(commands_, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr,
+                         0, nullptr, 1, &barrier);
+    image.layout = next;
+}
+
+bool VulkanHost::clear_targets(const float color[4], float depth) {
+    if (frame_open_ || !color_.image) return fail("clear_targets needs targets and no open frame");
+    if (!begin_commands()) return false;
+    transition(color_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    transition(depth_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    VkClearColorValue clear_color;
+    std::memcpy(clear_color.float32, color, sizeof(clear_color.float32));
+    VkImageSubresourceRange color_range = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vkCmdClearColorImage(commands_, color_.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &clear_color, 1, &color_range);
+    VkClearDepthStencilValue clear_depth = {depth, 0};
+    VkImageSubresourceRange depth_range = {depth_.aspects, 0, 1, 0, 1};
+    vkCmdClearDepthStencilImage(commands_, depth_.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &clear_depth, 1, &depth_range);
+    // Where an engine keeps its targets between passes.
+    transition(color_, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+    transition(depth_, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
+    return submit_commands();
+}
+
+bool VulkanHost::create_buffer(VkDeviceSize size, VkBuffer* buffer, VkDeviceMemory* memory, void** mapped) {
+    VkBufferCreateInfo info = {VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = size;
+    info.usage = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    HOST_CHECK(vkCreateBuffer(device_, &info, nullptr, buffer));
+    VkMemoryRequirements requirements;
+    vkGetBufferMemoryRequirements(device_, *buffer, &requirements);
+    const uint32_t type = memory_type(requirements.memoryTypeBits,
+                                      VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    if (type == UINT32_MAX) return fail("no host-visible coherent memory for a staging buffer");
+    VkMemoryAllocateInfo allocate = {VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, nullptr, requirements.size, type};
+    HOST_CHECK(vkAllocateMemory(device_, &allocate, nullptr, memory));
+    HOST_CHECK(vkBindBufferMemory(device_, *buffer, *memory, 0));
+    HOST_CHECK(vkMapMemory(device_, *memory, 0, VK_WHOLE_SIZE, 0, mapped));
+    return true;
+}
+
+bool VulkanHost::write_depth(const std::vector<float>& depth) {
+    if (frame_open_ || !depth_.image) return fail("write_depth needs targets and no open frame");
+    if (depth.size() != size_t(width_) * height_) return fail("write_depth: wrong number of values");
+    VkBuffer buffer;
+    VkDeviceMemory memory;
+    void* mapped;
+    if (!create_buffer(VkDeviceSize(depth.size()) * 4, &buffer, &memory, &mapped)) return false;
+    auto* words = static_cast<uint32_t*>(mapped);
+    for (size_t i = 0; i < depth.size(); ++i) {
+        if (depth_format_ == DepthFormat::Depth32F) {
+            std::memcpy(&words[i], &depth[i], 4);
+        } else {
+            // The depth aspect of D24_UNORM_S8_UINT copies as 24-bit unorm in the low bits of 32.
+            const float clamped = depth[i] < 0 ? 0 : depth[i] > 1 ? 1 : depth[i];
+            words[i] = uint32_t(std::lround(double(clamped) * 16777215.0));
+        }
+    }
+    bool ok = begin_commands();
+    if (ok) {
+        transition(depth_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+        VkBufferImageCopy region = {};
+        region.imageSubresource = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, 1};
+        region.imageExtent = {width_, height_, 1};
+        vkCmdCopyBufferToImage(commands_, buffer, depth_.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+        transition(depth_, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
+        ok = submit_commands();
+    }
+    vkDestroyBuffer(device_, buffer, nullptr);
+    vkFreeMemory(device_, memory, nullptr);
+    return ok;
+}
+
+const void* VulkanHost::begin_frame() {
+    if (frame_open_ || !color_.image) {
+        fail("begin_frame needs targets and no open frame");
+        return nullptr;
+    }
+    if (!begin_commands()) return nullptr;
+    frame_open_ = true;
+    targets_ = {};
+    targets_.header.type = OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS;
+    targets_.header.size = sizeof(targets_);
+    targets_.command_buffer = commands_;
+    auto describe = [&](const Image& image, VkImageLayout after) {
+        opal_vulkan_image out = {};
+        out.image = image.image;
+        out.view = image.view;
+        out.format = image.format;
+        out.layout_before = image.layout;
+        out.layout_after = after;
+        out.width = width_;
+        out.height = height_;
+        return out;
+    };
+    // The host reads both targets back next, so it asks for transfer-source layouts.
+    targets_.color = describe(color_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    targets_.depth = describe(depth_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    return &targets_;
+}
+
+bool VulkanHost::end_frame() {
+    if (!frame_open_) return fail("end_frame without begin_frame");
+    frame_open_ = false;
+    if (!submit_commands()) return false;
+    color_.layout = targets_.color.layout_after;
+    depth_.layout = targets_.depth.layout_after;
+    return true;
+}
+
+bool VulkanHost::read_image(Image& image, VkImageAspectFlags aspect, uint32_t texel_bytes,
+                            std::vector<unsigned char>* bytes) {
+    if (frame_open_ || !image.image) return fail("read-back needs targets and no open frame");
+    const VkDeviceSize size = VkDeviceSize(width_) * height_ * texel_bytes;
+    VkBuffer buffer;
+    VkDeviceMemory memory;
+    void* mapped;
+    if (!create_buffer(size, &buffer, &memory, &mapped)) return false;
+    bool ok = begin_commands();
+    if (ok) {
+        const VkImageLayout previous = image.layout;
+        transition(image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+        VkBufferImageCopy region = {};
+        region.imageSubresource = {aspect, 0, 0, 1};
+        region.imageExtent = {width_, height_, 1};
+        vkCmdCopyImageToBuffer(commands_, image.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer, 1, &region);
+        if (previous != VK_IMAGE_LAYOUT_UNDEFINED) transition(image, previous);
+        ok = submit_commands();
+    }
+    if (ok) bytes->assign(static_cast<unsigned char*>(mapped), static_cast<unsigned char*>(mapped) + size);
+    vkDestroyBuffer(device_, buffer, nullptr);
+    vkFreeMemory(device_, memory, nullptr);
+    return ok;
+}
+
+bool VulkanHost::read_color(std::vector<float>* rgba) {
+    const uint32_t texel = color_format_ == ColorFormat::RGBA8 ? 4 : color_format_ == ColorFormat::RGBA16F ? 8 : 16;
+    std::vector<unsigned char> bytes;
+    if (!read_image(color_, VK_IMAGE_ASPECT_COLOR_BIT, texel, &bytes)) return false;
+    const size_t values = size_t(width_) * height_ * 4;
+    rgba->resize(values);
+    for (size_t i = 0; i < values; ++i) {
+        if (color_format_ == ColorFormat::RGBA8) {
+            (*rgba)[i] = float(bytes[i]) / 255.0f;
+        } else if (color_format_ == ColorFormat::RGBA16F) {
+            uint16_t half;
+            std::memcpy(&half, &bytes[2 * i], 2);
+            (*rgba)[i] = half_to_float(half);
+        } else {
+            std::memcpy(&(*rgba)[i], &bytes[4 * i], 4);
+        }
+    }
+    return true;
+}
+
+bool VulkanHost::read_depth(std::vector<float>* depth) {
+    std::vector<unsigned char> bytes;
+    if (!read_image(depth_, VK_IMAGE_ASPECT_DEPTH_BIT, 4, &bytes)) return false;
+    const size_t count = size_t(width_) * height_;
+    depth->resize(count);
+    for (size_t i = 0; i < count; ++i) {
+        uint32_t word;
+        std::memcpy(&word, &bytes[4 * i], 4);
+        if (depth_format_ == DepthFormat::Depth32F) std::memcpy(&(*depth)[i], &word, 4);
+        else (*depth)[i] = float(word & 0xFFFFFFu) / 16777215.0f;  // the top byte is undefined
+    }
+    return true;
+}
+
+}  // namespace
+
+bool vulkan_host_backend_desc(Host& host, opal_vulkan_backend_desc* desc) {
+    auto* vulkan = dynamic_cast<VulkanHost*>(&host);
+    if (!vulkan) return false;
+    *desc = {};
+    desc->header.type = OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC;
+    desc->header.size = sizeof(*desc);
+    vulkan->fill_backend_desc(desc);
+    return true;
+}
+
+std::unique_ptr<Host> create_vulkan_host(std::string* error) {
+    auto host = std::make_unique<VulkanHost>();
+    if (!host->initialize()) {
+        if (error) *error = "Vulkan host: " + host->error();
+        return nullptr;
+    }
+    return host;
+}
+
+}  // namespace opal::hosts
