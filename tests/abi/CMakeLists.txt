@@ -1,0 +1,79 @@
+# ABI and packaging tests:
+#   exported_symbols     libopal exports exactly the OPAL_API functions, links no GL/Vulkan, SONAME
+#   headers_c99          every public header compiles alone and together as C99, -Werror
+#   headers_cxx17        the same as C++17
+#   packaging_consumer   cmake --install into a temporary prefix, then examples/consumer built out
+#                        of tree with find_package(Opal) and with pkg-config, both run
+
+find_program(OPAL_NM NAMES ${CMAKE_NM} nm REQUIRED)
+find_program(OPAL_READELF NAMES ${CMAKE_READELF} readelf REQUIRED)
+find_program(OPAL_PKG_CONFIG NAMES pkg-config pkgconf)
+
+set(OPAL_ABI_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_test(NAME exported_symbols
+         COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_exports.py
+                 --library $<TARGET_FILE:opal>
+                 --include-dir ${PROJECT_SOURCE_DIR}/include
+                 --soname $<TARGET_SONAME_FILE_NAME:opal>
+                 --nm ${OPAL_NM} --readelf ${OPAL_READELF}
+                 --version-script ${PROJECT_SOURCE_DIR}/cmake/opal.map)
+set_tests_properties(exported_symbols PROPERTIES LABELS "abi" TIMEOUT 60)
+
+# The headers are checked with the project's compilers and, when installed, with the other of
+# GCC/Clang as well: consumers use both.
+set(opal_header_c_compilers --compiler ${CMAKE_C_COMPILER})
+set(opal_header_cxx_compilers --compiler ${CMAKE_CXX_COMPILER})
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    find_program(OPAL_ALT_CC clang)
+    find_program(OPAL_ALT_CXX clang++)
+else()
+    find_program(OPAL_ALT_CC gcc)
+    find_program(OPAL_ALT_CXX g++)
+endif()
+if(OPAL_ALT_CC)
+    list(APPEND opal_header_c_compilers --compiler ${OPAL_ALT_CC})
+endif()
+if(OPAL_ALT_CXX)
+    list(APPEND opal_header_cxx_compilers --compiler ${OPAL_ALT_CXX})
+endif()
+
+add_test(NAME headers_c99
+         COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_headers.py --lang c ${opal_header_c_compilers}
+                 --include-dir ${PROJECT_SOURCE_DIR}/include -I ${OPAL_VULKAN_INCLUDE_DIR}
+                 --work-dir ${CMAKE_CURRENT_BINARY_DIR}/headers_c99)
+add_test(NAME headers_cxx17
+         COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_headers.py --lang c++ ${opal_header_cxx_compilers}
+                 --include-dir ${PROJECT_SOURCE_DIR}/include -I ${OPAL_VULKAN_INCLUDE_DIR}
+                 --work-dir ${CMAKE_CURRENT_BINARY_DIR}/headers_cxx17)
+set_tests_properties(headers_c99 headers_cxx17 PROPERTIES LABELS "abi" TIMEOUT 120)
+
+if(OPAL_PKG_CONFIG)
+    set(opal_packaging_args
+        --build-dir ${PROJECT_BINARY_DIR}
+        --source-dir ${PROJECT_SOURCE_DIR}
+        --work-dir ${CMAKE_CURRENT_BINARY_DIR}/packaging_consumer
+        --libdir ${CMAKE_INSTALL_LIBDIR}
+        --version ${PROJECT_VERSION}
+        --soname $<TARGET_SONAME_FILE_NAME:opal>
+        --generator ${CMAKE_GENERATOR}
+        --c-compiler ${CMAKE_C_COMPILER}
+        --cmake ${CMAKE_COMMAND})
+    if(CMAKE_MAKE_PROGRAM)
+        list(APPEND opal_packaging_args --make-program ${CMAKE_MAKE_PROGRAM})
+    endif()
+    get_property(opal_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
+    if(opal_multi_config)
+        list(APPEND opal_packaging_args --config $<CONFIG>)
+    endif()
+    add_test(NAME packaging_consumer
+             COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/packaging_consumer.py ${opal_packaging_args})
+    set_tests_properties(packaging_consumer PROPERTIES LABELS "abi;packaging" TIMEOUT 300)
+    if(OPAL_SANITIZE)
+        # The consumer is not instrumented; the ASan runtime arrives through libopal's NEEDED.
+        set_tests_properties(packaging_consumer PROPERTIES
+            ENVIRONMENT "ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0")
+    endif()
+else()
+    message(WARNING "pkg-config not found: the packaging_consumer test is not available")
+endif()

@@ -1,0 +1,118 @@
+#!/usr/bin/env python3
+"""exported_symbols: libopal exports exactly the C ABI and links no graphics library.
+
+usage: check_exports.py --library libopal.so --include-dir include --soname libopal.so.0
+                        [--nm nm] [--readelf readelf] [--version-script cmake/opal.map]
+
+Fails when
+  - the dynamic symbol table defines no symbol, or one that does not start with opal_
+    (version-node symbols that a named node in the version script creates are ignored);
+  - an exported opal_ symbol is not a function, or is not declared OPAL_API in a public header;
+  - a function declared OPAL_API in include/opal/*.h is not exported;
+  - NEEDED names libGL, libGLX, libEGL, libOpenGL, libOSMesa or libvulkan (Opal loads them
+    through the host's get_proc_address / vkGetInstanceProcAddr);
+  - the SONAME is not the expected one.
+"""
+import argparse
+import glob
+import os
+import re
+import subprocess
+import sys
+
+FORBIDDEN_NEEDED = re.compile(r"^lib(GL|GLX|EGL|OpenGL|OSMesa|vulkan)\.so")
+FUNCTION_TYPES = {"T", "W", "i"}  # text, weak (functions), GNU indirect function
+
+
+def run(cmd):
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
+    if proc.returncode != 0:
+        sys.exit("%s failed (%d):\n%s" % (" ".join(cmd), proc.returncode, proc.stderr))
+    return proc.stdout
+
+
+def declared_functions(include_dir):
+    names = set()
+    headers = sorted(glob.glob(os.path.join(include_dir, "opal", "*.h")))
+    if not headers:
+        sys.exit("no public headers in %s" % os.path.join(include_dir, "opal"))
+    for header in headers:
+        with open(header, encoding="utf-8") as f:
+            text = f.read()
+        text = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
+        text = re.sub(r"//[^\n]*", " ", text)
+        text = re.sub(r"^\s*#\s*define[^\n]*(\\\n[^\n]*)*", " ", text, flags=re.M)
+        for match in re.finditer(r"\bOPAL_API\b([^;{}()]*?)\b([A-Za-z_][A-Za-z0-9_]*)\s*\(", text):
+            names.add(match.group(2))
+    return names
+
+
+def version_nodes(version_script):
+    if not version_script:
+        return set()
+    with open(version_script, encoding="utf-8") as f:
+        text = re.sub(r"/\*.*?\*/", " ", f.read(), flags=re.S)
+    return set(re.findall(r"([A-Za-z_][A-Za-z0-9_.]*)\s*\{", text))
+
+
+def main(argv):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--library", required=True)
+    ap.add_argument("--include-dir", required=True)
+    ap.add_argument("--soname", required=True)
+    ap.add_argument("--nm", default="nm")
+    ap.add_argument("--readelf", default="readelf")
+    ap.add_argument("--version-script")
+    args = ap.parse_args(argv)
+
+    problems = []
+    nodes = version_nodes(args.version_script)
+    exported = {}
+    for line in run([args.nm, "-D", "--defined-only", args.library]).splitlines():
+        fields = line.split()
+        if len(fields) < 2:
+            continue
+        kind, name = fields[-2], fields[-1].split("@")[0]
+        if kind == "A" and name in nodes:
+            continue
+        exported[name] = kind
+    if not exported:
+        problems.append("the library exports no symbols at all")
+    for name, kind in sorted(exported.items()):
+        if not name.startswith("opal_"):
+            problems.append("exports %s (%s), which is not part of the C ABI" % (name, kind))
+        elif kind not in FUNCTION_TYPES:
+            problems.append("exports %s as a non-function symbol (%s)" % (name, kind))
+
+    declared = declared_functions(args.include_dir)
+    if not declared:
+        problems.append("no OPAL_API functions found in the headers")
+    for name in sorted(declared - set(exported)):
+        problems.append("%s is declared OPAL_API in the headers but not exported" % name)
+    for name in sorted(n for n in exported if n.startswith("opal_") and n not in declared):
+        problems.append("%s is exported but not declared in any public header" % name)
+
+    needed, sonames = [], []
+    for line in run([args.readelf, "-d", "-W", args.library]).splitlines():
+        m = re.search(r"\((NEEDED|SONAME)\)\s+[^\[]*\[([^\]]+)\]", line)
+        if m:
+            (needed if m.group(1) == "NEEDED" else sonames).append(m.group(2))
+    for lib in needed:
+        if FORBIDDEN_NEEDED.match(lib):
+            problems.append("links %s: GL and Vulkan must be loaded through the host's loader" % lib)
+    if sonames != [args.soname]:
+        problems.append("SONAME is %s, expected %s" % (sonames or "missing", args.soname))
+
+    print("exported (%d): %s" % (len(exported), " ".join(sorted(exported))))
+    print("NEEDED: %s" % " ".join(needed))
+    print("SONAME: %s" % " ".join(sonames))
+    if problems:
+        for p in problems:
+            print("FAIL: " + p)
+        return 1
+    print("OK: %d functions exported, all declared in the headers" % len(exported))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
