@@ -1,0 +1,470 @@
+// GlCommandList: RHI commands executed immediately on the host's context.
+//
+// Opal never relies on state it did not set: a render pass sets every listed state that could
+// change its result (scissor, stencil, discard, polygon mode, clip control, ...), because with
+// skip_state_restore the host's state is whatever the host left.
+#include "backends/gl/gl_device.h"
+
+#include <cstdarg>
+#include <cstdio>
+
+namespace opal::backends::gl {
+namespace {
+
+constexpr GLuint kPushConstantBinding = 15;  // src/shaders/opal_bindings.glsl
+constexpr uint32_t kMaxUpdateBytes = 65536;
+constexpr uint32_t kMaxGroupCount = 65535;   // GL's guaranteed GL_MAX_COMPUTE_WORK_GROUP_COUNT
+
+GLenum blend_factor(rhi::BlendFactor factor) {
+    switch (factor) {
+        case rhi::BlendFactor::Zero: return GL_ZERO;
+        case rhi::BlendFactor::One: return GL_ONE;
+        case rhi::BlendFactor::SrcColor: return GL_SRC_COLOR;
+        case rhi::BlendFactor::OneMinusSrcColor: return GL_ONE_MINUS_SRC_COLOR;
+        case rhi::BlendFactor::DstColor: return GL_DST_COLOR;
+        case rhi::BlendFactor::OneMinusDstColor: return GL_ONE_MINUS_DST_COLOR;
+        case rhi::BlendFactor::SrcAlpha: return GL_SRC_ALPHA;
+        case rhi::BlendFactor::OneMinusSrcAlpha: return GL_ONE_MINUS_SRC_ALPHA;
+        case rhi::BlendFactor::DstAlpha: return GL_DST_ALPHA;
+        case rhi::BlendFactor::OneMinusDstAlpha: return GL_ONE_MINUS_DST_ALPHA;
+    }
+    return GL_ONE;
+}
+
+GLenum blend_equation(rhi::BlendOp op) {
+    switch (op) {
+        case rhi::BlendOp::Add: return GL_FUNC_ADD;
+        case rhi::BlendOp::Subtract: return GL_FUNC_SUBTRACT;
+        case rhi::BlendOp::ReverseSubtract: return GL_FUNC_REVERSE_SUBTRACT;
+        case rhi::BlendOp::Min: return GL_MIN;
+        case rhi::BlendOp::Max: return GL_MAX;
+    }
+    return GL_FUNC_ADD;
+}
+
+bool has_storage_bindings(const rhi::BindingLayout& layout) {
+    for (uint32_t i = 0; i < layout.slot_count; ++i)
+        if (layout.slots[i].type == rhi::BindingType::StorageBuffer || layout.slots[i].type == rhi::BindingType::StorageTexture)
+            return true;
+    return false;
+}
+
+const rhi::BindingSlot* find_slot(const rhi::BindingLayout& layout, uint32_t binding) {
+    for (uint32_t i = 0; i < layout.slot_count; ++i)
+        if (layout.slots[i].binding == binding) return &layout.slots[i];
+    return nullptr;
+}
+
+}  // namespace
+
+void GlCommandList::fail_command(Result result, opal_message_id id, const char* format, ...) {
+    char text[768];
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(text, sizeof(text), format, args);
+    va_end(args);
+    if (status_ == OPAL_OK)
+        status_ = core::fail(&device_.context(), result, id, "%s", text);
+    else
+        core::log(&device_.context(), OPAL_LOG_SEVERITY_ERROR, id, "%s", text);
+}
+
+void GlCommandList::record_gl_errors(const char* call) {
+    if (status_ == OPAL_OK)
+        status_ = device_.check_errors(call);
+    else
+        device_.log_errors(call);
+}
+
+void GlCommandList::reset() {
+    status_ = OPAL_OK;
+    in_pass_ = pass_valid_ = mirror_winding_ = depth_read_only_ = storage_writes_pending_ = false;
+    pass_color_count_ = 0;
+    pipeline_ = nullptr;
+    vertex_buffer_ = index_buffer_ = 0;
+    vertex_offset_ = index_offset_ = 0;
+    index_type_ = rhi::IndexType::Uint32;
+}
+
+void GlCommandList::transition(rhi::Texture& texture, rhi::TextureState next) {
+    (void)texture;
+    (void)next;
+    // Dispatches end with a full barrier. Storage writes from draws are the remaining hazard:
+    // GL orders everything else (render-target writes before sampling, uploads) implicitly.
+    if (storage_writes_pending_) {
+        device_.gl().MemoryBarrier(GL_ALL_BARRIER_BITS);
+        storage_writes_pending_ = false;
+        record_gl_errors("glMemoryBarrier (transition)");
+    }
+}
+
+void GlCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
+    const GlFunctions& gl = device_.gl();
+    if (in_pass_) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "begin_render_pass inside a render pass");
+        return;
+    }
+    in_pass_ = true;
+    pass_valid_ = false;
+    if (desc.color_count > rhi::kMaxColorTargets || (desc.color_count == 0 && !desc.depth.texture)) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "begin_render_pass: %u colour attachments%s; 1..%u colours or a depth attachment are needed",
+                     desc.color_count, desc.depth.texture ? "" : " and no depth", rhi::kMaxColorTargets);
+        return;
+    }
+    uint32_t width = 0, height = 0;
+    auto check_attachment = [&](const rhi::Texture* texture, bool depth, uint32_t index) {
+        if (!texture) {
+            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                         "begin_render_pass: colors[%u].texture is NULL", index);
+            return false;
+        }
+        const rhi::TextureDesc& t = texture->desc();
+        if (t.type != rhi::TextureType::Texture2D || rhi::is_depth_format(t.format) != depth) {
+            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                         "begin_render_pass: %s attachment %u is a %s texture of format %s", depth ? "depth" : "colour",
+                         index, t.type == rhi::TextureType::Texture2D ? "2D" : "non-2D", rhi::format_name(t.format));
+            return false;
+        }
+        if (width == 0) {
+            width = t.width;
+            height = t.height;
+        } else if (t.width != width || t.height != height) {
+            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+                         "begin_render_pass: attachments differ in size (%ux%u and %ux%u)", width, height, t.width, t.height);
+            return false;
+        }
+        return true;
+    };
+    for (uint32_t i = 0; i < desc.color_count; ++i)
+        if (!check_attachment(desc.colors[i].texture, false, i)) return;
+    if (desc.depth.texture && !check_attachment(desc.depth.texture, true, 0)) return;
+    if (static_cast<uint32_t>(desc.clip_depth) > OPAL_CLIP_DEPTH_ZERO_TO_ONE) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "begin_render_pass: clip_depth %u",
+                     static_cast<uint32_t>(desc.clip_depth));
+        return;
+    }
+
+    GLuint framebuffer = 0;
+    if (Result result = device_.framebuffer_for(desc, &framebuffer); result != OPAL_OK) {
+        if (status_ == OPAL_OK) status_ = result;
+        return;
+    }
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
+
+    // Listed states that would change what a pass produces, set to what the RHI means.
+    gl.Disablei(GL_SCISSOR_TEST, 0);
+    gl.Disable(GL_STENCIL_TEST);
+    gl.Disable(GL_RASTERIZER_DISCARD);
+    gl.Disable(GL_POLYGON_OFFSET_FILL);
+    gl.Disable(GL_PRIMITIVE_RESTART);
+    gl.Disable(GL_PRIMITIVE_RESTART_FIXED_INDEX);
+    gl.PolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+    gl.Enable(GL_FRAMEBUFFER_SRGB);  // sRGB targets encode on write, as on Vulkan
+    gl.ClipControl(GL_LOWER_LEFT,
+                   desc.clip_depth == OPAL_CLIP_DEPTH_ZERO_TO_ONE ? GL_ZERO_TO_ONE : GL_NEGATIVE_ONE_TO_ONE);
+    const rhi::Viewport& v = desc.viewport;
+    if (v.width == 0.0f)
+        gl.ViewportIndexedf(0, 0.0f, 0.0f, static_cast<GLfloat>(width), static_cast<GLfloat>(height));
+    else
+        gl.ViewportIndexedf(0, v.x, v.y, v.width, v.height);
+    gl.DepthRangeIndexed(0, v.min_depth, v.max_depth);
+
+    // Clears obey the colour and depth write masks, so they are opened first.
+    for (uint32_t i = 0; i < desc.color_count; ++i) {
+        if (desc.colors[i].load != rhi::LoadOp::Clear) continue;
+        gl.ColorMaski(i, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        gl.ClearNamedFramebufferfv(framebuffer, GL_COLOR, static_cast<GLint>(i), desc.colors[i].clear_color);
+    }
+    if (desc.depth.texture && desc.depth.load == rhi::LoadOp::Clear) {
+        gl.DepthMask(GL_TRUE);
+        gl.ClearNamedFramebufferfv(framebuffer, GL_DEPTH, 0, &desc.depth.clear_depth);
+    }
+    record_gl_errors("glClearNamedFramebufferfv (begin_render_pass)");
+    pass_valid_ = true;
+    pass_color_count_ = desc.color_count;
+    mirror_winding_ = desc.mirror_winding;
+    depth_read_only_ = desc.depth.read_only;
+    // A pipeline set before the pass keeps its meaning; the clears above changed masks.
+    if (pipeline_ && !pipeline_->is_compute()) apply_pipeline_state();
+}
+
+void GlCommandList::end_render_pass() {
+    if (!in_pass_) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "end_render_pass without begin_render_pass");
+        return;
+    }
+    in_pass_ = pass_valid_ = false;
+}
+
+void GlCommandList::apply_pipeline_state() {
+    const GlFunctions& gl = device_.gl();
+    const GlPipeline& p = *pipeline_;
+    gl.UseProgram(p.program());
+    gl.BindVertexArray(p.vertex_array());
+    for (uint32_t i = 0; i < p.color_count; ++i) {
+        const rhi::BlendState& blend = p.blend[i];
+        if (blend.enable)
+            gl.Enablei(GL_BLEND, i);
+        else
+            gl.Disablei(GL_BLEND, i);
+        gl.BlendFuncSeparatei(i, blend_factor(blend.src_color), blend_factor(blend.dst_color), blend_factor(blend.src_alpha),
+                              blend_factor(blend.dst_alpha));
+        gl.BlendEquationSeparatei(i, blend_equation(blend.color_op), blend_equation(blend.alpha_op));
+        gl.ColorMaski(i, (blend.write_mask & rhi::kColorR) != 0, (blend.write_mask & rhi::kColorG) != 0,
+                      (blend.write_mask & rhi::kColorB) != 0, (blend.write_mask & rhi::kColorA) != 0);
+    }
+    // GL writes depth only with the test enabled, as Vulkan does.
+    if (p.depth_test)
+        gl.Enable(GL_DEPTH_TEST);
+    else
+        gl.Disable(GL_DEPTH_TEST);
+    gl.DepthFunc(p.depth_func);
+    gl.DepthMask(p.depth_write && !depth_read_only_ ? GL_TRUE : GL_FALSE);
+    if (p.cull == rhi::CullMode::None) {
+        gl.Disable(GL_CULL_FACE);
+    } else {
+        gl.Enable(GL_CULL_FACE);
+        gl.CullFace(p.cull == rhi::CullMode::Back ? GL_BACK : GL_FRONT);
+    }
+    gl.FrontFace(mirror_winding_ ? GL_CW : GL_CCW);
+}
+
+void GlCommandList::set_pipeline(rhi::Pipeline& pipeline) {
+    pipeline_ = static_cast<GlPipeline*>(&pipeline);
+    if (pipeline_->is_compute()) {
+        device_.gl().UseProgram(pipeline_->program());
+    } else {
+        if (in_pass_ && pipeline_->color_count != pass_color_count_)
+            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+                         "set_pipeline: the pipeline writes %u colour targets, the render pass has %u",
+                         pipeline_->color_count, pass_color_count_);
+        apply_pipeline_state();
+    }
+    record_gl_errors("glUseProgram (set_pipeline)");
+}
+
+void GlCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
+    if (width > uint32_t(INT32_MAX) || height > uint32_t(INT32_MAX)) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "set_scissor: %ux%u is too large", width, height);
+        return;
+    }
+    const GlFunctions& gl = device_.gl();
+    gl.Enablei(GL_SCISSOR_TEST, 0);
+    gl.ScissorIndexed(0, x, y, static_cast<GLsizei>(width), static_cast<GLsizei>(height));
+    record_gl_errors("glScissorIndexed (set_scissor)");
+}
+
+bool GlCommandList::check_binding(uint32_t binding, rhi::BindingType type, const char* command) {
+    if (binding >= rhi::kMaxBindings) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: binding %u is outside 0..%u", command,
+                     binding, rhi::kMaxBindings - 1);
+        return false;
+    }
+    if (!pipeline_) return true;  // the layout is checked against the pipeline when one is set
+    const rhi::BindingSlot* slot = find_slot(pipeline_->bindings, binding);
+    if (!slot || slot->type != type) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "%s: binding %u is not declared with this type in the current pipeline's layout", command, binding);
+        return false;
+    }
+    return true;
+}
+
+void GlCommandList::bind_buffer_range(GLenum target, uint32_t binding, rhi::Buffer& buffer, uint64_t offset,
+                                      uint64_t size, const char* command) {
+    const uint64_t capacity = buffer.desc().size;
+    if (size == 0 && offset < capacity) size = capacity - offset;  // 0: the rest of the buffer
+    const GLint alignment = target == GL_UNIFORM_BUFFER ? device_.limits().uniform_offset_alignment
+                                                        : device_.limits().storage_offset_alignment;
+    if (offset > capacity || size == 0 || size > capacity - offset) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "%s: bytes [%llu, +%llu) lie outside the %llu-byte buffer", command, (unsigned long long)offset,
+                     (unsigned long long)size, (unsigned long long)capacity);
+        return;
+    }
+    if (alignment > 0 && offset % static_cast<uint64_t>(alignment) != 0) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "%s: offset %llu is not a multiple of this GL's %d-byte offset alignment", command,
+                     (unsigned long long)offset, alignment);
+        return;
+    }
+    device_.gl().BindBufferRange(target, binding, static_cast<GlBuffer&>(buffer).name(), static_cast<GLintptr>(offset),
+                                 static_cast<GLsizeiptr>(size));
+    record_gl_errors(command);
+}
+
+void GlCommandList::bind_uniform_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
+    if (!check_binding(binding, rhi::BindingType::UniformBuffer, "bind_uniform_buffer")) return;
+    bind_buffer_range(GL_UNIFORM_BUFFER, binding, buffer, offset, size, "glBindBufferRange (bind_uniform_buffer)");
+}
+
+void GlCommandList::bind_storage_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
+    if (!check_binding(binding, rhi::BindingType::StorageBuffer, "bind_storage_buffer")) return;
+    bind_buffer_range(GL_SHADER_STORAGE_BUFFER, binding, buffer, offset, size, "glBindBufferRange (bind_storage_buffer)");
+}
+
+void GlCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rhi::Sampler& sampler) {
+    if (!check_binding(binding, rhi::BindingType::SampledTexture, "bind_texture")) return;
+    const GlFunctions& gl = device_.gl();
+    gl.BindTextureUnit(binding, static_cast<GlTexture&>(texture).name());
+    gl.BindSampler(binding, static_cast<GlSampler&>(sampler).name());
+    record_gl_errors("glBindTextureUnit (bind_texture)");
+}
+
+void GlCommandList::bind_storage_texture(uint32_t binding, rhi::Texture& texture, uint32_t mip_level) {
+    if (!check_binding(binding, rhi::BindingType::StorageTexture, "bind_storage_texture")) return;
+    auto& gl_texture = static_cast<GlTexture&>(texture);
+    const rhi::TextureDesc& desc = texture.desc();
+    if (mip_level >= desc.mip_levels) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "bind_storage_texture: mip %u of a texture with %u levels", mip_level, desc.mip_levels);
+        return;
+    }
+    // The unit's format must be the shader's declared format for loads and stores to work.
+    const rhi::BindingSlot* slot = pipeline_ ? find_slot(pipeline_->bindings, binding) : nullptr;
+    const rhi::Format declared = slot ? slot->storage_format : desc.format;
+    if (gl_texture.format().image_format == 0 || declared != desc.format) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                     "bind_storage_texture: binding %u declares %s, the texture is %s", binding,
+                     rhi::format_name(declared), rhi::format_name(desc.format));
+        return;
+    }
+    const GLboolean layered = desc.type == rhi::TextureType::Texture2D ? GL_FALSE : GL_TRUE;
+    device_.gl().BindImageTexture(binding, gl_texture.name(), static_cast<GLint>(mip_level), layered, 0, GL_READ_WRITE,
+                                  gl_texture.format().image_format);
+    record_gl_errors("glBindImageTexture (bind_storage_texture)");
+}
+
+void GlCommandList::push_constants(const void* data, uint32_t size) {
+    if (!data || size == 0 || size > rhi::kMaxPushConstantBytes) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "push_constants: %u bytes from %p; 1..%u bytes of data are needed", size, data,
+                     rhi::kMaxPushConstantBytes);
+        return;
+    }
+    device_.gl().NamedBufferSubData(device_.push_constant_buffer(), 0, size, data);
+    record_gl_errors("glNamedBufferSubData (push_constants)");
+}
+
+void GlCommandList::bind_vertex_buffer(rhi::Buffer& buffer, uint64_t offset) {
+    if (offset >= buffer.desc().size) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "bind_vertex_buffer: offset %llu is past the %llu-byte buffer", (unsigned long long)offset,
+                     (unsigned long long)buffer.desc().size);
+        return;
+    }
+    // Applied to the pipeline's VAO at draw time, so binding before or after set_pipeline works.
+    vertex_buffer_ = static_cast<GlBuffer&>(buffer).name();
+    vertex_offset_ = offset;
+}
+
+void GlCommandList::bind_index_buffer(rhi::Buffer& buffer, uint64_t offset, rhi::IndexType type) {
+    const uint64_t index_size = type == rhi::IndexType::Uint16 ? 2 : 4;
+    if (uint32_t(type) > uint32_t(rhi::IndexType::Uint32) || offset >= buffer.desc().size || offset % index_size != 0) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "bind_index_buffer: offset %llu (index type %u) in a %llu-byte buffer", (unsigned long long)offset,
+                     uint32_t(type), (unsigned long long)buffer.desc().size);
+        return;
+    }
+    index_buffer_ = static_cast<GlBuffer&>(buffer).name();
+    index_offset_ = offset;
+    index_type_ = type;
+}
+
+bool GlCommandList::prepare_draw(const char* command) {
+    if (!in_pass_ || !pass_valid_) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "%s outside a valid render pass", command);
+        return false;
+    }
+    if (!pipeline_ || pipeline_->is_compute()) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "%s without a graphics pipeline", command);
+        return false;
+    }
+    const GlFunctions& gl = device_.gl();
+    if (pipeline_->has_vertex_input) {
+        if (!vertex_buffer_) {
+            fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                         "%s: the pipeline reads vertex attributes but no vertex buffer is bound", command);
+            return false;
+        }
+        gl.VertexArrayVertexBuffer(pipeline_->vertex_array(), 0, vertex_buffer_, static_cast<GLintptr>(vertex_offset_),
+                                   static_cast<GLsizei>(pipeline_->vertex_stride));
+    }
+    gl.BindBufferRange(GL_UNIFORM_BUFFER, kPushConstantBinding, device_.push_constant_buffer(), 0,
+                       rhi::kMaxPushConstantBytes);
+    return true;
+}
+
+void GlCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) {
+    if (!prepare_draw("draw")) return;
+    device_.gl().DrawArraysInstancedBaseInstance(pipeline_->topology, static_cast<GLint>(first_vertex),
+                                                 static_cast<GLsizei>(vertex_count), static_cast<GLsizei>(instance_count),
+                                                 first_instance);
+    if (has_storage_bindings(pipeline_->bindings)) storage_writes_pending_ = true;
+    record_gl_errors("glDrawArraysInstancedBaseInstance (draw)");
+}
+
+void GlCommandList::draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
+                                 int32_t vertex_offset, uint32_t first_instance) {
+    if (!prepare_draw("draw_indexed")) return;
+    if (!index_buffer_) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "draw_indexed without an index buffer");
+        return;
+    }
+    const GlFunctions& gl = device_.gl();
+    const bool wide = index_type_ == rhi::IndexType::Uint32;
+    gl.VertexArrayElementBuffer(pipeline_->vertex_array(), index_buffer_);
+    const uint64_t byte_offset = index_offset_ + uint64_t(first_index) * (wide ? 4u : 2u);
+    gl.DrawElementsInstancedBaseVertexBaseInstance(
+        pipeline_->topology, static_cast<GLsizei>(index_count), wide ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT,
+        reinterpret_cast<const void*>(static_cast<uintptr_t>(byte_offset)), static_cast<GLsizei>(instance_count),
+        vertex_offset, first_instance);
+    if (has_storage_bindings(pipeline_->bindings)) storage_writes_pending_ = true;
+    record_gl_errors("glDrawElementsInstancedBaseVertexBaseInstance (draw_indexed)");
+}
+
+void GlCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) {
+    if (in_pass_) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "dispatch inside a render pass");
+        return;
+    }
+    if (!pipeline_ || !pipeline_->is_compute()) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "dispatch without a compute pipeline");
+        return;
+    }
+    if (groups_x > kMaxGroupCount || groups_y > kMaxGroupCount || groups_z > kMaxGroupCount) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "dispatch: %u x %u x %u groups; each count must be at most %u", groups_x, groups_y, groups_z,
+                     kMaxGroupCount);
+        return;
+    }
+    const GlFunctions& gl = device_.gl();
+    gl.UseProgram(pipeline_->program());
+    gl.BindBufferRange(GL_UNIFORM_BUFFER, kPushConstantBinding, device_.push_constant_buffer(), 0,
+                       rhi::kMaxPushConstantBytes);
+    gl.DispatchCompute(groups_x, groups_y, groups_z);
+    // Whatever reads the results next (vertex fetch, sampling, readback, another dispatch)
+    // sees them: the RHI promises command lists insert the barriers between dispatches.
+    gl.MemoryBarrier(GL_ALL_BARRIER_BITS);
+    record_gl_errors("glDispatchCompute (dispatch)");
+}
+
+void GlCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint32_t size) {
+    if (in_pass_) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "update_buffer inside a render pass");
+        return;
+    }
+    const uint64_t capacity = buffer.desc().size;
+    if (!data || size == 0 || size % 4 != 0 || size > kMaxUpdateBytes || offset > capacity || size > capacity - offset) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "update_buffer: %u bytes at offset %llu of a %llu-byte buffer (size must be a multiple of 4, at "
+                     "most %u, inside the buffer)",
+                     size, (unsigned long long)offset, (unsigned long long)capacity, kMaxUpdateBytes);
+        return;
+    }
+    device_.gl().NamedBufferSubData(static_cast<GlBuffer&>(buffer).name(), static_cast<GLintptr>(offset), size, data);
+    record_gl_errors("glNamedBufferSubData (update_buffer)");
+}
+
+}  // namespace opal::backends::gl

@@ -1,0 +1,341 @@
+// Buffers, textures and samplers: creation with DSA, blocking transfers and accounting.
+#include "backends/gl/gl_device.h"
+
+#include <algorithm>
+#include <cstdint>
+
+namespace opal::backends::gl {
+namespace {
+
+uint32_t level_extent(uint32_t extent, uint32_t level) { return std::max(1u, extent >> level); }
+
+uint32_t max_mip_levels(uint32_t largest) {
+    uint32_t levels = 1;
+    while (largest > 1) {
+        largest >>= 1;
+        ++levels;
+    }
+    return levels;
+}
+
+uint32_t layer_count(const rhi::TextureDesc& desc) { return desc.type == rhi::TextureType::Cube ? 6u : 1u; }
+
+// Bytes one mip level takes as read_texture returns it (all slices of a 3D level; one face of
+// a cube level).
+uint64_t readback_level_bytes(const rhi::TextureDesc& desc, uint32_t level) {
+    uint64_t texels = uint64_t(level_extent(desc.width, level)) * level_extent(desc.height, level);
+    if (desc.type == rhi::TextureType::Texture3D) texels *= level_extent(desc.depth, level);
+    return texels * rhi::readback_texel_bytes(desc.format);
+}
+
+uint64_t storage_bytes(const rhi::TextureDesc& desc) {
+    uint64_t total = 0;
+    for (uint32_t level = 0; level < desc.mip_levels; ++level) {
+        uint64_t texels = uint64_t(level_extent(desc.width, level)) * level_extent(desc.height, level);
+        if (desc.type == rhi::TextureType::Texture3D) texels *= level_extent(desc.depth, level);
+        total += texels * layer_count(desc) * rhi::storage_texel_bytes(desc.format);
+    }
+    return total;
+}
+
+GLenum texture_target(rhi::TextureType type) {
+    switch (type) {
+        case rhi::TextureType::Texture3D: return GL_TEXTURE_3D;
+        case rhi::TextureType::Cube: return GL_TEXTURE_CUBE_MAP;
+        case rhi::TextureType::Texture2D: break;
+    }
+    return GL_TEXTURE_2D;
+}
+
+GLint wrap_mode(rhi::AddressMode mode) {
+    switch (mode) {
+        case rhi::AddressMode::Repeat: return GL_REPEAT;
+        case rhi::AddressMode::MirroredRepeat: return GL_MIRRORED_REPEAT;
+        case rhi::AddressMode::ClampToEdge: break;
+    }
+    return GL_CLAMP_TO_EDGE;
+}
+
+GLint min_filter(rhi::Filter min, rhi::Filter mip) {
+    if (min == rhi::Filter::Nearest) return mip == rhi::Filter::Nearest ? GL_NEAREST_MIPMAP_NEAREST : GL_NEAREST_MIPMAP_LINEAR;
+    return mip == rhi::Filter::Nearest ? GL_LINEAR_MIPMAP_NEAREST : GL_LINEAR_MIPMAP_LINEAR;
+}
+
+}  // namespace
+
+// ---- object lifetimes -------------------------------------------------------------------------
+
+GlBuffer::GlBuffer(GlDevice& device, const rhi::BufferDesc& desc, GLuint name)
+    : rhi::Buffer(desc), device_(device), name_(name) {
+    desc_.debug_name = nullptr;  // the caller's string is not kept
+    device_.account_buffer(desc_.size, true);
+}
+
+GlBuffer::~GlBuffer() {
+    device_.gl().DeleteBuffers(1, &name_);
+    device_.account_buffer(desc_.size, false);
+}
+
+GlTexture::GlTexture(GlDevice& device, const rhi::TextureDesc& desc, const GlFormat& format, GLuint name,
+                     bool host_target, uint64_t bytes)
+    : rhi::Texture(desc, host_target), device_(device), format_(format), name_(name), bytes_(bytes) {
+    desc_.debug_name = nullptr;
+    if (!host_target_) device_.account_texture(bytes_, true);
+}
+
+GlTexture::~GlTexture() {
+    // Framebuffers keep deleted textures alive and GL reuses names, so cached framebuffers that
+    // name this texture must go with it.
+    device_.forget_texture(name_);
+    if (host_target_) return;
+    device_.gl().DeleteTextures(1, &name_);
+    device_.account_texture(bytes_, false);
+}
+
+GLenum GlTexture::target() const { return texture_target(desc_.type); }
+
+GlSampler::GlSampler(GlDevice& device, const rhi::SamplerDesc& desc, GLuint name)
+    : rhi::Sampler(desc), device_(device), name_(name) {}
+
+GlSampler::~GlSampler() { device_.gl().DeleteSamplers(1, &name_); }
+
+// ---- creation ---------------------------------------------------------------------------------
+
+Result GlDevice::create_buffer(const rhi::BufferDesc& desc, const void* initial_data, Owned<rhi::Buffer>* out) {
+    if (!out)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                          "create_buffer: out must not be NULL");
+    *out = nullptr;
+    if (desc.size == 0)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                          "create_buffer: buffer '%s' has size 0", desc.debug_name ? desc.debug_name : "unnamed");
+    if (desc.size > uint64_t(PTRDIFF_MAX))
+        return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                          "create_buffer: %llu bytes exceed what GL can address", (unsigned long long)desc.size);
+    drain_host_errors();
+    GLuint name = 0;
+    gl_.CreateBuffers(1, &name);
+    // DYNAMIC_STORAGE allows glNamedBufferSubData (write_buffer, update_buffer) on immutable storage.
+    gl_.NamedBufferStorage(name, static_cast<GLsizeiptr>(desc.size), initial_data, GL_DYNAMIC_STORAGE_BIT);
+    label(GL_BUFFER, name, desc.debug_name);
+    if (Result result = check_errors("glNamedBufferStorage (create_buffer)"); result != OPAL_OK) {
+        gl_.DeleteBuffers(1, &name);
+        return result;
+    }
+    auto buffer = core::make_owned<GlBuffer>(context_.allocator(), *this, desc, name);
+    if (!buffer) {
+        gl_.DeleteBuffers(1, &name);
+        return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                          "out of host memory for a buffer object");
+    }
+    *out = core::owned_cast<rhi::Buffer>(std::move(buffer));
+    return OPAL_OK;
+}
+
+Result GlDevice::create_texture(const rhi::TextureDesc& desc, const rhi::TextureData* initial_data,
+                                Owned<rhi::Texture>* out) {
+    const core::Context* ctx = &context_;
+    if (!out)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "create_texture: out must not be NULL");
+    *out = nullptr;
+    const char* what = desc.debug_name ? desc.debug_name : "unnamed";
+    GlFormat format;
+    if (static_cast<uint32_t>(desc.type) > static_cast<uint32_t>(rhi::TextureType::Cube))
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE,
+                          "create_texture '%s': type %u is not a TextureType", what, static_cast<uint32_t>(desc.type));
+    if (!gl_format(desc.format, &format))
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                          "create_texture '%s': format %u is not a texture format", what, static_cast<uint32_t>(desc.format));
+    const bool is_3d = desc.type == rhi::TextureType::Texture3D, is_cube = desc.type == rhi::TextureType::Cube;
+    const bool depth = rhi::is_depth_format(desc.format);
+    if (desc.width == 0 || desc.height == 0 || desc.depth == 0 || desc.mip_levels == 0)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                          "create_texture '%s': %ux%ux%u with %u mip levels; every extent and the level count must be > 0",
+                          what, desc.width, desc.height, desc.depth, desc.mip_levels);
+    if (!is_3d && desc.depth != 1)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "create_texture '%s': depth is %u; only 3D textures have depth > 1", what, desc.depth);
+    if (is_cube && desc.width != desc.height)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "create_texture '%s': cube faces must be square, got %ux%u", what, desc.width, desc.height);
+    const uint32_t largest = std::max({desc.width, desc.height, is_3d ? desc.depth : 1u});
+    if (desc.mip_levels > max_mip_levels(largest))
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "create_texture '%s': %u mip levels, but a %u-texel side has at most %u", what,
+                          desc.mip_levels, largest, max_mip_levels(largest));
+    const GLint limit = is_3d ? limits_.max_3d_texture_size : is_cube ? limits_.max_cube_size : limits_.max_texture_size;
+    if (largest > static_cast<uint32_t>(limit))
+        return core::fail(ctx, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
+                          "create_texture '%s': side %u exceeds this GL implementation's limit of %d", what, largest, limit);
+    if (depth && is_3d)
+        return core::fail(ctx, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                          "create_texture '%s': GL has no 3D depth textures (%s)", what, rhi::format_name(desc.format));
+    if (depth && (desc.usage & rhi::kTextureColorTarget))
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                          "create_texture '%s': %s cannot be a colour target", what, rhi::format_name(desc.format));
+    if (!depth && (desc.usage & rhi::kTextureDepthTarget))
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                          "create_texture '%s': %s cannot be a depth target", what, rhi::format_name(desc.format));
+    if ((desc.usage & rhi::kTextureStorage) && format.image_format == 0)
+        return core::fail(ctx, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                          "create_texture '%s': %s cannot be a storage image on GL", what, rhi::format_name(desc.format));
+    const bool has_data = initial_data && initial_data->data;
+    if (has_data) {
+        if (depth)
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                              "create_texture '%s': depth textures take no initial data", what);
+        const uint64_t expected = readback_level_bytes(desc, 0) * layer_count(desc);
+        if (initial_data->size != expected)
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "create_texture '%s': initial data is %zu bytes; mip 0 of every layer is %llu bytes", what,
+                              initial_data->size, (unsigned long long)expected);
+    }
+
+    drain_host_errors();
+    const GLenum target = texture_target(desc.type);
+    GLuint name = 0;
+    gl_.CreateTextures(target, 1, &name);
+    const GLsizei levels = static_cast<GLsizei>(desc.mip_levels);
+    const GLsizei width = static_cast<GLsizei>(desc.width), height = static_cast<GLsizei>(desc.height);
+    if (is_3d)
+        gl_.TextureStorage3D(name, levels, format.internal_format, width, height, static_cast<GLsizei>(desc.depth));
+    else
+        gl_.TextureStorage2D(name, levels, format.internal_format, width, height);  // cube: all six faces
+    label(GL_TEXTURE, name, desc.debug_name);
+    if (has_data) {
+        prepare_pixel_transfer();
+        if (target == GL_TEXTURE_2D)
+            gl_.TextureSubImage2D(name, 0, 0, 0, width, height, format.transfer_format, format.transfer_type,
+                                  initial_data->data);
+        else  // 3D slices, or the six cube faces as layers +X, -X, +Y, -Y, +Z, -Z (zoffset = face)
+            gl_.TextureSubImage3D(name, 0, 0, 0, 0, width, height, is_3d ? static_cast<GLsizei>(desc.depth) : 6,
+                                  format.transfer_format, format.transfer_type, initial_data->data);
+    }
+    if (Result result = check_errors(has_data ? "glTextureSubImage (create_texture upload)" : "glTextureStorage (create_texture)");
+        result != OPAL_OK) {
+        gl_.DeleteTextures(1, &name);
+        return result;
+    }
+    auto texture = core::make_owned<GlTexture>(context_.allocator(), *this, desc, format, name, false, storage_bytes(desc));
+    if (!texture) {
+        gl_.DeleteTextures(1, &name);
+        return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY, "out of host memory for a texture object");
+    }
+    *out = core::owned_cast<rhi::Texture>(std::move(texture));
+    return OPAL_OK;
+}
+
+Result GlDevice::create_sampler(const rhi::SamplerDesc& desc, Owned<rhi::Sampler>* out) {
+    const core::Context* ctx = &context_;
+    if (!out)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "create_sampler: out must not be NULL");
+    *out = nullptr;
+    const uint32_t filters[] = {uint32_t(desc.min_filter), uint32_t(desc.mag_filter), uint32_t(desc.mip_filter)};
+    const uint32_t modes[] = {uint32_t(desc.address_u), uint32_t(desc.address_v), uint32_t(desc.address_w)};
+    for (uint32_t value : filters)
+        if (value > uint32_t(rhi::Filter::Linear))
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE,
+                              "create_sampler: filter %u is not a Filter", value);
+    for (uint32_t value : modes)
+        if (value > uint32_t(rhi::AddressMode::MirroredRepeat))
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE,
+                              "create_sampler: address mode %u is not an AddressMode", value);
+    drain_host_errors();
+    GLuint name = 0;
+    gl_.CreateSamplers(1, &name);
+    gl_.SamplerParameteri(name, GL_TEXTURE_MIN_FILTER, min_filter(desc.min_filter, desc.mip_filter));
+    gl_.SamplerParameteri(name, GL_TEXTURE_MAG_FILTER, desc.mag_filter == rhi::Filter::Nearest ? GL_NEAREST : GL_LINEAR);
+    gl_.SamplerParameteri(name, GL_TEXTURE_WRAP_S, wrap_mode(desc.address_u));
+    gl_.SamplerParameteri(name, GL_TEXTURE_WRAP_T, wrap_mode(desc.address_v));
+    gl_.SamplerParameteri(name, GL_TEXTURE_WRAP_R, wrap_mode(desc.address_w));
+    // Sampler state overrides the texture's, so a host depth texture set up for shadow
+    // comparisons still samples raw depth here.
+    gl_.SamplerParameteri(name, GL_TEXTURE_COMPARE_MODE, GL_NONE);
+    if (Result result = check_errors("glSamplerParameteri (create_sampler)"); result != OPAL_OK) {
+        gl_.DeleteSamplers(1, &name);
+        return result;
+    }
+    auto sampler = core::make_owned<GlSampler>(context_.allocator(), *this, desc, name);
+    if (!sampler) {
+        gl_.DeleteSamplers(1, &name);
+        return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY, "out of host memory for a sampler object");
+    }
+    *out = core::owned_cast<rhi::Sampler>(std::move(sampler));
+    return OPAL_OK;
+}
+
+// ---- blocking transfers -----------------------------------------------------------------------
+
+static Result check_range(const core::Context* ctx, const char* function, const rhi::Buffer& buffer, uint64_t offset,
+                          uint64_t size, const void* data) {
+    if (size > 0 && !data)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s: data must not be NULL", function);
+    const uint64_t capacity = buffer.desc().size;
+    if (offset > capacity || size > capacity - offset)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s: bytes [%llu, %llu) lie outside the %llu-byte buffer", function, (unsigned long long)offset,
+                          (unsigned long long)(offset + size), (unsigned long long)capacity);
+    return OPAL_OK;
+}
+
+Result GlDevice::write_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint64_t size) {
+    OPAL_TRY(check_range(&context_, "write_buffer", buffer, offset, size, data));
+    if (size == 0) return OPAL_OK;
+    drain_host_errors();
+    // GL orders this after every command already issued that uses the buffer.
+    gl_.NamedBufferSubData(static_cast<GlBuffer&>(buffer).name(), static_cast<GLintptr>(offset),
+                           static_cast<GLsizeiptr>(size), data);
+    return check_errors("glNamedBufferSubData (write_buffer)");
+}
+
+Result GlDevice::read_buffer(rhi::Buffer& buffer, uint64_t offset, void* data, uint64_t size) {
+    OPAL_TRY(check_range(&context_, "read_buffer", buffer, offset, size, data));
+    if (size == 0) return OPAL_OK;
+    drain_host_errors();
+    // Shader writes reach buffer reads only after a barrier; dispatches issue one, but a
+    // fragment shader's storage writes may still be pending.
+    gl_.MemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    gl_.GetNamedBufferSubData(static_cast<GlBuffer&>(buffer).name(), static_cast<GLintptr>(offset),
+                              static_cast<GLsizeiptr>(size), data);
+    return check_errors("glGetNamedBufferSubData (read_buffer)");
+}
+
+Result GlDevice::read_texture(rhi::Texture& texture, uint32_t mip_level, uint32_t layer, void* data, size_t size) {
+    const core::Context* ctx = &context_;
+    auto& gl_texture = static_cast<GlTexture&>(texture);
+    const rhi::TextureDesc& desc = texture.desc();
+    if (!data)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "read_texture: data must not be NULL");
+    if (mip_level >= desc.mip_levels)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "read_texture: mip level %u of a texture with %u levels", mip_level, desc.mip_levels);
+    if (layer >= layer_count(desc))
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "read_texture: layer %u of a texture with %u layers (a 3D level is read whole as layer 0)",
+                          layer, layer_count(desc));
+    const uint64_t expected = readback_level_bytes(desc, mip_level);
+    if (size != expected)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "read_texture: size is %zu bytes; mip %u is exactly %llu bytes", size, mip_level,
+                          (unsigned long long)expected);
+    if (size > size_t(INT32_MAX))
+        return core::fail(ctx, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
+                          "read_texture: %zu bytes exceed what one GL readback can return", size);
+    drain_host_errors();
+    prepare_pixel_transfer();
+    // Storage-image writes become visible to texture reads only after this barrier.
+    gl_.MemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+    const GlFormat& format = gl_texture.format();
+    const GLsizei buffer_size = static_cast<GLsizei>(size);
+    if (desc.type == rhi::TextureType::Cube) {
+        const GLsizei extent = static_cast<GLsizei>(level_extent(desc.width, mip_level));
+        gl_.GetTextureSubImage(gl_texture.name(), static_cast<GLint>(mip_level), 0, 0, static_cast<GLint>(layer), extent,
+                               extent, 1, format.transfer_format, format.transfer_type, buffer_size, data);
+        return check_errors("glGetTextureSubImage (read_texture)");
+    }
+    gl_.GetTextureImage(gl_texture.name(), static_cast<GLint>(mip_level), format.transfer_format, format.transfer_type,
+                        buffer_size, data);
+    return check_errors("glGetTextureImage (read_texture)");
+}
+
+}  // namespace opal::backends::gl
