@@ -11,6 +11,10 @@
 # `cmake --install <build> --prefix <anywhere>` and unpacked archives work.
 # opal_vulkan.h includes <vulkan/vulkan_core.h>: consumers that include it provide the Vulkan
 # headers themselves (see OpalConfig.cmake.in); libopal itself needs neither GL nor Vulkan.
+#
+# Components: Opal_Runtime (the versioned library and its SONAME link) and Opal_Development
+# (headers, the libopal.so link, CMake and pkg-config files), e.g. for split distro packages:
+#   cmake --install <build> --component Opal_Runtime
 
 include(CMakePackageConfigHelpers)
 
@@ -24,8 +28,8 @@ install(TARGETS opal
     EXPORT OpalTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Opal_Runtime NAMELINK_COMPONENT Opal_Development
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Opal_Development
-    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Opal_Runtime
-    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Opal_Runtime)
+# (The include directory reaches Opal::opal through the target's $<INSTALL_INTERFACE:...>.)
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/opal
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}

@@ -379,6 +379,7 @@ namespace Opal
         private static readonly IntPtr LogCallbackPointer = Marshal.GetFunctionPointerForDelegate(LogCallback);
 
         private readonly OpalContextHandle _handle;
+        private bool _disposed;
 
         public OpalContext()
             : this(new OpalContextOptions())
@@ -435,6 +436,7 @@ namespace Opal
         /// <summary>Creates a null backend (validates every call, renders nothing).</summary>
         public OpalBackend CreateNullBackend()
         {
+            ThrowIfDisposed();
             var desc = default(opal_null_backend_desc);
             OpalException.Check(OpalNative.opal_null_backend_desc_defaults(ref desc), "opal_null_backend_desc_defaults");
             return new OpalBackend(OpalBackendHandle.Create(_handle, "opal_backend_create_null",
@@ -446,6 +448,7 @@ namespace Opal
         /// kept alive as long as the backend.</summary>
         public OpalBackend CreateGLBackend(OpalGLProcAddressResolver resolver, bool skipStateRestore = false)
         {
+            ThrowIfDisposed();
             if (resolver == null)
                 throw new ArgumentNullException("resolver");
             var desc = default(opal_gl_backend_desc);
@@ -471,6 +474,7 @@ namespace Opal
         /// desc.header is filled in here.</summary>
         public OpalBackend CreateVulkanBackend(opal_vulkan_backend_desc desc)
         {
+            ThrowIfDisposed();
             desc.header.type = (uint)opal_vulkan_backend_desc.StructureType;
             desc.header.size = (uint)Marshal.SizeOf(typeof(opal_vulkan_backend_desc));
             return new OpalBackend(OpalBackendHandle.Create(_handle, "opal_backend_create_vulkan",
@@ -482,16 +486,25 @@ namespace Opal
         /// (OPAL_ERROR_INVALID_STATE) while backends are alive, and then leaves it usable.</summary>
         public void Destroy()
         {
-            if (_handle.IsClosed)
-                throw new ObjectDisposedException("OpalContext");
+            ThrowIfDisposed();
             OpalException.Check(_handle.DestroyNow(), "opal_context_destroy");
+            _disposed = true;
         }
 
         /// <summary>Releases the context. With backends still alive the native destruction is
-        /// deferred until the last of them is released.</summary>
+        /// deferred until the last of them is released; the context itself is unusable at once.</summary>
         public void Dispose()
         {
+            _disposed = true;
             _handle.Dispose();
+        }
+
+        private void ThrowIfDisposed()
+        {
+            // Tracked here as well: SafeHandle implementations differ on whether a handle that
+            // is disposed while referenced (by backends) still accepts DangerousAddRef.
+            if (_disposed || _handle.IsClosed)
+                throw new ObjectDisposedException("OpalContext");
         }
 
         [MonoPInvokeCallback(typeof(opal_log_callback))]
@@ -554,6 +567,7 @@ namespace Opal
     public sealed class OpalBackend : IDisposable
     {
         private readonly OpalBackendHandle _handle;
+        private bool _disposed;
 
         internal OpalBackend(OpalBackendHandle handle)
         {
@@ -567,6 +581,7 @@ namespace Opal
 
         public unsafe OpalBackendInfo GetInfo()
         {
+            ThrowIfDisposed();
             var info = opal_backend_info.Create();
             bool referenced = false;
             try
@@ -586,6 +601,7 @@ namespace Opal
 
         public opal_memory_usage GetMemoryUsage()
         {
+            ThrowIfDisposed();
             var usage = opal_memory_usage.Create();
             bool referenced = false;
             try
@@ -606,6 +622,7 @@ namespace Opal
         /// into frame.header.next (pinned by the caller for the duration of the call).</summary>
         public void RenderTestScene(ref opal_frame_desc frame, ref opal_test_scene_desc scene)
         {
+            ThrowIfDisposed();
             bool referenced = false;
             try
             {
@@ -623,14 +640,21 @@ namespace Opal
         /// <summary>Destroys the backend now, as opal_backend_destroy does; throws OpalException on failure.</summary>
         public void Destroy()
         {
-            if (_handle.IsClosed)
-                throw new ObjectDisposedException("OpalBackend");
+            ThrowIfDisposed();
             OpalException.Check(_handle.DestroyNow(), "opal_backend_destroy");
+            _disposed = true;
         }
 
         public void Dispose()
         {
+            _disposed = true;
             _handle.Dispose();
+        }
+
+        private void ThrowIfDisposed()
+        {
+            if (_disposed || _handle.IsClosed)
+                throw new ObjectDisposedException("OpalBackend");
         }
     }
 }

@@ -66,10 +66,13 @@ def main(argv):
     libdir = args.libdir if os.path.isabs(args.libdir) else os.path.join(prefix, args.libdir)
     consumer_src = os.path.join(args.source_dir, "examples", "consumer")
 
-    install = [args.cmake, "--install", args.build_dir, "--prefix", prefix]
-    if args.config:
-        install += ["--config", args.config]
-    run(install)
+    # The SDK's two components only: what a consumer gets from split runtime/dev packages, and
+    # independent of other install rules of the project (tools, data).
+    for component in ("Opal_Runtime", "Opal_Development"):
+        install = [args.cmake, "--install", args.build_dir, "--prefix", prefix, "--component", component]
+        if args.config:
+            install += ["--config", args.config]
+        run(install)
 
     installed_lib = os.path.join(libdir, args.soname)
     for path in (os.path.join(prefix, "include", "opal", "opal.h"),

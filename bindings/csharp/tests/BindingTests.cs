@@ -108,7 +108,7 @@ namespace Opal.Tests
             Check.Equal(IntPtr.Zero, frame.header.next, "frame header.next");
             var info = opal_backend_info.Create();
             Check.Equal(5u, info.header.type, "backend info header.type");
-            Check.Equal(272u, info.header.size, "sizeof(opal_backend_info) on LP64");
+            Check.Equal(280u, info.header.size, "sizeof(opal_backend_info): 16 + 4 + 4 + 256");
         }
 
         private static void DescDefaultsMatchTheHeaders()
@@ -425,14 +425,12 @@ namespace Opal.Tests
             wrongScene.header.type = (uint)opal_structure_type.OPAL_STRUCTURE_TYPE_FRAME_DESC;
             ExpectError(InvalidArgument, opal_message_id.OPAL_MESSAGE_WRONG_STRUCT_TYPE,
                         OpalNative.opal_test_scene_render(backend, ref frame, ref wrongScene), "scene with the wrong type");
-            var gl = opal_gl_frame_targets.Create();
-            gl.width = gl.height = 4;
-            gl.color_texture = 1;
-            gl.depth_texture = 2;
+            var unknown = opal_null_backend_desc.Create();
             var chainedFrame = frame;
-            chainedFrame.header.next = (IntPtr)(&gl);
-            ExpectError(InvalidArgument, opal_message_id.OPAL_MESSAGE_WRONG_BACKEND,
-                        OpalNative.opal_test_scene_render(backend, ref chainedFrame, ref scene), "GL targets on the null backend");
+            chainedFrame.header.next = (IntPtr)(&unknown);
+            ExpectError(InvalidArgument, opal_message_id.OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT,
+                        OpalNative.opal_test_scene_render(backend, ref chainedFrame, ref scene),
+                        "a frame chaining a struct that is no target");
 
             Check.Equal(opal_result.OPAL_OK, OpalNative.opal_backend_destroy(backend), "opal_backend_destroy");
             ExpectError(InvalidArgument, opal_message_id.OPAL_MESSAGE_NULL_ARGUMENT,
@@ -489,11 +487,15 @@ namespace Opal.Tests
             var context = new OpalContext();
             var backend = context.CreateNullBackend();
             context.Dispose();
-            Check.True(context.Handle.IsClosed, "the context handle is closed");
+            Check.Throws<ObjectDisposedException>(() => context.CreateNullBackend(), "context use after Dispose()");
+            Check.True(!context.Handle.IsInvalid, "the native context lives while the backend does");
             Check.Equal(opal_backend_type.OPAL_BACKEND_TYPE_NULL, backend.GetInfo().Type, "the backend still works");
             backend.Dispose();
             Check.True(backend.Handle.IsClosed, "the backend handle is closed");
-            Check.Throws<ObjectDisposedException>(() => backend.GetInfo(), "use after Dispose()");
+            Check.True(context.Handle.IsClosed, "releasing the last backend released the context");
+            Check.Throws<ObjectDisposedException>(() => backend.GetInfo(), "backend use after Dispose()");
+            context.Dispose(); // idempotent
+            backend.Dispose();
         }
 
         private static void WrapperErrorsBecomeExceptions()
