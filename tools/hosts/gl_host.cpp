@@ -1,0 +1,289 @@
+// The headless GL test host: plays a game engine that owns an OpenGL 4.5 core context (OSMesa,
+// llvmpipe), its own colour and depth textures and its own GL state, with KHR_debug output
+// watching every call (Opal's and its own). Test/tool code: it links OSMesa; libopal does not.
+#include "hosts/host.h"
+
+#include <opal/opal_gl.h>
+
+// glcorearb.h first: it declares the PFN types of every core function; osmesa.h then adds the
+// OSMesa entry points (its GL/gl.h include repeats compatible declarations).
+#include <GL/glcorearb.h>
+#include <GL/osmesa.h>
+
+#include <cstring>
+#include <mutex>
+
+namespace opal::hosts {
+
+// Fills `desc` with this host's loader (for tests that create the RHI device directly or load
+// GL functions themselves). Returns false when `host` is not a GL host.
+bool gl_host_backend_desc(Host& host, opal_gl_backend_desc* desc);
+
+namespace {
+
+void* host_get_proc_address(const char* name, void*) {
+    return reinterpret_cast<void*>(OSMesaGetProcAddress(name));
+}
+
+// Only what the host itself calls; Opal loads its own table through the backend desc.
+#define GL_HOST_FUNCTIONS(X)                                      \
+    X(GetError, PFNGLGETERRORPROC)                                \
+    X(GetString, PFNGLGETSTRINGPROC)                              \
+    X(GetIntegerv, PFNGLGETINTEGERVPROC)                          \
+    X(Enable, PFNGLENABLEPROC)                                    \
+    X(DebugMessageCallback, PFNGLDEBUGMESSAGECALLBACKPROC)        \
+    X(DebugMessageControl, PFNGLDEBUGMESSAGECONTROLPROC)          \
+    X(CreateTextures, PFNGLCREATETEXTURESPROC)                    \
+    X(DeleteTextures, PFNGLDELETETEXTURESPROC)                    \
+    X(TextureStorage2D, PFNGLTEXTURESTORAGE2DPROC)                \
+    X(TextureSubImage2D, PFNGLTEXTURESUBIMAGE2DPROC)              \
+    X(ClearTexImage, PFNGLCLEARTEXIMAGEPROC)                      \
+    X(GetTextureImage, PFNGLGETTEXTUREIMAGEPROC)                  \
+    X(BindBuffer, PFNGLBINDBUFFERPROC)                            \
+    X(PixelStorei, PFNGLPIXELSTOREIPROC)                          \
+    X(Finish, PFNGLFINISHPROC)
+
+struct HostGl {
+#define GL_HOST_DECLARE(name, type) type name = nullptr;
+    GL_HOST_FUNCTIONS(GL_HOST_DECLARE)
+#undef GL_HOST_DECLARE
+};
+
+// 24-bit unsigned-normalised depth in the high bits, stencil 0 (GL_UNSIGNED_INT_24_8).
+uint32_t pack_depth24_stencil8(float depth) {
+    const double clamped = depth < 0.0f ? 0.0 : depth > 1.0f ? 1.0 : double(depth);
+    return static_cast<uint32_t>(clamped * 16777215.0 + 0.5) << 8;
+}
+
+class GlHost final : public Host {
+public:
+    ~GlHost() override { destroy(); }
+
+    bool initialize();
+
+    opal_backend_type type() const override { return OPAL_BACKEND_TYPE_GL; }
+    std::string description() const override { return "GL " + version_ + " / " + renderer_; }
+
+    opal_result create_backend(opal_context context, opal_backend* out) override {
+        opal_gl_backend_desc desc;
+        const opal_result result = opal_gl_backend_desc_defaults(&desc);
+        if (result != OPAL_OK) return result;
+        fill_backend_desc(&desc);
+        return opal_backend_create_gl(context, &desc, out);
+    }
+
+    void fill_backend_desc(opal_gl_backend_desc* desc) const {
+        desc->get_proc_address = host_get_proc_address;
+        desc->user_data = nullptr;
+    }
+
+    bool create_targets(uint32_t width, uint32_t height, ColorFormat color, DepthFormat depth) override;
+    bool clear_targets(const float color[4], float depth) override;
+    bool write_depth(const std::vector<float>& depth) override;
+    const void* begin_frame() override;
+    bool end_frame() override { return check("end_frame"); }
+    bool read_color(std::vector<float>* rgba) override;
+    bool read_depth(std::vector<float>* depth) override;
+
+    uint32_t debug_message_count() const override {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return message_count_;
+    }
+    std::string debug_messages() const override {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return messages_;
+    }
+    void clear_debug_messages() override {
+        std::lock_guard<std::mutex> lock(mutex_);
+        message_count_ = 0;
+        messages_.clear();
+    }
+
+private:
+    static void GLAPIENTRY on_message(GLenum, GLenum type, GLuint, GLenum severity, GLsizei length, const GLchar* message,
+                                      const void* user) {
+        // Errors and high-severity messages fail tests; performance notes and the like do not.
+        if (type != GL_DEBUG_TYPE_ERROR && severity != GL_DEBUG_SEVERITY_HIGH) return;
+        auto* host = static_cast<GlHost*>(const_cast<void*>(user));
+        std::lock_guard<std::mutex> lock(host->mutex_);
+        ++host->message_count_;
+        if (host->messages_.size() < 16384) {
+            host->messages_.append(message, length >= 0 ? size_t(length) : std::strlen(message));
+            host->messages_ += '\n';
+        }
+    }
+
+    bool fail(const std::string& message) {
+        error_ = message;
+        return false;
+    }
+    // The host's own glGetError check after its work.
+    bool check(const char* what) {
+        const GLenum error = gl_.GetError();
+        if (error == GL_NO_ERROR) return true;
+        char text[160];
+        std::snprintf(text, sizeof(text), "%s raised GL error 0x%04X", what, error);
+        return fail(text);
+    }
+    // Pixel transfer state the host's reads and writes rely on (an engine sets what it needs).
+    void reset_pixel_store() {
+        gl_.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+        gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+        const GLenum zero[] = {GL_PACK_ROW_LENGTH,   GL_PACK_IMAGE_HEIGHT,   GL_PACK_SKIP_PIXELS,   GL_PACK_SKIP_ROWS,
+                               GL_PACK_SKIP_IMAGES,  GL_PACK_SWAP_BYTES,     GL_PACK_LSB_FIRST,     GL_UNPACK_ROW_LENGTH,
+                               GL_UNPACK_IMAGE_HEIGHT, GL_UNPACK_SKIP_PIXELS, GL_UNPACK_SKIP_ROWS, GL_UNPACK_SKIP_IMAGES,
+                               GL_UNPACK_SWAP_BYTES, GL_UNPACK_LSB_FIRST};
+        for (GLenum pname : zero) gl_.PixelStorei(pname, 0);
+        gl_.PixelStorei(GL_PACK_ALIGNMENT, 4);
+        gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    }
+    void destroy_targets() {
+        if (color_) gl_.DeleteTextures(1, &color_);
+        if (depth_) gl_.DeleteTextures(1, &depth_);
+        color_ = depth_ = 0;
+    }
+    void destroy() {
+        if (!context_) return;
+        if (gl_.DeleteTextures) destroy_targets();
+        OSMesaDestroyContext(context_);
+        context_ = nullptr;
+    }
+
+    OSMesaContext context_ = nullptr;
+    unsigned char default_framebuffer_[16 * 16 * 4] = {};  // OSMesa needs one; Opal and the tests use textures
+    HostGl gl_;
+    std::string version_, renderer_;
+    GLuint color_ = 0, depth_ = 0;
+    DepthFormat depth_format_ = DepthFormat::Depth32F;
+    opal_gl_frame_targets targets_ = {};
+
+    mutable std::mutex mutex_;
+    uint32_t message_count_ = 0;
+    std::string messages_;
+};
+
+bool GlHost::initialize() {
+    // osmesa.h (Mesa 22) has no context-flags attribute, so a KHR_debug "debug context" cannot be
+    // requested; Mesa still delivers debug output once GL_DEBUG_OUTPUT is enabled, which is all
+    // the host needs.
+    const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
+                              OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 4,
+                              OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
+    context_ = OSMesaCreateContextAttribs(attributes, nullptr);
+    if (!context_) return fail("OSMesaCreateContextAttribs could not create a GL 4.5 core context");
+    if (!OSMesaMakeCurrent(context_, default_framebuffer_, GL_UNSIGNED_BYTE, 16, 16))
+        return fail("OSMesaMakeCurrent failed");
+#define GL_HOST_LOAD(name, type)                                                          \
+    gl_.name = reinterpret_cast<type>(OSMesaGetProcAddress("gl" #name));                  \
+    if (!gl_.name) return fail("OSMesaGetProcAddress returned NULL for gl" #name);
+    GL_HOST_FUNCTIONS(GL_HOST_LOAD)
+#undef GL_HOST_LOAD
+    const GLubyte* version = gl_.GetString(GL_VERSION);
+    const GLubyte* renderer = gl_.GetString(GL_RENDERER);
+    if (!version || !renderer) return fail("glGetString returned NULL on the new context");
+    version_ = reinterpret_cast<const char*>(version);
+    renderer_ = reinterpret_cast<const char*>(renderer);
+    GLint major = 0, minor = 0;
+    gl_.GetIntegerv(GL_MAJOR_VERSION, &major);
+    gl_.GetIntegerv(GL_MINOR_VERSION, &minor);
+    if (major < 4 || (major == 4 && minor < 5)) return fail("OSMesa gave GL " + version_ + ", not 4.5");
+    gl_.Enable(GL_DEBUG_OUTPUT);
+    gl_.Enable(GL_DEBUG_OUTPUT_SYNCHRONOUS);  // messages arrive inside the call that caused them
+    gl_.DebugMessageCallback(on_message, this);
+    gl_.DebugMessageControl(GL_DONT_CARE, GL_DONT_CARE, GL_DONT_CARE, 0, nullptr, GL_TRUE);
+    return check("enabling debug output");
+}
+
+bool GlHost::create_targets(uint32_t width, uint32_t height, ColorFormat color, DepthFormat depth) {
+    if (width == 0 || height == 0) return fail("create_targets: zero size");
+    destroy_targets();
+    const GLenum color_format = color == ColorFormat::RGBA8 ? GL_RGBA8 : color == ColorFormat::RGBA16F ? GL_RGBA16F : GL_RGBA32F;
+    const GLenum depth_format = depth == DepthFormat::Depth32F ? GL_DEPTH_COMPONENT32F : GL_DEPTH24_STENCIL8;
+    gl_.CreateTextures(GL_TEXTURE_2D, 1, &color_);
+    gl_.TextureStorage2D(color_, 1, color_format, GLsizei(width), GLsizei(height));
+    gl_.CreateTextures(GL_TEXTURE_2D, 1, &depth_);
+    gl_.TextureStorage2D(depth_, 1, depth_format, GLsizei(width), GLsizei(height));
+    width_ = width;
+    height_ = height;
+    depth_format_ = depth;
+    return check("creating the host targets");
+}
+
+bool GlHost::clear_targets(const float color[4], float depth) {
+    if (!color_) return fail("clear_targets before create_targets");
+    // glClearTexImage ignores masks and scissor, so no other host state matters here.
+    gl_.ClearTexImage(color_, 0, GL_RGBA, GL_FLOAT, color);
+    if (depth_format_ == DepthFormat::Depth32F) {
+        gl_.ClearTexImage(depth_, 0, GL_DEPTH_COMPONENT, GL_FLOAT, &depth);
+    } else {
+        const uint32_t packed = pack_depth24_stencil8(depth);
+        gl_.ClearTexImage(depth_, 0, GL_DEPTH_STENCIL, GL_UNSIGNED_INT_24_8, &packed);
+    }
+    return check("clear_targets (glClearTexImage)");
+}
+
+bool GlHost::write_depth(const std::vector<float>& depth) {
+    if (!depth_) return fail("write_depth before create_targets");
+    if (depth.size() != size_t(width_) * height_) return fail("write_depth: wrong value count");
+    reset_pixel_store();
+    if (depth_format_ == DepthFormat::Depth32F) {
+        gl_.TextureSubImage2D(depth_, 0, 0, 0, GLsizei(width_), GLsizei(height_), GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    } else {
+        std::vector<uint32_t> packed(depth.size());
+        for (size_t i = 0; i < depth.size(); ++i) packed[i] = pack_depth24_stencil8(depth[i]);
+        gl_.TextureSubImage2D(depth_, 0, 0, 0, GLsizei(width_), GLsizei(height_), GL_DEPTH_STENCIL, GL_UNSIGNED_INT_24_8,
+                              packed.data());
+    }
+    return check("write_depth (glTextureSubImage2D)");
+}
+
+const void* GlHost::begin_frame() {
+    targets_ = {};
+    targets_.header.type = OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS;
+    targets_.header.size = sizeof(targets_);
+    targets_.color_texture = color_;
+    targets_.depth_texture = depth_;
+    targets_.width = width_;
+    targets_.height = height_;
+    return &targets_;
+}
+
+bool GlHost::read_color(std::vector<float>* rgba) {
+    if (!color_) return fail("read_color before create_targets");
+    rgba->assign(size_t(width_) * height_ * 4, 0.0f);
+    reset_pixel_store();
+    // GL row 0 is the bottom row, which is the Host contract's row 0 (NDC y = -1).
+    gl_.GetTextureImage(color_, 0, GL_RGBA, GL_FLOAT, GLsizei(rgba->size() * sizeof(float)), rgba->data());
+    return check("read_color (glGetTextureImage)");
+}
+
+bool GlHost::read_depth(std::vector<float>* depth) {
+    if (!depth_) return fail("read_depth before create_targets");
+    depth->assign(size_t(width_) * height_, 0.0f);
+    reset_pixel_store();
+    gl_.GetTextureImage(depth_, 0, GL_DEPTH_COMPONENT, GL_FLOAT, GLsizei(depth->size() * sizeof(float)), depth->data());
+    return check("read_depth (glGetTextureImage)");
+}
+
+}  // namespace
+
+bool gl_host_backend_desc(Host& host, opal_gl_backend_desc* desc) {
+    auto* gl = dynamic_cast<GlHost*>(&host);
+    if (!gl) return false;
+    *desc = {};
+    desc->header.type = OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC;
+    desc->header.size = sizeof(*desc);
+    gl->fill_backend_desc(desc);
+    return true;
+}
+
+std::unique_ptr<Host> create_gl_host(std::string* error) {
+    auto host = std::make_unique<GlHost>();
+    if (!host->initialize()) {
+        if (error) *error = "GL host: " + host->error();
+        return nullptr;
+    }
+    return host;
+}
+
+}  // namespace opal::hosts
