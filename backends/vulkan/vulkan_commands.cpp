@@ -277,6 +277,15 @@ void VulkanCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rh
     if (!target.sampled_view)
         return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                             "bind_texture: binding %u: the texture was not created for sampling", binding);
+    // Depth formats often cannot be filtered; catching it here names the binding, where the
+    // driver would otherwise sample undefined values.
+    const rhi::SamplerDesc& filters = sampler.desc();
+    const bool linear = filters.min_filter == rhi::Filter::Linear || filters.mag_filter == rhi::Filter::Linear ||
+                        (filters.mip_filter == rhi::Filter::Linear && target.desc().mip_levels > 1);
+    if (linear && !(device_.format_features(target.desc().format) & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT))
+        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                            "bind_texture: binding %u: this device cannot filter %s linearly; use a Nearest sampler",
+                            binding, rhi::format_name(target.desc().format));
     BoundResource resource;
     resource.type = rhi::BindingType::SampledTexture;
     resource.texture = &target;

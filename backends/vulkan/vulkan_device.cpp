@@ -1,5 +1,6 @@
 // Backend creation, memory, blocking submissions and object naming.
 #include "vulkan_device.h"
+#include "vulkan_formats.h"
 
 #include "core/context.h"
 
@@ -35,6 +36,12 @@ core::Result VulkanDevice::initialize() {
                           properties_.deviceName, VK_API_VERSION_MAJOR(properties_.apiVersion),
                           VK_API_VERSION_MINOR(properties_.apiVersion), VK_API_VERSION_PATCH(properties_.apiVersion));
     vk_.vkGetPhysicalDeviceMemoryProperties(desc_.physical_device, &memory_properties_);
+    for (uint32_t format = 1; format < kFormatCount; ++format) {
+        VkFormatProperties properties;
+        vk_.vkGetPhysicalDeviceFormatProperties(desc_.physical_device, to_vk_format(static_cast<rhi::Format>(format)),
+                                                &properties);
+        format_features_[format] = properties.optimalTilingFeatures;
+    }
     OPAL_TRY(load_device_functions(context, desc_.get_instance_proc_addr, desc_.instance, desc_.device, &vk_));
 
     info_.api_version = properties_.apiVersion;

@@ -187,6 +187,11 @@ public:
     const VkAllocationCallbacks* allocator() const { return desc_.allocation_callbacks; }
     VkPipelineCache pipeline_cache() const { return desc_.pipeline_cache; }
     const VkPhysicalDeviceLimits& limits() const { return properties_.limits; }
+    // Optimal-tiling features of an RHI format on this device (queried once at creation).
+    VkFormatFeatureFlags format_features(rhi::Format format) const {
+        const uint32_t index = static_cast<uint32_t>(format);
+        return index < kFormatCount ? format_features_[index] : 0;
+    }
 
     // Memory accounting, called by resource constructors/destructors.
     void track_buffer(int64_t sign, uint64_t bytes);
@@ -225,6 +230,8 @@ private:
     Functions vk_;
     VkPhysicalDeviceProperties properties_ = {};
     VkPhysicalDeviceMemoryProperties memory_properties_ = {};
+    static constexpr uint32_t kFormatCount = static_cast<uint32_t>(rhi::Format::Depth32FloatStencil8) + 1;
+    VkFormatFeatureFlags format_features_[kFormatCount] = {};
     rhi::DeviceInfo info_;
     rhi::MemoryUsage usage_;
 

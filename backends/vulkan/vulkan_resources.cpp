@@ -271,13 +271,10 @@ core::Result VulkanDevice::create_texture(const rhi::TextureDesc& desc, const rh
         usage |= VK_IMAGE_USAGE_STORAGE_BIT;
         features |= VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
     }
-    VkFormatProperties format_properties;
-    vk_.vkGetPhysicalDeviceFormatProperties(desc_.physical_device, format, &format_properties);
-    if ((format_properties.optimalTilingFeatures & features) != features)
+    if ((format_features(desc.format) & features) != features)
         return core::fail(&context_, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
                           "%s: the device does not support %s with usage 0x%x (optimal-tiling features 0x%x of 0x%x)",
-                          name, rhi::format_name(desc.format), desc.usage, format_properties.optimalTilingFeatures,
-                          features);
+                          name, rhi::format_name(desc.format), desc.usage, format_features(desc.format), features);
 
     auto texture = core::make_owned<VulkanTexture>(context_.allocator(), *this, desc, false);
     if (!texture)

@@ -202,6 +202,9 @@ bool VulkanHost::initialize() {
     queue_info.pQueuePriorities = &priority;
     VkPhysicalDeviceVulkan13Features features13 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     features13.dynamicRendering = VK_TRUE;
+    // Every 1.3 device supports maintenance4. It must be enabled because the build compiles
+    // SPIR-V 1.6, where compute shaders declare their workgroup size with LocalSizeId.
+    features13.maintenance4 = VK_TRUE;
     const char* device_extensions[] = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
     VkDeviceCreateInfo device_info = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     device_info.pNext = &features13;
@@ -262,10 +265,10 @@ bool VulkanHost::pick_physical_device() {
             if ((families[i].queueFlags & (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) ==
                 (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT))
                 family = i;
-        if (properties.apiVersion < VK_API_VERSION_1_3 || !features13.dynamicRendering || !push_descriptor ||
-            family == UINT32_MAX) {
-            rejected += std::string(" ") + properties.deviceName + " (needs 1.3, dynamicRendering, push descriptors, a "
-                                                                    "graphics+compute queue);";
+        if (properties.apiVersion < VK_API_VERSION_1_3 || !features13.dynamicRendering || !features13.maintenance4 ||
+            !push_descriptor || family == UINT32_MAX) {
+            rejected += std::string(" ") + properties.deviceName +
+                        " (needs 1.3, dynamicRendering, maintenance4, push descriptors, a graphics+compute queue);";
             continue;
         }
         const int score = properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU     ? 4
