@@ -1,6 +1,7 @@
 # RHI tests of the Vulkan backend on the headless Vulkan host (lavapipe without a GPU), with the
 # validation layer: included by tests/CMakeLists.txt.
 add_executable(vulkan_rhi_test ${CMAKE_CURRENT_SOURCE_DIR}/unit/vulkan_rhi_test.cpp)
-target_link_libraries(vulkan_rhi_test PRIVATE opal_internal opal_test_hosts GTest::gtest_main)
+# The hosts call the C ABI, which opal_internal provides, so they link first.
+target_link_libraries(vulkan_rhi_test PRIVATE opal_test_hosts opal_internal GTest::gtest_main)
 target_compile_options(vulkan_rhi_test PRIVATE ${OPAL_WARNINGS})
 gtest_discover_tests(vulkan_rhi_test PROPERTIES LABELS "unit;vulkan" DISCOVERY_TIMEOUT 60)
