@@ -43,6 +43,7 @@ void VulkanCommandList::reset(VkCommandBuffer command_buffer, bool frame) {
     command_buffer_ = command_buffer;
     frame_ = frame;
     in_render_pass_ = false;
+    recorded_ = false;
     pipeline_ = nullptr;
     bindings_dirty_ = true;
     for (BoundResource& resource : bound_) resource = BoundResource{};
@@ -51,6 +52,7 @@ void VulkanCommandList::reset(VkCommandBuffer command_buffer, bool frame) {
     mirror_winding_ = false;
     status_ = OPAL_OK;
     error_message_[0] = '\0';
+    error_id_ = OPAL_MESSAGE_NONE;
 }
 
 void VulkanCommandList::record_error(core::Result result, opal_message_id id, const char* format, ...) {
@@ -60,6 +62,7 @@ void VulkanCommandList::record_error(core::Result result, opal_message_id id, co
     std::vsnprintf(error_message_, sizeof(error_message_), format, args);
     va_end(args);
     status_ = result;
+    error_id_ = id;
     core::fail(&device_.context(), result, id, "%s", error_message_);
 }
 
@@ -70,6 +73,7 @@ bool VulkanCommandList::usable(const char* command) {
                      "%s: the command list is not recording (no begin_frame or begin_standalone)", command);
         return false;
     }
+    recorded_ = true;  // every recording command starts here
     return true;
 }
 

@@ -192,7 +192,7 @@ core::Result VulkanDevice::submit_and_wait() {
         // Nothing recorded after the first error is trustworthy: drop the commands.
         (void)vk_.vkEndCommandBuffer(standalone_commands_);
         const core::Result status = standalone_list_.status();
-        core::fail(&context_, status, OPAL_MESSAGE_INVALID_VALUE, "the standalone command list was not submitted: %s",
+        core::fail(&context_, status, standalone_list_.error_id(), "the standalone command list was not submitted: %s",
                    standalone_list_.error_message());
         standalone_list_.reset(VK_NULL_HANDLE, false);
         return status;

@@ -100,8 +100,11 @@ public:
     void reset(VkCommandBuffer command_buffer, bool frame);
     VkCommandBuffer command_buffer() const { return command_buffer_; }
     bool in_render_pass() const { return in_render_pass_; }
+    // True once any command was recorded since reset().
+    bool recorded() const { return recorded_; }
     // The first recording error's message (status() holds its code).
     const char* error_message() const { return error_message_; }
+    opal_message_id error_id() const { return error_id_; }
 
     void transition(rhi::Texture& texture, rhi::TextureState next) override;
     void begin_render_pass(const rhi::RenderPassDesc& desc) override;
@@ -139,6 +142,7 @@ private:
     VkCommandBuffer command_buffer_ = VK_NULL_HANDLE;
     bool frame_ = false;
     bool in_render_pass_ = false;
+    bool recorded_ = false;
     VulkanPipeline* pipeline_ = nullptr;
     bool bindings_dirty_ = true;
     BoundResource bound_[rhi::kMaxBindings] = {};
@@ -146,6 +150,7 @@ private:
     bool depth_read_only_ = false;
     bool mirror_winding_ = false;
     char error_message_[256] = {};
+    opal_message_id error_id_ = OPAL_MESSAGE_NONE;
 };
 
 // Records a layout change of every mip and layer of `texture` with a conservative full
@@ -247,6 +252,8 @@ private:
     bool standalone_open_ = false;
     Owned<VulkanTexture> frame_color_;
     Owned<VulkanTexture> frame_depth_;
+    VkImageLayout frame_color_before_ = VK_IMAGE_LAYOUT_UNDEFINED;
+    VkImageLayout frame_depth_before_ = VK_IMAGE_LAYOUT_UNDEFINED;
     VkImageLayout frame_color_after_ = VK_IMAGE_LAYOUT_UNDEFINED;
     VkImageLayout frame_depth_after_ = VK_IMAGE_LAYOUT_UNDEFINED;
 };

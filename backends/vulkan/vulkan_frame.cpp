@@ -112,6 +112,8 @@ core::Result VulkanDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame*
     OPAL_TRY(wrap_host_image(targets.depth, formats[1], true, &depth));
     frame_color_ = std::move(color);
     frame_depth_ = std::move(depth);
+    frame_color_before_ = targets.color.layout_before;
+    frame_depth_before_ = targets.depth.layout_before;
     frame_color_after_ = targets.color.layout_after;
     frame_depth_after_ = targets.depth.layout_after;
     frame_list_.reset(targets.command_buffer, true);
@@ -130,24 +132,37 @@ core::Result VulkanDevice::end_frame() {
         return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                           "end_frame called without begin_frame");
     frame_open_ = false;
-    // Even after a recording error the host's command buffer must come back valid and with its
-    // images in layout_after: close the pass and do the final transitions regardless.
+    // The host's command buffer must come back valid whatever happened: an open pass is closed.
     const bool pass_left_open = frame_list_.in_render_pass();
     if (pass_left_open) frame_list_.end_render_pass();
     VkCommandBuffer commands = frame_list_.command_buffer();
-    transition_image(vk_, commands, *frame_color_, frame_color_after_);
-    transition_image(vk_, commands, *frame_depth_, frame_depth_after_);
     const core::Result status = frame_list_.status();
+    if (status == OPAL_OK && !pass_left_open && frame_list_.recorded()) {
+        transition_image(vk_, commands, *frame_color_, frame_color_after_);
+        transition_image(vk_, commands, *frame_depth_, frame_depth_after_);
+    } else {
+        // A failing Opal call changes nothing the host owns, so its images go back to
+        // layout_before (a frame that recorded nothing is treated as failed: the C ABI ends
+        // every frame it began, also when a check after begin_frame failed). UNDEFINED needs
+        // no transition: the host may assume any layout.
+        auto restore = [&](VulkanTexture& texture, VkImageLayout before) {
+            if (texture.layout != before && before != VK_IMAGE_LAYOUT_UNDEFINED)
+                transition_image(vk_, commands, texture, before);
+        };
+        restore(*frame_color_, frame_color_before_);
+        restore(*frame_depth_, frame_depth_before_);
+    }
     char message[256] = {};
     std::snprintf(message, sizeof(message), "%s", frame_list_.error_message());
+    const opal_message_id id = frame_list_.error_id();
     frame_list_.reset(VK_NULL_HANDLE, false);
     frame_color_.reset();
     frame_depth_.reset();
     if (status != OPAL_OK)
-        return core::fail(&context_, status, OPAL_MESSAGE_INVALID_VALUE, "the frame's commands are incomplete: %s", message);
+        return core::fail(&context_, status, id, "the frame's commands are incomplete: %s", message);
     if (pass_left_open)
         return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
-                          "end_frame: a render pass was still open (closed now; its commands are kept)");
+                          "end_frame: a render pass was still open (closed now; the images are back in layout_before)");
     return OPAL_OK;
 }
 

@@ -517,10 +517,11 @@ TEST_F(VulkanRhiTest, BeginFrameValidatesTheHostTargets) {
     t.depth.layout_before = VkImageLayout(12345);
     expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "unknown layout");
 
-    // A valid frame in which a recording error happens still leaves the host's command buffer
-    // valid (closed pass, final layouts) and reports the error at end_frame.
-    ASSERT_EQ(device().begin_frame({{OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), host_targets}}, &frame), OPAL_OK)
-        << core::last_error_message();
+    // A frame in which a recording error happens leaves the host's command buffer valid (pass
+    // closed) with the images back in layout_before, as after any failing call; a frame that
+    // recorded nothing (the C ABI ends frames whose later checks failed) records nothing.
+    const opal_frame_desc valid = {{OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), host_targets}};
+    ASSERT_EQ(device().begin_frame(valid, &frame), OPAL_OK) << core::last_error_message();
     rhi::RenderPassDesc pass;
     pass.color_count = 1;
     pass.colors[0] = {frame.targets.color, rhi::LoadOp::Clear, {0.25f, 0.5f, 0.75f, 1}};
@@ -528,10 +529,18 @@ TEST_F(VulkanRhiTest, BeginFrameValidatesTheHostTargets) {
     frame.commands->draw(3, 1, 0, 0);  // no pipeline
     EXPECT_EQ(frame.commands->status(), OPAL_ERROR_INVALID_STATE);
     EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);
+    ASSERT_EQ(device().begin_frame(valid, &frame), OPAL_OK);
+    EXPECT_EQ(device().end_frame(), OPAL_OK);
+    // The host's next frame (same command buffer) starts from layout_before again and succeeds:
+    // a wrong layout anywhere would be a validation error.
+    ASSERT_EQ(device().begin_frame(valid, &frame), OPAL_OK);
+    frame.commands->begin_render_pass(pass);
+    frame.commands->end_render_pass();
+    EXPECT_EQ(device().end_frame(), OPAL_OK) << core::last_error_message();
     ASSERT_TRUE(host_->end_frame()) << host_->error();
     std::vector<float> rgba;
     ASSERT_TRUE(host_->read_color(&rgba));
-    EXPECT_EQ(rgba[0], 64.0f / 255.0f);  // the clear before the failed draw ran: 0.25 -> 64
+    EXPECT_EQ(rgba[0], 64.0f / 255.0f);  // 0.25 -> 64
     EXPECT_EQ(rgba[2], 191.0f / 255.0f);
 }
 
