@@ -179,8 +179,15 @@ bool VulkanHost::initialize() {
     app.apiVersion = VK_API_VERSION_1_3;
     const char* layer_names[] = {"VK_LAYER_KHRONOS_validation"};
     const char* extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+    // Synchronisation validation on top of the default checks: missing or wrong barriers are
+    // the Vulkan bugs that pass on one driver and corrupt images on another.
+    const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+    VkValidationFeaturesEXT validation_features = {VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+    validation_features.pNext = &messenger_info;  // the messenger also catches vkCreateInstance's messages
+    validation_features.enabledValidationFeatureCount = 1;
+    validation_features.pEnabledValidationFeatures = enables;
     VkInstanceCreateInfo instance_info = {VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
-    instance_info.pNext = &messenger_info;  // also catches messages of vkCreateInstance itself
+    instance_info.pNext = &validation_features;
     instance_info.pApplicationInfo = &app;
     instance_info.enabledLayerCount = 1;
     instance_info.ppEnabledLayerNames = layer_names;
