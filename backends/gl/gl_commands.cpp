@@ -49,12 +49,6 @@ bool has_storage_bindings(const rhi::BindingLayout& layout) {
     return false;
 }
 
-const rhi::BindingSlot* find_slot(const rhi::BindingLayout& layout, uint32_t binding) {
-    for (uint32_t i = 0; i < layout.slot_count; ++i)
-        if (layout.slots[i].binding == binding) return &layout.slots[i];
-    return nullptr;
-}
-
 }  // namespace
 
 void GlCommandList::fail_command(Result result, opal_message_id id, const char* format, ...) {
@@ -84,6 +78,7 @@ void GlCommandList::reset() {
     vertex_buffer_ = index_buffer_ = 0;
     vertex_offset_ = index_offset_ = 0;
     index_type_ = rhi::IndexType::Uint32;
+    for (BoundResource& resource : bound_) resource = BoundResource{};
 }
 
 void GlCommandList::transition(rhi::Texture& texture, rhi::TextureState next) {
@@ -245,8 +240,11 @@ void GlCommandList::set_pipeline(rhi::Pipeline& pipeline) {
 }
 
 void GlCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
-    if (width > uint32_t(INT32_MAX) || height > uint32_t(INT32_MAX)) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "set_scissor: %ux%u is too large", width, height);
+    if (!in_pass_ || x < 0 || y < 0 || width > uint32_t(INT32_MAX) || height > uint32_t(INT32_MAX)) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "set_scissor: needs an open render pass, a non-negative origin and a size below 2^31 (got %d, %d, "
+                     "%ux%u)",
+                     x, y, width, height);
         return;
     }
     const GlFunctions& gl = device_.gl();
@@ -255,18 +253,31 @@ void GlCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t h
     record_gl_errors("glScissorIndexed (set_scissor)");
 }
 
-bool GlCommandList::check_binding(uint32_t binding, rhi::BindingType type, const char* command) {
-    if (binding >= rhi::kMaxBindings) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: binding %u is outside 0..%u", command,
-                     binding, rhi::kMaxBindings - 1);
-        return false;
-    }
-    if (!pipeline_) return true;  // the layout is checked against the pipeline when one is set
-    const rhi::BindingSlot* slot = find_slot(pipeline_->bindings, binding);
-    if (!slot || slot->type != type) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                     "%s: binding %u is not declared with this type in the current pipeline's layout", command, binding);
-        return false;
+bool GlCommandList::check_binding(uint32_t binding, const char* command) {
+    if (binding < rhi::kMaxBindings) return true;
+    fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: binding %u is not below %u", command, binding,
+                 rhi::kMaxBindings);
+    return false;
+}
+
+bool GlCommandList::check_pipeline_bindings(const char* command) {
+    const rhi::BindingLayout& layout = pipeline_->bindings;
+    for (uint32_t i = 0; i < layout.slot_count; ++i) {
+        const rhi::BindingSlot& slot = layout.slots[i];
+        const BoundResource& resource = bound_[slot.binding];
+        if (!resource.bound || resource.type != slot.type) {
+            fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                         "%s: the pipeline needs binding %u (type %u), which is %s", command, slot.binding,
+                         static_cast<unsigned>(slot.type), resource.bound ? "bound with another type" : "not bound");
+            return false;
+        }
+        // GL image units convert between the unit's format and the shader's only when they match.
+        if (slot.type == rhi::BindingType::StorageTexture && resource.format != slot.storage_format) {
+            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                         "%s: storage binding %u declares %s but the bound texture is %s", command, slot.binding,
+                         rhi::format_name(slot.storage_format), rhi::format_name(resource.format));
+            return false;
+        }
     }
     return true;
 }
@@ -295,45 +306,54 @@ void GlCommandList::bind_buffer_range(GLenum target, uint32_t binding, rhi::Buff
 }
 
 void GlCommandList::bind_uniform_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
-    if (!check_binding(binding, rhi::BindingType::UniformBuffer, "bind_uniform_buffer")) return;
+    if (!check_binding(binding, "bind_uniform_buffer")) return;
     bind_buffer_range(GL_UNIFORM_BUFFER, binding, buffer, offset, size, "glBindBufferRange (bind_uniform_buffer)");
+    bound_[binding] = {true, rhi::BindingType::UniformBuffer, rhi::Format::Undefined};
 }
 
 void GlCommandList::bind_storage_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
-    if (!check_binding(binding, rhi::BindingType::StorageBuffer, "bind_storage_buffer")) return;
+    if (!check_binding(binding, "bind_storage_buffer")) return;
     bind_buffer_range(GL_SHADER_STORAGE_BUFFER, binding, buffer, offset, size, "glBindBufferRange (bind_storage_buffer)");
+    bound_[binding] = {true, rhi::BindingType::StorageBuffer, rhi::Format::Undefined};
 }
 
 void GlCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rhi::Sampler& sampler) {
-    if (!check_binding(binding, rhi::BindingType::SampledTexture, "bind_texture")) return;
+    if (!check_binding(binding, "bind_texture")) return;
     const GlFunctions& gl = device_.gl();
     gl.BindTextureUnit(binding, static_cast<GlTexture&>(texture).name());
     gl.BindSampler(binding, static_cast<GlSampler&>(sampler).name());
     record_gl_errors("glBindTextureUnit (bind_texture)");
+    bound_[binding] = {true, rhi::BindingType::SampledTexture, texture.desc().format};
 }
 
 void GlCommandList::bind_storage_texture(uint32_t binding, rhi::Texture& texture, uint32_t mip_level) {
-    if (!check_binding(binding, rhi::BindingType::StorageTexture, "bind_storage_texture")) return;
+    if (!check_binding(binding, "bind_storage_texture")) return;
     auto& gl_texture = static_cast<GlTexture&>(texture);
     const rhi::TextureDesc& desc = texture.desc();
     if (mip_level >= desc.mip_levels) {
         fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                     "bind_storage_texture: mip %u of a texture with %u levels", mip_level, desc.mip_levels);
+                     "bind_storage_texture: binding %u: mip %u of a texture with %u levels", binding, mip_level,
+                     desc.mip_levels);
         return;
     }
-    // The unit's format must be the shader's declared format for loads and stores to work.
-    const rhi::BindingSlot* slot = pipeline_ ? find_slot(pipeline_->bindings, binding) : nullptr;
-    const rhi::Format declared = slot ? slot->storage_format : desc.format;
-    if (gl_texture.format().image_format == 0 || declared != desc.format) {
+    if (gl_texture.format().image_format == 0) {
         fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
-                     "bind_storage_texture: binding %u declares %s, the texture is %s", binding,
-                     rhi::format_name(declared), rhi::format_name(desc.format));
+                     "bind_storage_texture: binding %u: %s cannot be a storage image", binding,
+                     rhi::format_name(desc.format));
+        return;
+    }
+    // Image units 0..7 are the ones the state restore covers (pipelines reject higher bindings).
+    if (binding >= kSavedImageUnits) {
+        fail_command(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
+                     "bind_storage_texture: binding %u; the GL backend supports image bindings 0..%u", binding,
+                     kSavedImageUnits - 1);
         return;
     }
     const GLboolean layered = desc.type == rhi::TextureType::Texture2D ? GL_FALSE : GL_TRUE;
     device_.gl().BindImageTexture(binding, gl_texture.name(), static_cast<GLint>(mip_level), layered, 0, GL_READ_WRITE,
                                   gl_texture.format().image_format);
     record_gl_errors("glBindImageTexture (bind_storage_texture)");
+    bound_[binding] = {true, rhi::BindingType::StorageTexture, desc.format};
 }
 
 void GlCommandList::push_constants(const void* data, uint32_t size) {
@@ -381,6 +401,7 @@ bool GlCommandList::prepare_draw(const char* command) {
         fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "%s without a graphics pipeline", command);
         return false;
     }
+    if (!check_pipeline_bindings(command)) return false;
     const GlFunctions& gl = device_.gl();
     if (pipeline_->has_vertex_input) {
         if (!vertex_buffer_) {
@@ -439,6 +460,7 @@ void GlCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t grou
                      kMaxGroupCount);
         return;
     }
+    if (!check_pipeline_bindings("dispatch")) return;
     const GlFunctions& gl = device_.gl();
     gl.UseProgram(pipeline_->program());
     gl.BindBufferRange(GL_UNIFORM_BUFFER, kPushConstantBinding, device_.push_constant_buffer(), 0,

@@ -123,12 +123,22 @@ private:
         ;
     void record_gl_errors(const char* call);
     void apply_pipeline_state();
-    bool check_binding(uint32_t binding, rhi::BindingType type, const char* command);
+    bool check_binding(uint32_t binding, const char* command);
+    // Every slot of the current pipeline's layout must be bound with its type (as on Vulkan,
+    // bindings may be made before or after set_pipeline and persist across pipelines).
+    bool check_pipeline_bindings(const char* command);
     bool prepare_draw(const char* command);
     void bind_buffer_range(GLenum target, uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size,
                            const char* command);
 
+    struct BoundResource {
+        bool bound = false;
+        rhi::BindingType type = rhi::BindingType::UniformBuffer;
+        rhi::Format format = rhi::Format::Undefined;  // storage textures: the texture's format
+    };
+
     GlDevice& device_;
+    BoundResource bound_[rhi::kMaxBindings];
     bool in_pass_ = false;
     bool pass_valid_ = false;
     bool mirror_winding_ = false;

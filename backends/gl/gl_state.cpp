@@ -236,10 +236,26 @@ void restore_state(const GlFunctions& gl, const StateLimits& limits, const State
     gl.DepthFunc(static_cast<GLenum>(as_uint(s.get(S::DepthFunc))));
     gl.DepthMask(as_bool(s.get(S::DepthMask)));
     set_enabled(gl, GL_STENCIL_TEST, s.get(S::StencilTest));
-    gl.StencilFuncSeparate(GL_FRONT, static_cast<GLenum>(as_uint(s.get(S::StencilFunc))), as_int(s.get(S::StencilRef)),
-                           as_uint(s.get(S::StencilValueMask)));
-    gl.StencilFuncSeparate(GL_BACK, static_cast<GLenum>(as_uint(s.get(S::StencilBackFunc))),
-                           as_int(s.get(S::StencilBackRef)), as_uint(s.get(S::StencilBackValueMask)));
+    // GL reads the stencil reference back clamped to the draw framebuffer's stencil bits, so the
+    // saved value can be less than the host's. Opal never sets the stencil function: when the
+    // (equally clamped) current value matches, the host's exact setting is left alone.
+    const struct {
+        GLenum face, func_pname, ref_pname, mask_pname;
+        StateId func, ref, mask;
+    } stencil_faces[] = {
+        {GL_FRONT, GL_STENCIL_FUNC, GL_STENCIL_REF, GL_STENCIL_VALUE_MASK, S::StencilFunc, S::StencilRef, S::StencilValueMask},
+        {GL_BACK, GL_STENCIL_BACK_FUNC, GL_STENCIL_BACK_REF, GL_STENCIL_BACK_VALUE_MASK, S::StencilBackFunc,
+         S::StencilBackRef, S::StencilBackValueMask},
+    };
+    for (const auto& face : stencil_faces) {
+        GLint func = 0, ref = 0, mask = 0;
+        gl.GetIntegerv(face.func_pname, &func);
+        gl.GetIntegerv(face.ref_pname, &ref);
+        gl.GetIntegerv(face.mask_pname, &mask);
+        if (func == as_int(s.get(face.func)) && ref == as_int(s.get(face.ref)) && mask == as_int(s.get(face.mask))) continue;
+        gl.StencilFuncSeparate(face.face, static_cast<GLenum>(as_uint(s.get(face.func))), as_int(s.get(face.ref)),
+                               as_uint(s.get(face.mask)));
+    }
     gl.StencilOpSeparate(GL_FRONT, static_cast<GLenum>(as_uint(s.get(S::StencilFail))),
                          static_cast<GLenum>(as_uint(s.get(S::StencilDepthFail))),
                          static_cast<GLenum>(as_uint(s.get(S::StencilDepthPass))));
