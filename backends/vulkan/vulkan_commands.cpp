@@ -255,6 +255,12 @@ void VulkanCommandList::bind_uniform_buffer(uint32_t binding, rhi::Buffer& buffe
         return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                             "bind_uniform_buffer: range at offset %llu is outside the buffer or misaligned",
                             static_cast<unsigned long long>(offset));
+    // "To the end" of a large buffer may exceed what one uniform descriptor can address.
+    const uint64_t max_range = device_.limits().maxUniformBufferRange;
+    if (size > max_range)
+        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_INVALID_VALUE,
+                            "bind_uniform_buffer: %llu bytes exceed the device's maxUniformBufferRange (%llu)",
+                            static_cast<unsigned long long>(size), static_cast<unsigned long long>(max_range));
     BoundResource resource;
     resource.type = rhi::BindingType::UniformBuffer;
     resource.buffer = static_cast<VulkanBuffer*>(&buffer);

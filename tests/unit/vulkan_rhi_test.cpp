@@ -13,7 +13,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <unordered_map>
 #include <vector>
 
 namespace opal::hosts {
@@ -141,6 +143,65 @@ TEST_F(VulkanRhiTest, RejectsNullHandlesAndMissingFunctions) {
     EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_MISSING_FUNCTION));
     EXPECT_NE(std::string(core::last_error_message()).find("vkCmdPushDescriptorSetKHR"), std::string::npos);
     EXPECT_EQ(other, nullptr);
+}
+
+// Counts the host allocator's calls; Opal must route every Vulkan object through it.
+struct CountingAllocator {
+    std::unordered_map<void*, size_t> sizes;  // live blocks, for reallocation
+    int total = 0;
+    static void* VKAPI_PTR allocate(void* user, size_t size, size_t alignment, VkSystemAllocationScope) {
+        auto* self = static_cast<CountingAllocator*>(user);
+        void* memory = std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment);
+        if (memory) {
+            self->sizes[memory] = size;
+            ++self->total;
+        }
+        return memory;
+    }
+    static void* VKAPI_PTR reallocate(void* user, void* original, size_t size, size_t alignment,
+                                      VkSystemAllocationScope scope) {
+        auto* self = static_cast<CountingAllocator*>(user);
+        if (!original) return allocate(user, size, alignment, scope);
+        if (size == 0) {
+            release(user, original);
+            return nullptr;
+        }
+        void* moved = allocate(user, size, alignment, scope);
+        if (!moved) return nullptr;
+        const size_t old_size = self->sizes[original];
+        std::memcpy(moved, original, old_size < size ? old_size : size);
+        release(user, original);
+        return moved;
+    }
+    static void VKAPI_PTR release(void* user, void* memory) {
+        if (!memory) return;
+        static_cast<CountingAllocator*>(user)->sizes.erase(memory);
+        std::free(memory);
+    }
+};
+
+TEST_F(VulkanRhiTest, UsesTheHostsAllocationCallbacks) {
+    CountingAllocator counter;
+    const VkAllocationCallbacks callbacks = {&counter, &CountingAllocator::allocate, &CountingAllocator::reallocate,
+                                             &CountingAllocator::release, nullptr, nullptr};
+    opal_vulkan_backend_desc desc = desc_;
+    desc.allocation_callbacks = &callbacks;
+    {
+        Owned<rhi::Device> device;
+        ASSERT_EQ(backends::create_vulkan_device(*context_, desc, &device), OPAL_OK) << core::last_error_message();
+        const int after_device = counter.total;
+        EXPECT_GT(after_device, 0);  // the command pool and fence
+        Owned<rhi::Buffer> buffer;
+        ASSERT_EQ(device->create_buffer({64, rhi::kBufferUniform, nullptr}, nullptr, &buffer), OPAL_OK);
+        EXPECT_GT(counter.total, after_device);
+        rhi::TextureDesc texture_desc;
+        Owned<rhi::Texture> texture;
+        const uint32_t texel = 0x11223344u;
+        rhi::TextureData data{&texel, 4};
+        ASSERT_EQ(device->create_texture(texture_desc, &data, &texture), OPAL_OK);
+    }
+    EXPECT_TRUE(counter.sizes.empty()) << counter.sizes.size()
+                                       << " blocks from the host's allocator were not freed with it";
 }
 
 TEST_F(VulkanRhiTest, BufferRoundTripAndAccounting) {
