@@ -119,7 +119,7 @@ TEST_F(VulkanRhiTest, ReportsDeviceInfo) {
     EXPECT_NE(host_->description().find(device().info().device_name), std::string::npos);
 }
 
-TEST_F(VulkanRhiTest, RejectsNullHandlesAndMissingFunctions) {
+TEST_F(VulkanRhiTest, RejectsNullHandlesMissingFunctionsAndOldDevices) {
     Owned<rhi::Device> other;
     opal_vulkan_backend_desc broken = desc_;
     broken.queue = VK_NULL_HANDLE;
@@ -143,6 +143,22 @@ TEST_F(VulkanRhiTest, RejectsNullHandlesAndMissingFunctions) {
     EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_MISSING_FUNCTION));
     EXPECT_NE(std::string(core::last_error_message()).find("vkCmdPushDescriptorSetKHR"), std::string::npos);
     EXPECT_EQ(other, nullptr);
+
+    // A device that reports Vulkan 1.2.
+    static PFN_vkGetPhysicalDeviceProperties real_properties = nullptr;
+    real_properties = reinterpret_cast<PFN_vkGetPhysicalDeviceProperties>(
+        real_instance(desc_.instance, "vkGetPhysicalDeviceProperties"));
+    broken.get_instance_proc_addr = [](VkInstance instance, const char* name) -> PFN_vkVoidFunction {
+        if (std::strcmp(name, "vkGetPhysicalDeviceProperties") == 0)
+            return reinterpret_cast<PFN_vkVoidFunction>(+[](VkPhysicalDevice device, VkPhysicalDeviceProperties* out) {
+                real_properties(device, out);
+                out->apiVersion = VK_API_VERSION_1_2;
+            });
+        return real_instance(instance, name);
+    };
+    EXPECT_EQ(backends::create_vulkan_device(*context_, broken, &other), OPAL_ERROR_UNSUPPORTED);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_UNSUPPORTED_FEATURE));
+    EXPECT_NE(std::string(core::last_error_message()).find("1.2.0"), std::string::npos) << core::last_error_message();
 }
 
 // Counts the host allocator's calls; Opal must route every Vulkan object through it.
