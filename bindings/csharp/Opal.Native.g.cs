@@ -181,12 +181,12 @@ namespace Opal.Native
 
     /// <summary>The null backend accepts every valid call and renders nothing: for API tests and tools.</summary>
     [StructLayout(LayoutKind.Sequential)]
-    public struct opal_null_backend_desc
+    public unsafe struct opal_null_backend_desc
     {
         /// <summary>OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC</summary>
         public opal_struct_header header;
         /// <summary>must be 0</summary>
-        public uint reserved;
+        public fixed uint reserved[2];
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC;
@@ -294,6 +294,8 @@ namespace Opal.Native
         public int viewport_y;
         public uint viewport_width;
         public uint viewport_height;
+        /// <summary>must be 0 (no implicit tail padding: see STRUCT CONVENTIONS)</summary>
+        public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_FRAME_DESC;
@@ -329,6 +331,8 @@ namespace Opal.Native
         public float ambient;
         /// <summary>HOST_DEPTH_TEST: view distance of the quad; 0 = 5</summary>
         public float quad_distance;
+        /// <summary>must be 0 (no implicit tail padding)</summary>
+        public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_TEST_SCENE_DESC;
@@ -354,6 +358,8 @@ namespace Opal.Native
         public IntPtr user_data;
         /// <summary>1: do not save/restore GL state (the host re-sets its state itself; saves the queries).</summary>
         public uint skip_state_restore;
+        /// <summary>must be 0 (no implicit tail padding)</summary>
+        public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC;
@@ -633,6 +639,9 @@ namespace Opal.Native
 
         /// <summary>
         /// Records the scene into the frame's host targets.
+        /// On the null backend the frame may chain either backend's target struct (validated as a
+        /// struct, then unused), so a host can switch to the null backend without changing its frame
+        /// code; any other chained type is rejected.
         /// GL: draws on the current context now and restores every GL state it touched.
         /// Vulkan: records into opal_vulkan_frame_targets.command_buffer (must be recording, outside a
         /// render pass) and leaves the images in their layout_after; submits nothing.

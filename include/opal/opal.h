@@ -31,6 +31,9 @@
  *     (message OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT): Opal never silently ignores input.
  *   - A desc that is zero apart from its header means "defaults"; opal_*_desc_defaults() writes
  *     the header and the defaults explicitly.
+ *   - Versioned structs have no implicit tail padding (explicit `reserved` fields, which must be
+ *     0, fill it), so the padding bytes of an older caller's struct can never be mistaken for a
+ *     field a newer Opal added there. The C# layout test enforces this.
  *   - Booleans are uint32_t (0 = false, 1 = true; other values are rejected). Enums are 32-bit;
  *     an out-of-range value is rejected. Floats that matter must be finite.
  *
@@ -246,7 +249,7 @@ typedef enum opal_backend_type {
 /** The null backend accepts every valid call and renders nothing: for API tests and tools. */
 typedef struct opal_null_backend_desc {
     opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC */
-    uint32_t reserved;         /**< must be 0 */
+    uint32_t reserved[2];      /**< must be 0 */
 } opal_null_backend_desc;
 
 /** Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
@@ -322,6 +325,7 @@ typedef struct opal_frame_desc {
     int32_t viewport_y;
     uint32_t viewport_width;
     uint32_t viewport_height;
+    uint32_t reserved;         /**< must be 0 (no implicit tail padding: see STRUCT CONVENTIONS) */
 } opal_frame_desc;
 
 /** Writes the header and defaults (identity matrices, whole target, backend clip depth).
@@ -354,12 +358,16 @@ typedef struct opal_test_scene_desc {
     float base_color[4];        /**< linear RGBA albedo; all zero = (0.8, 0.8, 0.8, 1) */
     float ambient;              /**< ambient term added to Lambert, finite and >= 0 (default 0) */
     float quad_distance;        /**< HOST_DEPTH_TEST: view distance of the quad; 0 = 5 */
+    uint32_t reserved;          /**< must be 0 (no implicit tail padding) */
 } opal_test_scene_desc;
 
 /** Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
 OPAL_API opal_result opal_test_scene_desc_defaults(opal_test_scene_desc* desc);
 
 /** Records the scene into the frame's host targets.
+ *  On the null backend the frame may chain either backend's target struct (validated as a
+ *  struct, then unused), so a host can switch to the null backend without changing its frame
+ *  code; any other chained type is rejected.
  *  GL: draws on the current context now and restores every GL state it touched.
  *  Vulkan: records into opal_vulkan_frame_targets.command_buffer (must be recording, outside a
  *  render pass) and leaves the images in their layout_after; submits nothing.

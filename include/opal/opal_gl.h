@@ -46,6 +46,7 @@ typedef struct opal_gl_backend_desc {
     void* user_data;                         /**< passed to get_proc_address; never dereferenced */
     /** 1: do not save/restore GL state (the host re-sets its state itself; saves the queries). */
     uint32_t skip_state_restore;
+    uint32_t reserved;                       /**< must be 0 (no implicit tail padding) */
 } opal_gl_backend_desc;
 
 /** Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */

@@ -95,7 +95,7 @@ OPAL_API opal_result opal_backend_create_null(opal_context context, const opal_n
     return capi::guarded("opal_backend_create_null", [&]() -> opal_result {
         return create_backend(context, desc, out, OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC,
                               [](core::Context& ctx, const opal_null_backend_desc& copy, core::Owned<rhi::Device>* device) {
-                                  if (copy.reserved != 0)
+                                  if (copy.reserved[0] != 0 || copy.reserved[1] != 0)
                                       return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                                                         "desc->reserved must be 0");
                                   return backends::create_null_device(ctx, device);
@@ -110,6 +110,9 @@ OPAL_API opal_result opal_backend_create_gl(opal_context context, const opal_gl_
                                   OPAL_TRY(core::check_not_null(&ctx, reinterpret_cast<const void*>(copy.get_proc_address),
                                                                 "desc->get_proc_address"));
                                   OPAL_TRY(core::check_bool(&ctx, copy.skip_state_restore, "desc->skip_state_restore"));
+                                  if (copy.reserved != 0)
+                                      return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                                        "desc->reserved must be 0");
                                   return backends::create_gl_device(ctx, copy, device);
                               });
     });

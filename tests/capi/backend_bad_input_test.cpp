@@ -33,9 +33,15 @@ protected:
         scene_.clear = 1;
     }
     void TearDown() override {
-        if (backend_) EXPECT_EQ(opal_backend_destroy(backend_), OPAL_OK);
-        if (context_) EXPECT_EQ(opal_context_destroy(context_), OPAL_OK);
-        if (host_) EXPECT_EQ(host_->debug_message_count(), 0u) << host_->debug_messages();
+        if (backend_) {
+            EXPECT_EQ(opal_backend_destroy(backend_), OPAL_OK);
+        }
+        if (context_) {
+            EXPECT_EQ(opal_context_destroy(context_), OPAL_OK);
+        }
+        if (host_) {
+            EXPECT_EQ(host_->debug_message_count(), 0u) << host_->debug_messages();
+        }
     }
 
     // Renders the scene with `targets` chained into the frame.
@@ -47,7 +53,9 @@ protected:
 
     void expect_failure(opal_result result, opal_result expected, uint32_t id) {
         EXPECT_EQ(result, expected) << opal_get_last_error_message();
-        if (id != OPAL_MESSAGE_NONE) EXPECT_EQ(opal_get_last_message_id(), id) << opal_get_last_error_message();
+        if (id != OPAL_MESSAGE_NONE) {
+            EXPECT_EQ(opal_get_last_message_id(), id) << opal_get_last_error_message();
+        }
         EXPECT_GT(std::strlen(opal_get_last_error_message()), 10u);
     }
 
@@ -132,8 +140,8 @@ TEST_P(BackendBadInput, TargetsAreValidatedAndTheBackendStaysUsable) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, BackendBadInput, ::testing::Values(OPAL_BACKEND_TYPE_GL, OPAL_BACKEND_TYPE_VULKAN),
-                         [](const ::testing::TestParamInfo<opal_backend_type>& info) {
-                             return std::string(info.param == OPAL_BACKEND_TYPE_GL ? "gl" : "vulkan");
+                         [](const ::testing::TestParamInfo<opal_backend_type>& param_info) {
+                             return std::string(param_info.param == OPAL_BACKEND_TYPE_GL ? "gl" : "vulkan");
                          });
 
 }  // namespace

@@ -18,6 +18,10 @@ constexpr double kColorTolerance = 2.0 / 255.0;
 // Pixels on triangle edges may be covered differently by two rasterisers (sub-pixel snapping
 // precision): Filament's render-diff threshold.
 constexpr double kEdgeFraction = 0.001;
+// Rasterisers snap vertices to their sub-pixel grid (llvmpipe: 1/16 pixel in GL) before they set
+// up the depth plane, so window depth on steep faces differs from the exact plane by up to
+// slope x 1/32 pixel: about 5e-5 here, i.e. 1.5 mm at 4 m with these planes.
+constexpr double kDepthTolerance = 1e-4;
 
 tools::Image color_image(hosts::Host& host, TestContext& t) {
     std::vector<float> rgba;
@@ -67,7 +71,7 @@ void lit_mesh(TestContext& t, DepthConvention convention) {
     t.compare_image(std::string("color.") + convention_name(convention), actual, expected, 4, kColorTolerance, kEdgeFraction);
     const std::vector<float> depth = depth_values(host, t);
     t.compare_image(std::string("depth.") + convention_name(convention), tools::image_from_scalar(kWidth, kHeight, depth, 1, 0),
-                    tools::image_from_scalar(kWidth, kHeight, expected_depth, 1, 0), 1, 2e-6, kEdgeFraction);
+                    tools::image_from_scalar(kWidth, kHeight, expected_depth, 1, 0), 1, kDepthTolerance, kEdgeFraction);
     t.keep_for_cross_backend(std::string("color.") + convention_name(convention), actual, 4, kColorTolerance, kEdgeFraction);
 
     // The picture is not trivially empty: the mesh covers a good part of the frame.

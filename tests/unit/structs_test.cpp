@@ -9,15 +9,20 @@ using namespace opal::core;
 
 namespace {
 
+// Versioned structs carry no implicit tail padding (opal.h STRUCT CONVENTIONS): version 2
+// adds a pair of fields after version 1's last one.
 struct Version1 {
     opal_struct_header header;
     uint32_t a;
+    uint32_t reserved;
 };
 
 struct Version2 {
     opal_struct_header header;
     uint32_t a;
+    uint32_t reserved;
     uint32_t b;  // added later: an older caller leaves it out
+    uint32_t c;
 };
 
 constexpr uint32_t kType = 4242;
@@ -25,7 +30,7 @@ constexpr uint32_t kType = 4242;
 }  // namespace
 
 TEST(Structs, OlderSmallerStructGetsDefaultsForNewFields) {
-    Version1 old{{kType, sizeof(Version1), nullptr}, 7};
+    Version1 old{{kType, sizeof(Version1), nullptr}, 7, 0};
     Version2 out;
     ASSERT_EQ(read_struct(nullptr, &old, opal_structure_type(kType), sizeof(Version1), "desc", &out), OPAL_OK);
     EXPECT_EQ(out.a, 7u);
@@ -35,12 +40,13 @@ TEST(Structs, OlderSmallerStructGetsDefaultsForNewFields) {
 TEST(Structs, NewerLargerStructIsAcceptedOnlyWhenUnknownBytesAreZero) {
     struct Version3 {
         opal_struct_header header;
-        uint32_t a, b, c;
-    } newer{{kType, sizeof(Version3), nullptr}, 1, 2, 0};
+        uint32_t a, reserved, b, c, d, e;
+    } newer{{kType, sizeof(Version3), nullptr}, 1, 0, 2, 3, 0, 0};
     Version2 out;
     EXPECT_EQ(read_struct(nullptr, &newer, opal_structure_type(kType), sizeof(Version1), "desc", &out), OPAL_OK);
     EXPECT_EQ(out.b, 2u);
-    newer.c = 5;
+    EXPECT_EQ(out.c, 3u);
+    newer.e = 5;
     EXPECT_EQ(read_struct(nullptr, &newer, opal_structure_type(kType), sizeof(Version1), "desc", &out),
               OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(last_message_id(), OPAL_MESSAGE_WRONG_STRUCT_SIZE);
@@ -48,7 +54,7 @@ TEST(Structs, NewerLargerStructIsAcceptedOnlyWhenUnknownBytesAreZero) {
 }
 
 TEST(Structs, WrongTypeTooSmallAndNullAreRejectedWithTheirIds) {
-    Version2 in{{kType + 1, sizeof(Version2), nullptr}, 1, 2};
+    Version2 in{{kType + 1, sizeof(Version2), nullptr}, 1, 0, 2, 0};
     Version2 out;
     EXPECT_EQ(read_struct(nullptr, &in, opal_structure_type(kType), sizeof(Version1), "desc", &out), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(last_message_id(), OPAL_MESSAGE_WRONG_STRUCT_TYPE);

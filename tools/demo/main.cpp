@@ -45,7 +45,7 @@ opal_frame_desc camera_frame(hosts::Host& host, const void* targets, float azimu
     return frame;
 }
 
-bool render_scene(hosts::Host& host, opal_backend backend, const opal_frame_desc& frame,
+bool render_scene(opal_backend backend, const opal_frame_desc& frame,
                   const opal_test_scene_desc& scene, std::string* error) {
     const opal_result result = opal_test_scene_render(backend, &frame, &scene);
     if (result != OPAL_OK) {
@@ -65,7 +65,7 @@ bool lit_mesh(hosts::Host& host, opal_backend backend, std::string* error) {
     std::memcpy(scene.clear_color, sky, sizeof(sky));
     std::memcpy(scene.base_color, clay, sizeof(clay));
     scene.ambient = 0.12f;
-    if (!render_scene(host, backend, camera_frame(host, targets, 0.6f), scene, error)) return false;
+    if (!render_scene(backend, camera_frame(host, targets, 0.6f), scene, error)) return false;
     return host.end_frame() || (*error = host.error(), false);
 }
 
@@ -100,7 +100,7 @@ bool host_depth(hosts::Host& host, opal_backend backend, std::string* error) {
                                                          float(f), zero_to_one, false, false);
     std::memcpy(frame.projection, projection.m, sizeof(frame.projection));
     frame.clip_depth = zero_to_one ? OPAL_CLIP_DEPTH_ZERO_TO_ONE : OPAL_CLIP_DEPTH_NEGATIVE_ONE_TO_ONE;
-    if (!render_scene(host, backend, frame, scene, error)) return false;
+    if (!render_scene(backend, frame, scene, error)) return false;
     return host.end_frame() || (*error = host.error(), false);
 }
 

@@ -23,6 +23,21 @@ def run(cmd):
     return lines
 
 
+def tail_padding(lines):
+    """Versioned structs (those starting with a header) must have no implicit tail padding."""
+    sizes, ends, first = {}, {}, {}
+    for line in lines:
+        struct, field, offset, size = line.split()
+        if field == "(struct)":
+            sizes[struct] = int(size)
+            continue
+        ends[struct] = max(ends.get(struct, 0), int(offset) + int(size))
+        if int(offset) == 0:
+            first[struct] = field
+    return [(name, ends[name], sizes[name]) for name in sorted(sizes)
+            if first.get(name) == "header" and ends.get(name, 0) != sizes[name]]
+
+
 def main(argv):
     if len(argv) < 3:
         sys.stderr.write(__doc__)
@@ -43,6 +58,12 @@ def main(argv):
     for line in only_cs:
         print("C# only: " + line)
     structs = sum(1 for line in c_lines if line.split()[1] == "(struct)")
+    padded = tail_padding(c_lines)
+    for name, end, size in padded:
+        print("tail padding: %s ends its last field at byte %d but is %d bytes; add an explicit "
+              "reserved field (an older caller's padding would be read as a newer field)" % (name, end, size))
+    if padded:
+        return 1
     if only_c or only_cs:
         print("layout mismatch: %d line(s) differ" % (len(only_c) + len(only_cs)))
         return 1

@@ -58,6 +58,7 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_frame_desc, "viewport_y", viewport_y);
     OPAL_LAYOUT_FIELD(opal_frame_desc, "viewport_width", viewport_width);
     OPAL_LAYOUT_FIELD(opal_frame_desc, "viewport_height", viewport_height);
+    OPAL_LAYOUT_FIELD(opal_frame_desc, "reserved", reserved);
     OPAL_LAYOUT_STRUCT(opal_test_scene_desc);
     OPAL_LAYOUT_FIELD(opal_test_scene_desc, "header", header);
     OPAL_LAYOUT_FIELD(opal_test_scene_desc, "scene", scene);
@@ -68,11 +69,13 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_test_scene_desc, "base_color", base_color);
     OPAL_LAYOUT_FIELD(opal_test_scene_desc, "ambient", ambient);
     OPAL_LAYOUT_FIELD(opal_test_scene_desc, "quad_distance", quad_distance);
+    OPAL_LAYOUT_FIELD(opal_test_scene_desc, "reserved", reserved);
     OPAL_LAYOUT_STRUCT(opal_gl_backend_desc);
     OPAL_LAYOUT_FIELD(opal_gl_backend_desc, "header", header);
     OPAL_LAYOUT_FIELD(opal_gl_backend_desc, "get_proc_address", get_proc_address);
     OPAL_LAYOUT_FIELD(opal_gl_backend_desc, "user_data", user_data);
     OPAL_LAYOUT_FIELD(opal_gl_backend_desc, "skip_state_restore", skip_state_restore);
+    OPAL_LAYOUT_FIELD(opal_gl_backend_desc, "reserved", reserved);
     OPAL_LAYOUT_STRUCT(opal_gl_frame_targets);
     OPAL_LAYOUT_FIELD(opal_gl_frame_targets, "header", header);
     OPAL_LAYOUT_FIELD(opal_gl_frame_targets, "color_texture", color_texture);
