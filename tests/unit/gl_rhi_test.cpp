@@ -42,10 +42,6 @@ float half_to_float(uint16_t half) {
     return (half & 0x8000) ? -magnitude : magnitude;
 }
 
-// Messages the backend logs, for the tests that check warnings.
-std::vector<std::pair<uint32_t, std::string>> g_log;
-void capture_log(uint32_t severity, uint32_t, const char* message, void*) { g_log.emplace_back(severity, message); }
-
 class GlRhiTest : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
@@ -55,7 +51,6 @@ protected:
         opal_context_desc context_desc = {};
         context_desc.header = {OPAL_STRUCTURE_TYPE_CONTEXT_DESC, sizeof(context_desc), nullptr};
         context_desc.header_version = OPAL_HEADER_VERSION;
-        context_desc.log_callback = capture_log;
         context_ = new core::Context(context_desc);
         ASSERT_TRUE(hosts::gl_host_backend_desc(*host_, &desc_));
         ASSERT_EQ(backends::gl::load_gl_functions(nullptr, desc_.get_proc_address, nullptr, &gl_), OPAL_OK);
@@ -73,7 +68,6 @@ protected:
     void SetUp() override {
         ASSERT_NE(device_, nullptr);
         host_->clear_debug_messages();
-        g_log.clear();
     }
     void TearDown() override { EXPECT_EQ(host_->debug_message_count(), 0u) << host_->debug_messages(); }
 
@@ -537,7 +531,7 @@ TEST_F(GlRhiTest, LinearizesHostDepthInAHostFrame) {
     }
 }
 
-TEST_F(GlRhiTest, BeginFrameValidatesTheHostTargets) {
+TEST_F(GlRhiTest, BeginFrameChecksTheChainAndReportsRecordingErrorsAtEndFrame) {
     ASSERT_TRUE(host_->create_targets(4, 4, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F));
     const auto* host_targets = static_cast<const opal_gl_frame_targets*>(host_->begin_frame());
     opal_frame_desc frame_desc = {};
@@ -558,38 +552,9 @@ TEST_F(GlRhiTest, BeginFrameValidatesTheHostTargets) {
     unrelated.header = {OPAL_STRUCTURE_TYPE_BACKEND_INFO, sizeof(unrelated), nullptr};
     expect(&unrelated, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "unrelated struct");
 
-    // Host-side textures that are not valid targets.
-    GLuint volume = 0, rgb = 0, never_created = 0;
-    gl_.CreateTextures(GL_TEXTURE_3D, 1, &volume);
-    gl_.TextureStorage3D(volume, 1, GL_RGBA8, 4, 4, 4);
-    gl_.CreateTextures(GL_TEXTURE_2D, 1, &rgb);
-    gl_.TextureStorage2D(rgb, 1, GL_RGB8, 4, 4);
-    never_created = rgb + 1000;
-    opal_gl_frame_targets t = *host_targets;
-    t.width = 0;
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "zero width");
-    t = *host_targets;
-    t.height = 5;
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH, "size mismatch");
-    t = *host_targets;
-    t.color_texture = never_created;
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE, "not a texture");
-    t = *host_targets;
-    t.color_texture = volume;
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH, "3D texture");
-    EXPECT_NE(std::string(core::last_error_message()).find("GL_TEXTURE_3D"), std::string::npos);
-    t = *host_targets;
-    t.color_texture = rgb;
-    expect(&t, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "GL_RGB8 colour");
-    EXPECT_NE(std::string(core::last_error_message()).find("GL_RGB8"), std::string::npos);
-    t = *host_targets;
-    t.depth_texture = host_targets->color_texture;
-    expect(&t, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "colour texture as depth");
-    t = *host_targets;
-    t.header.size = 8;
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_STRUCT_SIZE, "truncated struct");
-    gl_.DeleteTextures(1, &volume);
-    gl_.DeleteTextures(1, &rgb);
+    opal_gl_frame_targets truncated = *host_targets;  // the texture cases run through the C ABI
+    truncated.header.size = 8;                         // in gl_state_restore_test.cpp
+    expect(&truncated, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_STRUCT_SIZE, "truncated struct");
 
     // A valid frame whose recording fails still runs what came before and reports at end_frame.
     frame_desc.header.next = host_targets;
@@ -609,19 +574,6 @@ TEST_F(GlRhiTest, BeginFrameValidatesTheHostTargets) {
     ASSERT_TRUE(host_->read_color(&rgba));
     EXPECT_EQ(rgba[0], 64.0f / 255.0f);  // the clear ran: 0.25 -> 64
     EXPECT_EQ(rgba[2], 191.0f / 255.0f);
-}
-
-TEST_F(GlRhiTest, HostErrorsAreLoggedAsWarningsNotReturned) {
-    gl_.Enable(0x1234);  // the host's own mistake: GL_INVALID_ENUM, pending
-    ASSERT_EQ(host_->debug_message_count(), 1u);
-    host_->clear_debug_messages();
-    Owned<rhi::Buffer> buffer;
-    EXPECT_EQ(device().create_buffer({64, rhi::kBufferUniform, "after a host error"}, nullptr, &buffer), OPAL_OK)
-        << core::last_error_message();
-    ASSERT_EQ(g_log.size(), 1u);
-    EXPECT_EQ(g_log[0].first, uint32_t(OPAL_LOG_SEVERITY_WARNING));
-    EXPECT_NE(g_log[0].second.find("GL_INVALID_ENUM"), std::string::npos) << g_log[0].second;
-    EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
 }
 
 }  // namespace

@@ -33,6 +33,12 @@ using backends::gl::StateLimits;
 using backends::gl::StateSnapshot;
 
 constexpr uint32_t kWidth = 64, kHeight = 48;
+
+// Warnings Opal logs (host errors it found pending).
+std::vector<std::string> g_warnings;
+void capture_warnings(uint32_t severity, uint32_t, const char* message, void*) {
+    if (severity == OPAL_LOG_SEVERITY_WARNING) g_warnings.emplace_back(message);
+}
 const float kSky[4] = {0.16f, 0.22f, 0.32f, 1.0f};
 
 // Every value of `b` that differs from `a`, as "Name[index].component a -> b" lines.
@@ -80,6 +86,8 @@ protected:
         backends::gl::capture_state(gl_, limits_, &defaults_);  // a fresh context: GL's defaults
         opal_context_desc context_desc;
         ASSERT_EQ(opal_context_desc_defaults(&context_desc), OPAL_OK);
+        context_desc.log_callback = capture_warnings;
+        g_warnings.clear();
         ASSERT_EQ(opal_context_create(&context_desc, &context_), OPAL_OK);
         ASSERT_TRUE(host_->create_targets(kWidth, kHeight, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F));
     }
@@ -377,23 +385,77 @@ TEST_F(GlStateRestoreTest, SkipStateRestoreLeavesOpalsStateButRendersTheSame) {
     EXPECT_EQ(backend, nullptr);
 }
 
-// A failing call restores the state as well (the scope closes on every path).
-TEST_F(GlStateRestoreTest, FailingCallsRestoreTheStateToo) {
+// Bad host targets fail with the documented result and message, and a failing call restores
+// the host's state as well (the scope closes on every path).
+TEST_F(GlStateRestoreTest, BadHostTargetsAreRejectedAndLeaveTheStateAlone) {
+    GLuint volume = 0, rgb = 0;
+    gl_.CreateTextures(GL_TEXTURE_3D, 1, &volume);
+    gl_.TextureStorage3D(volume, 1, GL_RGBA8, kWidth, kHeight, 2);
+    gl_.CreateTextures(GL_TEXTURE_2D, 1, &rgb);
+    gl_.TextureStorage2D(rgb, 1, GL_RGB8, kWidth, kHeight);
+    textures_.push_back(volume);
+    textures_.push_back(rgb);
     set_unusual_state();
     const StateSnapshot host_state = capture();
     opal_backend backend = nullptr;
     ASSERT_EQ(host_->create_backend(context_, &backend), OPAL_OK) << opal_get_last_error_message();
-    opal_frame_desc frame = camera();
-    opal_gl_frame_targets wrong = *static_cast<const opal_gl_frame_targets*>(frame.header.next);
-    wrong.height += 1;
-    frame.header.next = &wrong;
+    const opal_gl_frame_targets good = *static_cast<const opal_gl_frame_targets*>(host_->begin_frame());
     opal_test_scene_desc scene;
     ASSERT_EQ(opal_test_scene_desc_defaults(&scene), OPAL_OK);
-    EXPECT_EQ(opal_test_scene_render(backend, &frame, &scene), OPAL_ERROR_INVALID_ARGUMENT);
-    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_TARGET_MISMATCH));
-    EXPECT_EQ(differences(host_state, capture(), limits_), "");
+    const struct {
+        const char* what;
+        void (*change)(opal_gl_frame_targets*, GLuint volume_name, GLuint rgb_name);
+        opal_result result;
+        opal_message_id id;
+        const char* names;  // a word the message must contain
+    } cases[] = {
+        {"zero width", [](opal_gl_frame_targets* t, GLuint, GLuint) { t->width = 0; }, OPAL_ERROR_INVALID_ARGUMENT,
+         OPAL_MESSAGE_ZERO_SIZE, "width"},
+        {"size mismatch", [](opal_gl_frame_targets* t, GLuint, GLuint) { t->height += 1; }, OPAL_ERROR_INVALID_ARGUMENT,
+         OPAL_MESSAGE_TARGET_MISMATCH, "color_texture"},
+        {"not a texture", [](opal_gl_frame_targets* t, GLuint, GLuint rgb_name) { t->color_texture = rgb_name + 1000; },
+         OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE, "not a GL texture"},
+        {"texture 0", [](opal_gl_frame_targets* t, GLuint, GLuint) { t->depth_texture = 0; }, OPAL_ERROR_INVALID_ARGUMENT,
+         OPAL_MESSAGE_INVALID_HANDLE, "depth_texture"},
+        {"3D texture", [](opal_gl_frame_targets* t, GLuint volume_name, GLuint) { t->color_texture = volume_name; },
+         OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH, "GL_TEXTURE_3D"},
+        {"GL_RGB8 colour", [](opal_gl_frame_targets* t, GLuint, GLuint rgb_name) { t->color_texture = rgb_name; },
+         OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "GL_RGB8"},
+        {"colour texture as depth", [](opal_gl_frame_targets* t, GLuint, GLuint) { t->depth_texture = t->color_texture; },
+         OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "GL_RGBA8"},
+    };
+    for (const auto& c : cases) {
+        opal_gl_frame_targets targets = good;
+        c.change(&targets, volume, rgb);
+        opal_frame_desc frame = camera();
+        frame.header.next = &targets;
+        EXPECT_EQ(opal_test_scene_render(backend, &frame, &scene), c.result) << c.what;
+        EXPECT_EQ(opal_get_last_message_id(), uint32_t(c.id)) << c.what << ": " << opal_get_last_error_message();
+        EXPECT_NE(std::string(opal_get_last_error_message()).find(c.names), std::string::npos)
+            << c.what << ": " << opal_get_last_error_message();
+        EXPECT_EQ(differences(host_state, capture(), limits_), "") << c.what;
+    }
     ASSERT_EQ(opal_backend_destroy(backend), OPAL_OK);
     EXPECT_EQ(differences(host_state, capture(), limits_), "");
+    EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
+}
+
+// GL errors the host left pending are the host's: the call succeeds and logs them as warnings.
+TEST_F(GlStateRestoreTest, PendingHostErrorsAreLoggedAsWarningsNotReturned) {
+    opal_backend backend = nullptr;
+    ASSERT_EQ(host_->create_backend(context_, &backend), OPAL_OK) << opal_get_last_error_message();
+    gl_.Enable(0x1234);  // the host's own mistake: GL_INVALID_ENUM, now pending
+    ASSERT_EQ(host_->debug_message_count(), 1u);
+    host_->clear_debug_messages();
+    opal_test_scene_desc scene;
+    ASSERT_EQ(opal_test_scene_desc_defaults(&scene), OPAL_OK);
+    scene.clear = 1;
+    const opal_frame_desc frame = camera();
+    EXPECT_EQ(opal_test_scene_render(backend, &frame, &scene), OPAL_OK) << opal_get_last_error_message();
+    ASSERT_EQ(g_warnings.size(), 1u);
+    EXPECT_NE(g_warnings[0].find("GL_INVALID_ENUM"), std::string::npos) << g_warnings[0];
+    EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
+    ASSERT_EQ(opal_backend_destroy(backend), OPAL_OK);
 }
 
 }  // namespace
