@@ -79,6 +79,7 @@ Result GlDevice::initialize() {
     gl_.GetIntegerv(GL_MAX_IMAGE_UNITS, &limits_.max_image_units);
     gl_.GetIntegerv(GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT, &limits_.uniform_offset_alignment);
     gl_.GetIntegerv(GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT, &limits_.storage_offset_alignment);
+    gl_.GetIntegerv(GL_MAX_LABEL_LENGTH, &limits_.max_label_length);
     state_limits_ = query_state_limits(gl_);
     // Push constants live in uniform block binding 15 (src/shaders/opal_bindings.glsl).
     if (limits_.max_uniform_bindings <= 15)
@@ -198,7 +199,11 @@ void GlDevice::prepare_pixel_transfer() {
 }
 
 void GlDevice::label(GLenum identifier, GLuint name, const char* debug_name) {
-    if (debug_name && debug_name[0]) gl_.ObjectLabel(identifier, name, -1, debug_name);
+    if (!debug_name || !debug_name[0] || limits_.max_label_length <= 1) return;
+    // A label longer than GL_MAX_LABEL_LENGTH is a GL error; a long debug name is cut instead.
+    const size_t length = std::strlen(debug_name);
+    const size_t most = static_cast<size_t>(limits_.max_label_length) - 1;
+    gl_.ObjectLabel(identifier, name, static_cast<GLsizei>(length < most ? length : most), debug_name);
 }
 
 void GlDevice::account_buffer(uint64_t bytes, bool add) {

@@ -163,6 +163,7 @@ struct GlLimits {
     GLint max_image_units = 0;
     GLint uniform_offset_alignment = 256;
     GLint storage_offset_alignment = 256;
+    GLint max_label_length = 0;
 };
 
 class GlDevice final : public rhi::Device {

@@ -165,6 +165,60 @@ TEST_F(GlRhiTest, RejectsMissingFunctionsAndMissingContext) {
     EXPECT_EQ(other, nullptr);
 }
 
+// A driver that rejects the GLSL: the loader hands Opal a glShaderSource that swaps in broken
+// source, so the real compiler fails with a real info log.
+PFNGLSHADERSOURCEPROC g_real_shader_source = nullptr;
+void GLAPIENTRY broken_shader_source(GLuint shader, GLsizei, const GLchar* const*, const GLint*) {
+    const GLchar* source = "#version 450\nvoid main() { this_is_not_glsl(); }\n";
+    g_real_shader_source(shader, 1, &source, nullptr);
+}
+
+TEST_F(GlRhiTest, ShaderFailuresNameTheShaderAndCarryTheInfoLog) {
+    g_real_shader_source = reinterpret_cast<PFNGLSHADERSOURCEPROC>(desc_.get_proc_address("glShaderSource", nullptr));
+    opal_gl_backend_desc broken = desc_;
+    broken.get_proc_address = [](const char* name, void* user) -> void* {
+        if (std::strcmp(name, "glShaderSource") == 0) return reinterpret_cast<void*>(&broken_shader_source);
+        return GlRhiTest::desc_.get_proc_address(name, user);
+    };
+    Owned<rhi::Device> other;
+    ASSERT_EQ(backends::create_gl_device(*context_, broken, &other), OPAL_OK) << core::last_error_message();
+    rhi::GraphicsPipelineDesc desc;
+    desc.vertex_shader = "diagnostics/shaders/fullscreen.vert";
+    desc.fragment_shader = "diagnostics/shaders/hdr_gradient.frag";
+    desc.color_formats[0] = rhi::Format::RGBA32Float;
+    desc.bindings.push_constant_bytes = 32;
+    Owned<rhi::Pipeline> pipeline;
+    EXPECT_EQ(other->create_graphics_pipeline(desc, &pipeline), OPAL_ERROR_BACKEND_ERROR);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_SHADER_FAILED));
+    const std::string message = core::last_error_message();
+    EXPECT_NE(message.find("diagnostics/shaders/fullscreen.vert"), std::string::npos) << message;
+    EXPECT_NE(message.find("this_is_not_glsl"), std::string::npos) << message;  // the driver's log
+    EXPECT_EQ(pipeline, nullptr);
+    other.reset();
+    host_->clear_debug_messages();  // the driver may report the failed compile itself
+
+    // On the working device: unknown names, wrong stages, and image bindings outside 0..7.
+    EXPECT_EQ(device().create_graphics_pipeline(desc, &pipeline), OPAL_OK) << core::last_error_message();
+    desc.fragment_shader = "diagnostics/shaders/no_such_shader.frag";
+    EXPECT_EQ(device().create_graphics_pipeline(desc, &pipeline), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_SHADER_FAILED));
+    desc.fragment_shader = "diagnostics/shaders/fullscreen.vert";
+    EXPECT_EQ(device().create_graphics_pipeline(desc, &pipeline), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(core::last_error_message()).find("vertex shader, used as the fragment stage"), std::string::npos);
+    rhi::ComputePipelineDesc compute;
+    compute.compute_shader = "diagnostics/shaders/integer_hash.comp";
+    compute.bindings.slots[0] = {9, rhi::BindingType::StorageTexture, rhi::kStageCompute, rhi::Format::RGBA32Float};
+    compute.bindings.slot_count = 1;
+    EXPECT_EQ(device().create_compute_pipeline(compute, &pipeline), OPAL_ERROR_UNSUPPORTED);
+    EXPECT_EQ(pipeline, nullptr);
+
+    // Debug names longer than GL_MAX_LABEL_LENGTH are cut, not a GL error.
+    const std::string long_name(5000, 'x');
+    Owned<rhi::Buffer> buffer;
+    EXPECT_EQ(device().create_buffer({16, rhi::kBufferUniform, long_name.c_str()}, nullptr, &buffer), OPAL_OK)
+        << core::last_error_message();
+}
+
 TEST_F(GlRhiTest, BufferRoundTripAndAccounting) {
     const rhi::MemoryUsage before = device().memory_usage();
     std::vector<uint32_t> data(256);
