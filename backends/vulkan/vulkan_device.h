@@ -183,6 +183,7 @@ public:
 
     core::Result begin_frame(const opal_frame_desc& frame, rhi::Frame* out) override;
     core::Result end_frame() override;
+    void abandon_frame() override { frame_abandoned_ = true; }
     core::Result begin_standalone(rhi::CommandList** out) override;
     core::Result submit_and_wait() override;
 
@@ -249,6 +250,7 @@ private:
     VulkanCommandList frame_list_;
     VulkanCommandList standalone_list_;
     bool frame_open_ = false;
+    bool frame_abandoned_ = false;  // abandon_frame() since begin_frame
     bool standalone_open_ = false;
     Owned<VulkanTexture> frame_color_;
     Owned<VulkanTexture> frame_depth_;

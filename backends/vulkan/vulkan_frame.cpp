@@ -118,6 +118,7 @@ core::Result VulkanDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame*
     frame_depth_after_ = targets.depth.layout_after;
     frame_list_.reset(targets.command_buffer, true);
     frame_open_ = true;
+    frame_abandoned_ = false;
 
     out->commands = &frame_list_;
     out->targets.color = frame_color_.get();
@@ -137,14 +138,14 @@ core::Result VulkanDevice::end_frame() {
     if (pass_left_open) frame_list_.end_render_pass();
     VkCommandBuffer commands = frame_list_.command_buffer();
     const core::Result status = frame_list_.status();
-    if (status == OPAL_OK && !pass_left_open && frame_list_.recorded()) {
+    if (status == OPAL_OK && !pass_left_open && !frame_abandoned_) {
         transition_image(vk_, commands, *frame_color_, frame_color_after_);
         transition_image(vk_, commands, *frame_depth_, frame_depth_after_);
     } else {
         // A failing Opal call changes nothing the host owns, so its images go back to
-        // layout_before (a frame that recorded nothing is treated as failed: the C ABI ends
-        // every frame it began, also when a check after begin_frame failed). UNDEFINED needs
-        // no transition: the host may assume any layout.
+        // layout_before (the C ABI ends every frame it began, and abandons it when a check
+        // after begin_frame failed). UNDEFINED needs no transition: the host may assume any
+        // layout.
         auto restore = [&](VulkanTexture& texture, VkImageLayout before) {
             if (texture.layout != before && before != VK_IMAGE_LAYOUT_UNDEFINED)
                 transition_image(vk_, commands, texture, before);

@@ -20,7 +20,9 @@
  *   with a barrier from all prior commands (ALL_COMMANDS, MEMORY_WRITE) on entry and to all later
  *   commands on exit. Command buffers that Opal recorded into must be submitted in the order they
  *   were recorded. Required image usage: colour COLOR_ATTACHMENT; depth DEPTH_STENCIL_ATTACHMENT
- *   and SAMPLED (modules read the host depth); views must be 2D, mip 0, one layer.
+ *   and SAMPLED (modules read the host depth); views must be 2D, mip 0, one layer. For the
+ *   depth-stencil formats the depth view must show the DEPTH aspect only: Opal both attaches and
+ *   samples it, and Vulkan samples one aspect at a time (Opal never touches stencil).
  *
  * THREADING: as the context; the host's VkDevice may be used by other threads meanwhile.
  */

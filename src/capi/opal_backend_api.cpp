@@ -212,6 +212,7 @@ OPAL_API opal_result opal_test_scene_render(opal_backend backend, const opal_fra
         backend->in_frame = true;
         opal_result result = rhi::resolve_viewport(context, frame_copy, &view);
         if (result == OPAL_OK) result = backend->test_scenes->render(view, parameters);
+        if (result != OPAL_OK) device.abandon_frame();
         const opal_result end = device.end_frame();
         backend->in_frame = false;
         return result != OPAL_OK ? result : end;

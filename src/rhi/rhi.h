@@ -382,6 +382,10 @@ public:
     // end_frame finishes it (Vulkan: final layout transitions). Exactly one frame at a time.
     virtual Result begin_frame(const opal_frame_desc& frame, Frame* out) = 0;
     virtual Result end_frame() = 0;
+    // Called before end_frame when the work recorded since begin_frame failed: end_frame then
+    // undoes what it can for the host (Vulkan: the images go back to layout_before). A frame
+    // that succeeds without recording anything still ends normally.
+    virtual void abandon_frame() {}
 
     // Standalone recording for off-frame work (tests, bakes): BLOCKING submit on Vulkan.
     virtual Result begin_standalone(CommandList** out) = 0;

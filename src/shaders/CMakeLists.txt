@@ -1,5 +1,7 @@
 # Compiles every shader under src/*/shaders/ at build time: the Vulkan variant to SPIR-V, the
 # GL variant (includes resolved) validated in OpenGL mode. Any shader error fails the build.
+# SPIR-V targets Vulkan 1.2 (SPIR-V 1.5): 1.3's SPIR-V 1.6 declares compute workgroup sizes with
+# LocalSizeId, which would oblige hosts to enable the maintenance4 feature.
 file(GLOB OPAL_SHADER_SOURCES CONFIGURE_DEPENDS
     ${PROJECT_SOURCE_DIR}/src/*/shaders/*.vert
     ${PROJECT_SOURCE_DIR}/src/*/shaders/*.frag
@@ -20,7 +22,7 @@ foreach(source IN LISTS OPAL_SHADER_SOURCES)
         COMMAND ${CMAKE_COMMAND} -E make_directory ${out_dir}
         COMMAND ${Python3_EXECUTABLE} ${embed_script} resolve ${source} ${gl_variant} ${CMAKE_CURRENT_SOURCE_DIR}
         COMMAND ${GLSLANG_VALIDATOR} -S ${stage} ${gl_variant}
-        COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.3 -I${CMAKE_CURRENT_SOURCE_DIR} -S ${stage} -o ${spirv} ${source}
+        COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_CURRENT_SOURCE_DIR} -S ${stage} -o ${spirv} ${source}
         DEPENDS ${source} ${OPAL_SHADER_INCLUDES} ${embed_script}
         COMMENT "Compiling shader ${name} (GL check + SPIR-V)"
         VERBATIM)

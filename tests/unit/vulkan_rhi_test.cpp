@@ -18,12 +18,6 @@
 #include <unordered_map>
 #include <vector>
 
-namespace opal::hosts {
-// Defined in tools/hosts/vulkan_host.cpp: the handles of a Vulkan host, for creating the RHI
-// device directly instead of through the C ABI.
-bool vulkan_host_backend_desc(Host& host, opal_vulkan_backend_desc* desc);
-}  // namespace opal::hosts
-
 namespace {
 
 using namespace opal;
@@ -595,8 +589,8 @@ TEST_F(VulkanRhiTest, BeginFrameValidatesTheHostTargets) {
     expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "unknown layout");
 
     // A frame in which a recording error happens leaves the host's command buffer valid (pass
-    // closed) with the images back in layout_before, as after any failing call; a frame that
-    // recorded nothing (the C ABI ends frames whose later checks failed) records nothing.
+    // closed) with the images back in layout_before, as after any failing call; so does a frame
+    // the caller abandons (the C ABI abandons frames whose later checks failed).
     const opal_frame_desc valid = {{OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), host_targets}};
     ASSERT_EQ(device().begin_frame(valid, &frame), OPAL_OK) << core::last_error_message();
     rhi::RenderPassDesc pass;
@@ -607,6 +601,7 @@ TEST_F(VulkanRhiTest, BeginFrameValidatesTheHostTargets) {
     EXPECT_EQ(frame.commands->status(), OPAL_ERROR_INVALID_STATE);
     EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);
     ASSERT_EQ(device().begin_frame(valid, &frame), OPAL_OK);
+    device().abandon_frame();
     EXPECT_EQ(device().end_frame(), OPAL_OK);
     // The host's next frame (same command buffer) starts from layout_before again and succeeds:
     // a wrong layout anywhere would be a validation error.

@@ -5,6 +5,8 @@
 
 #include <opal/opal.h>
 
+struct opal_vulkan_backend_desc;
+
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -71,5 +73,9 @@ std::unique_ptr<Host> create_gl_host(std::string* error);
 // exists, else the CPU device (lavapipe); OPAL_VULKAN_DEVICE=cpu|gpu overrides. Returns nullptr
 // with *error set when none is usable.
 std::unique_ptr<Host> create_vulkan_host(std::string* error);
+
+// Fills an opal_vulkan_backend_desc for a host from create_vulkan_host (for tests that create
+// the RHI device directly). Returns false when `host` is not a Vulkan host.
+bool vulkan_host_backend_desc(Host& host, opal_vulkan_backend_desc* desc);
 
 }  // namespace opal::hosts
