@@ -76,7 +76,7 @@ void GlCommandList::reset() {
     pass_color_count_ = 0;
     pipeline_ = nullptr;
     vertex_buffer_ = index_buffer_ = 0;
-    vertex_offset_ = index_offset_ = 0;
+    vertex_offset_ = index_offset_ = index_buffer_size_ = vertex_buffer_size_ = 0;
     index_type_ = rhi::IndexType::Uint32;
     for (BoundResource& resource : bound_) resource = BoundResource{};
 }
@@ -376,6 +376,7 @@ void GlCommandList::bind_vertex_buffer(rhi::Buffer& buffer, uint64_t offset) {
     }
     // Applied to the pipeline's VAO at draw time, so binding before or after set_pipeline works.
     vertex_buffer_ = static_cast<GlBuffer&>(buffer).name();
+    vertex_buffer_size_ = buffer.desc().size;
     vertex_offset_ = offset;
 }
 
@@ -388,6 +389,7 @@ void GlCommandList::bind_index_buffer(rhi::Buffer& buffer, uint64_t offset, rhi:
         return;
     }
     index_buffer_ = static_cast<GlBuffer&>(buffer).name();
+    index_buffer_size_ = buffer.desc().size;
     index_offset_ = offset;
     index_type_ = type;
 }
@@ -419,6 +421,17 @@ bool GlCommandList::prepare_draw(const char* command) {
 
 void GlCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) {
     if (!prepare_draw("draw")) return;
+    // GL does not promise robust buffer access: fetching past the vertex buffer may crash.
+    if (pipeline_->has_vertex_input && vertex_count > 0) {
+        const uint64_t end = vertex_offset_ + (uint64_t(first_vertex) + vertex_count - 1) * pipeline_->vertex_stride +
+                             pipeline_->vertex_extent;
+        if (end > vertex_buffer_size_) {
+            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                         "draw: vertices [%u, +%u) read past the %llu-byte vertex buffer", first_vertex, vertex_count,
+                         (unsigned long long)vertex_buffer_size_);
+            return;
+        }
+    }
     device_.gl().DrawArraysInstancedBaseInstance(pipeline_->topology, static_cast<GLint>(first_vertex),
                                                  static_cast<GLsizei>(vertex_count), static_cast<GLsizei>(instance_count),
                                                  first_instance);
@@ -433,10 +446,18 @@ void GlCommandList::draw_indexed(uint32_t index_count, uint32_t instance_count, 
         fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "draw_indexed without an index buffer");
         return;
     }
-    const GlFunctions& gl = device_.gl();
     const bool wide = index_type_ == rhi::IndexType::Uint32;
+    const uint64_t index_size = wide ? 4u : 2u;
+    const uint64_t byte_offset = index_offset_ + uint64_t(first_index) * index_size;
+    // GL does not promise robust buffer access: reading past the index buffer may crash.
+    if (byte_offset + uint64_t(index_count) * index_size > index_buffer_size_ || index_count > uint32_t(INT32_MAX)) {
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                     "draw_indexed: indices [%u, +%u) read past the %llu-byte index buffer", first_index, index_count,
+                     (unsigned long long)index_buffer_size_);
+        return;
+    }
+    const GlFunctions& gl = device_.gl();
     gl.VertexArrayElementBuffer(pipeline_->vertex_array(), index_buffer_);
-    const uint64_t byte_offset = index_offset_ + uint64_t(first_index) * (wide ? 4u : 2u);
     gl.DrawElementsInstancedBaseVertexBaseInstance(
         pipeline_->topology, static_cast<GLsizei>(index_count), wide ? GL_UNSIGNED_INT : GL_UNSIGNED_SHORT,
         reinterpret_cast<const void*>(static_cast<uintptr_t>(byte_offset)), static_cast<GLsizei>(instance_count),

@@ -72,6 +72,7 @@ public:
     // Graphics state, copied from the desc (the desc's strings are not kept).
     GLenum topology = GL_TRIANGLES;
     uint32_t vertex_stride = 0;
+    uint32_t vertex_extent = 0;  // bytes of one vertex the attributes read (max offset + size)
     bool has_vertex_input = false;
     rhi::BindingLayout bindings;
     uint32_t color_count = 0;
@@ -147,8 +148,10 @@ private:
     uint32_t pass_color_count_ = 0;
     GlPipeline* pipeline_ = nullptr;
     GLuint vertex_buffer_ = 0;
+    uint64_t vertex_buffer_size_ = 0;
     uint64_t vertex_offset_ = 0;
     GLuint index_buffer_ = 0;
+    uint64_t index_buffer_size_ = 0;
     uint64_t index_offset_ = 0;
     rhi::IndexType index_type_ = rhi::IndexType::Uint32;
 };

@@ -3,6 +3,7 @@
 // stages share one program.
 #include "backends/gl/gl_device.h"
 
+#include <algorithm>
 #include <new>
 
 namespace opal::backends::gl {
@@ -335,6 +336,11 @@ Result GlDevice::create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc,
     }
     pipeline->topology = primitive_mode(desc.topology);
     pipeline->vertex_stride = layout.stride;
+    for (uint32_t i = 0; i < layout.attribute_count; ++i) {
+        const AttributeFormat format = attribute_format(layout.attributes[i].format);
+        const uint32_t bytes = static_cast<uint32_t>(format.size) * (format.type == GL_FLOAT ? 4u : 1u);
+        pipeline->vertex_extent = std::max(pipeline->vertex_extent, layout.attributes[i].offset + bytes);
+    }
     pipeline->has_vertex_input = layout.attribute_count > 0;
     pipeline->bindings = desc.bindings;
     pipeline->color_count = desc.color_count;

@@ -397,6 +397,73 @@ TEST_F(GlRhiTest, FrontFaceIsCounterClockwiseAndMirrorsOnRequest) {
     }
 }
 
+// lit_mesh.vert/.frag with an identity transform and the light along the normal: every covered
+// pixel is exactly the base colour. Exercises the vertex layout, base vertex, 16-bit indices and
+// a uniform buffer, and the range checks that keep GL from reading past buffers.
+TEST_F(GlRhiTest, IndexedDrawsReadVerticesIndicesAndUniforms) {
+    Owned<rhi::Texture> target = texture(target_desc(rhi::Format::RGBA32Float, 4, 4));
+    rhi::GraphicsPipelineDesc desc;
+    desc.vertex_shader = "diagnostics/shaders/lit_mesh.vert";
+    desc.fragment_shader = "diagnostics/shaders/lit_mesh.frag";
+    desc.vertex_layout.stride = 24;
+    desc.vertex_layout.attribute_count = 2;
+    desc.vertex_layout.attributes[0] = {0, rhi::VertexFormat::Float3, 0};
+    desc.vertex_layout.attributes[1] = {1, rhi::VertexFormat::Float3, 12};
+    desc.bindings.slots[0] = {0, rhi::BindingType::UniformBuffer, rhi::kStageVertex | rhi::kStageFragment};
+    desc.bindings.slot_count = 1;
+    desc.color_formats[0] = rhi::Format::RGBA32Float;
+    Owned<rhi::Pipeline> pipeline;
+    ASSERT_EQ(device().create_graphics_pipeline(desc, &pipeline), OPAL_OK) << core::last_error_message();
+    // Vertex 0 is never drawn (base vertex 1); the triangle covers the viewport.
+    const float vertices[4][6] = {{9, 9, 9, 0, 0, 1}, {-1, -1, 0, 0, 0, 1}, {3, -1, 0, 0, 0, 1}, {-1, 3, 0, 0, 0, 1}};
+    const uint16_t indices[4] = {7, 0, 1, 2};  // drawn from index 1
+    float uniforms[40] = {};
+    for (int i = 0; i < 4; ++i) uniforms[i * 5] = uniforms[16 + i * 5] = 1.0f;  // identity MVP and normal matrix
+    const float base[4] = {0.25f, 0.5f, 0.75f, 1.0f}, light[4] = {0, 0, 1, 0};
+    std::memcpy(uniforms + 32, base, 16);
+    std::memcpy(uniforms + 36, light, 16);
+    Owned<rhi::Buffer> vertex_buffer, index_buffer, uniform_buffer;
+    ASSERT_EQ(device().create_buffer({sizeof(vertices), rhi::kBufferVertex, "vertices"}, vertices, &vertex_buffer), OPAL_OK);
+    ASSERT_EQ(device().create_buffer({sizeof(indices), rhi::kBufferIndex, "indices"}, indices, &index_buffer), OPAL_OK);
+    ASSERT_EQ(device().create_buffer({sizeof(uniforms), rhi::kBufferUniform, "uniforms"}, uniforms, &uniform_buffer), OPAL_OK);
+
+    rhi::CommandList* commands = nullptr;
+    ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+    rhi::RenderPassDesc pass;
+    pass.color_count = 1;
+    pass.colors[0] = {target.get(), rhi::LoadOp::Clear, {}};
+    commands->bind_uniform_buffer(0, *uniform_buffer, 0, 0);  // before set_pipeline: bindings persist
+    commands->begin_render_pass(pass);
+    commands->set_pipeline(*pipeline);
+    commands->bind_vertex_buffer(*vertex_buffer, 0);
+    commands->bind_index_buffer(*index_buffer, 0, rhi::IndexType::Uint16);
+    commands->draw_indexed(3, 1, 1, 1, 0);
+    commands->end_render_pass();
+    ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+    float pixels[16 * 4];
+    ASSERT_EQ(device().read_texture(*target, 0, 0, pixels, sizeof(pixels)), OPAL_OK);
+    for (int i = 0; i < 16; ++i)
+        for (int c = 0; c < 4; ++c) ASSERT_EQ(pixels[i * 4 + c], base[c]) << "pixel " << i << " channel " << c;
+
+    // Reads past the index buffer (4 indices) or the vertex buffer (4 vertices) are refused.
+    for (int past = 0; past < 2; ++past) {
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        commands->bind_uniform_buffer(0, *uniform_buffer, 0, 0);
+        commands->begin_render_pass(pass);
+        commands->set_pipeline(*pipeline);
+        commands->bind_vertex_buffer(*vertex_buffer, 0);
+        commands->bind_index_buffer(*index_buffer, 0, rhi::IndexType::Uint16);
+        if (past == 0)
+            commands->draw_indexed(3, 1, 2, 0, 0);
+        else
+            commands->draw(3, 1, 2, 0);
+        EXPECT_EQ(commands->status(), OPAL_ERROR_INVALID_ARGUMENT) << past;
+        EXPECT_NE(std::string(core::last_error_message()).find("read past"), std::string::npos) << core::last_error_message();
+        commands->end_render_pass();
+        EXPECT_EQ(device().submit_and_wait(), OPAL_ERROR_INVALID_ARGUMENT);
+    }
+}
+
 TEST_F(GlRhiTest, ClipDepthSelectsTheDepthRange) {
     // fullscreen.vert writes z = 0: window depth 0.5 for [-1, 1] clip depth, 0 for [0, 1].
     Owned<rhi::Texture> color = texture(target_desc(rhi::Format::RGBA32Float, 4, 2));
