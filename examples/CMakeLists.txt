@@ -15,4 +15,9 @@ if(TARGET host_gl_osmesa)
 endif()
 if(TARGET host_vulkan_headless)
     target_link_libraries(host_vulkan_headless PRIVATE ${OPAL_VULKAN_LOADER})
+    # The example enables no layer itself (it is a tutorial); the test injects the validation
+    # layer through the loader, whose default reporter prints every message: any fails the test.
+    set_tests_properties(example_host_vulkan_headless PROPERTIES
+        ENVIRONMENT "VK_INSTANCE_LAYERS=VK_LAYER_KHRONOS_validation"
+        FAIL_REGULAR_EXPRESSION "Validation (Error|Warning)|VUID-")
 endif()
