@@ -5,4 +5,9 @@ add_executable(opal_gl_tests
     ${CMAKE_CURRENT_LIST_DIR}/gl_state_restore_test.cpp)
 target_link_libraries(opal_gl_tests PRIVATE opal_internal opal_test_hosts GTest::gtest_main)
 target_compile_options(opal_gl_tests PRIVATE ${OPAL_WARNINGS})
-gtest_discover_tests(opal_gl_tests PROPERTIES LABELS "unit;gl;gpu" DISCOVERY_TIMEOUT 60)
+# One ctest entry per suite rather than gtest_discover_tests: discovery passes PROPERTIES through
+# an unquoted list expansion, which splits a label list and keeps only its first label.
+foreach(suite GlRhiTest GlStateRestoreTest)
+    add_test(NAME ${suite} COMMAND opal_gl_tests --gtest_filter=${suite}.*)
+    set_tests_properties(${suite} PROPERTIES LABELS "unit;gl;gpu" TIMEOUT 300)
+endforeach()
