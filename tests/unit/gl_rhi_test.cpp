@@ -257,6 +257,8 @@ TEST_F(GlRhiTest, TexturesUploadAndReadBackExactly) {
     } cases[] = {
         {rhi::TextureType::Texture2D, rhi::Format::RGBA8Unorm, 13, 7, 1, 3},
         {rhi::TextureType::Texture2D, rhi::Format::BGRA8Unorm, 5, 3, 1, 1},
+        {rhi::TextureType::Texture2D, rhi::Format::RGBA8Srgb, 6, 2, 1, 1},  // raw bytes: no sRGB decode
+        {rhi::TextureType::Texture2D, rhi::Format::BGRA8Srgb, 2, 6, 1, 1},
         {rhi::TextureType::Texture2D, rhi::Format::RGBA16Float, 8, 5, 1, 1},
         {rhi::TextureType::Texture2D, rhi::Format::RGBA32Float, 4, 9, 1, 2},
         {rhi::TextureType::Texture2D, rhi::Format::R32Float, 17, 3, 1, 1},
@@ -461,6 +463,38 @@ TEST_F(GlRhiTest, IndexedDrawsReadVerticesIndicesAndUniforms) {
         EXPECT_NE(std::string(core::last_error_message()).find("read past"), std::string::npos) << core::last_error_message();
         commands->end_render_pass();
         EXPECT_EQ(device().submit_and_wait(), OPAL_ERROR_INVALID_ARGUMENT);
+    }
+}
+
+// BGRA targets hold blue first in memory, and sRGB targets encode on write (as on Vulkan).
+TEST_F(GlRhiTest, BgraAndSrgbTargetsMatchTheirVulkanMemoryLayout) {
+    const struct {
+        rhi::Format format;
+        float clear[4];
+        int expected[4];  // bytes in memory order
+    } cases[] = {
+        {rhi::Format::BGRA8Unorm, {1.0f, 0.4f, 0.0f, 0.2f}, {0, 102, 255, 51}},
+        // linear 0.21586 is sRGB 128/255; unencoded it would be 55
+        {rhi::Format::RGBA8Srgb, {0.21586f, 1.0f, 0.0f, 0.2f}, {128, 255, 0, 51}},
+        {rhi::Format::BGRA8Srgb, {0.21586f, 1.0f, 0.0f, 0.2f}, {0, 255, 128, 51}},
+    };
+    for (const auto& c : cases) {
+        SCOPED_TRACE(rhi::format_name(c.format));
+        Owned<rhi::Texture> target = texture(target_desc(c.format, 2, 2));
+        ASSERT_NE(target, nullptr);
+        rhi::CommandList* commands = nullptr;
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        rhi::RenderPassDesc pass;
+        pass.color_count = 1;
+        pass.colors[0].texture = target.get();
+        pass.colors[0].load = rhi::LoadOp::Clear;
+        std::memcpy(pass.colors[0].clear_color, c.clear, sizeof(c.clear));
+        commands->begin_render_pass(pass);
+        commands->end_render_pass();
+        ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+        unsigned char bytes[16];
+        ASSERT_EQ(device().read_texture(*target, 0, 0, bytes, sizeof(bytes)), OPAL_OK);
+        for (int i = 0; i < 16; ++i) EXPECT_NEAR(int(bytes[i]), c.expected[i % 4], 1) << "byte " << i;
     }
 }
 
