@@ -282,7 +282,7 @@ bool GlCommandList::check_pipeline_bindings(const char* command) {
     return true;
 }
 
-void GlCommandList::bind_buffer_range(GLenum target, uint32_t binding, rhi::Buffer& buffer, uint64_t offset,
+bool GlCommandList::bind_buffer_range(GLenum target, uint32_t binding, rhi::Buffer& buffer, uint64_t offset,
                                       uint64_t size, const char* command) {
     const uint64_t capacity = buffer.desc().size;
     if (size == 0 && offset < capacity) size = capacity - offset;  // 0: the rest of the buffer
@@ -292,28 +292,32 @@ void GlCommandList::bind_buffer_range(GLenum target, uint32_t binding, rhi::Buff
         fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                      "%s: bytes [%llu, +%llu) lie outside the %llu-byte buffer", command, (unsigned long long)offset,
                      (unsigned long long)size, (unsigned long long)capacity);
-        return;
+        return false;
     }
     if (alignment > 0 && offset % static_cast<uint64_t>(alignment) != 0) {
         fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                      "%s: offset %llu is not a multiple of this GL's %d-byte offset alignment", command,
                      (unsigned long long)offset, alignment);
-        return;
+        return false;
     }
     device_.gl().BindBufferRange(target, binding, static_cast<GlBuffer&>(buffer).name(), static_cast<GLintptr>(offset),
                                  static_cast<GLsizeiptr>(size));
     record_gl_errors(command);
+    return true;
 }
 
 void GlCommandList::bind_uniform_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
     if (!check_binding(binding, "bind_uniform_buffer")) return;
-    bind_buffer_range(GL_UNIFORM_BUFFER, binding, buffer, offset, size, "glBindBufferRange (bind_uniform_buffer)");
+    if (!bind_buffer_range(GL_UNIFORM_BUFFER, binding, buffer, offset, size, "glBindBufferRange (bind_uniform_buffer)"))
+        return;
     bound_[binding] = {true, rhi::BindingType::UniformBuffer, rhi::Format::Undefined};
 }
 
 void GlCommandList::bind_storage_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
     if (!check_binding(binding, "bind_storage_buffer")) return;
-    bind_buffer_range(GL_SHADER_STORAGE_BUFFER, binding, buffer, offset, size, "glBindBufferRange (bind_storage_buffer)");
+    if (!bind_buffer_range(GL_SHADER_STORAGE_BUFFER, binding, buffer, offset, size,
+                           "glBindBufferRange (bind_storage_buffer)"))
+        return;
     bound_[binding] = {true, rhi::BindingType::StorageBuffer, rhi::Format::Undefined};
 }
 

@@ -129,7 +129,7 @@ private:
     // bindings may be made before or after set_pipeline and persist across pipelines).
     bool check_pipeline_bindings(const char* command);
     bool prepare_draw(const char* command);
-    void bind_buffer_range(GLenum target, uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size,
+    bool bind_buffer_range(GLenum target, uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size,
                            const char* command);
 
     struct BoundResource {
