@@ -20,21 +20,22 @@ uint32_t max_mip_levels(uint32_t largest) {
 
 uint32_t layer_count(const rhi::TextureDesc& desc) { return desc.type == rhi::TextureType::Cube ? 6u : 1u; }
 
-// Bytes one mip level takes as read_texture returns it (all slices of a 3D level; one face of
-// a cube level).
-uint64_t readback_level_bytes(const rhi::TextureDesc& desc, uint32_t level) {
+// Texels of one layer of mip `level` (all slices of a 3D level).
+uint64_t level_texels(const rhi::TextureDesc& desc, uint32_t level) {
     uint64_t texels = uint64_t(level_extent(desc.width, level)) * level_extent(desc.height, level);
     if (desc.type == rhi::TextureType::Texture3D) texels *= level_extent(desc.depth, level);
-    return texels * rhi::readback_texel_bytes(desc.format);
+    return texels;
+}
+
+// Bytes one mip level takes as read_texture returns it (one face of a cube level).
+uint64_t readback_level_bytes(const rhi::TextureDesc& desc, uint32_t level) {
+    return level_texels(desc, level) * rhi::readback_texel_bytes(desc.format);
 }
 
 uint64_t storage_bytes(const rhi::TextureDesc& desc) {
     uint64_t total = 0;
-    for (uint32_t level = 0; level < desc.mip_levels; ++level) {
-        uint64_t texels = uint64_t(level_extent(desc.width, level)) * level_extent(desc.height, level);
-        if (desc.type == rhi::TextureType::Texture3D) texels *= level_extent(desc.depth, level);
-        total += texels * layer_count(desc) * rhi::storage_texel_bytes(desc.format);
-    }
+    for (uint32_t level = 0; level < desc.mip_levels; ++level)
+        total += level_texels(desc, level) * layer_count(desc) * rhi::storage_texel_bytes(desc.format);
     return total;
 }
 
