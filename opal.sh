@@ -59,12 +59,18 @@ case "${1:-help}" in
         build_preset release
         log "running the test suite"
         ctest --test-dir build/release --output-on-failure -j "$(jobs)"
-        build_preset asan --target opal_unit_tests
+        build_preset asan --target opal_unit_tests opal_backend_capi_tests opal_gl_tests vulkan_rhi_test
         log "running the unit and C API tests under AddressSanitizer + UndefinedBehaviorSanitizer"
+        export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+        # Core, C API and null-backend tests: every leak counts.
         ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" \
         LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizers/lsan.supp:print_suppressions=0" \
-        UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-            ctest --test-dir build/asan --output-on-failure -L sanitize -j "$(jobs)"
+            ctest --test-dir build/asan --output-on-failure -L '^sanitize$' -j "$(jobs)"
+        # Tests on Mesa's GL and Vulkan drivers: memory errors and UB count; leak checking is off
+        # because Mesa unloads its driver modules before LeakSanitizer runs, so their leaks have
+        # no symbols to suppress by (tests/sanitizers/README.md).
+        ASAN_OPTIONS="detect_leaks=0:abort_on_error=1" \
+            ctest --test-dir build/asan --output-on-failure -L '^sanitize_gpu$' -j "$(jobs)"
         ;;
     *)
         echo "usage: $0 demo|test|build" >&2

@@ -1,5 +1,17 @@
 find_package(GTest REQUIRED)
-include(GoogleTest)
+
+# Registers one ctest entry per GoogleTest suite of `target`, with every label given.
+# (gtest_discover_tests keeps only the first of several labels.)
+function(opal_add_gtest_suites target)
+    cmake_parse_arguments(ARG "" "TIMEOUT" "LABELS;SUITES" ${ARGN})
+    if(NOT ARG_TIMEOUT)
+        set(ARG_TIMEOUT 300)
+    endif()
+    foreach(suite IN LISTS ARG_SUITES)
+        add_test(NAME ${suite} COMMAND ${target} --gtest_filter=${suite}.*:${suite}/*)
+        set_tests_properties(${suite} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+    endforeach()
+endfunction()
 
 # Unit tests of the core and the RHI on the null backend, and the C API argument tests.
 add_executable(opal_unit_tests
@@ -10,13 +22,13 @@ add_executable(opal_unit_tests
     capi/bad_input_test.cpp)
 target_link_libraries(opal_unit_tests PRIVATE opal_internal GTest::gtest_main)
 target_compile_options(opal_unit_tests PRIVATE ${OPAL_WARNINGS})
-gtest_discover_tests(opal_unit_tests PROPERTIES LABELS "unit;capi;sanitize" DISCOVERY_TIMEOUT 60)
+opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES Math Structs FrameView ContextApi BadInput)
 
 # C API argument tests on the real backends (headless hosts).
 add_executable(opal_backend_capi_tests capi/backend_bad_input_test.cpp)
 target_link_libraries(opal_backend_capi_tests PRIVATE opal_internal opal_test_hosts GTest::gtest_main)
 target_compile_options(opal_backend_capi_tests PRIVATE ${OPAL_WARNINGS})
-gtest_discover_tests(opal_backend_capi_tests PROPERTIES LABELS "capi;gpu" DISCOVERY_TIMEOUT 60)
+opal_add_gtest_suites(opal_backend_capi_tests LABELS capi gpu sanitize_gpu SUITES Backends/BackendBadInput)
 
 # Backend-specific RHI and integration tests contributed per backend.
 file(GLOB backend_test_lists CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cmake)

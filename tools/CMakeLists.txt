@@ -1,6 +1,6 @@
 # Headless hosts (test/tool code: these link OSMesa and the Vulkan loader; libopal does not).
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET GLOBAL osmesa)
 find_library(OPAL_VULKAN_LOADER NAMES vulkan REQUIRED)
 
 file(GLOB host_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hosts/*.cpp)

@@ -5,9 +5,4 @@ add_executable(opal_gl_tests
     ${CMAKE_CURRENT_LIST_DIR}/gl_state_restore_test.cpp)
 target_link_libraries(opal_gl_tests PRIVATE opal_internal opal_test_hosts GTest::gtest_main)
 target_compile_options(opal_gl_tests PRIVATE ${OPAL_WARNINGS})
-# One ctest entry per suite rather than gtest_discover_tests: discovery passes PROPERTIES through
-# an unquoted list expansion, which splits a label list and keeps only its first label.
-foreach(suite GlRhiTest GlStateRestoreTest)
-    add_test(NAME ${suite} COMMAND opal_gl_tests --gtest_filter=${suite}.*)
-    set_tests_properties(${suite} PROPERTIES LABELS "unit;gl;gpu" TIMEOUT 300)
-endforeach()
+opal_add_gtest_suites(opal_gl_tests LABELS unit gl gpu sanitize_gpu SUITES GlRhiTest GlStateRestoreTest)

@@ -4,4 +4,4 @@ add_executable(vulkan_rhi_test ${CMAKE_CURRENT_SOURCE_DIR}/unit/vulkan_rhi_test.
 # The hosts call the C ABI, which opal_internal provides, so they link first.
 target_link_libraries(vulkan_rhi_test PRIVATE opal_test_hosts opal_internal GTest::gtest_main)
 target_compile_options(vulkan_rhi_test PRIVATE ${OPAL_WARNINGS})
-gtest_discover_tests(vulkan_rhi_test PROPERTIES LABELS "unit;vulkan" DISCOVERY_TIMEOUT 60)
+opal_add_gtest_suites(vulkan_rhi_test LABELS unit vulkan gpu sanitize_gpu SUITES VulkanRhiTest)

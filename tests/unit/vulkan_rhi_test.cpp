@@ -606,6 +606,7 @@ TEST_F(VulkanRhiTest, BeginFrameValidatesTheHostTargets) {
     // The host's next frame (same command buffer) starts from layout_before again and succeeds:
     // a wrong layout anywhere would be a validation error.
     ASSERT_EQ(device().begin_frame(valid, &frame), OPAL_OK);
+    pass.colors[0].texture = frame.targets.color;  // this frame's wrapper of the host image
     frame.commands->begin_render_pass(pass);
     frame.commands->end_render_pass();
     EXPECT_EQ(device().end_frame(), OPAL_OK) << core::last_error_message();
