@@ -302,6 +302,7 @@ public:
     virtual void end_render_pass() = 0;
     virtual void set_pipeline(Pipeline& pipeline) = 0;
     virtual void set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) = 0;
+    // Buffer bindings with size 0 reach from offset to the end of the buffer.
     virtual void bind_uniform_buffer(uint32_t binding, Buffer& buffer, uint64_t offset, uint64_t size) = 0;
     virtual void bind_storage_buffer(uint32_t binding, Buffer& buffer, uint64_t offset, uint64_t size) = 0;
     virtual void bind_texture(uint32_t binding, Texture& texture, Sampler& sampler) = 0;
@@ -373,6 +374,7 @@ public:
     // BLOCKING transfers, for bakes, tools and tests: wait until the GPU is idle with the
     // resource, then copy. read_texture writes mip `mip_level` of layer `layer` as tightly packed
     // rows (readback_texel_bytes each), row 0 first; `size` must be exactly the level's size.
+    // A 3D texture has one layer (0) and returns every slice of the level; a cube has six.
     virtual Result write_buffer(Buffer& buffer, uint64_t offset, const void* data, uint64_t size) = 0;
     virtual Result read_buffer(Buffer& buffer, uint64_t offset, void* data, uint64_t size) = 0;
     virtual Result read_texture(Texture& texture, uint32_t mip_level, uint32_t layer, void* data, size_t size) = 0;
