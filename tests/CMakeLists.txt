@@ -9,7 +9,9 @@ function(opal_add_gtest_suites target)
     endif()
     foreach(suite IN LISTS ARG_SUITES)
         add_test(NAME ${suite} COMMAND ${target} --gtest_filter=${suite}.*:${suite}/*)
-        set_tests_properties(${suite} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+        # A suite renamed away from its filter would otherwise pass by running nothing.
+        set_tests_properties(${suite} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+            FAIL_REGULAR_EXPRESSION "\\[==========\\] 0 tests from")
     endforeach()
 endfunction()
 
