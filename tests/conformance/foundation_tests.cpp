@@ -42,18 +42,28 @@ const char* convention_name(DepthConvention convention) {
     return convention == DepthConvention::Standard ? "standard" : "reversed_z";
 }
 
-void lit_mesh(TestContext& t, DepthConvention convention) {
+struct LitMeshVariant {
+    const char* name;
+    DepthConvention convention;
+    bool mirrored;
+    hosts::ColorFormat color_format;
+    float base_color[4];
+    double color_tolerance;
+};
+
+void lit_mesh(TestContext& t, const LitMeshVariant& variant) {
     hosts::Host& host = t.host();
-    if (!t.check(host.create_targets(kWidth, kHeight, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F),
+    if (!t.check(host.create_targets(kWidth, kHeight, variant.color_format, hosts::DepthFormat::Depth32F),
                  "create_targets: " + host.error()))
         return;
-    const Camera camera = make_camera(host.type(), convention, kWidth, kHeight);
+    const Camera camera = make_camera(host.type(), variant.convention, kWidth, kHeight, variant.mirrored);
     opal_test_scene_desc scene;
     opal_test_scene_desc_defaults(&scene);
     scene.scene = OPAL_TEST_SCENE_LIT_MESH;
     scene.clear = 1;
     const float clear[4] = {0.1f, 0.2f, 0.3f, 1.0f};
     std::memcpy(scene.clear_color, clear, sizeof(clear));
+    std::memcpy(scene.base_color, variant.base_color, sizeof(scene.base_color));
     scene.ambient = 0.1f;
 
     const void* targets = host.begin_frame();
@@ -66,30 +76,60 @@ void lit_mesh(TestContext& t, DepthConvention convention) {
     std::vector<float> expected_depth;
     reference_lit_mesh(camera, kWidth, kHeight, clear, scene.base_color, scene.light_direction, scene.ambient,
                        &expected, &expected_depth);
-    for (float& v : expected.rgba) v = std::clamp(v, 0.0f, 1.0f);
+    const bool unorm = variant.color_format == hosts::ColorFormat::RGBA8;
+    if (unorm)
+        for (float& v : expected.rgba) v = std::clamp(v, 0.0f, 1.0f);
     const tools::Image actual = color_image(host, t);
-    t.compare_image(std::string("color.") + convention_name(convention), actual, expected, 4, kColorTolerance, kEdgeFraction);
+    const std::string name = variant.name;
+    t.compare_image("color." + name, actual, expected, 4, variant.color_tolerance, kEdgeFraction, unorm ? 1.0f : 0.3f);
     const std::vector<float> depth = depth_values(host, t);
-    t.compare_image(std::string("depth.") + convention_name(convention), tools::image_from_scalar(kWidth, kHeight, depth, 1, 0),
+    t.compare_image("depth." + name, tools::image_from_scalar(kWidth, kHeight, depth, 1, 0),
                     tools::image_from_scalar(kWidth, kHeight, expected_depth, 1, 0), 1, kDepthTolerance, kEdgeFraction);
-    t.keep_for_cross_backend(std::string("color.") + convention_name(convention), actual, 4, kColorTolerance, kEdgeFraction);
+    t.keep_for_cross_backend("color." + name, actual, 4, variant.color_tolerance, kEdgeFraction, unorm ? 1.0f : 0.3f);
 
     // The picture is not trivially empty: the mesh covers a good part of the frame.
     size_t covered = 0;
     for (float d : expected_depth) covered += d != (camera.reversed_z ? 0.0f : 1.0f);
     t.metric_at_least("mesh_coverage_fraction", double(covered) / (kWidth * kHeight), 0.2);
+    if (!unorm) {
+        float brightest = 0;
+        for (float v : actual.rgba) brightest = std::max(brightest, v);
+        t.metric_at_least("hdr_max_value", brightest, 2.5);  // values above 1 survive the host target
+    }
 }
+
+constexpr float kGrey[4] = {0.8f, 0.8f, 0.8f, 1.0f};
 
 }  // namespace
 
 OPAL_CTS_TEST(lit_mesh_standard, "foundation.lit_mesh",
               "lit, depth-tested mesh into host colour + depth targets (native clip range) vs CPU rasteriser") {
-    lit_mesh(t, DepthConvention::Standard);
+    lit_mesh(t, {"standard", DepthConvention::Standard, false, hosts::ColorFormat::RGBA8,
+                 {kGrey[0], kGrey[1], kGrey[2], kGrey[3]}, kColorTolerance});
 }
 
 OPAL_CTS_TEST(lit_mesh_reversed, "foundation.lit_mesh_reversed_z",
               "the lit mesh with a reversed-Z [0,1] projection (depth test GREATER, clear to 0)") {
-    lit_mesh(t, DepthConvention::Reversed);
+    lit_mesh(t, {"reversed_z", DepthConvention::Reversed, false, hosts::ColorFormat::RGBA8,
+                 {kGrey[0], kGrey[1], kGrey[2], kGrey[3]}, kColorTolerance});
+}
+
+OPAL_CTS_TEST(lit_mesh_infinite, "foundation.lit_mesh_reversed_infinite",
+              "the lit mesh with a reversed-Z projection without a far plane") {
+    lit_mesh(t, {"reversed_infinite", DepthConvention::ReversedInfinite, false, hosts::ColorFormat::RGBA8,
+                 {kGrey[0], kGrey[1], kGrey[2], kGrey[3]}, kColorTolerance});
+}
+
+OPAL_CTS_TEST(lit_mesh_mirrored, "foundation.lit_mesh_mirrored",
+              "the lit mesh through a Y-flipped projection, as Vulkan hosts use: the picture mirrors exactly") {
+    lit_mesh(t, {"mirrored", DepthConvention::Standard, true, hosts::ColorFormat::RGBA8,
+                 {kGrey[0], kGrey[1], kGrey[2], kGrey[3]}, kColorTolerance});
+}
+
+OPAL_CTS_TEST(lit_mesh_hdr, "foundation.lit_mesh_hdr_host_target",
+              "the lit mesh into an RGBA16F host target with an albedo above 1: HDR values kept") {
+    // Half floats hold 11 significant bits: 2e-3 at values near 3.
+    lit_mesh(t, {"hdr", DepthConvention::Standard, false, hosts::ColorFormat::RGBA16F, {3.0f, 1.5f, 0.75f, 1.0f}, 4e-3});
 }
 
 namespace {

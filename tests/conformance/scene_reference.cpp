@@ -8,14 +8,17 @@
 
 namespace opal::cts {
 
-Camera make_camera(opal_backend_type backend, DepthConvention convention, uint32_t width, uint32_t height) {
+Camera make_camera(opal_backend_type backend, DepthConvention convention, uint32_t width, uint32_t height,
+                   bool mirrored) {
     Camera camera;
     const float eye[3] = {2.2f, 2.0f, 3.4f}, target[3] = {0.0f, 0.35f, 0.0f}, up[3] = {0.0f, 1.0f, 0.0f};
     camera.view = core::mat4_look_at(eye, target, up);
-    camera.reversed_z = convention == DepthConvention::Reversed;
+    camera.reversed_z = convention != DepthConvention::Standard;
+    camera.infinite_far = convention == DepthConvention::ReversedInfinite;
     camera.zero_to_one = camera.reversed_z || backend == OPAL_BACKEND_TYPE_VULKAN;
     camera.projection = core::mat4_perspective(0.8f, float(width) / float(height), camera.near_plane, camera.far_plane,
-                                               camera.zero_to_one, camera.reversed_z, false);
+                                               camera.zero_to_one, camera.reversed_z, camera.infinite_far);
+    if (mirrored) camera.projection.m[5] = -camera.projection.m[5];
     return camera;
 }
 
@@ -29,6 +32,7 @@ opal_frame_desc make_frame_desc(const Camera& camera, const void* targets) {
     frame.far_plane = camera.far_plane;
     frame.clip_depth = camera.zero_to_one ? OPAL_CLIP_DEPTH_ZERO_TO_ONE : OPAL_CLIP_DEPTH_NEGATIVE_ONE_TO_ONE;
     frame.reversed_z = camera.reversed_z ? 1u : 0u;
+    frame.infinite_far = camera.infinite_far ? 1u : 0u;
     return frame;
 }
 

@@ -12,20 +12,24 @@
 
 namespace opal::cts {
 
-// A camera in one depth convention. `standard` uses the backend's native clip range (GL
-// [-1,1], Vulkan [0,1]); `reversed` uses [0,1] with reversed Z on both.
+// A camera in one depth convention. `Standard` uses the backend's native clip range (GL
+// [-1,1], Vulkan [0,1]); `Reversed` uses [0,1] with reversed Z on both; `ReversedInfinite`
+// adds an infinite far plane.
 struct Camera {
     core::Mat4 view;
     core::Mat4 projection;
     bool zero_to_one = false;
     bool reversed_z = false;
+    bool infinite_far = false;
     float near_plane = 0.5f;
     float far_plane = 20.0f;
 };
 
-enum class DepthConvention { Standard, Reversed };
+enum class DepthConvention { Standard, Reversed, ReversedInfinite };
 
-Camera make_camera(opal_backend_type backend, DepthConvention convention, uint32_t width, uint32_t height);
+// `mirrored` flips the projection's Y, as Vulkan hosts commonly do.
+Camera make_camera(opal_backend_type backend, DepthConvention convention, uint32_t width, uint32_t height,
+                   bool mirrored = false);
 
 // An opal_frame_desc for `camera`, with `targets` (from Host::begin_frame) chained.
 opal_frame_desc make_frame_desc(const Camera& camera, const void* targets);
