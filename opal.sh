@@ -13,7 +13,7 @@ PACKAGES=(
     build-essential cmake ninja-build ccache pkg-config python3 python3-clang binutils file
     libglm-dev glslang-tools libcli11-dev libstb-dev libgtest-dev libgmock-dev libbenchmark-dev
     libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
-    libosmesa6-dev libgl-dev
+    libosmesa6-dev libgl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
     mono-mcs mono-runtime
 )
 

@@ -1,6 +1,7 @@
 # Headless hosts (test/tool code: these link OSMesa and the Vulkan loader; libopal does not).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET GLOBAL osmesa)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET GLOBAL egl)
 find_library(OPAL_VULKAN_LOADER NAMES vulkan REQUIRED)
 
 file(GLOB host_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hosts/*.cpp)
@@ -8,7 +9,7 @@ add_library(opal_test_hosts STATIC ${host_sources} hosts/host.h)
 set_target_properties(opal_test_hosts PROPERTIES LINKER_LANGUAGE CXX)
 target_include_directories(opal_test_hosts PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/include
     ${OPAL_VULKAN_INCLUDE_DIR} ${OPAL_GL_INCLUDE_DIR})
-target_link_libraries(opal_test_hosts PUBLIC PkgConfig::OSMESA ${OPAL_VULKAN_LOADER} ${CMAKE_DL_LIBS})
+target_link_libraries(opal_test_hosts PUBLIC PkgConfig::OSMESA PkgConfig::EGL ${OPAL_VULKAN_LOADER} ${CMAKE_DL_LIBS})
 target_compile_options(opal_test_hosts PRIVATE ${OPAL_WARNINGS})
 
 # Shared by opal-cts and opal-demo: image files, comparison, the CPU reference rasteriser.

@@ -1,4 +1,4 @@
-// RHI-level tests of the GL backend on the headless OSMesa host (llvmpipe, GL 4.5 core). Every
+// RHI-level tests of the GL backend on the headless GL host (EGL or OSMesa, GL 4.5 core). Every
 // test asserts exact known answers and that KHR_debug reported no GL error.
 #include "backends/gl/gl_functions.h"
 #include "core/context.h"
@@ -10,17 +10,15 @@
 #include <opal/opal_vulkan.h>
 
 #include <GL/osmesa.h>
+#define EGL_NO_X11
+#include <EGL/egl.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
-
-namespace opal::hosts {
-// Defined in tools/hosts/gl_host.cpp: the GL host's loader, for creating the RHI device directly.
-bool gl_host_backend_desc(Host& host, opal_gl_backend_desc* desc);
-}  // namespace opal::hosts
 
 namespace {
 
@@ -41,6 +39,39 @@ float half_to_float(uint16_t half) {
     const float magnitude = exponent ? std::ldexp(float(mantissa + 1024), int(exponent) - 25) : std::ldexp(float(mantissa), -24);
     return (half & 0x8000) ? -magnitude : magnitude;
 }
+
+// Releases the GL context current on this thread, EGL's or OSMesa's, until restore().
+class ReleasedContext {
+public:
+    ReleasedContext() {
+        egl_context_ = eglGetCurrentContext();
+        if (egl_context_ != EGL_NO_CONTEXT) {
+            egl_display_ = eglGetCurrentDisplay();
+            released_ = eglMakeCurrent(egl_display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+            return;
+        }
+        osmesa_context_ = OSMesaGetCurrentContext();
+        if (osmesa_context_ && OSMesaGetColorBuffer(osmesa_context_, &width_, &height_, &format_, &buffer_))
+            released_ = OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+    }
+    ~ReleasedContext() { restore(); }
+    bool released() const { return released_; }
+    bool restore() {
+        if (!released_) return true;
+        released_ = false;
+        if (egl_context_ != EGL_NO_CONTEXT)
+            return eglMakeCurrent(egl_display_, EGL_NO_SURFACE, EGL_NO_SURFACE, egl_context_) == EGL_TRUE;
+        return OSMesaMakeCurrent(osmesa_context_, buffer_, GL_UNSIGNED_BYTE, width_, height_) == GL_TRUE;
+    }
+
+private:
+    bool released_ = false;
+    EGLDisplay egl_display_ = EGL_NO_DISPLAY;
+    EGLContext egl_context_ = EGL_NO_CONTEXT;
+    OSMesaContext osmesa_context_ = nullptr;
+    GLint width_ = 0, height_ = 0, format_ = 0;
+    void* buffer_ = nullptr;
+};
 
 class GlRhiTest : public ::testing::Test {
 protected:
@@ -132,8 +163,12 @@ float gradient(int channel, uint32_t x, uint32_t y, uint32_t width, uint32_t hei
 
 TEST_F(GlRhiTest, ReportsDeviceInfo) {
     EXPECT_EQ(device().info().kind, rhi::BackendKind::GL);
-    EXPECT_EQ(device().info().api_version, 450u);  // llvmpipe offers exactly 4.5
+    EXPECT_GE(device().info().api_version, 450u);  // llvmpipe offers exactly 4.5, GPUs 4.6
     EXPECT_NE(host_->description().find(device().info().device_name), std::string::npos) << device().info().device_name;
+    // The host is the kind OPAL_GL_HOST asks for (create_gl_host fails rather than fall back).
+    const std::string kind = std::getenv("OPAL_GL_HOST") ? std::getenv("OPAL_GL_HOST") : "";
+    const std::string marker = kind == "egl" ? " / EGL " : kind == "osmesa" ? " / OSMesa" : " / ";
+    EXPECT_NE(host_->description().find(marker), std::string::npos) << host_->description();
 }
 
 TEST_F(GlRhiTest, RejectsMissingFunctionsAndMissingContext) {
@@ -151,15 +186,12 @@ TEST_F(GlRhiTest, RejectsMissingFunctionsAndMissingContext) {
     EXPECT_EQ(backends::create_gl_device(*context_, broken, &other), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_NULL_ARGUMENT));
 
-    // No current context: release the host's, try, and make it current again.
-    OSMesaContext current = OSMesaGetCurrentContext();
-    GLint width = 0, height = 0, format = 0;
-    void* buffer = nullptr;
-    ASSERT_TRUE(OSMesaGetColorBuffer(current, &width, &height, &format, &buffer));
-    ASSERT_TRUE(OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0));
+    // No current context: release the host's (through its own API), try, and make it current again.
+    ReleasedContext released;
+    ASSERT_TRUE(released.released());
     const core::Result result = backends::create_gl_device(*context_, desc_, &other);
     const std::string message = core::last_error_message();
-    ASSERT_TRUE(OSMesaMakeCurrent(current, buffer, GL_UNSIGNED_BYTE, width, height));
+    ASSERT_TRUE(released.restore());
     EXPECT_EQ(result, OPAL_ERROR_UNSUPPORTED);
     EXPECT_NE(message.find("no GL context is current"), std::string::npos) << message;
     EXPECT_EQ(other, nullptr);

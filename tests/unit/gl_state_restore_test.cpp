@@ -21,10 +21,6 @@
 #include <string>
 #include <vector>
 
-namespace opal::hosts {
-bool gl_host_backend_desc(Host& host, opal_gl_backend_desc* desc);  // tools/hosts/gl_host.cpp
-}  // namespace opal::hosts
-
 namespace {
 
 using namespace opal;

@@ -1,29 +1,22 @@
-// The headless GL test host: plays a game engine that owns an OpenGL 4.5 core context (OSMesa,
-// llvmpipe), its own colour and depth textures and its own GL state, with KHR_debug output
-// watching every call (Opal's and its own). Test/tool code: it links OSMesa; libopal does not.
+// The headless GL test host: plays a game engine that owns an OpenGL 4.5 core context, its own
+// colour and depth textures and its own GL state, with KHR_debug output watching every call
+// (Opal's and its own). The context comes from EGL (a GPU, or Mesa's software device when forced)
+// or OSMesa (gl_host_context.h); everything here is plain GL and the same on both. Test/tool
+// code: it links OSMesa and EGL; libopal does not.
+#include "hosts/gl_host_context.h"
 #include "hosts/host.h"
 
 #include <opal/opal_gl.h>
 
-// glcorearb.h first: it declares the PFN types of every core function; osmesa.h then adds the
-// OSMesa entry points (its GL/gl.h include repeats compatible declarations).
 #include <GL/glcorearb.h>
-#include <GL/osmesa.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 
 namespace opal::hosts {
-
-// Fills `desc` with this host's loader (for tests that create the RHI device directly or load
-// GL functions themselves). Returns false when `host` is not a GL host.
-bool gl_host_backend_desc(Host& host, opal_gl_backend_desc* desc);
-
 namespace {
-
-void* host_get_proc_address(const char* name, void*) {
-    return reinterpret_cast<void*>(OSMesaGetProcAddress(name));
-}
 
 // Only what the host itself calls; Opal loads its own table through the backend desc.
 #define GL_HOST_FUNCTIONS(X)                                      \
@@ -57,12 +50,13 @@ uint32_t pack_depth24_stencil8(float depth) {
 
 class GlHost final : public Host {
 public:
+    explicit GlHost(std::unique_ptr<GlContext> context) : context_(std::move(context)) {}
     ~GlHost() override { destroy(); }
 
     bool initialize();
 
     opal_backend_type type() const override { return OPAL_BACKEND_TYPE_GL; }
-    std::string description() const override { return "GL " + version_ + " / " + renderer_; }
+    std::string description() const override { return "GL " + version_ + " / " + renderer_ + " / " + context_->origin(); }
 
     opal_result create_backend(opal_context context, opal_backend* out) override {
         opal_gl_backend_desc desc;
@@ -73,8 +67,8 @@ public:
     }
 
     void fill_backend_desc(opal_gl_backend_desc* desc) const {
-        desc->get_proc_address = host_get_proc_address;
-        desc->user_data = nullptr;
+        desc->get_proc_address = context_->loader();
+        desc->user_data = context_->loader_user_data();
     }
 
     bool create_targets(uint32_t width, uint32_t height, ColorFormat color, DepthFormat depth) override;
@@ -100,7 +94,7 @@ public:
     }
 
 private:
-    static void GLAPIENTRY on_message(GLenum, GLenum type, GLuint, GLenum severity, GLsizei length, const GLchar* message,
+    static void APIENTRY on_message(GLenum, GLenum type, GLuint, GLenum severity, GLsizei length, const GLchar* message,
                                       const void* user) {
         // Errors and high-severity messages fail tests; performance notes and the like do not.
         if (type != GL_DEBUG_TYPE_ERROR && severity != GL_DEBUG_SEVERITY_HIGH) return;
@@ -142,15 +136,12 @@ private:
         if (depth_) gl_.DeleteTextures(1, &depth_);
         color_ = depth_ = 0;
     }
+    // The context itself goes with context_, after this.
     void destroy() {
-        if (!context_) return;
         if (gl_.DeleteTextures) destroy_targets();
-        OSMesaDestroyContext(context_);
-        context_ = nullptr;
     }
 
-    OSMesaContext context_ = nullptr;
-    unsigned char default_framebuffer_[16 * 16 * 4] = {};  // OSMesa needs one; Opal and the tests use textures
+    std::unique_ptr<GlContext> context_;  // current on this thread from creation on
     HostGl gl_;
     std::string version_, renderer_;
     GLuint color_ = 0, depth_ = 0;
@@ -163,19 +154,11 @@ private:
 };
 
 bool GlHost::initialize() {
-    // osmesa.h (Mesa 22) has no context-flags attribute, so a KHR_debug "debug context" cannot be
-    // requested; Mesa still delivers debug output once GL_DEBUG_OUTPUT is enabled, which is all
-    // the host needs.
-    const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
-                              OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 4,
-                              OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
-    context_ = OSMesaCreateContextAttribs(attributes, nullptr);
-    if (!context_) return fail("OSMesaCreateContextAttribs could not create a GL 4.5 core context");
-    if (!OSMesaMakeCurrent(context_, default_framebuffer_, GL_UNSIGNED_BYTE, 16, 16))
-        return fail("OSMesaMakeCurrent failed");
+    const opal_gl_get_proc_address load = context_->loader();
+    void* const user_data = context_->loader_user_data();
 #define GL_HOST_LOAD(name, type)                                                          \
-    gl_.name = reinterpret_cast<type>(OSMesaGetProcAddress("gl" #name));                  \
-    if (!gl_.name) return fail("OSMesaGetProcAddress returned NULL for gl" #name);
+    gl_.name = reinterpret_cast<type>(load("gl" #name, user_data));                       \
+    if (!gl_.name) return fail(context_->origin() + ": the loader returned NULL for gl" #name);
     GL_HOST_FUNCTIONS(GL_HOST_LOAD)
 #undef GL_HOST_LOAD
     const GLubyte* version = gl_.GetString(GL_VERSION);
@@ -186,7 +169,7 @@ bool GlHost::initialize() {
     GLint major = 0, minor = 0;
     gl_.GetIntegerv(GL_MAJOR_VERSION, &major);
     gl_.GetIntegerv(GL_MINOR_VERSION, &minor);
-    if (major < 4 || (major == 4 && minor < 5)) return fail("OSMesa gave GL " + version_ + ", not 4.5");
+    if (major < 4 || (major == 4 && minor < 5)) return fail(context_->origin() + " gave GL " + version_ + ", not 4.5");
     gl_.Enable(GL_DEBUG_OUTPUT);
     gl_.Enable(GL_DEBUG_OUTPUT_SYNCHRONOUS);  // messages arrive inside the call that caused them
     gl_.DebugMessageCallback(on_message, this);
@@ -277,11 +260,40 @@ bool gl_host_backend_desc(Host& host, opal_gl_backend_desc* desc) {
     return true;
 }
 
+namespace {
+
+// A host on `context`, or nullptr with *error set when the GL side does not come up.
+std::unique_ptr<Host> host_on(std::unique_ptr<GlContext> context, std::string* error) {
+    auto host = std::make_unique<GlHost>(std::move(context));
+    if (host->initialize()) return host;
+    *error = host->error();
+    return nullptr;
+}
+
+}  // namespace
+
+// OPAL_GL_HOST=egl|osmesa forces one kind (and fails when it fails); by default a hardware EGL
+// device, else OSMesa.
 std::unique_ptr<Host> create_gl_host(std::string* error) {
-    auto host = std::make_unique<GlHost>();
-    if (!host->initialize()) {
-        if (error) *error = "GL host: " + host->error();
-        return nullptr;
+    const char* forced = std::getenv("OPAL_GL_HOST");
+    const std::string choice = forced ? forced : "";
+    std::string why;
+    std::unique_ptr<Host> host;
+    if (choice == "egl") {
+        if (auto context = create_egl_context(false, &why)) host = host_on(std::move(context), &why);
+        if (!host && error) *error = "GL host (OPAL_GL_HOST=egl): " + why;
+    } else if (choice == "osmesa") {
+        if (auto context = create_osmesa_context(&why)) host = host_on(std::move(context), &why);
+        if (!host && error) *error = "GL host (OPAL_GL_HOST=osmesa): " + why;
+    } else if (choice.empty()) {
+        std::string egl_why;
+        if (auto context = create_egl_context(true, &egl_why)) host = host_on(std::move(context), &egl_why);
+        if (!host) {
+            if (auto context = create_osmesa_context(&why)) host = host_on(std::move(context), &why);
+        }
+        if (!host && error) *error = "GL host: no EGL GPU (" + egl_why + ") and OSMesa failed: " + why;
+    } else if (error) {
+        *error = "GL host: OPAL_GL_HOST must be \"egl\" or \"osmesa\", not \"" + choice + "\"";
     }
     return host;
 }

@@ -5,6 +5,7 @@
 
 #include <opal/opal.h>
 
+struct opal_gl_backend_desc;
 struct opal_vulkan_backend_desc;
 
 #include <cstdint>
@@ -64,9 +65,14 @@ protected:
     uint32_t height_ = 0;
 };
 
-// OSMesa GL 4.5 core context (llvmpipe) by default. Returns nullptr with *error set when no
-// context can be created.
+// A GL 4.5 core context: EGL on a hardware device when one exists (EGL_EXT_platform_device,
+// surfaceless), else OSMesa (llvmpipe); OPAL_GL_HOST=egl|osmesa overrides (egl then also takes
+// Mesa's software device). Returns nullptr with *error set when no context can be created.
 std::unique_ptr<Host> create_gl_host(std::string* error);
+
+// Fills an opal_gl_backend_desc with a host's loader (for tests that create the RHI device
+// directly or load GL functions themselves). Returns false when `host` is not a GL host.
+bool gl_host_backend_desc(Host& host, opal_gl_backend_desc* desc);
 
 // A Vulkan 1.3 instance with VK_LAYER_KHRONOS_validation and a debug messenger, and a device
 // with dynamic rendering and VK_KHR_push_descriptor. Picks a discrete or integrated GPU when one
