@@ -1,8 +1,9 @@
 // GlCommandList: RHI commands executed immediately on the host's context.
 //
 // Opal never relies on state it did not set: a render pass sets every listed state that could
-// change its result (scissor, stencil, discard, polygon mode, clip control, ...), because with
-// skip_state_restore the host's state is whatever the host left.
+// change its result (scissor, stencil, discard, polygon mode, clip control, and logic op, dither,
+// depth clamp and the rest of apply_fixed_state), because with skip_state_restore the host's
+// state is whatever the host left.
 #include "backends/gl/gl_device.h"
 
 #include <cstdarg>
@@ -147,7 +148,9 @@ void GlCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
     }
     gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
 
-    // Listed states that would change what a pass produces, set to what the RHI means.
+    // Listed states that would change what a pass produces, set to what the RHI means (before
+    // the clears: dithering applies to them).
+    apply_fixed_state(gl, device_.state_limits());
     gl.Disablei(GL_SCISSOR_TEST, 0);
     gl.Disable(GL_STENCIL_TEST);
     gl.Disable(GL_RASTERIZER_DISCARD);
@@ -487,6 +490,7 @@ void GlCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t grou
     }
     if (!check_pipeline_bindings("dispatch")) return;
     const GlFunctions& gl = device_.gl();
+    apply_fixed_state(gl, device_.state_limits());  // cube-map sampling is seamless in compute too
     gl.UseProgram(pipeline_->program());
     gl.BindBufferRange(GL_UNIFORM_BUFFER, kPushConstantBinding, device_.push_constant_buffer(), 0,
                        rhi::kMaxPushConstantBytes);

@@ -202,6 +202,7 @@ public:
     const GlFunctions& gl() const { return gl_; }
     core::Context& context() const { return context_; }
     const GlLimits& limits() const { return limits_; }
+    const StateLimits& state_limits() const { return state_limits_; }
     GLuint push_constant_buffer() const { return push_constants_; }
 
     // Reads every pending GL error; the first becomes the returned failure naming `call`.

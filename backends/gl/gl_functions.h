@@ -121,6 +121,8 @@ namespace opal::backends::gl {
     X(CullFace, PFNGLCULLFACEPROC)                                                         \
     X(FrontFace, PFNGLFRONTFACEPROC)                                                       \
     X(PolygonMode, PFNGLPOLYGONMODEPROC)                                                   \
+    X(PointSize, PFNGLPOINTSIZEPROC)                                                       \
+    X(LineWidth, PFNGLLINEWIDTHPROC)                                                       \
     X(ClearColor, PFNGLCLEARCOLORPROC)                                                     \
     X(ClearDepth, PFNGLCLEARDEPTHPROC)                                                     \
     X(ClearStencil, PFNGLCLEARSTENCILPROC)                                                 \

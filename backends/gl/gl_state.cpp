@@ -21,6 +21,7 @@ constexpr uint32_t range_count(StateRange range) {
         case StateRange::TextureUnits: return kSavedTextureUnits;
         case StateRange::ImageUnits: return kSavedImageUnits;
         case StateRange::DrawBuffers: return kSavedDrawBuffers;
+        case StateRange::ClipDistances: return kSavedClipDistances;
     }
     return 1;
 }
@@ -98,6 +99,7 @@ uint32_t live_count(const StateEntry& entry, const StateLimits& limits) {
         case StateRange::TextureUnits: return std::min(entry.count, limits.texture_units);
         case StateRange::ImageUnits: return std::min(entry.count, limits.image_units);
         case StateRange::DrawBuffers: return std::min(entry.count, limits.draw_buffers);
+        case StateRange::ClipDistances: return std::min(entry.count, limits.clip_distances);
     }
     return 1;
 }
@@ -108,18 +110,20 @@ double StateSnapshot::get(StateId id, uint32_t index, uint32_t component) const 
 }
 
 StateLimits query_state_limits(const GlFunctions& gl) {
-    GLint ubo = 0, ssbo = 0, units = 0, images = 0, draw = 0;
+    GLint ubo = 0, ssbo = 0, units = 0, images = 0, draw = 0, clip = 0;
     gl.GetIntegerv(GL_MAX_UNIFORM_BUFFER_BINDINGS, &ubo);
     gl.GetIntegerv(GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS, &ssbo);
     gl.GetIntegerv(GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS, &units);
     gl.GetIntegerv(GL_MAX_IMAGE_UNITS, &images);
     gl.GetIntegerv(GL_MAX_DRAW_BUFFERS, &draw);
+    gl.GetIntegerv(GL_MAX_CLIP_DISTANCES, &clip);
     auto clamp = [](GLint value, uint32_t most) { return value <= 0 ? 0u : std::min(static_cast<uint32_t>(value), most); };
     StateLimits limits;
     limits.buffer_bindings = std::min(clamp(ubo, kSavedBufferBindings), clamp(ssbo, kSavedBufferBindings));
     limits.texture_units = clamp(units, kSavedTextureUnits);
     limits.image_units = clamp(images, kSavedImageUnits);
     limits.draw_buffers = clamp(draw, kSavedDrawBuffers);
+    limits.clip_distances = clamp(clip, kSavedClipDistances);
     return limits;
 }
 
@@ -148,6 +152,7 @@ void capture_state(const GlFunctions& gl, const StateLimits& limits, StateSnapsh
                 case StateQuery::BooleanIndexed: gl.GetBooleani_v(entry.pname, index, booleans); break;
                 case StateQuery::Enabled: integers[0] = gl.IsEnabled(entry.pname); break;
                 case StateQuery::EnabledIndexed: integers[0] = gl.IsEnabledi(entry.pname, index); break;
+                case StateQuery::EnabledConsecutive: integers[0] = gl.IsEnabled(entry.pname + index); break;
                 case StateQuery::TextureUnit:
                     gl.ActiveTexture(GL_TEXTURE0 + index);
                     gl.GetIntegerv(entry.pname, integers);
@@ -279,6 +284,29 @@ void restore_state(const GlFunctions& gl, const StateLimits& limits, const State
     set_enabled(gl, GL_MULTISAMPLE, s.get(S::Multisample));
     gl.ClipControl(static_cast<GLenum>(as_uint(s.get(S::ClipOrigin))), static_cast<GLenum>(as_uint(s.get(S::ClipDepthMode))));
 
+    // Fixed-function state outside pipelines (apply_fixed_state's list).
+    const struct {
+        GLenum cap;
+        StateId id;
+    } caps[] = {
+        {GL_COLOR_LOGIC_OP, S::ColorLogicOp},
+        {GL_DEPTH_CLAMP, S::DepthClamp},
+        {GL_SAMPLE_ALPHA_TO_COVERAGE, S::SampleAlphaToCoverage},
+        {GL_SAMPLE_ALPHA_TO_ONE, S::SampleAlphaToOne},
+        {GL_SAMPLE_COVERAGE, S::SampleCoverage},
+        {GL_SAMPLE_MASK, S::SampleMask},
+        {GL_SAMPLE_SHADING, S::SampleShading},
+        {GL_DITHER, S::Dither},
+        {GL_TEXTURE_CUBE_MAP_SEAMLESS, S::TextureCubeMapSeamless},
+        {GL_PROGRAM_POINT_SIZE, S::ProgramPointSize},
+        {GL_LINE_SMOOTH, S::LineSmooth},
+        {GL_POLYGON_SMOOTH, S::PolygonSmooth},
+    };
+    for (const auto& cap : caps) set_enabled(gl, cap.cap, s.get(cap.id));
+    for (uint32_t i = 0; i < limits.clip_distances; ++i) set_enabled(gl, GL_CLIP_DISTANCE0 + i, s.get(S::ClipDistance, i));
+    gl.PointSize(static_cast<GLfloat>(s.get(S::PointSize)));
+    gl.LineWidth(static_cast<GLfloat>(s.get(S::LineWidth)));
+
     // Clear values.
     gl.ClearColor(static_cast<GLfloat>(s.get(S::ClearColor, 0, 0)), static_cast<GLfloat>(s.get(S::ClearColor, 0, 1)),
                   static_cast<GLfloat>(s.get(S::ClearColor, 0, 2)), static_cast<GLfloat>(s.get(S::ClearColor, 0, 3)));
@@ -300,6 +328,17 @@ void restore_state(const GlFunctions& gl, const StateLimits& limits, const State
         {GL_UNPACK_SWAP_BYTES, S::UnpackSwapBytes},    {GL_UNPACK_LSB_FIRST, S::UnpackLsbFirst},
     };
     for (const auto& entry : pixel_store) gl.PixelStorei(entry.pname, as_int(s.get(entry.id)));
+}
+
+void apply_fixed_state(const GlFunctions& gl, const StateLimits& limits) {
+    const GLenum off[] = {GL_COLOR_LOGIC_OP,  GL_DEPTH_CLAMP, GL_SAMPLE_ALPHA_TO_COVERAGE, GL_SAMPLE_ALPHA_TO_ONE,
+                          GL_SAMPLE_COVERAGE, GL_SAMPLE_MASK, GL_SAMPLE_SHADING,          GL_DITHER,
+                          GL_PROGRAM_POINT_SIZE, GL_LINE_SMOOTH, GL_POLYGON_SMOOTH};
+    for (GLenum cap : off) gl.Disable(cap);
+    for (uint32_t i = 0; i < limits.clip_distances; ++i) gl.Disable(GL_CLIP_DISTANCE0 + i);
+    gl.Enable(GL_TEXTURE_CUBE_MAP_SEAMLESS);  // Vulkan always filters across cube faces
+    gl.PointSize(1.0f);
+    gl.LineWidth(1.0f);
 }
 
 }  // namespace opal::backends::gl

@@ -25,6 +25,7 @@ enum class StateQuery : uint8_t {
     BooleanIndexed,  // glGetBooleani_v(pname, index)
     Enabled,         // glIsEnabled(pname)
     EnabledIndexed,  // glIsEnabledi(pname, index)
+    EnabledConsecutive, // glIsEnabled(pname + index): caps with one enum each, e.g. GL_CLIP_DISTANCE0..7
     TextureUnit,     // glActiveTexture(GL_TEXTURE0 + index); glGetIntegerv(pname)
 };
 
@@ -34,6 +35,7 @@ constexpr uint32_t kSavedBufferBindings = 16;   // uniform and shader-storage in
 constexpr uint32_t kSavedTextureUnits = 16;     // texture/sampler units 0..15
 constexpr uint32_t kSavedImageUnits = 8;        // image units 0..7
 constexpr uint32_t kSavedDrawBuffers = 4;       // per-draw-buffer blend and colour mask (= rhi::kMaxColorTargets)
+constexpr uint32_t kSavedClipDistances = 8;     // GL_CLIP_DISTANCE0..7 (GL guarantees 8)
 
 // Which indices an entry covers.
 enum class StateRange : uint8_t {
@@ -42,6 +44,7 @@ enum class StateRange : uint8_t {
     TextureUnits,  // texture units 0..15
     ImageUnits,    // image units 0..7
     DrawBuffers,   // draw buffers 0..3
+    ClipDistances, // GL_CLIP_DISTANCE0..7
 };
 
 // X(id, description, query, pname, components per index, range)
@@ -115,6 +118,21 @@ enum class StateRange : uint8_t {
     X(FramebufferSrgb, "framebuffer sRGB", Enabled, GL_FRAMEBUFFER_SRGB, 1, One)                              \
     X(RasterizerDiscard, "rasterizer discard", Enabled, GL_RASTERIZER_DISCARD, 1, One)                        \
     X(Multisample, "multisample", Enabled, GL_MULTISAMPLE, 1, One)                                            \
+    X(ColorLogicOp, "colour logic op", Enabled, GL_COLOR_LOGIC_OP, 1, One)                                    \
+    X(DepthClamp, "depth clamp", Enabled, GL_DEPTH_CLAMP, 1, One)                                             \
+    X(SampleAlphaToCoverage, "sample alpha to coverage", Enabled, GL_SAMPLE_ALPHA_TO_COVERAGE, 1, One)        \
+    X(SampleAlphaToOne, "sample alpha to one", Enabled, GL_SAMPLE_ALPHA_TO_ONE, 1, One)                       \
+    X(SampleCoverage, "sample coverage", Enabled, GL_SAMPLE_COVERAGE, 1, One)                                 \
+    X(SampleMask, "sample mask", Enabled, GL_SAMPLE_MASK, 1, One)                                             \
+    X(SampleShading, "sample shading", Enabled, GL_SAMPLE_SHADING, 1, One)                                    \
+    X(ClipDistance, "clip distance enable", EnabledConsecutive, GL_CLIP_DISTANCE0, 1, ClipDistances)          \
+    X(Dither, "dither", Enabled, GL_DITHER, 1, One)                                                           \
+    X(TextureCubeMapSeamless, "seamless cube map filtering", Enabled, GL_TEXTURE_CUBE_MAP_SEAMLESS, 1, One)   \
+    X(ProgramPointSize, "program point size", Enabled, GL_PROGRAM_POINT_SIZE, 1, One)                         \
+    X(PointSize, "point size", Float, GL_POINT_SIZE, 1, One)                                                  \
+    X(LineWidth, "line width", Float, GL_LINE_WIDTH, 1, One)                                                  \
+    X(LineSmooth, "line smooth", Enabled, GL_LINE_SMOOTH, 1, One)                                             \
+    X(PolygonSmooth, "polygon smooth", Enabled, GL_POLYGON_SMOOTH, 1, One)                                    \
     X(ClipOrigin, "clip control origin", Integer, GL_CLIP_ORIGIN, 1, One)                                     \
     X(ClipDepthMode, "clip control depth mode", Integer, GL_CLIP_DEPTH_MODE, 1, One)                          \
     X(ClearColor, "clear colour", Float, GL_COLOR_CLEAR_VALUE, 4, One)                                        \
@@ -169,6 +187,7 @@ struct StateLimits {
     uint32_t texture_units = kSavedTextureUnits;      // min(16, MAX_COMBINED_TEXTURE_IMAGE_UNITS)
     uint32_t image_units = kSavedImageUnits;          // min(8, MAX_IMAGE_UNITS)
     uint32_t draw_buffers = kSavedDrawBuffers;        // min(4, MAX_DRAW_BUFFERS)
+    uint32_t clip_distances = kSavedClipDistances;    // min(8, MAX_CLIP_DISTANCES)
 };
 StateLimits query_state_limits(const GlFunctions& gl);
 // The indices of `entry` that exist in a context with `limits` (at most entry.count).
@@ -186,5 +205,11 @@ struct StateSnapshot {
 void capture_state(const GlFunctions& gl, const StateLimits& limits, StateSnapshot* out);
 // Sets every entry back to `snapshot`.
 void restore_state(const GlFunctions& gl, const StateLimits& limits, const StateSnapshot& snapshot);
+
+// The listed states no pipeline or pass describes, set to the values Opal's output assumes
+// (Vulkan's fixed behaviour): no logic op, depth clamp, dither, smoothing, clip distances or
+// sample coverage/mask/shading tricks; seamless cube maps; points of size 1 (shaders do not
+// write gl_PointSize) and lines of width 1. Render passes and dispatches call it first.
+void apply_fixed_state(const GlFunctions& gl, const StateLimits& limits);
 
 }  // namespace opal::backends::gl

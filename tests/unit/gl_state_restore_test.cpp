@@ -235,6 +235,42 @@ protected:
             gl_.PixelStorei(pack[i], pack_values[i]);
             gl_.PixelStorei(unpack[i], unpack_values[i]);
         }
+        set_harmful_fixed_state();
+        gl_.Disable(GL_DITHER);  // GL's default is on; off is the unusual value
+        gl_.Enable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
+        gl_.PointSize(3.5f);
+        gl_.LineWidth(2.0f);
+        ASSERT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
+    }
+
+    // Fixed-function state outside any pipeline that changes every pixel Opal writes unless Opal
+    // sets it: an inverting logic op, no fragment coverage from the sample mask and coverage
+    // value, smoothing, depth clamp, clip distances the shaders never write, dithering (on, GL's
+    // default) and unseamless cube maps (off, GL's default).
+    void set_harmful_fixed_state() {
+        const auto load = [this](const char* name) { return desc_.get_proc_address(name, desc_.user_data); };
+        const auto logic_op = reinterpret_cast<PFNGLLOGICOPPROC>(load("glLogicOp"));
+        const auto sample_coverage = reinterpret_cast<PFNGLSAMPLECOVERAGEPROC>(load("glSampleCoverage"));
+        const auto sample_mask = reinterpret_cast<PFNGLSAMPLEMASKIPROC>(load("glSampleMaski"));
+        const auto min_sample_shading = reinterpret_cast<PFNGLMINSAMPLESHADINGPROC>(load("glMinSampleShading"));
+        ASSERT_TRUE(logic_op && sample_coverage && sample_mask && min_sample_shading);
+        gl_.Enable(GL_COLOR_LOGIC_OP);
+        logic_op(GL_INVERT);
+        gl_.Enable(GL_DEPTH_CLAMP);
+        gl_.Enable(GL_SAMPLE_ALPHA_TO_COVERAGE);
+        gl_.Enable(GL_SAMPLE_ALPHA_TO_ONE);
+        gl_.Enable(GL_SAMPLE_COVERAGE);
+        sample_coverage(0.0f, GL_FALSE);
+        gl_.Enable(GL_SAMPLE_MASK);
+        sample_mask(0, 0);
+        gl_.Enable(GL_SAMPLE_SHADING);
+        min_sample_shading(1.0f);
+        for (uint32_t i = 0; i < limits_.clip_distances; ++i) gl_.Enable(GL_CLIP_DISTANCE0 + i);
+        gl_.Enable(GL_DITHER);
+        gl_.Disable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
+        gl_.Enable(GL_PROGRAM_POINT_SIZE);
+        gl_.Enable(GL_LINE_SMOOTH);
+        gl_.Enable(GL_POLYGON_SMOOTH);
         ASSERT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
     }
 
@@ -368,6 +404,11 @@ TEST_F(GlStateRestoreTest, SkipStateRestoreLeavesOpalsStateButRendersTheSame) {
     EXPECT_EQ(after.get(backends::gl::StateId::RasterizerDiscard), 0.0);
     EXPECT_EQ(after.get(backends::gl::StateId::ScissorTest), 0.0);
     EXPECT_EQ(after.get(backends::gl::StateId::PolygonMode), double(GL_FILL));
+    EXPECT_EQ(after.get(backends::gl::StateId::ColorLogicOp), 0.0);
+    EXPECT_EQ(after.get(backends::gl::StateId::DepthClamp), 0.0);
+    EXPECT_EQ(after.get(backends::gl::StateId::ClipDistance, 7), 0.0);
+    EXPECT_EQ(after.get(backends::gl::StateId::TextureCubeMapSeamless), 1.0);
+    EXPECT_EQ(after.get(backends::gl::StateId::PointSize), 1.0);
     ASSERT_EQ(opal_backend_destroy(backend), OPAL_OK);
     EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
 
@@ -379,6 +420,30 @@ TEST_F(GlStateRestoreTest, SkipStateRestoreLeavesOpalsStateButRendersTheSame) {
     desc.skip_state_restore = 2;
     EXPECT_EQ(opal_backend_create_gl(context_, &desc, &backend), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(backend, nullptr);
+}
+
+// On otherwise default state, the fixed-function states outside pipelines set to values that
+// would change the picture: Opal sets what it needs, renders the reference image, and puts the
+// host's values back.
+TEST_F(GlStateRestoreTest, HostFixedFunctionStateDoesNotChangeTheImage) {
+    std::vector<float> reference_color, reference_depth;
+    render_reference(&reference_color, &reference_depth);
+    set_harmful_fixed_state();
+    const StateSnapshot host_state = capture();
+    EXPECT_EQ(host_state.get(backends::gl::StateId::Dither), 1.0);
+    EXPECT_EQ(host_state.get(backends::gl::StateId::ColorLogicOp), 1.0);
+    EXPECT_EQ(host_state.get(backends::gl::StateId::DepthClamp), 1.0);
+
+    opal_backend backend = nullptr;
+    ASSERT_EQ(host_->create_backend(context_, &backend), OPAL_OK) << opal_get_last_error_message();
+    render_scenes(backend, "on harmful fixed-function state", &host_state);
+    ASSERT_EQ(opal_backend_destroy(backend), OPAL_OK);
+    EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
+
+    std::vector<float> color, depth;
+    read_targets(&color, &depth);
+    EXPECT_EQ(color, reference_color);
+    EXPECT_EQ(depth, reference_depth);
 }
 
 // Bad host targets fail with the documented result and message, and a failing call restores
