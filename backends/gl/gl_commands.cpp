@@ -327,7 +327,7 @@ void GlCommandList::bind_storage_buffer(uint32_t binding, rhi::Buffer& buffer, u
 void GlCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rhi::Sampler& sampler) {
     if (!check_binding(binding, "bind_texture")) return;
     const GlFunctions& gl = device_.gl();
-    gl.BindTextureUnit(binding, static_cast<GlTexture&>(texture).name());
+    gl.BindTextureUnit(binding, static_cast<GlTexture&>(texture).sampling_name());
     gl.BindSampler(binding, static_cast<GlSampler&>(sampler).name());
     record_gl_errors("glBindTextureUnit (bind_texture)");
     bound_[binding] = {true, rhi::BindingType::SampledTexture, texture.desc().format};

@@ -40,6 +40,11 @@ public:
               uint64_t bytes);
     ~GlTexture() override;
     GLuint name() const { return name_; }
+    // The name to sample through. A host target is sampled through a view of its own (made on
+    // first use), so the host's texture parameters (swizzle, depth/stencil texture mode, base
+    // and max level) do not reach Opal's shaders; a mutable host texture, which cannot have
+    // views, is sampled directly.
+    GLuint sampling_name();
     GLenum target() const;
     const GlFormat& format() const { return format_; }
 
@@ -47,6 +52,7 @@ private:
     GlDevice& device_;
     GlFormat format_;
     GLuint name_;
+    GLuint view_ = 0;  // host targets: the sampling view
     uint64_t bytes_;
 };
 

@@ -43,6 +43,8 @@ namespace opal::backends::gl {
     X(BindBufferRange, PFNGLBINDBUFFERRANGEPROC)                                           \
     /* textures and samplers */                                                            \
     X(CreateTextures, PFNGLCREATETEXTURESPROC)                                             \
+    X(GenTextures, PFNGLGENTEXTURESPROC)                                                   \
+    X(TextureView, PFNGLTEXTUREVIEWPROC)                                                   \
     X(DeleteTextures, PFNGLDELETETEXTURESPROC)                                             \
     X(IsTexture, PFNGLISTEXTUREPROC)                                                       \
     X(TextureStorage2D, PFNGLTEXTURESTORAGE2DPROC)                                         \

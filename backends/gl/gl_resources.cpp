@@ -88,9 +88,21 @@ GlTexture::~GlTexture() {
     // Framebuffers keep deleted textures alive and GL reuses names, so cached framebuffers that
     // name this texture must go with it.
     device_.forget_texture(name_);
+    if (view_) device_.gl().DeleteTextures(1, &view_);
     if (host_target_) return;
     device_.gl().DeleteTextures(1, &name_);
     device_.account_texture(bytes_, false);
+}
+
+GLuint GlTexture::sampling_name() {
+    if (!host_target_ || view_) return view_ ? view_ : name_;
+    const GlFunctions& gl = device_.gl();
+    GLint immutable = GL_FALSE;
+    gl.GetTextureParameteriv(name_, GL_TEXTURE_IMMUTABLE_FORMAT, &immutable);
+    if (immutable != GL_TRUE) return name_;
+    gl.GenTextures(1, &view_);  // glTextureView needs a name that was never bound
+    gl.TextureView(view_, GL_TEXTURE_2D, name_, format_.internal_format, 0, 1, 0, 1);
+    return view_;
 }
 
 GLenum GlTexture::target() const { return texture_target(desc_.type); }

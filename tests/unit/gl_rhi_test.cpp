@@ -650,13 +650,28 @@ TEST_F(GlRhiTest, DepthTargetsClearAndReadBackAsFloat) {
 
 // The host's depth (written with host GL calls) sampled through a read-only depth attachment in
 // a host frame and linearised with rows of the inverse of a GL [-1, 1] perspective projection.
+// The host's own texture parameters on its depth texture (a swizzle that zeroes it, and stencil
+// sampling of a depth-stencil texture) are the host's: Opal samples the depth as written.
 TEST_F(GlRhiTest, LinearizesHostDepthInAHostFrame) {
     const uint32_t width = 8, height = 4;
     const double n = 0.5, f = 20.0;
     const float a = float((f + n) / (n - f)), b = float(2 * f * n / (n - f));  // clip z = a z + b, clip w = -z
+    const auto texture_parameter =
+        reinterpret_cast<PFNGLTEXTUREPARAMETERIPROC>(desc_.get_proc_address("glTextureParameteri", desc_.user_data));
+    ASSERT_NE(texture_parameter, nullptr);
+    for (bool host_parameters : {false, true})
     for (hosts::DepthFormat depth_format : {hosts::DepthFormat::Depth32F, hosts::DepthFormat::Depth24Stencil8}) {
         SCOPED_TRACE(int(depth_format));
+        SCOPED_TRACE(host_parameters ? "host texture parameters" : "default texture parameters");
         ASSERT_TRUE(host_->create_targets(width, height, hosts::ColorFormat::RGBA32F, depth_format)) << host_->error();
+        const GLuint host_depth = static_cast<const opal_gl_frame_targets*>(host_->begin_frame())->depth_texture;
+        if (host_parameters) {
+            const GLenum swizzles[] = {GL_TEXTURE_SWIZZLE_R, GL_TEXTURE_SWIZZLE_G, GL_TEXTURE_SWIZZLE_B, GL_TEXTURE_SWIZZLE_A};
+            for (GLenum swizzle : swizzles) texture_parameter(host_depth, swizzle, GL_ZERO);
+            if (depth_format == hosts::DepthFormat::Depth24Stencil8)
+                texture_parameter(host_depth, GL_DEPTH_STENCIL_TEXTURE_MODE, GL_STENCIL_INDEX);
+            ASSERT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
+        }
         std::vector<float> written(width * height);
         for (uint32_t i = 0; i < written.size(); ++i) written[i] = 0.05f + 0.0125f * float(i);
         ASSERT_TRUE(host_->write_depth(written)) << host_->error();
@@ -715,6 +730,9 @@ TEST_F(GlRhiTest, LinearizesHostDepthInAHostFrame) {
             const double distance = double(b) / (2.0 * double(rgba[i * 4 + 1]) - 1.0 + double(a));
             ASSERT_NEAR(rgba[i * 4 + 0], distance, distance * 4e-6) << "pixel " << i;
         }
+        GLint swizzle_r = 0;
+        gl_.GetTextureParameteriv(host_depth, GL_TEXTURE_SWIZZLE_R, &swizzle_r);
+        EXPECT_EQ(swizzle_r, host_parameters ? GL_ZERO : GL_RED);  // the host's texture keeps its parameters
     }
 }
 
