@@ -284,25 +284,12 @@ void restore_state(const GlFunctions& gl, const StateLimits& limits, const State
     set_enabled(gl, GL_MULTISAMPLE, s.get(S::Multisample));
     gl.ClipControl(static_cast<GLenum>(as_uint(s.get(S::ClipOrigin))), static_cast<GLenum>(as_uint(s.get(S::ClipDepthMode))));
 
-    // Fixed-function state outside pipelines (apply_fixed_state's list).
-    const struct {
-        GLenum cap;
-        StateId id;
-    } caps[] = {
-        {GL_COLOR_LOGIC_OP, S::ColorLogicOp},
-        {GL_DEPTH_CLAMP, S::DepthClamp},
-        {GL_SAMPLE_ALPHA_TO_COVERAGE, S::SampleAlphaToCoverage},
-        {GL_SAMPLE_ALPHA_TO_ONE, S::SampleAlphaToOne},
-        {GL_SAMPLE_COVERAGE, S::SampleCoverage},
-        {GL_SAMPLE_MASK, S::SampleMask},
-        {GL_SAMPLE_SHADING, S::SampleShading},
-        {GL_DITHER, S::Dither},
-        {GL_TEXTURE_CUBE_MAP_SEAMLESS, S::TextureCubeMapSeamless},
-        {GL_PROGRAM_POINT_SIZE, S::ProgramPointSize},
-        {GL_LINE_SMOOTH, S::LineSmooth},
-        {GL_POLYGON_SMOOTH, S::PolygonSmooth},
-    };
-    for (const auto& cap : caps) set_enabled(gl, cap.cap, s.get(cap.id));
+    // Fixed-function state outside pipelines (apply_fixed_state's list): plain enables, whose
+    // table entry names the cap.
+    const StateId caps[] = {S::ColorLogicOp, S::DepthClamp, S::SampleAlphaToCoverage, S::SampleAlphaToOne,
+                            S::SampleCoverage, S::SampleMask, S::SampleShading, S::Dither, S::TextureCubeMapSeamless,
+                            S::ProgramPointSize, S::LineSmooth, S::PolygonSmooth};
+    for (StateId id : caps) set_enabled(gl, state_entry(id).pname, s.get(id));
     for (uint32_t i = 0; i < limits.clip_distances; ++i) set_enabled(gl, GL_CLIP_DISTANCE0 + i, s.get(S::ClipDistance, i));
     gl.PointSize(static_cast<GLfloat>(s.get(S::PointSize)));
     gl.LineWidth(static_cast<GLfloat>(s.get(S::LineWidth)));

@@ -313,6 +313,14 @@ protected:
         ASSERT_TRUE(host_->read_depth(depth)) << host_->error();
     }
 
+    // Opal rendered as it does on default state: it set what it needs and depended on nothing else.
+    void expect_targets(const std::vector<float>& reference_color, const std::vector<float>& reference_depth) {
+        std::vector<float> color, depth;
+        read_targets(&color, &depth);
+        EXPECT_EQ(color, reference_color);
+        EXPECT_EQ(depth, reference_depth);
+    }
+
     // The reference picture, rendered on GL's default state.
     void render_reference(std::vector<float>* color, std::vector<float>* depth) {
         opal_backend backend = nullptr;
@@ -377,11 +385,7 @@ TEST_F(GlStateRestoreTest, EveryDocumentedStateSurvivesEveryEntryPoint) {
     EXPECT_EQ(differences(host_state, capture(), limits_), "") << "opal_backend_destroy changed the host's GL state";
     EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
 
-    // Opal rendered as it does on default state: it set what it needs and depended on nothing else.
-    std::vector<float> color, depth;
-    read_targets(&color, &depth);
-    EXPECT_EQ(color, reference_color);
-    EXPECT_EQ(depth, reference_depth);
+    expect_targets(reference_color, reference_depth);
 }
 
 TEST_F(GlStateRestoreTest, SkipStateRestoreLeavesOpalsStateButRendersTheSame) {
@@ -412,10 +416,7 @@ TEST_F(GlStateRestoreTest, SkipStateRestoreLeavesOpalsStateButRendersTheSame) {
     ASSERT_EQ(opal_backend_destroy(backend), OPAL_OK);
     EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
 
-    std::vector<float> color, depth;
-    read_targets(&color, &depth);
-    EXPECT_EQ(color, reference_color);
-    EXPECT_EQ(depth, reference_depth);
+    expect_targets(reference_color, reference_depth);
 
     desc.skip_state_restore = 2;
     EXPECT_EQ(opal_backend_create_gl(context_, &desc, &backend), OPAL_ERROR_INVALID_ARGUMENT);
@@ -440,10 +441,7 @@ TEST_F(GlStateRestoreTest, HostFixedFunctionStateDoesNotChangeTheImage) {
     ASSERT_EQ(opal_backend_destroy(backend), OPAL_OK);
     EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
 
-    std::vector<float> color, depth;
-    read_targets(&color, &depth);
-    EXPECT_EQ(color, reference_color);
-    EXPECT_EQ(depth, reference_depth);
+    expect_targets(reference_color, reference_depth);
 }
 
 // Bad host targets fail with the documented result and message, and a failing call restores
