@@ -79,19 +79,6 @@ public:
     bool read_color(std::vector<float>* rgba) override;
     bool read_depth(std::vector<float>* depth) override;
 
-    uint32_t debug_message_count() const override {
-        std::lock_guard<std::mutex> lock(mutex_);
-        return message_count_;
-    }
-    std::string debug_messages() const override {
-        std::lock_guard<std::mutex> lock(mutex_);
-        return messages_;
-    }
-    void clear_debug_messages() override {
-        std::lock_guard<std::mutex> lock(mutex_);
-        message_count_ = 0;
-        messages_.clear();
-    }
 
 private:
     static void APIENTRY on_message(GLenum, GLenum type, GLuint, GLenum severity, GLsizei length, const GLchar* message,
@@ -99,12 +86,7 @@ private:
         // Errors and high-severity messages fail tests; performance notes and the like do not.
         if (type != GL_DEBUG_TYPE_ERROR && severity != GL_DEBUG_SEVERITY_HIGH) return;
         auto* host = static_cast<GlHost*>(const_cast<void*>(user));
-        std::lock_guard<std::mutex> lock(host->mutex_);
-        ++host->message_count_;
-        if (host->messages_.size() < 16384) {
-            host->messages_.append(message, length >= 0 ? size_t(length) : std::strlen(message));
-            host->messages_ += '\n';
-        }
+        host->record_debug_message("", message, length >= 0 ? size_t(length) : std::strlen(message));
     }
 
     bool fail(const std::string& message) {
@@ -148,9 +130,6 @@ private:
     DepthFormat depth_format_ = DepthFormat::Depth32F;
     opal_gl_frame_targets targets_ = {};
 
-    mutable std::mutex mutex_;
-    uint32_t message_count_ = 0;
-    std::string messages_;
 };
 
 bool GlHost::initialize() {

@@ -8,8 +8,10 @@
 struct opal_gl_backend_desc;
 struct opal_vulkan_backend_desc;
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -49,9 +51,10 @@ public:
 
     // Messages from the API's debug layer since creation (GL KHR_debug errors, Vulkan
     // validation messages of warning severity or above). Tests fail when this is non-zero.
-    virtual uint32_t debug_message_count() const = 0;
-    virtual std::string debug_messages() const = 0;
-    virtual void clear_debug_messages() = 0;
+    // Thread-safe: drivers may call back from their own threads.
+    uint32_t debug_message_count() const;
+    std::string debug_messages() const;
+    void clear_debug_messages();
 
     // The host's last error (why a call above returned false).
     const std::string& error() const { return error_; }
@@ -60,9 +63,17 @@ public:
     uint32_t height() const { return height_; }
 
 protected:
+    // Counts one debug-layer message and keeps its text (the first 16 KiB of text in all).
+    void record_debug_message(const char* prefix, const char* text, size_t length);
+
     std::string error_;
     uint32_t width_ = 0;
     uint32_t height_ = 0;
+
+private:
+    mutable std::mutex debug_mutex_;
+    uint32_t debug_count_ = 0;
+    std::string debug_text_;
 };
 
 // A GL 4.5 core context: EGL on a hardware device when one exists (EGL_EXT_platform_device,

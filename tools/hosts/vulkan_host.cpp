@@ -81,30 +81,15 @@ public:
     bool read_color(std::vector<float>* rgba) override;
     bool read_depth(std::vector<float>* depth) override;
 
-    uint32_t debug_message_count() const override {
-        std::lock_guard<std::mutex> lock(mutex_);
-        return message_count_;
-    }
-    std::string debug_messages() const override {
-        std::lock_guard<std::mutex> lock(mutex_);
-        return messages_;
-    }
-    void clear_debug_messages() override {
-        std::lock_guard<std::mutex> lock(mutex_);
-        message_count_ = 0;
-        messages_.clear();
-    }
 
 private:
     static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                      VkDebugUtilsMessageTypeFlagsEXT,
                                                      const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
         auto* host = static_cast<VulkanHost*>(user);
-        std::lock_guard<std::mutex> lock(host->mutex_);
-        ++host->message_count_;
-        host->messages_ += severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT ? "[error] " : "[warning] ";
-        host->messages_ += data && data->pMessage ? data->pMessage : "(no message)";
-        host->messages_ += "\n";
+        const char* text = data && data->pMessage ? data->pMessage : "(no message)";
+        host->record_debug_message(severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT ? "[error] " : "[warning] ",
+                                   text, std::strlen(text));
         return VK_FALSE;
     }
 
@@ -146,9 +131,6 @@ private:
     opal_vulkan_frame_targets targets_ = {};
     bool frame_open_ = false;
 
-    mutable std::mutex mutex_;
-    uint32_t message_count_ = 0;
-    std::string messages_;
 };
 
 bool VulkanHost::initialize() {
