@@ -8,8 +8,7 @@
  *
  * STATE RESTORE
  *   Every Opal call that issues GL commands saves the GL state it may change and restores it
- *   before returning, unless the backend was created with skip_state_restore = 1. The list
- *   (docs/ARCHITECTURE.md keeps the same list):
+ *   before returning, unless the backend was created with skip_state_restore = 1. The list:
  *     current program, vertex array, GL_ARRAY_BUFFER, element buffer of the bound VAO,
  *     uniform/shader-storage buffer bindings (generic and indexed 0..15), pixel pack/unpack
  *     buffers, active texture unit, 2D/3D/cube/2D-array texture and sampler bindings on units
