@@ -27,10 +27,10 @@ target_compile_options(opal_unit_tests PRIVATE ${OPAL_WARNINGS})
 opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES Math Structs FrameView ContextApi BadInput)
 
 # C API argument tests on the real backends (headless hosts).
-add_executable(opal_backend_capi_tests capi/backend_bad_input_test.cpp)
+add_executable(opal_backend_capi_tests capi/backend_bad_input_test.cpp capi/vulkan_recording_only_test.cpp)
 target_link_libraries(opal_backend_capi_tests PRIVATE opal_internal opal_test_hosts GTest::gtest_main)
 target_compile_options(opal_backend_capi_tests PRIVATE ${OPAL_WARNINGS})
-opal_add_gtest_suites(opal_backend_capi_tests LABELS capi gpu sanitize_gpu SUITES Backends/BackendBadInput)
+opal_add_gtest_suites(opal_backend_capi_tests LABELS capi gpu sanitize_gpu SUITES Backends/BackendBadInput VulkanRecordingOnly)
 
 # Backend-specific RHI and integration tests contributed per backend.
 file(GLOB backend_test_lists CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cmake)

@@ -639,6 +639,9 @@ namespace Opal.Native
 
         /// <summary>
         /// Records the scene into the frame's host targets.
+        /// The first call on a backend creates the scenes' meshes and uniform buffer: on Vulkan that
+        /// call is BLOCKING (it uploads through the backend's queue and waits). Every later call only
+        /// records into the host's frame.
         /// On the null backend the frame may chain either backend's target struct (validated as a
         /// struct, then unused), so a host can switch to the null backend without changing its frame
         /// code; any other chained type is rejected.

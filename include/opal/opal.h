@@ -365,6 +365,9 @@ typedef struct opal_test_scene_desc {
 OPAL_API opal_result opal_test_scene_desc_defaults(opal_test_scene_desc* desc);
 
 /** Records the scene into the frame's host targets.
+ *  The first call on a backend creates the scenes' meshes and uniform buffer: on Vulkan that
+ *  call is BLOCKING (it uploads through the backend's queue and waits). Every later call only
+ *  records into the host's frame.
  *  On the null backend the frame may chain either backend's target struct (validated as a
  *  struct, then unused), so a host can switch to the null backend without changing its frame
  *  code; any other chained type is rejected.

@@ -64,11 +64,11 @@ void make_lit_mesh(SceneMesh* mesh) {
     add_sphere(mesh, centre, 0.75f, 32, 16);
 }
 
-void make_depth_quad(float distance, SceneMesh* mesh) {
+void make_depth_quad(SceneMesh* mesh) {
     mesh->vertices.clear();
     mesh->indices.clear();
-    const float e = distance * 12.0f;  // tan(85 deg) ~ 11.4
-    const float corners[4][3] = {{-e, -e, -distance}, {e, -e, -distance}, {e, e, -distance}, {-e, e, -distance}};
+    const float e = 12.0f;  // tan(85 deg) ~ 11.4
+    const float corners[4][3] = {{-e, -e, -1.0f}, {e, -e, -1.0f}, {e, e, -1.0f}, {-e, e, -1.0f}};
     const float normal[3] = {0, 0, 1};
     add_face(mesh, corners, normal);
 }

@@ -23,8 +23,8 @@ struct SceneMesh {
 // top face, centred at (0, 0.75, 0) (smooth normals, 32 slices x 16 stacks).
 void make_lit_mesh(SceneMesh* mesh);
 
-// A view-space quad at z = -distance facing the camera, wide enough to cover any frustum with
-// a field of view below 170 degrees; normal +Z.
-void make_depth_quad(float distance, SceneMesh* mesh);
+// A view-space quad at z = -1 facing the camera, wide enough to cover any frustum with a field
+// of view below 170 degrees; normal +Z. Scaling it uniformly by d moves it to distance d.
+void make_depth_quad(SceneMesh* mesh);
 
 }  // namespace opal::diagnostics

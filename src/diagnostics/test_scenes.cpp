@@ -65,8 +65,11 @@ Result read_scene_parameters(const core::Context& context, const opal_test_scene
 
 void compute_scene_uniforms(const rhi::FrameView& view, const SceneParameters& parameters, SceneUniforms* out) {
     if (parameters.scene == OPAL_TEST_SCENE_HOST_DEPTH_TEST) {
-        // The quad lives in view space and shows its base colour unlit.
-        std::memcpy(out->model_view_projection, view.projection.m, sizeof(out->model_view_projection));
+        // The quad lives in view space at distance 1, scaled out to its distance, and shows its
+        // base colour unlit.
+        const float d = parameters.quad_distance;
+        const core::Mat4 mvp = core::mat4_multiply(view.projection, core::mat4_scale(d, d, d));
+        std::memcpy(out->model_view_projection, mvp.m, sizeof(out->model_view_projection));
         const core::Mat4 identity = core::mat4_identity();
         std::memcpy(out->normal_matrix, identity.m, sizeof(out->normal_matrix));
         const float facing[4] = {0, 0, 1, 0};
@@ -135,24 +138,26 @@ Result TestScenes::upload_mesh(const SceneMesh& mesh, MeshBuffers* buffers) {
     return OPAL_OK;
 }
 
-Result TestScenes::mesh_for(const SceneParameters& parameters, MeshBuffers** out) {
-    SceneMesh mesh(context_.allocator());
-    if (parameters.scene == OPAL_TEST_SCENE_LIT_MESH) {
-        if (!lit_mesh_.vertices) {
-            make_lit_mesh(&mesh);
-            OPAL_TRY(upload_mesh(mesh, &lit_mesh_));
-        }
-        *out = &lit_mesh_;
-        return OPAL_OK;
+Result TestScenes::prepare() {
+    // Everything that needs an upload is made on the first call, so every later call only
+    // records into the host's frame (the blocking call is the one opal.h documents).
+    if (!lit_mesh_.vertices) {
+        SceneMesh mesh(context_.allocator());
+        make_lit_mesh(&mesh);
+        OPAL_TRY(upload_mesh(mesh, &lit_mesh_));
     }
-    if (!depth_quad_.vertices || depth_quad_.quad_distance != parameters.quad_distance) {
-        // Re-made only when the distance changes; the GPU must be done with the old buffers,
-        // which holds for GL and for Vulkan hosts that follow the lifetime rules in opal.h.
-        make_depth_quad(parameters.quad_distance, &mesh);
+    if (!depth_quad_.vertices) {
+        SceneMesh mesh(context_.allocator());
+        make_depth_quad(&mesh);
         OPAL_TRY(upload_mesh(mesh, &depth_quad_));
-        depth_quad_.quad_distance = parameters.quad_distance;
     }
-    *out = &depth_quad_;
+    if (!uniforms_) {
+        rhi::BufferDesc desc;
+        desc.size = sizeof(SceneUniforms);
+        desc.usage = rhi::kBufferUniform | rhi::kBufferTransferDestination;
+        desc.debug_name = "opal.test_scene.uniforms";
+        OPAL_TRY(device_.create_buffer(desc, nullptr, &uniforms_));
+    }
     return OPAL_OK;
 }
 
@@ -162,15 +167,8 @@ Result TestScenes::render(const rhi::FrameView& view, const SceneParameters& par
     rhi::Pipeline* pipeline = nullptr;
     OPAL_TRY(pipeline_for(parameters.scene, targets.color->desc().format, targets.depth->desc().format,
                           view.depth_less, &pipeline));
-    MeshBuffers* mesh = nullptr;
-    OPAL_TRY(mesh_for(parameters, &mesh));
-    if (!uniforms_) {
-        rhi::BufferDesc desc;
-        desc.size = sizeof(SceneUniforms);
-        desc.usage = rhi::kBufferUniform | rhi::kBufferTransferDestination;
-        desc.debug_name = "opal.test_scene.uniforms";
-        OPAL_TRY(device_.create_buffer(desc, nullptr, &uniforms_));
-    }
+    OPAL_TRY(prepare());
+    const MeshBuffers* mesh = parameters.scene == OPAL_TEST_SCENE_LIT_MESH ? &lit_mesh_ : &depth_quad_;
     SceneUniforms uniforms;
     compute_scene_uniforms(view, parameters, &uniforms);
     commands.update_buffer(*uniforms_, 0, &uniforms, sizeof(uniforms));

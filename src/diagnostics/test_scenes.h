@@ -60,12 +60,11 @@ private:
         core::Owned<rhi::Buffer> vertices;
         core::Owned<rhi::Buffer> indices;
         uint32_t index_count = 0;
-        float quad_distance = 0;  // the depth quad's distance the buffers were made for
     };
 
     Result pipeline_for(opal_test_scene scene, rhi::Format color, rhi::Format depth, rhi::CompareOp compare,
                         rhi::Pipeline** out);
-    Result mesh_for(const SceneParameters& parameters, MeshBuffers** out);
+    Result prepare();
     Result upload_mesh(const SceneMesh& mesh, MeshBuffers* buffers);
 
     core::Context& context_;

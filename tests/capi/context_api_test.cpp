@@ -99,7 +99,7 @@ TEST(ContextApi, AllocationCallbacksSeeEveryAllocationAndGetEverythingBack) {
     opal_memory_usage usage;
     usage.header = {OPAL_STRUCTURE_TYPE_MEMORY_USAGE, sizeof(usage), nullptr};
     ASSERT_EQ(opal_backend_get_memory_usage(backend, &usage), OPAL_OK);
-    EXPECT_EQ(usage.buffer_count, 3u);  // scene vertices, indices, uniforms
+    EXPECT_EQ(usage.buffer_count, 5u);  // both scenes' vertices and indices, and the uniforms
     EXPECT_GT(usage.buffer_bytes, 1000u);
     EXPECT_EQ(opal_backend_destroy(backend), OPAL_OK);
     EXPECT_EQ(opal_context_destroy(context), OPAL_OK);
