@@ -1,5 +1,6 @@
 // RHI-level conformance tests: sampling the host's depth, HDR float targets and compute, each
 // against an exact CPU computation and across backends.
+#include "common/reference_math.h"
 #include "core/math.h"
 #include "cts.h"
 #include "rhi/rhi.h"
@@ -11,14 +12,8 @@
 namespace opal::cts {
 namespace {
 
-float half_to_float(uint16_t h) {
-    const uint32_t sign = (h >> 15) & 1, exponent = (h >> 10) & 0x1F, mantissa = h & 0x3FF;
-    float value;
-    if (exponent == 0) value = std::ldexp(float(mantissa), -24);
-    else if (exponent == 31) value = mantissa ? NAN : INFINITY;
-    else value = std::ldexp(float(mantissa | 0x400), int(exponent) - 25);
-    return sign ? -value : value;
-}
+using tools::half_to_float;
+using tools::integer_hash;
 
 rhi::Pipeline* make_fullscreen_pipeline(TestContext& t, const char* fragment, rhi::Format format,
                                         const rhi::BindingLayout& bindings, rhi::Owned<rhi::Pipeline>* holder) {
@@ -110,19 +105,6 @@ OPAL_CTS_TEST(hdr_rgba32f, "foundation.hdr_target_rgba32f",
               "RGBA32F off-screen target written with values > 1 and < 0, read back within 1e-5 relative") {
     hdr_target(t, rhi::Format::RGBA32Float, "rgba32f");
 }
-
-namespace {
-
-uint32_t integer_hash(uint32_t x) {  // integer_hash.comp
-    x ^= x >> 16;
-    x *= 0x7feb352du;
-    x ^= x >> 15;
-    x *= 0x846ca68bu;
-    x ^= x >> 16;
-    return x;
-}
-
-}  // namespace
 
 OPAL_CTS_TEST(compute_hash, "foundation.compute_dispatch",
               "compute dispatch writing a storage buffer and a storage image, bit-exact against the CPU") {

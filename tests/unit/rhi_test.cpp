@@ -1,0 +1,532 @@
+// RHI tests that are the same on every backend: one body each, run on GL (EGL or OSMesa) and on
+// Vulkan (with the validation layer) through the instantiations in gl_rhi_test.cpp and
+// vulkan_rhi_test.cpp. Every test asserts exact known answers, and the fixture that the host's
+// debug layer reported nothing.
+#include "rhi_test_fixture.h"
+
+#include "common/reference_math.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace opal::test {
+namespace {
+
+using tools::half_to_float;
+using tools::integer_hash;
+
+// Every product and sum of the gradient is a multiple of 1/128 below 2^10: exact in float, so
+// the comparison is exact whether or not the GPU fuses multiply-adds.
+const float kBase[4] = {1.0f, 2.0f, 0.5f, 4.0f};
+const float kOffset[4] = {-3.0f, 0.25f, 8.0f, 1.0f};
+float gradient(int channel, uint32_t x, uint32_t y, uint32_t width, uint32_t height) {
+    const float u = (float(x) + 0.5f) / float(width), v = (float(y) + 0.5f) / float(height);
+    return kBase[channel] * (1.0f + 15.0f * u) + kOffset[channel] * v;
+}
+
+TEST_P(RhiTest, ReportsDeviceInfo) {
+    EXPECT_EQ(device().info().kind, kind());
+    // GL: llvmpipe offers exactly 4.5, GPUs 4.6. Vulkan: the backend requires 1.3.
+    const uint32_t minimum = kind() == rhi::BackendKind::GL ? 450u : uint32_t(VK_API_VERSION_1_3);
+    EXPECT_GE(device().info().api_version, minimum);
+    EXPECT_NE(host().description().find(device().info().device_name), std::string::npos) << device().info().device_name;
+}
+
+TEST_P(RhiTest, BufferRoundTripAndAccounting) {
+    const rhi::MemoryUsage before = device().memory_usage();
+    std::vector<uint32_t> data(256);
+    for (uint32_t i = 0; i < data.size(); ++i) data[i] = integer_hash(i);
+    Owned<rhi::Buffer> buffer;
+    const rhi::BufferDesc desc{data.size() * 4, rhi::kBufferStorage | rhi::kBufferUniform, "round trip"};
+    ASSERT_EQ(device().create_buffer(desc, data.data(), &buffer), OPAL_OK) << core::last_error_message();
+    EXPECT_EQ(device().memory_usage().buffer_bytes, before.buffer_bytes + 1024);
+    EXPECT_EQ(device().memory_usage().buffer_count, before.buffer_count + 1);
+    std::vector<uint32_t> read(256);
+    ASSERT_EQ(device().read_buffer(*buffer, 0, read.data(), 1024), OPAL_OK);
+    EXPECT_EQ(read, data);
+    const uint32_t patch[3] = {7, 8, 9};
+    ASSERT_EQ(device().write_buffer(*buffer, 40, patch, sizeof(patch)), OPAL_OK);
+    ASSERT_EQ(device().read_buffer(*buffer, 36, read.data(), 20), OPAL_OK);
+    EXPECT_EQ(read[0], data[9]);
+    EXPECT_EQ(read[1], 7u);
+    EXPECT_EQ(read[3], 9u);
+    EXPECT_EQ(read[4], data[13]);
+
+    EXPECT_EQ(device().write_buffer(*buffer, 1020, patch, 8), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(device().read_buffer(*buffer, ~0ull, read.data(), 4), OPAL_ERROR_INVALID_ARGUMENT);
+    Owned<rhi::Buffer> empty;
+    EXPECT_EQ(device().create_buffer({0, rhi::kBufferStorage, "empty"}, nullptr, &empty), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_ZERO_SIZE));
+    buffer.reset();
+    EXPECT_EQ(device().memory_usage().buffer_bytes, before.buffer_bytes);
+    EXPECT_EQ(device().memory_usage().buffer_count, before.buffer_count);
+}
+
+TEST_P(RhiTest, TexturesUploadAndReadBackExactly) {
+    struct Case {
+        rhi::TextureType type;
+        rhi::Format format;
+        uint32_t width, height, depth, mips;
+    } cases[] = {
+        {rhi::TextureType::Texture2D, rhi::Format::RGBA8Unorm, 13, 7, 1, 3},
+        {rhi::TextureType::Texture2D, rhi::Format::BGRA8Unorm, 5, 3, 1, 1},
+        {rhi::TextureType::Texture2D, rhi::Format::RGBA8Srgb, 6, 2, 1, 1},  // raw bytes: no sRGB decode
+        {rhi::TextureType::Texture2D, rhi::Format::BGRA8Srgb, 2, 6, 1, 1},
+        {rhi::TextureType::Texture2D, rhi::Format::RGBA16Float, 8, 5, 1, 1},
+        {rhi::TextureType::Texture2D, rhi::Format::RGBA32Float, 4, 9, 1, 2},
+        {rhi::TextureType::Texture2D, rhi::Format::R32Float, 17, 3, 1, 1},
+        {rhi::TextureType::Texture3D, rhi::Format::RGBA8Unorm, 5, 4, 3, 1},
+        {rhi::TextureType::Texture3D, rhi::Format::RGBA16Float, 3, 2, 5, 1},
+        {rhi::TextureType::Texture3D, rhi::Format::RGBA32Float, 2, 3, 2, 1},
+        {rhi::TextureType::Texture3D, rhi::Format::R32Float, 4, 4, 4, 3},
+        {rhi::TextureType::Cube, rhi::Format::RGBA8Unorm, 3, 3, 1, 1},
+        {rhi::TextureType::Cube, rhi::Format::RGBA16Float, 4, 4, 1, 1},
+        {rhi::TextureType::Cube, rhi::Format::RGBA32Float, 2, 2, 1, 2},
+        {rhi::TextureType::Cube, rhi::Format::R32Float, 5, 5, 1, 1},
+    };
+    const rhi::MemoryUsage before = device().memory_usage();
+    for (const Case& c : cases) {
+        SCOPED_TRACE(std::string(rhi::format_name(c.format)) + " type " + std::to_string(int(c.type)));
+        const uint32_t layers = c.type == rhi::TextureType::Cube ? 6 : 1;
+        const size_t layer_bytes = size_t(c.width) * c.height * c.depth * rhi::readback_texel_bytes(c.format);
+        // Finite bit patterns for float formats (NaN payloads need not survive), any byte for unorm.
+        std::vector<unsigned char> data(layer_bytes * layers);
+        for (size_t i = 0; i < data.size(); i += 4) {
+            uint32_t word = integer_hash(uint32_t(i) + 11u);
+            if (c.format == rhi::Format::RGBA16Float) word &= 0xBBFFBBFFu;
+            if (c.format == rhi::Format::RGBA32Float || c.format == rhi::Format::R32Float) word &= 0xBFFFFFFFu;
+            std::memcpy(&data[i], &word, 4);
+        }
+        rhi::TextureDesc desc;
+        desc.type = c.type;
+        desc.format = c.format;
+        desc.width = c.width;
+        desc.height = c.height;
+        desc.depth = c.depth;
+        desc.mip_levels = c.mips;
+        Owned<rhi::Texture> tex = texture(desc, data.data(), data.size());
+        ASSERT_NE(tex, nullptr);
+        for (uint32_t layer = 0; layer < layers; ++layer) {
+            std::vector<unsigned char> read(layer_bytes);
+            ASSERT_EQ(device().read_texture(*tex, 0, layer, read.data(), read.size()), OPAL_OK) << core::last_error_message();
+            EXPECT_EQ(0, std::memcmp(read.data(), data.data() + layer * layer_bytes, layer_bytes)) << "layer " << layer;
+        }
+        std::vector<unsigned char> wrong(layer_bytes + 4);
+        EXPECT_EQ(device().read_texture(*tex, 0, 0, wrong.data(), wrong.size()), OPAL_ERROR_INVALID_ARGUMENT);
+        EXPECT_EQ(device().read_texture(*tex, c.mips, 0, wrong.data(), layer_bytes), OPAL_ERROR_INVALID_ARGUMENT);
+        EXPECT_EQ(device().read_texture(*tex, 0, layers, wrong.data(), layer_bytes), OPAL_ERROR_INVALID_ARGUMENT);
+        // Accounting: every mip of every layer at storage size.
+        uint64_t bytes = 0;
+        for (uint32_t m = 0; m < c.mips; ++m)
+            bytes += uint64_t(std::max(1u, c.width >> m)) * std::max(1u, c.height >> m) * std::max(1u, c.depth >> m) *
+                     layers * rhi::storage_texel_bytes(c.format);
+        EXPECT_EQ(device().memory_usage().texture_bytes, before.texture_bytes + bytes);
+        EXPECT_EQ(device().memory_usage().texture_count, before.texture_count + 1);
+        // A null `out` is refused. Not on Vulkan yet: VulkanDevice::create_texture writes *out
+        // before any check (backends/vulkan/vulkan_resources.cpp), so the call crashes there.
+        if (kind() != rhi::BackendKind::Vulkan) {
+            EXPECT_EQ(device().create_texture(desc, nullptr, nullptr), OPAL_ERROR_INVALID_ARGUMENT);
+        }
+    }
+    EXPECT_EQ(device().memory_usage().texture_bytes, before.texture_bytes);
+    rhi::TextureDesc bad;
+    bad.type = rhi::TextureType::Cube;
+    bad.width = 4;
+    bad.height = 2;
+    Owned<rhi::Texture> none;
+    EXPECT_EQ(device().create_texture(bad, nullptr, &none), OPAL_ERROR_INVALID_ARGUMENT);
+    bad = target_desc(rhi::Format::RGBA8Unorm, 4, 4);
+    bad.mip_levels = 4;  // a 4-texel side has 3 levels
+    EXPECT_EQ(device().create_texture(bad, nullptr, &none), OPAL_ERROR_INVALID_ARGUMENT);
+    bad.mip_levels = 1;
+    bad.format = rhi::Format::RGBA8Srgb;
+    bad.usage = rhi::kTextureStorage;
+    EXPECT_EQ(device().create_texture(bad, nullptr, &none), OPAL_ERROR_UNSUPPORTED);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_UNSUPPORTED_FORMAT));
+    EXPECT_EQ(none, nullptr);
+}
+
+TEST_P(RhiTest, HdrGradientRendersExactFloatsWithRowZeroAtNdcMinusOne) {
+    const uint32_t width = 16, height = 8;
+    for (rhi::Format format : {rhi::Format::RGBA32Float, rhi::Format::RGBA16Float}) {
+        SCOPED_TRACE(rhi::format_name(format));
+        Owned<rhi::Texture> target = texture(target_desc(format, width, height));
+        Owned<rhi::Pipeline> pipeline = gradient_pipeline(format);
+        ASSERT_TRUE(target && pipeline);
+        rhi::CommandList* commands = nullptr;
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        rhi::RenderPassDesc pass;
+        pass.color_count = 1;
+        pass.colors[0] = {target.get(), rhi::LoadOp::Clear, {9, 9, 9, 9}};
+        commands->begin_render_pass(pass);
+        commands->set_pipeline(*pipeline);
+        float constants[8];
+        std::memcpy(constants, kBase, 16);
+        std::memcpy(constants + 4, kOffset, 16);
+        commands->push_constants(constants, sizeof(constants));
+        commands->draw(3, 1, 0, 0);
+        commands->end_render_pass();
+        commands->transition(*target, rhi::TextureState::Sampled);
+        ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+
+        std::vector<float> pixels(width * height * 4);
+        if (format == rhi::Format::RGBA32Float) {
+            ASSERT_EQ(device().read_texture(*target, 0, 0, pixels.data(), pixels.size() * 4), OPAL_OK);
+        } else {
+            std::vector<uint16_t> halves(pixels.size());
+            ASSERT_EQ(device().read_texture(*target, 0, 0, halves.data(), halves.size() * 2), OPAL_OK);
+            for (size_t i = 0; i < halves.size(); ++i) pixels[i] = half_to_float(halves[i]);
+        }
+        for (uint32_t y = 0; y < height; ++y)
+            for (uint32_t x = 0; x < width; ++x)
+                for (int c = 0; c < 4; ++c) {
+                    const float expected = gradient(c, x, y, width, height);
+                    const float got = pixels[(y * width + x) * 4 + c];
+                    if (format == rhi::Format::RGBA32Float)
+                        ASSERT_EQ(got, expected) << x << "," << y << " channel " << c;
+                    else  // 11 significant bits, rounded to nearest: half an ulp
+                        ASSERT_NEAR(got, expected, std::fabs(expected) * std::ldexp(1.0f, -11) + 1e-7f)
+                            << x << "," << y << " channel " << c;
+                }
+        EXPECT_GT(pixels[(width - 1) * 4 + 3], 1.0f);  // values above 1 survive
+    }
+}
+
+TEST_P(RhiTest, FrontFaceIsCounterClockwiseAndMirrorsOnRequest) {
+    Owned<rhi::Texture> target = texture(target_desc(rhi::Format::RGBA32Float, 4, 4));
+    Owned<rhi::Pipeline> pipeline = gradient_pipeline(rhi::Format::RGBA32Float, rhi::CullMode::Back);
+    ASSERT_TRUE(target && pipeline);
+    for (bool mirror : {false, true}) {
+        rhi::CommandList* commands = nullptr;
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        rhi::RenderPassDesc pass;
+        pass.color_count = 1;
+        pass.colors[0] = {target.get(), rhi::LoadOp::Clear, {-1, -1, -1, -1}};
+        pass.mirror_winding = mirror;
+        commands->begin_render_pass(pass);
+        commands->set_pipeline(*pipeline);
+        const float constants[8] = {1, 1, 1, 1, 0, 0, 0, 0};
+        commands->push_constants(constants, sizeof(constants));
+        commands->draw(3, 1, 0, 0);  // fullscreen.vert's triangle is CCW in NDC
+        commands->end_render_pass();
+        ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+        float pixel[4 * 16];
+        ASSERT_EQ(device().read_texture(*target, 0, 0, pixel, sizeof(pixel)), OPAL_OK);
+        EXPECT_EQ(pixel[0], mirror ? -1.0f : 1.0f + 15.0f * 0.125f) << "mirror " << mirror;
+    }
+}
+
+// lit_mesh.vert/.frag with an identity transform and the light along the normal: every covered
+// pixel is exactly the base colour. Exercises the vertex layout, base vertex, 16-bit indices and
+// a uniform buffer, and on GL the range checks that keep it from reading past buffers.
+TEST_P(RhiTest, IndexedDrawsReadVerticesIndicesAndUniforms) {
+    Owned<rhi::Texture> target = texture(target_desc(rhi::Format::RGBA32Float, 4, 4));
+    rhi::GraphicsPipelineDesc desc;
+    desc.vertex_shader = "diagnostics/shaders/lit_mesh.vert";
+    desc.fragment_shader = "diagnostics/shaders/lit_mesh.frag";
+    desc.vertex_layout.stride = 24;
+    desc.vertex_layout.attribute_count = 2;
+    desc.vertex_layout.attributes[0] = {0, rhi::VertexFormat::Float3, 0};
+    desc.vertex_layout.attributes[1] = {1, rhi::VertexFormat::Float3, 12};
+    desc.bindings.slots[0] = {0, rhi::BindingType::UniformBuffer, rhi::kStageVertex | rhi::kStageFragment};
+    desc.bindings.slot_count = 1;
+    desc.color_formats[0] = rhi::Format::RGBA32Float;
+    Owned<rhi::Pipeline> pipeline;
+    ASSERT_EQ(device().create_graphics_pipeline(desc, &pipeline), OPAL_OK) << core::last_error_message();
+    // Vertex 0 is never drawn (base vertex 1); the triangle covers the viewport.
+    const float vertices[4][6] = {{9, 9, 9, 0, 0, 1}, {-1, -1, 0, 0, 0, 1}, {3, -1, 0, 0, 0, 1}, {-1, 3, 0, 0, 0, 1}};
+    const uint16_t indices[4] = {7, 0, 1, 2};  // drawn from index 1
+    float uniforms[40] = {};
+    for (int i = 0; i < 4; ++i) uniforms[i * 5] = uniforms[16 + i * 5] = 1.0f;  // identity MVP and normal matrix
+    const float base[4] = {0.25f, 0.5f, 0.75f, 1.0f}, light[4] = {0, 0, 1, 0};
+    std::memcpy(uniforms + 32, base, 16);
+    std::memcpy(uniforms + 36, light, 16);
+    Owned<rhi::Buffer> vertex_buffer, index_buffer, uniform_buffer;
+    ASSERT_EQ(device().create_buffer({sizeof(vertices), rhi::kBufferVertex, "vertices"}, vertices, &vertex_buffer), OPAL_OK);
+    ASSERT_EQ(device().create_buffer({sizeof(indices), rhi::kBufferIndex, "indices"}, indices, &index_buffer), OPAL_OK);
+    ASSERT_EQ(device().create_buffer({sizeof(uniforms), rhi::kBufferUniform, "uniforms"}, uniforms, &uniform_buffer), OPAL_OK);
+
+    rhi::CommandList* commands = nullptr;
+    ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+    rhi::RenderPassDesc pass;
+    pass.color_count = 1;
+    pass.colors[0] = {target.get(), rhi::LoadOp::Clear, {}};
+    commands->bind_uniform_buffer(0, *uniform_buffer, 0, 0);  // before set_pipeline: bindings persist
+    commands->begin_render_pass(pass);
+    commands->set_pipeline(*pipeline);
+    commands->bind_vertex_buffer(*vertex_buffer, 0);
+    commands->bind_index_buffer(*index_buffer, 0, rhi::IndexType::Uint16);
+    commands->draw_indexed(3, 1, 1, 1, 0);
+    commands->end_render_pass();
+    ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+    float pixels[16 * 4];
+    ASSERT_EQ(device().read_texture(*target, 0, 0, pixels, sizeof(pixels)), OPAL_OK);
+    for (int i = 0; i < 16; ++i)
+        for (int c = 0; c < 4; ++c) ASSERT_EQ(pixels[i * 4 + c], base[c]) << "pixel " << i << " channel " << c;
+
+    // GL refuses reads past the index buffer (4 indices) or the vertex buffer (4 vertices): its
+    // drivers need not be robust. The Vulkan backend does not check them yet (the validation
+    // layer reports such draws as VUID-vkCmdDrawIndexed-robustBufferAccess2-07825).
+    if (kind() != rhi::BackendKind::GL) return;
+    for (int past = 0; past < 2; ++past) {
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        commands->bind_uniform_buffer(0, *uniform_buffer, 0, 0);
+        commands->begin_render_pass(pass);
+        commands->set_pipeline(*pipeline);
+        commands->bind_vertex_buffer(*vertex_buffer, 0);
+        commands->bind_index_buffer(*index_buffer, 0, rhi::IndexType::Uint16);
+        if (past == 0)
+            commands->draw_indexed(3, 1, 2, 0, 0);
+        else
+            commands->draw(3, 1, 2, 0);
+        EXPECT_EQ(commands->status(), OPAL_ERROR_INVALID_ARGUMENT) << past;
+        EXPECT_NE(std::string(core::last_error_message()).find("read past"), std::string::npos) << core::last_error_message();
+        commands->end_render_pass();
+        EXPECT_EQ(device().submit_and_wait(), OPAL_ERROR_INVALID_ARGUMENT);
+    }
+}
+
+// BGRA targets hold blue first in memory, and sRGB targets encode on write (as on Vulkan).
+TEST_P(RhiTest, BgraAndSrgbTargetsMatchTheirVulkanMemoryLayout) {
+    const struct {
+        rhi::Format format;
+        float clear[4];
+        int expected[4];  // bytes in memory order
+    } cases[] = {
+        {rhi::Format::BGRA8Unorm, {1.0f, 0.4f, 0.0f, 0.2f}, {0, 102, 255, 51}},
+        // linear 0.21586 is sRGB 128/255; unencoded it would be 55
+        {rhi::Format::RGBA8Srgb, {0.21586f, 1.0f, 0.0f, 0.2f}, {128, 255, 0, 51}},
+        {rhi::Format::BGRA8Srgb, {0.21586f, 1.0f, 0.0f, 0.2f}, {0, 255, 128, 51}},
+    };
+    for (const auto& c : cases) {
+        SCOPED_TRACE(rhi::format_name(c.format));
+        Owned<rhi::Texture> target = texture(target_desc(c.format, 2, 2));
+        ASSERT_NE(target, nullptr);
+        rhi::CommandList* commands = nullptr;
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        rhi::RenderPassDesc pass;
+        pass.color_count = 1;
+        pass.colors[0].texture = target.get();
+        pass.colors[0].load = rhi::LoadOp::Clear;
+        std::memcpy(pass.colors[0].clear_color, c.clear, sizeof(c.clear));
+        commands->begin_render_pass(pass);
+        commands->end_render_pass();
+        ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+        unsigned char bytes[16];
+        ASSERT_EQ(device().read_texture(*target, 0, 0, bytes, sizeof(bytes)), OPAL_OK);
+        for (int i = 0; i < 16; ++i) EXPECT_NEAR(int(bytes[i]), c.expected[i % 4], 1) << "byte " << i;
+    }
+}
+
+TEST_P(RhiTest, IntegerHashComputeMatchesCpuBitForBit) {
+    const uint32_t count = 1000, seed = 12345, grid_width = 20, grid_height = 12;
+    const float scale = 0.5f, bias = -3.25f;  // exact with or without fused multiply-add
+    Owned<rhi::Buffer> values;
+    ASSERT_EQ(device().create_buffer({count * 4, rhi::kBufferStorage, "hash values"}, nullptr, &values), OPAL_OK);
+    rhi::TextureDesc grid_desc;
+    grid_desc.format = rhi::Format::RGBA32Float;
+    grid_desc.width = grid_width;
+    grid_desc.height = grid_height;
+    grid_desc.usage = rhi::kTextureStorage;
+    Owned<rhi::Texture> grid = texture(grid_desc);
+    rhi::ComputePipelineDesc desc;
+    desc.compute_shader = "diagnostics/shaders/integer_hash.comp";
+    desc.bindings.slots[0] = {0, rhi::BindingType::StorageBuffer, rhi::kStageCompute};
+    desc.bindings.slots[1] = {1, rhi::BindingType::StorageTexture, rhi::kStageCompute, rhi::Format::RGBA32Float};
+    desc.bindings.slot_count = 2;
+    desc.bindings.push_constant_bytes = 32;
+    desc.bindings.push_constant_stages = rhi::kStageCompute;
+    Owned<rhi::Pipeline> pipeline;
+    ASSERT_EQ(device().create_compute_pipeline(desc, &pipeline), OPAL_OK) << core::last_error_message();
+    ASSERT_TRUE(grid);
+
+    rhi::CommandList* commands = nullptr;
+    ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+    commands->set_pipeline(*pipeline);
+    commands->bind_storage_buffer(0, *values, 0, 0);
+    commands->bind_storage_texture(1, *grid, 0);
+    struct {
+        uint32_t counts[4];
+        float affine[4];
+    } constants = {{count, seed, grid_width, grid_height}, {scale, bias, 0, 0}};
+    commands->push_constants(&constants, sizeof(constants));
+    commands->dispatch(4, 4, 1);  // 32 x 32 invocations: rows of 32 cover the 1000 values and the grid
+    ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+
+    std::vector<float> got(count);
+    ASSERT_EQ(device().read_buffer(*values, 0, got.data(), count * 4), OPAL_OK);
+    for (uint32_t i = 0; i < count; ++i) ASSERT_EQ(got[i], float(integer_hash(i + seed) & 0xFFFFu) * scale + bias) << "value " << i;
+    std::vector<float> cells(grid_width * grid_height * 4);
+    ASSERT_EQ(device().read_texture(*grid, 0, 0, cells.data(), cells.size() * 4), OPAL_OK);
+    for (uint32_t y = 0; y < grid_height; ++y)
+        for (uint32_t x = 0; x < grid_width; ++x) {
+            const float* cell = &cells[(y * grid_width + x) * 4];
+            ASSERT_EQ(cell[0], float(x));
+            ASSERT_EQ(cell[1], float(y));
+            ASSERT_EQ(cell[2], float(x) * float(y));
+            ASSERT_EQ(cell[3], float(integer_hash(x + grid_width * y) & 0xFFu)) << x << "," << y;
+        }
+
+    // The same dispatch with the image missing, and with a storage format the texture lacks.
+    ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+    commands->set_pipeline(*pipeline);
+    commands->bind_storage_buffer(0, *values, 0, 0);
+    commands->dispatch(1, 1, 1);
+    EXPECT_EQ(commands->status(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_NE(std::string(core::last_error_message()).find("binding 1"), std::string::npos) << core::last_error_message();
+    EXPECT_EQ(device().submit_and_wait(), OPAL_ERROR_INVALID_STATE);
+    // GL refuses a storage format no texture can have at pipeline creation. Not on Vulkan yet:
+    // its create_compute_pipeline does not check storage_format (backends/vulkan/vulkan_pipelines.cpp).
+    if (kind() != rhi::BackendKind::GL) return;
+    desc.bindings.slots[1].storage_format = rhi::Format::RGBA8Srgb;
+    Owned<rhi::Pipeline> invalid;
+    EXPECT_EQ(device().create_compute_pipeline(desc, &invalid), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_UNSUPPORTED_FORMAT));
+}
+
+
+TEST_P(RhiTest, DepthTargetsClearAndReadBackAsFloat) {
+    const struct {
+        rhi::Format format;
+        float tolerance;  // half a unorm step for unorm formats
+    } cases[] = {{rhi::Format::Depth16, 0.5f / 65535}, {rhi::Format::Depth24Stencil8, 0.5f / 16777215},
+                 {rhi::Format::Depth32Float, 0}, {rhi::Format::Depth32FloatStencil8, 0}};
+    int unsupported_stencil_formats = 0;
+    for (const auto& c : cases) {
+        SCOPED_TRACE(rhi::format_name(c.format));
+        Owned<rhi::Texture> depth;
+        const core::Result created = device().create_texture(target_desc(c.format, 6, 3), nullptr, &depth);
+        // GL has all four; Vulkan requires D16 and D32F attachments and one of the stencil formats.
+        if (kind() == rhi::BackendKind::Vulkan && created == OPAL_ERROR_UNSUPPORTED && rhi::has_stencil(c.format)) {
+            ++unsupported_stencil_formats;
+            continue;
+        }
+        ASSERT_EQ(created, OPAL_OK) << core::last_error_message();
+        rhi::CommandList* commands = nullptr;
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        rhi::RenderPassDesc pass;
+        pass.depth = {depth.get(), rhi::LoadOp::Clear, 0.375f, false};
+        commands->begin_render_pass(pass);
+        commands->end_render_pass();
+        ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+        std::vector<float> values(18);
+        ASSERT_EQ(device().read_texture(*depth, 0, 0, values.data(), values.size() * 4), OPAL_OK);
+        for (float value : values) ASSERT_NEAR(value, 0.375f, c.tolerance);
+    }
+    EXPECT_LT(unsupported_stencil_formats, 2);
+}
+
+// The host's depth (written with host API calls) sampled through a read-only depth attachment in
+// a host frame, linearised with the inverse of a [-1, 1] and of a [0, 1] perspective projection.
+TEST_P(RhiTest, LinearizesHostDepthInAHostFrame) {
+    for (hosts::DepthFormat depth_format : {hosts::DepthFormat::Depth32F, hosts::DepthFormat::Depth24Stencil8})
+        for (DepthRange range : {DepthRange::NegativeOneToOne, DepthRange::ZeroToOne}) {
+            SCOPED_TRACE(depth_format == hosts::DepthFormat::Depth32F ? "Depth32F" : "Depth24Stencil8");
+            SCOPED_TRACE(range == DepthRange::ZeroToOne ? "[0, 1]" : "[-1, 1]");
+            linearize_host_depth(depth_format, range);
+            if (HasFatalFailure()) return;
+        }
+}
+
+// The chain of opal_frame_desc is checked before anything is recorded; a valid frame whose
+// recording fails still runs what came before and reports at end_frame. The checks of the
+// fields of each backend's targets are in that backend's tests.
+TEST_P(RhiTest, BeginFrameChecksTheChainAndReportsRecordingErrorsAtEndFrame) {
+    ASSERT_TRUE(host().create_targets(4, 4, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F)) << host().error();
+    const void* host_targets = host().begin_frame();
+    ASSERT_NE(host_targets, nullptr) << host().error();
+    const bool gl = kind() == rhi::BackendKind::GL;
+    opal_frame_desc frame_desc = {};
+    frame_desc.header = {OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), nullptr};
+    rhi::Frame frame;
+    auto expect = [&](const void* next, core::Result result, opal_message_id id, const char* text) {
+        frame_desc.header.next = next;
+        EXPECT_EQ(device().begin_frame(frame_desc, &frame), result) << text;
+        EXPECT_EQ(core::last_message_id(), uint32_t(id)) << text << ": " << core::last_error_message();
+        EXPECT_EQ(frame.commands, nullptr) << text;
+    };
+    expect(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "no targets");
+    const std::string own = gl ? "frame->header.next (opal_gl_frame_targets)" : "frame->header.next (opal_vulkan_frame_targets)";
+    EXPECT_NE(std::string(core::last_error_message()).find(own), std::string::npos) << core::last_error_message();
+    opal_gl_frame_targets gl_targets = {{OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, sizeof(gl_targets), nullptr}, 1, 2, 4, 4};
+    opal_vulkan_frame_targets vulkan_targets = {};
+    vulkan_targets.header = {OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS, sizeof(vulkan_targets), nullptr};
+    expect(gl ? static_cast<const void*>(&vulkan_targets) : &gl_targets, OPAL_ERROR_INVALID_ARGUMENT,
+           OPAL_MESSAGE_WRONG_BACKEND, "the other backend's targets");
+    opal_backend_info unrelated = {};
+    unrelated.header = {OPAL_STRUCTURE_TYPE_BACKEND_INFO, sizeof(unrelated), nullptr};
+    expect(&unrelated, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "unrelated struct");
+    // The host's own targets with a size too small for the struct.
+    const size_t size = static_cast<const opal_struct_header*>(host_targets)->size;
+    std::vector<unsigned char> truncated(static_cast<const unsigned char*>(host_targets),
+                                         static_cast<const unsigned char*>(host_targets) + size);
+    reinterpret_cast<opal_struct_header*>(truncated.data())->size = 8;
+    expect(truncated.data(), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_STRUCT_SIZE, "truncated struct");
+
+    frame_desc.header.next = host_targets;
+    ASSERT_EQ(device().begin_frame(frame_desc, &frame), OPAL_OK) << core::last_error_message();
+    rhi::Frame second;
+    EXPECT_EQ(device().begin_frame(frame_desc, &second), OPAL_ERROR_INVALID_STATE);  // one frame at a time
+    rhi::RenderPassDesc pass;
+    pass.color_count = 1;
+    pass.colors[0] = {frame.targets.color, rhi::LoadOp::Clear, {0.25f, 0.5f, 0.75f, 1}};
+    frame.commands->begin_render_pass(pass);
+    frame.commands->draw(3, 1, 0, 0);  // no pipeline
+    EXPECT_EQ(frame.commands->status(), OPAL_ERROR_INVALID_STATE);
+    frame.commands->end_render_pass();
+    EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);  // already ended
+    // GL ran the clear on the host's context as recorded. Vulkan hands the images back to the
+    // host in layout_before (VulkanRhiTest.BeginFrameValidatesTheVulkanTargets... goes on from
+    // such a frame in the host's command buffer).
+    if (kind() != rhi::BackendKind::GL) return;
+    ASSERT_TRUE(host().end_frame()) << host().error();
+    std::vector<float> rgba;
+    ASSERT_TRUE(host().read_color(&rgba)) << host().error();
+    EXPECT_EQ(rgba[0], 64.0f / 255.0f);  // the clear ran: 0.25 -> 64
+    EXPECT_EQ(rgba[2], 191.0f / 255.0f);
+}
+
+TEST_P(RhiTest, RecordingErrorsAreReportedAndNothingIsSubmitted) {
+    Owned<rhi::Texture> target = texture(target_desc(rhi::Format::RGBA32Float, 1, 1));
+    rhi::GraphicsPipelineDesc desc;
+    desc.vertex_shader = "diagnostics/shaders/fullscreen.vert";
+    desc.fragment_shader = "diagnostics/shaders/linearize_depth.frag";
+    desc.color_formats[0] = rhi::Format::RGBA32Float;
+    desc.bindings.slots[0] = {1, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+    desc.bindings.slot_count = 1;
+    desc.bindings.push_constant_bytes = 48;
+    desc.bindings.push_constant_stages = rhi::kStageFragment;
+    Owned<rhi::Pipeline> pipeline;
+    ASSERT_EQ(device().create_graphics_pipeline(desc, &pipeline), OPAL_OK) << core::last_error_message();
+    ASSERT_NE(target, nullptr);
+    rhi::CommandList* commands = nullptr;
+    ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+    rhi::RenderPassDesc pass;
+    pass.color_count = 1;
+    pass.colors[0] = {target.get(), rhi::LoadOp::Clear, {}};
+    commands->begin_render_pass(pass);
+    commands->set_pipeline(*pipeline);
+    commands->draw(3, 1, 0, 0);  // binding 1 is missing
+    EXPECT_EQ(commands->status(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_NE(std::string(core::last_error_message()).find("binding 1"), std::string::npos) << core::last_error_message();
+    commands->end_render_pass();
+    EXPECT_EQ(device().submit_and_wait(), OPAL_ERROR_INVALID_STATE);
+
+    // Unknown shader names and shaders of the wrong stage.
+    Owned<rhi::Pipeline> invalid;
+    desc.fragment_shader = "diagnostics/shaders/no_such_shader.frag";
+    EXPECT_EQ(device().create_graphics_pipeline(desc, &invalid), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_SHADER_FAILED));
+    desc.fragment_shader = "diagnostics/shaders/fullscreen.vert";
+    EXPECT_EQ(device().create_graphics_pipeline(desc, &invalid), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(core::last_error_message()).find("vertex shader, used as the fragment stage"), std::string::npos)
+        << core::last_error_message();
+    EXPECT_EQ(invalid, nullptr);
+}
+
+}  // namespace
+}  // namespace opal::test
