@@ -75,7 +75,11 @@ public:
     bool clear_targets(const float color[4], float depth) override;
     bool write_depth(const std::vector<float>& depth) override;
     const void* begin_frame() override;
-    bool end_frame() override { return check("end_frame"); }
+    // Waits for the frame like the Vulkan host's submit-and-wait, so both end a frame alike.
+    bool end_frame() override {
+        gl_.Finish();
+        return check("end_frame");
+    }
     bool read_color(std::vector<float>* rgba) override;
     bool read_depth(std::vector<float>* depth) override;
 

@@ -41,7 +41,8 @@ public:
     // Starts a frame and returns the backend's target struct to chain into
     // opal_frame_desc.header.next (Vulkan: a command buffer in the recording state).
     virtual const void* begin_frame() = 0;
-    // Ends the frame (Vulkan: ends, submits and waits for the command buffer).
+    // Ends the frame and waits until the GPU finished it (GL: glFinish; Vulkan: ends, submits
+    // and waits for the command buffer).
     virtual bool end_frame() = 0;
 
     // Reads the targets back as floats, row 0 first (row 0 = NDC y = -1 on both APIs):

@@ -1,0 +1,8 @@
+# Benchmarks (Google Benchmark). They report ratios against a baseline measured in the same
+# run; ctest only checks that they run (bench_smoke), never how fast.
+find_package(benchmark REQUIRED)
+add_executable(opal_frame_bench frame_bench.cpp)
+target_link_libraries(opal_frame_bench PRIVATE opal_test_hosts opal_internal benchmark::benchmark)
+target_compile_options(opal_frame_bench PRIVATE ${OPAL_WARNINGS})
+add_test(NAME bench_smoke COMMAND opal_frame_bench --benchmark_min_time=0.01)
+set_tests_properties(bench_smoke PROPERTIES LABELS "bench;gpu" PASS_REGULAR_EXPRESSION "ratio BM_VulkanTestSceneFrame")
