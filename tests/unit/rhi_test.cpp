@@ -439,50 +439,30 @@ TEST_P(RhiTest, BeginFrameChecksTheChainAndReportsRecordingErrorsAtEndFrame) {
     const void* host_targets = host().begin_frame();
     ASSERT_NE(host_targets, nullptr) << host().error();
     const bool gl = kind() == rhi::BackendKind::GL;
-    opal_frame_desc frame_desc = {};
-    frame_desc.header = {OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), nullptr};
-    rhi::Frame frame;
-    auto expect = [&](const void* next, core::Result result, opal_message_id id, const char* text) {
-        frame_desc.header.next = next;
-        EXPECT_EQ(device().begin_frame(frame_desc, &frame), result) << text;
-        EXPECT_EQ(core::last_message_id(), uint32_t(id)) << text << ": " << core::last_error_message();
-        EXPECT_EQ(frame.commands, nullptr) << text;
-    };
-    expect(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "no targets");
+    expect_begin_frame_fails(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "no targets");
     const std::string own = gl ? "frame->header.next (opal_gl_frame_targets)" : "frame->header.next (opal_vulkan_frame_targets)";
     EXPECT_NE(std::string(core::last_error_message()).find(own), std::string::npos) << core::last_error_message();
     opal_gl_frame_targets gl_targets = {{OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, sizeof(gl_targets), nullptr}, 1, 2, 4, 4};
     opal_vulkan_frame_targets vulkan_targets = {};
     vulkan_targets.header = {OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS, sizeof(vulkan_targets), nullptr};
-    expect(gl ? static_cast<const void*>(&vulkan_targets) : &gl_targets, OPAL_ERROR_INVALID_ARGUMENT,
-           OPAL_MESSAGE_WRONG_BACKEND, "the other backend's targets");
+    expect_begin_frame_fails(gl ? static_cast<const void*>(&vulkan_targets) : &gl_targets, OPAL_ERROR_INVALID_ARGUMENT,
+                             OPAL_MESSAGE_WRONG_BACKEND, "the other backend's targets");
     opal_backend_info unrelated = {};
     unrelated.header = {OPAL_STRUCTURE_TYPE_BACKEND_INFO, sizeof(unrelated), nullptr};
-    expect(&unrelated, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "unrelated struct");
+    expect_begin_frame_fails(&unrelated, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "unrelated struct");
     // The host's own targets with a size too small for the struct.
     const size_t size = static_cast<const opal_struct_header*>(host_targets)->size;
     std::vector<unsigned char> truncated(static_cast<const unsigned char*>(host_targets),
                                          static_cast<const unsigned char*>(host_targets) + size);
     reinterpret_cast<opal_struct_header*>(truncated.data())->size = 8;
-    expect(truncated.data(), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_STRUCT_SIZE, "truncated struct");
+    expect_begin_frame_fails(truncated.data(), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_STRUCT_SIZE, "truncated struct");
 
-    frame_desc.header.next = host_targets;
-    ASSERT_EQ(device().begin_frame(frame_desc, &frame), OPAL_OK) << core::last_error_message();
-    rhi::Frame second;
-    EXPECT_EQ(device().begin_frame(frame_desc, &second), OPAL_ERROR_INVALID_STATE);  // one frame at a time
-    rhi::RenderPassDesc pass;
-    pass.color_count = 1;
-    pass.colors[0] = {frame.targets.color, rhi::LoadOp::Clear, {0.25f, 0.5f, 0.75f, 1}};
-    frame.commands->begin_render_pass(pass);
-    frame.commands->draw(3, 1, 0, 0);  // no pipeline
-    EXPECT_EQ(frame.commands->status(), OPAL_ERROR_INVALID_STATE);
-    frame.commands->end_render_pass();
-    EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);
-    EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);  // already ended
+    fail_a_frame(host_targets, true);
+    if (HasFatalFailure()) return;
     // GL ran the clear on the host's context as recorded. Vulkan hands the images back to the
     // host in layout_before (VulkanRhiTest.BeginFrameValidatesTheVulkanTargets... goes on from
     // such a frame in the host's command buffer).
-    if (kind() != rhi::BackendKind::GL) return;
+    if (!gl) return;
     ASSERT_TRUE(host().end_frame()) << host().error();
     std::vector<float> rgba;
     ASSERT_TRUE(host().read_color(&rgba)) << host().error();
@@ -492,14 +472,7 @@ TEST_P(RhiTest, BeginFrameChecksTheChainAndReportsRecordingErrorsAtEndFrame) {
 
 TEST_P(RhiTest, RecordingErrorsAreReportedAndNothingIsSubmitted) {
     Owned<rhi::Texture> target = texture(target_desc(rhi::Format::RGBA32Float, 1, 1));
-    rhi::GraphicsPipelineDesc desc;
-    desc.vertex_shader = "diagnostics/shaders/fullscreen.vert";
-    desc.fragment_shader = "diagnostics/shaders/linearize_depth.frag";
-    desc.color_formats[0] = rhi::Format::RGBA32Float;
-    desc.bindings.slots[0] = {1, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-    desc.bindings.slot_count = 1;
-    desc.bindings.push_constant_bytes = 48;
-    desc.bindings.push_constant_stages = rhi::kStageFragment;
+    rhi::GraphicsPipelineDesc desc = linearize_pipeline_desc();
     Owned<rhi::Pipeline> pipeline;
     ASSERT_EQ(device().create_graphics_pipeline(desc, &pipeline), OPAL_OK) << core::last_error_message();
     ASSERT_NE(target, nullptr);

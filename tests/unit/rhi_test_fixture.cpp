@@ -71,6 +71,46 @@ Owned<rhi::Pipeline> RhiFixture::gradient_pipeline(rhi::Format format, rhi::Cull
     return pipeline;
 }
 
+rhi::GraphicsPipelineDesc RhiFixture::linearize_pipeline_desc(rhi::Format depth) {
+    rhi::GraphicsPipelineDesc desc;
+    desc.vertex_shader = "diagnostics/shaders/fullscreen.vert";
+    desc.fragment_shader = "diagnostics/shaders/linearize_depth.frag";
+    desc.color_formats[0] = rhi::Format::RGBA32Float;
+    desc.depth_format = depth;
+    desc.bindings.slots[0] = {1, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+    desc.bindings.slot_count = 1;
+    desc.bindings.push_constant_bytes = 48;
+    desc.bindings.push_constant_stages = rhi::kStageFragment;
+    return desc;
+}
+
+void RhiFixture::expect_begin_frame_fails(const void* next, core::Result result, opal_message_id id, const char* text) {
+    opal_frame_desc frame_desc = {};
+    frame_desc.header = {OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), next};
+    rhi::Frame frame;
+    EXPECT_EQ(device().begin_frame(frame_desc, &frame), result) << text;
+    EXPECT_EQ(core::last_message_id(), uint32_t(id)) << text << ": " << core::last_error_message();
+    EXPECT_EQ(frame.commands, nullptr) << text;
+}
+
+void RhiFixture::fail_a_frame(const void* host_targets, bool end_pass) {
+    opal_frame_desc frame_desc = {};
+    frame_desc.header = {OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), host_targets};
+    rhi::Frame frame;
+    ASSERT_EQ(device().begin_frame(frame_desc, &frame), OPAL_OK) << core::last_error_message();
+    rhi::Frame second;
+    EXPECT_EQ(device().begin_frame(frame_desc, &second), OPAL_ERROR_INVALID_STATE);  // one frame at a time
+    rhi::RenderPassDesc pass;
+    pass.color_count = 1;
+    pass.colors[0] = {frame.targets.color, rhi::LoadOp::Clear, {0.25f, 0.5f, 0.75f, 1}};
+    frame.commands->begin_render_pass(pass);
+    frame.commands->draw(3, 1, 0, 0);  // no pipeline
+    EXPECT_EQ(frame.commands->status(), OPAL_ERROR_INVALID_STATE);
+    if (end_pass) frame.commands->end_render_pass();
+    EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);  // already ended
+}
+
 void RhiFixture::linearize_host_depth(hosts::DepthFormat depth_format, DepthRange range,
                                       const std::function<void()>& host_setup) {
     const uint32_t width = 8, height = 4;
@@ -95,15 +135,8 @@ void RhiFixture::linearize_host_depth(hosts::DepthFormat depth_format, DepthRang
     std::vector<float> stored;
     ASSERT_TRUE(host().read_depth(&stored)) << host().error();
 
-    rhi::GraphicsPipelineDesc desc;
-    desc.vertex_shader = "diagnostics/shaders/fullscreen.vert";
-    desc.fragment_shader = "diagnostics/shaders/linearize_depth.frag";
-    desc.color_formats[0] = rhi::Format::RGBA32Float;
-    desc.depth_format = depth_format == hosts::DepthFormat::Depth32F ? rhi::Format::Depth32Float : rhi::Format::Depth24Stencil8;
-    desc.bindings.slots[0] = {1, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-    desc.bindings.slot_count = 1;
-    desc.bindings.push_constant_bytes = 48;
-    desc.bindings.push_constant_stages = rhi::kStageFragment;
+    const rhi::GraphicsPipelineDesc desc = linearize_pipeline_desc(
+        depth_format == hosts::DepthFormat::Depth32F ? rhi::Format::Depth32Float : rhi::Format::Depth24Stencil8);
     Owned<rhi::Pipeline> pipeline;
     ASSERT_EQ(device().create_graphics_pipeline(desc, &pipeline), OPAL_OK) << core::last_error_message();
     rhi::SamplerDesc nearest;

@@ -54,6 +54,19 @@ protected:
     Owned<rhi::Pipeline> gradient_pipeline(rhi::Format format, rhi::CullMode cull = rhi::CullMode::None,
                                            rhi::Format depth = rhi::Format::Undefined);
 
+    // fullscreen.vert + linearize_depth.frag into RGBA32F, sampling binding 1, with a depth
+    // attachment of `depth` (Undefined: none).
+    static rhi::GraphicsPipelineDesc linearize_pipeline_desc(rhi::Format depth = rhi::Format::Undefined);
+
+    // begin_frame with `next` chained into the frame desc must fail with `result` and message `id`
+    // and return no command list.
+    void expect_begin_frame_fails(const void* next, core::Result result, opal_message_id id, const char* text);
+    // A frame in `host_targets` (the host's, from its begin_frame) whose recording fails: a second
+    // begin_frame is refused, the colour target is cleared to (0.25, 0.5, 0.75, 1), a draw without
+    // a pipeline fails, the pass is ended or (`end_pass` false) left open, and end_frame reports
+    // the error, then that the frame is already ended.
+    void fail_a_frame(const void* host_targets, bool end_pass);
+
     // How the host's depth is linearised in LinearizeHostDepth: with rows of the inverse of a
     // [-1, 1] (GL-style) or a [0, 1] (Vulkan-style) perspective projection. The sampled depth is
     // the same either way; the shader maps it to NDC z with the matching scale and offset.

@@ -128,60 +128,48 @@ TEST_F(VulkanRhiTest, BeginFrameValidatesTheVulkanTargetsAndAbandonedFramesStayV
     ASSERT_TRUE(host().create_targets(4, 4, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F));
     const auto* host_targets = static_cast<const opal_vulkan_frame_targets*>(host().begin_frame());
     ASSERT_NE(host_targets, nullptr);
-    opal_frame_desc frame_desc = {};
-    frame_desc.header = {OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), nullptr};
-    rhi::Frame frame;
-    auto expect = [&](const void* next, core::Result result, opal_message_id id, const char* text) {
-        frame_desc.header.next = next;
-        EXPECT_EQ(device().begin_frame(frame_desc, &frame), result) << text;
-        EXPECT_EQ(core::last_message_id(), uint32_t(id)) << text << ": " << core::last_error_message();
-        EXPECT_EQ(frame.commands, nullptr);
-    };
     // The chain itself is checked in RhiTest.BeginFrameChecksTheChainAndReportsRecordingErrorsAtEndFrame.
     opal_vulkan_frame_targets t = *host_targets;
     t.command_buffer = VK_NULL_HANDLE;
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "no command buffer");
+    expect_begin_frame_fails(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "no command buffer");
     t = *host_targets;
     t.depth.view = VK_NULL_HANDLE;
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "no depth view");
+    expect_begin_frame_fails(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "no depth view");
     t = *host_targets;
     t.color.width = 0;
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "zero width");
+    expect_begin_frame_fails(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "zero width");
     t = *host_targets;
     t.depth.height = 5;
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH, "mismatched sizes");
+    expect_begin_frame_fails(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH, "mismatched sizes");
     t = *host_targets;
     t.color.format = VK_FORMAT_R5G6B5_UNORM_PACK16;
-    expect(&t, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "colour format");
+    expect_begin_frame_fails(&t, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "colour format");
     t = *host_targets;
     t.depth.format = VK_FORMAT_R32G32B32A32_SFLOAT;
-    expect(&t, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "depth format");
+    expect_begin_frame_fails(&t, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "depth format");
     t = *host_targets;
     t.color.layout_after = VK_IMAGE_LAYOUT_UNDEFINED;
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "layout_after UNDEFINED");
+    expect_begin_frame_fails(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "layout_after UNDEFINED");
     t = *host_targets;
     t.depth.layout_before = VkImageLayout(12345);
-    expect(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "unknown layout");
+    expect_begin_frame_fails(&t, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "unknown layout");
 
     // A frame in which a recording error happens leaves the host's command buffer valid (pass
     // closed) with the images back in layout_before, as after any failing call; so does a frame
     // the caller abandons (the C ABI abandons frames whose later checks failed).
-    const opal_frame_desc valid = {{OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), host_targets}};
-    ASSERT_EQ(device().begin_frame(valid, &frame), OPAL_OK) << core::last_error_message();
-    rhi::RenderPassDesc pass;
-    pass.color_count = 1;
-    pass.colors[0] = {frame.targets.color, rhi::LoadOp::Clear, {0.25f, 0.5f, 0.75f, 1}};
-    frame.commands->begin_render_pass(pass);
-    frame.commands->draw(3, 1, 0, 0);  // no pipeline
-    EXPECT_EQ(frame.commands->status(), OPAL_ERROR_INVALID_STATE);
-    EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);
+    fail_a_frame(host_targets, false);  // the pass left open
+    if (HasFatalFailure()) return;
+    const opal_frame_desc valid = {{OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(opal_frame_desc), host_targets}};
+    rhi::Frame frame;
     ASSERT_EQ(device().begin_frame(valid, &frame), OPAL_OK);
     device().abandon_frame();
     EXPECT_EQ(device().end_frame(), OPAL_OK);
     // The host's next frame (same command buffer) starts from layout_before again and succeeds:
     // a wrong layout anywhere would be a validation error.
     ASSERT_EQ(device().begin_frame(valid, &frame), OPAL_OK);
-    pass.colors[0].texture = frame.targets.color;  // this frame's wrapper of the host image
+    rhi::RenderPassDesc pass;
+    pass.color_count = 1;
+    pass.colors[0] = {frame.targets.color, rhi::LoadOp::Clear, {0.25f, 0.5f, 0.75f, 1}};  // this frame's wrapper
     frame.commands->begin_render_pass(pass);
     frame.commands->end_render_pass();
     EXPECT_EQ(device().end_frame(), OPAL_OK) << core::last_error_message();
