@@ -46,6 +46,8 @@ void VulkanCommandList::reset(VkCommandBuffer command_buffer, bool frame) {
     recorded_ = false;
     pipeline_ = nullptr;
     bindings_dirty_ = true;
+    vertex_bytes_ = index_bytes_ = 0;
+    index_size_ = 0;
     for (BoundResource& resource : bound_) resource = BoundResource{};
     depth_attachment_ = nullptr;
     depth_read_only_ = false;
@@ -332,6 +334,7 @@ void VulkanCommandList::bind_vertex_buffer(rhi::Buffer& buffer, uint64_t offset)
         return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                             "bind_vertex_buffer: not a vertex buffer, or offset %llu outside it",
                             static_cast<unsigned long long>(offset));
+    vertex_bytes_ = buffer.desc().size - offset;
     VkBuffer handle = static_cast<VulkanBuffer&>(buffer).buffer;
     VkDeviceSize vk_offset = offset;
     device_.vk().vkCmdBindVertexBuffers(command_buffer_, 0, 1, &handle, &vk_offset);
@@ -344,6 +347,8 @@ void VulkanCommandList::bind_index_buffer(rhi::Buffer& buffer, uint64_t offset, 
         return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                             "bind_index_buffer: not an index buffer, or offset %llu outside it or misaligned",
                             static_cast<unsigned long long>(offset));
+    index_bytes_ = buffer.desc().size - offset;
+    index_size_ = uint32_t(index_bytes);
     device_.vk().vkCmdBindIndexBuffer(command_buffer_, static_cast<VulkanBuffer&>(buffer).buffer, offset,
                                       type == rhi::IndexType::Uint16 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32);
 }
@@ -401,6 +406,13 @@ void VulkanCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uin
     if (!in_render_pass_ || !pipeline_ || pipeline_->is_compute())
         return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                             "draw: needs an open render pass and a graphics pipeline");
+    if (pipeline_->vertex_stride > 0 && vertex_count > 0) {
+        const uint64_t end = (uint64_t(first_vertex) + vertex_count) * pipeline_->vertex_stride;
+        if (end > vertex_bytes_)
+            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                "draw: vertices [%u, +%u) read past the %llu bytes of the bound vertex buffer",
+                                first_vertex, vertex_count, static_cast<unsigned long long>(vertex_bytes_));
+    }
     if (!flush_bindings("draw")) return;
     device_.vk().vkCmdDraw(command_buffer_, vertex_count, instance_count, first_vertex, first_instance);
 }
@@ -411,6 +423,10 @@ void VulkanCommandList::draw_indexed(uint32_t index_count, uint32_t instance_cou
     if (!in_render_pass_ || !pipeline_ || pipeline_->is_compute())
         return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                             "draw_indexed: needs an open render pass and a graphics pipeline");
+    if (index_size_ == 0 || (uint64_t(first_index) + index_count) * index_size_ > index_bytes_)
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                            "draw_indexed: indices [%u, +%u) read past the %llu bytes of the bound index buffer",
+                            first_index, index_count, static_cast<unsigned long long>(index_bytes_));
     if (!flush_bindings("draw_indexed")) return;
     device_.vk().vkCmdDrawIndexed(command_buffer_, index_count, instance_count, first_index, vertex_offset, first_instance);
 }

@@ -77,6 +77,7 @@ public:
     VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VkPipeline pipeline = VK_NULL_HANDLE;
+    uint32_t vertex_stride = 0;  // 0: the pipeline reads no vertex buffer
     char name[96] = {};  // the debug name or the first shader's, for messages
 };
 
@@ -145,6 +146,11 @@ private:
     bool recorded_ = false;
     VulkanPipeline* pipeline_ = nullptr;
     bool bindings_dirty_ = true;
+    // The bound vertex and index ranges, so draws that would read past them are refused
+    // (Opal does not require robustBufferAccess from the host's device).
+    uint64_t vertex_bytes_ = 0;  // from the bound offset to the buffer's end; 0: none bound
+    uint64_t index_bytes_ = 0;
+    uint32_t index_size_ = 0;
     BoundResource bound_[rhi::kMaxBindings] = {};
     VulkanTexture* depth_attachment_ = nullptr;  // of the open render pass
     bool depth_read_only_ = false;

@@ -85,6 +85,15 @@ core::Result VulkanDevice::create_pipeline_layout(const rhi::BindingLayout& bind
             return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                               "%s: binding slot %u (binding %u) is duplicated, out of range or has no stage", name, i,
                               slot.binding);
+        // Storage images take the formats GLSL image declarations can name for writing.
+        const bool storage_format_ok = slot.storage_format == rhi::Format::RGBA32Float ||
+                                       slot.storage_format == rhi::Format::R32Float ||
+                                       slot.storage_format == rhi::Format::RGBA16Float ||
+                                       slot.storage_format == rhi::Format::RGBA8Unorm;
+        if (slot.type == rhi::BindingType::StorageTexture && !storage_format_ok)
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                              "%s: binding %u declares storage format %s, which no storage image can have", name,
+                              slot.binding, rhi::format_name(slot.storage_format));
         used |= 1u << slot.binding;
         slots[i].binding = slot.binding;
         slots[i].descriptorType = type;
@@ -155,6 +164,7 @@ core::Result VulkanDevice::create_graphics_pipeline(const rhi::GraphicsPipelineD
     stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT,
                  fragment.module, "main", nullptr};
 
+    pipeline->vertex_stride = desc.vertex_layout.attribute_count > 0 ? desc.vertex_layout.stride : 0;
     VkVertexInputBindingDescription vertex_binding = {0, desc.vertex_layout.stride, VK_VERTEX_INPUT_RATE_VERTEX};
     VkVertexInputAttributeDescription attributes[rhi::kMaxVertexAttributes] = {};
     for (uint32_t i = 0; i < desc.vertex_layout.attribute_count; ++i) {

@@ -236,8 +236,11 @@ static core::Result check_texture_desc(const core::Context& context, const rhi::
 
 core::Result VulkanDevice::create_texture(const rhi::TextureDesc& desc, const rhi::TextureData* initial_data,
                                           Owned<rhi::Texture>* out) {
-    *out = nullptr;
     const char* name = desc.debug_name ? desc.debug_name : "texture";
+    if (!out)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                          "%s: create_texture out must not be NULL", name);
+    *out = nullptr;
     OPAL_TRY(check_texture_desc(context_, desc, name));
     const uint32_t layers = desc.type == rhi::TextureType::Cube ? 6 : 1;
     const uint32_t texel = rhi::readback_texel_bytes(desc.format);

@@ -125,11 +125,8 @@ TEST_P(RhiTest, TexturesUploadAndReadBackExactly) {
                      layers * rhi::storage_texel_bytes(c.format);
         EXPECT_EQ(device().memory_usage().texture_bytes, before.texture_bytes + bytes);
         EXPECT_EQ(device().memory_usage().texture_count, before.texture_count + 1);
-        // A null `out` is refused. Not on Vulkan yet: VulkanDevice::create_texture writes *out
-        // before any check (backends/vulkan/vulkan_resources.cpp), so the call crashes there.
-        if (kind() != rhi::BackendKind::Vulkan) {
-            EXPECT_EQ(device().create_texture(desc, nullptr, nullptr), OPAL_ERROR_INVALID_ARGUMENT);
-        }
+        // A null `out` is refused.
+        EXPECT_EQ(device().create_texture(desc, nullptr, nullptr), OPAL_ERROR_INVALID_ARGUMENT);
     }
     EXPECT_EQ(device().memory_usage().texture_bytes, before.texture_bytes);
     rhi::TextureDesc bad;
@@ -267,10 +264,8 @@ TEST_P(RhiTest, IndexedDrawsReadVerticesIndicesAndUniforms) {
     for (int i = 0; i < 16; ++i)
         for (int c = 0; c < 4; ++c) ASSERT_EQ(pixels[i * 4 + c], base[c]) << "pixel " << i << " channel " << c;
 
-    // GL refuses reads past the index buffer (4 indices) or the vertex buffer (4 vertices): its
-    // drivers need not be robust. The Vulkan backend does not check them yet (the validation
-    // layer reports such draws as VUID-vkCmdDrawIndexed-robustBufferAccess2-07825).
-    if (kind() != rhi::BackendKind::GL) return;
+    // Reads past the index buffer (4 indices) or the vertex buffer (4 vertices) are refused:
+    // neither GL drivers nor Vulkan devices without robustBufferAccess need survive them.
     for (int past = 0; past < 2; ++past) {
         ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
         commands->bind_uniform_buffer(0, *uniform_buffer, 0, 0);
@@ -378,9 +373,7 @@ TEST_P(RhiTest, IntegerHashComputeMatchesCpuBitForBit) {
     EXPECT_EQ(commands->status(), OPAL_ERROR_INVALID_STATE);
     EXPECT_NE(std::string(core::last_error_message()).find("binding 1"), std::string::npos) << core::last_error_message();
     EXPECT_EQ(device().submit_and_wait(), OPAL_ERROR_INVALID_STATE);
-    // GL refuses a storage format no texture can have at pipeline creation. Not on Vulkan yet:
-    // its create_compute_pipeline does not check storage_format (backends/vulkan/vulkan_pipelines.cpp).
-    if (kind() != rhi::BackendKind::GL) return;
+    // A storage format no storage image can have is refused at pipeline creation.
     desc.bindings.slots[1].storage_format = rhi::Format::RGBA8Srgb;
     Owned<rhi::Pipeline> invalid;
     EXPECT_EQ(device().create_compute_pipeline(desc, &invalid), OPAL_ERROR_INVALID_ARGUMENT);

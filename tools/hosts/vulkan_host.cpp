@@ -2,6 +2,7 @@
 // queue, render targets and frame command buffers, with the validation layer watching every
 // call (Opal's and its own). Test/tool code: it links the Vulkan loader; libopal does not.
 #include "hosts/host.h"
+#include "common/reference_math.h"
 
 #include <opal/opal_vulkan.h>
 
@@ -23,15 +24,6 @@ namespace {
         VkResult host_result_ = (call);                                                      \
         if (host_result_ != VK_SUCCESS) return fail(#call " failed", host_result_);          \
     } while (0)
-
-float half_to_float(uint16_t half) {
-    const uint32_t sign = (half >> 15) & 1, exponent = (half >> 10) & 31, mantissa = half & 1023;
-    float magnitude;
-    if (exponent == 0) magnitude = std::ldexp(float(mantissa), -24);                    // zero / subnormal
-    else if (exponent == 31) magnitude = mantissa ? NAN : INFINITY;
-    else magnitude = std::ldexp(float(mantissa + 1024), int(exponent) - 25);
-    return sign ? -magnitude : magnitude;
-}
 
 struct Image {
     VkImage image = VK_NULL_HANDLE;
@@ -540,7 +532,7 @@ bool VulkanHost::read_color(std::vector<float>* rgba) {
         } else if (color_format_ == ColorFormat::RGBA16F) {
             uint16_t half;
             std::memcpy(&half, &bytes[2 * i], 2);
-            (*rgba)[i] = half_to_float(half);
+            (*rgba)[i] = tools::half_to_float(half);
         } else {
             std::memcpy(&(*rgba)[i], &bytes[4 * i], 4);
         }
