@@ -158,8 +158,10 @@ namespace Opal.Native
         public IntPtr log_user_data;
         /// <summary>
         /// Allocation callbacks: both set or both NULL (then malloc/free). Used for every object and
-        /// long-lived array Opal allocates on the host heap; graphics-driver allocations are not
-        /// covered (Vulkan hosts give VkAllocationCallbacks in opal_vulkan_backend_desc).
+        /// array a context and its backends allocate on the host heap. Not covered: graphics-driver
+        /// allocations (Vulkan hosts give VkAllocationCallbacks in opal_vulkan_backend_desc), and two
+        /// process-wide items shared by all contexts: the live-handle registry and the per-thread
+        /// last-error text.
         /// </summary>
         public IntPtr allocate;
         public IntPtr free;

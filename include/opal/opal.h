@@ -214,8 +214,10 @@ typedef struct opal_context_desc {
     opal_log_callback log_callback;        /**< NULL: messages only go to the last-error slot */
     void* log_user_data;                   /**< passed to log_callback; never dereferenced */
     /** Allocation callbacks: both set or both NULL (then malloc/free). Used for every object and
-     *  long-lived array Opal allocates on the host heap; graphics-driver allocations are not
-     *  covered (Vulkan hosts give VkAllocationCallbacks in opal_vulkan_backend_desc). */
+     *  array a context and its backends allocate on the host heap. Not covered: graphics-driver
+     *  allocations (Vulkan hosts give VkAllocationCallbacks in opal_vulkan_backend_desc), and two
+     *  process-wide items shared by all contexts: the live-handle registry and the per-thread
+     *  last-error text. */
     opal_allocate_callback allocate;
     opal_free_callback free;
     void* allocator_user_data;             /**< passed to allocate/free; never dereferenced */
