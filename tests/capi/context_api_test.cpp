@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -171,4 +172,60 @@ TEST(ContextApi, BackendInfoOfTheNullBackend) {
     EXPECT_STREQ(info.device_name, "Opal null backend");
     opal_backend_destroy(backend);
     opal_context_destroy(context);
+}
+
+TEST(ContextApi, LastErrorIsPerThread) {
+    EXPECT_EQ(opal_context_destroy(nullptr), OPAL_ERROR_INVALID_ARGUMENT);
+    const std::string main_message = opal_get_last_error_message();
+    std::string worker_message;
+    uint32_t worker_id = 0;
+    std::thread worker([&] {
+        opal_context_desc desc;
+        opal_context_desc_defaults(&desc);
+        desc.header_version = OPAL_MAKE_VERSION(OPAL_VERSION_MAJOR + 1, 0, 0);
+        opal_context context = nullptr;
+        EXPECT_EQ(opal_context_create(&desc, &context), OPAL_ERROR_VERSION_MISMATCH);
+        worker_message = opal_get_last_error_message();
+        worker_id = opal_get_last_message_id();
+    });
+    worker.join();
+    EXPECT_EQ(worker_id, uint32_t(OPAL_MESSAGE_VERSION_MISMATCH));
+    EXPECT_NE(worker_message, main_message);
+    EXPECT_EQ(opal_get_last_error_message(), main_message);  // untouched by the worker's failure
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_NULL_ARGUMENT));
+}
+
+TEST(ContextApi, SeparateContextsWorkFromSeparateThreadsAtOnce) {
+    constexpr int kThreads = 4, kFrames = 200;
+    int failures[kThreads] = {};
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kThreads; ++t)
+        threads.emplace_back([t, &failures] {
+            opal_context_desc desc;
+            opal_context_desc_defaults(&desc);
+            opal_context context = nullptr;
+            opal_backend backend = nullptr;
+            opal_null_backend_desc null_desc;
+            opal_null_backend_desc_defaults(&null_desc);
+            if (opal_context_create(&desc, &context) != OPAL_OK ||
+                opal_backend_create_null(context, &null_desc, &backend) != OPAL_OK) {
+                ++failures[t];
+                return;
+            }
+            opal_frame_desc frame;
+            opal_frame_desc_defaults(&frame);
+            opal_test_scene_desc scene;
+            opal_test_scene_desc_defaults(&scene);
+            for (int i = 0; i < kFrames; ++i) {
+                scene.scene = uint32_t(i % 2);
+                if (opal_test_scene_render(backend, &frame, &scene) != OPAL_OK) ++failures[t];
+                // Each thread's own errors stay its own while the others run.
+                if (opal_backend_destroy(nullptr) != OPAL_ERROR_INVALID_ARGUMENT ||
+                    opal_get_last_message_id() != OPAL_MESSAGE_NULL_ARGUMENT)
+                    ++failures[t];
+            }
+            if (opal_backend_destroy(backend) != OPAL_OK || opal_context_destroy(context) != OPAL_OK) ++failures[t];
+        });
+    for (std::thread& thread : threads) thread.join();
+    for (int t = 0; t < kThreads; ++t) EXPECT_EQ(failures[t], 0) << "thread " << t;
 }
