@@ -7,6 +7,7 @@ target_sources(opal_objects PRIVATE
     core/structs.cpp
     rhi/formats.cpp
     rhi/frame_view.cpp
+    rhi/shaders.cpp
     capi/handles.cpp
     capi/opal_core_api.cpp
     capi/opal_backend_api.cpp

@@ -14,15 +14,6 @@ constexpr uint32_t kMaxAttributeLocation = 16;
 constexpr uint32_t kMaxRelativeOffset = 2047;
 constexpr uint32_t kMaxStride = 2048;
 
-const char* stage_name(rhi::ShaderStage stage) {
-    switch (stage) {
-        case rhi::ShaderStage::Vertex: return "vertex";
-        case rhi::ShaderStage::Fragment: return "fragment";
-        case rhi::ShaderStage::Compute: return "compute";
-    }
-    return "unknown";
-}
-
 GLenum shader_type(rhi::ShaderStage stage) {
     switch (stage) {
         case rhi::ShaderStage::Vertex: return GL_VERTEX_SHADER;
@@ -86,17 +77,8 @@ GlPipeline::~GlPipeline() {
 
 Result GlDevice::shader(const char* name, rhi::ShaderStage stage, const rhi::EmbeddedShader** found, GLuint* out) {
     const core::Context* ctx = &context_;
-    if (!name)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "the %s shader name must not be NULL",
-                          stage_name(stage));
-    const rhi::EmbeddedShader* embedded = rhi::find_shader(name);
-    if (!embedded || !embedded->glsl)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_SHADER_FAILED,
-                          "no embedded shader named '%s' in this build", name);
-    if (embedded->stage != stage)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_SHADER_FAILED,
-                          "shader '%s' is a %s shader, used as the %s stage", name, stage_name(embedded->stage),
-                          stage_name(stage));
+    const rhi::EmbeddedShader* embedded = nullptr;
+    OPAL_TRY(rhi::find_stage_shader(context_, name, stage, &embedded));
     *found = embedded;
     for (const ShaderEntry& entry : shaders_)
         if (entry.shader == embedded) {

@@ -192,13 +192,8 @@ private:
     }
 
     Result check_shader(const char* name, ShaderStage stage) {
-        const EmbeddedShader* shader = find_shader(name);
-        if (!shader || shader->stage != stage)
-            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_SHADER_FAILED,
-                              "no embedded %s shader named \"%s\"",
-                              stage == ShaderStage::Vertex ? "vertex" : stage == ShaderStage::Fragment ? "fragment" : "compute",
-                              name ? name : "(null)");
-        return OPAL_OK;
+        const EmbeddedShader* shader = nullptr;
+        return find_stage_shader(context_, name, stage, &shader);
     }
 
     Result make_pipeline(bool compute, Owned<Pipeline>* out) {

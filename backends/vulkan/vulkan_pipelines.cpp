@@ -19,15 +19,6 @@ struct ShaderModule {
     }
 };
 
-const char* stage_name(rhi::ShaderStage stage) {
-    switch (stage) {
-        case rhi::ShaderStage::Vertex: return "vertex";
-        case rhi::ShaderStage::Fragment: return "fragment";
-        case rhi::ShaderStage::Compute: return "compute";
-    }
-    return "unknown";
-}
-
 }  // namespace
 
 VulkanPipeline::~VulkanPipeline() {
@@ -39,17 +30,8 @@ VulkanPipeline::~VulkanPipeline() {
 }
 
 core::Result VulkanDevice::create_shader_module(const char* name, rhi::ShaderStage stage, VkShaderModule* out) {
-    if (!name)
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
-                          "the %s shader name must not be NULL", stage_name(stage));
-    const rhi::EmbeddedShader* shader = rhi::find_shader(name);
-    if (!shader || !shader->spirv || shader->spirv_words == 0)
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_SHADER_FAILED,
-                          "shader \"%s\" is not embedded in this build", name);
-    if (shader->stage != stage)
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_SHADER_FAILED,
-                          "shader \"%s\" is a %s shader, used as the %s stage", name, stage_name(shader->stage),
-                          stage_name(stage));
+    const rhi::EmbeddedShader* shader = nullptr;
+    OPAL_TRY(rhi::find_stage_shader(context_, name, stage, &shader));
     VkShaderModuleCreateInfo info = {VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     info.codeSize = shader->spirv_words * sizeof(uint32_t);
     info.pCode = shader->spirv;

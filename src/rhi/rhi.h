@@ -22,6 +22,8 @@
 #include <cstddef>
 #include <cstdint>
 
+namespace opal::core { class Context; }
+
 namespace opal::rhi {
 
 using core::Owned;
@@ -167,8 +169,16 @@ struct EmbeddedShader {
     size_t spirv_words;
 };
 
+// "vertex", "fragment" or "compute", for messages.
+const char* shader_stage_name(ShaderStage stage);
+
 // Looks an embedded shader up by name; nullptr when the build has no such shader.
 const EmbeddedShader* find_shader(const char* name);
+
+// The embedded shader `name` for `stage`, or a failure naming what is wrong (NULL name, no such
+// shader, wrong stage). Every backend's pipeline creation starts here.
+Result find_stage_shader(const core::Context& context, const char* name, ShaderStage stage,
+                         const EmbeddedShader** out);
 
 enum StageBits : uint32_t { kStageVertex = 1u << 0, kStageFragment = 1u << 1, kStageCompute = 1u << 2 };
 
