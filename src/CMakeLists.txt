@@ -12,4 +12,7 @@ target_sources(opal_objects PRIVATE
     capi/opal_core_api.cpp
     capi/opal_backend_api.cpp
     diagnostics/test_scenes.cpp
-    diagnostics/scene_geometry.cpp)
+    diagnostics/scene_geometry.cpp
+    prt/sh/sh.cpp
+    prt/sh/sh_rotation.cpp
+    capi/opal_prt_api.cpp)

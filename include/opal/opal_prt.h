@@ -1,0 +1,266 @@
+/*
+ * opal_prt.h — Opal PrtLighting module: the spherical-harmonics (SH) toolkit.
+ *
+ * WHAT IT IS
+ *   The light-side maths of precomputed radiance transfer (Sloan, Kautz & Snyder 2002; the
+ *   SIGGRAPH 2005 course "Precomputed Radiance Transfer: Theory and Practice"): project
+ *   environment maps and analytic lights into SH, rotate SH vectors, convolve them with the
+ *   clamped cosine (irradiance, Ramamoorthi & Hanrahan 2001) and window them against ringing.
+ *   Every function here is pure CPU maths: it needs no context and no backend, allocates no
+ *   memory the host sees, and is THREAD-SAFE (call it from any thread, at any time).
+ *
+ * SH CONVENTION (pinned; files and shaders exchanging coefficients must agree)
+ *   - Real, orthonormal SH: integral over the sphere of y_i y_j = delta_ij.
+ *   - Index i = l*l + l + m for band l >= 0 and -l <= m <= l.
+ *   - "Order" n means bands 0..n-1, i.e. n*n coefficients (the D3DX convention): orders 2..6
+ *     give 4, 9, 16, 25, 36 coefficients.
+ *   - NO Condon-Shortley phase: all the course's constants are positive, e.g.
+ *       y_00 = 0.282095, y_1,-1 = 0.488603 y, y_10 = 0.488603 z, y_11 = 0.488603 x,
+ *       y_2,-2 = 1.092548 xy, y_2,-1 = 1.092548 yz, y_20 = 0.315392 (3z^2 - 1),
+ *       y_21 = 1.092548 xz, y_22 = 0.546274 (x^2 - y^2).
+ *     Sloan's "efficient SH evaluation" code and D3DX use the Condon-Shortley phase, which is
+ *     -1 on every coefficient with odd |m| (Y_1,-1 = -0.488603 y, Y_11 = -0.488603 x);
+ *     opal_sh_convert_phase converts either way.
+ *   - Right-handed frame, +Z is the polar axis (theta = 0), phi is measured from +X towards
+ *     +Y: direction = (sin theta cos phi, sin theta sin phi, cos theta).
+ *   - Multi-channel (RGB) vectors are CHANNEL-MAJOR: v[channel * n*n + i], so red's n*n
+ *     coefficients come first, then green's, then blue's.
+ *   - Lights and maps are radiance; a coefficient vector l has l_i = integral L(s) y_i(s) ds.
+ *
+ * DIRECTIONS AND MATRICES
+ *   Direction arguments must be finite and non-zero; they are normalised (so (0, 0, 2) is +Z).
+ *   A zero or non-finite direction is rejected. Rotation matrices are column-major float[9]
+ *   (element [col*3 + row]) applied to column vectors, like opal_frame_desc's matrices; they
+ *   must be proper rotations: |R^T R - I| <= 1e-3 per element and det R within 1e-3 of +1.
+ *
+ * PRECISION
+ *   Inputs and outputs are float; every computation runs in double, so results are the
+ *   float rounding of the double result.
+ *
+ * ERRORS
+ *   Every function returns OPAL_OK or OPAL_ERROR_INVALID_ARGUMENT (as listed per function),
+ *   with a per-thread message naming the argument (opal_get_last_error_message) and an
+ *   opal_message_id: NULL_ARGUMENT, INVALID_VALUE (order outside 2..6, output too small, a
+ *   channel count other than 1 or 3, a non-orthonormal matrix, a stride too small),
+ *   NOT_FINITE (NaN/inf, naming the element or texel), ZERO_SIZE (a zero image size or a zero
+ *   direction), ENUM_OUT_OF_RANGE, WRONG_STRUCT_TYPE / WRONG_STRUCT_SIZE (desc headers). When
+ *   a function fails it writes nothing to its outputs. Outputs may alias inputs where a
+ *   function says so.
+ *
+ * CHANGELOG: docs/CHANGELOG.md.
+ */
+#ifndef OPAL_PRT_H
+#define OPAL_PRT_H
+
+#include "opal.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Smallest and largest SH order these functions accept. */
+#define OPAL_SH_MIN_ORDER 2
+#define OPAL_SH_MAX_ORDER 6
+/** Coefficients of one channel at the largest order (6*6). */
+#define OPAL_SH_MAX_COEFFICIENTS 36
+
+/** Structure types of the PrtLighting module's structs (opal_struct_header.type). */
+typedef enum opal_prt_structure_type {
+    OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300,
+    OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,
+    OPAL_PRT_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
+} opal_prt_structure_type;
+
+/** Writes order*order to *count.
+ *  order: 2..6. count: required.
+ *  Errors: INVALID_ARGUMENT (count NULL, order outside 2..6). Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_coefficient_count(uint32_t order, uint32_t* count);
+
+/** Evaluates all order*order basis functions at a direction: out[i] = y_i(direction).
+ *  order: 2..6. direction: float[3], finite, non-zero, normalised here.
+ *  out: receives order*order floats; out_count: its capacity in floats (>= order*order).
+ *  Errors: INVALID_ARGUMENT (NULL, order, out_count too small, NaN/inf or zero direction).
+ *  Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_evaluate(uint32_t order, const float* direction, float* out, uint32_t out_count);
+
+/** An RGB equirectangular (latitude-longitude) radiance map.
+ *  Texel (row, column) covers theta in [pi row / height, pi (row+1) / height] and phi in
+ *  [2 pi column / width, 2 pi (column+1) / width]: ROW 0 IS THE +Z POLE (theta = 0, the "up"
+ *  of the map), the last row touches -Z, column 0 starts at +X and columns run towards +Y.
+ *  Each texel is evaluated at its centre direction and weighted by its exact solid angle
+ *  d_omega = (2 pi / width) (cos theta_top - cos theta_bottom), so the weights sum to 4 pi
+ *  exactly and a constant map of radiance 1 projects to l_00 = 2 sqrt(pi) = 3.544908. */
+typedef struct opal_sh_equirect_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC; next must be NULL */
+    /** Texel (row, column) channel c is pixels[row * row_stride + column * 3 + c]: linear RGB
+     *  radiance, every value finite. Required. */
+    const float* pixels;
+    uint32_t width;      /**< texels per row, > 0 */
+    uint32_t height;     /**< rows, > 0 */
+    uint32_t row_stride; /**< floats from one row to the next, >= width * 3; 0 = width * 3 */
+    uint32_t order;      /**< SH order of the result, 2..6 */
+} opal_sh_equirect_desc;
+
+/** Projects an equirectangular map into RGB SH (channel-major, see the top of this file).
+ *  desc: required, see opal_sh_equirect_desc. out: receives 3 * order^2 floats;
+ *  out_count: its capacity (>= 3 * order^2).
+ *  Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, order, zero width or
+ *  height, row_stride < width * 3, a non-finite texel (the message names its row, column and
+ *  channel), out_count too small). Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_project_equirect(const opal_sh_equirect_desc* desc, float* out, uint32_t out_count);
+
+/** An RGB cube map of radiance. Faces in the order +X, -X, +Y, -Y, +Z, -Z, each size x size
+ *  texels, with the OpenGL / Direct3D cube-map orientation: with s = (column + 0.5) / size and
+ *  t = (row + 0.5) / size (row 0 first in memory), u = 2s - 1 and v = 2t - 1, the texel centre
+ *  looks along
+ *    +X: (1, -v, -u)   -X: (-1, -v, u)   +Y: (u, 1, v)
+ *    -Y: (u, -1, -v)   +Z: (u, -v, 1)    -Z: (-u, -v, -1)   (then normalised).
+ *  Each texel is weighted by its exact solid angle, the signed sum of
+ *  atan2(u v, sqrt(u^2 + v^2 + 1)) over its four corners, so the weights sum to 4 pi at every
+ *  resolution. */
+typedef struct opal_sh_cubemap_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC; next must be NULL */
+    /** Face f texel (row, column) channel c is faces[f][row * row_stride + column * 3 + c]:
+     *  linear RGB radiance, finite. All six required (they may point into one allocation). */
+    const float* faces[6];
+    uint32_t size;       /**< texels per face edge, > 0 */
+    uint32_t row_stride; /**< floats from one row to the next, >= size * 3; 0 = size * 3 */
+    uint32_t order;      /**< SH order of the result, 2..6 */
+    uint32_t reserved;   /**< must be 0 (no implicit tail padding) */
+} opal_sh_cubemap_desc;
+
+/** Projects a cube map into RGB SH (channel-major).
+ *  desc: required, see opal_sh_cubemap_desc. out / out_count: >= 3 * order^2 floats.
+ *  Errors: INVALID_ARGUMENT (NULL desc or face, header type/size, a chained struct, order,
+ *  zero size, row_stride < size * 3, reserved != 0, a non-finite texel (the message names the
+ *  face, row, column and channel), out_count too small). Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_project_cubemap(const opal_sh_cubemap_desc* desc, float* out, uint32_t out_count);
+
+/** Writes the exact solid angle (steradians) of texel (column, row) of a size x size cube face
+ *  (the same for all six faces), as used by opal_sh_project_cubemap.
+ *  size: > 0. column, row: < size. solid_angle: required.
+ *  Errors: INVALID_ARGUMENT (NULL, zero size, column or row out of range).
+ *  Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_cubemap_texel_solid_angle(uint32_t size, uint32_t column, uint32_t row,
+                                                       float* solid_angle);
+
+/** A directional light (a Dirac delta of radiant intensity): out_c = intensity[c] * y(direction).
+ *  order: 2..6. direction: towards the light, finite, non-zero (normalised).
+ *  intensity: float[3] RGB, finite. out / out_count: >= 3 * order^2 floats (channel-major).
+ *  Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero direction, out_count).
+ *  Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_project_directional(uint32_t order, const float* direction, const float* intensity,
+                                                 float* out, uint32_t out_count);
+
+/** A disc (cone, cap) light: constant radiance inside the cone of half-angle `half_angle`
+ *  radians about `axis`, zero outside. Exact closed form: the cap's zonal coefficients
+ *  z_l = 2 pi sqrt((2l+1)/(4 pi)) integral_{cos half_angle}^1 P_l(t) dt (e.g.
+ *  z_0 = sqrt(pi)(1 - cos), z_1 = 1.534990 sin^2), rotated onto the axis with
+ *  l_lm = sqrt(4 pi/(2l+1)) z_l y_lm(axis).
+ *  order: 2..6. axis: finite, non-zero (normalised). half_angle: finite, in (0, pi] (pi is
+ *  the whole sphere). radiance: float[3] RGB, finite. out / out_count: >= 3 * order^2 floats.
+ *  Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero axis, half_angle out of range,
+ *  out_count). Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_project_cap(uint32_t order, const float* axis, float half_angle,
+                                         const float* radiance, float* out, uint32_t out_count);
+
+/** A spherical light of uniform radiance, seen from the origin: the cap about `center` with
+ *  sin(half_angle) = radius / |center|. E.g. radius 1 at distance 3 along +Z with radiance 1
+ *  gives l_00 = 0.101368, l_10 = 0.170554.
+ *  order: 2..6. center: float[3], position of the sphere's centre relative to the receiving
+ *  point, finite. radius: finite, > 0 and < |center| (the point must be outside the sphere).
+ *  radiance: float[3] RGB, finite. out / out_count: >= 3 * order^2 floats.
+ *  Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, radius <= 0 or >= |center|, out_count).
+ *  Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_project_sphere(uint32_t order, const float* center, float radius,
+                                            const float* radiance, float* out, uint32_t out_count);
+
+/** A sky / hemisphere light: radiance `sky` over the hemisphere about `up` (a cap of half-angle
+ *  pi/2: z = sqrt(pi), 1.534990, 0, -0.586184, 0, ...) plus radiance `ground` over the
+ *  opposite one. ground = (0, 0, 0) is the plain sky light.
+ *  order: 2..6. up: finite, non-zero (normalised). sky, ground: float[3] RGB, finite.
+ *  out / out_count: >= 3 * order^2 floats.
+ *  Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero up, out_count).
+ *  Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_project_hemisphere(uint32_t order, const float* up, const float* sky,
+                                                const float* ground, float* out, uint32_t out_count);
+
+/** Rotates `channels` SH vectors by the rotation matrix R with the Ivanic-Ruedenberg recurrence
+ *  (a block-diagonal, orthogonal matrix; nothing leaks between bands). The result describes
+ *  the rotated function g(s) = f(R^T s): a lobe about direction d becomes the same lobe about
+ *  R d. To light an object rotated by R with a world-space light, rotate the light by R^T.
+ *  order: 2..6. rotation: column-major float[9], a proper rotation (see DIRECTIONS AND
+ *  MATRICES). channels: 1 or 3. in, out: channels * order^2 floats each (channel-major);
+ *  out may equal in. count: the number of floats in each of in and out (>= channels*order^2).
+ *  Errors: INVALID_ARGUMENT (NULL, order, channels, count, NaN/inf, not a rotation).
+ *  Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_rotate(uint32_t order, const float* rotation, uint32_t channels, const float* in,
+                                    float* out, uint32_t count);
+
+/** Rotates a zonal harmonic (a function symmetric about +Z, given by its order m = 0
+ *  coefficients zonal[l], l = 0..order-1) onto `axis`:
+ *  out[l*l + l + m] = sqrt(4 pi / (2l+1)) * zonal[l] * y_lm(axis). One channel.
+ *  order: 2..6. zonal: order floats, finite. axis: finite, non-zero (normalised).
+ *  out / out_count: >= order^2 floats.
+ *  Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero axis, out_count).
+ *  Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_rotate_zonal(uint32_t order, const float* zonal, const float* axis, float* out,
+                                          uint32_t out_count);
+
+/** Convolves radiance with the clamped cosine max(cos, 0): out_lm = A_l in_lm with
+ *  A_l = pi, 2 pi/3, pi/4, 0, -pi/24, 0 for l = 0..5 (A_l = sqrt(4 pi/(2l+1)) h_l, h_l the
+ *  clamped cosine's zonal coefficients 0.886227, 1.023327, 0.495416, 0, -0.110778, 0).
+ *  Evaluating the result at a normal n gives irradiance E(n) = sum A_l L_lm y_lm(n); divide
+ *  by pi (and multiply by the albedo) for diffuse exit radiance.
+ *  order: 2..6. channels: 1 or 3. in, out: channels * order^2 floats; out may equal in.
+ *  count: floats in each of in and out. Errors: INVALID_ARGUMENT (NULL, order, channels,
+ *  count, NaN/inf). Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_convolve_clamped_cosine(uint32_t order, uint32_t channels, const float* in, float* out,
+                                                     uint32_t count);
+
+/** Windows against ringing (Gibbs overshoot of truncated SH). Band l is multiplied by w_l. */
+typedef enum opal_sh_window {
+    /** w_l = 1 (copies in to out). */
+    OPAL_SH_WINDOW_NONE = 0,
+    /** Hann: w_l = (1 + cos(pi l / width)) / 2 for l < width, 0 beyond. */
+    OPAL_SH_WINDOW_HANN = 1,
+    /** Lanczos sigma factors: w_l = sin(pi l / width) / (pi l / width), w_0 = 1, 0 for
+     *  l >= width. */
+    OPAL_SH_WINDOW_LANCZOS = 2,
+    /** Deringing by the smallest sufficient smoothing: w_l = 1 / (1 + lambda (l (l+1))^2) (the
+     *  minimiser of squared error plus lambda times the squared Laplacian, as in Sloan's
+     *  "Stupid Spherical Harmonics Tricks"), with lambda the smallest value (found by
+     *  bisection to a relative 1e-6) for which the reconstruction of every channel whose
+     *  l_00 > 0 is non-negative at 2048 Fibonacci-sphere directions. An already non-negative
+     *  signal is returned unchanged (lambda = 0); channels with l_00 <= 0 cannot be made
+     *  non-negative and do not constrain lambda. `width` is ignored. Effect: the negative
+     *  lobes a bright small light leaves opposite itself vanish at the cost of some blur. */
+    OPAL_SH_WINDOW_DERING = 3,
+    OPAL_SH_WINDOW_MAX_ENUM = 0x7FFFFFFF
+} opal_sh_window;
+
+/** Applies a window to `channels` SH vectors (the same factors to every channel).
+ *  order: 2..6. channels: 1 or 3. window: an opal_sh_window. width: HANN and LANCZOS only,
+ *  finite and > 0, or 0 for the default width = order (so every kept band is attenuated and
+ *  band `order` would be the first zero one). in, out: channels * order^2 floats; out may equal
+ *  in. count: floats in each. out_lambda: optional (may be NULL); receives the lambda DERING
+ *  used (0 for the other windows).
+ *  Errors: INVALID_ARGUMENT (NULL, order, channels, count, window out of range, NaN/inf or
+ *  negative width). Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_apply_window(uint32_t order, uint32_t channels, uint32_t window, float width,
+                                          const float* in, float* out, uint32_t count, float* out_lambda);
+
+/** Converts SH vectors between this convention and the Condon-Shortley one (Sloan / D3DX):
+ *  negates every coefficient with odd |m| (for order 2: indices 1 and 3, i.e. y_1,-1 and y_11).
+ *  The conversion is its own inverse, so one function serves both directions.
+ *  order: 2..6. channels: 1 or 3. in, out: channels * order^2 floats; out may equal in.
+ *  count: floats in each. Errors: INVALID_ARGUMENT (NULL, order, channels, count, NaN/inf).
+ *  Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_convert_phase(uint32_t order, uint32_t channels, const float* in, float* out,
+                                           uint32_t count);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* OPAL_PRT_H */
