@@ -77,6 +77,10 @@ namespace Opal.Native
         OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS = 101,
         OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC = 200,
         OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS = 201,
+        /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300,
+        /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,
         OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
@@ -126,14 +130,6 @@ namespace Opal.Native
         /// </summary>
         OPAL_TEST_SCENE_HOST_DEPTH_TEST = 1,
         OPAL_TEST_SCENE_MAX_ENUM = 0x7FFFFFFF,
-    }
-
-    /// <summary>Structure types of the PrtLighting module's structs (opal_struct_header.type).</summary>
-    public enum opal_prt_structure_type : uint
-    {
-        OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300,
-        OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,
-        OPAL_PRT_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
     /// <summary>Windows against ringing (Gibbs overshoot of truncated SH). Band l is multiplied by w_l.</summary>
@@ -471,6 +467,18 @@ namespace Opal.Native
         public uint row_stride;
         /// <summary>SH order of the result, 2..6</summary>
         public uint order;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_sh_equirect_desc Create()
+        {
+            var value = default(opal_sh_equirect_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_sh_equirect_desc));
+            return value;
+        }
     }
 
     /// <summary>
@@ -507,6 +515,18 @@ namespace Opal.Native
         public uint order;
         /// <summary>must be 0 (no implicit tail padding)</summary>
         public uint reserved;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_sh_cubemap_desc Create()
+        {
+            var value = default(opal_sh_cubemap_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_sh_cubemap_desc));
+            return value;
+        }
     }
 
     [StructLayout(LayoutKind.Sequential)]

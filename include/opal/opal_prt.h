@@ -64,13 +64,6 @@ extern "C" {
 /** Coefficients of one channel at the largest order (6*6). */
 #define OPAL_SH_MAX_COEFFICIENTS 36
 
-/** Structure types of the PrtLighting module's structs (opal_struct_header.type). */
-typedef enum opal_prt_structure_type {
-    OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300,
-    OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,
-    OPAL_PRT_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
-} opal_prt_structure_type;
-
 /** Writes order*order to *count.
  *  order: 2..6. count: required.
  *  Errors: INVALID_ARGUMENT (count NULL, order outside 2..6). Thread-safe, no context needed. */
