@@ -28,6 +28,52 @@ namespace Opal.Tests
         private const int VersionMismatch = -4;
         private const int InvalidState = -10;
 
+        // ---- spherical-harmonics toolkit (opal_prt.h) ---------------------------------------
+
+        private static void ShCoefficientCount()
+        {
+            for (uint order = 2; order <= 6; ++order)
+            {
+                uint count = 0;
+                Check.Equal(opal_result.OPAL_OK, OpalNative.opal_sh_coefficient_count(order, ref count), "count");
+                Check.Equal(order * order, count, "order " + order);
+            }
+        }
+
+        // Digest property 11: a sphere light r = 1 at d = 3 is the cap with sin(tau) = 1/3.
+        private static void ShSphereLightValues()
+        {
+            float[] center = { 0.0f, 0.0f, 3.0f };
+            float[] radiance = { 1.0f, 2.0f, 0.5f };
+            float[] coefficients = new float[3 * 9];
+            Check.Equal(opal_result.OPAL_OK,
+                        OpalNative.opal_sh_project_sphere(3, ref center[0], 1.0f, ref radiance[0], ref coefficients[0],
+                                                          (uint)coefficients.Length),
+                        "opal_sh_project_sphere");
+            for (int channel = 0; channel < 3; ++channel)
+            {
+                Check.True(Math.Abs(coefficients[channel * 9 + 0] - 0.101368 * radiance[channel]) < 1e-5,
+                           "l_00 of channel " + channel);
+                Check.True(Math.Abs(coefficients[channel * 9 + 2] - 0.170554 * radiance[channel]) < 1e-5,
+                           "l_10 of channel " + channel);
+                Check.True(Math.Abs(coefficients[channel * 9 + 1]) < 1e-6, "l_1-1 of channel " + channel);
+            }
+        }
+
+        private static void ShBadInputNamesTheArgument()
+        {
+            uint count = 0;
+            Check.Equal(opal_result.OPAL_ERROR_INVALID_ARGUMENT, OpalNative.opal_sh_coefficient_count(7, ref count),
+                        "order 7");
+            Check.Contains("order", Marshal.PtrToStringAnsi(OpalNative.opal_get_last_error_message()), "message");
+            float[] direction = { 0.0f, 0.0f, 0.0f };
+            float[] values = new float[9];
+            Check.Equal(opal_result.OPAL_ERROR_INVALID_ARGUMENT,
+                        OpalNative.opal_sh_evaluate(3, ref direction[0], ref values[0], (uint)values.Length),
+                        "zero direction");
+            Check.Contains("direction", Marshal.PtrToStringAnsi(OpalNative.opal_get_last_error_message()), "message");
+        }
+
         // ---- helpers ---------------------------------------------------------------------------
 
         private static opal_context_desc ContextDesc()
@@ -559,6 +605,9 @@ namespace Opal.Tests
             Harness.Test("wrapper_log_handler_gc", WrapperLogHandlerSurvivesGarbageCollection);
             Harness.Test("wrapper_log_handler_exceptions", WrapperLogHandlerExceptionsStayManaged);
             Harness.Test("wrapper_gl_backend_without_context", WrapperGLBackendWithoutContextFails);
+            Harness.Test("sh_coefficient_count", ShCoefficientCount);
+            Harness.Test("sh_sphere_light_values", ShSphereLightValues);
+            Harness.Test("sh_bad_input", ShBadInputNamesTheArgument);
             return Harness.Run(args.Length > 0 ? args[0] : null);
         }
     }
