@@ -40,6 +40,8 @@ target_compile_definitions(opal_objects PRIVATE OPAL_BUILDING_LIBRARY)
 target_compile_options(opal_objects PRIVATE ${OPAL_WARNINGS})
 find_package(Threads REQUIRED)
 target_link_libraries(opal_objects PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
+find_package(embree 3 REQUIRED)
+target_link_libraries(opal_objects PRIVATE embree)
 
 add_subdirectory(src)
 add_subdirectory(backends)
@@ -47,6 +49,7 @@ add_subdirectory(backends)
 add_library(opal SHARED $<TARGET_OBJECTS:opal_objects>)
 add_library(Opal::opal ALIAS opal)
 target_link_libraries(opal PRIVATE Threads::Threads ${CMAKE_DL_LIBS})
+target_link_libraries(opal PRIVATE embree)
 target_include_directories(opal PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(opal PROPERTIES

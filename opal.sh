@@ -15,6 +15,7 @@ PACKAGES=(
     libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
     libosmesa6-dev libgl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
     mono-mcs mono-runtime
+    libembree-dev
 )
 
 log() { printf '\033[1m[opal]\033[0m %s\n' "$*"; }

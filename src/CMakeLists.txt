@@ -15,4 +15,6 @@ target_sources(opal_objects PRIVATE
     diagnostics/scene_geometry.cpp
     prt/sh/sh.cpp
     prt/sh/sh_rotation.cpp
-    capi/opal_prt_api.cpp)
+    capi/opal_prt_api.cpp
+    prt/bake/bake.cpp
+    capi/opal_prt_bake_api.cpp)

@@ -81,6 +81,8 @@ namespace Opal.Native
         OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300,
         /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,
+        /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,
         OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
@@ -156,6 +158,26 @@ namespace Opal.Native
         /// </summary>
         OPAL_SH_WINDOW_DERING = 3,
         OPAL_SH_WINDOW_MAX_ENUM = 0x7FFFFFFF,
+    }
+
+    /// <summary>Which light paths the transfer includes.</summary>
+    public enum opal_prt_bake_mode : uint
+    {
+        /// <summary>V = 1: the clamped cosine only (equivalent to an irradiance map). No rays are cast.</summary>
+        OPAL_PRT_BAKE_MODE_UNSHADOWED = 0,
+        /// <summary>Direct light with visibility (one occlusion ray per sample).</summary>
+        OPAL_PRT_BAKE_MODE_SHADOWED = 1,
+        /// <summary>Shadowed plus `bounces` interreflection passes (bounces = 0 equals SHADOWED).</summary>
+        OPAL_PRT_BAKE_MODE_INTERREFLECTED = 2,
+        OPAL_PRT_BAKE_MODE_MAX_ENUM = 0x7FFFFFFF,
+    }
+
+    /// <summary>opal_prt_bake_desc.flags bits.</summary>
+    public enum opal_prt_bake_flag_bits : uint
+    {
+        /// <summary>Multiply the output by each vertex's own albedo (default: factored out).</summary>
+        OPAL_PRT_BAKE_INCLUDE_ALBEDO = 1,
+        OPAL_PRT_BAKE_FLAG_BITS_MAX_ENUM = 0x7FFFFFFF,
     }
 
     /// <summary>First member of every Opal struct.</summary>
@@ -529,6 +551,60 @@ namespace Opal.Native
         }
     }
 
+    /// <summary>A diffuse transfer bake of one triangle mesh. Zero-initialise, then set the fields.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_bake_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>float[3] per vertex, finite. Required.</summary>
+        public IntPtr positions;
+        /// <summary>float[3] per vertex, finite and non-zero (normalised here). Required.</summary>
+        public IntPtr normals;
+        /// <summary>float[3] linear RGB albedo per vertex, each in [0, 1]; NULL = white (1, 1, 1).</summary>
+        public IntPtr albedos;
+        /// <summary>uint32_t[3] per triangle, each &lt; vertex_count. Required. Triangles may be degenerate.</summary>
+        public IntPtr indices;
+        /// <summary>&gt; 0</summary>
+        public uint vertex_count;
+        /// <summary>&gt; 0</summary>
+        public uint triangle_count;
+        /// <summary>SH order of the transfer, 2..6</summary>
+        public uint order;
+        /// <summary>an opal_prt_bake_mode</summary>
+        public uint mode;
+        /// <summary>N above, &gt; 0 (the only setting of UNSHADOWED's accuracy too)</summary>
+        public uint rays_per_vertex;
+        /// <summary>INTERREFLECTED: 0..OPAL_PRT_BAKE_MAX_BOUNCES; other modes: 0</summary>
+        public uint bounces;
+        /// <summary>any value; the same seed gives bit-identical output</summary>
+        public ulong seed;
+        /// <summary>threads including the caller (at most 256 used); 0 = hardware</summary>
+        public uint thread_count;
+        /// <summary>opal_prt_bake_flag_bits</summary>
+        public uint flags;
+        /// <summary>1 (monochrome) or 3 (RGB)</summary>
+        public uint channels;
+        /// <summary>must be 0 (no implicit tail padding)</summary>
+        public uint reserved;
+        /// <summary>optional</summary>
+        public IntPtr progress;
+        /// <summary>passed to progress; never dereferenced</summary>
+        public IntPtr progress_user_data;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_prt_bake_desc Create()
+        {
+            var value = default(opal_prt_bake_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_prt_bake_desc));
+            return value;
+        }
+    }
+
     [StructLayout(LayoutKind.Sequential)]
     public struct opal_vulkan_backend_desc
     {
@@ -636,6 +712,15 @@ namespace Opal.Native
     [UnmanagedFunctionPointer(CallingConvention.Cdecl)]
     public delegate IntPtr opal_gl_get_proc_address(IntPtr name, IntPtr user_data);
 
+    /// <summary>
+    /// Progress of a bake: fraction in [0, 1] of the work done. Called on the thread that called
+    /// opal_prt_bake_diffuse (never concurrently), at least once at the start (0) and once at the
+    /// end (1) before anything is written. Returning non-zero cancels the bake: the call returns
+    /// OPAL_ERROR_CANCELLED and leaves transfer_out untouched. Must not call opal_prt_bake_diffuse.
+    /// </summary>
+    [UnmanagedFunctionPointer(CallingConvention.Cdecl)]
+    public delegate uint opal_prt_bake_progress_callback(float fraction, IntPtr user_data);
+
     public static unsafe class OpalNative
     {
         /// <summary>The native library name given to DllImport (libopal.so, opal.dll, libopal.dylib).</summary>
@@ -648,6 +733,7 @@ namespace Opal.Native
         public const int OPAL_SH_MIN_ORDER = 2;
         public const int OPAL_SH_MAX_ORDER = 6;
         public const int OPAL_SH_MAX_COEFFICIENTS = 36;
+        public const int OPAL_PRT_BAKE_MAX_BOUNCES = 64;
 
         /// <summary>Returns the runtime library's version (OPAL_MAKE_VERSION layout). Thread-safe.</summary>
         [DllImport(LibraryName, EntryPoint = "opal_get_version", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -1003,6 +1089,26 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_sh_convert_phase", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_convert_phase(uint order, uint channels, ref float @in, ref float @out, uint count);
+
+        /// <summary>
+        /// Bakes per-vertex diffuse transfer (see the section comment above for the estimator, the
+        /// albedo convention and the output layout).
+        /// desc: required. transfer_out: receives vertex_count * channels * order^2 floats;
+        /// transfer_count: its capacity in floats.
+        /// Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
+        /// struct, zero counts, an index out of range (naming the triangle), NaN/inf positions,
+        /// normals or albedos, a zero normal, an albedo outside [0, 1], order outside 2..6, mode or
+        /// flags out of range, rays_per_vertex 0, bounces too large or non-zero outside
+        /// INTERREFLECTED, channels other than 1 or 3, reserved != 0, transfer_count too small);
+        /// CANCELLED (the progress callback asked to stop); BACKEND_ERROR (Embree failed);
+        /// OUT_OF_MEMORY. On any failure transfer_out is left untouched.
+        /// Thread-safe (no shared state), no context needed. Blocks until done.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_diffuse", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_bake_diffuse(opal_prt_bake_desc* desc, float* transfer_out, ulong transfer_count);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_diffuse", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_bake_diffuse(ref opal_prt_bake_desc desc, ref float transfer_out, ulong transfer_count);
 
         /// <summary>Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe.</summary>
         [DllImport(LibraryName, EntryPoint = "opal_vulkan_backend_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]

@@ -252,6 +252,111 @@ OPAL_API opal_result opal_sh_apply_window(uint32_t order, uint32_t channels, uin
 OPAL_API opal_result opal_sh_convert_phase(uint32_t order, uint32_t channels, const float* in, float* out,
                                            uint32_t count);
 
+/* ---- diffuse transfer baking (precomputation) ------------------------------------------------
+ *
+ * opal_prt_bake_diffuse ray-traces a host triangle mesh on the CPU (Embree 3) and writes one
+ * diffuse transfer vector per vertex (Sloan, Kautz & Snyder 2002): at run time the exit
+ * radiance of vertex v is L_out(v) = sum_i T_i(v) l_i per colour channel, with l the lighting's
+ * SH coefficients (radiance, this file's convention, in the mesh's own frame), so a constant
+ * environment of radiance 1 (l_00 = 2 sqrt(pi)) gives L_out = albedo on an unoccluded vertex.
+ *
+ * ESTIMATOR (the units are those of a BRDF times a solid angle, i.e. dimensionless)
+ *   Each vertex v with position p, unit normal n and albedo rho draws N = rays_per_vertex
+ *   directions s_j uniformly over the hemisphere about n (pdf 1/(2 pi)), jittered-stratified:
+ *   with k = floor(sqrt(N)), the first k*k fill a k x k grid in (cos theta, phi), the rest are
+ *   plain uniform; every s_j is uniform on its own, so the equal-weight mean is unbiased and
+ *   never noisier than plain uniform sampling. Then, with H(s) = max(n.s, 0):
+ *     T0_i(v) = (rho/pi) (2 pi / N) sum_j V(p, s_j) H(s_j) y_i(s_j)           (direct)
+ *     Tb_i(v) = (rho/pi) (2 pi / N) sum_j (1 - V(p, s_j)) H(s_j) T(b-1)_i(q_j)  (bounce b >= 1)
+ *   where V = 1 when the ray escapes, q_j is the first hit and T(b-1)(q_j) is the previous
+ *   bounce's transfer interpolated barycentrically over the hit triangle's three vertices
+ *   (whichever side was hit). UNSHADOWED uses V = 1, SHADOWED the direct term, INTERREFLECTED
+ *   the sum T0 + T1 + ... + T_bounces. The same directions are reused in every pass. Each
+ *   vertex has its own random stream seeded from (seed, vertex index): the output does not
+ *   depend on thread_count. Ray origins are offset along the normal by 2e-5 times the mesh's
+ *   bounding-box diagonal.
+ *
+ * ALBEDO
+ *   albedos (optional, per-vertex linear RGB in [0, 1]; NULL = 1) enters each bounce at the
+ *   gather (the hit point's interpolated rho T). By default the vertex's OWN albedo is factored
+ *   out: the output is T / rho(v), to be multiplied by an albedo (map) at run time, so for
+ *   bounces 0 the output does not depend on albedos at all. OPAL_PRT_BAKE_INCLUDE_ALBEDO
+ *   writes T itself. With channels = 1 the albedo used is the mean (r + g + b) / 3.
+ *
+ * OUTPUT LAYOUT
+ *   transfer_out[(v * channels + c) * order^2 + i]: per vertex, channel-major (all of red's
+ *   order^2 coefficients, then green's, then blue's), in this file's SH convention.
+ *   channels = 1 writes one vector per vertex (monochrome; colour bleeding needs 3).
+ */
+
+/** Which light paths the transfer includes. */
+typedef enum opal_prt_bake_mode {
+    /** V = 1: the clamped cosine only (equivalent to an irradiance map). No rays are cast. */
+    OPAL_PRT_BAKE_MODE_UNSHADOWED = 0,
+    /** Direct light with visibility (one occlusion ray per sample). */
+    OPAL_PRT_BAKE_MODE_SHADOWED = 1,
+    /** Shadowed plus `bounces` interreflection passes (bounces = 0 equals SHADOWED). */
+    OPAL_PRT_BAKE_MODE_INTERREFLECTED = 2,
+    OPAL_PRT_BAKE_MODE_MAX_ENUM = 0x7FFFFFFF
+} opal_prt_bake_mode;
+
+/** opal_prt_bake_desc.flags bits. */
+typedef enum opal_prt_bake_flag_bits {
+    /** Multiply the output by each vertex's own albedo (default: factored out). */
+    OPAL_PRT_BAKE_INCLUDE_ALBEDO = 0x1,
+    OPAL_PRT_BAKE_FLAG_BITS_MAX_ENUM = 0x7FFFFFFF
+} opal_prt_bake_flag_bits;
+
+/** Largest opal_prt_bake_desc.bounces accepted. */
+#define OPAL_PRT_BAKE_MAX_BOUNCES 64
+
+/** Progress of a bake: fraction in [0, 1] of the work done. Called on the thread that called
+ *  opal_prt_bake_diffuse (never concurrently), at least once at the start (0) and once at the
+ *  end (1) before anything is written. Returning non-zero cancels the bake: the call returns
+ *  OPAL_ERROR_CANCELLED and leaves transfer_out untouched. Must not call opal_prt_bake_diffuse. */
+typedef uint32_t (*opal_prt_bake_progress_callback)(float fraction, void* user_data);
+
+/** A diffuse transfer bake of one triangle mesh. Zero-initialise, then set the fields. */
+typedef struct opal_prt_bake_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC; next must be NULL */
+    /** float[3] per vertex, finite. Required. */
+    const float* positions;
+    /** float[3] per vertex, finite and non-zero (normalised here). Required. */
+    const float* normals;
+    /** float[3] linear RGB albedo per vertex, each in [0, 1]; NULL = white (1, 1, 1). */
+    const float* albedos;
+    /** uint32_t[3] per triangle, each < vertex_count. Required. Triangles may be degenerate. */
+    const uint32_t* indices;
+    uint32_t vertex_count;    /**< > 0 */
+    uint32_t triangle_count;  /**< > 0 */
+    uint32_t order;           /**< SH order of the transfer, 2..6 */
+    uint32_t mode;            /**< an opal_prt_bake_mode */
+    uint32_t rays_per_vertex; /**< N above, > 0 (the only setting of UNSHADOWED's accuracy too) */
+    uint32_t bounces;         /**< INTERREFLECTED: 0..OPAL_PRT_BAKE_MAX_BOUNCES; other modes: 0 */
+    uint64_t seed;            /**< any value; the same seed gives bit-identical output */
+    uint32_t thread_count;    /**< threads including the caller (at most 256 used); 0 = hardware */
+    uint32_t flags;           /**< opal_prt_bake_flag_bits */
+    uint32_t channels;        /**< 1 (monochrome) or 3 (RGB) */
+    uint32_t reserved;        /**< must be 0 (no implicit tail padding) */
+    opal_prt_bake_progress_callback progress; /**< optional */
+    void* progress_user_data;                 /**< passed to progress; never dereferenced */
+} opal_prt_bake_desc;
+
+/** Bakes per-vertex diffuse transfer (see the section comment above for the estimator, the
+ *  albedo convention and the output layout).
+ *  desc: required. transfer_out: receives vertex_count * channels * order^2 floats;
+ *  transfer_count: its capacity in floats.
+ *  Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
+ *  struct, zero counts, an index out of range (naming the triangle), NaN/inf positions,
+ *  normals or albedos, a zero normal, an albedo outside [0, 1], order outside 2..6, mode or
+ *  flags out of range, rays_per_vertex 0, bounces too large or non-zero outside
+ *  INTERREFLECTED, channels other than 1 or 3, reserved != 0, transfer_count too small);
+ *  CANCELLED (the progress callback asked to stop); BACKEND_ERROR (Embree failed);
+ *  OUT_OF_MEMORY. On any failure transfer_out is left untouched.
+ *  Thread-safe (no shared state), no context needed. Blocks until done. */
+OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float* transfer_out,
+                                           uint64_t transfer_count);
+
 #ifdef __cplusplus
 }
 #endif

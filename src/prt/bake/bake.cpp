@@ -1,0 +1,309 @@
+// Diffuse transfer baking; see bake.h and the estimator documented in opal_prt.h.
+#include "prt/bake/bake.h"
+
+#include "prt/sh/sh.h"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+namespace opal::prt::bake {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr uint32_t kChunk = 16;        // vertices per work item
+constexpr uint32_t kMaxThreads = 256;  // thread_count is clamped to this
+
+// splitmix64 (Steele, Lea & Flood 2014): a well-mixed 64-bit stream; also used to derive each
+// vertex's seed from (seed, vertex index) so streams do not depend on scheduling.
+struct Random {
+    uint64_t state;
+    uint64_t next() {
+        uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }  // [0, 1)
+};
+
+Random vertex_stream(uint64_t seed, uint32_t vertex) {
+    Random mix{seed};
+    const uint64_t a = mix.next();
+    Random second{a ^ (uint64_t(vertex) * 0xD1B54A32D192ED03ull)};
+    return Random{second.next()};
+}
+
+struct Vertex {
+    double origin[3];
+    double normal[3], tangent[3], bitangent[3];
+};
+
+// Orthonormal basis around a unit normal (Duff et al. 2017, "Building an orthonormal basis,
+// revisited").
+void basis(const double n[3], double t[3], double b[3]) {
+    const double sign = n[2] >= 0.0 ? 1.0 : -1.0;
+    const double a = -1.0 / (sign + n[2]);
+    const double c = n[0] * n[1] * a;
+    t[0] = 1.0 + sign * n[0] * n[0] * a;
+    t[1] = sign * c;
+    t[2] = -sign * n[0];
+    b[0] = c;
+    b[1] = sign + n[1] * n[1] * a;
+    b[2] = -n[1];
+}
+
+// Sample j of N for one vertex: jittered k x k grid over (cos theta, phi) for j < k*k, plain
+// uniform beyond. Returns the world direction and cos theta (= H).
+double sample_direction(const Vertex& v, uint32_t j, uint32_t k, Random& random, double out[3]) {
+    const double xi1 = random.uniform(), xi2 = random.uniform();
+    double u1 = xi1, u2 = xi2;
+    if (j < k * k) {
+        u1 = (double(j / k) + xi1) / double(k);
+        u2 = (double(j % k) + xi2) / double(k);
+    }
+    const double z = u1;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = 2.0 * kPi * u2;
+    const double x = r * std::cos(phi), y = r * std::sin(phi);
+    for (int a = 0; a < 3; ++a) out[a] = x * v.tangent[a] + y * v.bitangent[a] + z * v.normal[a];
+    return z;
+}
+
+struct Embree {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    ~Embree() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) rtcReleaseDevice(device);
+    }
+};
+
+const char* embree_error_text(RTCError error) {
+    switch (error) {
+        case RTC_ERROR_NONE: return "no error";
+        case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+        case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+        case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+        case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+        case RTC_ERROR_CANCELLED: return "cancelled";
+        default: return "unknown error";
+    }
+}
+
+// Runs body(first, last) over [0, count) in chunks on `threads` threads (the caller is one of
+// them). Only the caller reports progress: (base + done) / total. Returns false if cancelled.
+template <typename Body>
+bool parallel_vertices(uint32_t count, uint32_t threads, const Settings& settings, double base, double total,
+                       std::atomic<bool>& cancel, Body&& body) {
+    std::atomic<uint32_t> next{0}, done{0};
+    auto work = [&](bool caller) {
+        for (;;) {
+            if (cancel.load(std::memory_order_relaxed)) return;
+            const uint32_t first = next.fetch_add(kChunk, std::memory_order_relaxed);
+            if (first >= count) return;
+            const uint32_t last = std::min(count, first + kChunk);
+            body(first, last);
+            const uint32_t finished = done.fetch_add(last - first, std::memory_order_relaxed) + (last - first);
+            if (caller && settings.progress &&
+                settings.progress(float((base + finished) / total), settings.progress_user_data) != 0)
+                cancel.store(true, std::memory_order_relaxed);
+        }
+    };
+    std::vector<std::thread> pool;
+    const uint32_t helpers = std::min({threads, kMaxThreads, (count + kChunk - 1) / kChunk}) - 1;
+    pool.reserve(helpers);
+    for (uint32_t t = 0; t < helpers; ++t) pool.emplace_back(work, false);
+    work(true);
+    for (auto& thread : pool) thread.join();
+    return !cancel.load();
+}
+
+}  // namespace
+
+Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<double>* out, const char** error) {
+    const uint32_t vertex_count = mesh.vertex_count;
+    const int n2 = settings.order * settings.order;
+    const int channels = settings.channels;
+    const size_t stride = size_t(channels) * size_t(n2);
+    const uint32_t rays = settings.rays_per_vertex;
+    const uint32_t k = uint32_t(std::sqrt(double(rays)));
+    const uint32_t strata = (k + 1) * (k + 1) <= rays ? k + 1 : k;  // guard sqrt rounding
+    const double weight = 2.0 / double(rays);  // (1/pi) * (2 pi / N)
+    const uint32_t bounces = settings.mode == Mode::Interreflected ? settings.bounces : 0;
+    const double total_work = double(vertex_count) * double(1 + bounces);
+    std::atomic<bool> cancel{false};
+
+    if (settings.progress && settings.progress(0.0f, settings.progress_user_data) != 0) return Status::Cancelled;
+
+    // Per-vertex frames, ray origins offset along the normal by a scene-scaled epsilon.
+    double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+                    std::numeric_limits<double>::max()};
+    double hi[3] = {-lo[0], -lo[1], -lo[2]};
+    for (uint32_t v = 0; v < vertex_count; ++v)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], double(mesh.positions[3 * v + a]));
+            hi[a] = std::max(hi[a], double(mesh.positions[3 * v + a]));
+        }
+    const double diagonal =
+        std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    const double epsilon = 2e-5 * std::max(diagonal, 1e-6);
+    std::vector<Vertex> vertices(vertex_count);
+    for (uint32_t v = 0; v < vertex_count; ++v) {
+        Vertex& x = vertices[v];
+        double n[3] = {mesh.normals[3 * v], mesh.normals[3 * v + 1], mesh.normals[3 * v + 2]};
+        const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (int a = 0; a < 3; ++a) {
+            x.normal[a] = n[a] / length;
+            x.origin[a] = double(mesh.positions[3 * v + a]) + epsilon * x.normal[a];
+        }
+        basis(x.normal, x.tangent, x.bitangent);
+    }
+
+    // Albedo per vertex and channel (mono: the RGB mean).
+    std::vector<double> albedo(size_t(vertex_count) * channels, 1.0);
+    if (mesh.albedos)
+        for (uint32_t v = 0; v < vertex_count; ++v) {
+            const float* a = mesh.albedos + 3 * size_t(v);
+            if (channels == 3)
+                for (int c = 0; c < 3; ++c) albedo[size_t(v) * 3 + c] = a[c];
+            else
+                albedo[v] = (double(a[0]) + double(a[1]) + double(a[2])) / 3.0;
+        }
+
+    Embree rt;
+    if (settings.mode != Mode::Unshadowed) {
+        rt.device = rtcNewDevice(nullptr);
+        if (!rt.device) {
+            *error = embree_error_text(rtcGetDeviceError(nullptr));
+            return Status::EmbreeFailed;
+        }
+        rt.scene = rtcNewScene(rt.device);
+        RTCGeometry geometry = rtcNewGeometry(rt.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+        auto* p = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                              3 * sizeof(float), vertex_count));
+        auto* t = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                 3 * sizeof(uint32_t), mesh.triangle_count));
+        if (p && t) {
+            std::copy(mesh.positions, mesh.positions + 3 * size_t(vertex_count), p);
+            std::copy(mesh.indices, mesh.indices + 3 * size_t(mesh.triangle_count), t);
+            rtcCommitGeometry(geometry);
+            rtcAttachGeometry(rt.scene, geometry);
+        }
+        rtcReleaseGeometry(geometry);
+        rtcCommitScene(rt.scene);
+        const RTCError status = rtcGetDeviceError(rt.device);
+        if (!p || !t || status != RTC_ERROR_NONE) {
+            *error = embree_error_text(status);
+            return Status::EmbreeFailed;
+        }
+    }
+
+    // Pass 0: factored direct transfer (one vector, the same for every channel).
+    std::vector<double> direct(size_t(vertex_count) * n2);
+    const bool shadowed = settings.mode != Mode::Unshadowed;
+    auto direct_pass = [&](uint32_t first, uint32_t last) {
+        double y[sh::kMaxCoefficients];
+        for (uint32_t v = first; v < last; ++v) {
+            const Vertex& x = vertices[v];
+            Random random = vertex_stream(settings.seed, v);
+            double sum[sh::kMaxCoefficients] = {};
+            for (uint32_t j = 0; j < rays; ++j) {
+                double s[3];
+                const double h = sample_direction(x, j, strata, random, s);
+                if (shadowed) {
+                    RTCIntersectContext context;
+                    rtcInitIntersectContext(&context);
+                    RTCRay ray{};
+                    ray.org_x = float(x.origin[0]);
+                    ray.org_y = float(x.origin[1]);
+                    ray.org_z = float(x.origin[2]);
+                    ray.dir_x = float(s[0]);
+                    ray.dir_y = float(s[1]);
+                    ray.dir_z = float(s[2]);
+                    ray.tnear = 0.0f;
+                    ray.tfar = std::numeric_limits<float>::infinity();
+                    ray.mask = 0xFFFFFFFFu;
+                    rtcOccluded1(rt.scene, &context, &ray);
+                    if (ray.tfar < 0.0f) continue;  // occluded: tfar set to -inf
+                }
+                sh::evaluate(settings.order, s[0], s[1], s[2], y);
+                for (int i = 0; i < n2; ++i) sum[i] += h * y[i];
+            }
+            for (int i = 0; i < n2; ++i) direct[size_t(v) * n2 + i] = weight * sum[i];
+        }
+    };
+    if (!parallel_vertices(vertex_count, settings.thread_count, settings, 0.0, total_work, cancel, direct_pass))
+        return Status::Cancelled;
+
+    // total: factored transfer summed over passes; previous: the last pass's unfactored transfer.
+    std::vector<double> total(size_t(vertex_count) * stride), previous, current;
+    for (uint32_t v = 0; v < vertex_count; ++v)
+        for (int c = 0; c < channels; ++c)
+            std::copy(direct.begin() + ptrdiff_t(size_t(v) * n2), direct.begin() + ptrdiff_t(size_t(v + 1) * n2),
+                      total.begin() + ptrdiff_t(size_t(v) * stride + size_t(c) * n2));
+    if (bounces > 0) {
+        previous.resize(total.size());
+        current.resize(total.size());
+        for (size_t v = 0; v < vertex_count; ++v)
+            for (size_t e = 0; e < stride; ++e) previous[v * stride + e] = albedo[v * channels + e / n2] * total[v * stride + e];
+    }
+    for (uint32_t b = 1; b <= bounces; ++b) {
+        auto bounce_pass = [&](uint32_t first, uint32_t last) {
+            for (uint32_t v = first; v < last; ++v) {
+                const Vertex& x = vertices[v];
+                Random random = vertex_stream(settings.seed, v);  // the same directions as pass 0
+                double sum[3 * sh::kMaxCoefficients] = {};
+                for (uint32_t j = 0; j < rays; ++j) {
+                    double s[3];
+                    const double h = sample_direction(x, j, strata, random, s);
+                    RTCIntersectContext context;
+                    rtcInitIntersectContext(&context);
+                    RTCRayHit hit{};
+                    hit.ray.org_x = float(x.origin[0]);
+                    hit.ray.org_y = float(x.origin[1]);
+                    hit.ray.org_z = float(x.origin[2]);
+                    hit.ray.dir_x = float(s[0]);
+                    hit.ray.dir_y = float(s[1]);
+                    hit.ray.dir_z = float(s[2]);
+                    hit.ray.tnear = 0.0f;
+                    hit.ray.tfar = std::numeric_limits<float>::infinity();
+                    hit.ray.mask = 0xFFFFFFFFu;
+                    hit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                    rtcIntersect1(rt.scene, &context, &hit);
+                    if (hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+                    const uint32_t* tri = mesh.indices + 3 * size_t(hit.hit.primID);
+                    const double u = hit.hit.u, w = hit.hit.v;
+                    const double bary[3] = {1.0 - u - w, u, w};
+                    for (int corner = 0; corner < 3; ++corner) {
+                        const double* src = previous.data() + size_t(tri[corner]) * stride;
+                        const double f = h * bary[corner];
+                        for (size_t e = 0; e < stride; ++e) sum[e] += f * src[e];
+                    }
+                }
+                for (size_t e = 0; e < stride; ++e) {
+                    const double value = weight * sum[e];
+                    total[size_t(v) * stride + e] += value;
+                    current[size_t(v) * stride + e] = albedo[size_t(v) * channels + e / n2] * value;
+                }
+            }
+        };
+        if (!parallel_vertices(vertex_count, settings.thread_count, settings, double(b) * vertex_count, total_work,
+                               cancel, bounce_pass))
+            return Status::Cancelled;
+        previous.swap(current);
+    }
+
+    if (settings.include_albedo)
+        for (size_t v = 0; v < vertex_count; ++v)
+            for (size_t e = 0; e < stride; ++e) total[v * stride + e] *= albedo[v * channels + e / n2];
+    if (settings.progress && settings.progress(1.0f, settings.progress_user_data) != 0) return Status::Cancelled;
+    out->swap(total);
+    return Status::Ok;
+}
+
+}  // namespace opal::prt::bake
