@@ -17,4 +17,6 @@ target_sources(opal_objects PRIVATE
     prt/sh/sh_rotation.cpp
     capi/opal_prt_api.cpp
     prt/bake/bake.cpp
-    capi/opal_prt_bake_api.cpp)
+    capi/opal_prt_bake_api.cpp
+    prt/probes/probes.cpp
+    capi/opal_prt_probe_api.cpp)

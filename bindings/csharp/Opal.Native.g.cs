@@ -83,6 +83,8 @@ namespace Opal.Native
         OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,
         /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,
+        /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC = 303,
         OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
@@ -605,6 +607,68 @@ namespace Opal.Native
         }
     }
 
+    /// <summary>
+    /// The shape of a probe grid (no header: it is embedded in opal_prt_probe_bake_desc and passed
+    /// as is to opal_prt_sample_probes).
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public unsafe struct opal_prt_probe_grid_info
+    {
+        /// <summary>position of node (0, 0, 0), finite</summary>
+        public fixed float origin[3];
+        /// <summary>spacing of the nodes along x, y and z, finite and &gt; 0</summary>
+        public fixed float cell_size[3];
+        /// <summary>nodes along x, y and z, each &gt;= 1 (&gt;= 2 to interpolate)</summary>
+        public fixed uint count[3];
+        /// <summary>SH order of every node vector, 2..6</summary>
+        public uint order;
+    }
+
+    /// <summary>A probe-grid visibility bake. Zero-initialise, then set the fields.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_probe_bake_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>float[3] per vertex, finite. Required when triangle_count &gt; 0, else ignored.</summary>
+        public IntPtr positions;
+        /// <summary>uint32_t[3] per triangle, each &lt; vertex_count. Required when triangle_count &gt; 0.</summary>
+        public IntPtr indices;
+        /// <summary>&gt; 0 when triangle_count &gt; 0</summary>
+        public uint vertex_count;
+        /// <summary>0 = an empty scene (every node unoccluded)</summary>
+        public uint triangle_count;
+        /// <summary>the nodes to bake</summary>
+        public opal_prt_probe_grid_info grid;
+        /// <summary>N above, &gt; 0</summary>
+        public uint rays_per_probe;
+        /// <summary>threads including the caller (at most 256 used); 0 = hardware</summary>
+        public uint thread_count;
+        /// <summary>must be 0 (no implicit padding)</summary>
+        public uint reserved;
+        /// <summary>any value; the same seed gives bit-identical output</summary>
+        public ulong seed;
+        /// <summary>
+        /// Optional; the semantics of opal_prt_bake_diffuse's callback (0 first, 1 last, non-zero
+        /// cancels with OPAL_ERROR_CANCELLED and out untouched). Must not call opal_prt_bake_probes.
+        /// </summary>
+        public IntPtr progress;
+        /// <summary>passed to progress; never dereferenced</summary>
+        public IntPtr progress_user_data;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_prt_probe_bake_desc Create()
+        {
+            var value = default(opal_prt_probe_bake_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_prt_probe_bake_desc));
+            return value;
+        }
+    }
+
     [StructLayout(LayoutKind.Sequential)]
     public struct opal_vulkan_backend_desc
     {
@@ -734,6 +798,7 @@ namespace Opal.Native
         public const int OPAL_SH_MAX_ORDER = 6;
         public const int OPAL_SH_MAX_COEFFICIENTS = 36;
         public const int OPAL_PRT_BAKE_MAX_BOUNCES = 64;
+        public const int OPAL_PRT_PROBE_MAX_NODES = 0x1000000;
 
         /// <summary>Returns the runtime library's version (OPAL_MAKE_VERSION layout). Thread-safe.</summary>
         [DllImport(LibraryName, EntryPoint = "opal_get_version", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -1109,6 +1174,45 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_prt_bake_diffuse", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_bake_diffuse(ref opal_prt_bake_desc desc, ref float transfer_out, ulong transfer_count);
+
+        /// <summary>
+        /// Bakes the visibility SH of every grid node (see the section comment above).
+        /// desc: required. out: receives count[0] count[1] count[2] order^2 floats; out_count: its
+        /// capacity in floats.
+        /// Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
+        /// struct, vertex_count 0 with triangles, an index out of range (naming the triangle), NaN/inf
+        /// positions, origin or cell_size, cell_size &lt;= 0, a zero count, more than
+        /// OPAL_PRT_PROBE_MAX_NODES nodes, order outside 2..6, rays_per_probe 0, reserved != 0,
+        /// out_count too small); CANCELLED; BACKEND_ERROR (Embree failed); OUT_OF_MEMORY. On any
+        /// failure out is left untouched. Thread-safe (no shared state), no context needed. Blocks.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_bake_probes(opal_prt_probe_bake_desc* desc, float* @out, ulong out_count);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_bake_probes(ref opal_prt_probe_bake_desc desc, ref float @out, ulong out_count);
+
+        /// <summary>
+        /// Trilinear interpolation of a probe grid's node vectors at `position`:
+        /// out[i] = sum over the 8 surrounding nodes of w_node grid[node * order^2 + i], with the
+        /// weights the products of (1 - f, f) per axis, f the fractional cell coordinate. The position
+        /// is first CLAMPED per axis to the grid's bounds [origin, origin + (count - 1) cell_size], so
+        /// outside the grid the nearest boundary value is returned; an axis with count 1 contributes
+        /// its single node. At a node the node's vector is reproduced exactly when the position's cell
+        /// coordinate (position - origin) / cell_size is an exact integer in double, and a field
+        /// linear in position is reproduced exactly up to rounding. Computed in double.
+        /// grid: count[0] count[1] count[2] order^2 floats laid out as opal_prt_bake_probes writes them
+        /// (any such vectors, e.g. visibility or lighting), finite. info: see opal_prt_probe_grid_info.
+        /// position: float[3], finite. out / out_count: &gt;= order^2 floats.
+        /// Errors: INVALID_ARGUMENT (NULL, order, a zero count, too many nodes, NaN/inf or
+        /// non-positive cell_size, NaN/inf origin or position, out_count too small). Only the 8
+        /// surrounding nodes are read. Thread-safe, no context needed.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_sample_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_sample_probes(float* grid, opal_prt_probe_grid_info* info, float* position, float* @out, uint out_count);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_sample_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_sample_probes(ref float grid, ref opal_prt_probe_grid_info info, ref float position, ref float @out, uint out_count);
 
         /// <summary>Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe.</summary>
         [DllImport(LibraryName, EntryPoint = "opal_vulkan_backend_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]

@@ -172,6 +172,7 @@ typedef enum opal_structure_type {
     OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300, /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,  /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,    /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC = 303, /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } opal_structure_type;
 

@@ -357,6 +357,100 @@ typedef struct opal_prt_bake_desc {
 OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float* transfer_out,
                                            uint64_t transfer_count);
 
+
+/* ---- irradiance-volume probes (transfer at points in space) ----------------------------------
+ *
+ * A grid of SH probes for lighting dynamic objects that move through a static scene
+ * (irradiance volumes, Greger et al. 1998): opal_prt_bake_probes ray-traces the same kind of
+ * host triangle mesh as opal_prt_bake_diffuse and writes, for every node of an axis-aligned
+ * grid, ONE well-defined quantity: the SH projection of the node's VISIBILITY function over the
+ * whole sphere (no cosine),
+ *     T_i(p) = integral over S^2 of V(p, s) y_i(s) ds,
+ * with V(p, s) = 1 when the ray from p along s escapes the mesh and 0 when it hits it (either
+ * side). Unoccluded, T = (2 sqrt(pi), 0, 0, ...) (3.544908), the projection of a constant 1;
+ * fully enclosed, T = 0; above an infinite floor, the hemisphere cap's zonal values
+ * (sqrt(pi), 1.534990, 0, -0.586184, 0 for l = 0..4, m = 0).
+ * At run time the SH of the incident distant radiance seen at p is the SH PRODUCT of T and the
+ * lighting l (the radiance L(s) V(p, s)); its projection onto the clamped cosine
+ * (opal_sh_convolve_clamped_cosine) gives shadowed irradiance. This is the visibility alone: no
+ * interreflection and no local light.
+ *
+ * GRID
+ *   Node (x, y, z), 0 <= x < count[0] etc., sits at origin + (x cell_size[0], y cell_size[1],
+ *   z cell_size[2]) and its vector is out[node * order^2 + i] with
+ *   node = x + count[0] (y + count[1] z) (x fastest). One channel (visibility is monochrome).
+ *   An axis with count 1 is constant along that axis (no interpolation along it); use at least
+ *   2 nodes per axis to interpolate along every axis.
+ *
+ * ESTIMATOR
+ *   N = rays_per_probe directions uniform over the sphere (pdf 1/(4 pi)), jittered-stratified
+ *   like opal_prt_bake_diffuse: with k = floor(sqrt(N)), the first k*k fill a k x k grid in
+ *   (z = cos theta in [-1, 1], phi), the rest are plain uniform;
+ *   T_i = (4 pi / N) sum_j V(p, s_j) y_i(s_j). Rays start exactly at the node (no offset), so a
+ *   node lying on a triangle has an undefined visibility there. Each node has its own random
+ *   stream seeded from (seed, node index): the output does not depend on thread_count.
+ */
+
+/** The shape of a probe grid (no header: it is embedded in opal_prt_probe_bake_desc and passed
+ *  as is to opal_prt_sample_probes). */
+typedef struct opal_prt_probe_grid_info {
+    float origin[3];    /**< position of node (0, 0, 0), finite */
+    float cell_size[3]; /**< spacing of the nodes along x, y and z, finite and > 0 */
+    uint32_t count[3];  /**< nodes along x, y and z, each >= 1 (>= 2 to interpolate) */
+    uint32_t order;     /**< SH order of every node vector, 2..6 */
+} opal_prt_probe_grid_info;
+
+/** A probe-grid visibility bake. Zero-initialise, then set the fields. */
+typedef struct opal_prt_probe_bake_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC; next must be NULL */
+    /** float[3] per vertex, finite. Required when triangle_count > 0, else ignored. */
+    const float* positions;
+    /** uint32_t[3] per triangle, each < vertex_count. Required when triangle_count > 0. */
+    const uint32_t* indices;
+    uint32_t vertex_count;   /**< > 0 when triangle_count > 0 */
+    uint32_t triangle_count; /**< 0 = an empty scene (every node unoccluded) */
+    opal_prt_probe_grid_info grid; /**< the nodes to bake */
+    uint32_t rays_per_probe; /**< N above, > 0 */
+    uint32_t thread_count;   /**< threads including the caller (at most 256 used); 0 = hardware */
+    uint32_t reserved;       /**< must be 0 (no implicit padding) */
+    uint64_t seed;           /**< any value; the same seed gives bit-identical output */
+    /** Optional; the semantics of opal_prt_bake_diffuse's callback (0 first, 1 last, non-zero
+     *  cancels with OPAL_ERROR_CANCELLED and out untouched). Must not call opal_prt_bake_probes. */
+    opal_prt_bake_progress_callback progress;
+    void* progress_user_data; /**< passed to progress; never dereferenced */
+} opal_prt_probe_bake_desc;
+
+/** Largest count[0] * count[1] * count[2] a probe grid may have. */
+#define OPAL_PRT_PROBE_MAX_NODES 16777216
+
+/** Bakes the visibility SH of every grid node (see the section comment above).
+ *  desc: required. out: receives count[0] count[1] count[2] order^2 floats; out_count: its
+ *  capacity in floats.
+ *  Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
+ *  struct, vertex_count 0 with triangles, an index out of range (naming the triangle), NaN/inf
+ *  positions, origin or cell_size, cell_size <= 0, a zero count, more than
+ *  OPAL_PRT_PROBE_MAX_NODES nodes, order outside 2..6, rays_per_probe 0, reserved != 0,
+ *  out_count too small); CANCELLED; BACKEND_ERROR (Embree failed); OUT_OF_MEMORY. On any
+ *  failure out is left untouched. Thread-safe (no shared state), no context needed. Blocks. */
+OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, float* out, uint64_t out_count);
+
+/** Trilinear interpolation of a probe grid's node vectors at `position`:
+ *  out[i] = sum over the 8 surrounding nodes of w_node grid[node * order^2 + i], with the
+ *  weights the products of (1 - f, f) per axis, f the fractional cell coordinate. The position
+ *  is first CLAMPED per axis to the grid's bounds [origin, origin + (count - 1) cell_size], so
+ *  outside the grid the nearest boundary value is returned; an axis with count 1 contributes
+ *  its single node. At a node the node's vector is reproduced exactly when the position's cell
+ *  coordinate (position - origin) / cell_size is an exact integer in double, and a field
+ *  linear in position is reproduced exactly up to rounding. Computed in double.
+ *  grid: count[0] count[1] count[2] order^2 floats laid out as opal_prt_bake_probes writes them
+ *  (any such vectors, e.g. visibility or lighting), finite. info: see opal_prt_probe_grid_info.
+ *  position: float[3], finite. out / out_count: >= order^2 floats.
+ *  Errors: INVALID_ARGUMENT (NULL, order, a zero count, too many nodes, NaN/inf or
+ *  non-positive cell_size, NaN/inf origin or position, out_count too small). Only the 8
+ *  surrounding nodes are read. Thread-safe, no context needed. */
+OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_probe_grid_info* info,
+                                            const float* position, float* out, uint32_t out_count);
+
 #ifdef __cplusplus
 }
 #endif

@@ -12,31 +12,17 @@
 #include <thread>
 
 namespace opal::prt::bake {
+
+Random vertex_stream(uint64_t seed, uint32_t index) {
+    Random mix{seed};
+    const uint64_t a = mix.next();
+    Random second{a ^ (uint64_t(index) * 0xD1B54A32D192ED03ull)};
+    return Random{second.next()};
+}
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr uint32_t kChunk = 16;        // vertices per work item
-constexpr uint32_t kMaxThreads = 256;  // thread_count is clamped to this
-
-// splitmix64 (Steele, Lea & Flood 2014): a well-mixed 64-bit stream; also used to derive each
-// vertex's seed from (seed, vertex index) so streams do not depend on scheduling.
-struct Random {
-    uint64_t state;
-    uint64_t next() {
-        uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        return z ^ (z >> 31);
-    }
-    double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }  // [0, 1)
-};
-
-Random vertex_stream(uint64_t seed, uint32_t vertex) {
-    Random mix{seed};
-    const uint64_t a = mix.next();
-    Random second{a ^ (uint64_t(vertex) * 0xD1B54A32D192ED03ull)};
-    return Random{second.next()};
-}
 
 struct Vertex {
     double origin[3];
@@ -74,14 +60,6 @@ double sample_direction(const Vertex& v, uint32_t j, uint32_t k, Random& random,
     return z;
 }
 
-struct Embree {
-    RTCDevice device = nullptr;
-    RTCScene scene = nullptr;
-    ~Embree() {
-        if (scene) rtcReleaseScene(scene);
-        if (device) rtcReleaseDevice(device);
-    }
-};
 
 const char* embree_error_text(RTCError error) {
     switch (error) {
@@ -95,35 +73,38 @@ const char* embree_error_text(RTCError error) {
     }
 }
 
-// Runs body(first, last) over [0, count) in chunks on `threads` threads (the caller is one of
-// them). Only the caller reports progress: (base + done) / total. Returns false if cancelled.
-template <typename Body>
-bool parallel_vertices(uint32_t count, uint32_t threads, const Settings& settings, double base, double total,
-                       std::atomic<bool>& cancel, Body&& body) {
-    std::atomic<uint32_t> next{0}, done{0};
-    auto work = [&](bool caller) {
-        for (;;) {
-            if (cancel.load(std::memory_order_relaxed)) return;
-            const uint32_t first = next.fetch_add(kChunk, std::memory_order_relaxed);
-            if (first >= count) return;
-            const uint32_t last = std::min(count, first + kChunk);
-            body(first, last);
-            const uint32_t finished = done.fetch_add(last - first, std::memory_order_relaxed) + (last - first);
-            if (caller && settings.progress &&
-                settings.progress(float((base + finished) / total), settings.progress_user_data) != 0)
-                cancel.store(true, std::memory_order_relaxed);
-        }
-    };
-    std::vector<std::thread> pool;
-    const uint32_t helpers = std::min({threads, kMaxThreads, (count + kChunk - 1) / kChunk}) - 1;
-    pool.reserve(helpers);
-    for (uint32_t t = 0; t < helpers; ++t) pool.emplace_back(work, false);
-    work(true);
-    for (auto& thread : pool) thread.join();
-    return !cancel.load();
-}
 
 }  // namespace
+
+bool build_scene(const float* positions, uint32_t vertex_count, const uint32_t* indices, uint32_t triangle_count,
+                 Embree* out, const char** error) {
+    Embree& rt = *out;
+    rt.device = rtcNewDevice(nullptr);
+    if (!rt.device) {
+        *error = embree_error_text(rtcGetDeviceError(nullptr));
+        return false;
+    }
+    rt.scene = rtcNewScene(rt.device);
+    RTCGeometry geometry = rtcNewGeometry(rt.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* p = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), vertex_count));
+    auto* t = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(uint32_t), triangle_count));
+    if (p && t) {
+        std::copy(positions, positions + 3 * size_t(vertex_count), p);
+        std::copy(indices, indices + 3 * size_t(triangle_count), t);
+        rtcCommitGeometry(geometry);
+        rtcAttachGeometry(rt.scene, geometry);
+    }
+    rtcReleaseGeometry(geometry);
+    rtcCommitScene(rt.scene);
+    const RTCError status = rtcGetDeviceError(rt.device);
+    if (!p || !t || status != RTC_ERROR_NONE) {
+        *error = embree_error_text(status);
+        return false;
+    }
+    return true;
+}
 
 Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<double>* out, const char** error) {
     const uint32_t vertex_count = mesh.vertex_count;
@@ -177,30 +158,8 @@ Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<doub
 
     Embree rt;
     if (settings.mode != Mode::Unshadowed) {
-        rt.device = rtcNewDevice(nullptr);
-        if (!rt.device) {
-            *error = embree_error_text(rtcGetDeviceError(nullptr));
+        if (!build_scene(mesh.positions, vertex_count, mesh.indices, mesh.triangle_count, &rt, error))
             return Status::EmbreeFailed;
-        }
-        rt.scene = rtcNewScene(rt.device);
-        RTCGeometry geometry = rtcNewGeometry(rt.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* p = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                              3 * sizeof(float), vertex_count));
-        auto* t = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                 3 * sizeof(uint32_t), mesh.triangle_count));
-        if (p && t) {
-            std::copy(mesh.positions, mesh.positions + 3 * size_t(vertex_count), p);
-            std::copy(mesh.indices, mesh.indices + 3 * size_t(mesh.triangle_count), t);
-            rtcCommitGeometry(geometry);
-            rtcAttachGeometry(rt.scene, geometry);
-        }
-        rtcReleaseGeometry(geometry);
-        rtcCommitScene(rt.scene);
-        const RTCError status = rtcGetDeviceError(rt.device);
-        if (!p || !t || status != RTC_ERROR_NONE) {
-            *error = embree_error_text(status);
-            return Status::EmbreeFailed;
-        }
     }
 
     // Pass 0: factored direct transfer (one vector, the same for every channel).
@@ -237,7 +196,8 @@ Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<doub
             for (int i = 0; i < n2; ++i) direct[size_t(v) * n2 + i] = weight * sum[i];
         }
     };
-    if (!parallel_vertices(vertex_count, settings.thread_count, settings, 0.0, total_work, cancel, direct_pass))
+    if (!parallel_chunks(vertex_count, settings.thread_count, settings.progress, settings.progress_user_data, 0.0,
+                         total_work, cancel, direct_pass))
         return Status::Cancelled;
 
     // total: factored transfer summed over passes; previous: the last pass's unfactored transfer.
@@ -292,8 +252,8 @@ Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<doub
                 }
             }
         };
-        if (!parallel_vertices(vertex_count, settings.thread_count, settings, double(b) * vertex_count, total_work,
-                               cancel, bounce_pass))
+        if (!parallel_chunks(vertex_count, settings.thread_count, settings.progress, settings.progress_user_data,
+                             double(b) * vertex_count, total_work, cancel, bounce_pass))
             return Status::Cancelled;
         previous.swap(current);
     }

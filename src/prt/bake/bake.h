@@ -3,7 +3,12 @@
 // here: the C ABI layer checks every argument first.
 #pragma once
 
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <atomic>
 #include <cstdint>
+#include <thread>
 #include <vector>
 
 namespace opal::prt::bake {
@@ -38,5 +43,74 @@ enum class Status { Ok, Cancelled, EmbreeFailed };
 // Writes vertex_count * channels * order^2 values to *out (resized), laid out
 // [(v * channels + c) * order^2 + i]. `error` receives Embree's message on EmbreeFailed.
 Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<double>* out, const char** error);
+
+// ---- pieces shared with the probe baker (prt/probes) ----------------------------------------
+
+constexpr uint32_t kChunk = 16;        // work items (vertices, probes) per chunk
+constexpr uint32_t kMaxThreads = 256;  // thread_count is clamped to this
+
+// splitmix64 (Steele, Lea & Flood 2014): a well-mixed 64-bit stream; also used to derive each
+// item's seed from (seed, item index) so streams do not depend on scheduling.
+struct Random {
+    uint64_t state;
+    uint64_t next() {
+        uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }  // [0, 1)
+};
+
+// The random stream of item `index` (a vertex, a probe) for a bake seeded with `seed`.
+Random vertex_stream(uint64_t seed, uint32_t index);
+
+// An Embree device and scene, released on destruction.
+struct Embree {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    Embree() = default;
+    Embree(const Embree&) = delete;
+    Embree& operator=(const Embree&) = delete;
+    ~Embree() {
+        if (scene) rtcReleaseScene(scene);
+        if (device) rtcReleaseDevice(device);
+    }
+};
+
+// Builds a committed one-geometry triangle scene into *rt. Returns false with Embree's message
+// in *error on failure.
+bool build_scene(const float* positions, uint32_t vertex_count, const uint32_t* indices, uint32_t triangle_count,
+                 Embree* rt, const char** error);
+
+using ProgressFn = uint32_t (*)(float fraction, void* user_data);
+
+// Runs body(first, last) over [0, count) in chunks of kChunk on `threads` threads (the caller
+// is one of them). Only the caller reports progress: (base + done) / total. Returns false if
+// cancelled.
+template <typename Body>
+bool parallel_chunks(uint32_t count, uint32_t threads, ProgressFn progress, void* user_data, double base,
+                     double total, std::atomic<bool>& cancel, Body&& body) {
+    std::atomic<uint32_t> next{0}, done{0};
+    auto work = [&](bool caller) {
+        for (;;) {
+            if (cancel.load(std::memory_order_relaxed)) return;
+            const uint32_t first = next.fetch_add(kChunk, std::memory_order_relaxed);
+            if (first >= count) return;
+            const uint32_t last = std::min(count, first + kChunk);
+            body(first, last);
+            const uint32_t finished = done.fetch_add(last - first, std::memory_order_relaxed) + (last - first);
+            if (caller && progress && progress(float((base + finished) / total), user_data) != 0)
+                cancel.store(true, std::memory_order_relaxed);
+        }
+    };
+    std::vector<std::thread> pool;
+    const uint32_t helpers = std::min({threads, kMaxThreads, (count + kChunk - 1) / kChunk}) - 1;
+    pool.reserve(helpers);
+    for (uint32_t t = 0; t < helpers; ++t) pool.emplace_back(work, false);
+    work(true);
+    for (auto& thread : pool) thread.join();
+    return !cancel.load();
+}
 
 }  // namespace opal::prt::bake

@@ -1,0 +1,178 @@
+// C ABI of the PrtLighting probe grids (opal_prt.h, "irradiance-volume probes"): argument
+// checks, then the CPU core in prt/probes. The bake is computed into a private buffer and
+// copied out only on success, so a failed or cancelled bake leaves out untouched.
+#include "capi/guard.h"
+#include "core/structs.h"
+#include "prt/probes/probes.h"
+#include "prt/sh/sh.h"
+
+#include <opal/opal_prt.h>
+
+#include <cmath>
+#include <cstdarg>
+#include <cstddef>
+#include <thread>
+#include <vector>
+
+using namespace opal;
+namespace bake = opal::prt::bake;
+namespace probes = opal::prt::probes;
+namespace sh = opal::prt::sh;
+
+// The layout has no implicit padding (bindings mirror it field by field).
+static_assert(sizeof(opal_prt_probe_grid_info) == 40, "opal_prt_probe_grid_info layout");
+static_assert(offsetof(opal_prt_probe_bake_desc, grid) == 40, "opal_prt_probe_bake_desc layout");
+static_assert(offsetof(opal_prt_probe_bake_desc, seed) == 96, "opal_prt_probe_bake_desc layout");
+static_assert(sizeof(void*) != 8 || sizeof(opal_prt_probe_bake_desc) == 120, "opal_prt_probe_bake_desc layout");
+
+namespace {
+
+core::Result invalid(opal_message_id id, const char* format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+core::Result invalid(opal_message_id id, const char* format, ...) {
+    va_list args;
+    va_start(args, format);
+    const core::Result result = core::fail_v(nullptr, OPAL_ERROR_INVALID_ARGUMENT, id, format, args);
+    va_end(args);
+    return result;
+}
+
+// Checks a grid info (`name` prefixes the field names in messages) and converts it.
+core::Result check_grid(const opal_prt_probe_grid_info& info, const char* name, probes::Grid* grid) {
+    static const char axes[3] = {'x', 'y', 'z'};
+    if (info.order < uint32_t(sh::kMinOrder) || info.order > uint32_t(sh::kMaxOrder))
+        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s.order is %u; it must be %d..%d", name, info.order,
+                       sh::kMinOrder, sh::kMaxOrder);
+    for (int a = 0; a < 3; ++a) {
+        if (!std::isfinite(info.origin[a]))
+            return invalid(OPAL_MESSAGE_NOT_FINITE, "%s.origin[%d] (%c) is %g; it must be finite", name, a, axes[a],
+                           double(info.origin[a]));
+        if (!std::isfinite(info.cell_size[a]))
+            return invalid(OPAL_MESSAGE_NOT_FINITE, "%s.cell_size[%d] (%c) is %g; it must be finite", name, a,
+                           axes[a], double(info.cell_size[a]));
+        if (!(info.cell_size[a] > 0.0f))
+            return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s.cell_size[%d] (%c) is %g; it must be > 0", name, a, axes[a],
+                           double(info.cell_size[a]));
+        if (info.count[a] == 0)
+            return invalid(OPAL_MESSAGE_ZERO_SIZE, "%s.count[%d] (%c) is 0; it must be >= 1", name, a, axes[a]);
+    }
+    const uint64_t nodes = uint64_t(info.count[0]) * info.count[1];  // each factor < 2^32: no overflow
+    if (nodes > OPAL_PRT_PROBE_MAX_NODES || nodes * info.count[2] > OPAL_PRT_PROBE_MAX_NODES)
+        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s.count is %u x %u x %u; at most %d nodes are allowed", name,
+                       info.count[0], info.count[1], info.count[2], OPAL_PRT_PROBE_MAX_NODES);
+    for (int a = 0; a < 3; ++a) {
+        grid->origin[a] = info.origin[a];
+        grid->cell_size[a] = info.cell_size[a];
+        grid->count[a] = info.count[a];
+    }
+    grid->order = int(info.order);
+    return OPAL_OK;
+}
+
+}  // namespace
+
+extern "C" {
+
+OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, float* out, uint64_t out_count) {
+    return capi::guarded("opal_prt_bake_probes", [&]() -> opal_result {
+        opal_prt_probe_bake_desc d;
+        OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC),
+                                   sizeof(opal_prt_probe_bake_desc), "desc", &d));
+        OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
+        if (d.triangle_count > 0) {
+            OPAL_TRY(core::check_not_null(nullptr, d.positions, "desc->positions"));
+            OPAL_TRY(core::check_not_null(nullptr, d.indices, "desc->indices"));
+            if (d.vertex_count == 0)
+                return invalid(OPAL_MESSAGE_ZERO_SIZE,
+                               "desc->vertex_count is 0 but desc->triangle_count is %u; it must be > 0",
+                               d.triangle_count);
+        }
+        probes::Grid grid;
+        OPAL_TRY(check_grid(d.grid, "desc->grid", &grid));
+        if (d.rays_per_probe == 0) return invalid(OPAL_MESSAGE_ZERO_SIZE, "desc->rays_per_probe is 0; it must be > 0");
+        if (d.reserved != 0) return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
+        if (d.triangle_count > 0) {
+            for (uint32_t v = 0; v < d.vertex_count; ++v)
+                for (int a = 0; a < 3; ++a) {
+                    const float x = d.positions[3 * size_t(v) + a];
+                    if (!std::isfinite(x))
+                        return invalid(OPAL_MESSAGE_NOT_FINITE,
+                                       "desc->positions[%llu] (vertex %u, component %d) is %g; it must be finite",
+                                       (unsigned long long)(3 * uint64_t(v) + a), v, a, double(x));
+                }
+            for (uint32_t t = 0; t < d.triangle_count; ++t)
+                for (int c = 0; c < 3; ++c) {
+                    const uint32_t index = d.indices[3 * size_t(t) + c];
+                    if (index >= d.vertex_count)
+                        return invalid(OPAL_MESSAGE_INVALID_VALUE,
+                                       "desc->indices: triangle %u corner %d is %u; it must be < desc->vertex_count %u",
+                                       t, c, index, d.vertex_count);
+                }
+        }
+        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+        const uint64_t need = grid.nodes() * uint64_t(grid.order * grid.order);
+        if (out_count < need)
+            return invalid(OPAL_MESSAGE_INVALID_VALUE, "out_count is %llu but %llu nodes x order %d^2 need %llu floats",
+                           (unsigned long long)out_count, (unsigned long long)grid.nodes(), grid.order,
+                           (unsigned long long)need);
+
+        probes::Scene scene;
+        scene.positions = d.positions;
+        scene.indices = d.indices;
+        scene.vertex_count = d.vertex_count;
+        scene.triangle_count = d.triangle_count;
+        probes::Settings settings;
+        settings.rays_per_probe = d.rays_per_probe;
+        settings.seed = d.seed;
+        const unsigned hardware = std::thread::hardware_concurrency();
+        settings.thread_count = d.thread_count != 0 ? d.thread_count : (hardware != 0 ? hardware : 1);
+        settings.progress = d.progress;
+        settings.progress_user_data = d.progress_user_data;
+
+        std::vector<double> result;
+        const char* embree_error = "";
+        switch (probes::bake_probes(scene, grid, settings, &result, &embree_error)) {
+            case bake::Status::Cancelled:
+                return core::fail(nullptr, OPAL_ERROR_CANCELLED, OPAL_MESSAGE_NONE,
+                                  "opal_prt_bake_probes: cancelled by the progress callback");
+            case bake::Status::EmbreeFailed:
+                return core::fail(nullptr, OPAL_ERROR_BACKEND_ERROR, OPAL_MESSAGE_BACKEND_CALL_FAILED,
+                                  "opal_prt_bake_probes: Embree failed: %s", embree_error);
+            case bake::Status::Ok: break;
+        }
+        for (size_t e = 0; e < result.size(); ++e) out[e] = float(result[e]);
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_probe_grid_info* info,
+                                            const float* position, float* out, uint32_t out_count) {
+    return capi::guarded("opal_prt_sample_probes", [&]() -> opal_result {
+        OPAL_TRY(core::check_not_null(nullptr, grid, "grid"));
+        OPAL_TRY(core::check_not_null(nullptr, info, "info"));
+        OPAL_TRY(core::check_not_null(nullptr, position, "position"));
+        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+        probes::Grid g;
+        OPAL_TRY(check_grid(*info, "info", &g));
+        double p[3];
+        for (int a = 0; a < 3; ++a) {
+            if (!std::isfinite(position[a]))
+                return invalid(OPAL_MESSAGE_NOT_FINITE, "position[%d] is %g; it must be finite", a, double(position[a]));
+            p[a] = position[a];
+        }
+        const uint32_t need = info->order * info->order;
+        if (out_count < need)
+            return invalid(OPAL_MESSAGE_INVALID_VALUE, "out_count is %u but order %u needs %u floats", out_count,
+                           info->order, need);
+        double result[sh::kMaxCoefficients];
+        probes::sample(grid, g, p, result);
+        for (uint32_t i = 0; i < need; ++i) out[i] = float(result[i]);
+        return OPAL_OK;
+    });
+}
+
+}  // extern "C"
