@@ -15,6 +15,7 @@ target_sources(opal_objects PRIVATE
     diagnostics/scene_geometry.cpp
     prt/sh/sh.cpp
     prt/sh/sh_rotation.cpp
+    prt/sh/sh_product.cpp
     capi/opal_prt_api.cpp
     prt/bake/bake.cpp
     capi/opal_prt_bake_api.cpp

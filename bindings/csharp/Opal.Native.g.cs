@@ -1156,6 +1156,22 @@ namespace Opal.Native
         public static extern opal_result opal_sh_convert_phase(uint order, uint channels, ref float @in, ref float @out, uint count);
 
         /// <summary>
+        /// The order-n projection of the product of two order-n SH functions (see above), channel by
+        /// channel: out[c n^2 + k] = sum_ij C_ijk a[c n^2 + i] b[c n^2 + j]. The constant function 1
+        /// has a = (2 sqrt(pi), 0, ...) (3.544908) and leaves b unchanged. The product is commutative.
+        /// order: 2..6. a, b: channels * order^2 floats each (channel-major), finite. channels: 1 or 3
+        /// (both factors have the same channel count; replicate a monochrome factor for RGB).
+        /// out / out_count: &gt;= channels * order^2 floats; out may equal a or b.
+        /// Errors: INVALID_ARGUMENT (NULL, order, channels, out_count, NaN/inf naming the element).
+        /// Thread-safe, no context needed.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_sh_product", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_sh_product(uint order, float* a, float* b, uint channels, float* @out, uint out_count);
+
+        [DllImport(LibraryName, EntryPoint = "opal_sh_product", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_sh_product(uint order, ref float a, ref float b, uint channels, ref float @out, uint out_count);
+
+        /// <summary>
         /// Bakes per-vertex diffuse transfer (see the section comment above for the estimator, the
         /// albedo convention and the output layout).
         /// desc: required. transfer_out: receives vertex_count * channels * order^2 floats;

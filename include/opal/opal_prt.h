@@ -252,6 +252,30 @@ OPAL_API opal_result opal_sh_apply_window(uint32_t order, uint32_t channels, uin
 OPAL_API opal_result opal_sh_convert_phase(uint32_t order, uint32_t channels, const float* in, float* out,
                                            uint32_t count);
 
+/* ---- SH products (triple products) ----------------------------------------------------------
+ *
+ * The product of two functions f = sum a_i y_i and g = sum b_j y_j is not band-limited to
+ * their order; its order-n projection is
+ *     out_k = integral f g y_k = sum_ij C_ijk a_i b_j,  C_ijk = integral over S^2 y_i y_j y_k,
+ * with C the triple-product (Gaunt / Clebsch-Gordan) tensor: symmetric in i, j, k, zero unless
+ * |l_i - l_j| <= l_k <= l_i + l_j and l_i + l_j + l_k is even, C_0jk = delta_jk / (2 sqrt(pi)).
+ * This turns a probe's visibility T (opal_prt_bake_probes) and distant lighting l into the
+ * SH of the shadowed incident radiance L(s) V(p, s). Since f g has bands up to 2(n-1), the
+ * order-n result is exact only where the true product has no higher bands (e.g. one factor
+ * constant); project the factors to a higher order when that matters.
+ */
+
+/** The order-n projection of the product of two order-n SH functions (see above), channel by
+ *  channel: out[c n^2 + k] = sum_ij C_ijk a[c n^2 + i] b[c n^2 + j]. The constant function 1
+ *  has a = (2 sqrt(pi), 0, ...) (3.544908) and leaves b unchanged. The product is commutative.
+ *  order: 2..6. a, b: channels * order^2 floats each (channel-major), finite. channels: 1 or 3
+ *  (both factors have the same channel count; replicate a monochrome factor for RGB).
+ *  out / out_count: >= channels * order^2 floats; out may equal a or b.
+ *  Errors: INVALID_ARGUMENT (NULL, order, channels, out_count, NaN/inf naming the element).
+ *  Thread-safe, no context needed. */
+OPAL_API opal_result opal_sh_product(uint32_t order, const float* a, const float* b, uint32_t channels, float* out,
+                                     uint32_t out_count);
+
 /* ---- diffuse transfer baking (precomputation) ------------------------------------------------
  *
  * opal_prt_bake_diffuse ray-traces a host triangle mesh on the CPU (Embree 3) and writes one

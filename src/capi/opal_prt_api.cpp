@@ -387,4 +387,24 @@ OPAL_API opal_result opal_sh_convert_phase(uint32_t order, uint32_t channels, co
     });
 }
 
+OPAL_API opal_result opal_sh_product(uint32_t order, const float* a, const float* b, uint32_t channels, float* out,
+                                     uint32_t out_count) {
+    return capi::guarded("opal_sh_product", [&]() -> opal_result {
+        OPAL_TRY(check_order(order));
+        OPAL_TRY(check_channels(channels));
+        OPAL_TRY(core::check_not_null(nullptr, a, "a"));
+        OPAL_TRY(core::check_not_null(nullptr, b, "b"));
+        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+        const uint32_t need = channels * order * order;
+        OPAL_TRY(check_capacity(out_count, need, "out_count", order, channels));
+        OPAL_TRY(core::check_finite(nullptr, a, need, "a"));
+        OPAL_TRY(core::check_finite(nullptr, b, need, "b"));
+        const std::vector<double> da(a, a + need), db(b, b + need);
+        std::vector<double> result(need);
+        sh::product(int(order), int(channels), da.data(), db.data(), result.data());
+        store(result.data(), need, out);
+        return OPAL_OK;
+    });
+}
+
 }  // extern "C"

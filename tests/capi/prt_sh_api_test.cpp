@@ -322,4 +322,52 @@ TEST(PrtShApi, BadInput) {
     expect_rejected(opal_sh_project_cubemap(&cb, out, 12), OPAL_MESSAGE_NOT_FINITE, "desc->faces[4] texel at row 0, column 1, channel 2");
 }
 
+
+// Property 20 through the C ABI: the constant 1 is the identity, the product commutes, the
+// known Gaunt value integral y_10^2 y_20 = 1/sqrt(5 pi), and bad input names the argument.
+TEST(PrtShApi, Property20Product) {
+    const float one[27] = {float(2.0 * std::sqrt(kPi)), 0, 0, 0, 0, 0, 0, 0, 0,
+                           float(2.0 * std::sqrt(kPi)), 0, 0, 0, 0, 0, 0, 0, 0,
+                           float(2.0 * std::sqrt(kPi)), 0, 0, 0, 0, 0, 0, 0, 0};
+    float b[27], a[27], ab[27], ba[27], out[27];
+    for (int i = 0; i < 27; ++i) {
+        b[i] = float(std::sin(1.0 + i));
+        a[i] = float(std::cos(0.5 * i));
+    }
+    ASSERT_EQ(opal_sh_product(3, one, b, 3, out, 27), OPAL_OK) << opal_get_last_error_message();
+    for (int i = 0; i < 27; ++i) EXPECT_NEAR(out[i], b[i], 1e-6) << i;
+    ASSERT_EQ(opal_sh_product(3, a, b, 3, ab, 27), OPAL_OK);
+    ASSERT_EQ(opal_sh_product(3, b, a, 3, ba, 27), OPAL_OK);
+    for (int i = 0; i < 27; ++i) EXPECT_NEAR(ab[i], ba[i], 1e-6) << i;
+    // (y_10)(y_10) projects onto y_20 with 1/sqrt(5 pi) and onto y_00 with 1/(2 sqrt(pi)).
+    float z[9] = {0, 0, 1, 0, 0, 0, 0, 0, 0}, zz[9];
+    ASSERT_EQ(opal_sh_product(3, z, z, 1, zz, 9), OPAL_OK);
+    EXPECT_NEAR(zz[6], 1.0 / std::sqrt(5.0 * kPi), 1e-6);
+    EXPECT_NEAR(zz[0], 1.0 / (2.0 * std::sqrt(kPi)), 1e-6);
+    for (int i : {1, 2, 3, 4, 5, 7, 8}) EXPECT_EQ(zz[i], 0.0f) << i;
+    // out may equal a.
+    std::memcpy(out, a, sizeof a);
+    ASSERT_EQ(opal_sh_product(3, out, b, 3, out, 27), OPAL_OK);
+    for (int i = 0; i < 27; ++i) EXPECT_EQ(out[i], ab[i]) << i;
+
+    float before[27];
+    std::memcpy(out, b, sizeof b);
+    std::memcpy(before, b, sizeof b);
+    expect_rejected(opal_sh_product(1, a, b, 1, out, 27), OPAL_MESSAGE_INVALID_VALUE, "order");
+    expect_rejected(opal_sh_product(7, a, b, 1, out, 27), OPAL_MESSAGE_INVALID_VALUE, "order");
+    expect_rejected(opal_sh_product(3, a, b, 2, out, 27), OPAL_MESSAGE_INVALID_VALUE, "channels");
+    expect_rejected(opal_sh_product(3, nullptr, b, 1, out, 9), OPAL_MESSAGE_NULL_ARGUMENT, "a");
+    expect_rejected(opal_sh_product(3, a, nullptr, 1, out, 9), OPAL_MESSAGE_NULL_ARGUMENT, "b");
+    expect_rejected(opal_sh_product(3, a, b, 1, nullptr, 9), OPAL_MESSAGE_NULL_ARGUMENT, "out");
+    expect_rejected(opal_sh_product(3, a, b, 3, out, 26), OPAL_MESSAGE_INVALID_VALUE, "out_count");
+    EXPECT_NE(std::strstr(opal_get_last_error_message(), "needs 27"), nullptr) << opal_get_last_error_message();
+    a[5] = kNan;
+    expect_rejected(opal_sh_product(3, a, b, 1, out, 9), OPAL_MESSAGE_NOT_FINITE, "a[5]");
+    a[5] = 0.0f;
+    b[20] = std::numeric_limits<float>::infinity();
+    expect_rejected(opal_sh_product(3, a, b, 3, out, 27), OPAL_MESSAGE_NOT_FINITE, "b[20]");
+    // Failed calls write nothing.
+    for (int i = 0; i < 27; ++i) EXPECT_EQ(std::memcmp(&out[i], &before[i], sizeof(float)), 0) << i;
+}
+
 }  // namespace

@@ -541,4 +541,140 @@ TEST(PrtShCore, WindowsAndDeringing) {
     EXPECT_EQ(sh::dering_lambda(3, 1, positive), 0.0);
 }
 
+
+// Property 20: the triple-product tensor C_ijk = integral y_i y_j y_k against the tests' own
+// finer quadrature (exact too: the integrands have degree <= 15), symmetry, selection rules.
+TEST(PrtShCore, Property20TripleProductTensor) {
+    constexpr int n = 36;
+    auto band = [](int i) { return int(std::floor(std::sqrt(double(i)) + 1e-9)); };
+    std::vector<double> reference(size_t(n) * n * n, 0.0);
+    auto at = [n](std::vector<double>& t, int i, int j, int k) -> double& { return t[(size_t(i) * n + j) * n + k]; };
+    integrate(-1.0, 1.0, 40, 64, [&](const double* d, double w) {
+        const std::vector<double> y = eval(6, d);
+        for (int i = 0; i < n; ++i)
+            for (int j = i; j < n; ++j)
+                for (int k = j; k < n; ++k) at(reference, i, j, k) += w * y[i] * y[j] * y[k];
+    });
+    const std::vector<sh::TripleEntry>& tensor = sh::triple_product_tensor(6);
+    std::vector<double> dense(size_t(n) * n * n, 0.0);
+    for (size_t e = 0; e < tensor.size(); ++e) {
+        const sh::TripleEntry& t = tensor[e];
+        EXPECT_EQ(at(dense, t.i, t.j, t.k), 0.0) << "duplicate entry";
+        at(dense, t.i, t.j, t.k) = t.value;
+        if (e > 0) {
+            const sh::TripleEntry& p = tensor[e - 1];
+            EXPECT_TRUE(p.k < t.k || (p.k == t.k && (p.i < t.i || (p.i == t.i && p.j < t.j)))) << "not sorted";
+        }
+    }
+    int nonzero = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k) {
+                int s3[3] = {i, j, k};
+                std::sort(s3, s3 + 3);
+                const double c = at(dense, i, j, k);
+                EXPECT_NEAR(c, at(reference, s3[0], s3[1], s3[2]), 1e-10) << i << " " << j << " " << k;
+                // Fully symmetric.
+                EXPECT_EQ(c, at(dense, j, i, k));
+                EXPECT_EQ(c, at(dense, i, k, j));
+                EXPECT_EQ(c, at(dense, k, j, i));
+                EXPECT_EQ(c, at(dense, j, k, i));
+                EXPECT_EQ(c, at(dense, k, i, j));
+                const int li = band(i), lj = band(j), lk = band(k);
+                if (std::abs(li - lj) > lk || lk > li + lj || (li + lj + lk) % 2 != 0) {
+                    EXPECT_EQ(c, 0.0);
+                }
+                if (c != 0.0) ++nonzero;
+                if (i == 0) {
+                    EXPECT_NEAR(c, j == k ? 1.0 / (2.0 * std::sqrt(kPi)) : 0.0, 1e-14);
+                }
+            }
+    EXPECT_EQ(nonzero, int(tensor.size()));
+    // integral y_10^2 y_20 = 1 / sqrt(5 pi) = 0.252313.
+    EXPECT_NEAR(at(dense, 2, 2, 6), 1.0 / std::sqrt(5.0 * kPi), 1e-14);
+    EXPECT_NEAR(at(dense, 2, 2, 6), 0.252313, 1e-6);
+    // Lower orders list exactly the entries with every index below order^2.
+    for (int order = 2; order <= 6; ++order) {
+        const int count = order * order;
+        size_t expected = 0;
+        for (const sh::TripleEntry& t : tensor) expected += (t.i < count && t.j < count && t.k < count);
+        const std::vector<sh::TripleEntry>& low = sh::triple_product_tensor(order);
+        EXPECT_EQ(low.size(), expected) << order;
+        for (const sh::TripleEntry& t : low) {
+            EXPECT_LT(int(std::max({t.i, t.j, t.k})), count);
+            EXPECT_EQ(t.value, at(dense, t.i, t.j, t.k));
+        }
+    }
+}
+
+// The constant function 1 (a_00 = 2 sqrt(pi)) is the identity of the product; the product is
+// commutative; a constant visibility c gives the transfer matrix T_ji = sum_k v_k C_ijk = c I.
+TEST(PrtShCore, ProductIdentityCommutativityAndConstantVisibility) {
+    std::mt19937 rng(20);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int order = 2; order <= 6; ++order) {
+        const int n = order * order;
+        std::vector<double> one(3 * n, 0.0), a(3 * n), b(3 * n), ab(3 * n), ba(3 * n), out(3 * n);
+        for (int c = 0; c < 3; ++c) one[c * n] = 2.0 * std::sqrt(kPi);
+        for (auto& v : a) v = u(rng);
+        for (auto& v : b) v = u(rng);
+        sh::product(order, 3, one.data(), b.data(), out.data());
+        for (int i = 0; i < 3 * n; ++i) EXPECT_NEAR(out[i], b[i], 1e-14) << order << " " << i;
+        sh::product(order, 3, b.data(), one.data(), out.data());
+        for (int i = 0; i < 3 * n; ++i) EXPECT_NEAR(out[i], b[i], 1e-14) << order << " " << i;
+        sh::product(order, 3, a.data(), b.data(), ab.data());
+        sh::product(order, 3, b.data(), a.data(), ba.data());
+        for (int i = 0; i < 3 * n; ++i) EXPECT_NEAR(ab[i], ba[i], 1e-14) << order << " " << i;
+        // out may alias an input.
+        out = a;
+        sh::product(order, 3, out.data(), b.data(), out.data());
+        for (int i = 0; i < 3 * n; ++i) EXPECT_EQ(out[i], ab[i]);
+
+        const double c = 0.37, v0 = c * 2.0 * std::sqrt(kPi);
+        std::vector<double> transfer(size_t(n) * n, 0.0);
+        for (const sh::TripleEntry& t : sh::triple_product_tensor(order))
+            if (t.k == 0) transfer[size_t(t.j) * n + t.i] += v0 * t.value;
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) EXPECT_NEAR(transfer[size_t(j) * n + i], i == j ? c : 0.0, 1e-14);
+    }
+}
+
+// The product equals the quadrature projection of the pointwise product of the reconstructed
+// functions; when the true product fits in the order (bands 0..1 times bands 0..3 inside order
+// 6) it also reproduces f g pointwise.
+TEST(PrtShCore, ProductIsProjectionOfPointwiseProduct) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    auto reconstruct = [](int order, const std::vector<double>& c, const double* d) {
+        const std::vector<double> y = eval(order, d);
+        double sum = 0.0;
+        for (size_t i = 0; i < y.size(); ++i) sum += c[i] * y[i];
+        return sum;
+    };
+    for (int order = 2; order <= 6; ++order) {
+        const int n = order * order;
+        std::vector<double> a(n), b(n), ab(n), reference(n, 0.0);
+        for (auto& v : a) v = u(rng);
+        for (auto& v : b) v = u(rng);
+        sh::product(order, 1, a.data(), b.data(), ab.data());
+        integrate(-1.0, 1.0, 24, 48, [&](const double* d, double w) {
+            const double fg = reconstruct(order, a, d) * reconstruct(order, b, d);
+            const std::vector<double> y = eval(order, d);
+            for (int k = 0; k < n; ++k) reference[k] += w * fg * y[k];
+        });
+        for (int k = 0; k < n; ++k) EXPECT_NEAR(ab[k], reference[k], 1e-12) << order << " " << k;
+    }
+    std::vector<double> a(36, 0.0), b(36, 0.0), ab(36);
+    for (int i = 0; i < 4; ++i) a[i] = u(rng);
+    for (int i = 0; i < 16; ++i) b[i] = u(rng);
+    sh::product(6, 1, a.data(), b.data(), ab.data());
+    for (int s = 0; s < 200; ++s) {
+        double d[3] = {u(rng), u(rng), u(rng)};
+        const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (len < 0.1) continue;
+        for (double& x : d) x /= len;
+        EXPECT_NEAR(reconstruct(6, ab, d), reconstruct(6, a, d) * reconstruct(6, b, d), 1e-12) << s;
+    }
+}
+
 }  // namespace

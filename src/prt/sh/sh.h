@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 namespace opal::prt::sh {
 
@@ -88,5 +89,27 @@ void project_equirect(int order, const float* pixels, uint32_t width, uint32_t h
 // Projects an RGB cube map (faces +X, -X, +Y, -Y, +Z, -Z, each size x size texels, rows
 // `row_stride` floats apart) with exact texel solid angles. out: 3 * order^2 doubles.
 void project_cubemap(int order, const float* const faces[6], uint32_t size, uint64_t row_stride, double* out);
+
+}  // namespace opal::prt::sh
+
+namespace opal::prt::sh {
+
+// One non-zero of the SH triple-product (Gaunt) tensor C_ijk = integral over S^2 of y_i y_j y_k.
+struct TripleEntry {
+    uint8_t i, j, k;
+    double value;
+};
+
+// The non-zeros of C_ijk with i, j, k < order^2 (every index permutation listed separately),
+// sorted by (k, i, j). Computed once for all orders (thread-safe) by a Gauss-Legendre (in
+// cos theta) times uniform-phi quadrature that is exact for the degree-15 integrands of
+// kMaxOrder, and kept where the band triangle |l_i - l_j| <= l_k <= l_i + l_j holds,
+// l_i + l_j + l_k is even and |value| > 1e-12 (the remaining ones are zero by the m rules).
+const std::vector<TripleEntry>& triple_product_tensor(int order);
+
+// The order-n projection of the product of two order-n SH functions, per channel:
+// out_k = sum_ij C_ijk a_i b_j for k < order^2. a, b, out: channels * order^2 (channel-major);
+// out may alias a or b.
+void product(int order, int channels, const double* a, const double* b, double* out);
 
 }  // namespace opal::prt::sh
