@@ -17,33 +17,19 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-core::Result invalid(opal_message_id id, const char* format, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-
-core::Result invalid(opal_message_id id, const char* format, ...) {
-    va_list args;
-    va_start(args, format);
-    const core::Result result = core::fail_v(nullptr, OPAL_ERROR_INVALID_ARGUMENT, id, format, args);
-    va_end(args);
-    return result;
-}
-
 core::Result check_order(uint32_t order) {
     if (order >= uint32_t(sh::kMinOrder) && order <= uint32_t(sh::kMaxOrder)) return OPAL_OK;
-    return invalid(OPAL_MESSAGE_INVALID_VALUE, "order is %u; it must be %d..%d", order, sh::kMinOrder, sh::kMaxOrder);
+    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "order is %u; it must be %d..%d", order, sh::kMinOrder, sh::kMaxOrder);
 }
 
 core::Result check_channels(uint32_t channels) {
     if (channels == 1 || channels == 3) return OPAL_OK;
-    return invalid(OPAL_MESSAGE_INVALID_VALUE, "channels is %u; it must be 1 or 3", channels);
+    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "channels is %u; it must be 1 or 3", channels);
 }
 
 core::Result check_capacity(uint32_t have, uint32_t need, const char* argument, uint32_t order, uint32_t channels) {
     if (have >= need) return OPAL_OK;
-    return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %u but order %u with %u channel(s) needs %u floats", argument,
+    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s is %u but order %u with %u channel(s) needs %u floats", argument,
                    have, order, channels, need);
 }
 
@@ -54,7 +40,7 @@ core::Result read_direction(const float* direction, const char* argument, double
     const double x = direction[0], y = direction[1], z = direction[2];
     const double length = std::sqrt(x * x + y * y + z * z);
     if (!(length > 0.0) || !std::isfinite(length))
-        return invalid(OPAL_MESSAGE_ZERO_SIZE, "%s is (%g, %g, %g); a direction must be non-zero", argument, x, y, z);
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "%s is (%g, %g, %g); a direction must be non-zero", argument, x, y, z);
     out[0] = x / length;
     out[1] = y / length;
     out[2] = z / length;
@@ -110,7 +96,7 @@ core::Result check_texels(const float* pixels, uint32_t width, uint32_t height, 
         for (uint32_t column = 0; column < width; ++column)
             for (uint32_t c = 0; c < 3; ++c)
                 if (!std::isfinite(line[size_t(column) * 3 + c]))
-                    return invalid(OPAL_MESSAGE_NOT_FINITE, "%s texel at row %u, column %u, channel %u is not finite (%g)",
+                    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "%s texel at row %u, column %u, channel %u is not finite (%g)",
                                    image, row, column, c, double(line[size_t(column) * 3 + c]));
     }
     return OPAL_OK;
@@ -151,14 +137,14 @@ OPAL_API opal_result opal_sh_project_equirect(const opal_sh_equirect_desc* desc,
         OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         OPAL_TRY(core::check_not_null(nullptr, d.pixels, "desc->pixels"));
         if (d.width == 0 || d.height == 0)
-            return invalid(OPAL_MESSAGE_ZERO_SIZE, "desc->width x desc->height is %u x %u; both must be > 0", d.width,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->width x desc->height is %u x %u; both must be > 0", d.width,
                            d.height);
         const uint64_t stride = d.row_stride == 0 ? uint64_t(d.width) * 3 : d.row_stride;
         if (stride < uint64_t(d.width) * 3)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->row_stride is %u but desc->width %u needs at least %llu",
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->row_stride is %u but desc->width %u needs at least %llu",
                            d.row_stride, d.width, (unsigned long long)(uint64_t(d.width) * 3));
         if (d.order < uint32_t(sh::kMinOrder) || d.order > uint32_t(sh::kMaxOrder))
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
                            sh::kMaxOrder);
         OPAL_TRY(core::check_not_null(nullptr, out, "out"));
         OPAL_TRY(check_capacity(out_count, 3 * d.order * d.order, "out_count", d.order, 3));
@@ -179,15 +165,15 @@ OPAL_API opal_result opal_sh_project_cubemap(const opal_sh_cubemap_desc* desc, f
         static const char* const face_names[6] = {"desc->faces[0]", "desc->faces[1]", "desc->faces[2]",
                                                   "desc->faces[3]", "desc->faces[4]", "desc->faces[5]"};
         for (int f = 0; f < 6; ++f) OPAL_TRY(core::check_not_null(nullptr, d.faces[f], face_names[f]));
-        if (d.size == 0) return invalid(OPAL_MESSAGE_ZERO_SIZE, "desc->size is 0; it must be > 0");
+        if (d.size == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->size is 0; it must be > 0");
         const uint64_t stride = d.row_stride == 0 ? uint64_t(d.size) * 3 : d.row_stride;
         if (stride < uint64_t(d.size) * 3)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->row_stride is %u but desc->size %u needs at least %llu",
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->row_stride is %u but desc->size %u needs at least %llu",
                            d.row_stride, d.size, (unsigned long long)(uint64_t(d.size) * 3));
         if (d.order < uint32_t(sh::kMinOrder) || d.order > uint32_t(sh::kMaxOrder))
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
                            sh::kMaxOrder);
-        if (d.reserved != 0) return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
+        if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
         OPAL_TRY(core::check_not_null(nullptr, out, "out"));
         OPAL_TRY(check_capacity(out_count, 3 * d.order * d.order, "out_count", d.order, 3));
         for (int f = 0; f < 6; ++f) OPAL_TRY(check_texels(d.faces[f], d.size, d.size, stride, face_names[f]));
@@ -202,9 +188,9 @@ OPAL_API opal_result opal_sh_cubemap_texel_solid_angle(uint32_t size, uint32_t c
                                                        float* solid_angle) {
     return capi::guarded("opal_sh_cubemap_texel_solid_angle", [&]() -> opal_result {
         OPAL_TRY(core::check_not_null(nullptr, solid_angle, "solid_angle"));
-        if (size == 0) return invalid(OPAL_MESSAGE_ZERO_SIZE, "size is 0; it must be > 0");
-        if (column >= size) return invalid(OPAL_MESSAGE_INVALID_VALUE, "column is %u; it must be < size %u", column, size);
-        if (row >= size) return invalid(OPAL_MESSAGE_INVALID_VALUE, "row is %u; it must be < size %u", row, size);
+        if (size == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "size is 0; it must be > 0");
+        if (column >= size) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "column is %u; it must be < size %u", column, size);
+        if (row >= size) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "row is %u; it must be < size %u", row, size);
         const double step = 2.0 / size;
         const double u0 = -1.0 + step * column, v0 = -1.0 + step * row;
         *solid_angle = float(sh::cube_solid_angle(u0, v0, u0 + step, v0 + step));
@@ -237,7 +223,7 @@ OPAL_API opal_result opal_sh_project_cap(uint32_t order, const float* axis, floa
         OPAL_TRY(read_direction(axis, "axis", a));
         OPAL_TRY(core::check_finite(nullptr, &half_angle, 1, "half_angle"));
         if (!(half_angle > 0.0f) || double(half_angle) > kPi + 1e-6)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "half_angle is %g; it must be in (0, pi]", double(half_angle));
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "half_angle is %g; it must be in (0, pi]", double(half_angle));
         OPAL_TRY(read_rgb(radiance, "radiance", rgb));
         double result[3 * sh::kMaxCoefficients];
         cap_rgb(int(order), a, std::cos(std::min(double(half_angle), kPi)), rgb, result);
@@ -256,9 +242,9 @@ OPAL_API opal_result opal_sh_project_sphere(uint32_t order, const float* center,
         const double x = center[0], y = center[1], z = center[2];
         const double distance = std::sqrt(x * x + y * y + z * z);
         if (!(radius > 0.0f))
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "radius is %g; it must be > 0", double(radius));
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "radius is %g; it must be > 0", double(radius));
         if (!(double(radius) < distance))
-            return invalid(OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                            "radius is %g but |center| is %g; the receiving point must lie outside the sphere",
                            double(radius), distance);
         double rgb[3];
@@ -310,10 +296,10 @@ OPAL_API opal_result opal_sh_rotate(uint32_t order, const float* rotation, uint3
         const double det = r[0] * (r[4] * r[8] - r[7] * r[5]) - r[3] * (r[1] * r[8] - r[7] * r[2]) +
                            r[6] * (r[1] * r[5] - r[4] * r[2]);
         if (worst > 1e-3)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                            "rotation is not orthonormal: R^T R differs from I by %g (at most 1e-3 allowed)", worst);
         if (std::fabs(det - 1.0) > 1e-3)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "rotation has determinant %g; a rotation has +1 (no mirroring)",
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "rotation has determinant %g; a rotation has +1 (no mirroring)",
                            det);
         const int n = int(order * order);
         std::vector<double> matrix(size_t(n) * n), result(values.size());
@@ -362,7 +348,7 @@ OPAL_API opal_result opal_sh_apply_window(uint32_t order, uint32_t channels, uin
         OPAL_TRY(read_vectors(order, channels, in, out, count, &values));
         OPAL_TRY(core::check_enum(nullptr, window, 4, "window"));
         OPAL_TRY(core::check_finite(nullptr, &width, 1, "width"));
-        if (width < 0.0f) return invalid(OPAL_MESSAGE_INVALID_VALUE, "width is %g; it must be > 0 or 0", double(width));
+        if (width < 0.0f) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "width is %g; it must be > 0 or 0", double(width));
         const double w = width == 0.0f ? double(order) : double(width);
         const auto kind = static_cast<sh::Window>(window);
         const double lambda =

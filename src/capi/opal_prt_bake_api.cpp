@@ -19,27 +19,13 @@ namespace sh = opal::prt::sh;
 
 namespace {
 
-core::Result invalid(opal_message_id id, const char* format, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-
-core::Result invalid(opal_message_id id, const char* format, ...) {
-    va_list args;
-    va_start(args, format);
-    const core::Result result = core::fail_v(nullptr, OPAL_ERROR_INVALID_ARGUMENT, id, format, args);
-    va_end(args);
-    return result;
-}
-
 // Every float of `count` float3 elements must be finite; the message names element and vertex.
 core::Result check_float3(const float* values, uint32_t count, const char* argument) {
     for (uint32_t v = 0; v < count; ++v)
         for (int a = 0; a < 3; ++a) {
             const float x = values[3 * size_t(v) + a];
             if (!std::isfinite(x))
-                return invalid(OPAL_MESSAGE_NOT_FINITE, "%s[%llu] (vertex %u, component %d) is %g; it must be finite",
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "%s[%llu] (vertex %u, component %d) is %g; it must be finite",
                                argument, (unsigned long long)(3 * uint64_t(v) + a), v, a, double(x));
         }
     return OPAL_OK;
@@ -59,33 +45,33 @@ OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float
         OPAL_TRY(core::check_not_null(nullptr, d.positions, "desc->positions"));
         OPAL_TRY(core::check_not_null(nullptr, d.normals, "desc->normals"));
         OPAL_TRY(core::check_not_null(nullptr, d.indices, "desc->indices"));
-        if (d.vertex_count == 0) return invalid(OPAL_MESSAGE_ZERO_SIZE, "desc->vertex_count is 0; it must be > 0");
-        if (d.triangle_count == 0) return invalid(OPAL_MESSAGE_ZERO_SIZE, "desc->triangle_count is 0; it must be > 0");
+        if (d.vertex_count == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->vertex_count is 0; it must be > 0");
+        if (d.triangle_count == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->triangle_count is 0; it must be > 0");
         if (d.order < uint32_t(sh::kMinOrder) || d.order > uint32_t(sh::kMaxOrder))
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
                            sh::kMaxOrder);
         OPAL_TRY(core::check_enum(nullptr, d.mode, 3, "desc->mode"));
         if (d.rays_per_vertex == 0)
-            return invalid(OPAL_MESSAGE_ZERO_SIZE, "desc->rays_per_vertex is 0; it must be > 0");
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->rays_per_vertex is 0; it must be > 0");
         if (d.mode != OPAL_PRT_BAKE_MODE_INTERREFLECTED && d.bounces != 0)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                            "desc->bounces is %u but desc->mode is not OPAL_PRT_BAKE_MODE_INTERREFLECTED; it must be 0",
                            d.bounces);
         if (d.bounces > OPAL_PRT_BAKE_MAX_BOUNCES)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->bounces is %u; it must be at most %d", d.bounces,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->bounces is %u; it must be at most %d", d.bounces,
                            OPAL_PRT_BAKE_MAX_BOUNCES);
         if ((d.flags & ~uint32_t(OPAL_PRT_BAKE_INCLUDE_ALBEDO)) != 0)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->flags is 0x%x; only OPAL_PRT_BAKE_INCLUDE_ALBEDO is defined",
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->flags is 0x%x; only OPAL_PRT_BAKE_INCLUDE_ALBEDO is defined",
                            d.flags);
         if (d.channels != 1 && d.channels != 3)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->channels is %u; it must be 1 or 3", d.channels);
-        if (d.reserved != 0) return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->channels is %u; it must be 1 or 3", d.channels);
+        if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
         OPAL_TRY(check_float3(d.positions, d.vertex_count, "desc->positions"));
         OPAL_TRY(check_float3(d.normals, d.vertex_count, "desc->normals"));
         for (uint32_t v = 0; v < d.vertex_count; ++v) {
             const float* n = d.normals + 3 * size_t(v);
             if (n[0] == 0.0f && n[1] == 0.0f && n[2] == 0.0f)
-                return invalid(OPAL_MESSAGE_ZERO_SIZE, "desc->normals: vertex %u has a zero normal", v);
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->normals: vertex %u has a zero normal", v);
         }
         if (d.albedos) {
             OPAL_TRY(check_float3(d.albedos, d.vertex_count, "desc->albedos"));
@@ -93,7 +79,7 @@ OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float
                 for (int c = 0; c < 3; ++c) {
                     const float a = d.albedos[3 * size_t(v) + c];
                     if (a < 0.0f || a > 1.0f)
-                        return invalid(OPAL_MESSAGE_INVALID_VALUE,
+                        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                                        "desc->albedos: vertex %u channel %d is %g; albedo must be in [0, 1]", v, c,
                                        double(a));
                 }
@@ -102,14 +88,14 @@ OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float
             for (int c = 0; c < 3; ++c) {
                 const uint32_t index = d.indices[3 * size_t(t) + c];
                 if (index >= d.vertex_count)
-                    return invalid(OPAL_MESSAGE_INVALID_VALUE,
+                    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                                    "desc->indices: triangle %u corner %d is %u; it must be < desc->vertex_count %u", t,
                                    c, index, d.vertex_count);
             }
         OPAL_TRY(core::check_not_null(nullptr, transfer_out, "transfer_out"));
         const uint64_t need = uint64_t(d.vertex_count) * d.channels * d.order * d.order;
         if (transfer_count < need)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                            "transfer_count is %llu but %u vertices x %u channel(s) x order %u^2 need %llu floats",
                            (unsigned long long)transfer_count, d.vertex_count, d.channels, d.order,
                            (unsigned long long)need);

@@ -27,42 +27,28 @@ static_assert(sizeof(void*) != 8 || sizeof(opal_prt_probe_bake_desc) == 120, "op
 
 namespace {
 
-core::Result invalid(opal_message_id id, const char* format, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-
-core::Result invalid(opal_message_id id, const char* format, ...) {
-    va_list args;
-    va_start(args, format);
-    const core::Result result = core::fail_v(nullptr, OPAL_ERROR_INVALID_ARGUMENT, id, format, args);
-    va_end(args);
-    return result;
-}
-
 // Checks a grid info (`name` prefixes the field names in messages) and converts it.
 core::Result check_grid(const opal_prt_probe_grid_info& info, const char* name, probes::Grid* grid) {
     static const char axes[3] = {'x', 'y', 'z'};
     if (info.order < uint32_t(sh::kMinOrder) || info.order > uint32_t(sh::kMaxOrder))
-        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s.order is %u; it must be %d..%d", name, info.order,
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s.order is %u; it must be %d..%d", name, info.order,
                        sh::kMinOrder, sh::kMaxOrder);
     for (int a = 0; a < 3; ++a) {
         if (!std::isfinite(info.origin[a]))
-            return invalid(OPAL_MESSAGE_NOT_FINITE, "%s.origin[%d] (%c) is %g; it must be finite", name, a, axes[a],
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "%s.origin[%d] (%c) is %g; it must be finite", name, a, axes[a],
                            double(info.origin[a]));
         if (!std::isfinite(info.cell_size[a]))
-            return invalid(OPAL_MESSAGE_NOT_FINITE, "%s.cell_size[%d] (%c) is %g; it must be finite", name, a,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "%s.cell_size[%d] (%c) is %g; it must be finite", name, a,
                            axes[a], double(info.cell_size[a]));
         if (!(info.cell_size[a] > 0.0f))
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s.cell_size[%d] (%c) is %g; it must be > 0", name, a, axes[a],
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s.cell_size[%d] (%c) is %g; it must be > 0", name, a, axes[a],
                            double(info.cell_size[a]));
         if (info.count[a] == 0)
-            return invalid(OPAL_MESSAGE_ZERO_SIZE, "%s.count[%d] (%c) is 0; it must be >= 1", name, a, axes[a]);
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "%s.count[%d] (%c) is 0; it must be >= 1", name, a, axes[a]);
     }
     const uint64_t nodes = uint64_t(info.count[0]) * info.count[1];  // each factor < 2^32: no overflow
     if (nodes > OPAL_PRT_PROBE_MAX_NODES || nodes * info.count[2] > OPAL_PRT_PROBE_MAX_NODES)
-        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s.count is %u x %u x %u; at most %d nodes are allowed", name,
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s.count is %u x %u x %u; at most %d nodes are allowed", name,
                        info.count[0], info.count[1], info.count[2], OPAL_PRT_PROBE_MAX_NODES);
     for (int a = 0; a < 3; ++a) {
         grid->origin[a] = info.origin[a];
@@ -87,20 +73,20 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
             OPAL_TRY(core::check_not_null(nullptr, d.positions, "desc->positions"));
             OPAL_TRY(core::check_not_null(nullptr, d.indices, "desc->indices"));
             if (d.vertex_count == 0)
-                return invalid(OPAL_MESSAGE_ZERO_SIZE,
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
                                "desc->vertex_count is 0 but desc->triangle_count is %u; it must be > 0",
                                d.triangle_count);
         }
         probes::Grid grid;
         OPAL_TRY(check_grid(d.grid, "desc->grid", &grid));
-        if (d.rays_per_probe == 0) return invalid(OPAL_MESSAGE_ZERO_SIZE, "desc->rays_per_probe is 0; it must be > 0");
-        if (d.reserved != 0) return invalid(OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
+        if (d.rays_per_probe == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->rays_per_probe is 0; it must be > 0");
+        if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
         if (d.triangle_count > 0) {
             for (uint32_t v = 0; v < d.vertex_count; ++v)
                 for (int a = 0; a < 3; ++a) {
                     const float x = d.positions[3 * size_t(v) + a];
                     if (!std::isfinite(x))
-                        return invalid(OPAL_MESSAGE_NOT_FINITE,
+                        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE,
                                        "desc->positions[%llu] (vertex %u, component %d) is %g; it must be finite",
                                        (unsigned long long)(3 * uint64_t(v) + a), v, a, double(x));
                 }
@@ -108,7 +94,7 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
                 for (int c = 0; c < 3; ++c) {
                     const uint32_t index = d.indices[3 * size_t(t) + c];
                     if (index >= d.vertex_count)
-                        return invalid(OPAL_MESSAGE_INVALID_VALUE,
+                        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                                        "desc->indices: triangle %u corner %d is %u; it must be < desc->vertex_count %u",
                                        t, c, index, d.vertex_count);
                 }
@@ -116,7 +102,7 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
         OPAL_TRY(core::check_not_null(nullptr, out, "out"));
         const uint64_t need = grid.nodes() * uint64_t(grid.order * grid.order);
         if (out_count < need)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "out_count is %llu but %llu nodes x order %d^2 need %llu floats",
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "out_count is %llu but %llu nodes x order %d^2 need %llu floats",
                            (unsigned long long)out_count, (unsigned long long)grid.nodes(), grid.order,
                            (unsigned long long)need);
 
@@ -161,12 +147,12 @@ OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_pr
         double p[3];
         for (int a = 0; a < 3; ++a) {
             if (!std::isfinite(position[a]))
-                return invalid(OPAL_MESSAGE_NOT_FINITE, "position[%d] is %g; it must be finite", a, double(position[a]));
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "position[%d] is %g; it must be finite", a, double(position[a]));
             p[a] = position[a];
         }
         const uint32_t need = info->order * info->order;
         if (out_count < need)
-            return invalid(OPAL_MESSAGE_INVALID_VALUE, "out_count is %u but order %u needs %u floats", out_count,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "out_count is %u but order %u needs %u floats", out_count,
                            info->order, need);
         double result[sh::kMaxCoefficients];
         probes::sample(grid, g, p, result);
