@@ -106,6 +106,23 @@ bool build_scene(const float* positions, uint32_t vertex_count, const uint32_t* 
     return true;
 }
 
+bool escapes(const Embree& rt, const float origin[3], const double direction[3]) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRay ray{};
+    ray.org_x = origin[0];
+    ray.org_y = origin[1];
+    ray.org_z = origin[2];
+    ray.dir_x = float(direction[0]);
+    ray.dir_y = float(direction[1]);
+    ray.dir_z = float(direction[2]);
+    ray.tnear = 0.0f;
+    ray.tfar = std::numeric_limits<float>::infinity();
+    ray.mask = 0xFFFFFFFFu;
+    rtcOccluded1(rt.scene, &context, &ray);
+    return ray.tfar >= 0.0f;  // Embree sets tfar to -inf on occlusion
+}
+
 Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<double>* out, const char** error) {
     const uint32_t vertex_count = mesh.vertex_count;
     const int n2 = settings.order * settings.order;
@@ -175,20 +192,8 @@ Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<doub
                 double s[3];
                 const double h = sample_direction(x, j, strata, random, s);
                 if (shadowed) {
-                    RTCIntersectContext context;
-                    rtcInitIntersectContext(&context);
-                    RTCRay ray{};
-                    ray.org_x = float(x.origin[0]);
-                    ray.org_y = float(x.origin[1]);
-                    ray.org_z = float(x.origin[2]);
-                    ray.dir_x = float(s[0]);
-                    ray.dir_y = float(s[1]);
-                    ray.dir_z = float(s[2]);
-                    ray.tnear = 0.0f;
-                    ray.tfar = std::numeric_limits<float>::infinity();
-                    ray.mask = 0xFFFFFFFFu;
-                    rtcOccluded1(rt.scene, &context, &ray);
-                    if (ray.tfar < 0.0f) continue;  // occluded: tfar set to -inf
+                    const float origin[3] = {float(x.origin[0]), float(x.origin[1]), float(x.origin[2])};
+                    if (!escapes(rt, origin, s)) continue;
                 }
                 sh::evaluate(settings.order, s[0], s[1], s[2], y);
                 for (int i = 0; i < n2; ++i) sum[i] += h * y[i];

@@ -83,6 +83,9 @@ struct Embree {
 bool build_scene(const float* positions, uint32_t vertex_count, const uint32_t* indices, uint32_t triangle_count,
                  Embree* rt, const char** error);
 
+// True when a ray from `origin` along the unit `direction` leaves the scene without a hit.
+bool escapes(const Embree& rt, const float origin[3], const double direction[3]);
+
 using ProgressFn = uint32_t (*)(float fraction, void* user_data);
 
 // Runs body(first, last) over [0, count) in chunks of kChunk on `threads` threads (the caller

@@ -65,22 +65,7 @@ bake::Status bake_probes(const Scene& scene, const Grid& grid, const Settings& s
             for (uint32_t j = 0; j < rays; ++j) {
                 double s[3];
                 sphere_direction(j, strata, random, s);
-                if (traced) {
-                    RTCIntersectContext context;
-                    rtcInitIntersectContext(&context);
-                    RTCRay ray{};
-                    ray.org_x = origin[0];
-                    ray.org_y = origin[1];
-                    ray.org_z = origin[2];
-                    ray.dir_x = float(s[0]);
-                    ray.dir_y = float(s[1]);
-                    ray.dir_z = float(s[2]);
-                    ray.tnear = 0.0f;
-                    ray.tfar = std::numeric_limits<float>::infinity();
-                    ray.mask = 0xFFFFFFFFu;
-                    rtcOccluded1(rt.scene, &context, &ray);
-                    if (ray.tfar < 0.0f) continue;  // occluded: tfar set to -inf
-                }
+                if (traced && !bake::escapes(rt, origin, s)) continue;
                 sh::evaluate(grid.order, s[0], s[1], s[2], y);
                 for (int i = 0; i < n2; ++i) sum[i] += y[i];
             }
