@@ -7,6 +7,8 @@ set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
+# ccache hashes paths relative to the checkout, so clones and worktrees share their objects.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
 
 # Every package the build, the tests and the demo need (DESIGN §9). Installed only when missing.
 PACKAGES=(

@@ -608,6 +608,38 @@ namespace Opal.Native
     }
 
     /// <summary>
+    /// A read-only view of vectors compressed by clustered principal component analysis (CPCA,
+    /// Sloan et al. 2003): every sample s (e.g. a vertex) has one vector x_s of `dimension` floats,
+    /// approximated by its cluster's affine subspace
+    /// x_s ~ mean_c + sum_{i &lt; pca_count} weights[s * pca_count + i] basis_{c,i},  c = cluster_ids[s],
+    /// with mean_c at means[c * dimension] and basis_{c,i} at bases[(c * pca_count + i) * dimension];
+    /// the basis vectors of one cluster are orthonormal. pca_count = 0 is vector quantisation (the
+    /// cluster mean alone; bases and weights are then NULL). No header: it is embedded in, or
+    /// pointed to by, the structs that produce and consume CPCA data; the arrays belong to whoever
+    /// filled the view and must outlive every call it is passed to.
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_cpca_view
+    {
+        /// <summary>floats per vector, &gt; 0</summary>
+        public uint dimension;
+        /// <summary>clusters, &gt;= 1</summary>
+        public uint cluster_count;
+        /// <summary>basis vectors per cluster, 0..dimension</summary>
+        public uint pca_count;
+        /// <summary>vectors, &gt; 0</summary>
+        public uint sample_count;
+        /// <summary>cluster_count * dimension floats</summary>
+        public IntPtr means;
+        /// <summary>cluster_count * pca_count * dimension floats; NULL when pca_count = 0</summary>
+        public IntPtr bases;
+        /// <summary>sample_count ids, each &lt; cluster_count</summary>
+        public IntPtr cluster_ids;
+        /// <summary>sample_count * pca_count floats; NULL when pca_count = 0</summary>
+        public IntPtr weights;
+    }
+
+    /// <summary>
     /// The shape of a probe grid (no header: it is embedded in opal_prt_probe_bake_desc and passed
     /// as is to opal_prt_sample_probes).
     /// </summary>

@@ -382,6 +382,30 @@ OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float
                                            uint64_t transfer_count);
 
 
+/* ---- glossy transfer and CPCA compression -----------------------------------------------------
+ */
+
+/** A read-only view of vectors compressed by clustered principal component analysis (CPCA,
+ *  Sloan et al. 2003): every sample s (e.g. a vertex) has one vector x_s of `dimension` floats,
+ *  approximated by its cluster's affine subspace
+ *      x_s ~ mean_c + sum_{i < pca_count} weights[s * pca_count + i] basis_{c,i},  c = cluster_ids[s],
+ *  with mean_c at means[c * dimension] and basis_{c,i} at bases[(c * pca_count + i) * dimension];
+ *  the basis vectors of one cluster are orthonormal. pca_count = 0 is vector quantisation (the
+ *  cluster mean alone; bases and weights are then NULL). No header: it is embedded in, or
+ *  pointed to by, the structs that produce and consume CPCA data; the arrays belong to whoever
+ *  filled the view and must outlive every call it is passed to. */
+typedef struct opal_prt_cpca_view {
+    uint32_t dimension;     /**< floats per vector, > 0 */
+    uint32_t cluster_count; /**< clusters, >= 1 */
+    uint32_t pca_count;     /**< basis vectors per cluster, 0..dimension */
+    uint32_t sample_count;  /**< vectors, > 0 */
+    const float* means;     /**< cluster_count * dimension floats */
+    const float* bases;     /**< cluster_count * pca_count * dimension floats; NULL when pca_count = 0 */
+    const uint32_t* cluster_ids; /**< sample_count ids, each < cluster_count */
+    const float* weights;   /**< sample_count * pca_count floats; NULL when pca_count = 0 */
+} opal_prt_cpca_view;
+
+
 /* ---- irradiance-volume probes (transfer at points in space) ----------------------------------
  *
  * A grid of SH probes for lighting dynamic objects that move through a static scene
@@ -474,6 +498,14 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
  *  surrounding nodes are read. Thread-safe, no context needed. */
 OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_probe_grid_info* info,
                                             const float* position, float* out, uint32_t out_count);
+
+
+/* ---- .opalprt assets ------------------------------------------------------------------------
+ */
+
+
+/* ---- runtime: PRT lighting on a backend -----------------------------------------------------
+ */
 
 #ifdef __cplusplus
 }

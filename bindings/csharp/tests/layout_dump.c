@@ -121,6 +121,15 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_prt_bake_desc, "reserved", reserved);
     OPAL_LAYOUT_FIELD(opal_prt_bake_desc, "progress", progress);
     OPAL_LAYOUT_FIELD(opal_prt_bake_desc, "progress_user_data", progress_user_data);
+    OPAL_LAYOUT_STRUCT(opal_prt_cpca_view);
+    OPAL_LAYOUT_FIELD(opal_prt_cpca_view, "dimension", dimension);
+    OPAL_LAYOUT_FIELD(opal_prt_cpca_view, "cluster_count", cluster_count);
+    OPAL_LAYOUT_FIELD(opal_prt_cpca_view, "pca_count", pca_count);
+    OPAL_LAYOUT_FIELD(opal_prt_cpca_view, "sample_count", sample_count);
+    OPAL_LAYOUT_FIELD(opal_prt_cpca_view, "means", means);
+    OPAL_LAYOUT_FIELD(opal_prt_cpca_view, "bases", bases);
+    OPAL_LAYOUT_FIELD(opal_prt_cpca_view, "cluster_ids", cluster_ids);
+    OPAL_LAYOUT_FIELD(opal_prt_cpca_view, "weights", weights);
     OPAL_LAYOUT_STRUCT(opal_prt_probe_grid_info);
     OPAL_LAYOUT_FIELD(opal_prt_probe_grid_info, "origin", origin);
     OPAL_LAYOUT_FIELD(opal_prt_probe_grid_info, "cell_size", cell_size);
