@@ -20,4 +20,6 @@ target_sources(opal_objects PRIVATE
     prt/bake/bake.cpp
     capi/opal_prt_bake_api.cpp
     prt/probes/probes.cpp
-    capi/opal_prt_probe_api.cpp)
+    capi/opal_prt_probe_api.cpp
+    prt/cpca/cpca.cpp
+    capi/opal_prt_cpca_api.cpp)

@@ -85,6 +85,10 @@ namespace Opal.Native
         OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,
         /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC = 303,
+        /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC = 304,
+        /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,
         OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
@@ -639,6 +643,117 @@ namespace Opal.Native
         public IntPtr weights;
     }
 
+    /// <summary>A CPCA compression of sample_count vectors. Zero-initialise, then set the fields.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_cpca_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>
+        /// Vector s is vectors[s * dimension .. s * dimension + dimension - 1]; every value finite.
+        /// Required.
+        /// </summary>
+        public IntPtr vectors;
+        /// <summary>Optional: sample_count ids, each &lt; cluster_count, the initial clustering (step 1).</summary>
+        public IntPtr initial_cluster_ids;
+        /// <summary>S, &gt; 0</summary>
+        public uint sample_count;
+        /// <summary>D, 1..OPAL_PRT_CPCA_MAX_DIMENSION</summary>
+        public uint dimension;
+        /// <summary>
+        /// K, 1..OPAL_PRT_CPCA_MAX_CLUSTERS; may exceed sample_count (the
+        /// surplus clusters stay empty)
+        /// </summary>
+        public uint cluster_count;
+        /// <summary>N, 0..dimension (N = dimension reconstructs exactly)</summary>
+        public uint pca_count;
+        /// <summary>ASSIGN + FIT rounds after the first FIT, 0..OPAL_PRT_CPCA_MAX_ITERATIONS</summary>
+        public uint iterations;
+        /// <summary>threads including the caller (at most 256 used); 0 = hardware</summary>
+        public uint thread_count;
+        /// <summary>k-means++ seeding stream; ignored with initial_cluster_ids</summary>
+        public ulong seed;
+        /// <summary>
+        /// Optional; the semantics of opal_prt_bake_diffuse's callback (0 first, 1 last, non-zero
+        /// cancels with OPAL_ERROR_CANCELLED and every output untouched). Must not call
+        /// opal_prt_cpca_compress.
+        /// </summary>
+        public IntPtr progress;
+        /// <summary>passed to progress; never dereferenced</summary>
+        public IntPtr progress_user_data;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_prt_cpca_desc Create()
+        {
+            var value = default(opal_prt_cpca_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_prt_cpca_desc));
+            return value;
+        }
+    }
+
+    /// <summary>
+    /// Where opal_prt_cpca_compress writes its result: caller-owned arrays, each with its capacity
+    /// (in elements), laid out exactly as opal_prt_cpca_view reads them, so a view over these
+    /// arrays (with the desc's counts) describes the compression.
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_cpca_output
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>receives K * D floats (mu_c at means[c * D]). Required.</summary>
+        public IntPtr means;
+        /// <summary>
+        /// receives K * N * D floats (b_{c,k} at bases[(c * N + k) * D]);
+        /// required when N &gt; 0, ignored (may be NULL) when N = 0
+        /// </summary>
+        public IntPtr bases;
+        /// <summary>receives S cluster ids. Required.</summary>
+        public IntPtr cluster_ids;
+        /// <summary>
+        /// receives S * N floats (w_{s,k} at weights[s * N + k]); required
+        /// when N &gt; 0, ignored when N = 0
+        /// </summary>
+        public IntPtr weights;
+        /// <summary>optional: receives K doubles, cluster c's squared error</summary>
+        public IntPtr cluster_errors;
+        /// <summary>capacity of means, &gt;= K * D</summary>
+        public ulong means_count;
+        /// <summary>capacity of bases, &gt;= K * N * D (when N &gt; 0)</summary>
+        public ulong bases_count;
+        /// <summary>capacity of cluster_ids, &gt;= S</summary>
+        public ulong cluster_ids_count;
+        /// <summary>capacity of weights, &gt;= S * N (when N &gt; 0)</summary>
+        public ulong weights_count;
+        /// <summary>capacity of cluster_errors, &gt;= K (when given)</summary>
+        public ulong cluster_errors_count;
+        /// <summary>
+        /// Written: E = sum of the squared errors e_s, computed in double from the double-precision
+        /// fit (before its rounding to float).
+        /// </summary>
+        public double total_error;
+        /// <summary>written: the ASSIGN + FIT rounds run (&lt;= iterations)</summary>
+        public uint iterations_done;
+        /// <summary>must be 0 (no implicit tail padding); not written</summary>
+        public uint reserved;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_prt_cpca_output Create()
+        {
+            var value = default(opal_prt_cpca_output);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_prt_cpca_output));
+            return value;
+        }
+    }
+
     /// <summary>
     /// The shape of a probe grid (no header: it is embedded in opal_prt_probe_bake_desc and passed
     /// as is to opal_prt_sample_probes).
@@ -830,6 +945,9 @@ namespace Opal.Native
         public const int OPAL_SH_MAX_ORDER = 6;
         public const int OPAL_SH_MAX_COEFFICIENTS = 36;
         public const int OPAL_PRT_BAKE_MAX_BOUNCES = 64;
+        public const int OPAL_PRT_CPCA_MAX_DIMENSION = 4096;
+        public const int OPAL_PRT_CPCA_MAX_CLUSTERS = 0x10000;
+        public const int OPAL_PRT_CPCA_MAX_ITERATIONS = 1000;
         public const int OPAL_PRT_PROBE_MAX_NODES = 0x1000000;
 
         /// <summary>Returns the runtime library's version (OPAL_MAKE_VERSION layout). Thread-safe.</summary>
@@ -1222,6 +1340,64 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_prt_bake_diffuse", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_bake_diffuse(ref opal_prt_bake_desc desc, ref float transfer_out, ulong transfer_count);
+
+        /// <summary>
+        /// Compresses vectors by iterative CPCA (see CPCA COMPRESSION above).
+        /// desc: required. output: required; its header, arrays and capacities are read, and on
+        /// success the arrays, total_error and iterations_done are written.
+        /// Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
+        /// struct, sample_count or dimension 0, dimension, cluster_count or iterations too large,
+        /// cluster_count 0, pca_count &gt; dimension, a non-finite vector element (naming sample and
+        /// component), an initial cluster id &gt;= cluster_count (naming the sample), a capacity too
+        /// small, output-&gt;reserved != 0); CANCELLED (the progress callback asked to stop);
+        /// OUT_OF_MEMORY. On any failure nothing in output is written.
+        /// Thread-safe (no shared state), no context needed. Blocks until done.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_compress", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_cpca_compress(opal_prt_cpca_desc* desc, opal_prt_cpca_output* output);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_compress", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_cpca_compress(ref opal_prt_cpca_desc desc, ref opal_prt_cpca_output output);
+
+        /// <summary>
+        /// Reconstructs every sample of a CPCA view in float: out[s * D + d] =
+        /// means[c * D + d] + sum_k weights[s * N + k] bases[(c * N + k) * D + d], c = cluster_ids[s],
+        /// summed in double in k order and rounded once.
+        /// view: required, dimension &gt; 0, cluster_count &gt; 0, sample_count &gt; 0, pca_count &lt;= dimension,
+        /// means / cluster_ids (and bases / weights when pca_count &gt; 0) non-NULL, every id &lt;
+        /// cluster_count, every float finite. out / out_count: &gt;= sample_count * dimension floats.
+        /// Errors: INVALID_ARGUMENT (as listed, naming the field). Thread-safe, no context needed.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_reconstruct", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_cpca_reconstruct(opal_prt_cpca_view* view, float* @out, ulong out_count);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_reconstruct", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_cpca_reconstruct(ref opal_prt_cpca_view view, ref float @out, ulong out_count);
+
+        /// <summary>
+        /// The CPU half of CPCA rendering (digest section 7): when every vector of the view is a
+        /// stack of `channels` row-major rows x cols matrices (vector element (ch * rows + j) * cols + i
+        /// is M[ch][j][i]; dimension must equal channels * rows * cols), multiplies each cluster's mean
+        /// and each of its basis matrices by the lighting vector:
+        /// out[((c * (N + 1) + k) * C + ch) * rows + j] = sum_i A_k[tc][j][i] lighting[lc * cols + i]
+        /// with A_0 = mu_c, A_k = b_{c,k-1} (k = 1..N), C = max(channels, light_channels) output
+        /// channels, tc = (channels == 1 ? 0 : ch) and lc = (light_channels == 1 ? 0 : ch) (a
+        /// monochrome transfer is applied to every light channel; a monochrome light to every transfer
+        /// channel). Summed in double in i order. A sample s of cluster c then has the exit vector
+        /// e_s[ch][j] = out[(c (N+1) + 0) ...][ch][j] + sum_k w_{s,k} out[(c (N+1) + k) ...][ch][j],
+        /// which equals (reconstructed M_s) l exactly in exact arithmetic (digest property 23).
+        /// view: as for opal_prt_cpca_reconstruct. channels, light_channels: 1 or 3 (equal when both
+        /// are 3). rows, cols: &gt; 0. lighting: light_channels * cols floats, finite (channel-major, e.g.
+        /// RGB SH light of order n with cols = n^2). out / out_count: &gt;= K (N + 1) C rows floats.
+        /// Errors: INVALID_ARGUMENT (the view as for opal_prt_cpca_reconstruct, channels or
+        /// light_channels, zero rows or cols, dimension != channels * rows * cols, NaN/inf lighting,
+        /// out_count too small). Thread-safe, no context needed.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_cluster_products", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_cpca_cluster_products(opal_prt_cpca_view* view, uint channels, uint rows, uint cols, uint light_channels, float* lighting, float* @out, ulong out_count);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_cluster_products", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_cpca_cluster_products(ref opal_prt_cpca_view view, uint channels, uint rows, uint cols, uint light_channels, ref float lighting, ref float @out, ulong out_count);
 
         /// <summary>
         /// Bakes the visibility SH of every grid node (see the section comment above).

@@ -173,7 +173,9 @@ typedef enum opal_structure_type {
     OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,  /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,    /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC = 303, /**< opal_prt.h */
-    /* 304..309: opal_prt.h glossy transfer and CPCA; 310..319: opal_prt.h assets;
+    OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC = 304,       /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,     /**< opal_prt.h */
+    /* 306..309: opal_prt.h glossy transfer and CPCA; 310..319: opal_prt.h assets;
      * 320..329: opal_prt.h runtime. */
     OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } opal_structure_type;

@@ -405,6 +405,140 @@ typedef struct opal_prt_cpca_view {
     const float* weights;   /**< sample_count * pca_count floats; NULL when pca_count = 0 */
 } opal_prt_cpca_view;
 
+/* CPCA COMPRESSION (opal_prt_cpca_compress; usable on any vector data: diffuse transfer
+ * vectors, glossy transfer matrices flattened to vectors, anything else)
+ *
+ *   Input: S = sample_count vectors x_s of D = dimension floats, a cluster count K, a PCA count
+ *   N (0..D). Each cluster c has a mean mu_c and N orthonormal basis vectors b_{c,k}; a sample
+ *   in cluster c is reconstructed as mu_c + sum_k w_{s,k} b_{c,k} with w_{s,k} = b_{c,k}.(x_s - mu_c)
+ *   and its squared error is e_s = |x_s - that|^2. The objective is E = sum_s e_s.
+ *
+ *   Algorithm (iterative CPCA, Sloan et al. 2003):
+ *     1. Initial clustering: desc->initial_cluster_ids when given (used exactly as is);
+ *        otherwise K seed vectors are chosen by k-means++ seeding from a splitmix64 stream
+ *        seeded with desc->seed (the first seed is a uniformly chosen sample, each further one
+ *        a sample chosen with probability proportional to its squared distance to the nearest
+ *        seed so far; when every remaining distance is 0 no more seeds are chosen), and each
+ *        sample joins its nearest seed (ties: the lowest cluster index).
+ *     2. FIT: for every cluster with members, mu_c = the members' mean and b_{c,0..N-1} = the
+ *        eigenvectors of the N largest eigenvalues of the cluster's scatter matrix
+ *        S_c = sum_{s in c} (x_s - mu_c)(x_s - mu_c)^T (ties by eigenvalue in index order; each
+ *        vector's largest-magnitude component, the first one on ties, is made positive). This
+ *        is the least-squares optimum for the fixed clustering: cluster c's error is exactly
+ *        the sum of the D - N discarded eigenvalues of S_c. A cluster with no member gets
+ *        mu_c = 0 and b_{c,k} = the k-th unit vector (its error is 0).
+ *     3. ASSIGN (repeated `iterations` times, each followed by FIT): every sample moves to the
+ *        cluster whose affine subspace (mean + N-dimensional basis) reconstructs it with the
+ *        least squared error (ties: it stays, else the lowest index). Then every empty cluster,
+ *        in index order, is re-seeded with the sample of largest error among the clusters
+ *        keeping at least two members (ties: the lowest sample index), if that error is > 0.
+ *        Both steps, and FIT, never increase E, so E is non-increasing over the iterations. An
+ *        ASSIGN that changes no cluster id ends the loop early (a fixed point).
+ *   With N = 0 this is Lloyd's k-means (vector quantisation); with K = 1 it is global PCA;
+ *   with iterations = 0 and initial_cluster_ids it is "static" per-cluster PCA of the given
+ *   clustering. All sums run in double in a fixed order and each cluster's and each sample's
+ *   work is independent, so the result is bit-identical for every thread_count.
+ *   Cost per iteration: O(S K N D) for ASSIGN plus O(S D^2 + K D^3) for FIT (an eigen-
+ *   decomposition of every D x D scatter matrix by Householder tridiagonalisation and implicit
+ *   QL, in double).
+ */
+
+/** Largest opal_prt_cpca_desc.dimension accepted (a D x D double scatter matrix per thread). */
+#define OPAL_PRT_CPCA_MAX_DIMENSION 4096
+/** Largest opal_prt_cpca_desc.cluster_count accepted. */
+#define OPAL_PRT_CPCA_MAX_CLUSTERS 65536
+/** Largest opal_prt_cpca_desc.iterations accepted. */
+#define OPAL_PRT_CPCA_MAX_ITERATIONS 1000
+
+/** A CPCA compression of sample_count vectors. Zero-initialise, then set the fields. */
+typedef struct opal_prt_cpca_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC; next must be NULL */
+    /** Vector s is vectors[s * dimension .. s * dimension + dimension - 1]; every value finite.
+     *  Required. */
+    const float* vectors;
+    /** Optional: sample_count ids, each < cluster_count, the initial clustering (step 1). */
+    const uint32_t* initial_cluster_ids;
+    uint32_t sample_count;  /**< S, > 0 */
+    uint32_t dimension;     /**< D, 1..OPAL_PRT_CPCA_MAX_DIMENSION */
+    uint32_t cluster_count; /**< K, 1..OPAL_PRT_CPCA_MAX_CLUSTERS; may exceed sample_count (the
+                                 surplus clusters stay empty) */
+    uint32_t pca_count;     /**< N, 0..dimension (N = dimension reconstructs exactly) */
+    uint32_t iterations;    /**< ASSIGN + FIT rounds after the first FIT, 0..OPAL_PRT_CPCA_MAX_ITERATIONS */
+    uint32_t thread_count;  /**< threads including the caller (at most 256 used); 0 = hardware */
+    uint64_t seed;          /**< k-means++ seeding stream; ignored with initial_cluster_ids */
+    /** Optional; the semantics of opal_prt_bake_diffuse's callback (0 first, 1 last, non-zero
+     *  cancels with OPAL_ERROR_CANCELLED and every output untouched). Must not call
+     *  opal_prt_cpca_compress. */
+    opal_prt_bake_progress_callback progress;
+    void* progress_user_data; /**< passed to progress; never dereferenced */
+} opal_prt_cpca_desc;
+
+/** Where opal_prt_cpca_compress writes its result: caller-owned arrays, each with its capacity
+ *  (in elements), laid out exactly as opal_prt_cpca_view reads them, so a view over these
+ *  arrays (with the desc's counts) describes the compression. */
+typedef struct opal_prt_cpca_output {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT; next must be NULL */
+    float* means;       /**< receives K * D floats (mu_c at means[c * D]). Required. */
+    float* bases;       /**< receives K * N * D floats (b_{c,k} at bases[(c * N + k) * D]);
+                             required when N > 0, ignored (may be NULL) when N = 0 */
+    uint32_t* cluster_ids; /**< receives S cluster ids. Required. */
+    float* weights;     /**< receives S * N floats (w_{s,k} at weights[s * N + k]); required
+                             when N > 0, ignored when N = 0 */
+    double* cluster_errors; /**< optional: receives K doubles, cluster c's squared error */
+    uint64_t means_count;       /**< capacity of means, >= K * D */
+    uint64_t bases_count;       /**< capacity of bases, >= K * N * D (when N > 0) */
+    uint64_t cluster_ids_count; /**< capacity of cluster_ids, >= S */
+    uint64_t weights_count;     /**< capacity of weights, >= S * N (when N > 0) */
+    uint64_t cluster_errors_count; /**< capacity of cluster_errors, >= K (when given) */
+    /** Written: E = sum of the squared errors e_s, computed in double from the double-precision
+     *  fit (before its rounding to float). */
+    double total_error;
+    uint32_t iterations_done; /**< written: the ASSIGN + FIT rounds run (<= iterations) */
+    uint32_t reserved;        /**< must be 0 (no implicit tail padding); not written */
+} opal_prt_cpca_output;
+
+/** Compresses vectors by iterative CPCA (see CPCA COMPRESSION above).
+ *  desc: required. output: required; its header, arrays and capacities are read, and on
+ *  success the arrays, total_error and iterations_done are written.
+ *  Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
+ *  struct, sample_count or dimension 0, dimension, cluster_count or iterations too large,
+ *  cluster_count 0, pca_count > dimension, a non-finite vector element (naming sample and
+ *  component), an initial cluster id >= cluster_count (naming the sample), a capacity too
+ *  small, output->reserved != 0); CANCELLED (the progress callback asked to stop);
+ *  OUT_OF_MEMORY. On any failure nothing in output is written.
+ *  Thread-safe (no shared state), no context needed. Blocks until done. */
+OPAL_API opal_result opal_prt_cpca_compress(const opal_prt_cpca_desc* desc, opal_prt_cpca_output* output);
+
+/** Reconstructs every sample of a CPCA view in float: out[s * D + d] =
+ *  means[c * D + d] + sum_k weights[s * N + k] bases[(c * N + k) * D + d], c = cluster_ids[s],
+ *  summed in double in k order and rounded once.
+ *  view: required, dimension > 0, cluster_count > 0, sample_count > 0, pca_count <= dimension,
+ *  means / cluster_ids (and bases / weights when pca_count > 0) non-NULL, every id <
+ *  cluster_count, every float finite. out / out_count: >= sample_count * dimension floats.
+ *  Errors: INVALID_ARGUMENT (as listed, naming the field). Thread-safe, no context needed. */
+OPAL_API opal_result opal_prt_cpca_reconstruct(const opal_prt_cpca_view* view, float* out, uint64_t out_count);
+
+/** The CPU half of CPCA rendering (digest section 7): when every vector of the view is a
+ *  stack of `channels` row-major rows x cols matrices (vector element (ch * rows + j) * cols + i
+ *  is M[ch][j][i]; dimension must equal channels * rows * cols), multiplies each cluster's mean
+ *  and each of its basis matrices by the lighting vector:
+ *      out[((c * (N + 1) + k) * C + ch) * rows + j] = sum_i A_k[tc][j][i] lighting[lc * cols + i]
+ *  with A_0 = mu_c, A_k = b_{c,k-1} (k = 1..N), C = max(channels, light_channels) output
+ *  channels, tc = (channels == 1 ? 0 : ch) and lc = (light_channels == 1 ? 0 : ch) (a
+ *  monochrome transfer is applied to every light channel; a monochrome light to every transfer
+ *  channel). Summed in double in i order. A sample s of cluster c then has the exit vector
+ *      e_s[ch][j] = out[(c (N+1) + 0) ...][ch][j] + sum_k w_{s,k} out[(c (N+1) + k) ...][ch][j],
+ *  which equals (reconstructed M_s) l exactly in exact arithmetic (digest property 23).
+ *  view: as for opal_prt_cpca_reconstruct. channels, light_channels: 1 or 3 (equal when both
+ *  are 3). rows, cols: > 0. lighting: light_channels * cols floats, finite (channel-major, e.g.
+ *  RGB SH light of order n with cols = n^2). out / out_count: >= K (N + 1) C rows floats.
+ *  Errors: INVALID_ARGUMENT (the view as for opal_prt_cpca_reconstruct, channels or
+ *  light_channels, zero rows or cols, dimension != channels * rows * cols, NaN/inf lighting,
+ *  out_count too small). Thread-safe, no context needed. */
+OPAL_API opal_result opal_prt_cpca_cluster_products(const opal_prt_cpca_view* view, uint32_t channels, uint32_t rows,
+                                                    uint32_t cols, uint32_t light_channels, const float* lighting,
+                                                    float* out, uint64_t out_count);
+
 
 /* ---- irradiance-volume probes (transfer at points in space) ----------------------------------
  *
