@@ -22,4 +22,6 @@ target_sources(opal_objects PRIVATE
     prt/probes/probes.cpp
     capi/opal_prt_probe_api.cpp
     prt/cpca/cpca.cpp
-    capi/opal_prt_cpca_api.cpp)
+    capi/opal_prt_cpca_api.cpp
+    prt/relight/relight.cpp
+    capi/opal_prt_relight_api.cpp)

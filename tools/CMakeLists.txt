@@ -21,7 +21,8 @@ target_compile_options(opal_test_hosts PRIVATE ${OPAL_WARNINGS})
 # Shared by opal-cts and opal-demo: image files, comparison, the CPU reference rasteriser.
 add_library(opal_tool_support STATIC
     common/image.cpp
-    common/reference_raster.cpp)
+    common/reference_raster.cpp
+    common/test_meshes.cpp)
 target_include_directories(opal_tool_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(opal_tool_support PUBLIC opal_internal opal_reference_math)
 target_compile_options(opal_tool_support PRIVATE ${OPAL_WARNINGS})

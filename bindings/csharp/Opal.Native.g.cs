@@ -1342,6 +1342,35 @@ namespace Opal.Native
         public static extern opal_result opal_prt_bake_diffuse(ref opal_prt_bake_desc desc, ref float transfer_out, ulong transfer_count);
 
         /// <summary>
+        /// Applies diffuse transfer on the CPU ("relighting"): the exit radiance of every vertex,
+        /// out[3 v + c] = a_c(v) * sum_i T(v, c)_i l_(c, i)
+        /// with T(v, c) = transfer[(v * channels + c) * order^2 ...] for channels = 3, or the single
+        /// vector transfer[v * order^2 ...] for every colour channel when channels = 1 (monochrome
+        /// transfer, RGB light), l the RGB lighting (channel-major, order^2 coefficients per channel,
+        /// in the mesh's frame: rotate it with opal_sh_rotate first for a rotated object) and a(v) the
+        /// albedo (albedos[3 v + c], or 1 when albedos is NULL) for transfer baked with the albedo
+        /// factored out. This is what the GPU runtime's vertex stage computes, for hosts that shade on
+        /// the CPU (or want a reference).
+        /// order: 2..6, the order of both transfer and lighting. channels: 1 or 3.
+        /// transfer: vertex_count * channels * order^2 floats (opal_prt_bake_diffuse's layout); not
+        /// validated value by value (a NaN in it gives a NaN colour, never a failure).
+        /// vertex_count: &gt; 0. lighting: 3 * order^2 floats, finite. albedos: optional, 3 per vertex.
+        /// thread_count: threads including the caller (at most 256 used); 0 = hardware concurrency.
+        /// out: receives 3 * vertex_count floats; out_count: its capacity in floats.
+        /// PRECISION: float arithmetic (this is a per-frame path bound by memory bandwidth): each dot
+        /// product sums 8 interleaved float partial sums in a fixed order, so the result is the same
+        /// for every thread_count, within a few float ulps of the double-precision sum.
+        /// Errors: INVALID_ARGUMENT (NULL transfer, lighting or out; order outside 2..6; channels
+        /// other than 1 or 3; vertex_count 0; NaN/inf lighting, naming the coefficient; out_count too
+        /// small). On failure out is untouched. Thread-safe, no context needed. Blocks until done.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_relight_vertices", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_relight_vertices(uint order, uint channels, float* transfer, uint vertex_count, float* lighting, float* albedos, uint thread_count, float* @out, ulong out_count);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_relight_vertices", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_relight_vertices(uint order, uint channels, ref float transfer, uint vertex_count, ref float lighting, ref float albedos, uint thread_count, ref float @out, ulong out_count);
+
+        /// <summary>
         /// Compresses vectors by iterative CPCA (see CPCA COMPRESSION above).
         /// desc: required. output: required; its header, arrays and capacities are read, and on
         /// success the arrays, total_error and iterations_done are written.

@@ -381,6 +381,32 @@ typedef struct opal_prt_bake_desc {
 OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float* transfer_out,
                                            uint64_t transfer_count);
 
+/** Applies diffuse transfer on the CPU ("relighting"): the exit radiance of every vertex,
+ *      out[3 v + c] = a_c(v) * sum_i T(v, c)_i l_(c, i)
+ *  with T(v, c) = transfer[(v * channels + c) * order^2 ...] for channels = 3, or the single
+ *  vector transfer[v * order^2 ...] for every colour channel when channels = 1 (monochrome
+ *  transfer, RGB light), l the RGB lighting (channel-major, order^2 coefficients per channel,
+ *  in the mesh's frame: rotate it with opal_sh_rotate first for a rotated object) and a(v) the
+ *  albedo (albedos[3 v + c], or 1 when albedos is NULL) for transfer baked with the albedo
+ *  factored out. This is what the GPU runtime's vertex stage computes, for hosts that shade on
+ *  the CPU (or want a reference).
+ *  order: 2..6, the order of both transfer and lighting. channels: 1 or 3.
+ *  transfer: vertex_count * channels * order^2 floats (opal_prt_bake_diffuse's layout); not
+ *  validated value by value (a NaN in it gives a NaN colour, never a failure).
+ *  vertex_count: > 0. lighting: 3 * order^2 floats, finite. albedos: optional, 3 per vertex.
+ *  thread_count: threads including the caller (at most 256 used); 0 = hardware concurrency.
+ *  out: receives 3 * vertex_count floats; out_count: its capacity in floats.
+ *  PRECISION: float arithmetic (this is a per-frame path bound by memory bandwidth): each dot
+ *  product sums 8 interleaved float partial sums in a fixed order, so the result is the same
+ *  for every thread_count, within a few float ulps of the double-precision sum.
+ *  Errors: INVALID_ARGUMENT (NULL transfer, lighting or out; order outside 2..6; channels
+ *  other than 1 or 3; vertex_count 0; NaN/inf lighting, naming the coefficient; out_count too
+ *  small). On failure out is untouched. Thread-safe, no context needed. Blocks until done. */
+OPAL_API opal_result opal_prt_relight_vertices(uint32_t order, uint32_t channels, const float* transfer,
+                                               uint32_t vertex_count, const float* lighting,
+                                               const float* albedos, uint32_t thread_count, float* out,
+                                               uint64_t out_count);
+
 
 /* ---- glossy transfer and CPCA compression -----------------------------------------------------
  */

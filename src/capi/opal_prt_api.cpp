@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 using namespace opal;
@@ -90,7 +91,23 @@ core::Result check_light_output(uint32_t order, const float* out, uint32_t out_c
 }
 
 // Rejects a non-finite texel, naming it.
+// True when every float of the rows is finite: an OR of "exponent all ones" over the bit
+// patterns, which vectorises (the slow search below runs only when something is wrong).
+bool all_finite(const float* pixels, uint32_t width, uint32_t height, uint64_t stride) {
+    uint32_t bad = 0;
+    for (uint32_t row = 0; row < height; ++row) {
+        const float* line = pixels + row * stride;
+        for (size_t e = 0; e < size_t(width) * 3; ++e) {
+            uint32_t bits;
+            std::memcpy(&bits, line + e, sizeof(bits));
+            bad |= uint32_t((bits & 0x7F800000u) == 0x7F800000u);
+        }
+    }
+    return bad == 0;
+}
+
 core::Result check_texels(const float* pixels, uint32_t width, uint32_t height, uint64_t stride, const char* image) {
+    if (all_finite(pixels, width, height, stride)) return OPAL_OK;
     for (uint32_t row = 0; row < height; ++row) {
         const float* line = pixels + row * stride;
         for (uint32_t column = 0; column < width; ++column)
@@ -301,11 +318,10 @@ OPAL_API opal_result opal_sh_rotate(uint32_t order, const float* rotation, uint3
         if (std::fabs(det - 1.0) > 1e-3)
             return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "rotation has determinant %g; a rotation has +1 (no mirroring)",
                            det);
-        const int n = int(order * order);
-        std::vector<double> matrix(size_t(n) * n), result(values.size());
-        sh::rotation_matrix(int(order), r, matrix.data());
-        sh::apply_matrix(int(order), int(channels), matrix.data(), values.data(), result.data());
-        store(result.data(), uint32_t(result.size()), out);
+        double matrix[sh::kMaxCoefficients * sh::kMaxCoefficients], result[3 * sh::kMaxCoefficients];
+        sh::rotation_matrix(int(order), r, matrix);
+        sh::apply_rotation(int(order), int(channels), matrix, values.data(), result);
+        store(result, uint32_t(values.size()), out);
         return OPAL_OK;
     });
 }

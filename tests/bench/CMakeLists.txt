@@ -6,3 +6,10 @@ target_link_libraries(opal_frame_bench PRIVATE opal_test_hosts opal_internal ben
 target_compile_options(opal_frame_bench PRIVATE ${OPAL_WARNINGS})
 add_test(NAME bench_smoke COMMAND opal_frame_bench --benchmark_min_time=0.01)
 set_tests_properties(bench_smoke PROPERTIES LABELS "bench;gpu" PASS_REGULAR_EXPRESSION "ratio BM_VulkanTestSceneFrame")
+
+add_executable(opal_prt_bench prt_bench.cpp)
+target_link_libraries(opal_prt_bench PRIVATE opal_tool_support embree benchmark::benchmark)
+target_compile_options(opal_prt_bench PRIVATE ${OPAL_WARNINGS})
+add_test(NAME prt_bench_smoke COMMAND opal_prt_bench --benchmark_min_time=0.01
+    --benchmark_filter=EquirectStreamRead|ShRotateRgb|RelightVertices|TransferStreamRead)
+set_tests_properties(prt_bench_smoke PROPERTIES LABELS "bench" PASS_REGULAR_EXPRESSION "efficiency BM_RelightVertices")

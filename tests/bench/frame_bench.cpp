@@ -6,6 +6,7 @@
 // Run:
 //   build/release/tests/bench/opal_frame_bench
 // Ratios are printed after the Google Benchmark table; no timing is asserted anywhere.
+#include "bench_ratio.h"
 #include "core/math.h"
 #include "hosts/host.h"
 
@@ -107,38 +108,11 @@ BENCHMARK(BM_GlTestSceneFrameSkipRestore)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VulkanHostClearFrame)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VulkanTestSceneFrame)->Unit(benchmark::kMillisecond);
 
-// Console output plus the ratios of each measured run to its baseline.
-class RatioReporter : public benchmark::ConsoleReporter {
-public:
-    void ReportRuns(const std::vector<Run>& runs) override {
-        ConsoleReporter::ReportRuns(runs);
-        for (const Run& run : runs)
-            if (!run.error_occurred && run.iterations > 0)
-                seconds_[run.benchmark_name()] = run.real_accumulated_time / double(run.iterations);
-    }
-    void Finalize() override {
-        ConsoleReporter::Finalize();
-        print_ratio("BM_GlTestSceneFrame", "BM_GlHostClearFrame");
-        print_ratio("BM_GlTestSceneFrame", "BM_GlTestSceneFrameSkipRestore");
-        print_ratio("BM_VulkanTestSceneFrame", "BM_VulkanHostClearFrame");
-    }
-
-private:
-    void print_ratio(const std::string& measured, const std::string& baseline) {
-        auto m = seconds_.find(measured), b = seconds_.find(baseline);
-        if (m == seconds_.end() || b == seconds_.end()) return;
-        std::printf("ratio %s / %s = %.2f\n", measured.c_str(), baseline.c_str(), m->second / b->second);
-    }
-    std::map<std::string, double> seconds_;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
-    benchmark::Initialize(&argc, argv);
-    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-    RatioReporter reporter;
-    benchmark::RunSpecifiedBenchmarks(&reporter);
-    benchmark::Shutdown();
-    return 0;
+    return opal::bench::run_with_ratios(argc, argv,
+                                        {{"BM_GlTestSceneFrame", "BM_GlHostClearFrame", false},
+                                         {"BM_GlTestSceneFrame", "BM_GlTestSceneFrameSkipRestore", false},
+                                         {"BM_VulkanTestSceneFrame", "BM_VulkanHostClearFrame", false}});
 }

@@ -3,6 +3,8 @@
 // Monte-Carlo tolerances are derived in each test from the estimator's variance (documented in
 // opal_prt.h: N uniform hemisphere directions, jittered-stratified, whose variance is at most
 // that of plain uniform sampling).
+#include "common/test_meshes.h"
+
 #include <opal/opal_prt.h>
 
 #include <gtest/gtest.h>
@@ -11,7 +13,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -64,41 +65,11 @@ Mesh flat_triangle() {
 
 // Unit icosphere (convex), normals = positions.
 Mesh icosphere(int subdivisions) {
-    const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-    std::vector<double> p = {-1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, 0, 0, -1, t, 0, 1, t,
-                             0, -1, -t, 0, 1, -t, t, 0, -1, t, 0, 1, -t, 0, -1, -t, 0, 1};
-    std::vector<uint32_t> f = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4,
-                               11, 10, 2, 10, 7, 6, 7, 1, 8, 3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8,
-                               3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
-    auto normalise = [&](uint32_t i) {
-        const double l = std::sqrt(p[3 * i] * p[3 * i] + p[3 * i + 1] * p[3 * i + 1] + p[3 * i + 2] * p[3 * i + 2]);
-        for (int a = 0; a < 3; ++a) p[3 * i + a] /= l;
-    };
-    for (uint32_t i = 0; i < 12; ++i) normalise(i);
-    for (int s = 0; s < subdivisions; ++s) {
-        std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-        auto midpoint = [&](uint32_t a, uint32_t b) {
-            const auto key = std::make_pair(std::min(a, b), std::max(a, b));
-            auto it = mid.find(key);
-            if (it != mid.end()) return it->second;
-            const uint32_t i = uint32_t(p.size() / 3);
-            for (int c = 0; c < 3; ++c) p.push_back(0.5 * (p[3 * a + c] + p[3 * b + c]));
-            normalise(i);
-            mid[key] = i;
-            return i;
-        };
-        std::vector<uint32_t> g;
-        for (size_t k = 0; k < f.size(); k += 3) {
-            const uint32_t a = f[k], b = f[k + 1], c = f[k + 2];
-            const uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
-            g.insert(g.end(), {a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca});
-        }
-        f.swap(g);
-    }
+    const opal::tools::TestMesh sphere = opal::tools::icosphere(subdivisions);
     Mesh m;
-    for (double x : p) m.positions.push_back(float(x));
-    m.normals = m.positions;
-    m.indices = f;
+    m.positions = sphere.positions;
+    m.normals = sphere.normals;
+    m.indices = sphere.indices;
     return m;
 }
 

@@ -466,6 +466,31 @@ TEST(PrtShCore, EquirectReproducesLowOrderFunction) {
     }
 }
 
+// The separable projection (per-row Fourier sums) equals its definition, the texel-by-texel
+// sum of y_i(centre) * solid angle * radiance, on a map with structure in every direction and
+// an odd width, at every order, to double rounding.
+TEST(PrtShCore, EquirectProjectionEqualsTheTexelSum) {
+    const uint32_t w = 37, h = 19;
+    std::vector<float> map(size_t(w) * h * 3);
+    for (size_t e = 0; e < map.size(); ++e) map[e] = float(std::sin(0.37 * double(e)) + 0.1 * double(e % 7));
+    for (int order = 2; order <= 6; ++order) {
+        const int n = order * order;
+        double out[3 * 36], expected[3 * 36] = {};
+        sh::project_equirect(order, map.data(), w, h, w * 3, out);
+        for (uint32_t row = 0; row < h; ++row)
+            for (uint32_t col = 0; col < w; ++col) {
+                const double t0 = kPi * row / h, t1 = kPi * (row + 1) / h, theta = 0.5 * (t0 + t1);
+                const double phi = 2.0 * kPi * (col + 0.5) / w;
+                const double omega = (2.0 * kPi / w) * (std::cos(t0) - std::cos(t1));
+                double y[36];
+                sh::evaluate(order, std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta), y);
+                for (int c = 0; c < 3; ++c)
+                    for (int i = 0; i < n; ++i) expected[c * n + i] += omega * map[(size_t(row) * w + col) * 3 + c] * y[i];
+            }
+        for (int e = 0; e < 3 * n; ++e) EXPECT_NEAR(out[e], expected[e], 1e-12) << "order " << order << " element " << e;
+    }
+}
+
 // A cube map of f = y_11 (the x lobe) lands on coefficient 3 only: checks the face orientation.
 TEST(PrtShCore, CubemapReproducesLowOrderFunction) {
     const uint32_t size = 64;

@@ -223,21 +223,70 @@ void accumulate(int order, const double dir[3], double weight, const float* rgb,
 
 }  // namespace
 
+// One row's Fourier sums (project_equirect below): each texel is read once and the 3 * kBands
+// sums are independent chains the compiler keeps in registers.
+template <int kBands>
+void fourier_sums(const float* line, uint32_t width, const double* trig, double (*fourier)[3]) {
+    double f[kBands][3] = {};
+    for (uint32_t column = 0; column < width; ++column) {
+        const double r = line[size_t(column) * 3], g = line[size_t(column) * 3 + 1], b = line[size_t(column) * 3 + 2];
+        const double* t = trig + size_t(column) * kBands;
+        for (int k = 0; k < kBands; ++k) {
+            f[k][0] += t[k] * r;
+            f[k][1] += t[k] * g;
+            f[k][2] += t[k] * b;
+        }
+    }
+    for (int k = 0; k < kBands; ++k)
+        for (int c = 0; c < 3; ++c) fourier[k][c] = f[k][c];
+}
+
+// Separable: on a row every y_lm(theta, phi) = A_lm(theta) B_m(phi) with B_m = cos(m phi) for
+// m >= 0 and sin(|m| phi) for m < 0, so a row contributes weight * A_lm * F_m with the row's
+// Fourier sums F_m = sum over columns of B_m(phi) * texel: 2 order - 1 products per texel and
+// channel instead of a full basis evaluation. A_lm is y_lm at a phi where B_m = 1 (phi = 0 for
+// m >= 0, pi / (2 |m|) for m < 0), evaluated once per row by the general evaluate().
 void project_equirect(int order, const float* pixels, uint32_t width, uint32_t height, uint64_t row_stride,
                       double* out) {
-    std::fill(out, out + 3 * coefficient_count(order), 0.0);
+    const int n = coefficient_count(order), bands = 2 * order - 1;
+    std::fill(out, out + 3 * n, 0.0);
     const double dphi = 2.0 * kPi / width;
+    // trig[column * bands + k] = B_m(phi of the column), m = k - (order - 1).
+    std::vector<double> trig(size_t(bands) * width);
+    for (uint32_t column = 0; column < width; ++column) {
+        const double phi = dphi * (column + 0.5);
+        for (int k = 0; k < bands; ++k) {
+            const int m = k - (order - 1);
+            trig[size_t(column) * bands + k] = m >= 0 ? std::cos(m * phi) : std::sin(-m * phi);
+        }
+    }
     for (uint32_t row = 0; row < height; ++row) {
         const double top = kPi * row / height, bottom = kPi * (row + 1.0) / height;
         const double centre = 0.5 * (top + bottom);
         const double weight = dphi * (std::cos(top) - std::cos(bottom));
         const double st = std::sin(centre), ct = std::cos(centre);
         const float* line = pixels + row * row_stride;
-        for (uint32_t column = 0; column < width; ++column) {
-            const double phi = dphi * (column + 0.5);
-            const double dir[3] = {st * std::cos(phi), st * std::sin(phi), ct};
-            accumulate(order, dir, weight, line + size_t(column) * 3, out);
+        double fourier[2 * kMaxOrder - 1][3] = {};
+        switch (order) {
+            case 2: fourier_sums<3>(line, width, trig.data(), fourier); break;
+            case 3: fourier_sums<5>(line, width, trig.data(), fourier); break;
+            case 4: fourier_sums<7>(line, width, trig.data(), fourier); break;
+            case 5: fourier_sums<9>(line, width, trig.data(), fourier); break;
+            default: fourier_sums<11>(line, width, trig.data(), fourier); break;
         }
+        double y[kMaxCoefficients], a[kMaxCoefficients];
+        evaluate(order, st, 0.0, ct, y);  // phi = 0: A_lm for m >= 0
+        for (int l = 0; l < order; ++l)
+            for (int m = 0; m <= l; ++m) a[index(l, m)] = y[index(l, m)];
+        for (int m = 1; m < order; ++m) {
+            const double phi = kPi / (2.0 * m);
+            evaluate(order, st * std::cos(phi), st * std::sin(phi), ct, y);
+            for (int l = m; l < order; ++l) a[index(l, -m)] = y[index(l, -m)];
+        }
+        for (int l = 0; l < order; ++l)
+            for (int m = -l; m <= l; ++m)
+                for (int c = 0; c < 3; ++c)
+                    out[c * n + index(l, m)] += weight * a[index(l, m)] * fourier[m + order - 1][c];
     }
 }
 

@@ -54,6 +54,10 @@ void rotation_matrix(int order, const double r[9], double* matrix);
 // out = matrix * in for each of `channels` vectors (in must not alias out).
 void apply_matrix(int order, int channels, const double* matrix, const double* in, double* out);
 
+// apply_matrix for a rotation_matrix: only its diagonal blocks (one per band) are read, the
+// rest being zero. `out` must not alias `in`.
+void apply_rotation(int order, int channels, const double* matrix, const double* in, double* out);
+
 // Converts between this convention and the Condon-Shortley one (Sloan / D3DX): multiplies every
 // coefficient with odd |m| by -1. Its own inverse. In may equal out.
 void convert_phase(int order, int channels, const double* in, double* out);

@@ -48,6 +48,36 @@ private:
 
 }  // namespace
 
+namespace {
+
+// The recurrence's scalar factors u, v, w of element (l, m, k) depend on the indices only, so
+// they are computed once (with their square roots) for every band up to kMaxOrder - 1.
+struct Factors {
+    double u, v, w;
+};
+struct FactorTable {
+    Factors at[kMaxOrder][2 * kMaxOrder - 1][2 * kMaxOrder - 1] = {};
+    FactorTable() {
+        for (int l = 2; l < kMaxOrder; ++l)
+            for (int m = -l; m <= l; ++m)
+                for (int k = -l; k <= l; ++k) {
+                    const int am = std::abs(m);
+                    const double d = m == 0 ? 1.0 : 0.0;
+                    const double denominator = std::abs(k) == l ? (2.0 * l) * (2.0 * l - 1.0) : double(l + k) * (l - k);
+                    Factors& f = at[l][m + l][k + l];
+                    f.u = std::sqrt(double(l + m) * (l - m) / denominator);
+                    f.v = 0.5 * std::sqrt((1.0 + d) * (l + am - 1.0) * (l + am) / denominator) * (1.0 - 2.0 * d);
+                    f.w = -0.5 * std::sqrt((l - am - 1.0) * (l - am) / denominator) * (1.0 - d);
+                }
+    }
+};
+const FactorTable& factors() {
+    static const FactorTable table;  // thread-safe initialisation
+    return table;
+}
+
+}  // namespace
+
 void rotation_matrix(int order, const double r[9], double* matrix) {
     const int n = coefficient_count(order);
     std::fill(matrix, matrix + n * n, 0.0);
@@ -57,21 +87,30 @@ void rotation_matrix(int order, const double r[9], double* matrix) {
     const int axis[3] = {1, 2, 0};
     for (int m = -1; m <= 1; ++m)
         for (int k = -1; k <= 1; ++k) b.at(1, m, k) = r[axis[k + 1] * 3 + axis[m + 1]];
+    const FactorTable& table = factors();
     for (int l = 2; l < order; ++l)
         for (int m = -l; m <= l; ++m)
             for (int k = -l; k <= l; ++k) {
-                const int am = std::abs(m);
-                const double d = m == 0 ? 1.0 : 0.0;
-                const double denominator = std::abs(k) == l ? (2.0 * l) * (2.0 * l - 1.0) : double(l + k) * (l - k);
-                const double uc = std::sqrt(double(l + m) * (l - m) / denominator);
-                const double vc = 0.5 * std::sqrt((1.0 + d) * (l + am - 1.0) * (l + am) / denominator) * (1.0 - 2.0 * d);
-                const double wc = -0.5 * std::sqrt((l - am - 1.0) * (l - am) / denominator) * (1.0 - d);
+                const Factors& f = table.at[l][m + l][k + l];
                 double value = 0.0;
-                if (uc != 0.0) value += uc * b.u(l, m, k);
-                if (vc != 0.0) value += vc * b.v(l, m, k);
-                if (wc != 0.0) value += wc * b.w(l, m, k);
+                if (f.u != 0.0) value += f.u * b.u(l, m, k);
+                if (f.v != 0.0) value += f.v * b.v(l, m, k);
+                if (f.w != 0.0) value += f.w * b.w(l, m, k);
                 b.at(l, m, k) = value;
             }
+}
+
+void apply_rotation(int order, int channels, const double* matrix, const double* in, double* out) {
+    const int n = coefficient_count(order);
+    for (int c = 0; c < channels; ++c)
+        for (int l = 0; l < order; ++l) {
+            const int first = l * l, size = 2 * l + 1;
+            for (int i = first; i < first + size; ++i) {
+                double sum = 0.0;
+                for (int j = first; j < first + size; ++j) sum += matrix[i * n + j] * in[c * n + j];
+                out[c * n + i] = sum;
+            }
+        }
 }
 
 }  // namespace opal::prt::sh

@@ -1,0 +1,67 @@
+#include "prt/relight/relight.h"
+
+#include <algorithm>
+#include <thread>
+#include <vector>
+
+namespace opal::prt::relight {
+namespace {
+
+// Dot product of kCount floats with 8 interleaved partial sums combined in a fixed tree: the
+// compiler keeps the 8 lanes in one vector register, and the order never depends on threads.
+template <int kCount>
+inline float dot(const float* a, const float* b) {
+    float lane[8] = {};
+    for (int i = 0; i < kCount; ++i) lane[i % 8] += a[i] * b[i];
+    return ((lane[0] + lane[4]) + (lane[1] + lane[5])) + ((lane[2] + lane[6]) + (lane[3] + lane[7]));
+}
+
+template <int kOrder>
+void relight_range(const Input& in, uint32_t first, uint32_t last, float* out) {
+    constexpr int n = kOrder * kOrder;
+    const float* l = in.lighting;
+    if (in.channels == 3) {
+        for (uint32_t v = first; v < last; ++v) {
+            const float* t = in.transfer + size_t(v) * 3 * n;
+            out[3 * size_t(v) + 0] = dot<n>(t, l);
+            out[3 * size_t(v) + 1] = dot<n>(t + n, l + n);
+            out[3 * size_t(v) + 2] = dot<n>(t + 2 * n, l + 2 * n);
+        }
+    } else {
+        for (uint32_t v = first; v < last; ++v) {
+            const float* t = in.transfer + size_t(v) * n;
+            out[3 * size_t(v) + 0] = dot<n>(t, l);
+            out[3 * size_t(v) + 1] = dot<n>(t, l + n);
+            out[3 * size_t(v) + 2] = dot<n>(t, l + 2 * n);
+        }
+    }
+    if (in.albedos)
+        for (size_t e = 3 * size_t(first); e < 3 * size_t(last); ++e) out[e] *= in.albedos[e];
+}
+
+void relight_range_any(const Input& in, uint32_t first, uint32_t last, float* out) {
+    switch (in.order) {
+        case 2: relight_range<2>(in, first, last, out); break;
+        case 3: relight_range<3>(in, first, last, out); break;
+        case 4: relight_range<4>(in, first, last, out); break;
+        case 5: relight_range<5>(in, first, last, out); break;
+        default: relight_range<6>(in, first, last, out); break;
+    }
+}
+
+}  // namespace
+
+void relight(const Input& input, uint32_t threads, float* out) {
+    // Below ~4k vertices per thread, starting a thread costs more than it saves.
+    threads = std::max(1u, std::min({threads, 256u, input.vertex_count / 4096u}));
+    const uint32_t count = input.vertex_count;
+    auto range = [&](uint32_t t) { return uint32_t(uint64_t(count) * t / threads); };
+    std::vector<std::thread> pool;
+    pool.reserve(threads - 1);
+    for (uint32_t t = 1; t < threads; ++t)
+        pool.emplace_back([&, t] { relight_range_any(input, range(t), range(t + 1), out); });
+    relight_range_any(input, 0, range(1), out);
+    for (auto& thread : pool) thread.join();
+}
+
+}  // namespace opal::prt::relight
