@@ -18,6 +18,7 @@ PACKAGES=(
     libosmesa6-dev libgl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
     mono-mcs mono-runtime
     libembree-dev
+    nlohmann-json3-dev libdraco-dev libopenexr-dev
 )
 
 log() { printf '\033[1m[opal]\033[0m %s\n' "$*"; }
@@ -33,6 +34,20 @@ install_packages() {
     log "installing: ${missing[*]}"
     "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
     "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+# The real data of the gallery (tools/data/README.md), fetched from the npm registry into
+# build/data/ once; needs node and npm (Debian's nodejs and npm when neither is there yet).
+fetch_data() {
+    if ! command -v npm >/dev/null || ! command -v node >/dev/null; then
+        local sudo=()
+        [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+        log "installing: nodejs npm"
+        "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+        "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends nodejs npm
+    fi
+    log "fetching the gallery's data"
+    ./tools/data/fetch.sh build/data
 }
 
 jobs() { nproc 2>/dev/null || echo 2; }
@@ -51,7 +66,8 @@ case "${1:-help}" in
         ;;
     demo)
         install_packages
-        build_preset release --target opal-demo
+        fetch_data
+        build_preset release --target opal-demo opal-bake
         log "rendering the gallery"
         start=$(date +%s)
         ./build/release/tools/demo/opal-demo --out out/gallery
@@ -62,7 +78,7 @@ case "${1:-help}" in
         build_preset release
         log "running the test suite"
         ctest --test-dir build/release --output-on-failure -j "$(jobs)"
-        build_preset asan --target opal_unit_tests opal_backend_capi_tests opal_gl_tests vulkan_rhi_test
+        build_preset asan --target opal_unit_tests opal_backend_capi_tests opal_gl_tests vulkan_rhi_test opal_tool_tests
         log "running the unit and C API tests under AddressSanitizer + UndefinedBehaviorSanitizer"
         export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
         # Core, C API and null-backend tests: every leak counts.

@@ -29,3 +29,15 @@ target_compile_options(opal_tool_support PRIVATE ${OPAL_WARNINGS})
 
 add_subdirectory(cts)
 add_subdirectory(demo)
+
+# Mesh (glTF/glb with KHR_draco_mesh_compression, Draco, OBJ) and OpenEXR loaders for opal-bake,
+# opal-demo and the tool tests (no Opal dependency).
+find_package(draco REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenEXR 3 REQUIRED)
+add_library(opal_tool_io STATIC common/mesh_io.cpp common/exr_io.cpp)
+target_include_directories(opal_tool_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(opal_tool_io PRIVATE draco::draco nlohmann_json::nlohmann_json OpenEXR::OpenEXR)
+target_compile_options(opal_tool_io PRIVATE ${OPAL_WARNINGS})
+
+add_subdirectory(bake)
