@@ -4,7 +4,8 @@
 #              and nothing is written.
 # determinism: the same input and seed baked with --threads 1 and --threads 2 (and once more with
 #              --threads 2) give byte-identical .opalprt files (issue 3 §2 and §5), in each of
-#              the lossless and the quantised encodings; the summary reports the counts.
+#              the lossless and the quantised encodings (and with -DGLOSSY=ON, a --glossy bake
+#              with CPCA); the summary reports the counts.
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
 
@@ -47,6 +48,10 @@ if(CHECK STREQUAL "usage")
     run(2 "${BAKE}" "${FIXTURE}" -o "${out}" --lossless --quantize 10)
     run(2 "${BAKE}" "${FIXTURE}" -o "${out}" --clusters 8)
     expect_in("${last_err}" "need --glossy")
+    run(2 "${BAKE}" "${FIXTURE}" -o "${out}" --glossy-order 3)
+    run(2 "${BAKE}" "${FIXTURE}" -o "${out}" --glossy --order 3 --glossy-order 4)
+    expect_in("${last_err}" "is above --order 3")
+    run(2 "${BAKE}" "${FIXTURE}" -o "${out}" --glossy --exponent -1)
     run(2 "${BAKE}" "${FIXTURE}" -o "${out}" --no-such-option)
     run(2 "${BAKE}" "${FIXTURE}" extra -o "${out}")
     run(0 "${BAKE}" --help)
@@ -62,21 +67,27 @@ if(CHECK STREQUAL "usage")
         message(FATAL_ERROR "a failed run wrote ${out}")
     endif()
 elseif(CHECK STREQUAL "determinism")
-    foreach(encoding "--lossless" "--quantize=10")
-        set(common "${FIXTURE}" --order 4 --rays 64 --bounces 1 --seed 7 ${encoding})
-        run(0 "${BAKE}" ${common} -o "${WORK}/t1.opalprt" --threads 1)
+    set(variants "--lossless" "--quantize=10")
+    if(GLOSSY)
+        list(APPEND variants "--glossy|--glossy-order=2|--clusters=4|--pca=2|--lossless")
+    endif()
+    foreach(variant IN LISTS variants)  # options separated by |
+        string(REPLACE "|" " " encoding_text "${variant}")
+        string(REPLACE "|" ";" encoding "${variant}")
+        set(common "${FIXTURE}" --order 4 --rays 64 --bounces 1 ${encoding})
+        run(0 "${BAKE}" ${common} -o "${WORK}/t1.opalprt" --threads 1 --seed 7)
         expect_in("${last_out}" "vertices   73")
         expect_in("${last_out}" "triangles  84")
         expect_in("${last_out}" "rays/s")
         expect_in("${last_out}" "compression")
         expect_in("${last_err}" "100%")
-        run(0 "${BAKE}" ${common} -o "${WORK}/t2.opalprt" --threads 2)
-        run(0 "${BAKE}" ${common} -o "${WORK}/t2b.opalprt" --threads 2)
+        run(0 "${BAKE}" ${common} -o "${WORK}/t2.opalprt" --threads 2 --seed 7)
+        run(0 "${BAKE}" ${common} -o "${WORK}/t2b.opalprt" --threads 2 --seed 7)
         foreach(other t2 t2b)
             execute_process(COMMAND "${CMAKE_COMMAND}" -E compare_files "${WORK}/t1.opalprt" "${WORK}/${other}.opalprt"
                             RESULT_VARIABLE differ)
             if(differ)
-                message(FATAL_ERROR "${encoding}: --threads 1 and ${other} gave different files")
+                message(FATAL_ERROR "${encoding_text}: --threads 1 and ${other} gave different files")
             endif()
         endforeach()
         # A different seed gives a different file (the comparison above is not vacuous).
@@ -84,7 +95,7 @@ elseif(CHECK STREQUAL "determinism")
         execute_process(COMMAND "${CMAKE_COMMAND}" -E compare_files "${WORK}/t1.opalprt" "${WORK}/s8.opalprt"
                         RESULT_VARIABLE differ)
         if(NOT differ)
-            message(FATAL_ERROR "${encoding}: seeds 7 and 8 gave identical files")
+            message(FATAL_ERROR "${encoding_text}: seeds 7 and 8 gave identical files")
         endif()
     endforeach()
 else()

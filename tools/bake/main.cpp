@@ -11,8 +11,22 @@
 
 #include <CLI/CLI.hpp>
 
+// The glossy bake and the asset API are added to opal_prt.h by other work in progress; this tool
+// uses them as soon as the header has them.
+#if defined(OPAL_PRT_GLOSSY_MAX_EXPONENT)
+#define OPAL_BAKE_HAS_GLOSSY 1
+#else
+#define OPAL_BAKE_HAS_GLOSSY 0
+#endif
+#if defined(OPAL_PRT_ASSET_FORMAT_VERSION)
+#define OPAL_BAKE_HAS_ASSET 1
+#else
+#define OPAL_BAKE_HAS_ASSET 0
+#endif
+
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -43,7 +57,15 @@ struct Progress {
     const char* label = "";
     bool terminal = false;
     Clock::time_point start = Clock::now();
+    Clock::time_point last_draw{};
     int last_step = -1;
+
+    void begin(const char* name) {
+        label = name;
+        start = Clock::now();
+        last_step = -1;
+        last_draw = {};
+    }
 
     static uint32_t callback(float fraction, void* user) {
         static_cast<Progress*>(user)->report(fraction);
@@ -54,6 +76,10 @@ struct Progress {
         const double elapsed = seconds_since(start);
         const double eta = fraction > 0.001f ? elapsed * (1.0 - fraction) / fraction : -1.0;
         if (terminal) {
+            // Redraw at most 10 times a second (and always at 0 and 1).
+            const Clock::time_point now = Clock::now();
+            if (fraction > 0.0f && fraction < 1.0f && now - last_draw < std::chrono::milliseconds(100)) return;
+            last_draw = now;
             constexpr int kWidth = 40;
             const int filled = int(fraction * kWidth + 0.5f);
             std::fprintf(stderr, "\r%-7s [%.*s%*s] %3d%%  %s elapsed  ETA %s ", label, filled,
@@ -102,7 +128,8 @@ int main(int argc, char** argv) {
     uint32_t order = 5, rays = 256, bounces = 0, threads = 0, channels = 0, quantize = 12;
     uint64_t seed = 1;
     bool glossy = false, lossless = false;
-    uint32_t clusters = 64, pca = 8;
+    uint32_t clusters = 64, pca = 8, glossy_order = 3, iterations = 8;
+    float exponent = 0.0f;
 
     CLI::App app{"Bakes precomputed radiance transfer (per-vertex SH transfer vectors, Embree ray casting)\n"
                  "for a mesh into a .opalprt asset. Input: .gltf/.glb (also KHR_draco_mesh_compression),\n"
@@ -133,6 +160,17 @@ int main(int argc, char** argv) {
     app.add_option("--pca", pca, "CPCA basis vectors per cluster (with --glossy), >= 0")
         ->check(CLI::Range(0, 4096))
         ->capture_default_str();
+    app.add_option("--glossy-order", glossy_order, "SH order of the glossy transferred radiance (rows of each "
+                                                   "transfer matrix), 2..--order (with --glossy)")
+        ->check(CLI::Range(2, 6))
+        ->capture_default_str();
+    app.add_option("--iterations", iterations, "CPCA assign + fit rounds (with --glossy)")
+        ->check(CLI::Range(0, 1000))
+        ->capture_default_str();
+    app.add_option("--exponent", exponent, "Phong-like lobe exponent baked into the glossy matrices (with "
+                                           "--glossy); 0 = none, the renderer applies its own lobe")
+        ->check(CLI::Range(0.0f, 100000.0f))
+        ->capture_default_str();
     app.add_option("--quantize", quantize, "quantisation bits of the transfer coefficients, 4..30 (positions "
                                            "16, normals 12, albedos 8 bits)")
         ->check(CLI::Range(4, 30))
@@ -153,8 +191,12 @@ int main(int argc, char** argv) {
     if (mode != OPAL_PRT_BAKE_MODE_INTERREFLECTED && bounces > 0)
         return usage_error("--bounces " + std::to_string(bounces) + " needs --mode interreflected");
     if (lossless && app.count("--quantize") > 0) return usage_error("--lossless and --quantize exclude each other");
-    if (!glossy && (app.count("--clusters") > 0 || app.count("--pca") > 0))
-        return usage_error("--clusters and --pca need --glossy");
+    if (!glossy && (app.count("--clusters") + app.count("--pca") + app.count("--glossy-order") +
+                        app.count("--iterations") + app.count("--exponent") > 0))
+        return usage_error("--clusters, --pca, --glossy-order, --iterations and --exponent need --glossy");
+    if (app.count("--glossy-order") == 0) glossy_order = std::min(glossy_order, order);
+    if (glossy && glossy_order > order)
+        return usage_error("--glossy-order " + std::to_string(glossy_order) + " is above --order " + std::to_string(order));
 
     const Clock::time_point start = Clock::now();
     opal::tools::Mesh mesh;
@@ -162,7 +204,9 @@ int main(int argc, char** argv) {
     if (!opal::tools::load_mesh(input, &mesh, &error)) return fail(error);
     const double load_seconds = seconds_since(start);
     if (channels == 0) channels = mesh.albedos.empty() ? 1 : 3;
-    if (glossy) return fail("--glossy: this build has no glossy bake in its C API yet");
+#if !OPAL_BAKE_HAS_GLOSSY
+    if (glossy) return fail("--glossy: this build's opal_prt.h has no glossy bake (opal_prt_bake_glossy) yet");
+#endif
 
     std::printf("opal-bake: %s: %u vertices, %u triangles (%u primitive%s%s), normals computed for %u\n",
                 input.c_str(), mesh.vertex_count(), mesh.triangle_count(), mesh.primitive_count,
@@ -174,8 +218,14 @@ int main(int argc, char** argv) {
 
     std::signal(SIGINT, on_interrupt);
     Progress progress;
-    progress.label = "bake";
     progress.terminal = isatty(STDERR_FILENO) != 0;
+    auto interrupted = [&] {
+        if (progress.terminal) std::fputc('\n', stderr);
+        std::fprintf(stderr, "opal-bake: interrupted; nothing written\n");
+        return 130;
+    };
+
+    // ---- diffuse transfer ----
     opal_prt_bake_desc bake{};
     bake.header.type = OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC;
     bake.header.size = sizeof(bake);
@@ -194,20 +244,104 @@ int main(int argc, char** argv) {
     bake.channels = channels;
     bake.progress = &Progress::callback;
     bake.progress_user_data = &progress;
-    const uint64_t coefficient_count = uint64_t(mesh.vertex_count()) * channels * order * order;
-    std::vector<float> transfer(coefficient_count);
-    const Clock::time_point bake_start = Clock::now();
-    progress.start = bake_start;
-    const opal_result baked = opal_prt_bake_diffuse(&bake, transfer.data(), transfer.size());
-    const double bake_seconds = seconds_since(bake_start);
-    if (baked == OPAL_ERROR_CANCELLED) {
-        if (progress.terminal) std::fputc('\n', stderr);
-        std::fprintf(stderr, "opal-bake: interrupted; nothing written\n");
-        return 130;
-    }
-    if (baked != OPAL_OK) return fail(std::string("opal_prt_bake_diffuse: ") + opal_get_last_error_message());
+    std::vector<float> transfer(uint64_t(mesh.vertex_count()) * channels * order * order);
+    progress.begin("diffuse");
+    opal_result result = opal_prt_bake_diffuse(&bake, transfer.data(), transfer.size());
+    const double bake_seconds = seconds_since(progress.start);
+    if (result == OPAL_ERROR_CANCELLED) return interrupted();
+    if (result != OPAL_OK) return fail(std::string("opal_prt_bake_diffuse: ") + opal_get_last_error_message());
+    // Rays: one per sample and pass (direct + each bounce); UNSHADOWED casts none.
+    const uint64_t passes = mode == OPAL_PRT_BAKE_MODE_UNSHADOWED ? 0 : 1 + uint64_t(bounces);
+    const uint64_t ray_count = uint64_t(mesh.vertex_count()) * rays * passes;
 
-#if defined(OPAL_PRT_ASSET_FORMAT_VERSION)
+    // ---- glossy transfer + CPCA ----
+    double glossy_seconds = 0, cpca_seconds = 0, cpca_error = 0, cpca_energy = 0;
+    uint32_t cpca_iterations = 0;
+    const uint32_t glossy_dimension = channels * glossy_order * glossy_order * order * order;
+    std::vector<float> means, bases, weights;
+    std::vector<uint32_t> cluster_ids;
+#if OPAL_BAKE_HAS_GLOSSY
+    if (glossy) {
+        if (glossy_dimension > OPAL_PRT_CPCA_MAX_DIMENSION)
+            return usage_error("--glossy: " + std::to_string(glossy_dimension) +
+                               " floats per vertex is more than CPCA accepts; lower --glossy-order, --order or "
+                               "--channels");
+        if (pca > glossy_dimension)
+            return usage_error("--pca " + std::to_string(pca) + " is above the glossy vectors' dimension " +
+                               std::to_string(glossy_dimension));
+        opal_prt_glossy_bake_desc g{};
+        g.header.type = OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC;
+        g.header.size = sizeof(g);
+        g.positions = bake.positions;
+        g.normals = bake.normals;
+        g.albedos = bake.albedos;
+        g.indices = bake.indices;
+        g.vertex_count = bake.vertex_count;
+        g.triangle_count = bake.triangle_count;
+        g.light_order = order;
+        g.transfer_order = glossy_order;
+        g.mode = mode;
+        g.rays_per_vertex = rays;
+        g.bounces = bounces;
+        g.thread_count = threads;
+        g.seed = seed;
+        g.flags = exponent > 0 ? OPAL_PRT_GLOSSY_APPLY_LOBE : 0;
+        g.channels = channels;
+        g.exponent = exponent;
+        g.progress = &Progress::callback;
+        g.progress_user_data = &progress;
+        std::vector<float> matrices(uint64_t(mesh.vertex_count()) * glossy_dimension);
+        progress.begin("glossy");
+        result = opal_prt_bake_glossy(&g, matrices.data(), matrices.size());
+        glossy_seconds = seconds_since(progress.start);
+        if (result == OPAL_ERROR_CANCELLED) return interrupted();
+        if (result != OPAL_OK) return fail(std::string("opal_prt_bake_glossy: ") + opal_get_last_error_message());
+        for (float x : matrices) cpca_energy += double(x) * x;
+
+        opal_prt_cpca_desc c{};
+        c.header.type = OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC;
+        c.header.size = sizeof(c);
+        c.vectors = matrices.data();
+        c.sample_count = mesh.vertex_count();
+        c.dimension = glossy_dimension;
+        c.cluster_count = clusters;
+        c.pca_count = pca;
+        c.iterations = iterations;
+        c.thread_count = threads;
+        c.seed = seed;
+        c.progress = &Progress::callback;
+        c.progress_user_data = &progress;
+        means.resize(size_t(clusters) * glossy_dimension);
+        bases.resize(size_t(clusters) * pca * glossy_dimension);
+        weights.resize(size_t(mesh.vertex_count()) * pca);
+        cluster_ids.resize(mesh.vertex_count());
+        opal_prt_cpca_output out{};
+        out.header.type = OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT;
+        out.header.size = sizeof(out);
+        out.means = means.data();
+        out.bases = pca ? bases.data() : nullptr;
+        out.cluster_ids = cluster_ids.data();
+        out.weights = pca ? weights.data() : nullptr;
+        out.means_count = means.size();
+        out.bases_count = bases.size();
+        out.cluster_ids_count = cluster_ids.size();
+        out.weights_count = weights.size();
+        progress.begin("cpca");
+        result = opal_prt_cpca_compress(&c, &out);
+        cpca_seconds = seconds_since(progress.start);
+        if (result == OPAL_ERROR_CANCELLED) return interrupted();
+        if (result != OPAL_OK) return fail(std::string("opal_prt_cpca_compress: ") + opal_get_last_error_message());
+        cpca_error = out.total_error;
+        cpca_iterations = out.iterations_done;
+    }
+#else
+    (void)exponent, (void)iterations, (void)clusters, (void)pca;
+#endif
+
+    // ---- the asset ----
+    uint64_t file_size = 0;
+    double save_seconds = 0;
+#if OPAL_BAKE_HAS_ASSET
     const Clock::time_point save_start = Clock::now();
     opal_context_desc context_desc;
     opal_context_desc_defaults(&context_desc);
@@ -230,6 +364,22 @@ int main(int argc, char** argv) {
     asset_desc.transfer.bounces = bounces;
     asset_desc.transfer.flags = OPAL_PRT_TRANSFER_ALBEDO_FACTORED;
     asset_desc.transfer.sample_layout = OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX;
+    opal_prt_glossy_view glossy_view{};
+    if (glossy) {
+        glossy_view.cpca.dimension = glossy_dimension;
+        glossy_view.cpca.cluster_count = clusters;
+        glossy_view.cpca.pca_count = pca;
+        glossy_view.cpca.sample_count = mesh.vertex_count();
+        glossy_view.cpca.means = means.data();
+        glossy_view.cpca.bases = pca ? bases.data() : nullptr;
+        glossy_view.cpca.cluster_ids = cluster_ids.data();
+        glossy_view.cpca.weights = pca ? weights.data() : nullptr;
+        glossy_view.light_order = order;
+        glossy_view.transferred_order = glossy_order;
+        glossy_view.channels = channels;
+        glossy_view.lobe_parameter = exponent;
+        asset_desc.glossy = &glossy_view;
+    }
     opal_prt_asset asset = nullptr;
     if (opal_prt_asset_create(context, &asset_desc, &asset) != OPAL_OK) {
         const std::string message = opal_get_last_error_message();
@@ -245,45 +395,49 @@ int main(int argc, char** argv) {
         save.albedo_bits = 8;
         save.transfer_bits = quantize;
     }
-    uint64_t file_size = 0;
-    opal_result saved = opal_prt_asset_save_memory(asset, &save, nullptr, 0, &file_size);
-    if (saved == OPAL_OK) saved = opal_prt_asset_save_file(asset, &save, output.c_str());
-    const std::string save_message = saved == OPAL_OK ? "" : opal_get_last_error_message();
+    result = opal_prt_asset_save_memory(asset, &save, nullptr, 0, &file_size);
+    if (result == OPAL_OK) result = opal_prt_asset_save_file(asset, &save, output.c_str());
+    const std::string save_message = result == OPAL_OK ? "" : opal_get_last_error_message();
     opal_prt_asset_destroy(asset);
     opal_context_destroy(context);
-    if (saved != OPAL_OK) return fail("writing " + output + ": " + save_message);
-    const double save_seconds = seconds_since(save_start);
+    if (result != OPAL_OK) return fail("writing " + output + ": " + save_message);
+    save_seconds = seconds_since(save_start);
 #else
-    const uint64_t file_size = 0;
-    const double save_seconds = 0;
-    (void)lossless, (void)quantize;
+    (void)lossless, (void)quantize, (void)file_size, (void)save_seconds;
     return fail("writing " + output + ": this build's opal_prt.h has no .opalprt asset API yet");
 #endif
 
-    // Summary. Rays: one per sample and pass (direct + each bounce); UNSHADOWED casts none.
-    const uint64_t passes = mode == OPAL_PRT_BAKE_MODE_UNSHADOWED ? 0 : 1 + uint64_t(bounces);
-    const uint64_t ray_count = uint64_t(mesh.vertex_count()) * rays * passes;
-    const uint64_t raw_bytes = sizeof(float) * (mesh.positions.size() + mesh.normals.size() + mesh.albedos.size() +
-                                                transfer.size()) +
-                               sizeof(uint32_t) * mesh.indices.size();
+    // ---- summary ----
+    const uint64_t raw_bytes =
+        sizeof(float) * (mesh.positions.size() + mesh.normals.size() + mesh.albedos.size() + transfer.size() +
+                         (glossy ? uint64_t(mesh.vertex_count()) * glossy_dimension : 0)) +
+        sizeof(uint32_t) * mesh.indices.size();
+    const std::string bounce_text =
+        mode == OPAL_PRT_BAKE_MODE_INTERREFLECTED ? " (" + std::to_string(bounces) + (bounces == 1 ? " bounce)" : " bounces)") : "";
     std::printf("opal-bake: baked order %u %s%s, %u rays/vertex, %u channel%s, seed %llu, %s threads\n", order,
-                mode_name(mode), mode == OPAL_PRT_BAKE_MODE_INTERREFLECTED
-                                     ? (" (" + std::to_string(bounces) + " bounce" + (bounces == 1 ? ")" : "s)")).c_str()
-                                     : "",
-                rays, channels, channels == 1 ? "" : "s", (unsigned long long)seed,
-                threads ? std::to_string(threads).c_str() : "all");
+                mode_name(mode), bounce_text.c_str(), rays, channels, channels == 1 ? "" : "s",
+                (unsigned long long)seed, threads ? std::to_string(threads).c_str() : "all");
     std::printf("  vertices   %u\n  triangles  %u\n", mesh.vertex_count(), mesh.triangle_count());
     if (ray_count > 0)
-        std::printf("  rays       %llu cast, %.3g rays/s\n", (unsigned long long)ray_count,
+        std::printf("  rays       %llu cast (diffuse), %.3g rays/s\n", (unsigned long long)ray_count,
                     bake_seconds > 0 ? double(ray_count) / bake_seconds : 0.0);
     else
         std::printf("  rays       none (unshadowed), %.3g samples/s\n",
                     bake_seconds > 0 ? double(mesh.vertex_count()) * rays / bake_seconds : 0.0);
-    std::printf("  time       %.3f s total (load %.3f s, bake %.3f s, save %.3f s)\n", seconds_since(start),
-                load_seconds, bake_seconds, save_seconds);
+    if (glossy)
+        std::printf("  glossy     order %u -> %u matrices (%u floats/vertex), %.3f s; CPCA %u clusters x %u PCA, "
+                    "%u iterations, %.3f s, squared error %.6g (%.3g%% of the energy)\n",
+                    order, glossy_order, glossy_dimension, glossy_seconds, clusters, pca, cpca_iterations,
+                    cpca_seconds, cpca_error, cpca_energy > 0 ? 100.0 * cpca_error / cpca_energy : 0.0);
+    std::printf("  time       %.3f s total (load %.3f s, diffuse %.3f s%s, save %.3f s)\n", seconds_since(start),
+                load_seconds, bake_seconds,
+                glossy ? (", glossy " + std::to_string(glossy_seconds).substr(0, 6) + " s, cpca " +
+                          std::to_string(cpca_seconds).substr(0, 6) + " s").c_str()
+                       : "",
+                save_seconds);
+    const std::string encoding = lossless ? "lossless" : "transfer " + std::to_string(quantize) + " bits";
     std::printf("  output     %s: %llu bytes (%s), raw floats %llu bytes, compression %.2f:1\n", output.c_str(),
-                (unsigned long long)file_size,
-                lossless ? "lossless" : ("transfer " + std::to_string(quantize) + " bits").c_str(),
-                (unsigned long long)raw_bytes, file_size ? double(raw_bytes) / double(file_size) : 0.0);
+                (unsigned long long)file_size, encoding.c_str(), (unsigned long long)raw_bytes,
+                file_size ? double(raw_bytes) / double(file_size) : 0.0);
     return 0;
 }
