@@ -52,3 +52,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
     add_subdirectory(bench)
 endif()
 add_subdirectory(tools)
+
+# PRT images against the CPU path tracer (CPU only; heavy on rays, so not under the sanitizers).
+add_executable(opal_prt_reference_tests unit/prt_reference_test.cpp)
+target_link_libraries(opal_prt_reference_tests PRIVATE opal_tool_support GTest::gtest_main)
+target_compile_options(opal_prt_reference_tests PRIVATE ${OPAL_WARNINGS})
+opal_add_gtest_suites(opal_prt_reference_tests LABELS unit prt SUITES PrtReference)

@@ -22,9 +22,11 @@ target_compile_options(opal_test_hosts PRIVATE ${OPAL_WARNINGS})
 add_library(opal_tool_support STATIC
     common/image.cpp
     common/reference_raster.cpp
-    common/test_meshes.cpp)
+    common/test_meshes.cpp
+    common/path_tracer.cpp
+    common/vertex_color_raster.cpp)
 target_include_directories(opal_tool_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(opal_tool_support PUBLIC opal_internal opal_reference_math)
+target_link_libraries(opal_tool_support PUBLIC opal_internal opal_reference_math embree)
 target_compile_options(opal_tool_support PRIVATE ${OPAL_WARNINGS})
 
 add_subdirectory(cts)
