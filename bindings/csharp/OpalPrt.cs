@@ -1,0 +1,402 @@
+// OpalPrt.cs — the idiomatic C# layer of the PrtLighting module (opal_prt.h) over the generated
+// P/Invoke declarations: managed arrays in and out, OpalException on any error (with Opal's
+// message naming the argument), progress callbacks as delegates that may cancel.
+// Threading and lifetime are those of the C functions: every call here blocks, pins its arrays
+// for the duration of the call only, and keeps nothing.
+
+using System;
+using System.Runtime.InteropServices;
+using Opal.Native;
+
+namespace Opal
+{
+    /// <summary>The SH toolkit (opal_prt.h "SH CONVENTION": real orthonormal SH, index
+    /// l*l + l + m, no Condon-Shortley phase, channel-major RGB). Pure functions; thread-safe.</summary>
+    public static unsafe class SphericalHarmonics
+    {
+        public const int MinOrder = 2;
+        public const int MaxOrder = 6;
+
+        /// <summary>order * order (opal_sh_coefficient_count).</summary>
+        public static int CoefficientCount(int order)
+        {
+            uint count = 0;
+            OpalException.Check(OpalNative.opal_sh_coefficient_count((uint)order, &count), "opal_sh_coefficient_count");
+            return (int)count;
+        }
+
+        /// <summary>All basis functions at a direction (normalised by Opal).</summary>
+        public static float[] Evaluate(int order, float x, float y, float z)
+        {
+            var direction = new[] { x, y, z };
+            var result = new float[order > 0 && order <= MaxOrder ? order * order : 1];
+            fixed (float* d = direction)
+            fixed (float* r = result)
+                OpalException.Check(OpalNative.opal_sh_evaluate((uint)order, d, r, (uint)result.Length), "opal_sh_evaluate");
+            return result;
+        }
+
+        /// <summary>Projects an RGB equirect map (row 0 = +Z pole, 3 floats per texel, rows
+        /// packed) to 3 * order^2 channel-major coefficients.</summary>
+        public static float[] ProjectEquirect(float[] rgb, int width, int height, int order)
+        {
+            if (rgb == null)
+                throw new ArgumentNullException("rgb");
+            var result = new float[3 * OpalNative.OPAL_SH_MAX_COEFFICIENTS];
+            var desc = opal_sh_equirect_desc.Create();
+            desc.width = (uint)width;
+            desc.height = (uint)height;
+            desc.order = (uint)order;
+            if ((long)rgb.Length < 3L * width * height)
+                throw new ArgumentException("rgb holds fewer than width * height * 3 floats", "rgb");
+            fixed (float* pixels = rgb)
+            fixed (float* r = result)
+            {
+                desc.pixels = (IntPtr)pixels;
+                OpalException.Check(OpalNative.opal_sh_project_equirect(&desc, r, (uint)result.Length), "opal_sh_project_equirect");
+            }
+            return Truncate(result, 3 * order * order);
+        }
+
+        /// <summary>Rotates `channels` coefficient vectors by a column-major 3x3 rotation.</summary>
+        public static float[] Rotate(int order, float[] rotation, int channels, float[] coefficients)
+        {
+            if (rotation == null || rotation.Length != 9)
+                throw new ArgumentException("rotation must hold 9 floats (column-major 3x3)", "rotation");
+            if (coefficients == null)
+                throw new ArgumentNullException("coefficients");
+            var result = new float[coefficients.Length];
+            fixed (float* m = rotation)
+            fixed (float* i = coefficients)
+            fixed (float* o = result)
+                OpalException.Check(OpalNative.opal_sh_rotate((uint)order, m, (uint)channels, i, o, (uint)result.Length),
+                                    "opal_sh_rotate");
+            return Truncate(result, channels * order * order);
+        }
+
+        /// <summary>Irradiance: convolution with the clamped cosine (opal_sh_convolve_clamped_cosine).</summary>
+        public static float[] ConvolveClampedCosine(int order, int channels, float[] coefficients)
+        {
+            if (coefficients == null)
+                throw new ArgumentNullException("coefficients");
+            var result = new float[coefficients.Length];
+            fixed (float* i = coefficients)
+            fixed (float* o = result)
+                OpalException.Check(OpalNative.opal_sh_convolve_clamped_cosine((uint)order, (uint)channels, i, o,
+                                                                              (uint)result.Length),
+                                    "opal_sh_convolve_clamped_cosine");
+            return Truncate(result, channels * order * order);
+        }
+
+        internal static float[] Truncate(float[] values, int count)
+        {
+            if (values.Length == count)
+                return values;
+            var result = new float[count];
+            Array.Copy(values, result, count);
+            return result;
+        }
+    }
+
+    /// <summary>A triangle mesh for the PRT bakers: float[3] positions and normals per vertex,
+    /// optional float[3] linear RGB albedos, uint[3] indices per triangle.</summary>
+    public sealed class PrtMesh
+    {
+        public PrtMesh(float[] positions, float[] normals, uint[] indices, float[] albedos = null)
+        {
+            if (positions == null)
+                throw new ArgumentNullException("positions");
+            if (normals == null)
+                throw new ArgumentNullException("normals");
+            if (indices == null)
+                throw new ArgumentNullException("indices");
+            if (positions.Length % 3 != 0 || normals.Length != positions.Length ||
+                (albedos != null && albedos.Length != positions.Length) || indices.Length % 3 != 0)
+                throw new ArgumentException("positions, normals and albedos need 3 floats per vertex, indices 3 per triangle");
+            Positions = positions;
+            Normals = normals;
+            Indices = indices;
+            Albedos = albedos;
+        }
+
+        public float[] Positions { get; private set; }
+        public float[] Normals { get; private set; }
+        public uint[] Indices { get; private set; }
+        public float[] Albedos { get; private set; }
+        public int VertexCount { get { return Positions.Length / 3; } }
+        public int TriangleCount { get { return Indices.Length / 3; } }
+    }
+
+    /// <summary>Settings of a diffuse transfer bake (opal_prt_bake_desc).</summary>
+    public sealed class PrtBakeSettings
+    {
+        public int Order = 3;
+        public opal_prt_bake_mode Mode = opal_prt_bake_mode.OPAL_PRT_BAKE_MODE_SHADOWED;
+        public int RaysPerVertex = 256;
+        public int Bounces;
+        public ulong Seed;
+        public int ThreadCount;
+        public int Channels = 1;
+        public bool IncludeAlbedo;
+        /// <summary>Optional: called with the fraction done on the calling thread; return false to
+        /// cancel (the call then throws OpalException with OPAL_ERROR_CANCELLED).</summary>
+        public Func<float, bool> Progress;
+    }
+
+    /// <summary>The CPU bakers and the CPU relighting of opal_prt.h.</summary>
+    public static unsafe class Prt
+    {
+        /// <summary>opal_prt_bake_diffuse: VertexCount * Channels * Order^2 floats, laid out
+        /// [(v * channels + c) * order^2 + i].</summary>
+        public static float[] BakeDiffuse(PrtMesh mesh, PrtBakeSettings settings)
+        {
+            if (mesh == null)
+                throw new ArgumentNullException("mesh");
+            if (settings == null)
+                throw new ArgumentNullException("settings");
+            var desc = opal_prt_bake_desc.Create();
+            desc.vertex_count = (uint)mesh.VertexCount;
+            desc.triangle_count = (uint)mesh.TriangleCount;
+            desc.order = (uint)settings.Order;
+            desc.mode = (uint)settings.Mode;
+            desc.rays_per_vertex = (uint)settings.RaysPerVertex;
+            desc.bounces = (uint)settings.Bounces;
+            desc.seed = settings.Seed;
+            desc.thread_count = (uint)settings.ThreadCount;
+            desc.channels = (uint)settings.Channels;
+            desc.flags = settings.IncludeAlbedo ? (uint)opal_prt_bake_flag_bits.OPAL_PRT_BAKE_INCLUDE_ALBEDO : 0u;
+            var result = new float[Math.Max(1L, (long)mesh.VertexCount * Math.Max(1, settings.Channels) *
+                                                    Math.Max(1, settings.Order * settings.Order))];
+            using (var progress = new ProgressBridge(settings.Progress))
+            fixed (float* p = mesh.Positions)
+            fixed (float* n = mesh.Normals)
+            fixed (float* a = mesh.Albedos)
+            fixed (uint* i = mesh.Indices)
+            fixed (float* o = result)
+            {
+                desc.positions = (IntPtr)p;
+                desc.normals = (IntPtr)n;
+                desc.albedos = (IntPtr)a;
+                desc.indices = (IntPtr)i;
+                desc.progress = progress.Pointer;
+                var status = OpalNative.opal_prt_bake_diffuse(&desc, o, (ulong)result.Length);
+                progress.Rethrow();
+                OpalException.Check(status, "opal_prt_bake_diffuse");
+            }
+            return result;
+        }
+
+        /// <summary>opal_prt_relight_vertices: 3 floats (RGB exit radiance) per vertex.</summary>
+        public static float[] RelightVertices(int order, int channels, float[] transfer, int vertexCount, float[] lighting,
+                                              float[] albedos = null, int threadCount = 0)
+        {
+            if (transfer == null)
+                throw new ArgumentNullException("transfer");
+            if (lighting == null)
+                throw new ArgumentNullException("lighting");
+            if ((long)transfer.Length < (long)vertexCount * channels * order * order || lighting.Length < 3 * order * order ||
+                (albedos != null && albedos.Length < 3L * vertexCount))
+                throw new ArgumentException("transfer, lighting or albedos is shorter than order, channels and vertexCount need");
+            var result = new float[Math.Max(1L, 3L * vertexCount)];
+            fixed (float* t = transfer)
+            fixed (float* l = lighting)
+            fixed (float* a = albedos)
+            fixed (float* o = result)
+                OpalException.Check(OpalNative.opal_prt_relight_vertices((uint)order, (uint)channels, t, (uint)vertexCount, l, a,
+                                                                        (uint)threadCount, o, (ulong)result.Length),
+                                    "opal_prt_relight_vertices");
+            return result;
+        }
+
+        /// <summary>opal_prt_bake_probes over `mesh` (its normals are not used): one order^2
+        /// visibility vector per grid node, x fastest.</summary>
+        public static float[] BakeProbes(PrtMesh mesh, opal_prt_probe_grid_info grid, int raysPerProbe, ulong seed = 0,
+                                         int threadCount = 0)
+        {
+            var desc = opal_prt_probe_bake_desc.Create();
+            desc.grid = grid;
+            desc.rays_per_probe = (uint)raysPerProbe;
+            desc.seed = seed;
+            desc.thread_count = (uint)threadCount;
+            desc.vertex_count = mesh == null ? 0u : (uint)mesh.VertexCount;
+            desc.triangle_count = mesh == null ? 0u : (uint)mesh.TriangleCount;
+            long nodes = (long)grid.count[0] * grid.count[1] * grid.count[2];
+            var result = new float[Math.Max(1L, Math.Min(nodes, (long)OpalNative.OPAL_PRT_PROBE_MAX_NODES) * grid.order * grid.order)];
+            fixed (float* p = mesh == null ? null : mesh.Positions)
+            fixed (uint* i = mesh == null ? null : mesh.Indices)
+            fixed (float* o = result)
+            {
+                desc.positions = (IntPtr)p;
+                desc.indices = (IntPtr)i;
+                OpalException.Check(OpalNative.opal_prt_bake_probes(&desc, o, (ulong)result.Length), "opal_prt_bake_probes");
+            }
+            return result;
+        }
+
+        /// <summary>opal_prt_sample_probes: the trilinearly interpolated order^2 vector at a position.</summary>
+        public static float[] SampleProbes(float[] grid, opal_prt_probe_grid_info info, float x, float y, float z)
+        {
+            if (grid == null)
+                throw new ArgumentNullException("grid");
+            var position = new[] { x, y, z };
+            var result = new float[OpalNative.OPAL_SH_MAX_COEFFICIENTS];
+            fixed (float* g = grid)
+            fixed (float* p = position)
+            fixed (float* o = result)
+                OpalException.Check(OpalNative.opal_prt_sample_probes(g, &info, p, o, (uint)result.Length), "opal_prt_sample_probes");
+            return SphericalHarmonics.Truncate(result, (int)(info.order * info.order));
+        }
+    }
+
+    /// <summary>The result of a CPCA compression (opal_prt_cpca_output): arrays laid out as
+    /// opal_prt_cpca_view documents.</summary>
+    public sealed class CpcaResult
+    {
+        public int Dimension, ClusterCount, PcaCount, SampleCount;
+        public float[] Means, Bases, Weights;
+        public uint[] ClusterIds;
+        public double[] ClusterErrors;
+        public double TotalError;
+        public int IterationsDone;
+
+        /// <summary>Calls `body` with an opal_prt_cpca_view of these arrays (pinned meanwhile).</summary>
+        public unsafe T WithView<T>(Func<opal_prt_cpca_view, T> body)
+        {
+            fixed (float* m = Means)
+            fixed (float* b = Bases)
+            fixed (float* w = Weights)
+            fixed (uint* c = ClusterIds)
+            {
+                var view = new opal_prt_cpca_view
+                {
+                    dimension = (uint)Dimension,
+                    cluster_count = (uint)ClusterCount,
+                    pca_count = (uint)PcaCount,
+                    sample_count = (uint)SampleCount,
+                    means = (IntPtr)m,
+                    bases = PcaCount > 0 ? (IntPtr)b : IntPtr.Zero,
+                    cluster_ids = (IntPtr)c,
+                    weights = PcaCount > 0 ? (IntPtr)w : IntPtr.Zero,
+                };
+                return body(view);
+            }
+        }
+
+        /// <summary>opal_prt_cpca_reconstruct: SampleCount * Dimension floats.</summary>
+        public unsafe float[] Reconstruct()
+        {
+            var result = new float[(long)SampleCount * Dimension];
+            return WithView(view =>
+            {
+                fixed (float* o = result)
+                    OpalException.Check(OpalNative.opal_prt_cpca_reconstruct(&view, o, (ulong)result.Length),
+                                        "opal_prt_cpca_reconstruct");
+                return result;
+            });
+        }
+    }
+
+    /// <summary>Clustered PCA of any float vectors (opal_prt_cpca_compress).</summary>
+    public static unsafe class Cpca
+    {
+        public static CpcaResult Compress(float[] vectors, int sampleCount, int dimension, int clusterCount, int pcaCount,
+                                          int iterations, ulong seed = 0, int threadCount = 0)
+        {
+            if (vectors == null)
+                throw new ArgumentNullException("vectors");
+            if (sampleCount <= 0 || dimension <= 0 || clusterCount <= 0 || pcaCount < 0 ||
+                (long)vectors.Length < (long)sampleCount * dimension)
+                throw new ArgumentException("vectors must hold sampleCount * dimension floats; counts must be positive");
+            var r = new CpcaResult
+            {
+                Dimension = dimension,
+                ClusterCount = clusterCount,
+                PcaCount = pcaCount,
+                SampleCount = sampleCount,
+                Means = new float[(long)clusterCount * dimension],
+                Bases = new float[Math.Max(1L, (long)clusterCount * pcaCount * dimension)],
+                Weights = new float[Math.Max(1L, (long)sampleCount * pcaCount)],
+                ClusterIds = new uint[sampleCount],
+                ClusterErrors = new double[clusterCount],
+            };
+            var desc = opal_prt_cpca_desc.Create();
+            desc.sample_count = (uint)sampleCount;
+            desc.dimension = (uint)dimension;
+            desc.cluster_count = (uint)clusterCount;
+            desc.pca_count = (uint)pcaCount;
+            desc.iterations = (uint)iterations;
+            desc.seed = seed;
+            desc.thread_count = (uint)threadCount;
+            var output = opal_prt_cpca_output.Create();
+            fixed (float* v = vectors)
+            fixed (float* m = r.Means)
+            fixed (float* b = r.Bases)
+            fixed (float* w = r.Weights)
+            fixed (uint* c = r.ClusterIds)
+            fixed (double* e = r.ClusterErrors)
+            {
+                desc.vectors = (IntPtr)v;
+                output.means = (IntPtr)m;
+                output.bases = pcaCount > 0 ? (IntPtr)b : IntPtr.Zero;
+                output.weights = pcaCount > 0 ? (IntPtr)w : IntPtr.Zero;
+                output.cluster_ids = (IntPtr)c;
+                output.cluster_errors = (IntPtr)e;
+                output.means_count = (ulong)r.Means.Length;
+                output.bases_count = (ulong)r.Bases.Length;
+                output.weights_count = (ulong)r.Weights.Length;
+                output.cluster_ids_count = (ulong)r.ClusterIds.Length;
+                output.cluster_errors_count = (ulong)r.ClusterErrors.Length;
+                OpalException.Check(OpalNative.opal_prt_cpca_compress(&desc, &output), "opal_prt_cpca_compress");
+            }
+            r.TotalError = output.total_error;
+            r.IterationsDone = (int)output.iterations_done;
+            return r;
+        }
+    }
+
+    /// <summary>Bridges a managed progress delegate to opal_prt_bake_progress_callback for one
+    /// call: the delegate is kept alive until Dispose, and a managed exception thrown by it
+    /// cancels the bake and is rethrown after the native call returns.</summary>
+    internal sealed class ProgressBridge : IDisposable
+    {
+        private readonly Func<float, bool> _progress;
+        private readonly opal_prt_bake_progress_callback _callback;
+        private Exception _error;
+
+        public ProgressBridge(Func<float, bool> progress)
+        {
+            _progress = progress;
+            if (progress != null)
+            {
+                _callback = OnProgress;
+                Pointer = Marshal.GetFunctionPointerForDelegate(_callback);
+            }
+        }
+
+        public IntPtr Pointer { get; private set; }
+
+        private uint OnProgress(float fraction, IntPtr userData)
+        {
+            try
+            {
+                return _progress(fraction) ? 0u : 1u;
+            }
+            catch (Exception e)
+            {
+                _error = e;
+                return 1u;
+            }
+        }
+
+        public void Rethrow()
+        {
+            if (_error != null)
+                throw new InvalidOperationException("the progress callback threw", _error);
+        }
+
+        public void Dispose()
+        {
+            GC.KeepAlive(_callback);
+        }
+    }
+}
