@@ -24,4 +24,6 @@ target_sources(opal_objects PRIVATE
     prt/cpca/cpca.cpp
     capi/opal_prt_cpca_api.cpp
     prt/relight/relight.cpp
-    capi/opal_prt_relight_api.cpp)
+    capi/opal_prt_relight_api.cpp
+    prt/runtime/runtime.cpp
+    capi/opal_prt_runtime_api.cpp)

@@ -177,6 +177,8 @@ typedef enum opal_structure_type {
     OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,     /**< opal_prt.h */
     /* 306..309: opal_prt.h glossy transfer and CPCA; 310..319: opal_prt.h assets;
      * 320..329: opal_prt.h runtime. */
+    OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320, /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,   /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } opal_structure_type;
 
@@ -272,7 +274,9 @@ OPAL_API opal_result opal_backend_create_null(opal_context context, const opal_n
 
 /** Destroys a backend of any type and every GPU resource it created. For Vulkan the GPU must
  *  have finished all command buffers Opal recorded into (e.g. after vkDeviceWaitIdle); for GL
- *  the host's context must be current. Errors: INVALID_ARGUMENT for NULL or stale handles. */
+ *  the host's context must be current. Module objects made on the backend (opal_prt_lighting)
+ *  must have been destroyed first (else INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE, and
+ *  nothing is destroyed). Errors: INVALID_ARGUMENT for NULL or stale handles, INVALID_STATE. */
 OPAL_API opal_result opal_backend_destroy(opal_backend backend);
 
 typedef struct opal_backend_info {

@@ -667,6 +667,154 @@ OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_pr
 /* ---- runtime: PRT lighting on a backend -----------------------------------------------------
  */
 
+/* A PRT lighting object draws one mesh with precomputed diffuse transfer (as written by
+ * opal_prt_bake_diffuse) on a backend, lit by distant lighting the host sets per frame.
+ *
+ * WHAT IT DRAWS
+ *   The mesh's positions, indices, transfer vectors and optional albedos are uploaded ONCE, at
+ *   creation, into GPU buffers Opal owns (binding to the host's own vertex buffers is not
+ *   offered). Each opal_prt_lighting_render draws the triangle list into the frame's host
+ *   colour target, depth-tested against and writing the host's depth target, with
+ *   clip = projection * view * model * position. Per vertex v the VERTEX stage evaluates the
+ *   exit radiance
+ *       L_c(v) = exposure * albedo_c(v) * sum_{i < n*n} T_{c'}(v)_i l'_{c,i}
+ *   for c = red, green, blue, with T the transfer (c' = c for an RGB transfer, c' = 0 for a
+ *   monochrome one: one transfer vector dotted with each colour of the light), albedo = 1 when
+ *   the lighting has no albedos, and l' the lighting's SH coefficients rotated into the
+ *   object's frame (below). The colour is interpolated across each triangle
+ *   (perspective-correct) and written as linear RGB with alpha 1: no tone mapping, no sRGB
+ *   encoding (an sRGB target encodes it), and an UNORM target clamps it to [0, 1]. No blending,
+ *   no face culling (both faces are drawn; the depth test resolves them).
+ *
+ * LIGHTING AND ROTATION
+ *   The host's lighting is a world-space RGB SH vector (this file's convention, channel-major,
+ *   radiance). It is kept at the transfer's order n: coefficients of bands >= n are dropped
+ *   (exactly what an order-n projection gives) and missing bands of a lower-order lighting are
+ *   0. The transfer lives in the mesh's object frame, so each render rotates the lighting
+ *   into it (digest section 3.4: "the light must be in the rigid object's frame"): with R the
+ *   rotation of the model matrix, l' = R_SH(R^T) l, the opal_sh_rotate of l by R^T (the
+ *   Ivanic-Ruedenberg recurrence, in double). R is the upper 3x3 of the model matrix with each
+ *   column normalised, so a model matrix rotation * (positive per-axis scale) * translation
+ *   form is accepted; the transfer is NOT re-baked for the scale. Rotating the object by R and
+ *   the lighting by R (and the camera with them) gives the same picture as neither.
+ *
+ * LIFETIME AND THREADING
+ *   A lighting belongs to the backend it was created on and must be destroyed before it
+ *   (opal_backend_destroy returns INVALID_STATE while lightings are alive). It is externally
+ *   synchronised with its backend's context. Vulkan: creation is BLOCKING (uploads through
+ *   the backend's queue and waits); render only records into the frame's command buffer
+ *   (one vkCmdUpdateBuffer of the per-draw uniforms in command order, then one render pass),
+ *   so the same lighting may be drawn several times in one frame with different model
+ *   matrices. opal_prt_lighting_destroy requires the GPU to have finished every command
+ *   buffer that drew it. GL: every call runs on the host's current context and restores the
+ *   GL state it touched (opal_gl.h). Null backend: calls validate and return OPAL_OK.
+ */
+
+/** A PRT lighting object (opal_prt_lighting_create). */
+typedef struct opal_prt_lighting_t* opal_prt_lighting;
+
+/** An in-memory mesh with diffuse transfer. Zero-initialise, then set the fields. */
+typedef struct opal_prt_lighting_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC; next must be NULL */
+    /** float[3] per vertex, object space, finite. Required. */
+    const float* positions;
+    /** uint32_t[3] per counter-clockwise triangle, each < vertex_count. Required. */
+    const uint32_t* indices;
+    /** vertex_count * channels * order^2 floats, finite, laid out as opal_prt_bake_diffuse
+     *  writes them: transfer[(v * channels + c) * order^2 + i]. Required. */
+    const float* transfer;
+    /** float[3] linear RGB per vertex, finite and >= 0, multiplied into the radiance at run
+     *  time: pass the bake's albedos when the transfer has them factored out (the bake's
+     *  default). NULL = 1 (a transfer baked with OPAL_PRT_BAKE_INCLUDE_ALBEDO). */
+    const float* albedos;
+    /** Floats in `transfer`; must equal vertex_count * channels * order^2 exactly (a mismatch,
+     *  e.g. the wrong order, is rejected). */
+    uint64_t transfer_count;
+    uint32_t vertex_count;   /**< > 0 */
+    uint32_t triangle_count; /**< > 0 */
+    uint32_t order;          /**< SH order of the transfer, 2..6 */
+    uint32_t channels;       /**< 1 (monochrome transfer) or 3 (RGB transfer) */
+} opal_prt_lighting_desc;
+
+/** Creates a lighting object on `backend`: validates the mesh and uploads it (see the section
+ *  comment; BLOCKING on Vulkan). The lighting starts with NO lighting set: rendering before
+ *  one of the opal_prt_lighting_set_* calls is INVALID_STATE.
+ *  backend: a live backend. desc: required. out: required; receives the handle, NULL on failure.
+ *  Errors: INVALID_ARGUMENT naming the argument (NULL, a stale handle, header type/size, a
+ *  chained struct, zero counts, an index out of range (naming the triangle), NaN/inf positions
+ *  or transfer values (naming the element), a negative or non-finite albedo, order outside
+ *  2..6, channels other than 1 or 3, transfer_count different from
+ *  vertex_count * channels * order^2); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
+ *  creation failed, e.g. a transfer larger than the device's storage-buffer range).
+ *  Threading: as the backend's context. Lifetime: until opal_prt_lighting_destroy, which must
+ *  come before the backend's destruction. Opal copies everything it needs from desc. */
+OPAL_API opal_result opal_prt_lighting_create(opal_backend backend, const opal_prt_lighting_desc* desc,
+                                              opal_prt_lighting* out);
+
+/** Destroys a lighting object and its GPU buffers and pipelines. Vulkan: the GPU must have
+ *  finished every command buffer that drew it. GL: the host's context must be current.
+ *  Errors: INVALID_ARGUMENT for NULL or a stale handle. */
+OPAL_API opal_result opal_prt_lighting_destroy(opal_prt_lighting lighting);
+
+/** Sets the world-space lighting from RGB SH coefficients (channel-major, radiance, this
+ *  file's convention) of any order 2..6: bands beyond the transfer's order are dropped,
+ *  missing ones are 0 (see LIGHTING AND ROTATION). Takes effect at the next render.
+ *  order: 2..6. coefficients: 3 * order^2 floats, finite. count: floats in coefficients
+ *  (>= 3 * order^2).
+ *  Errors: INVALID_ARGUMENT (NULL, stale handle, order, count, NaN/inf naming the element).
+ *  On failure the lighting keeps its previous state. Threading: as the backend's context. */
+OPAL_API opal_result opal_prt_lighting_set_sh(opal_prt_lighting lighting, uint32_t order, const float* coefficients,
+                                              uint32_t count);
+
+/** Sets the world-space lighting from an equirectangular RGB radiance map on the CPU with
+ *  opal_sh_project_equirect (its texel layout and axes). desc->order = 0 projects at the
+ *  transfer's order; 2..6 projects at that order, then as opal_prt_lighting_set_sh.
+ *  Errors: those of opal_sh_project_equirect for desc (NULL, header, texels, ...), and NULL or
+ *  stale lighting. On failure the lighting keeps its previous state. Cost: one pass over the
+ *  map. Threading: as the backend's context. */
+OPAL_API opal_result opal_prt_lighting_set_equirect(opal_prt_lighting lighting, const opal_sh_equirect_desc* desc);
+
+/** Sets the world-space lighting from an RGB cube map on the CPU with opal_sh_project_cubemap
+ *  (its face order and orientation). desc->order = 0 projects at the transfer's order; 2..6
+ *  at that order, then as opal_prt_lighting_set_sh.
+ *  Errors: those of opal_sh_project_cubemap for desc, and NULL or stale lighting. On failure
+ *  the lighting keeps its previous state. Threading: as the backend's context. */
+OPAL_API opal_result opal_prt_lighting_set_cubemap(opal_prt_lighting lighting, const opal_sh_cubemap_desc* desc);
+
+/** One draw of a lighting object. */
+typedef struct opal_prt_render_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC; next must be NULL */
+    /** Object -> world, column-major like opal_frame_desc's matrices; all zero = identity. Its
+     *  upper 3x3 must be a proper rotation times a positive per-axis scale (columns non-zero
+     *  and, once normalised, orthonormal within 1e-3 with determinant +1); the last row must
+     *  be (0, 0, 0, 1). */
+    float model[16];
+    /** Linear scale of the radiance, finite and >= 0; 0 = the default 1 (a desc zero apart from
+     *  its header means defaults). */
+    float exposure;
+    uint32_t reserved; /**< must be 0 (no implicit tail padding) */
+} opal_prt_render_desc;
+
+/** Writes the header and defaults (identity model, exposure 1). Errors: INVALID_ARGUMENT if
+ *  desc is NULL. Thread-safe. */
+OPAL_API opal_result opal_prt_render_desc_defaults(opal_prt_render_desc* desc);
+
+/** Draws the lighting object into the frame's host targets (see the section comment): the
+ *  lighting rotated into the object's frame on the CPU, then one depth-tested, depth-writing
+ *  draw. View, projection, depth conventions and viewport come from frame, as for
+ *  opal_test_scene_render. The first draw into a new (colour format, depth format, depth
+ *  convention) combination creates a pipeline (on Vulkan no queue work; a one-time cost).
+ *  GL: draws now on the current context and restores the state it touched. Vulkan: records
+ *  into opal_vulkan_frame_targets.command_buffer (recording, outside a render pass), leaves the
+ *  images in layout_after, submits nothing. Null: validates and returns OPAL_OK.
+ *  Errors: INVALID_ARGUMENT (NULL, stale handle, frame or desc header, NaN/inf, a model matrix
+ *  that is not rotation * scale * translation, negative exposure, reserved != 0, targets of
+ *  the other backend (WRONG_BACKEND), mismatched or zero-sized targets); INVALID_STATE (no
+ *  lighting set yet, or the backend is inside another frame call); UNSUPPORTED (target
+ *  format); BACKEND_ERROR. A failing call changes nothing the host owns. */
+OPAL_API opal_result opal_prt_lighting_render(opal_prt_lighting lighting, const opal_frame_desc* frame,
+                                              const opal_prt_render_desc* desc);
+
 #ifdef __cplusplus
 }
 #endif

@@ -19,12 +19,15 @@ struct opal_backend_t {
     opal::core::Owned<opal::rhi::Device> device;
     opal::core::Owned<opal::diagnostics::TestScenes> test_scenes;  // created on first use
     bool in_frame = false;
+    // Module objects created on this backend and not yet destroyed (opal_prt_lighting, ...):
+    // the backend cannot be destroyed while any is alive.
+    uint32_t live_objects = 0;
     ~opal_backend_t();
 };
 
 namespace opal::capi {
 
-enum class HandleKind : uint32_t { Context, Backend };
+enum class HandleKind : uint32_t { Context, Backend, PrtLighting };
 
 void register_handle(const void* handle, HandleKind kind);
 void unregister_handle(const void* handle);

@@ -138,6 +138,10 @@ OPAL_API opal_result opal_backend_create_vulkan(opal_context context, const opal
 OPAL_API opal_result opal_backend_destroy(opal_backend backend) {
     return capi::guarded("opal_backend_destroy", [&]() -> opal_result {
         OPAL_TRY(capi::check_backend(backend, "backend"));
+        if (backend->live_objects != 0)
+            return core::fail(&backend->context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE,
+                              "opal_backend_destroy: %u module object(s) (e.g. opal_prt_lighting) created on this "
+                              "backend are still alive; destroy them first", backend->live_objects);
         capi::unregister_handle(backend);
         core::Context& context = backend->context->core;
         {

@@ -1,12 +1,17 @@
-# Compiles every shader under src/*/shaders/ at build time: the Vulkan variant to SPIR-V, the
+# Compiles every shader under src/*/shaders/ and src/*/*/shaders/ (module parts, e.g.
+# src/prt/runtime/shaders/) at build time: the Vulkan variant to SPIR-V, the
 # GL variant (includes resolved) validated in OpenGL mode. Any shader error fails the build.
 # SPIR-V targets Vulkan 1.2 (SPIR-V 1.5): 1.3's SPIR-V 1.6 declares compute workgroup sizes with
 # LocalSizeId, which would oblige hosts to enable the maintenance4 feature.
 file(GLOB OPAL_SHADER_SOURCES CONFIGURE_DEPENDS
     ${PROJECT_SOURCE_DIR}/src/*/shaders/*.vert
     ${PROJECT_SOURCE_DIR}/src/*/shaders/*.frag
-    ${PROJECT_SOURCE_DIR}/src/*/shaders/*.comp)
-file(GLOB OPAL_SHADER_INCLUDES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/shaders/*.glsl ${PROJECT_SOURCE_DIR}/src/*/shaders/*.glsl)
+    ${PROJECT_SOURCE_DIR}/src/*/shaders/*.comp
+    ${PROJECT_SOURCE_DIR}/src/*/*/shaders/*.vert
+    ${PROJECT_SOURCE_DIR}/src/*/*/shaders/*.frag
+    ${PROJECT_SOURCE_DIR}/src/*/*/shaders/*.comp)
+file(GLOB OPAL_SHADER_INCLUDES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/shaders/*.glsl ${PROJECT_SOURCE_DIR}/src/*/shaders/*.glsl
+    ${PROJECT_SOURCE_DIR}/src/*/*/shaders/*.glsl)
 set(embed_script ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.py)
 set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/compiled)
 set(embed_args)

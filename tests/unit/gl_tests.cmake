@@ -1,12 +1,14 @@
 # GL backend tests on the headless GL host (included by tests/CMakeLists.txt): the shared RHI
 # tests on GL (Gl/RhiTest, rhi_tests.cmake), the GL-only RHI checks with exact answers
-# (GlRhiTest), and the state save/restore test through the C ABI.
+# (GlRhiTest), and the state save/restore tests through the C ABI (the foundation's and the
+# PrtLighting runtime's, PrtRuntimeGlState).
 add_executable(opal_gl_tests
     ${CMAKE_CURRENT_LIST_DIR}/gl_rhi_test.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/gl_state_restore_test.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/gl_state_restore_test.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/prt_runtime_gl_state_test.cpp)
 target_link_libraries(opal_gl_tests PRIVATE opal_rhi_test_common opal_internal opal_test_hosts GTest::gtest_main)
 target_compile_options(opal_gl_tests PRIVATE ${OPAL_WARNINGS})
-set(opal_gl_suites Gl/RhiTest GlRhiTest GlStateRestoreTest)
+set(opal_gl_suites Gl/RhiTest GlRhiTest GlStateRestoreTest PrtRuntimeGlState)
 # The host create_gl_host picks: an EGL GPU when there is one, else OSMesa.
 opal_add_gtest_suites(opal_gl_tests LABELS unit gl gpu sanitize_gpu SUITES ${opal_gl_suites})
 

@@ -1,0 +1,318 @@
+// C ABI of the PrtLighting runtime (opal_prt.h, "runtime: PRT lighting on a backend"): handle
+// checks, argument validation, then prt/runtime. Every check runs before anything is created
+// or recorded, so a failing call leaves the lighting, the backend and the host's frame as they
+// were.
+#include "capi/guard.h"
+#include "capi/handles.h"
+#include "core/structs.h"
+#include "prt/runtime/runtime.h"
+#include "prt/sh/sh.h"
+#include "rhi/frame_view.h"
+
+#include <opal/opal_prt.h>
+
+#include <cmath>
+#include <cstring>
+
+using namespace opal;
+namespace runtime = opal::prt::runtime;
+namespace sh = opal::prt::sh;
+
+struct opal_prt_lighting_t {
+    opal_backend_t* backend = nullptr;
+    core::Owned<runtime::DiffuseLighting> diffuse;
+};
+
+namespace {
+
+core::Result check_lighting(opal_prt_lighting lighting, const char* argument) {
+    if (!lighting)
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s must not be NULL",
+                          argument);
+    if (!capi::is_live(lighting, capi::HandleKind::PrtLighting))
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
+                          "%s (%p) is not a live opal_prt_lighting: destroyed, or not made by opal_prt_lighting_create",
+                          argument, static_cast<const void*>(lighting));
+    return OPAL_OK;
+}
+
+core::Result check_order(const core::Context* ctx, uint32_t order, const char* argument) {
+    if (order >= uint32_t(sh::kMinOrder) && order <= uint32_t(sh::kMaxOrder)) return OPAL_OK;
+    return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s is %u; it must be %d..%d",
+                      argument, order, sh::kMinOrder, sh::kMaxOrder);
+}
+
+// Every value finite; the message names the element (64-bit counts).
+core::Result check_finite_array(const core::Context* ctx, const float* values, uint64_t count, const char* argument) {
+    for (uint64_t i = 0; i < count; ++i)
+        if (!std::isfinite(values[i]))
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "%s[%llu] is not finite (%g)",
+                              argument, (unsigned long long)i, double(values[i]));
+    return OPAL_OK;
+}
+
+core::Result check_mesh(const core::Context* ctx, const opal_prt_lighting_desc& d) {
+    OPAL_TRY(core::check_not_null(ctx, d.positions, "desc->positions"));
+    OPAL_TRY(core::check_not_null(ctx, d.indices, "desc->indices"));
+    OPAL_TRY(core::check_not_null(ctx, d.transfer, "desc->transfer"));
+    if (d.vertex_count == 0)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->vertex_count is 0; it must be > 0");
+    if (d.triangle_count == 0)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                          "desc->triangle_count is 0; it must be > 0");
+    if (uint64_t(d.triangle_count) * 3 > UINT32_MAX)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "desc->triangle_count is %u; at most %u triangles fit one draw", d.triangle_count,
+                          UINT32_MAX / 3);
+    OPAL_TRY(check_order(ctx, d.order, "desc->order"));
+    if (d.channels != 1 && d.channels != 3)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "desc->channels is %u; it must be 1 or 3", d.channels);
+    const uint64_t need = uint64_t(d.vertex_count) * d.channels * d.order * d.order;
+    if (d.transfer_count != need)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "desc->transfer_count is %llu but %u vertices x %u channel(s) x order %u^2 are %llu floats "
+                          "(is desc->order the order the transfer was baked at?)",
+                          (unsigned long long)d.transfer_count, d.vertex_count, d.channels, d.order,
+                          (unsigned long long)need);
+    OPAL_TRY(check_finite_array(ctx, d.positions, uint64_t(d.vertex_count) * 3, "desc->positions"));
+    OPAL_TRY(check_finite_array(ctx, d.transfer, need, "desc->transfer"));
+    if (d.albedos) {
+        OPAL_TRY(check_finite_array(ctx, d.albedos, uint64_t(d.vertex_count) * 3, "desc->albedos"));
+        for (uint64_t i = 0; i < uint64_t(d.vertex_count) * 3; ++i)
+            if (d.albedos[i] < 0.0f)
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                  "desc->albedos: vertex %llu channel %d is %g; it must be >= 0",
+                                  (unsigned long long)(i / 3), int(i % 3), double(d.albedos[i]));
+    }
+    for (uint64_t t = 0; t < d.triangle_count; ++t)
+        for (int c = 0; c < 3; ++c) {
+            const uint32_t index = d.indices[3 * t + c];
+            if (index >= d.vertex_count)
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                  "desc->indices: triangle %llu corner %d is %u; it must be < desc->vertex_count %u",
+                                  (unsigned long long)t, c, index, d.vertex_count);
+        }
+    return OPAL_OK;
+}
+
+// The model matrix: finite, last row (0, 0, 0, 1), upper 3x3 a rotation times a positive
+// per-axis scale. Writes the normalised rotation (column-major).
+core::Result read_model(const core::Context* ctx, const float values[16], core::Mat4* model, double rotation[9]) {
+    OPAL_TRY(core::check_finite(ctx, values, 16, "desc->model"));
+    *model = core::mat4_from(values);
+    const float* m = model->m;
+    if (m[3] != 0.0f || m[7] != 0.0f || m[11] != 0.0f || m[15] != 1.0f)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "desc->model's last row is (%g, %g, %g, %g); it must be (0, 0, 0, 1) (an affine transform)",
+                          double(m[3]), double(m[7]), double(m[11]), double(m[15]));
+    for (int c = 0; c < 3; ++c) {
+        const double x = m[c * 4], y = m[c * 4 + 1], z = m[c * 4 + 2];
+        const double length = std::sqrt(x * x + y * y + z * z);
+        if (!(length > 0.0))
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "desc->model's column %d is zero; the upper 3x3 must be a rotation times a positive scale",
+                              c);
+        rotation[c * 3] = x / length;
+        rotation[c * 3 + 1] = y / length;
+        rotation[c * 3 + 2] = z / length;
+    }
+    double worst = 0;
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+            double dot = 0;
+            for (int k = 0; k < 3; ++k) dot += rotation[a * 3 + k] * rotation[b * 3 + k];
+            worst = std::fmax(worst, std::fabs(dot - (a == b ? 1.0 : 0.0)));
+        }
+    const double* r = rotation;
+    const double det = r[0] * (r[4] * r[8] - r[7] * r[5]) - r[3] * (r[1] * r[8] - r[7] * r[2]) +
+                       r[6] * (r[1] * r[5] - r[4] * r[2]);
+    if (worst > 1e-3 || std::fabs(det - 1.0) > 1e-3)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "desc->model's upper 3x3 is not a rotation times a positive per-axis scale (normalised "
+                          "columns off orthonormal by %g, determinant %g): shear and mirroring cannot rotate SH",
+                          worst, det);
+    return OPAL_OK;
+}
+
+// Stores a projected or given RGB light (3 * order^2 floats at `order`).
+void store_light(opal_prt_lighting lighting, uint32_t order, const float* coefficients) {
+    double light[3 * sh::kMaxCoefficients];
+    const uint32_t n = 3 * order * order;
+    for (uint32_t i = 0; i < n; ++i) light[i] = coefficients[i];
+    lighting->diffuse->set_world_light(int(order), light);
+}
+
+}  // namespace
+
+extern "C" {
+
+OPAL_API opal_result opal_prt_lighting_create(opal_backend backend, const opal_prt_lighting_desc* desc,
+                                              opal_prt_lighting* out) {
+    return capi::guarded("opal_prt_lighting_create", [&]() -> opal_result {
+        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+        *out = nullptr;
+        OPAL_TRY(capi::check_backend(backend, "backend"));
+        core::Context& context = backend->context->core;
+        const core::Context* ctx = &context;
+        opal_prt_lighting_desc d;
+        OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC, sizeof(opal_prt_lighting_desc),
+                                   "desc", &d));
+        OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
+        OPAL_TRY(check_mesh(ctx, d));
+
+        auto lighting = core::make_owned<opal_prt_lighting_t>(context.allocator());
+        if (!lighting)
+            return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                              "out of host memory for the PRT lighting object");
+        lighting->backend = backend;
+        rhi::Device& device = *backend->device;
+        rhi::HostCallScope scope(device);
+        lighting->diffuse = core::make_owned<runtime::DiffuseLighting>(context.allocator(), context, device);
+        if (!lighting->diffuse)
+            return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                              "out of host memory for the PRT lighting object");
+        runtime::DiffuseMesh mesh;
+        mesh.positions = d.positions;
+        mesh.indices = d.indices;
+        mesh.transfer = d.transfer;
+        mesh.albedos = d.albedos;
+        mesh.vertex_count = d.vertex_count;
+        mesh.triangle_count = d.triangle_count;
+        mesh.order = int(d.order);
+        mesh.channels = int(d.channels);
+        OPAL_TRY(lighting->diffuse->upload(mesh));
+        ++backend->live_objects;
+        opal_prt_lighting handle = lighting.release();
+        capi::register_handle(handle, capi::HandleKind::PrtLighting);
+        *out = handle;
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_lighting_destroy(opal_prt_lighting lighting) {
+    return capi::guarded("opal_prt_lighting_destroy", [&]() -> opal_result {
+        OPAL_TRY(check_lighting(lighting, "lighting"));
+        capi::unregister_handle(lighting);
+        opal_backend_t* backend = lighting->backend;
+        core::Context& context = backend->context->core;
+        {
+            rhi::HostCallScope scope(*backend->device);
+            lighting->diffuse.reset();
+        }
+        core::OwnedDeleter deleter{&context.allocator(), sizeof(opal_prt_lighting_t)};
+        deleter(lighting);
+        --backend->live_objects;
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_lighting_set_sh(opal_prt_lighting lighting, uint32_t order, const float* coefficients,
+                                              uint32_t count) {
+    return capi::guarded("opal_prt_lighting_set_sh", [&]() -> opal_result {
+        OPAL_TRY(check_lighting(lighting, "lighting"));
+        const core::Context* ctx = &lighting->backend->context->core;
+        OPAL_TRY(check_order(ctx, order, "order"));
+        OPAL_TRY(core::check_not_null(ctx, coefficients, "coefficients"));
+        const uint32_t need = 3 * order * order;
+        if (count < need)
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "count is %u but RGB coefficients of order %u are %u floats", count, order, need);
+        OPAL_TRY(core::check_finite(ctx, coefficients, need, "coefficients"));
+        store_light(lighting, order, coefficients);
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_lighting_set_equirect(opal_prt_lighting lighting, const opal_sh_equirect_desc* desc) {
+    return capi::guarded("opal_prt_lighting_set_equirect", [&]() -> opal_result {
+        OPAL_TRY(check_lighting(lighting, "lighting"));
+        const core::Context* ctx = &lighting->backend->context->core;
+        opal_sh_equirect_desc copy;
+        OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC, sizeof(opal_sh_equirect_desc),
+                                   "desc", &copy));
+        if (copy.order == 0) copy.order = uint32_t(lighting->diffuse->order());
+        OPAL_TRY(check_order(ctx, copy.order, "desc->order"));
+        copy.header.size = sizeof(copy);
+        float light[3 * sh::kMaxCoefficients];
+        OPAL_TRY(opal_sh_project_equirect(&copy, light, 3 * sh::kMaxCoefficients));
+        store_light(lighting, copy.order, light);
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_lighting_set_cubemap(opal_prt_lighting lighting, const opal_sh_cubemap_desc* desc) {
+    return capi::guarded("opal_prt_lighting_set_cubemap", [&]() -> opal_result {
+        OPAL_TRY(check_lighting(lighting, "lighting"));
+        const core::Context* ctx = &lighting->backend->context->core;
+        opal_sh_cubemap_desc copy;
+        OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC, sizeof(opal_sh_cubemap_desc),
+                                   "desc", &copy));
+        if (copy.order == 0) copy.order = uint32_t(lighting->diffuse->order());
+        OPAL_TRY(check_order(ctx, copy.order, "desc->order"));
+        copy.header.size = sizeof(copy);
+        float light[3 * sh::kMaxCoefficients];
+        OPAL_TRY(opal_sh_project_cubemap(&copy, light, 3 * sh::kMaxCoefficients));
+        store_light(lighting, copy.order, light);
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_render_desc_defaults(opal_prt_render_desc* desc) {
+    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
+    *desc = opal_prt_render_desc{};
+    desc->header.type = OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC;
+    desc->header.size = sizeof(opal_prt_render_desc);
+    const core::Mat4 identity = core::mat4_identity();
+    std::memcpy(desc->model, identity.m, sizeof(desc->model));
+    desc->exposure = 1.0f;
+    return OPAL_OK;
+}
+
+OPAL_API opal_result opal_prt_lighting_render(opal_prt_lighting lighting, const opal_frame_desc* frame,
+                                              const opal_prt_render_desc* desc) {
+    return capi::guarded("opal_prt_lighting_render", [&]() -> opal_result {
+        OPAL_TRY(check_lighting(lighting, "lighting"));
+        opal_backend_t* backend = lighting->backend;
+        core::Context& context = backend->context->core;
+        const core::Context* ctx = &context;
+        opal_prt_render_desc d;
+        OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC, sizeof(opal_prt_render_desc), "desc",
+                                   &d));
+        OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
+        core::Mat4 model;
+        double rotation[9];
+        OPAL_TRY(read_model(ctx, d.model, &model, rotation));
+        OPAL_TRY(core::check_finite(ctx, &d.exposure, 1, "desc->exposure"));
+        if (d.exposure < 0.0f)
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "desc->exposure is %g; it must be >= 0 (0 = the default 1)", double(d.exposure));
+        if (d.reserved != 0)
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved must be 0");
+        const float exposure = d.exposure == 0.0f ? 1.0f : d.exposure;
+
+        rhi::Device& device = *backend->device;
+        opal_frame_desc frame_copy;
+        rhi::FrameView view;
+        OPAL_TRY(rhi::validate_frame_desc(context, device.kind(), frame, &frame_copy, &view));
+        if (!lighting->diffuse->has_light())
+            return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                              "opal_prt_lighting_render: no lighting set yet; call opal_prt_lighting_set_sh, "
+                              "_set_equirect or _set_cubemap first");
+        if (backend->in_frame)
+            return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                              "opal_prt_lighting_render called while this backend is already inside a frame");
+
+        rhi::HostCallScope scope(device);
+        OPAL_TRY(device.begin_frame(frame_copy, &view.frame));
+        backend->in_frame = true;
+        opal_result result = rhi::resolve_viewport(context, frame_copy, &view);
+        if (result == OPAL_OK) result = lighting->diffuse->render(view, model, rotation, exposure);
+        if (result != OPAL_OK) device.abandon_frame();
+        const opal_result end = device.end_frame();
+        backend->in_frame = false;
+        return result != OPAL_OK ? result : end;
+    });
+}
+
+}  // extern "C"

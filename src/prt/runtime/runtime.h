@@ -1,0 +1,90 @@
+// PRT lighting on a backend (opal_prt.h, "runtime"): an uploaded mesh with per-vertex diffuse
+// transfer, drawn through the RHI with the exit radiance T_v . l evaluated in the vertex stage.
+// The C ABI (src/capi/opal_prt_runtime_api.cpp) validates every argument before calling in.
+#pragma once
+
+#include "core/context.h"
+#include "core/math.h"
+#include "prt/sh/sh.h"
+#include "rhi/frame_view.h"
+#include "rhi/rhi.h"
+
+namespace opal::prt::runtime {
+
+using core::Result;
+
+// Validated mesh and transfer, as opal_prt_lighting_desc describes them.
+struct DiffuseMesh {
+    const float* positions = nullptr;  // vertex_count float3
+    const uint32_t* indices = nullptr; // triangle_count * 3
+    const float* transfer = nullptr;   // vertex_count * channels * order^2
+    const float* albedos = nullptr;    // vertex_count float3 or nullptr
+    uint32_t vertex_count = 0;
+    uint32_t triangle_count = 0;
+    int order = 0;
+    int channels = 0;
+};
+
+// The uniform block of prt/runtime/shaders/prt_uniforms.glsl (std140: vec4 members only).
+struct DiffuseUniforms {
+    float model_view_projection[16];
+    float parameters[4];  // exposure, coefficients per channel (n^2), transfer channels, has albedo
+    float light[3 * sh::kMaxCoefficients];  // object-space RGB light, channel-major at stride n^2
+};
+static_assert(sizeof(DiffuseUniforms) == 512, "std140 layout of PrtUniforms");
+
+// Copies `order_in` RGB SH coefficients (channel-major) into a vector at `order_out`: bands
+// beyond order_out dropped, missing bands 0. out: 3 * order_out^2 doubles.
+void resize_light(int order_in, const double* in, int order_out, double* out);
+
+// The object-space light l' = R_SH(R^T) l for the object rotation `rotation` (column-major 3x3).
+// light, out: 3 * order^2 doubles.
+void light_in_object_frame(int order, const double rotation[9], const double* light, double* out);
+
+// Fills the per-draw uniforms (shared by the GPU path and the CPU references in the tests).
+void compute_uniforms(const core::Mat4& view_projection, const core::Mat4& model, int order, int channels,
+                      bool has_albedo, float exposure, const double* object_light, DiffuseUniforms* out);
+
+class DiffuseLighting {
+public:
+    DiffuseLighting(core::Context& context, rhi::Device& device);
+
+    // Uploads the mesh (BLOCKING on Vulkan). Called once, before anything else.
+    Result upload(const DiffuseMesh& mesh);
+
+    int order() const { return order_; }
+    int channels() const { return channels_; }
+    rhi::Device& device() { return device_; }
+
+    // Sets the world-space RGB light (3 * order^2 doubles at the given order).
+    void set_world_light(int order, const double* light);
+    bool has_light() const { return has_light_; }
+
+    // Records one draw into the frame. `rotation` is the model matrix's rotation (column-major).
+    Result render(const rhi::FrameView& view, const core::Mat4& model, const double rotation[9], float exposure);
+
+private:
+    struct PipelineEntry {
+        rhi::Format color;
+        rhi::Format depth;
+        rhi::CompareOp compare;
+        core::Owned<rhi::Pipeline> pipeline;
+    };
+    Result pipeline_for(rhi::Format color, rhi::Format depth, rhi::CompareOp compare, rhi::Pipeline** out);
+
+    core::Context& context_;
+    rhi::Device& device_;
+    core::Vector<PipelineEntry> pipelines_;
+    core::Owned<rhi::Buffer> positions_;
+    core::Owned<rhi::Buffer> indices_;
+    core::Owned<rhi::Buffer> transfer_;
+    core::Owned<rhi::Buffer> albedos_;
+    core::Owned<rhi::Buffer> uniforms_;
+    uint32_t index_count_ = 0;
+    int order_ = 0;
+    int channels_ = 0;
+    bool has_light_ = false;
+    double world_light_[3 * sh::kMaxCoefficients] = {};
+};
+
+}  // namespace opal::prt::runtime

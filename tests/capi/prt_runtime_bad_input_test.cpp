@@ -1,0 +1,307 @@
+// Bad input to every PrtLighting runtime entry point (opal_prt.h, "runtime"), on the null
+// backend: NULLs, wrong struct type/size, chained structs, stale handles, counts that do not
+// match the order, NaN/inf, non-rotation model matrices, wrong call order. Each must return the
+// documented error with a message naming the argument, write nothing to outputs, and leave the
+// lighting as it was.
+#include <opal/opal.h>
+#include <opal/opal_gl.h>
+#include <opal/opal_prt.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+namespace {
+
+class PrtRuntimeBadInput : public ::testing::Test {
+protected:
+    void SetUp() override {
+        opal_context_desc desc;
+        ASSERT_EQ(opal_context_desc_defaults(&desc), OPAL_OK);
+        ASSERT_EQ(opal_context_create(&desc, &context_), OPAL_OK);
+        opal_null_backend_desc null_desc;
+        opal_null_backend_desc_defaults(&null_desc);
+        ASSERT_EQ(opal_backend_create_null(context_, &null_desc, &backend_), OPAL_OK);
+        // A tetrahedron with order-3 RGB transfer.
+        positions_ = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+        indices_ = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+        transfer_.assign(4 * 3 * 9, 0.1f);
+        albedos_.assign(12, 0.5f);
+        desc_ = {};
+        desc_.header = {OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC, sizeof(desc_), nullptr};
+        desc_.positions = positions_.data();
+        desc_.indices = indices_.data();
+        desc_.transfer = transfer_.data();
+        desc_.albedos = albedos_.data();
+        desc_.transfer_count = transfer_.size();
+        desc_.vertex_count = 4;
+        desc_.triangle_count = 4;
+        desc_.order = 3;
+        desc_.channels = 3;
+        opal_frame_desc_defaults(&frame_);
+        opal_prt_render_desc_defaults(&render_);
+        light_.assign(27, 0.0f);
+        light_[0] = light_[9] = light_[18] = 3.544908f;
+    }
+    void TearDown() override {
+        if (lighting_) EXPECT_EQ(opal_prt_lighting_destroy(lighting_), OPAL_OK);
+        EXPECT_EQ(opal_backend_destroy(backend_), OPAL_OK);
+        EXPECT_EQ(opal_context_destroy(context_), OPAL_OK);
+    }
+
+    static void expect_rejected(opal_result result, uint32_t id, const char* argument) {
+        EXPECT_EQ(result, OPAL_ERROR_INVALID_ARGUMENT) << argument;
+        EXPECT_EQ(opal_get_last_message_id(), id) << argument << ": " << opal_get_last_error_message();
+        EXPECT_NE(std::strstr(opal_get_last_error_message(), argument), nullptr)
+            << "message \"" << opal_get_last_error_message() << "\" does not name " << argument;
+    }
+
+    // Creation with `desc` must fail naming `argument` and leave the output NULL.
+    void expect_create_rejected(const opal_prt_lighting_desc& desc, uint32_t id, const char* argument) {
+        opal_prt_lighting out = reinterpret_cast<opal_prt_lighting>(this);
+        expect_rejected(opal_prt_lighting_create(backend_, &desc, &out), id, argument);
+        EXPECT_EQ(out, nullptr) << argument;
+    }
+
+    void create() { ASSERT_EQ(opal_prt_lighting_create(backend_, &desc_, &lighting_), OPAL_OK) << opal_get_last_error_message(); }
+
+    opal_result render() { return opal_prt_lighting_render(lighting_, &frame_, &render_); }
+
+    opal_context context_ = nullptr;
+    opal_backend backend_ = nullptr;
+    opal_prt_lighting lighting_ = nullptr;
+    std::vector<float> positions_, transfer_, albedos_, light_;
+    std::vector<uint32_t> indices_;
+    opal_prt_lighting_desc desc_;
+    opal_frame_desc frame_;
+    opal_prt_render_desc render_;
+};
+
+TEST_F(PrtRuntimeBadInput, CreateRejectsNullsHeadersAndStaleBackends) {
+    opal_prt_lighting out = nullptr;
+    expect_rejected(opal_prt_lighting_create(backend_, &desc_, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "out");
+    expect_rejected(opal_prt_lighting_create(nullptr, &desc_, &out), OPAL_MESSAGE_NULL_ARGUMENT, "backend");
+    expect_rejected(opal_prt_lighting_create(reinterpret_cast<opal_backend>(&out), &desc_, &out),
+                    OPAL_MESSAGE_INVALID_HANDLE, "backend");
+    expect_rejected(opal_prt_lighting_create(backend_, nullptr, &out), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
+    EXPECT_EQ(out, nullptr);
+    opal_prt_lighting_desc d = desc_;
+    d.header.type = OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC;
+    expect_create_rejected(d, OPAL_MESSAGE_WRONG_STRUCT_TYPE, "desc");
+    d = desc_;
+    d.header.size = 8;
+    expect_create_rejected(d, OPAL_MESSAGE_WRONG_STRUCT_SIZE, "desc");
+    d = desc_;
+    opal_prt_render_desc chained;
+    opal_prt_render_desc_defaults(&chained);
+    d.header.next = &chained;
+    expect_create_rejected(d, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
+}
+
+TEST_F(PrtRuntimeBadInput, CreateRejectsBadMeshAndTransfer) {
+    opal_prt_lighting_desc d = desc_;
+    d.positions = nullptr;
+    expect_create_rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "desc->positions");
+    d = desc_;
+    d.indices = nullptr;
+    expect_create_rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "desc->indices");
+    d = desc_;
+    d.transfer = nullptr;
+    expect_create_rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "desc->transfer");
+    d = desc_;
+    d.vertex_count = 0;
+    expect_create_rejected(d, OPAL_MESSAGE_ZERO_SIZE, "desc->vertex_count");
+    d = desc_;
+    d.triangle_count = 0;
+    expect_create_rejected(d, OPAL_MESSAGE_ZERO_SIZE, "desc->triangle_count");
+    for (uint32_t order : {0u, 1u, 7u}) {
+        d = desc_;
+        d.order = order;
+        expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->order");
+    }
+    d = desc_;
+    d.channels = 2;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->channels");
+    // Order mismatch: the same floats described as order-2 (or order-4) transfer.
+    d = desc_;
+    d.order = 2;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->transfer_count");
+    d = desc_;
+    d.order = 4;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->transfer_count");
+    d = desc_;
+    d.channels = 1;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->transfer_count");
+
+    std::vector<float> bad = positions_;
+    bad[7] = NAN;
+    d = desc_;
+    d.positions = bad.data();
+    expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->positions[7]");
+    std::vector<float> bad_transfer = transfer_;
+    bad_transfer[50] = INFINITY;
+    d = desc_;
+    d.transfer = bad_transfer.data();
+    expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->transfer[50]");
+    std::vector<float> bad_albedo = albedos_;
+    bad_albedo[4] = -0.5f;
+    d = desc_;
+    d.albedos = bad_albedo.data();
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->albedos");
+    bad_albedo[4] = NAN;
+    expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->albedos[4]");
+    std::vector<uint32_t> bad_indices = indices_;
+    bad_indices[10] = 4;
+    d = desc_;
+    d.indices = bad_indices.data();
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "triangle 3");
+    // Nothing half-made: no lighting is alive, so the backend can still be destroyed in TearDown.
+}
+
+TEST_F(PrtRuntimeBadInput, DestroyRejectsNullAndStaleAndBackendWaitsForIt) {
+    expect_rejected(opal_prt_lighting_destroy(nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "lighting");
+    create();
+    EXPECT_EQ(opal_backend_destroy(backend_), OPAL_ERROR_INVALID_STATE);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_OBJECTS_STILL_ALIVE));
+    ASSERT_EQ(opal_prt_lighting_destroy(lighting_), OPAL_OK);
+    expect_rejected(opal_prt_lighting_destroy(lighting_), OPAL_MESSAGE_INVALID_HANDLE, "lighting");
+    expect_rejected(opal_prt_lighting_set_sh(lighting_, 3, light_.data(), 27), OPAL_MESSAGE_INVALID_HANDLE, "lighting");
+    expect_rejected(render(), OPAL_MESSAGE_INVALID_HANDLE, "lighting");
+    lighting_ = nullptr;
+}
+
+TEST_F(PrtRuntimeBadInput, SetShRejectsBadLightingAndKeepsState) {
+    expect_rejected(opal_prt_lighting_set_sh(nullptr, 3, light_.data(), 27), OPAL_MESSAGE_NULL_ARGUMENT, "lighting");
+    create();
+    expect_rejected(opal_prt_lighting_set_sh(lighting_, 1, light_.data(), 27), OPAL_MESSAGE_INVALID_VALUE, "order");
+    expect_rejected(opal_prt_lighting_set_sh(lighting_, 7, light_.data(), 27), OPAL_MESSAGE_INVALID_VALUE, "order");
+    expect_rejected(opal_prt_lighting_set_sh(lighting_, 3, nullptr, 27), OPAL_MESSAGE_NULL_ARGUMENT, "coefficients");
+    expect_rejected(opal_prt_lighting_set_sh(lighting_, 3, light_.data(), 26), OPAL_MESSAGE_INVALID_VALUE, "count");
+    std::vector<float> nan_light = light_;
+    nan_light[13] = NAN;
+    expect_rejected(opal_prt_lighting_set_sh(lighting_, 3, nan_light.data(), 27), OPAL_MESSAGE_NOT_FINITE,
+                    "coefficients[13]");
+    // Every set failed, so there is still no lighting: render is INVALID_STATE.
+    EXPECT_EQ(render(), OPAL_ERROR_INVALID_STATE);
+    // Orders below and above the transfer's are accepted (zero-filled / truncated).
+    std::vector<float> order2(12, 1.0f), order6(108, 0.5f);
+    EXPECT_EQ(opal_prt_lighting_set_sh(lighting_, 2, order2.data(), 12), OPAL_OK);
+    EXPECT_EQ(opal_prt_lighting_set_sh(lighting_, 6, order6.data(), 108), OPAL_OK);
+    EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
+}
+
+TEST_F(PrtRuntimeBadInput, SetMapsRejectBadDescs) {
+    std::vector<float> pixels(8 * 4 * 3, 1.0f);
+    opal_sh_equirect_desc equirect = {};
+    equirect.header = {OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC, sizeof(equirect), nullptr};
+    equirect.pixels = pixels.data();
+    equirect.width = 8;
+    equirect.height = 4;
+    expect_rejected(opal_prt_lighting_set_equirect(nullptr, &equirect), OPAL_MESSAGE_NULL_ARGUMENT, "lighting");
+    create();
+    expect_rejected(opal_prt_lighting_set_equirect(lighting_, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
+    opal_sh_equirect_desc e = equirect;
+    e.header.type = OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC;
+    expect_rejected(opal_prt_lighting_set_equirect(lighting_, &e), OPAL_MESSAGE_WRONG_STRUCT_TYPE, "desc");
+    e = equirect;
+    e.order = 9;
+    expect_rejected(opal_prt_lighting_set_equirect(lighting_, &e), OPAL_MESSAGE_INVALID_VALUE, "desc->order");
+    e = equirect;
+    e.width = 0;
+    expect_rejected(opal_prt_lighting_set_equirect(lighting_, &e), OPAL_MESSAGE_ZERO_SIZE, "width");
+    pixels[17] = NAN;
+    expect_rejected(opal_prt_lighting_set_equirect(lighting_, &equirect), OPAL_MESSAGE_NOT_FINITE, "row 0, column 5");
+    pixels[17] = 1.0f;
+
+    std::vector<float> faces(6 * 2 * 2 * 3, 1.0f);
+    opal_sh_cubemap_desc cube = {};
+    cube.header = {OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC, sizeof(cube), nullptr};
+    for (int f = 0; f < 6; ++f) cube.faces[f] = &faces[size_t(f) * 12];
+    cube.size = 2;
+    expect_rejected(opal_prt_lighting_set_cubemap(nullptr, &cube), OPAL_MESSAGE_NULL_ARGUMENT, "lighting");
+    expect_rejected(opal_prt_lighting_set_cubemap(lighting_, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
+    opal_sh_cubemap_desc c = cube;
+    c.faces[3] = nullptr;
+    expect_rejected(opal_prt_lighting_set_cubemap(lighting_, &c), OPAL_MESSAGE_NULL_ARGUMENT, "desc->faces[3]");
+    c = cube;
+    c.order = 1;
+    expect_rejected(opal_prt_lighting_set_cubemap(lighting_, &c), OPAL_MESSAGE_INVALID_VALUE, "desc->order");
+    EXPECT_EQ(render(), OPAL_ERROR_INVALID_STATE);  // no map was accepted
+
+    EXPECT_EQ(opal_prt_lighting_set_equirect(lighting_, &equirect), OPAL_OK) << opal_get_last_error_message();
+    EXPECT_EQ(opal_prt_lighting_set_cubemap(lighting_, &cube), OPAL_OK) << opal_get_last_error_message();
+    EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
+}
+
+TEST_F(PrtRuntimeBadInput, RenderRejectsBadArgumentsAndWrongOrder) {
+    expect_rejected(opal_prt_lighting_render(nullptr, &frame_, &render_), OPAL_MESSAGE_NULL_ARGUMENT, "lighting");
+    expect_rejected(opal_prt_render_desc_defaults(nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
+    create();
+    EXPECT_EQ(render(), OPAL_ERROR_INVALID_STATE) << "render before any lighting is set";
+    ASSERT_EQ(opal_prt_lighting_set_sh(lighting_, 3, light_.data(), 27), OPAL_OK);
+    EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
+
+    expect_rejected(opal_prt_lighting_render(lighting_, nullptr, &render_), OPAL_MESSAGE_NULL_ARGUMENT, "frame");
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
+    opal_prt_render_desc r = render_;
+    r.header.type = OPAL_STRUCTURE_TYPE_FRAME_DESC;
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_WRONG_STRUCT_TYPE, "desc");
+    r = render_;
+    r.header.next = &frame_;
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT,
+                    "desc->header.next");
+    r = render_;
+    r.model[5] = NAN;
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_NOT_FINITE, "desc->model[5]");
+    r = render_;
+    r.model[4] = 0.5f;  // shear
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "desc->model");
+    r = render_;
+    r.model[0] = -1.0f;  // a mirror
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "desc->model");
+    r = render_;
+    r.model[3] = 0.25f;  // projective
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "desc->model");
+    r = render_;
+    r.model[8] = r.model[9] = r.model[10] = 0.0f;
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "column 2");
+    r = render_;
+    r.exposure = -1.0f;
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "desc->exposure");
+    r.exposure = INFINITY;
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_NOT_FINITE, "desc->exposure");
+    r = render_;
+    r.reserved = 1;
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    opal_frame_desc f = frame_;
+    f.projection[0] = NAN;
+    expect_rejected(opal_prt_lighting_render(lighting_, &f, &render_), OPAL_MESSAGE_NOT_FINITE, "frame->projection");
+
+    // A scaled, rotated, translated model and a zero desc (defaults) are fine.
+    r = render_;
+    r.model[0] = 0.0f, r.model[1] = 2.0f, r.model[4] = -3.0f, r.model[5] = 0.0f, r.model[10] = 0.5f;
+    r.model[12] = 4.0f;
+    EXPECT_EQ(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_OK) << opal_get_last_error_message();
+    opal_prt_render_desc zero = {};
+    zero.header = {OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC, sizeof(zero), nullptr};
+    EXPECT_EQ(opal_prt_lighting_render(lighting_, &frame_, &zero), OPAL_OK) << opal_get_last_error_message();
+}
+
+TEST_F(PrtRuntimeBadInput, DefaultsAndMonochromeWithoutAlbedo) {
+    opal_prt_render_desc r;
+    ASSERT_EQ(opal_prt_render_desc_defaults(&r), OPAL_OK);
+    EXPECT_EQ(r.header.type, uint32_t(OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC));
+    EXPECT_EQ(r.header.size, uint32_t(sizeof(r)));
+    EXPECT_EQ(r.exposure, 1.0f);
+    for (int i = 0; i < 16; ++i) EXPECT_EQ(r.model[i], (i % 5 == 0) ? 1.0f : 0.0f);
+    desc_.channels = 1;
+    desc_.transfer_count = 4 * 9;
+    desc_.albedos = nullptr;
+    create();
+    ASSERT_EQ(opal_prt_lighting_set_sh(lighting_, 3, light_.data(), 27), OPAL_OK);
+    EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
+}
+
+}  // namespace

@@ -1,0 +1,549 @@
+// PrtLighting runtime conformance tests (issue 3 section 4): diffuse PRT drawn by
+// opal_prt_lighting_render on every backend, against a CPU reference that shades each vertex
+// with the same transfer (digest section 3.4: L_out = T . l per channel, the light rotated into
+// the object's frame) and rasterises the per-vertex colours with the double-precision
+// reference rasteriser; images are also compared GL against Vulkan (<= 2/255).
+#include "common/reference_raster.h"
+#include "core/math.h"
+#include "cts.h"
+#include "scene_reference.h"
+
+#include <opal/opal_gl.h>
+#include <opal/opal_prt.h>
+#include <opal/opal_vulkan.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+namespace opal::cts {
+namespace {
+
+constexpr uint32_t kSize = 128;
+constexpr double kUnormTolerance = 2.0 / 255.0;
+constexpr double kEdgeFraction = 0.002;
+constexpr double kDepthTolerance = 1e-4;
+constexpr double kPi = 3.14159265358979323846;
+
+struct Mesh {
+    std::vector<float> positions, normals, albedos;
+    std::vector<uint32_t> indices;
+    uint32_t vertex_count() const { return uint32_t(positions.size() / 3); }
+    uint32_t triangle_count() const { return uint32_t(indices.size() / 3); }
+};
+
+// A UV sphere (counter-clockwise seen from outside) with albedos varying over it.
+void add_sphere(Mesh* mesh, uint32_t rings, uint32_t segments, float radius, const float center[3],
+                const float albedo[3]) {
+    const uint32_t base = mesh->vertex_count();
+    for (uint32_t r = 0; r <= rings; ++r) {
+        const double theta = kPi * r / rings;
+        for (uint32_t s = 0; s <= segments; ++s) {
+            const double phi = 2 * kPi * s / segments;
+            const double n[3] = {std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi)};
+            for (int k = 0; k < 3; ++k) {
+                mesh->positions.push_back(float(center[k] + radius * n[k]));
+                mesh->normals.push_back(float(n[k]));
+                mesh->albedos.push_back(float(albedo[k] * (0.75 + 0.25 * n[(k + 1) % 3])));
+            }
+        }
+    }
+    for (uint32_t r = 0; r < rings; ++r)
+        for (uint32_t s = 0; s < segments; ++s) {
+            const uint32_t a = base + r * (segments + 1) + s, b = a + segments + 1;
+            const uint32_t quad[6] = {a, a + 1, b, a + 1, b + 1, b};
+            mesh->indices.insert(mesh->indices.end(), quad, quad + 6);
+        }
+}
+
+// A square grid in the plane y = height facing +Y.
+void add_floor(Mesh* mesh, uint32_t cells, float half_size, float height, const float albedo[3]) {
+    const uint32_t base = mesh->vertex_count();
+    for (uint32_t z = 0; z <= cells; ++z)
+        for (uint32_t x = 0; x <= cells; ++x) {
+            const float p[3] = {-half_size + 2 * half_size * x / cells, height, -half_size + 2 * half_size * z / cells};
+            mesh->positions.insert(mesh->positions.end(), p, p + 3);
+            const float n[3] = {0, 1, 0};
+            mesh->normals.insert(mesh->normals.end(), n, n + 3);
+            mesh->albedos.insert(mesh->albedos.end(), albedo, albedo + 3);
+        }
+    for (uint32_t z = 0; z < cells; ++z)
+        for (uint32_t x = 0; x < cells; ++x) {
+            const uint32_t a = base + z * (cells + 1) + x, b = a + cells + 1;
+            const uint32_t quad[6] = {a, b, a + 1, a + 1, b, b + 1};  // counter-clockwise seen from +Y
+            mesh->indices.insert(mesh->indices.end(), quad, quad + 6);
+        }
+}
+
+std::vector<float> bake(TestContext& t, const Mesh& mesh, uint32_t mode, uint32_t order, uint32_t channels) {
+    opal_prt_bake_desc desc = {};
+    desc.header = {OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC, sizeof(desc), nullptr};
+    desc.positions = mesh.positions.data();
+    desc.normals = mesh.normals.data();
+    desc.albedos = mesh.albedos.data();
+    desc.indices = mesh.indices.data();
+    desc.vertex_count = mesh.vertex_count();
+    desc.triangle_count = mesh.triangle_count();
+    desc.order = order;
+    desc.mode = mode;
+    desc.rays_per_vertex = 144;
+    desc.seed = 7;
+    desc.channels = channels;
+    std::vector<float> transfer(size_t(mesh.vertex_count()) * channels * order * order);
+    t.check_ok(opal_prt_bake_diffuse(&desc, transfer.data(), transfer.size()), "opal_prt_bake_diffuse");
+    return transfer;
+}
+
+// A procedural HDR sky: a blue-to-white gradient, a warm sun lobe and a greenish ground.
+std::vector<float> make_equirect(uint32_t width, uint32_t height) {
+    std::vector<float> pixels(size_t(width) * height * 3);
+    const double sun[3] = {0.48, 0.6, 0.64};
+    for (uint32_t row = 0; row < height; ++row)
+        for (uint32_t column = 0; column < width; ++column) {
+            const double theta = kPi * (row + 0.5) / height, phi = 2 * kPi * (column + 0.5) / width;
+            const double d[3] = {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+            const double up = d[2];
+            const double s = std::max(0.0, d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]);
+            const double lobe = 2.2 * std::pow(s, 12.0);
+            float* p = &pixels[(size_t(row) * width + column) * 3];
+            if (up > 0) {
+                p[0] = float(0.35 + 0.25 * up + lobe);
+                p[1] = float(0.45 + 0.2 * up + 0.8 * lobe);
+                p[2] = float(0.7 + 0.1 * up + 0.5 * lobe);
+            } else {
+                p[0] = float(0.12 + 0.05 * d[0]);
+                p[1] = float(0.18 + 0.05 * d[1]);
+                p[2] = float(0.08);
+            }
+        }
+    return pixels;
+}
+
+// A cube map lit mostly from +Y with a coloured side, 6 faces of size^2 RGB texels.
+std::vector<float> make_cubemap(uint32_t size) {
+    std::vector<float> texels(size_t(6) * size * size * 3);
+    for (uint32_t f = 0; f < 6; ++f)
+        for (uint32_t row = 0; row < size; ++row)
+            for (uint32_t column = 0; column < size; ++column) {
+                float* p = &texels[((size_t(f) * size + row) * size + column) * 3];
+                const float u = (column + 0.5f) / size, v = (row + 0.5f) / size;
+                const float base[6][3] = {{0.9f, 0.3f, 0.2f}, {0.1f, 0.2f, 0.6f}, {1.4f, 1.3f, 1.1f},
+                                          {0.05f, 0.05f, 0.05f}, {0.3f, 0.5f, 0.3f}, {0.4f, 0.4f, 0.5f}};
+                for (int c = 0; c < 3; ++c) p[c] = base[f][c] * (0.8f + 0.4f * u * v);
+            }
+    return texels;
+}
+
+core::Mat4 rotation_matrix4(const float axis_in[3], float angle) {
+    double a[3] = {axis_in[0], axis_in[1], axis_in[2]};
+    const double length = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    for (double& x : a) x /= length;
+    const double c = std::cos(angle), s = std::sin(angle), k = 1 - c;
+    const double r[3][3] = {{c + a[0] * a[0] * k, a[0] * a[1] * k - a[2] * s, a[0] * a[2] * k + a[1] * s},
+                            {a[1] * a[0] * k + a[2] * s, c + a[1] * a[1] * k, a[1] * a[2] * k - a[0] * s},
+                            {a[2] * a[0] * k - a[1] * s, a[2] * a[1] * k + a[0] * s, c + a[2] * a[2] * k}};
+    core::Mat4 m = core::mat4_identity();
+    for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 3; ++col) m.m[col * 4 + row] = float(r[row][col]);
+    return m;
+}
+
+void rotation3(const core::Mat4& m, float out[9]) {
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) out[c * 3 + r] = m.m[c * 4 + r];
+}
+
+core::Mat4 transpose(const core::Mat4& a) {
+    core::Mat4 t;
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) t.m[c * 4 + r] = a.m[r * 4 + c];
+    return t;
+}
+
+// CPU shading of every vertex: exposure * albedo * T . l' with l' the world light rotated by
+// R^T (opal_sh_rotate), as opal_prt.h specifies.
+std::vector<double> shade_vertices(TestContext& t, const Mesh& mesh, const std::vector<float>& transfer,
+                                   uint32_t order, uint32_t channels, bool use_albedo, const std::vector<float>& light,
+                                   const core::Mat4& model, float exposure) {
+    const uint32_t n = order * order;
+    float r[9], rt[9];
+    rotation3(model, r);
+    for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < 3; ++k) rt[c * 3 + k] = r[k * 3 + c];
+    std::vector<float> object_light(3 * n);
+    t.check_ok(opal_sh_rotate(order, rt, 3, light.data(), object_light.data(), 3 * n), "opal_sh_rotate");
+    std::vector<double> colors(size_t(mesh.vertex_count()) * 3);
+    for (uint32_t v = 0; v < mesh.vertex_count(); ++v)
+        for (uint32_t c = 0; c < 3; ++c) {
+            const float* tv = &transfer[(size_t(v) * channels + (channels == 3 ? c : 0)) * n];
+            double sum = 0;
+            for (uint32_t i = 0; i < n; ++i) sum += double(tv[i]) * object_light[c * n + i];
+            if (use_albedo) sum *= mesh.albedos[size_t(v) * 3 + c];
+            colors[size_t(v) * 3 + c] = sum * exposure;
+        }
+    return colors;
+}
+
+// Rasterises the per-vertex colours over `color` / `depth` (their current contents are the
+// host's: the depth test runs against them).
+void reference_image(const Camera& camera, const core::Mat4& model, const Mesh& mesh, const std::vector<double>& colors,
+                     bool clamp_unorm, tools::Image* color, std::vector<float>* depth) {
+    const core::Mat4 mvp = core::mat4_multiply(core::mat4_multiply(camera.projection, camera.view), model);
+    std::vector<tools::RasterVertex> vertices(mesh.vertex_count());
+    for (uint32_t v = 0; v < mesh.vertex_count(); ++v) {
+        const float p[4] = {mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2], 1.0f};
+        float clip[4];
+        core::mat4_transform_point(mvp, p, clip);
+        for (int k = 0; k < 4; ++k) vertices[v].clip[k] = clip[k];
+        for (int k = 0; k < 3; ++k) vertices[v].attributes[k] = colors[size_t(v) * 3 + k];
+        vertices[v].attributes[3] = 0;
+    }
+    std::vector<uint32_t> indices(mesh.indices.begin(), mesh.indices.end());
+    tools::RasterState state;
+    state.viewport_width = color->width;
+    state.viewport_height = color->height;
+    state.zero_to_one = camera.zero_to_one;
+    state.compare = camera.reversed_z ? tools::DepthCompare::Greater : tools::DepthCompare::Less;
+    tools::rasterize_triangles(vertices, indices, state,
+                               [&](const double* a, float rgba[4]) {
+                                   for (int c = 0; c < 3; ++c)
+                                       rgba[c] = float(clamp_unorm ? std::clamp(a[c], 0.0, 1.0) : a[c]);
+                                   rgba[3] = 1.0f;
+                               },
+                               color, depth);
+}
+
+tools::Image read_color(TestContext& t) {
+    std::vector<float> rgba;
+    t.check(t.host().read_color(&rgba), "host read_color: " + t.host().error());
+    tools::Image image(t.host().width(), t.host().height());
+    if (rgba.size() == image.rgba.size()) image.rgba = rgba;
+    return image;
+}
+
+std::vector<float> read_depth(TestContext& t) {
+    std::vector<float> depth;
+    t.check(t.host().read_depth(&depth), "host read_depth: " + t.host().error());
+    depth.resize(size_t(t.host().width()) * t.host().height(), NAN);
+    return depth;
+}
+
+opal_prt_lighting create_lighting(TestContext& t, const Mesh& mesh, const std::vector<float>& transfer,
+                                  uint32_t order, uint32_t channels, bool use_albedo) {
+    opal_prt_lighting_desc desc = {};
+    desc.header = {OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC, sizeof(desc), nullptr};
+    desc.positions = mesh.positions.data();
+    desc.indices = mesh.indices.data();
+    desc.transfer = transfer.data();
+    desc.transfer_count = transfer.size();
+    desc.albedos = use_albedo ? mesh.albedos.data() : nullptr;
+    desc.vertex_count = mesh.vertex_count();
+    desc.triangle_count = mesh.triangle_count();
+    desc.order = order;
+    desc.channels = channels;
+    opal_prt_lighting lighting = nullptr;
+    t.check_ok(opal_prt_lighting_create(t.backend(), &desc, &lighting), "opal_prt_lighting_create");
+    return lighting;
+}
+
+// One frame: the host clears (and optionally writes depth), then Opal draws the lighting.
+bool draw(TestContext& t, opal_prt_lighting lighting, const Camera& camera, const core::Mat4& model, float exposure,
+          const float clear[4], const std::vector<float>* host_depth) {
+    hosts::Host& host = t.host();
+    if (!t.check(host.clear_targets(clear, camera.reversed_z ? 0.0f : 1.0f), "clear_targets: " + host.error()))
+        return false;
+    if (host_depth && !t.check(host.write_depth(*host_depth), "write_depth: " + host.error())) return false;
+    const void* targets = host.begin_frame();
+    if (!t.check(targets != nullptr, "host begin_frame: " + host.error())) return false;
+    opal_frame_desc frame = make_frame_desc(camera, targets);
+    opal_prt_render_desc desc;
+    opal_prt_render_desc_defaults(&desc);
+    std::memcpy(desc.model, model.m, sizeof(desc.model));
+    desc.exposure = exposure;
+    const bool ok = t.check_ok(opal_prt_lighting_render(lighting, &frame, &desc), "opal_prt_lighting_render");
+    return t.check(host.end_frame(), "host end_frame: " + host.error()) && ok;
+}
+
+Camera sphere_camera(TestContext& t) { return make_camera(t.host().type(), DepthConvention::Standard, kSize, kSize); }
+
+const float kSphereCenter[3] = {0.0f, 0.0f, 0.0f};
+const float kWarm[3] = {0.85f, 0.7f, 0.55f};
+
+}  // namespace
+
+OPAL_CTS_TEST(prt_diffuse_unshadowed_sphere, "prt_runtime.diffuse_unshadowed_sphere_equirect",
+              "unshadowed order-5 mono transfer of a sphere (opal_prt_bake_diffuse) lit by an equirect HDR map, "
+              "rotated, albedo at run time, depth-tested against host depth: vs CPU shading + reference rasteriser") {
+    hosts::Host& host = t.host();
+    if (!t.check(host.create_targets(kSize, kSize, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F),
+                 "create_targets: " + host.error()))
+        return;
+    Mesh mesh;
+    add_sphere(&mesh, 20, 40, 0.9f, kSphereCenter, kWarm);
+    const uint32_t order = 5;
+    const std::vector<float> transfer = bake(t, mesh, OPAL_PRT_BAKE_MODE_UNSHADOWED, order, 1);
+    opal_prt_lighting lighting = create_lighting(t, mesh, transfer, order, 1, true);
+    if (!lighting) return;
+    const uint32_t map_width = 64, map_height = 32;
+    const std::vector<float> map = make_equirect(map_width, map_height);
+    opal_sh_equirect_desc env = {};
+    env.header = {OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC, sizeof(env), nullptr};
+    env.pixels = map.data();
+    env.width = map_width;
+    env.height = map_height;  // order 0: the transfer's
+    t.check_ok(opal_prt_lighting_set_equirect(lighting, &env), "opal_prt_lighting_set_equirect");
+    env.order = order;
+    std::vector<float> light(3 * order * order);
+    t.check_ok(opal_sh_project_equirect(&env, light.data(), uint32_t(light.size())), "opal_sh_project_equirect");
+
+    const Camera camera = sphere_camera(t);
+    const float axis[3] = {1.0f, 2.0f, 0.5f};
+    core::Mat4 model = core::mat4_multiply(core::mat4_translation(0.0f, 0.35f, 0.0f), rotation_matrix4(axis, 0.9f));
+    // The host's own geometry: a wall in front of the sphere over the left 40 % of the image.
+    const double wall = window_depth_at(camera, 3.0);
+    const uint32_t wall_columns = kSize * 2 / 5;
+    std::vector<float> host_depth(size_t(kSize) * kSize, 1.0f);
+    for (uint32_t y = 0; y < kSize; ++y)
+        for (uint32_t x = 0; x < wall_columns; ++x) host_depth[size_t(y) * kSize + x] = float(wall);
+    const float clear[4] = {0.1f, 0.2f, 0.3f, 1.0f};
+    const float exposure = 0.8f;
+    draw(t, lighting, camera, model, exposure, clear, &host_depth);
+
+    const std::vector<double> colors = shade_vertices(t, mesh, transfer, order, 1, true, light, model, exposure);
+    tools::Image expected(kSize, kSize);
+    for (size_t i = 0; i < size_t(kSize) * kSize; ++i) std::memcpy(&expected.rgba[i * 4], clear, sizeof(clear));
+    std::vector<float> expected_depth = host_depth;
+    reference_image(camera, model, mesh, colors, true, &expected, &expected_depth);
+    const tools::Image actual = read_color(t);
+    t.compare_image("color", actual, expected, 4, kUnormTolerance, kEdgeFraction);
+    t.keep_for_cross_backend("color", actual, 4, kUnormTolerance, kEdgeFraction);
+    const std::vector<float> depth = read_depth(t);
+    t.compare_image("depth", tools::image_from_scalar(kSize, kSize, depth, 1, 0),
+                    tools::image_from_scalar(kSize, kSize, expected_depth, 1, 0), 1, kDepthTolerance, kEdgeFraction);
+    // Without the wall the sphere would show in part of its columns: those pixels prove the
+    // depth test against the host's depth.
+    tools::Image unwalled(kSize, kSize);
+    std::vector<float> unwalled_depth(size_t(kSize) * kSize, 1.0f);
+    reference_image(camera, model, mesh, colors, true, &unwalled, &unwalled_depth);
+    size_t covered = 0, hidden = 0;
+    for (uint32_t y = 0; y < kSize; ++y)
+        for (uint32_t x = 0; x < kSize; ++x) {
+            const size_t i = size_t(y) * kSize + x;
+            covered += expected_depth[i] < host_depth[i];
+            hidden += x < wall_columns && unwalled_depth[i] < 1.0f;
+        }
+    t.metric_at_least("visible_sphere_fraction", double(covered) / (kSize * kSize), 0.1);
+    t.metric_at_least("hidden_by_host_depth_fraction", double(hidden) / (kSize * kSize), 0.03);
+    t.check_ok(opal_prt_lighting_destroy(lighting), "opal_prt_lighting_destroy");
+}
+
+namespace {
+
+// A sphere resting on a floor: the floor under it is in its shadow (shadowed transfer).
+Mesh sphere_on_floor() {
+    Mesh mesh;
+    const float center[3] = {0.0f, 0.55f, 0.0f};
+    const float red[3] = {0.9f, 0.35f, 0.3f}, grey[3] = {0.7f, 0.7f, 0.7f};
+    add_sphere(&mesh, 16, 32, 0.5f, center, red);
+    add_floor(&mesh, 24, 1.6f, 0.0f, grey);
+    return mesh;
+}
+
+struct CubeLight {
+    std::vector<float> texels;
+    opal_sh_cubemap_desc desc = {};
+};
+
+CubeLight cube_light(uint32_t size) {
+    CubeLight light;
+    light.texels = make_cubemap(size);
+    light.desc.header = {OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC, sizeof(light.desc), nullptr};
+    for (int f = 0; f < 6; ++f) light.desc.faces[f] = &light.texels[size_t(f) * size * size * 3];
+    light.desc.size = size;
+    return light;
+}
+
+}  // namespace
+
+OPAL_CTS_TEST(prt_diffuse_shadowed_rgb, "prt_runtime.diffuse_shadowed_rgb_cubemap",
+              "shadowed order-4 RGB transfer of a sphere on a floor lit by a cube map, rotated about Y, into an "
+              "RGBA16F target with exposure: vs CPU shading + reference rasteriser") {
+    hosts::Host& host = t.host();
+    if (!t.check(host.create_targets(kSize, kSize, hosts::ColorFormat::RGBA16F, hosts::DepthFormat::Depth32F),
+                 "create_targets: " + host.error()))
+        return;
+    const Mesh mesh = sphere_on_floor();
+    const uint32_t order = 4;
+    const std::vector<float> transfer = bake(t, mesh, OPAL_PRT_BAKE_MODE_SHADOWED, order, 3);
+    opal_prt_lighting lighting = create_lighting(t, mesh, transfer, order, 3, true);
+    if (!lighting) return;
+    CubeLight cube = cube_light(8);
+    cube.desc.order = 6;  // projected at order 6, truncated to the transfer's 4
+    t.check_ok(opal_prt_lighting_set_cubemap(lighting, &cube.desc), "opal_prt_lighting_set_cubemap");
+    cube.desc.order = order;
+    std::vector<float> light(3 * order * order);
+    t.check_ok(opal_sh_project_cubemap(&cube.desc, light.data(), uint32_t(light.size())), "opal_sh_project_cubemap");
+
+    const Camera camera = sphere_camera(t);
+    const float y_axis[3] = {0.0f, 1.0f, 0.0f};
+    const core::Mat4 model = rotation_matrix4(y_axis, 0.6f);
+    const float clear[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    const float exposure = 1.7f;
+    draw(t, lighting, camera, model, exposure, clear, nullptr);
+
+    const std::vector<double> colors = shade_vertices(t, mesh, transfer, order, 3, true, light, model, exposure);
+    tools::Image expected(kSize, kSize);
+    for (size_t i = 0; i < size_t(kSize) * kSize; ++i) std::memcpy(&expected.rgba[i * 4], clear, sizeof(clear));
+    std::vector<float> expected_depth(size_t(kSize) * kSize, 1.0f);
+    reference_image(camera, model, mesh, colors, false, &expected, &expected_depth);
+    const tools::Image actual = read_color(t);
+    // Half floats hold 11 significant bits: 2e-3 at values near 2.
+    t.compare_image("color", actual, expected, 4, 4e-3, kEdgeFraction, 0.5f);
+    t.keep_for_cross_backend("color", actual, 4, 4e-3, kEdgeFraction, 0.5f);
+    // The floor really is shadowed: its darkest vertex gets well under half its brightest.
+    const uint32_t floor_start = 17 * 33;
+    double darkest = 1e9, brightest = 0;
+    for (uint32_t v = floor_start; v < mesh.vertex_count(); ++v) {
+        const double luminance = colors[size_t(v) * 3] + colors[size_t(v) * 3 + 1] + colors[size_t(v) * 3 + 2];
+        darkest = std::min(darkest, luminance);
+        brightest = std::max(brightest, luminance);
+    }
+    t.metric_at_most("floor_shadow_contrast", darkest / brightest, 0.5);
+    t.check_ok(opal_prt_lighting_destroy(lighting), "opal_prt_lighting_destroy");
+}
+
+OPAL_CTS_TEST(prt_rotation_invariance, "prt_runtime.rotation_invariance",
+              "rotating the object by R and the light by R (camera with them) gives the image of neither "
+              "(digest 3.4/7: the light is rotated into the object's frame); the light alone unrotated differs") {
+    hosts::Host& host = t.host();
+    if (!t.check(host.create_targets(kSize, kSize, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F),
+                 "create_targets: " + host.error()))
+        return;
+    const Mesh mesh = sphere_on_floor();
+    const uint32_t order = 5;
+    const std::vector<float> transfer = bake(t, mesh, OPAL_PRT_BAKE_MODE_SHADOWED, order, 1);
+    opal_prt_lighting lighting = create_lighting(t, mesh, transfer, order, 1, true);
+    if (!lighting) return;
+    const std::vector<float> map = make_equirect(48, 24);
+    opal_sh_equirect_desc env = {};
+    env.header = {OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC, sizeof(env), nullptr};
+    env.pixels = map.data();
+    env.width = 48;
+    env.height = 24;
+    env.order = order;
+    std::vector<float> light(3 * order * order), rotated(3 * order * order);
+    t.check_ok(opal_sh_project_equirect(&env, light.data(), uint32_t(light.size())), "opal_sh_project_equirect");
+    const float axis[3] = {0.3f, 1.0f, 0.2f};
+    const core::Mat4 r = rotation_matrix4(axis, 1.1f);
+    float r3[9];
+    rotation3(r, r3);
+    t.check_ok(opal_sh_rotate(order, r3, 3, light.data(), rotated.data(), uint32_t(rotated.size())), "opal_sh_rotate");
+
+    const float clear[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    const Camera camera = sphere_camera(t);
+    Camera rotated_camera = camera;
+    rotated_camera.view = core::mat4_multiply(camera.view, transpose(r));  // the camera turns with the scene
+
+    t.check_ok(opal_prt_lighting_set_sh(lighting, order, light.data(), uint32_t(light.size())), "set_sh");
+    draw(t, lighting, camera, core::mat4_identity(), 1.0f, clear, nullptr);
+    const tools::Image neither = read_color(t);
+    t.check_ok(opal_prt_lighting_set_sh(lighting, order, rotated.data(), uint32_t(rotated.size())), "set_sh");
+    draw(t, lighting, rotated_camera, r, 1.0f, clear, nullptr);
+    const tools::Image both = read_color(t);
+    t.compare_image("rotated_object_and_light", both, neither, 4, kUnormTolerance, kEdgeFraction);
+    t.keep_for_cross_backend("rotated_object_and_light", both, 4, kUnormTolerance, kEdgeFraction);
+
+    t.check_ok(opal_prt_lighting_set_sh(lighting, order, light.data(), uint32_t(light.size())), "set_sh");
+    draw(t, lighting, rotated_camera, r, 1.0f, clear, nullptr);
+    const tools::Image object_only = read_color(t);
+    const tools::Comparison c = tools::compare_images(object_only, neither, 3, 1.0, 1.0, nullptr, 1.0f);
+    t.metric_at_least("object_only_rotation_max_diff", c.max_abs_diff, 0.05);
+    t.check_ok(opal_prt_lighting_destroy(lighting), "opal_prt_lighting_destroy");
+}
+
+OPAL_CTS_TEST(prt_exposure_linearity, "prt_runtime.exposure_linearity",
+              "exposure is a linear scale of the radiance (RGBA32F target): exposure 3.5 = 3.5 x exposure 1, and "
+              "exposure 0 is the documented default 1") {
+    hosts::Host& host = t.host();
+    if (!t.check(host.create_targets(kSize, kSize, hosts::ColorFormat::RGBA32F, hosts::DepthFormat::Depth32F),
+                 "create_targets: " + host.error()))
+        return;
+    Mesh mesh;
+    add_sphere(&mesh, 12, 24, 0.9f, kSphereCenter, kWarm);
+    const uint32_t order = 3;
+    const std::vector<float> transfer = bake(t, mesh, OPAL_PRT_BAKE_MODE_UNSHADOWED, order, 1);
+    opal_prt_lighting lighting = create_lighting(t, mesh, transfer, order, 1, false);
+    if (!lighting) return;
+    const float up[3] = {0.2f, 1.0f, 0.3f}, sky[3] = {1.2f, 1.0f, 0.8f}, ground[3] = {0.1f, 0.2f, 0.1f};
+    std::vector<float> light(3 * 4 * 4);
+    t.check_ok(opal_sh_project_hemisphere(4, up, sky, ground, light.data(), uint32_t(light.size())),
+               "opal_sh_project_hemisphere");
+    t.check_ok(opal_prt_lighting_set_sh(lighting, 4, light.data(), uint32_t(light.size())), "set_sh (order 4 > 3)");
+    const Camera camera = sphere_camera(t);
+    const float clear[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    draw(t, lighting, camera, core::mat4_identity(), 1.0f, clear, nullptr);
+    const tools::Image one = read_color(t);
+    draw(t, lighting, camera, core::mat4_identity(), 3.5f, clear, nullptr);
+    const tools::Image scaled = read_color(t);
+    draw(t, lighting, camera, core::mat4_identity(), 0.0f, clear, nullptr);
+    const tools::Image by_default = read_color(t);
+    tools::Image expected = one;
+    for (size_t i = 0; i < expected.rgba.size(); ++i)
+        if (i % 4 != 3) expected.rgba[i] *= 3.5f;
+    t.compare_image("exposure_3.5", scaled, expected, 3, 1e-5 * 3.5 * 4, 0.0, 0.25f);
+    t.compare_image("exposure_default", by_default, one, 4, 0.0, 0.0);
+    float brightest = 0;
+    for (float v : one.rgba) brightest = std::max(brightest, v);
+    t.metric_at_least("brightest_at_exposure_1", brightest, 0.3);
+    t.check_ok(opal_prt_lighting_destroy(lighting), "opal_prt_lighting_destroy");
+}
+
+OPAL_CTS_TEST(prt_render_errors, "prt_runtime.render_errors_on_backend",
+              "on a real backend: render before any lighting is INVALID_STATE, the other backend's targets are "
+              "WRONG_BACKEND, a destroyed lighting is INVALID_HANDLE") {
+    hosts::Host& host = t.host();
+    if (!t.check(host.create_targets(32, 32, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F),
+                 "create_targets: " + host.error()))
+        return;
+    Mesh mesh;
+    add_sphere(&mesh, 6, 12, 0.9f, kSphereCenter, kWarm);
+    const std::vector<float> transfer = bake(t, mesh, OPAL_PRT_BAKE_MODE_UNSHADOWED, 2, 1);
+    opal_prt_lighting lighting = create_lighting(t, mesh, transfer, 2, 1, false);
+    if (!lighting) return;
+    const Camera camera = make_camera(host.type(), DepthConvention::Standard, 32, 32);
+    const float clear[4] = {0.25f, 0.5f, 0.75f, 1.0f};
+    t.check(host.clear_targets(clear, 1.0f), "clear_targets");
+    opal_prt_render_desc desc;
+    opal_prt_render_desc_defaults(&desc);
+
+    const void* targets = host.begin_frame();
+    if (!t.check(targets != nullptr, "host begin_frame: " + host.error())) return;
+    opal_frame_desc frame = make_frame_desc(camera, targets);
+    t.check(opal_prt_lighting_render(lighting, &frame, &desc) == OPAL_ERROR_INVALID_STATE,
+            "render before any lighting must be INVALID_STATE");
+    const float sh[12] = {3.0f, 0, 0, 0, 3.0f, 0, 0, 0, 3.0f, 0, 0, 0};
+    t.check_ok(opal_prt_lighting_set_sh(lighting, 2, sh, 12), "opal_prt_lighting_set_sh");
+    opal_gl_frame_targets gl_targets = {};
+    gl_targets.header = {OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, sizeof(gl_targets), nullptr};
+    opal_vulkan_frame_targets vulkan_targets = {};
+    vulkan_targets.header = {OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS, sizeof(vulkan_targets), nullptr};
+    opal_frame_desc wrong = frame;
+    wrong.header.next = t.is_vulkan() ? static_cast<const void*>(&gl_targets) : static_cast<const void*>(&vulkan_targets);
+    t.check(opal_prt_lighting_render(lighting, &wrong, &desc) == OPAL_ERROR_INVALID_ARGUMENT &&
+                opal_get_last_message_id() == OPAL_MESSAGE_WRONG_BACKEND,
+            "the other backend's targets must be WRONG_BACKEND");
+    // The failing calls recorded nothing; a valid draw then ends the frame the host began (the
+    // Vulkan host expects its targets in layout_after).
+    t.check_ok(opal_prt_lighting_render(lighting, &frame, &desc), "opal_prt_lighting_render after the errors");
+    t.check(host.end_frame(), "host end_frame: " + host.error());
+    t.check_ok(opal_prt_lighting_destroy(lighting), "opal_prt_lighting_destroy");
+    t.check(opal_prt_lighting_destroy(lighting) == OPAL_ERROR_INVALID_ARGUMENT &&
+                opal_get_last_message_id() == OPAL_MESSAGE_INVALID_HANDLE,
+            "destroying twice must be INVALID_HANDLE");
+    t.check(opal_prt_lighting_render(lighting, &frame, &desc) == OPAL_ERROR_INVALID_ARGUMENT &&
+                opal_get_last_message_id() == OPAL_MESSAGE_INVALID_HANDLE,
+            "rendering a destroyed lighting must be INVALID_HANDLE");
+}
+
+}  // namespace opal::cts

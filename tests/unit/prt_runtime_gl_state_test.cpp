@@ -1,0 +1,208 @@
+// The GL state contract of opal_gl.h for the PrtLighting runtime: the host moves state Opal's
+// draw touches (program, vertex array, buffer bindings including the uniform and storage
+// bindings the PRT shaders use, depth, blend, cull, polygon mode, viewport, scissor, clip
+// control) away from GL's defaults; every opal_prt_lighting_* call leaves every entry of the
+// documented state table unchanged, raises no GL error, and draws the same picture as on
+// default state.
+#include "backends/gl/gl_functions.h"
+#include "backends/gl/gl_state.h"
+#include "core/math.h"
+
+#include "hosts/host.h"
+
+#include <opal/opal.h>
+#include <opal/opal_gl.h>
+#include <opal/opal_prt.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace opal;
+
+constexpr uint32_t kWidth = 48, kHeight = 40;
+
+std::string differences(const backends::gl::StateSnapshot& a, const backends::gl::StateSnapshot& b,
+                        const backends::gl::StateLimits& limits) {
+    std::string out;
+    for (uint32_t e = 0; e < backends::gl::kStateEntryCount; ++e) {
+        const auto& entry = backends::gl::state_entry(e);
+        for (uint32_t i = 0; i < backends::gl::live_count(entry, limits); ++i)
+            for (uint32_t c = 0; c < entry.components; ++c) {
+                const uint32_t slot = entry.offset + i * entry.components + c;
+                if (a.values[slot] != b.values[slot])
+                    out += std::string(entry.name) + "[" + std::to_string(i) + "]." + std::to_string(c) + "\n";
+            }
+    }
+    return out;
+}
+
+class PrtRuntimeGlState : public ::testing::Test {
+protected:
+    void SetUp() override {
+        std::string error;
+        host_ = hosts::create_gl_host(&error);
+        ASSERT_NE(host_, nullptr) << error;
+        ASSERT_TRUE(hosts::gl_host_backend_desc(*host_, &desc_));
+        ASSERT_EQ(backends::gl::load_gl_functions(nullptr, desc_.get_proc_address, nullptr, &gl_), OPAL_OK);
+        limits_ = backends::gl::query_state_limits(gl_);
+        opal_context_desc context_desc;
+        ASSERT_EQ(opal_context_desc_defaults(&context_desc), OPAL_OK);
+        ASSERT_EQ(opal_context_create(&context_desc, &context_), OPAL_OK);
+        ASSERT_TRUE(host_->create_targets(kWidth, kHeight, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F));
+        // An octahedron with order-2 mono transfer T = (0.28, 0, 0.2 * y, 0) per vertex.
+        positions_ = {1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1};
+        indices_ = {0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5};
+        for (int v = 0; v < 6; ++v) {
+            const float t[4] = {0.28f, 0.0f, 0.2f * positions_[3 * v + 1], 0.0f};
+            transfer_.insert(transfer_.end(), t, t + 4);
+        }
+    }
+    void TearDown() override {
+        if (!host_) return;
+        EXPECT_EQ(host_->debug_message_count(), 0u) << host_->debug_messages();
+        for (GLuint name : buffers_) gl_.DeleteBuffers(1, &name);
+        if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
+        if (program_) gl_.DeleteProgram(program_);
+        if (context_) EXPECT_EQ(opal_context_destroy(context_), OPAL_OK);
+    }
+
+    backends::gl::StateSnapshot capture() {
+        backends::gl::StateSnapshot snapshot;
+        backends::gl::capture_state(gl_, limits_, &snapshot);
+        return snapshot;
+    }
+
+    GLuint buffer(GLsizeiptr size) {
+        GLuint name = 0;
+        gl_.CreateBuffers(1, &name);
+        gl_.NamedBufferStorage(name, size, nullptr, GL_DYNAMIC_STORAGE_BIT);
+        buffers_.push_back(name);
+        return name;
+    }
+
+    void set_unusual_state() {
+        const char* vs_source = "#version 450 core\nvoid main() { gl_Position = vec4(0.0); }\n";
+        const char* fs_source = "#version 450 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n";
+        const GLuint vs = gl_.CreateShader(GL_VERTEX_SHADER), fs = gl_.CreateShader(GL_FRAGMENT_SHADER);
+        gl_.ShaderSource(vs, 1, &vs_source, nullptr);
+        gl_.ShaderSource(fs, 1, &fs_source, nullptr);
+        gl_.CompileShader(vs);
+        gl_.CompileShader(fs);
+        program_ = gl_.CreateProgram();
+        gl_.AttachShader(program_, vs);
+        gl_.AttachShader(program_, fs);
+        gl_.LinkProgram(program_);
+        gl_.DeleteShader(vs);
+        gl_.DeleteShader(fs);
+        gl_.UseProgram(program_);
+        gl_.CreateVertexArrays(1, &vertex_array_);
+        gl_.BindVertexArray(vertex_array_);
+        gl_.VertexArrayElementBuffer(vertex_array_, buffer(64));
+        GLint align = 0;
+        gl_.GetIntegerv(GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT, &align);
+        for (uint32_t i = 0; i < 4; ++i) {
+            gl_.BindBufferRange(GL_UNIFORM_BUFFER, i, buffer(1024 + 2 * align), align, 512);
+            gl_.BindBufferRange(GL_SHADER_STORAGE_BUFFER, i, buffer(1024 + 2 * align), align, 64);
+        }
+        gl_.BindBuffer(GL_ARRAY_BUFFER, buffer(16));
+        gl_.ViewportIndexedf(0, 3, 5, 17, 19);
+        gl_.ScissorIndexed(0, 1, 2, 3, 4);
+        gl_.Enable(GL_SCISSOR_TEST);
+        gl_.Enablei(GL_BLEND, 0);
+        gl_.BlendFuncSeparatei(0, GL_DST_COLOR, GL_ONE, GL_ZERO, GL_SRC_ALPHA);
+        gl_.ColorMaski(0, GL_FALSE, GL_TRUE, GL_FALSE, GL_TRUE);
+        gl_.Enable(GL_DEPTH_TEST);
+        gl_.DepthFunc(GL_GEQUAL);
+        gl_.DepthMask(GL_FALSE);
+        gl_.Enable(GL_CULL_FACE);
+        gl_.CullFace(GL_FRONT_AND_BACK);
+        gl_.FrontFace(GL_CW);
+        gl_.PolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+        gl_.ClipControl(GL_UPPER_LEFT, GL_ZERO_TO_ONE);
+        gl_.Enable(GL_RASTERIZER_DISCARD);
+        ASSERT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
+    }
+
+    // Creates, lights, draws (twice: new and cached pipeline) and destroys a lighting; with
+    // `expected`, checks the GL state after every call.
+    void run(opal_backend backend, const backends::gl::StateSnapshot* expected) {
+        const auto check = [&](const char* call) {
+            if (expected) EXPECT_EQ(differences(*expected, capture(), limits_), "") << call << " changed the host's GL state";
+        };
+        opal_prt_lighting_desc desc = {};
+        desc.header = {OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC, sizeof(desc), nullptr};
+        desc.positions = positions_.data();
+        desc.indices = indices_.data();
+        desc.transfer = transfer_.data();
+        desc.transfer_count = transfer_.size();
+        desc.vertex_count = 6;
+        desc.triangle_count = 8;
+        desc.order = 2;
+        desc.channels = 1;
+        opal_prt_lighting lighting = nullptr;
+        ASSERT_EQ(opal_prt_lighting_create(backend, &desc, &lighting), OPAL_OK) << opal_get_last_error_message();
+        check("opal_prt_lighting_create");
+        const float light[12] = {3.5f, 0.0f, 1.0f, 0.0f, 2.5f, 0.0f, 0.5f, 0.0f, 1.5f, 0.0f, 0.0f, 0.0f};
+        ASSERT_EQ(opal_prt_lighting_set_sh(lighting, 2, light, 12), OPAL_OK);
+        check("opal_prt_lighting_set_sh");
+        for (int pass = 0; pass < 2; ++pass) {
+            const float eye[3] = {1.5f, 2.0f, 3.0f}, target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
+            const core::Mat4 view = core::mat4_look_at(eye, target, up);
+            const core::Mat4 projection = core::mat4_perspective(0.9f, float(kWidth) / kHeight, 0.3f, 20.0f, false, false, false);
+            opal_frame_desc frame;
+            opal_frame_desc_defaults(&frame);
+            frame.header.next = host_->begin_frame();
+            std::memcpy(frame.view, view.m, sizeof(frame.view));
+            std::memcpy(frame.projection, projection.m, sizeof(frame.projection));
+            opal_prt_render_desc render;
+            opal_prt_render_desc_defaults(&render);
+            ASSERT_EQ(opal_prt_lighting_render(lighting, &frame, &render), OPAL_OK) << opal_get_last_error_message();
+            ASSERT_TRUE(host_->end_frame()) << host_->error();
+            check("opal_prt_lighting_render");
+        }
+        ASSERT_EQ(opal_prt_lighting_destroy(lighting), OPAL_OK);
+        check("opal_prt_lighting_destroy");
+    }
+
+    std::unique_ptr<hosts::Host> host_;
+    opal_gl_backend_desc desc_ = {};
+    backends::gl::GlFunctions gl_;
+    backends::gl::StateLimits limits_;
+    opal_context context_ = nullptr;
+    std::vector<float> positions_, transfer_;
+    std::vector<uint32_t> indices_;
+    std::vector<GLuint> buffers_;
+    GLuint vertex_array_ = 0, program_ = 0;
+};
+
+TEST_F(PrtRuntimeGlState, EveryEntryPointRestoresTheHostsState) {
+    const float clear[4] = {0.1f, 0.2f, 0.3f, 1.0f};
+    opal_backend backend = nullptr;
+    ASSERT_EQ(host_->create_backend(context_, &backend), OPAL_OK) << opal_get_last_error_message();
+    ASSERT_TRUE(host_->clear_targets(clear, 1.0f));
+    run(backend, nullptr);
+    std::vector<float> reference, color;
+    ASSERT_TRUE(host_->read_color(&reference));
+    size_t lit = 0;
+    for (size_t i = 0; i < reference.size(); i += 4) lit += reference[i] != clear[0];
+    ASSERT_GT(lit, reference.size() / 4 / 10) << "the octahedron covers a part of the picture";
+
+    set_unusual_state();
+    const backends::gl::StateSnapshot host_state = capture();
+    ASSERT_TRUE(host_->clear_targets(clear, 1.0f));
+    EXPECT_EQ(differences(host_state, capture(), limits_), "") << "the host's own clear changed its state";
+    run(backend, &host_state);
+    EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
+    ASSERT_EQ(opal_backend_destroy(backend), OPAL_OK);
+    ASSERT_TRUE(host_->read_color(&color));
+    EXPECT_EQ(color, reference) << "Opal's picture depended on the host's state";
+}
+
+}  // namespace
