@@ -5,6 +5,12 @@
 
 namespace opal::prt::runtime {
 
+void pad_transfer(const float* transfer, uint64_t vectors, int order, float* out) {
+    const int n = sh::coefficient_count(order), padded = padded_count(order);
+    for (uint64_t k = 0; k < vectors; ++k)
+        for (int i = 0; i < padded; ++i) out[k * padded + i] = i < n ? transfer[k * n + i] : 0.0f;
+}
+
 void resize_light(int order_in, const double* in, int order_out, double* out) {
     const int n_in = sh::coefficient_count(order_in), n_out = sh::coefficient_count(order_out);
     const int kept = std::min(n_in, n_out);
@@ -28,12 +34,13 @@ void compute_uniforms(const core::Mat4& view_projection, const core::Mat4& model
     *out = DiffuseUniforms{};
     const core::Mat4 mvp = core::mat4_multiply(view_projection, model);
     std::memcpy(out->model_view_projection, mvp.m, sizeof(out->model_view_projection));
-    const int n = sh::coefficient_count(order);
+    const int n = sh::coefficient_count(order), padded = padded_count(order);
     out->parameters[0] = exposure;
-    out->parameters[1] = float(n);
+    out->parameters[1] = float(padded / 4);
     out->parameters[2] = float(channels);
     out->parameters[3] = has_albedo ? 1.0f : 0.0f;
-    for (int k = 0; k < 3 * n; ++k) out->light[k] = float(object_light[k]);
+    for (int c = 0; c < 3; ++c)
+        for (int i = 0; i < n; ++i) out->light[c * padded + i] = float(object_light[c * n + i]);
 }
 
 DiffuseLighting::DiffuseLighting(core::Context& context, rhi::Device& device)
@@ -52,10 +59,14 @@ Result DiffuseLighting::upload(const DiffuseMesh& mesh) {
     desc.usage = rhi::kBufferIndex | rhi::kBufferTransferDestination;
     desc.debug_name = "opal.prt_lighting.indices";
     OPAL_TRY(device_.create_buffer(desc, mesh.indices, &indices_));
-    desc.size = uint64_t(mesh.vertex_count) * mesh.channels * sh::coefficient_count(mesh.order) * sizeof(float);
+    const uint64_t vectors = uint64_t(mesh.vertex_count) * mesh.channels;
+    core::Vector<float> padded(&context_.allocator());
+    padded.resize(vectors * padded_count(mesh.order));
+    pad_transfer(mesh.transfer, vectors, mesh.order, padded.data());
+    desc.size = padded.size() * sizeof(float);
     desc.usage = rhi::kBufferStorage | rhi::kBufferTransferDestination;
     desc.debug_name = "opal.prt_lighting.transfer";
-    OPAL_TRY(device_.create_buffer(desc, mesh.transfer, &transfer_));
+    OPAL_TRY(device_.create_buffer(desc, padded.data(), &transfer_));
     if (mesh.albedos) {
         desc.size = uint64_t(mesh.vertex_count) * 3 * sizeof(float);
         desc.debug_name = "opal.prt_lighting.albedos";

@@ -28,10 +28,18 @@ struct DiffuseMesh {
 // The uniform block of prt/runtime/shaders/prt_uniforms.glsl (std140: vec4 members only).
 struct DiffuseUniforms {
     float model_view_projection[16];
-    float parameters[4];  // exposure, coefficients per channel (n^2), transfer channels, has albedo
-    float light[3 * sh::kMaxCoefficients];  // object-space RGB light, channel-major at stride n^2
+    float parameters[4];  // exposure, vec4s per channel (padded_count / 4), transfer channels, has albedo
+    float light[3 * sh::kMaxCoefficients];  // object-space RGB light, channel-major at stride padded_count
 };
 static_assert(sizeof(DiffuseUniforms) == 512, "std140 layout of PrtUniforms");
+
+// Coefficients per channel as the GPU stores them: n^2 rounded up to a multiple of 4 (the
+// shaders read vec4s; the padding is zero).
+constexpr int padded_count(int order) { return (order * order + 3) / 4 * 4; }
+
+// The transfer as the GPU stores it: per (vertex, channel) padded_count(order) floats, the
+// coefficients beyond order^2 zero.
+void pad_transfer(const float* transfer, uint64_t vectors, int order, float* out);
 
 // Copies `order_in` RGB SH coefficients (channel-major) into a vector at `order_out`: bands
 // beyond order_out dropped, missing bands 0. out: 3 * order_out^2 doubles.
