@@ -89,6 +89,10 @@ namespace Opal.Native
         OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC = 304,
         /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,
+        /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320,
+        /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,
         OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
@@ -816,6 +820,88 @@ namespace Opal.Native
         }
     }
 
+    /// <summary>An in-memory mesh with diffuse transfer. Zero-initialise, then set the fields.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_lighting_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>float[3] per vertex, object space, finite. Required.</summary>
+        public IntPtr positions;
+        /// <summary>uint32_t[3] per counter-clockwise triangle, each &lt; vertex_count. Required.</summary>
+        public IntPtr indices;
+        /// <summary>
+        /// vertex_count * channels * order^2 floats, finite, laid out as opal_prt_bake_diffuse
+        /// writes them: transfer[(v * channels + c) * order^2 + i]. Required.
+        /// </summary>
+        public IntPtr transfer;
+        /// <summary>
+        /// float[3] linear RGB per vertex, finite and &gt;= 0, multiplied into the radiance at run
+        /// time: pass the bake's albedos when the transfer has them factored out (the bake's
+        /// default). NULL = 1 (a transfer baked with OPAL_PRT_BAKE_INCLUDE_ALBEDO).
+        /// </summary>
+        public IntPtr albedos;
+        /// <summary>
+        /// Floats in `transfer`; must equal vertex_count * channels * order^2 exactly (a mismatch,
+        /// e.g. the wrong order, is rejected).
+        /// </summary>
+        public ulong transfer_count;
+        /// <summary>&gt; 0</summary>
+        public uint vertex_count;
+        /// <summary>&gt; 0</summary>
+        public uint triangle_count;
+        /// <summary>SH order of the transfer, 2..6</summary>
+        public uint order;
+        /// <summary>1 (monochrome transfer) or 3 (RGB transfer)</summary>
+        public uint channels;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_prt_lighting_desc Create()
+        {
+            var value = default(opal_prt_lighting_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_prt_lighting_desc));
+            return value;
+        }
+    }
+
+    /// <summary>One draw of a lighting object.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public unsafe struct opal_prt_render_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>
+        /// Object -&gt; world, column-major like opal_frame_desc's matrices; all zero = identity. Its
+        /// upper 3x3 must be a proper rotation times a positive per-axis scale (columns non-zero
+        /// and, once normalised, orthonormal within 1e-3 with determinant +1); the last row must
+        /// be (0, 0, 0, 1).
+        /// </summary>
+        public fixed float model[16];
+        /// <summary>
+        /// Linear scale of the radiance, finite and &gt;= 0; 0 = the default 1 (a desc zero apart from
+        /// its header means defaults).
+        /// </summary>
+        public float exposure;
+        /// <summary>must be 0 (no implicit tail padding)</summary>
+        public uint reserved;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_prt_render_desc Create()
+        {
+            var value = default(opal_prt_render_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_prt_render_desc));
+            return value;
+        }
+    }
+
     [StructLayout(LayoutKind.Sequential)]
     public struct opal_vulkan_backend_desc
     {
@@ -1026,7 +1112,9 @@ namespace Opal.Native
         /// <summary>
         /// Destroys a backend of any type and every GPU resource it created. For Vulkan the GPU must
         /// have finished all command buffers Opal recorded into (e.g. after vkDeviceWaitIdle); for GL
-        /// the host's context must be current. Errors: INVALID_ARGUMENT for NULL or stale handles.
+        /// the host's context must be current. Module objects made on the backend (opal_prt_lighting)
+        /// must have been destroyed first (else INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE, and
+        /// nothing is destroyed). Errors: INVALID_ARGUMENT for NULL or stale handles, INVALID_STATE.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_backend_destroy", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_backend_destroy(IntPtr backend);
@@ -1466,6 +1554,107 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_prt_sample_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_sample_probes(ref float grid, ref opal_prt_probe_grid_info info, ref float position, ref float @out, uint out_count);
+
+        /// <summary>
+        /// Creates a lighting object on `backend`: validates the mesh and uploads it (see the section
+        /// comment; BLOCKING on Vulkan). The lighting starts with NO lighting set: rendering before
+        /// one of the opal_prt_lighting_set_* calls is INVALID_STATE.
+        /// backend: a live backend. desc: required. out: required; receives the handle, NULL on failure.
+        /// Errors: INVALID_ARGUMENT naming the argument (NULL, a stale handle, header type/size, a
+        /// chained struct, zero counts, an index out of range (naming the triangle), NaN/inf positions
+        /// or transfer values (naming the element), a negative or non-finite albedo, order outside
+        /// 2..6, channels other than 1 or 3, transfer_count different from
+        /// vertex_count * channels * order^2); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
+        /// creation failed, e.g. a transfer larger than the device's storage-buffer range).
+        /// Threading: as the backend's context. Lifetime: until opal_prt_lighting_destroy, which must
+        /// come before the backend's destruction. Opal copies everything it needs from desc.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_create", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_create(IntPtr backend, opal_prt_lighting_desc* desc, IntPtr* @out);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_create", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_create(IntPtr backend, ref opal_prt_lighting_desc desc, out IntPtr @out);
+
+        /// <summary>
+        /// Destroys a lighting object and its GPU buffers and pipelines. Vulkan: the GPU must have
+        /// finished every command buffer that drew it. GL: the host's context must be current.
+        /// Errors: INVALID_ARGUMENT for NULL or a stale handle.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_destroy", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_destroy(IntPtr lighting);
+
+        /// <summary>
+        /// Sets the world-space lighting from RGB SH coefficients (channel-major, radiance, this
+        /// file's convention) of any order 2..6: bands beyond the transfer's order are dropped,
+        /// missing ones are 0 (see LIGHTING AND ROTATION). Takes effect at the next render.
+        /// order: 2..6. coefficients: 3 * order^2 floats, finite. count: floats in coefficients
+        /// (&gt;= 3 * order^2).
+        /// Errors: INVALID_ARGUMENT (NULL, stale handle, order, count, NaN/inf naming the element).
+        /// On failure the lighting keeps its previous state. Threading: as the backend's context.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_set_sh", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_set_sh(IntPtr lighting, uint order, float* coefficients, uint count);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_set_sh", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_set_sh(IntPtr lighting, uint order, ref float coefficients, uint count);
+
+        /// <summary>
+        /// Sets the world-space lighting from an equirectangular RGB radiance map on the CPU with
+        /// opal_sh_project_equirect (its texel layout and axes). desc-&gt;order = 0 projects at the
+        /// transfer's order; 2..6 projects at that order, then as opal_prt_lighting_set_sh.
+        /// Errors: those of opal_sh_project_equirect for desc (NULL, header, texels, ...), and NULL or
+        /// stale lighting. On failure the lighting keeps its previous state. Cost: one pass over the
+        /// map. Threading: as the backend's context.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_set_equirect", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_set_equirect(IntPtr lighting, opal_sh_equirect_desc* desc);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_set_equirect", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_set_equirect(IntPtr lighting, ref opal_sh_equirect_desc desc);
+
+        /// <summary>
+        /// Sets the world-space lighting from an RGB cube map on the CPU with opal_sh_project_cubemap
+        /// (its face order and orientation). desc-&gt;order = 0 projects at the transfer's order; 2..6
+        /// at that order, then as opal_prt_lighting_set_sh.
+        /// Errors: those of opal_sh_project_cubemap for desc, and NULL or stale lighting. On failure
+        /// the lighting keeps its previous state. Threading: as the backend's context.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_set_cubemap", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_set_cubemap(IntPtr lighting, opal_sh_cubemap_desc* desc);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_set_cubemap", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_set_cubemap(IntPtr lighting, ref opal_sh_cubemap_desc desc);
+
+        /// <summary>
+        /// Writes the header and defaults (identity model, exposure 1). Errors: INVALID_ARGUMENT if
+        /// desc is NULL. Thread-safe.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_render_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_render_desc_defaults(opal_prt_render_desc* desc);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_render_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_render_desc_defaults(ref opal_prt_render_desc desc);
+
+        /// <summary>
+        /// Draws the lighting object into the frame's host targets (see the section comment): the
+        /// lighting rotated into the object's frame on the CPU, then one depth-tested, depth-writing
+        /// draw. View, projection, depth conventions and viewport come from frame, as for
+        /// opal_test_scene_render. The first draw into a new (colour format, depth format, depth
+        /// convention) combination creates a pipeline (on Vulkan no queue work; a one-time cost).
+        /// GL: draws now on the current context and restores the state it touched. Vulkan: records
+        /// into opal_vulkan_frame_targets.command_buffer (recording, outside a render pass), leaves the
+        /// images in layout_after, submits nothing. Null: validates and returns OPAL_OK.
+        /// Errors: INVALID_ARGUMENT (NULL, stale handle, frame or desc header, NaN/inf, a model matrix
+        /// that is not rotation * scale * translation, negative exposure, reserved != 0, targets of
+        /// the other backend (WRONG_BACKEND), mismatched or zero-sized targets); INVALID_STATE (no
+        /// lighting set yet, or the backend is inside another frame call); UNSUPPORTED (target
+        /// format); BACKEND_ERROR. A failing call changes nothing the host owns.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_render", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_render(IntPtr lighting, opal_frame_desc* frame, opal_prt_render_desc* desc);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_render", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_lighting_render(IntPtr lighting, ref opal_frame_desc frame, ref opal_prt_render_desc desc);
 
         /// <summary>Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe.</summary>
         [DllImport(LibraryName, EntryPoint = "opal_vulkan_backend_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
