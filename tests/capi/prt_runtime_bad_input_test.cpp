@@ -46,7 +46,9 @@ protected:
         light_[0] = light_[9] = light_[18] = 3.544908f;
     }
     void TearDown() override {
-        if (lighting_) EXPECT_EQ(opal_prt_lighting_destroy(lighting_), OPAL_OK);
+        if (lighting_) {
+            EXPECT_EQ(opal_prt_lighting_destroy(lighting_), OPAL_OK);
+        }
         EXPECT_EQ(opal_backend_destroy(backend_), OPAL_OK);
         EXPECT_EQ(opal_context_destroy(context_), OPAL_OK);
     }

@@ -70,7 +70,9 @@ protected:
         for (GLuint name : buffers_) gl_.DeleteBuffers(1, &name);
         if (vertex_array_) gl_.DeleteVertexArrays(1, &vertex_array_);
         if (program_) gl_.DeleteProgram(program_);
-        if (context_) EXPECT_EQ(opal_context_destroy(context_), OPAL_OK);
+        if (context_) {
+            EXPECT_EQ(opal_context_destroy(context_), OPAL_OK);
+        }
     }
 
     backends::gl::StateSnapshot capture() {
@@ -134,7 +136,9 @@ protected:
     // `expected`, checks the GL state after every call.
     void run(opal_backend backend, const backends::gl::StateSnapshot* expected) {
         const auto check = [&](const char* call) {
-            if (expected) EXPECT_EQ(differences(*expected, capture(), limits_), "") << call << " changed the host's GL state";
+            if (expected) {
+                EXPECT_EQ(differences(*expected, capture(), limits_), "") << call << " changed the host's GL state";
+            }
         };
         opal_prt_lighting_desc desc = {};
         desc.header = {OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC, sizeof(desc), nullptr};
