@@ -385,6 +385,15 @@ TEST(ToolMeshGltf, GlbNodeTransformsMirrorAndColours) {
     expect_quad_fixture(m);
 }
 
+TEST(ToolMeshGltf, MaterialOnlyRequiredExtensionsAreAccepted) {
+    GltfFixture g = quad_fixture();
+    g.doc["extensionsRequired"] = {"EXT_texture_webp", "KHR_materials_clearcoat", "KHR_mesh_quantization"};
+    Mesh m;
+    std::string error;
+    ASSERT_TRUE(load_bytes(g.glb(), MeshFormat::Glb, &m, &error)) << error;
+    expect_quad_fixture(m);
+}
+
 TEST(ToolMeshGltf, DataUriAndExternalBufferGiveTheSameMesh) {
     GltfFixture g = quad_fixture();
     g.finish_buffer("data:application/octet-stream;base64," + base64(g.bin));
@@ -536,6 +545,8 @@ TEST(ToolMeshGltf, HostileDocumentsGiveNamedErrors) {
     expect_glb_error([](GltfFixture& g) { g.doc["asset"]["version"] = "1.0"; }, "glTF 2.x");
     expect_glb_error([](GltfFixture& g) { g.doc["extensionsRequired"] = {"EXT_meshopt_compression"}; },
                      "EXT_meshopt_compression");
+    expect_glb_error([](GltfFixture& g) { g.doc["extensionsRequired"] = {"EXT_mesh_gpu_instancing"}; },
+                     "EXT_mesh_gpu_instancing");
     expect_glb_error([](GltfFixture& g) { g.doc["buffers"][0]["byteLength"] = 100000; }, "fewer than its byteLength");
     expect_glb_error([](GltfFixture& g) { g.doc["buffers"][0]["uri"] = "http://example.invalid/x.bin"; },
                      "not supported");

@@ -347,7 +347,7 @@ public:
         if (auto it = doc_.find("extensionsRequired"); it != doc_.end()) {
             if (!it->is_array()) fail(name_ + ": extensionsRequired is not an array");
             for (const json& e : *it)
-                if (!e.is_string() || (e != "KHR_draco_mesh_compression" && e != "KHR_mesh_quantization"))
+                if (!e.is_string() || !geometry_safe_extension(e.get<std::string>()))
                     fail(name_ + ": required extension " + (e.is_string() ? e.get<std::string>() : e.dump()) +
                          " is not supported");
         }
@@ -382,6 +382,19 @@ public:
     }
 
 private:
+    // A required extension this loader can honour: the geometry ones it implements, and those
+    // that only affect materials, textures or lights (which it ignores). Anything else (e.g.
+    // EXT_meshopt_compression, EXT_mesh_gpu_instancing) could change the geometry: refused.
+    static bool geometry_safe_extension(const std::string& e) {
+        static const char* const kSafe[] = {"KHR_draco_mesh_compression", "KHR_mesh_quantization",
+                                            "KHR_texture_transform",      "KHR_texture_basisu",
+                                            "EXT_texture_webp",           "EXT_texture_avif",
+                                            "KHR_lights_punctual",        "KHR_materials_unlit"};
+        for (const char* safe : kSafe)
+            if (e == safe) return true;
+        return e.rfind("KHR_materials_", 0) == 0;
+    }
+
     size_t array_size(const char* key) {
         auto it = doc_.find(key);
         if (it == doc_.end()) return 0;

@@ -9,7 +9,9 @@
 //   with the node's world transform applied (matrix or TRS; normals by the inverse transpose,
 //   winding flipped under a mirroring transform), all merged into one mesh. Attributes:
 //   POSITION (required), NORMAL, COLOR_0 (vec3 or vec4, float or normalised integers; alpha
-//   dropped) as per-vertex albedo. Material factors and textures are ignored.
+//   dropped) as per-vertex albedo. Material factors and textures are ignored. Required
+//   extensions: KHR_draco_mesh_compression, KHR_mesh_quantization, and those touching only
+//   materials, textures or lights; any other (EXT_meshopt_compression, ...) is an error.
 //   Draco (.drc): a triangle mesh's POSITION, NORMAL and COLOR attributes.
 //   OBJ: `v x y z [r g b]` (the optional colour is the albedo), `vn`, `f` with v, v/vt, v//vn
 //   or v/vt/vn corners (1-based or negative, relative indices); polygons are fan-triangulated;
