@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -340,7 +341,7 @@ int main(int argc, char** argv) {
 
     // ---- the asset ----
     uint64_t file_size = 0;
-    double save_seconds = 0;
+    double save_seconds = 0, transfer_error = 0;
 #if OPAL_BAKE_HAS_ASSET
     const Clock::time_point save_start = Clock::now();
     opal_context_desc context_desc;
@@ -399,11 +400,37 @@ int main(int argc, char** argv) {
     if (result == OPAL_OK) result = opal_prt_asset_save_file(asset, &save, output.c_str());
     const std::string save_message = result == OPAL_OK ? "" : opal_get_last_error_message();
     opal_prt_asset_destroy(asset);
-    opal_context_destroy(context);
-    if (result != OPAL_OK) return fail("writing " + output + ": " + save_message);
+    if (result != OPAL_OK) {
+        opal_context_destroy(context);
+        return fail("writing " + output + ": " + save_message);
+    }
     save_seconds = seconds_since(save_start);
+    // Read the file back: it must load, describe the same mesh and bake, and (quantised) say how
+    // far the stored transfer is from the baked one.
+    opal_prt_asset loaded = nullptr;
+    std::string verify_error;
+    if (opal_prt_asset_load_file(context, output.c_str(), &loaded) != OPAL_OK) {
+        verify_error = std::string("opal_prt_asset_load_file: ") + opal_get_last_error_message();
+    } else {
+        opal_prt_asset_desc back{};
+        back.header.type = OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC;
+        back.header.size = sizeof(back);
+        if (opal_prt_asset_get_desc(loaded, &back) != OPAL_OK)
+            verify_error = std::string("opal_prt_asset_get_desc: ") + opal_get_last_error_message();
+        else if (back.mesh.vertex_count != mesh.vertex_count() || back.mesh.triangle_count != mesh.triangle_count() ||
+                 back.transfer.order != order || back.transfer.channels != channels || (glossy != (back.glossy != nullptr)))
+            verify_error = "the file read back describes a different asset";
+        else
+            for (size_t i = 0; i < transfer.size(); ++i)
+                transfer_error = std::max(transfer_error, double(std::fabs(back.transfer.coefficients[i] - transfer[i])));
+        opal_prt_asset_destroy(loaded);
+    }
+    opal_context_destroy(context);
+    if (!verify_error.empty()) return fail("verifying " + output + ": " + verify_error);
+    if (lossless && transfer_error != 0.0)
+        return fail("verifying " + output + ": the lossless file's transfer differs from the bake");
 #else
-    (void)lossless, (void)quantize, (void)file_size, (void)save_seconds;
+    (void)lossless, (void)quantize, (void)file_size, (void)save_seconds, (void)transfer_error;
     return fail("writing " + output + ": this build's opal_prt.h has no .opalprt asset API yet");
 #endif
 
@@ -439,5 +466,8 @@ int main(int argc, char** argv) {
     std::printf("  output     %s: %llu bytes (%s), raw floats %llu bytes, compression %.2f:1\n", output.c_str(),
                 (unsigned long long)file_size, encoding.c_str(), (unsigned long long)raw_bytes,
                 file_size ? double(raw_bytes) / double(file_size) : 0.0);
+    std::printf("  verified   read back: %s\n",
+                lossless ? "transfer bit-exact"
+                         : ("largest transfer coefficient error " + std::to_string(transfer_error)).c_str());
     return 0;
 }
