@@ -2,6 +2,7 @@
 // out/gallery/*.png and prints each scene's time. Each module adds its scenes here.
 #include "common/image.h"
 #include "core/math.h"
+#include "demo/prt_gallery.h"
 #include "hosts/host.h"
 
 #include <opal/opal.h>
@@ -19,13 +20,6 @@
 using namespace opal;
 
 namespace {
-
-struct Scene {
-    const char* name;
-    const char* caption;
-    // Renders into the host's targets; returns false with a message on failure.
-    std::function<bool(hosts::Host&, opal_backend, std::string*)> render;
-};
 
 opal_frame_desc camera_frame(hosts::Host& host, const void* targets, float azimuth) {
     const bool zero_to_one = host.type() == OPAL_BACKEND_TYPE_VULKAN;
@@ -112,20 +106,26 @@ void log_to_stderr(uint32_t severity, uint32_t, const char* message, void*) {
 
 int main(int argc, char** argv) {
     CLI::App app{"opal-demo: renders Opal's gallery headless"};
-    std::string out_dir = "out/gallery", backend_choice = "all";
+    std::string out_dir = "out/gallery", backend_choice = "all", data_dir = "build/data";
     uint32_t width = 640, height = 400;
     app.add_option("--out", out_dir, "output directory for the PNGs");
+    app.add_option("--data", data_dir, "the fetched real data (tools/data/fetch.sh)");
     app.add_option("--backend", backend_choice, "gl, vulkan or all")->check(CLI::IsMember({"gl", "vulkan", "all"}));
     app.add_option("--width", width, "image width")->check(CLI::Range(16u, 4096u));
     app.add_option("--height", height, "image height")->check(CLI::Range(16u, 4096u));
     CLI11_PARSE(app, argc, argv);
 
-    const Scene scenes[] = {
+    std::vector<demo::GalleryScene> scenes = {
         {"foundation_lit_mesh", "lit, depth-tested mesh in the host's targets", lit_mesh},
         {"foundation_host_depth", "Opal geometry hidden by the host's own depth buffer", host_depth},
     };
     std::filesystem::create_directories(out_dir);
     int failures = 0;
+    std::string prt_error;
+    if (!demo::make_prt_scenes(data_dir, &scenes, &prt_error)) {
+        std::fprintf(stderr, "prt: %s\n", prt_error.c_str());
+        ++failures;
+    }
     for (const char* backend_name : {"gl", "vulkan"}) {
         if (backend_choice != "all" && backend_choice != backend_name) continue;
         std::string error;
@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
             if (context) opal_context_destroy(context);
             continue;
         }
-        for (const Scene& scene : scenes) {
+        for (const demo::GalleryScene& scene : scenes) {
             if (!host->create_targets(width, height, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F)) {
                 std::fprintf(stderr, "%s: %s\n", backend_name, host->error().c_str());
                 ++failures;
@@ -163,11 +163,11 @@ int main(int argc, char** argv) {
             const std::string path = out_dir + "/" + scene.name + "_" + backend_name + ".png";
             if (ok) ok = tools::write_png(path, image, 1.0f, &scene_error);
             if (!ok) {
-                std::fprintf(stderr, "  FAILED %-26s %s\n", scene.name, scene_error.c_str());
+                std::fprintf(stderr, "  FAILED %-26s %s\n", scene.name.c_str(), scene_error.c_str());
                 ++failures;
                 continue;
             }
-            std::printf("  %-26s %8.1f ms  %s  (%s)\n", scene.name, ms, path.c_str(), scene.caption);
+            std::printf("  %-26s %8.1f ms  %s  (%s)\n", scene.name.c_str(), ms, path.c_str(), scene.caption.c_str());
         }
         opal_backend_destroy(backend);
         opal_context_destroy(context);
