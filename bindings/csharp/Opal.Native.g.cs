@@ -832,7 +832,8 @@ namespace Opal.Native
         public IntPtr indices;
         /// <summary>
         /// vertex_count * channels * order^2 floats, finite, laid out as opal_prt_bake_diffuse
-        /// writes them: transfer[(v * channels + c) * order^2 + i]. Required.
+        /// writes them: transfer[(v * channels + c) * order^2 + i]. Required unless `glossy` is
+        /// given (then NULL, with transfer_count and channels 0, means no diffuse term).
         /// </summary>
         public IntPtr transfer;
         /// <summary>
@@ -850,10 +851,25 @@ namespace Opal.Native
         public uint vertex_count;
         /// <summary>&gt; 0</summary>
         public uint triangle_count;
-        /// <summary>SH order of the transfer, 2..6</summary>
+        /// <summary>SH order of the transfer (and of the glossy matrices' columns), 2..6</summary>
         public uint order;
-        /// <summary>1 (monochrome transfer) or 3 (RGB transfer)</summary>
+        /// <summary>1 (monochrome transfer) or 3 (RGB transfer); 0 without transfer</summary>
         public uint channels;
+        /// <summary>
+        /// float[3] per vertex, object space, finite and non-zero (normalised here). Required with
+        /// `glossy`; ignored (may be NULL) without.
+        /// </summary>
+        public IntPtr normals;
+        /// <summary>
+        /// Optional CPCA-compressed glossy transfer (see GLOSSY above); NULL = diffuse only. The
+        /// view must have sample_count = vertex_count and dimension = glossy_channels *
+        /// glossy_order^2 * order^2, and be valid as for opal_prt_cpca_reconstruct. Copied.
+        /// </summary>
+        public IntPtr glossy;
+        /// <summary>with glossy: SH order of the exit radiance, 2..6; else 0</summary>
+        public uint glossy_order;
+        /// <summary>with glossy: 1 or 3 matrices per vertex; else 0</summary>
+        public uint glossy_channels;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC;
@@ -1564,7 +1580,10 @@ namespace Opal.Native
         /// chained struct, zero counts, an index out of range (naming the triangle), NaN/inf positions
         /// or transfer values (naming the element), a negative or non-finite albedo, order outside
         /// 2..6, channels other than 1 or 3, transfer_count different from
-        /// vertex_count * channels * order^2); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
+        /// vertex_count * channels * order^2; with glossy: NULL or zero normals, glossy_order outside
+        /// 2..6, glossy_channels other than 1 or 3, a view whose sample_count or dimension does not
+        /// match, or that opal_prt_cpca_reconstruct would reject (NULL arrays, ids out of range,
+        /// NaN/inf); without glossy: non-zero glossy_order / glossy_channels); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
         /// creation failed, e.g. a transfer larger than the device's storage-buffer range).
         /// Threading: as the backend's context. Lifetime: until opal_prt_lighting_destroy, which must
         /// come before the backend's destruction. Opal copies everything it needs from desc.

@@ -668,7 +668,8 @@ OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_pr
  */
 
 /* A PRT lighting object draws one mesh with precomputed diffuse transfer (as written by
- * opal_prt_bake_diffuse) on a backend, lit by distant lighting the host sets per frame.
+ * opal_prt_bake_diffuse) and/or CPCA-compressed glossy transfer matrices on a backend, lit by
+ * distant lighting the host sets per frame.
  *
  * WHAT IT DRAWS
  *   The mesh's positions, indices, transfer vectors and optional albedos are uploaded ONCE, at
@@ -685,6 +686,25 @@ OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_pr
  *   (perspective-correct) and written as linear RGB with alpha 1: no tone mapping, no sRGB
  *   encoding (an sRGB target encodes it), and an UNORM target clamps it to [0, 1]. No blending,
  *   no face culling (both faces are drawn; the depth test resolves them).
+ *
+ * GLOSSY (CPCA)
+ *   A lighting may also carry glossy transfer (digest section 7): per vertex v a stack of
+ *   glossy_channels row-major matrices M_v[ch][j][i] (rows j < glossy_order^2: exit-radiance
+ *   SH coefficients; columns i < order^2: the lighting's coefficients), compressed by CPCA
+ *   (opal_prt_cpca_compress; one CPCA sample per vertex, dimension glossy_channels *
+ *   glossy_order^2 * order^2, element (ch * rows + j) * cols + i). Each render multiplies every
+ *   cluster's mean and basis matrices by the object-space light on the CPU
+ *   (opal_prt_cpca_cluster_products: K (N + 1) products of 3 x rows floats, uploaded in command
+ *   order), and the VERTEX stage forms e = (M_C^0 l') + sum_k w_v^k (M_C^k l') and evaluates it
+ *   in the reflected view direction r = reflect(-view, n) (view: the unit vector from the
+ *   vertex to the camera, n: the vertex normal, both in world space), taken into the object's
+ *   frame with R^T:
+ *       L_c(v) += exposure * sum_{j < glossy_order^2} y_j(R^T r) e_{c,j}
+ *   (a monochrome glossy transfer applies one matrix to each colour of the light). The glossy
+ *   term is not multiplied by the albedos. This is the convention the Phong-like glossy PRT of
+ *   Sloan et al. 2002 uses (the BRDF convolution is circularly symmetric about the reflected
+ *   direction); ASSUMPTION: it is the convention of opal_prt_bake_glossy's matrices, which had
+ *   not landed when this runtime was written.
  *
  * LIGHTING AND ROTATION
  *   The host's lighting is a world-space RGB SH vector (this file's convention, channel-major,
@@ -703,7 +723,8 @@ OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_pr
  *   (opal_backend_destroy returns INVALID_STATE while lightings are alive). It is externally
  *   synchronised with its backend's context. Vulkan: creation is BLOCKING (uploads through
  *   the backend's queue and waits); render only records into the frame's command buffer
- *   (one vkCmdUpdateBuffer of the per-draw uniforms in command order, then one render pass),
+ *   (vkCmdUpdateBuffer of the per-draw uniforms, and with glossy of the cluster products in
+ *   64 KiB pieces, in command order, then one render pass),
  *   so the same lighting may be drawn several times in one frame with different model
  *   matrices. opal_prt_lighting_destroy requires the GPU to have finished every command
  *   buffer that drew it. GL: every call runs on the host's current context and restores the
@@ -721,7 +742,8 @@ typedef struct opal_prt_lighting_desc {
     /** uint32_t[3] per counter-clockwise triangle, each < vertex_count. Required. */
     const uint32_t* indices;
     /** vertex_count * channels * order^2 floats, finite, laid out as opal_prt_bake_diffuse
-     *  writes them: transfer[(v * channels + c) * order^2 + i]. Required. */
+     *  writes them: transfer[(v * channels + c) * order^2 + i]. Required unless `glossy` is
+     *  given (then NULL, with transfer_count and channels 0, means no diffuse term). */
     const float* transfer;
     /** float[3] linear RGB per vertex, finite and >= 0, multiplied into the radiance at run
      *  time: pass the bake's albedos when the transfer has them factored out (the bake's
@@ -732,8 +754,17 @@ typedef struct opal_prt_lighting_desc {
     uint64_t transfer_count;
     uint32_t vertex_count;   /**< > 0 */
     uint32_t triangle_count; /**< > 0 */
-    uint32_t order;          /**< SH order of the transfer, 2..6 */
-    uint32_t channels;       /**< 1 (monochrome transfer) or 3 (RGB transfer) */
+    uint32_t order;          /**< SH order of the transfer (and of the glossy matrices' columns), 2..6 */
+    uint32_t channels;       /**< 1 (monochrome transfer) or 3 (RGB transfer); 0 without transfer */
+    /** float[3] per vertex, object space, finite and non-zero (normalised here). Required with
+     *  `glossy`; ignored (may be NULL) without. */
+    const float* normals;
+    /** Optional CPCA-compressed glossy transfer (see GLOSSY above); NULL = diffuse only. The
+     *  view must have sample_count = vertex_count and dimension = glossy_channels *
+     *  glossy_order^2 * order^2, and be valid as for opal_prt_cpca_reconstruct. Copied. */
+    const opal_prt_cpca_view* glossy;
+    uint32_t glossy_order;    /**< with glossy: SH order of the exit radiance, 2..6; else 0 */
+    uint32_t glossy_channels; /**< with glossy: 1 or 3 matrices per vertex; else 0 */
 } opal_prt_lighting_desc;
 
 /** Creates a lighting object on `backend`: validates the mesh and uploads it (see the section
@@ -744,7 +775,10 @@ typedef struct opal_prt_lighting_desc {
  *  chained struct, zero counts, an index out of range (naming the triangle), NaN/inf positions
  *  or transfer values (naming the element), a negative or non-finite albedo, order outside
  *  2..6, channels other than 1 or 3, transfer_count different from
- *  vertex_count * channels * order^2); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
+ *  vertex_count * channels * order^2; with glossy: NULL or zero normals, glossy_order outside
+ *  2..6, glossy_channels other than 1 or 3, a view whose sample_count or dimension does not
+ *  match, or that opal_prt_cpca_reconstruct would reject (NULL arrays, ids out of range,
+ *  NaN/inf); without glossy: non-zero glossy_order / glossy_channels); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
  *  creation failed, e.g. a transfer larger than the device's storage-buffer range).
  *  Threading: as the backend's context. Lifetime: until opal_prt_lighting_destroy, which must
  *  come before the backend's destruction. Opal copies everything it needs from desc. */

@@ -12,6 +12,7 @@
 #include <opal/opal_prt.h>
 
 #include <cmath>
+#include <cstdarg>
 #include <cstring>
 
 using namespace opal;
@@ -20,7 +21,7 @@ namespace sh = opal::prt::sh;
 
 struct opal_prt_lighting_t {
     opal_backend_t* backend = nullptr;
-    core::Owned<runtime::DiffuseLighting> diffuse;
+    core::Owned<runtime::Lighting> impl;
 };
 
 namespace {
@@ -51,48 +52,107 @@ core::Result check_finite_array(const core::Context* ctx, const float* values, u
     return OPAL_OK;
 }
 
+core::Result fail_value(const core::Context* ctx, const char* format, ...) {
+    va_list args;
+    va_start(args, format);
+    const core::Result result = core::fail_v(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, format, args);
+    va_end(args);
+    return result;
+}
+
+// The CPCA view of the glossy transfer: shape against the mesh, arrays, ids, finite values.
+core::Result check_glossy(const core::Context* ctx, const opal_prt_lighting_desc& d) {
+    OPAL_TRY(core::check_not_null(ctx, d.normals, "desc->normals"));
+    OPAL_TRY(check_finite_array(ctx, d.normals, uint64_t(d.vertex_count) * 3, "desc->normals"));
+    for (uint32_t v = 0; v < d.vertex_count; ++v) {
+        const float* n = d.normals + 3 * size_t(v);
+        if (n[0] == 0.0f && n[1] == 0.0f && n[2] == 0.0f)
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                              "desc->normals: vertex %u has a zero normal", v);
+    }
+    OPAL_TRY(check_order(ctx, d.glossy_order, "desc->glossy_order"));
+    if (d.glossy_channels != 1 && d.glossy_channels != 3)
+        return fail_value(ctx, "desc->glossy_channels is %u; it must be 1 or 3", d.glossy_channels);
+    const opal_prt_cpca_view& g = *d.glossy;
+    if (g.sample_count != d.vertex_count)
+        return fail_value(ctx, "desc->glossy->sample_count is %u; it must equal desc->vertex_count %u (one matrix "
+                          "stack per vertex)", g.sample_count, d.vertex_count);
+    const uint64_t dimension = uint64_t(d.glossy_channels) * d.glossy_order * d.glossy_order * d.order * d.order;
+    if (g.dimension != dimension)
+        return fail_value(ctx, "desc->glossy->dimension is %u but %u channel(s) x %u^2 rows x %u^2 columns are %llu "
+                          "(do desc->order and desc->glossy_order match the bake?)", g.dimension, d.glossy_channels,
+                          d.glossy_order, d.order, (unsigned long long)dimension);
+    if (g.cluster_count == 0)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                          "desc->glossy->cluster_count is 0; it must be >= 1");
+    if (g.pca_count > g.dimension)
+        return fail_value(ctx, "desc->glossy->pca_count is %u; it must be <= dimension %u", g.pca_count, g.dimension);
+    OPAL_TRY(core::check_not_null(ctx, g.means, "desc->glossy->means"));
+    OPAL_TRY(core::check_not_null(ctx, g.cluster_ids, "desc->glossy->cluster_ids"));
+    if (g.pca_count > 0) {
+        OPAL_TRY(core::check_not_null(ctx, g.bases, "desc->glossy->bases"));
+        OPAL_TRY(core::check_not_null(ctx, g.weights, "desc->glossy->weights"));
+    }
+    for (uint32_t v = 0; v < g.sample_count; ++v)
+        if (g.cluster_ids[v] >= g.cluster_count)
+            return fail_value(ctx, "desc->glossy->cluster_ids[%u] is %u; it must be < cluster_count %u", v,
+                              g.cluster_ids[v], g.cluster_count);
+    OPAL_TRY(check_finite_array(ctx, g.means, uint64_t(g.cluster_count) * g.dimension, "desc->glossy->means"));
+    if (g.pca_count > 0) {
+        OPAL_TRY(check_finite_array(ctx, g.bases, uint64_t(g.cluster_count) * g.pca_count * g.dimension,
+                                    "desc->glossy->bases"));
+        OPAL_TRY(check_finite_array(ctx, g.weights, uint64_t(g.sample_count) * g.pca_count, "desc->glossy->weights"));
+    }
+    return OPAL_OK;
+}
+
 core::Result check_mesh(const core::Context* ctx, const opal_prt_lighting_desc& d) {
     OPAL_TRY(core::check_not_null(ctx, d.positions, "desc->positions"));
     OPAL_TRY(core::check_not_null(ctx, d.indices, "desc->indices"));
-    OPAL_TRY(core::check_not_null(ctx, d.transfer, "desc->transfer"));
+    const bool diffuse = d.transfer != nullptr || d.glossy == nullptr;
+    if (diffuse) OPAL_TRY(core::check_not_null(ctx, d.transfer, "desc->transfer"));
     if (d.vertex_count == 0)
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->vertex_count is 0; it must be > 0");
     if (d.triangle_count == 0)
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
                           "desc->triangle_count is 0; it must be > 0");
     if (uint64_t(d.triangle_count) * 3 > UINT32_MAX)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                          "desc->triangle_count is %u; at most %u triangles fit one draw", d.triangle_count,
+        return fail_value(ctx, "desc->triangle_count is %u; at most %u triangles fit one draw", d.triangle_count,
                           UINT32_MAX / 3);
     OPAL_TRY(check_order(ctx, d.order, "desc->order"));
-    if (d.channels != 1 && d.channels != 3)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                          "desc->channels is %u; it must be 1 or 3", d.channels);
-    const uint64_t need = uint64_t(d.vertex_count) * d.channels * d.order * d.order;
-    if (d.transfer_count != need)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                          "desc->transfer_count is %llu but %u vertices x %u channel(s) x order %u^2 are %llu floats "
-                          "(is desc->order the order the transfer was baked at?)",
-                          (unsigned long long)d.transfer_count, d.vertex_count, d.channels, d.order,
-                          (unsigned long long)need);
+    if (diffuse) {
+        if (d.channels != 1 && d.channels != 3)
+            return fail_value(ctx, "desc->channels is %u; it must be 1 or 3", d.channels);
+        const uint64_t need = uint64_t(d.vertex_count) * d.channels * d.order * d.order;
+        if (d.transfer_count != need)
+            return fail_value(ctx, "desc->transfer_count is %llu but %u vertices x %u channel(s) x order %u^2 are %llu "
+                              "floats (is desc->order the order the transfer was baked at?)",
+                              (unsigned long long)d.transfer_count, d.vertex_count, d.channels, d.order,
+                              (unsigned long long)need);
+        OPAL_TRY(check_finite_array(ctx, d.transfer, need, "desc->transfer"));
+    } else if (d.transfer_count != 0 || d.channels != 0) {
+        return fail_value(ctx, "desc->transfer is NULL (glossy only) but desc->transfer_count is %llu and "
+                          "desc->channels %u; both must be 0", (unsigned long long)d.transfer_count, d.channels);
+    }
     OPAL_TRY(check_finite_array(ctx, d.positions, uint64_t(d.vertex_count) * 3, "desc->positions"));
-    OPAL_TRY(check_finite_array(ctx, d.transfer, need, "desc->transfer"));
     if (d.albedos) {
         OPAL_TRY(check_finite_array(ctx, d.albedos, uint64_t(d.vertex_count) * 3, "desc->albedos"));
         for (uint64_t i = 0; i < uint64_t(d.vertex_count) * 3; ++i)
             if (d.albedos[i] < 0.0f)
-                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                                  "desc->albedos: vertex %llu channel %d is %g; it must be >= 0",
+                return fail_value(ctx, "desc->albedos: vertex %llu channel %d is %g; it must be >= 0",
                                   (unsigned long long)(i / 3), int(i % 3), double(d.albedos[i]));
     }
     for (uint64_t t = 0; t < d.triangle_count; ++t)
         for (int c = 0; c < 3; ++c) {
             const uint32_t index = d.indices[3 * t + c];
             if (index >= d.vertex_count)
-                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                                  "desc->indices: triangle %llu corner %d is %u; it must be < desc->vertex_count %u",
+                return fail_value(ctx, "desc->indices: triangle %llu corner %d is %u; it must be < desc->vertex_count %u",
                                   (unsigned long long)t, c, index, d.vertex_count);
         }
+    if (d.glossy) return check_glossy(ctx, d);
+    if (d.glossy_order != 0 || d.glossy_channels != 0)
+        return fail_value(ctx, "desc->glossy is NULL but desc->glossy_order is %u and desc->glossy_channels %u; both "
+                          "must be 0", d.glossy_order, d.glossy_channels);
     return OPAL_OK;
 }
 
@@ -140,7 +200,7 @@ void store_light(opal_prt_lighting lighting, uint32_t order, const float* coeffi
     double light[3 * sh::kMaxCoefficients];
     const uint32_t n = 3 * order * order;
     for (uint32_t i = 0; i < n; ++i) light[i] = coefficients[i];
-    lighting->diffuse->set_world_light(int(order), light);
+    lighting->impl->set_world_light(int(order), light);
 }
 
 }  // namespace
@@ -168,12 +228,16 @@ OPAL_API opal_result opal_prt_lighting_create(opal_backend backend, const opal_p
         lighting->backend = backend;
         rhi::Device& device = *backend->device;
         rhi::HostCallScope scope(device);
-        lighting->diffuse = core::make_owned<runtime::DiffuseLighting>(context.allocator(), context, device);
-        if (!lighting->diffuse)
+        lighting->impl = core::make_owned<runtime::Lighting>(context.allocator(), context, device);
+        if (!lighting->impl)
             return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
                               "out of host memory for the PRT lighting object");
-        runtime::DiffuseMesh mesh;
+        runtime::LightingMesh mesh;
         mesh.positions = d.positions;
+        mesh.normals = d.normals;
+        mesh.glossy = d.glossy;
+        mesh.glossy_order = int(d.glossy_order);
+        mesh.glossy_channels = int(d.glossy_channels);
         mesh.indices = d.indices;
         mesh.transfer = d.transfer;
         mesh.albedos = d.albedos;
@@ -181,7 +245,7 @@ OPAL_API opal_result opal_prt_lighting_create(opal_backend backend, const opal_p
         mesh.triangle_count = d.triangle_count;
         mesh.order = int(d.order);
         mesh.channels = int(d.channels);
-        OPAL_TRY(lighting->diffuse->upload(mesh));
+        OPAL_TRY(lighting->impl->upload(mesh));
         ++backend->live_objects;
         opal_prt_lighting handle = lighting.release();
         capi::register_handle(handle, capi::HandleKind::PrtLighting);
@@ -198,7 +262,7 @@ OPAL_API opal_result opal_prt_lighting_destroy(opal_prt_lighting lighting) {
         core::Context& context = backend->context->core;
         {
             rhi::HostCallScope scope(*backend->device);
-            lighting->diffuse.reset();
+            lighting->impl.reset();
         }
         core::OwnedDeleter deleter{&context.allocator(), sizeof(opal_prt_lighting_t)};
         deleter(lighting);
@@ -231,7 +295,7 @@ OPAL_API opal_result opal_prt_lighting_set_equirect(opal_prt_lighting lighting, 
         opal_sh_equirect_desc copy;
         OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC, sizeof(opal_sh_equirect_desc),
                                    "desc", &copy));
-        if (copy.order == 0) copy.order = uint32_t(lighting->diffuse->order());
+        if (copy.order == 0) copy.order = uint32_t(lighting->impl->order());
         OPAL_TRY(check_order(ctx, copy.order, "desc->order"));
         copy.header.size = sizeof(copy);
         float light[3 * sh::kMaxCoefficients];
@@ -248,7 +312,7 @@ OPAL_API opal_result opal_prt_lighting_set_cubemap(opal_prt_lighting lighting, c
         opal_sh_cubemap_desc copy;
         OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC, sizeof(opal_sh_cubemap_desc),
                                    "desc", &copy));
-        if (copy.order == 0) copy.order = uint32_t(lighting->diffuse->order());
+        if (copy.order == 0) copy.order = uint32_t(lighting->impl->order());
         OPAL_TRY(check_order(ctx, copy.order, "desc->order"));
         copy.header.size = sizeof(copy);
         float light[3 * sh::kMaxCoefficients];
@@ -295,7 +359,7 @@ OPAL_API opal_result opal_prt_lighting_render(opal_prt_lighting lighting, const 
         opal_frame_desc frame_copy;
         rhi::FrameView view;
         OPAL_TRY(rhi::validate_frame_desc(context, device.kind(), frame, &frame_copy, &view));
-        if (!lighting->diffuse->has_light())
+        if (!lighting->impl->has_light())
             return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                               "opal_prt_lighting_render: no lighting set yet; call opal_prt_lighting_set_sh, "
                               "_set_equirect or _set_cubemap first");
@@ -307,7 +371,7 @@ OPAL_API opal_result opal_prt_lighting_render(opal_prt_lighting lighting, const 
         OPAL_TRY(device.begin_frame(frame_copy, &view.frame));
         backend->in_frame = true;
         opal_result result = rhi::resolve_viewport(context, frame_copy, &view);
-        if (result == OPAL_OK) result = lighting->diffuse->render(view, model, rotation, exposure);
+        if (result == OPAL_OK) result = lighting->impl->render(view, model, rotation, exposure);
         if (result != OPAL_OK) device.abandon_frame();
         const opal_result end = device.end_frame();
         backend->in_frame = false;

@@ -2,6 +2,9 @@
 // integration test-scene frame (opal_test_scene_render, lit mesh) measured in the same run:
 // - diffuse PRT of a ~100k-vertex sphere (201 x 501 vertices, 200k triangles) at order 5,
 //   monochrome and RGB transfer (T . l per vertex in the vertex stage);
+// - glossy PRT of the same mesh from CPCA-compressed matrices (order 5 in and out, 256 clusters,
+//   8 PCA vectors; synthetic values): per frame 256 x 9 cluster products on the CPU, uploaded,
+//   and per vertex a 9-term weighted sum evaluated in the reflected view direction;
 // - each frame is the host's clear, one Opal draw and the host's end_frame (which waits for
 //   the GPU), the baseline the same with opal_test_scene_render.
 // The transfer is the analytic unshadowed one, T_lm = (A_l / pi) y_lm(n) (its values do not
@@ -32,7 +35,7 @@ constexpr uint32_t kOrder = 5;
 constexpr double kPi = 3.14159265358979323846;
 
 struct Mesh {
-    std::vector<float> positions, mono, rgb;
+    std::vector<float> positions, normals, mono, rgb;
     std::vector<uint32_t> indices;
     uint32_t vertex_count = 0;
 };
@@ -49,6 +52,7 @@ const Mesh& sphere() {
                 const float normal[3] = {float(std::sin(theta) * std::cos(phi)), float(std::cos(theta)),
                                          float(std::sin(theta) * std::sin(phi))};
                 for (int k = 0; k < 3; ++k) m.positions.push_back(0.9f * normal[k]);
+                m.normals.insert(m.normals.end(), normal, normal + 3);
                 opal_sh_evaluate(kOrder, normal, y, 36);
                 for (uint32_t i = 0; i < n; ++i) {
                     const int l = int(std::sqrt(double(i)));
@@ -76,7 +80,63 @@ struct Backend {
     opal_backend backend = nullptr;
     opal_prt_lighting mono = nullptr;
     opal_prt_lighting rgb = nullptr;
+    opal_prt_lighting glossy = nullptr;
 };
+
+constexpr uint32_t kClusters = 256, kPca = 8;
+
+// Synthetic CPCA data of the glossy transfer (the cost does not depend on the values).
+struct GlossyData {
+    std::vector<float> means, bases, weights;
+    std::vector<uint32_t> ids;
+};
+
+const GlossyData& glossy_data() {
+    static GlossyData g = [] {
+        GlossyData d;
+        const uint32_t dimension = kOrder * kOrder * kOrder * kOrder, vertices = sphere().vertex_count;
+        uint64_t state = 12345;
+        const auto next = [&state] {
+            state = state * 6364136223846793005ull + 1442695040888963407ull;
+            return float((state >> 40) & 0xFFFF) / 65536.0f - 0.5f;
+        };
+        d.means.resize(size_t(kClusters) * dimension);
+        for (float& x : d.means) x = 0.02f * next();
+        d.bases.resize(size_t(kClusters) * kPca * dimension);
+        for (float& x : d.bases) x = 0.04f * next();
+        d.weights.resize(size_t(vertices) * kPca);
+        for (float& x : d.weights) x = next();
+        d.ids.resize(vertices);
+        for (uint32_t v = 0; v < vertices; ++v) d.ids[v] = (v / 64) % kClusters;
+        return d;
+    }();
+    return g;
+}
+
+opal_prt_lighting make_glossy_lighting(opal_backend backend) {
+    const Mesh& mesh = sphere();
+    const GlossyData& g = glossy_data();
+    const opal_prt_cpca_view view = {kOrder * kOrder * kOrder * kOrder, kClusters, kPca, mesh.vertex_count,
+                                     g.means.data(), g.bases.data(), g.ids.data(), g.weights.data()};
+    opal_prt_lighting_desc desc = {};
+    desc.header = {OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC, sizeof(desc), nullptr};
+    desc.positions = mesh.positions.data();
+    desc.normals = mesh.normals.data();
+    desc.indices = mesh.indices.data();
+    desc.vertex_count = mesh.vertex_count;
+    desc.triangle_count = uint32_t(mesh.indices.size() / 3);
+    desc.order = kOrder;
+    desc.glossy = &view;
+    desc.glossy_order = kOrder;
+    desc.glossy_channels = 1;
+    opal_prt_lighting lighting = nullptr;
+    if (opal_prt_lighting_create(backend, &desc, &lighting) != OPAL_OK) return nullptr;
+    const float up[3] = {0.2f, 1.0f, 0.3f}, sky[3] = {1.2f, 1.0f, 0.8f}, ground[3] = {0.1f, 0.2f, 0.1f};
+    float light[3 * kOrder * kOrder];
+    opal_sh_project_hemisphere(kOrder, up, sky, ground, light, 3 * kOrder * kOrder);
+    opal_prt_lighting_set_sh(lighting, kOrder, light, 3 * kOrder * kOrder);
+    return lighting;
+}
 
 opal_prt_lighting make_lighting(opal_backend backend, uint32_t channels) {
     const Mesh& mesh = sphere();
@@ -117,6 +177,7 @@ Backend* backend_for(opal_backend_type type) {
     }
     b.mono = make_lighting(b.backend, 1);
     b.rgb = make_lighting(b.backend, 3);
+    b.glossy = make_glossy_lighting(b.backend);
     return &b;
 }
 
@@ -135,11 +196,14 @@ opal_frame_desc camera_frame(opal_backend_type type, const void* targets) {
     return frame;
 }
 
-enum class Work { TestScene, PrtMono, PrtRgb };
+enum class Work { TestScene, PrtMono, PrtRgb, PrtGlossy };
 
 void frame(benchmark::State& state, opal_backend_type type, Work work) {
     Backend* b = backend_for(type);
-    opal_prt_lighting lighting = !b ? nullptr : work == Work::PrtMono ? b->mono : b->rgb;
+    opal_prt_lighting lighting = !b                     ? nullptr
+                                 : work == Work::PrtMono   ? b->mono
+                                 : work == Work::PrtGlossy ? b->glossy
+                                                           : b->rgb;
     if (!b || (work != Work::TestScene && !lighting)) {
         state.SkipWithError("no host/backend/lighting for this API");
         return;
@@ -169,15 +233,19 @@ void frame(benchmark::State& state, opal_backend_type type, Work work) {
 void BM_GlTestSceneFrame640(benchmark::State& state) { frame(state, OPAL_BACKEND_TYPE_GL, Work::TestScene); }
 void BM_GlPrtDiffuseMonoFrame(benchmark::State& state) { frame(state, OPAL_BACKEND_TYPE_GL, Work::PrtMono); }
 void BM_GlPrtDiffuseRgbFrame(benchmark::State& state) { frame(state, OPAL_BACKEND_TYPE_GL, Work::PrtRgb); }
+void BM_GlPrtGlossyCpcaFrame(benchmark::State& state) { frame(state, OPAL_BACKEND_TYPE_GL, Work::PrtGlossy); }
+void BM_VulkanPrtGlossyCpcaFrame(benchmark::State& state) { frame(state, OPAL_BACKEND_TYPE_VULKAN, Work::PrtGlossy); }
 void BM_VulkanTestSceneFrame640(benchmark::State& state) { frame(state, OPAL_BACKEND_TYPE_VULKAN, Work::TestScene); }
 void BM_VulkanPrtDiffuseMonoFrame(benchmark::State& state) { frame(state, OPAL_BACKEND_TYPE_VULKAN, Work::PrtMono); }
 void BM_VulkanPrtDiffuseRgbFrame(benchmark::State& state) { frame(state, OPAL_BACKEND_TYPE_VULKAN, Work::PrtRgb); }
 BENCHMARK(BM_GlTestSceneFrame640)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GlPrtDiffuseMonoFrame)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GlPrtDiffuseRgbFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GlPrtGlossyCpcaFrame)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VulkanTestSceneFrame640)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VulkanPrtDiffuseMonoFrame)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VulkanPrtDiffuseRgbFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VulkanPrtGlossyCpcaFrame)->Unit(benchmark::kMillisecond);
 
 class RatioReporter : public benchmark::ConsoleReporter {
 public:
@@ -191,8 +259,10 @@ public:
         ConsoleReporter::Finalize();
         print_ratio("BM_GlPrtDiffuseMonoFrame", "BM_GlTestSceneFrame640");
         print_ratio("BM_GlPrtDiffuseRgbFrame", "BM_GlTestSceneFrame640");
+        print_ratio("BM_GlPrtGlossyCpcaFrame", "BM_GlTestSceneFrame640");
         print_ratio("BM_VulkanPrtDiffuseMonoFrame", "BM_VulkanTestSceneFrame640");
         print_ratio("BM_VulkanPrtDiffuseRgbFrame", "BM_VulkanTestSceneFrame640");
+        print_ratio("BM_VulkanPrtGlossyCpcaFrame", "BM_VulkanTestSceneFrame640");
     }
 
 private:

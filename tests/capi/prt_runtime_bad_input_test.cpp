@@ -306,4 +306,86 @@ TEST_F(PrtRuntimeBadInput, DefaultsAndMonochromeWithoutAlbedo) {
     EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
 }
 
+TEST_F(PrtRuntimeBadInput, CreateRejectsBadGlossyTransfer) {
+    // One cluster, one PCA vector, one row-major 9 x 9 matrix per vertex (order 3 in and out).
+    const uint32_t dimension = 81;
+    std::vector<float> normals = positions_, means(dimension, 0.01f), bases(dimension, 0.0f), weights(4, 0.5f);
+    normals[0] = normals[1] = normals[2] = 1.0f;  // vertex 0 sits at the origin: give it a normal
+    bases[0] = 1.0f;
+    std::vector<uint32_t> ids(4, 0);
+    opal_prt_cpca_view view = {dimension, 1, 1, 4, means.data(), bases.data(), ids.data(), weights.data()};
+    opal_prt_lighting_desc glossy = desc_;
+    glossy.normals = normals.data();
+    glossy.glossy = &view;
+    glossy.glossy_order = 3;
+    glossy.glossy_channels = 1;
+
+    opal_prt_lighting_desc d = glossy;
+    d.normals = nullptr;
+    expect_create_rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "desc->normals");
+    std::vector<float> zero_normal = normals;
+    zero_normal[3] = zero_normal[4] = zero_normal[5] = 0.0f;
+    d = glossy;
+    d.normals = zero_normal.data();
+    expect_create_rejected(d, OPAL_MESSAGE_ZERO_SIZE, "vertex 1");
+    d = glossy;
+    d.glossy_order = 7;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy_order");
+    d = glossy;
+    d.glossy_channels = 2;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy_channels");
+    d = glossy;
+    d.glossy_order = 2;  // order mismatch: 81 floats are not 4 x 9
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy->dimension");
+    opal_prt_cpca_view v = view;
+    v.sample_count = 3;
+    d = glossy;
+    d.glossy = &v;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy->sample_count");
+    v = view;
+    v.cluster_count = 0;
+    expect_create_rejected(d, OPAL_MESSAGE_ZERO_SIZE, "desc->glossy->cluster_count");
+    v = view;
+    v.bases = nullptr;
+    expect_create_rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "desc->glossy->bases");
+    v = view;
+    v.means = nullptr;
+    expect_create_rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "desc->glossy->means");
+    std::vector<uint32_t> bad_ids = {0, 0, 1, 0};
+    v = view;
+    v.cluster_ids = bad_ids.data();
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy->cluster_ids[2]");
+    std::vector<float> nan_means = means;
+    nan_means[40] = NAN;
+    v = view;
+    v.means = nan_means.data();
+    expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->glossy->means[40]");
+    std::vector<float> nan_weights = weights;
+    nan_weights[3] = INFINITY;
+    v = view;
+    v.weights = nan_weights.data();
+    expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->glossy->weights[3]");
+    // Glossy fields without a glossy view, and a glossy-only desc that still names a transfer size.
+    d = desc_;
+    d.glossy_order = 3;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy_order");
+    d = glossy;
+    d.transfer = nullptr;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->transfer_count");
+
+    // Glossy only (no diffuse transfer) and glossy + diffuse both create and render.
+    d = glossy;
+    d.transfer = nullptr;
+    d.transfer_count = 0;
+    d.channels = 0;
+    ASSERT_EQ(opal_prt_lighting_create(backend_, &d, &lighting_), OPAL_OK) << opal_get_last_error_message();
+    ASSERT_EQ(opal_prt_lighting_set_sh(lighting_, 3, light_.data(), 27), OPAL_OK);
+    EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
+    ASSERT_EQ(opal_prt_lighting_destroy(lighting_), OPAL_OK);
+    lighting_ = nullptr;
+    ASSERT_EQ(opal_prt_lighting_create(backend_, &glossy, &lighting_), OPAL_OK) << opal_get_last_error_message();
+    ASSERT_EQ(opal_prt_lighting_set_sh(lighting_, 3, light_.data(), 27), OPAL_OK);
+    EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
+}
+
 }  // namespace

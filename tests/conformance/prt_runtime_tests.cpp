@@ -546,4 +546,188 @@ OPAL_CTS_TEST(prt_render_errors, "prt_runtime.render_errors_on_backend",
             "rendering a destroyed lighting must be INVALID_HANDLE");
 }
 
+namespace {
+
+// Per-vertex glossy matrices M_v = a_v diag(g_l) + b_v F (one channel, rows = cols = 9): a
+// Phong-like band attenuation plus a fixed mixing matrix, with weights varying over the mesh,
+// so two PCA vectors describe them; compressed by opal_prt_cpca_compress.
+struct GlossyData {
+    std::vector<float> means, bases, weights;
+    std::vector<uint32_t> ids;
+    std::vector<float> reconstructed;  // the matrices as the view describes them
+    opal_prt_cpca_view view = {};
+};
+
+GlossyData make_glossy(TestContext& t, const Mesh& mesh, uint32_t order) {
+    const uint32_t n = order * order, dimension = n * n, vertices = mesh.vertex_count();
+    std::vector<float> matrices(size_t(vertices) * dimension);
+    const double band[6] = {0.9, 0.7, 0.4, 0.2, 0.1, 0.05};
+    for (uint32_t v = 0; v < vertices; ++v) {
+        const double a = 0.4 + 0.3 * mesh.normals[3 * v + 1], b = 0.5 + 0.5 * mesh.normals[3 * v];
+        for (uint32_t j = 0; j < n; ++j)
+            for (uint32_t i = 0; i < n; ++i) {
+                const int l = int(std::sqrt(double(j)));
+                matrices[size_t(v) * dimension + j * n + i] =
+                    float((i == j ? a * band[l] : 0.0) + b * 0.05 * std::sin(3.0 * j + 7.0 * i));
+            }
+    }
+    GlossyData g;
+    const uint32_t clusters = 3, pca = 2;
+    g.means.resize(size_t(clusters) * dimension);
+    g.bases.resize(size_t(clusters) * pca * dimension);
+    g.weights.resize(size_t(vertices) * pca);
+    g.ids.resize(vertices);
+    opal_prt_cpca_desc desc = {};
+    desc.header = {OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC, sizeof(desc), nullptr};
+    desc.vectors = matrices.data();
+    desc.sample_count = vertices;
+    desc.dimension = dimension;
+    desc.cluster_count = clusters;
+    desc.pca_count = pca;
+    desc.iterations = 2;
+    desc.seed = 3;
+    opal_prt_cpca_output out = {};
+    out.header = {OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT, sizeof(out), nullptr};
+    out.means = g.means.data();
+    out.bases = g.bases.data();
+    out.cluster_ids = g.ids.data();
+    out.weights = g.weights.data();
+    out.means_count = g.means.size();
+    out.bases_count = g.bases.size();
+    out.cluster_ids_count = g.ids.size();
+    out.weights_count = g.weights.size();
+    t.check_ok(opal_prt_cpca_compress(&desc, &out), "opal_prt_cpca_compress");
+    g.view = {dimension, clusters, pca, vertices, g.means.data(), g.bases.data(), g.ids.data(), g.weights.data()};
+    g.reconstructed.resize(matrices.size());
+    t.check_ok(opal_prt_cpca_reconstruct(&g.view, g.reconstructed.data(), g.reconstructed.size()),
+               "opal_prt_cpca_reconstruct");
+    return g;
+}
+
+// exposure * sum_j y_j(R^T r) (M_v l')_j per colour, r the world reflected view direction, as
+// opal_prt.h's GLOSSY section specifies; M_v from the CPCA view (reconstructed).
+void add_glossy_reference(TestContext& t, const Mesh& mesh, const GlossyData& g, uint32_t order,
+                          const std::vector<float>& light, const core::Mat4& model, const Camera& camera,
+                          float exposure, std::vector<double>* colors) {
+    const uint32_t n = order * order;
+    float r3[9], rt[9];
+    rotation3(model, r3);
+    for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < 3; ++k) rt[c * 3 + k] = r3[k * 3 + c];
+    std::vector<float> object_light(3 * n);
+    t.check_ok(opal_sh_rotate(order, rt, 3, light.data(), object_light.data(), 3 * n), "opal_sh_rotate");
+    core::Mat4 view_inverse, model_inverse;
+    core::mat4_invert(camera.view, &view_inverse);
+    core::mat4_invert(model, &model_inverse);
+    const double eye[3] = {view_inverse.m[12], view_inverse.m[13], view_inverse.m[14]};
+    for (uint32_t v = 0; v < mesh.vertex_count(); ++v) {
+        double p[3], nw[3];
+        for (int r = 0; r < 3; ++r) {
+            p[r] = model.m[12 + r];
+            nw[r] = 0;
+            for (int c = 0; c < 3; ++c) {
+                p[r] += double(model.m[c * 4 + r]) * mesh.positions[3 * v + c];
+                nw[r] += double(model_inverse.m[r * 4 + c]) * mesh.normals[3 * v + c];  // inverse transpose
+            }
+        }
+        double to_eye[3] = {eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]};
+        const double le = std::sqrt(to_eye[0] * to_eye[0] + to_eye[1] * to_eye[1] + to_eye[2] * to_eye[2]);
+        const double ln = std::sqrt(nw[0] * nw[0] + nw[1] * nw[1] + nw[2] * nw[2]);
+        double dot = 0;
+        for (int k = 0; k < 3; ++k) {
+            to_eye[k] /= le;
+            nw[k] /= ln;
+            dot += nw[k] * to_eye[k];
+        }
+        double reflected[3];
+        for (int k = 0; k < 3; ++k) reflected[k] = -to_eye[k] + 2 * dot * nw[k];
+        float r_object[3];
+        for (int k = 0; k < 3; ++k)
+            r_object[k] = float(rt[0 * 3 + k] * reflected[0] + rt[1 * 3 + k] * reflected[1] + rt[2 * 3 + k] * reflected[2]);
+        float y[36];
+        t.check_ok(opal_sh_evaluate(order, r_object, y, 36), "opal_sh_evaluate");
+        const float* m = &g.reconstructed[size_t(v) * n * n];
+        for (uint32_t ch = 0; ch < 3; ++ch) {
+            double sum = 0;
+            for (uint32_t j = 0; j < n; ++j) {
+                double e = 0;
+                for (uint32_t i = 0; i < n; ++i) e += double(m[j * n + i]) * object_light[ch * n + i];
+                sum += y[j] * e;
+            }
+            (*colors)[size_t(v) * 3 + ch] += exposure * sum;
+        }
+    }
+}
+
+}  // namespace
+
+OPAL_CTS_TEST(prt_glossy_cpca, "prt_runtime.glossy_cpca_two_views",
+              "CPCA-compressed glossy matrices plus diffuse transfer, per-cluster products on the CPU and the "
+              "weighted sum evaluated in the reflected view direction on the GPU (digest 7, property 23), from "
+              "two cameras: each vs a CPU reference from the reconstructed matrices; the picture is view dependent") {
+    hosts::Host& host = t.host();
+    if (!t.check(host.create_targets(kSize, kSize, hosts::ColorFormat::RGBA16F, hosts::DepthFormat::Depth32F),
+                 "create_targets: " + host.error()))
+        return;
+    Mesh mesh;
+    add_sphere(&mesh, 16, 32, 0.9f, kSphereCenter, kWarm);
+    const uint32_t order = 3;
+    const std::vector<float> transfer = bake(t, mesh, OPAL_PRT_BAKE_MODE_UNSHADOWED, order, 1);
+    GlossyData glossy = make_glossy(t, mesh, order);
+    opal_prt_lighting_desc desc = {};
+    desc.header = {OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC, sizeof(desc), nullptr};
+    desc.positions = mesh.positions.data();
+    desc.indices = mesh.indices.data();
+    desc.transfer = transfer.data();
+    desc.transfer_count = transfer.size();
+    desc.albedos = mesh.albedos.data();
+    desc.vertex_count = mesh.vertex_count();
+    desc.triangle_count = mesh.triangle_count();
+    desc.order = order;
+    desc.channels = 1;
+    desc.normals = mesh.normals.data();
+    desc.glossy = &glossy.view;
+    desc.glossy_order = order;
+    desc.glossy_channels = 1;
+    opal_prt_lighting lighting = nullptr;
+    if (!t.check_ok(opal_prt_lighting_create(t.backend(), &desc, &lighting), "opal_prt_lighting_create")) return;
+    const std::vector<float> map = make_equirect(48, 24);
+    opal_sh_equirect_desc env = {};
+    env.header = {OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC, sizeof(env), nullptr};
+    env.pixels = map.data();
+    env.width = 48;
+    env.height = 24;
+    env.order = order;
+    std::vector<float> light(3 * order * order);
+    t.check_ok(opal_sh_project_equirect(&env, light.data(), uint32_t(light.size())), "opal_sh_project_equirect");
+    t.check_ok(opal_prt_lighting_set_sh(lighting, order, light.data(), uint32_t(light.size())), "set_sh");
+
+    const float axis[3] = {0.2f, 1.0f, 0.1f};
+    const core::Mat4 model = core::mat4_multiply(core::mat4_translation(0.1f, 0.35f, -0.2f), rotation_matrix4(axis, 0.7f));
+    const float exposure = 0.9f;
+    const float clear[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    Camera cameras[2] = {sphere_camera(t), sphere_camera(t)};
+    const float eye2[3] = {-3.0f, 1.2f, 2.2f}, target[3] = {0.0f, 0.35f, 0.0f}, up[3] = {0.0f, 1.0f, 0.0f};
+    cameras[1].view = core::mat4_look_at(eye2, target, up);
+    std::vector<double> per_view[2];
+    for (int c = 0; c < 2; ++c) {
+        draw(t, lighting, cameras[c], model, exposure, clear, nullptr);
+        std::vector<double> colors = shade_vertices(t, mesh, transfer, order, 1, true, light, model, exposure);
+        add_glossy_reference(t, mesh, glossy, order, light, model, cameras[c], exposure, &colors);
+        tools::Image expected(kSize, kSize);
+        for (size_t i = 0; i < size_t(kSize) * kSize; ++i) std::memcpy(&expected.rgba[i * 4], clear, sizeof(clear));
+        std::vector<float> expected_depth(size_t(kSize) * kSize, 1.0f);
+        reference_image(cameras[c], model, mesh, colors, false, &expected, &expected_depth);
+        const tools::Image actual = read_color(t);
+        const std::string name = c == 0 ? "color.view0" : "color.view1";
+        t.compare_image(name, actual, expected, 4, 4e-3, kEdgeFraction, 0.5f);
+        t.keep_for_cross_backend(name, actual, 4, 4e-3, kEdgeFraction, 0.5f);
+        per_view[c] = colors;
+    }
+    double change = 0;
+    for (size_t i = 0; i < per_view[0].size(); ++i) change = std::max(change, std::fabs(per_view[0][i] - per_view[1][i]));
+    t.metric_at_least("vertex_radiance_change_between_views", change, 0.05);
+    t.check_ok(opal_prt_lighting_destroy(lighting), "opal_prt_lighting_destroy");
+}
+
 }  // namespace opal::cts

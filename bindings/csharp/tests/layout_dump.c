@@ -187,6 +187,10 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "triangle_count", triangle_count);
     OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "order", order);
     OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "channels", channels);
+    OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "normals", normals);
+    OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "glossy", glossy);
+    OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "glossy_order", glossy_order);
+    OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "glossy_channels", glossy_channels);
     OPAL_LAYOUT_STRUCT(opal_prt_render_desc);
     OPAL_LAYOUT_FIELD(opal_prt_render_desc, "header", header);
     OPAL_LAYOUT_FIELD(opal_prt_render_desc, "model", model);

@@ -1,6 +1,7 @@
 #include "prt/runtime/runtime.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace opal::prt::runtime {
@@ -30,8 +31,8 @@ void light_in_object_frame(int order, const double rotation[9], const double* li
 }
 
 void compute_uniforms(const core::Mat4& view_projection, const core::Mat4& model, int order, int channels,
-                      bool has_albedo, float exposure, const double* object_light, DiffuseUniforms* out) {
-    *out = DiffuseUniforms{};
+                      bool has_albedo, float exposure, const double* object_light, LightingUniforms* out) {
+    *out = LightingUniforms{};
     const core::Mat4 mvp = core::mat4_multiply(view_projection, model);
     std::memcpy(out->model_view_projection, mvp.m, sizeof(out->model_view_projection));
     const int n = sh::coefficient_count(order), padded = padded_count(order);
@@ -43,64 +44,111 @@ void compute_uniforms(const core::Mat4& view_projection, const core::Mat4& model
         for (int i = 0; i < n; ++i) out->light[c * padded + i] = float(object_light[c * n + i]);
 }
 
-DiffuseLighting::DiffuseLighting(core::Context& context, rhi::Device& device)
-    : context_(context), device_(device), pipelines_(&context.allocator()) {}
+Lighting::Lighting(core::Context& context, rhi::Device& device)
+    : context_(context),
+      device_(device),
+      pipelines_(&context.allocator()),
+      means_(&context.allocator()),
+      bases_(&context.allocator()),
+      products_cpu_(&context.allocator()) {}
 
-Result DiffuseLighting::upload(const DiffuseMesh& mesh) {
+Result Lighting::upload(const LightingMesh& mesh) {
     order_ = mesh.order;
-    channels_ = mesh.channels;
+    channels_ = mesh.transfer ? mesh.channels : 0;
+    glossy_ = mesh.glossy != nullptr;
     index_count_ = mesh.triangle_count * 3;
     rhi::BufferDesc desc;
-    desc.size = uint64_t(mesh.vertex_count) * 3 * sizeof(float);
     desc.usage = rhi::kBufferVertex | rhi::kBufferTransferDestination;
-    desc.debug_name = "opal.prt_lighting.positions";
-    OPAL_TRY(device_.create_buffer(desc, mesh.positions, &positions_));
+    desc.debug_name = "opal.prt_lighting.vertices";
+    if (glossy_) {
+        // Interleaved position + unit normal.
+        core::Vector<float> vertices(&context_.allocator());
+        vertices.resize(size_t(mesh.vertex_count) * 6);
+        for (uint32_t v = 0; v < mesh.vertex_count; ++v) {
+            const float* n = mesh.normals + 3 * size_t(v);
+            const double length = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
+            for (int k = 0; k < 3; ++k) {
+                vertices[6 * size_t(v) + k] = mesh.positions[3 * size_t(v) + k];
+                vertices[6 * size_t(v) + 3 + k] = float(n[k] / length);
+            }
+        }
+        desc.size = vertices.size() * sizeof(float);
+        OPAL_TRY(device_.create_buffer(desc, vertices.data(), &vertices_));
+    } else {
+        desc.size = uint64_t(mesh.vertex_count) * 3 * sizeof(float);
+        OPAL_TRY(device_.create_buffer(desc, mesh.positions, &vertices_));
+    }
     desc.size = uint64_t(index_count_) * sizeof(uint32_t);
     desc.usage = rhi::kBufferIndex | rhi::kBufferTransferDestination;
     desc.debug_name = "opal.prt_lighting.indices";
     OPAL_TRY(device_.create_buffer(desc, mesh.indices, &indices_));
-    const uint64_t vectors = uint64_t(mesh.vertex_count) * mesh.channels;
-    core::Vector<float> padded(&context_.allocator());
-    padded.resize(vectors * padded_count(mesh.order));
-    pad_transfer(mesh.transfer, vectors, mesh.order, padded.data());
-    desc.size = padded.size() * sizeof(float);
     desc.usage = rhi::kBufferStorage | rhi::kBufferTransferDestination;
-    desc.debug_name = "opal.prt_lighting.transfer";
-    OPAL_TRY(device_.create_buffer(desc, padded.data(), &transfer_));
+    if (mesh.transfer) {
+        const uint64_t vectors = uint64_t(mesh.vertex_count) * mesh.channels;
+        core::Vector<float> padded(&context_.allocator());
+        padded.resize(vectors * padded_count(mesh.order));
+        pad_transfer(mesh.transfer, vectors, mesh.order, padded.data());
+        desc.size = padded.size() * sizeof(float);
+        desc.debug_name = "opal.prt_lighting.transfer";
+        OPAL_TRY(device_.create_buffer(desc, padded.data(), &transfer_));
+    }
     if (mesh.albedos) {
         desc.size = uint64_t(mesh.vertex_count) * 3 * sizeof(float);
         desc.debug_name = "opal.prt_lighting.albedos";
         OPAL_TRY(device_.create_buffer(desc, mesh.albedos, &albedos_));
     }
-    desc.size = sizeof(DiffuseUniforms);
+    if (glossy_) {
+        const opal_prt_cpca_view& view = *mesh.glossy;
+        glossy_order_ = mesh.glossy_order;
+        glossy_channels_ = mesh.glossy_channels;
+        cluster_count_ = view.cluster_count;
+        pca_count_ = view.pca_count;
+        dimension_ = view.dimension;
+        means_.assign(view.means, view.means + size_t(view.cluster_count) * view.dimension);
+        if (view.pca_count > 0)
+            bases_.assign(view.bases, view.bases + size_t(view.cluster_count) * view.pca_count * view.dimension);
+        desc.size = uint64_t(mesh.vertex_count) * sizeof(uint32_t);
+        desc.debug_name = "opal.prt_lighting.cluster_ids";
+        OPAL_TRY(device_.create_buffer(desc, view.cluster_ids, &cluster_ids_));
+        // A buffer is never empty: without PCA vectors one unused float stands in for the weights.
+        const float unused = 0.0f;
+        desc.size = view.pca_count > 0 ? uint64_t(mesh.vertex_count) * view.pca_count * sizeof(float) : sizeof(float);
+        desc.debug_name = "opal.prt_lighting.weights";
+        OPAL_TRY(device_.create_buffer(desc, view.pca_count > 0 ? view.weights : &unused, &weights_));
+        products_cpu_.resize(size_t(cluster_count_) * (pca_count_ + 1) * 3 * glossy_order_ * glossy_order_);
+        desc.size = products_cpu_.size() * sizeof(float);
+        desc.debug_name = "opal.prt_lighting.cluster_products";
+        OPAL_TRY(device_.create_buffer(desc, nullptr, &products_));
+    }
+    desc.size = sizeof(LightingUniforms);
     desc.usage = rhi::kBufferUniform | rhi::kBufferTransferDestination;
     desc.debug_name = "opal.prt_lighting.uniforms";
     OPAL_TRY(device_.create_buffer(desc, nullptr, &uniforms_));
     return OPAL_OK;
 }
 
-void DiffuseLighting::set_world_light(int order, const double* light) {
+void Lighting::set_world_light(int order, const double* light) {
     resize_light(order, light, order_, world_light_);
     has_light_ = true;
 }
 
-Result DiffuseLighting::pipeline_for(rhi::Format color, rhi::Format depth, rhi::CompareOp compare,
-                                     rhi::Pipeline** out) {
+Result Lighting::pipeline_for(rhi::Format color, rhi::Format depth, rhi::CompareOp compare, rhi::Pipeline** out) {
     for (PipelineEntry& entry : pipelines_)
         if (entry.color == color && entry.depth == depth && entry.compare == compare) {
             *out = entry.pipeline.get();
             return OPAL_OK;
         }
     rhi::GraphicsPipelineDesc desc;
-    desc.vertex_shader = "prt/runtime/shaders/prt_diffuse.vert";
-    desc.fragment_shader = "prt/runtime/shaders/prt_diffuse.frag";
-    desc.vertex_layout.stride = 3 * sizeof(float);
-    desc.vertex_layout.attribute_count = 1;
+    desc.vertex_shader = glossy_ ? "prt/runtime/shaders/prt_glossy.vert" : "prt/runtime/shaders/prt_diffuse.vert";
+    desc.fragment_shader = "prt/runtime/shaders/prt_lighting.frag";
+    desc.vertex_layout.stride = (glossy_ ? 6 : 3) * sizeof(float);
+    desc.vertex_layout.attribute_count = glossy_ ? 2 : 1;
     desc.vertex_layout.attributes[0] = {0, rhi::VertexFormat::Float3, 0};
-    desc.bindings.slot_count = 3;
+    desc.vertex_layout.attributes[1] = {1, rhi::VertexFormat::Float3, 3 * sizeof(float)};
+    desc.bindings.slot_count = glossy_ ? 6 : 3;
     desc.bindings.slots[0] = {0, rhi::BindingType::UniformBuffer, rhi::kStageVertex};
-    desc.bindings.slots[1] = {1, rhi::BindingType::StorageBuffer, rhi::kStageVertex};
-    desc.bindings.slots[2] = {2, rhi::BindingType::StorageBuffer, rhi::kStageVertex};
+    for (uint32_t b = 1; b < desc.bindings.slot_count; ++b)
+        desc.bindings.slots[b] = {b, rhi::BindingType::StorageBuffer, rhi::kStageVertex};
     desc.color_count = 1;
     desc.color_formats[0] = color;
     desc.depth_format = depth;
@@ -108,7 +156,7 @@ Result DiffuseLighting::pipeline_for(rhi::Format color, rhi::Format depth, rhi::
     desc.depth_write = depth != rhi::Format::Undefined;
     desc.depth_compare = compare;
     desc.cull = rhi::CullMode::None;
-    desc.debug_name = "opal.prt_lighting.diffuse";
+    desc.debug_name = glossy_ ? "opal.prt_lighting.glossy" : "opal.prt_lighting.diffuse";
     PipelineEntry entry{color, depth, compare, {}};
     OPAL_TRY(device_.create_graphics_pipeline(desc, &entry.pipeline));
     pipelines_.push_back(std::move(entry));
@@ -116,8 +164,36 @@ Result DiffuseLighting::pipeline_for(rhi::Format color, rhi::Format depth, rhi::
     return OPAL_OK;
 }
 
-Result DiffuseLighting::render(const rhi::FrameView& view, const core::Mat4& model, const double rotation[9],
-                               float exposure) {
+Result Lighting::record_cluster_products(rhi::CommandList& commands, const double* object_light) {
+    // The per-cluster products M_C^k l on the CPU (opal_prt_cpca_cluster_products; a one-sample
+    // view, since the products do not depend on the samples), then uploaded in command order.
+    const int n = sh::coefficient_count(order_);
+    float light[3 * sh::kMaxCoefficients];
+    for (int k = 0; k < 3 * n; ++k) light[k] = float(object_light[k]);
+    const uint32_t id = 0;
+    core::Vector<float> zero_weights(&context_.allocator());
+    zero_weights.assign(std::max<uint32_t>(pca_count_, 1), 0.0f);
+    opal_prt_cpca_view view = {};
+    view.dimension = dimension_;
+    view.cluster_count = cluster_count_;
+    view.pca_count = pca_count_;
+    view.sample_count = 1;
+    view.means = means_.data();
+    view.bases = pca_count_ > 0 ? bases_.data() : nullptr;
+    view.cluster_ids = &id;
+    view.weights = pca_count_ > 0 ? zero_weights.data() : nullptr;
+    const uint32_t rows = uint32_t(glossy_order_ * glossy_order_);
+    OPAL_TRY(opal_prt_cpca_cluster_products(&view, uint32_t(glossy_channels_), rows, uint32_t(n), 3, light,
+                                            products_cpu_.data(), products_cpu_.size()));
+    const size_t bytes = products_cpu_.size() * sizeof(float);
+    constexpr size_t kChunk = 65536;
+    for (size_t offset = 0; offset < bytes; offset += kChunk)
+        commands.update_buffer(*products_, offset, reinterpret_cast<const char*>(products_cpu_.data()) + offset,
+                               uint32_t(std::min(kChunk, bytes - offset)));
+    return OPAL_OK;
+}
+
+Result Lighting::render(const rhi::FrameView& view, const core::Mat4& model, const double rotation[9], float exposure) {
     const rhi::FrameTargets& targets = view.frame.targets;
     rhi::CommandList& commands = *view.frame.commands;
     const rhi::Format depth_format = targets.depth ? targets.depth->desc().format : rhi::Format::Undefined;
@@ -126,8 +202,29 @@ Result DiffuseLighting::render(const rhi::FrameView& view, const core::Mat4& mod
 
     double object_light[3 * sh::kMaxCoefficients];
     light_in_object_frame(order_, rotation, world_light_, object_light);
-    DiffuseUniforms uniforms;
+    LightingUniforms uniforms;
     compute_uniforms(view.view_projection, model, order_, channels_, bool(albedos_), exposure, object_light, &uniforms);
+    if (glossy_) {
+        OPAL_TRY(record_cluster_products(commands, object_light));
+        std::memcpy(uniforms.model, model.m, sizeof(uniforms.model));
+        core::Mat4 inverse, normal = core::mat4_identity();
+        if (core::mat4_invert(model, &inverse))
+            for (int c = 0; c < 3; ++c)
+                for (int r = 0; r < 3; ++r) normal.m[c * 4 + r] = inverse.m[r * 4 + c];
+        std::memcpy(uniforms.normal_matrix, normal.m, sizeof(uniforms.normal_matrix));
+        core::Mat4 to_object = core::mat4_identity();
+        for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 3; ++r) to_object.m[c * 4 + r] = float(rotation[r * 3 + c]);
+        std::memcpy(uniforms.world_to_object, to_object.m, sizeof(uniforms.world_to_object));
+        core::Mat4 view_inverse;
+        if (core::mat4_invert(view.view, &view_inverse))
+            for (int k = 0; k < 3; ++k) uniforms.eye_world[k] = view_inverse.m[12 + k];
+        uniforms.eye_world[3] = 1.0f;
+        uniforms.glossy[0] = float(glossy_order_);
+        uniforms.glossy[1] = float(pca_count_);
+        for (int l = 0; l < glossy_order_; ++l)
+            for (int m = -l; m <= l; ++m) uniforms.normalisation[sh::index(l, m)] = float(sh::normalisation(l, std::abs(m)));
+    }
     commands.update_buffer(*uniforms_, 0, &uniforms, sizeof(uniforms));
 
     rhi::RenderPassDesc pass;
@@ -141,12 +238,20 @@ Result DiffuseLighting::render(const rhi::FrameView& view, const core::Mat4& mod
     pass.mirror_winding = view.mirror_winding;
     pass.clip_depth = view.clip_depth;
 
+    // Unused bindings get a buffer that exists (the shaders never read them).
+    rhi::Buffer& any = *uniforms_;
+    rhi::Buffer& fallback_storage = transfer_ ? *transfer_ : glossy_ ? *products_ : any;
     commands.begin_render_pass(pass);
     commands.set_pipeline(*pipeline);
-    commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(DiffuseUniforms));
-    commands.bind_storage_buffer(1, *transfer_, 0, 0);
-    commands.bind_storage_buffer(2, albedos_ ? *albedos_ : *transfer_, 0, 0);
-    commands.bind_vertex_buffer(*positions_, 0);
+    commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(LightingUniforms));
+    commands.bind_storage_buffer(1, transfer_ ? *transfer_ : fallback_storage, 0, 0);
+    commands.bind_storage_buffer(2, albedos_ ? *albedos_ : fallback_storage, 0, 0);
+    if (glossy_) {
+        commands.bind_storage_buffer(3, *products_, 0, 0);
+        commands.bind_storage_buffer(4, *cluster_ids_, 0, 0);
+        commands.bind_storage_buffer(5, *weights_, 0, 0);
+    }
+    commands.bind_vertex_buffer(*vertices_, 0);
     commands.bind_index_buffer(*indices_, 0, rhi::IndexType::Uint32);
     commands.draw_indexed(index_count_, 1, 0, 0, 0);
     commands.end_render_pass();

@@ -1,6 +1,7 @@
 // PRT lighting on a backend (opal_prt.h, "runtime"): an uploaded mesh with per-vertex diffuse
-// transfer, drawn through the RHI with the exit radiance T_v . l evaluated in the vertex stage.
-// The C ABI (src/capi/opal_prt_runtime_api.cpp) validates every argument before calling in.
+// transfer and/or CPCA-compressed glossy transfer matrices, drawn through the RHI with the exit
+// radiance evaluated in the vertex stage. The C ABI (src/capi/opal_prt_runtime_api.cpp)
+// validates every argument before calling in.
 #pragma once
 
 #include "core/context.h"
@@ -9,29 +10,28 @@
 #include "rhi/frame_view.h"
 #include "rhi/rhi.h"
 
+#include <opal/opal_prt.h>
+
 namespace opal::prt::runtime {
 
 using core::Result;
 
 // Validated mesh and transfer, as opal_prt_lighting_desc describes them.
-struct DiffuseMesh {
+struct LightingMesh {
     const float* positions = nullptr;  // vertex_count float3
+    const float* normals = nullptr;    // vertex_count float3 (glossy only), not yet normalised
     const uint32_t* indices = nullptr; // triangle_count * 3
-    const float* transfer = nullptr;   // vertex_count * channels * order^2
+    const float* transfer = nullptr;   // vertex_count * channels * order^2, or nullptr (glossy only)
     const float* albedos = nullptr;    // vertex_count float3 or nullptr
     uint32_t vertex_count = 0;
     uint32_t triangle_count = 0;
-    int order = 0;
-    int channels = 0;
+    int order = 0;     // SH order of the lighting (the diffuse transfer's and the glossy columns')
+    int channels = 0;  // diffuse transfer channels (0 without a diffuse transfer)
+    const opal_prt_cpca_view* glossy = nullptr;  // sample_count = vertex_count, dimension =
+                                                 // glossy_channels * glossy_order^2 * order^2
+    int glossy_order = 0;
+    int glossy_channels = 0;
 };
-
-// The uniform block of prt/runtime/shaders/prt_uniforms.glsl (std140: vec4 members only).
-struct DiffuseUniforms {
-    float model_view_projection[16];
-    float parameters[4];  // exposure, vec4s per channel (padded_count / 4), transfer channels, has albedo
-    float light[3 * sh::kMaxCoefficients];  // object-space RGB light, channel-major at stride padded_count
-};
-static_assert(sizeof(DiffuseUniforms) == 512, "std140 layout of PrtUniforms");
 
 // Coefficients per channel as the GPU stores them: n^2 rounded up to a multiple of 4 (the
 // shaders read vec4s; the padding is zero).
@@ -41,6 +41,21 @@ constexpr int padded_count(int order) { return (order * order + 3) / 4 * 4; }
 // coefficients beyond order^2 zero.
 void pad_transfer(const float* transfer, uint64_t vectors, int order, float* out);
 
+// The uniform block of prt/runtime/shaders/prt_uniforms.glsl (std140: vec4 and mat4 members only).
+struct LightingUniforms {
+    float model_view_projection[16];
+    float parameters[4];  // exposure, vec4s per channel (padded_count / 4), diffuse channels (0 = none), has albedo
+    float light[3 * sh::kMaxCoefficients];  // object-space RGB light, channel-major at stride padded_count
+    // Glossy only:
+    float model[16];            // object -> world
+    float normal_matrix[16];    // inverse transpose of the model's upper 3x3
+    float world_to_object[16];  // R^T, the rotation into the object's frame
+    float eye_world[4];         // camera position in world space
+    float glossy[4];            // exit SH order, PCA count N, 0, 0
+    float normalisation[sh::kMaxCoefficients];  // K_l^|m| at index l^2 + l + m
+};
+static_assert(sizeof(LightingUniforms) == 880, "std140 layout of PrtUniforms");
+
 // Copies `order_in` RGB SH coefficients (channel-major) into a vector at `order_out`: bands
 // beyond order_out dropped, missing bands 0. out: 3 * order_out^2 doubles.
 void resize_light(int order_in, const double* in, int order_out, double* out);
@@ -49,20 +64,18 @@ void resize_light(int order_in, const double* in, int order_out, double* out);
 // light, out: 3 * order^2 doubles.
 void light_in_object_frame(int order, const double rotation[9], const double* light, double* out);
 
-// Fills the per-draw uniforms (shared by the GPU path and the CPU references in the tests).
+// Fills the per-draw uniforms the diffuse term needs (shared by both pipelines).
 void compute_uniforms(const core::Mat4& view_projection, const core::Mat4& model, int order, int channels,
-                      bool has_albedo, float exposure, const double* object_light, DiffuseUniforms* out);
+                      bool has_albedo, float exposure, const double* object_light, LightingUniforms* out);
 
-class DiffuseLighting {
+class Lighting {
 public:
-    DiffuseLighting(core::Context& context, rhi::Device& device);
+    Lighting(core::Context& context, rhi::Device& device);
 
     // Uploads the mesh (BLOCKING on Vulkan). Called once, before anything else.
-    Result upload(const DiffuseMesh& mesh);
+    Result upload(const LightingMesh& mesh);
 
     int order() const { return order_; }
-    int channels() const { return channels_; }
-    rhi::Device& device() { return device_; }
 
     // Sets the world-space RGB light (3 * order^2 doubles at the given order).
     void set_world_light(int order, const double* light);
@@ -79,18 +92,32 @@ private:
         core::Owned<rhi::Pipeline> pipeline;
     };
     Result pipeline_for(rhi::Format color, rhi::Format depth, rhi::CompareOp compare, rhi::Pipeline** out);
+    Result record_cluster_products(rhi::CommandList& commands, const double* object_light);
 
     core::Context& context_;
     rhi::Device& device_;
     core::Vector<PipelineEntry> pipelines_;
-    core::Owned<rhi::Buffer> positions_;
+    core::Owned<rhi::Buffer> vertices_;  // positions, or positions + unit normals with glossy
     core::Owned<rhi::Buffer> indices_;
     core::Owned<rhi::Buffer> transfer_;
     core::Owned<rhi::Buffer> albedos_;
     core::Owned<rhi::Buffer> uniforms_;
+    // Glossy: the per-vertex cluster ids and weights, and the per-frame cluster products.
+    core::Owned<rhi::Buffer> cluster_ids_;
+    core::Owned<rhi::Buffer> weights_;
+    core::Owned<rhi::Buffer> products_;
+    core::Vector<float> means_;  // CPU copies of the cluster means and bases (for the products)
+    core::Vector<float> bases_;
+    core::Vector<float> products_cpu_;
     uint32_t index_count_ = 0;
     int order_ = 0;
     int channels_ = 0;
+    bool glossy_ = false;
+    int glossy_order_ = 0;
+    int glossy_channels_ = 0;
+    uint32_t cluster_count_ = 0;
+    uint32_t pca_count_ = 0;
+    uint32_t dimension_ = 0;
     bool has_light_ = false;
     double world_light_[3 * sh::kMaxCoefficients] = {};
 };
