@@ -14,11 +14,13 @@ add_test(NAME prt_bench_smoke COMMAND opal_prt_bench --benchmark_min_time=0.01
     --benchmark_filter=EquirectStreamRead|ShRotateRgb|RelightVertices|TransferStreamRead)
 set_tests_properties(prt_bench_smoke PROPERTIES LABELS "bench" PASS_REGULAR_EXPRESSION "efficiency BM_RelightVertices")
 
-# PrtLighting runtime frames (diffuse PRT of a ~100k-vertex mesh at 640x480) against the
-# test-scene frame in the same run.
+# PrtLighting runtime frames (diffuse and CPCA glossy PRT of a ~100k-vertex mesh at 640x480)
+# against the test-scene frame in the same run.
 add_executable(opal_prt_runtime_bench prt_runtime_bench.cpp)
 target_link_libraries(opal_prt_runtime_bench PRIVATE opal_test_hosts opal_internal benchmark::benchmark)
 target_compile_options(opal_prt_runtime_bench PRIVATE ${OPAL_WARNINGS})
-add_test(NAME bench_prt_runtime_smoke COMMAND opal_prt_runtime_bench --benchmark_min_time=0.01)
+# The smoke run leaves out the glossy frames (seconds each on llvmpipe/lavapipe).
+add_test(NAME bench_prt_runtime_smoke COMMAND opal_prt_runtime_bench --benchmark_min_time=0.01
+    --benchmark_filter=TestScene|Diffuse)
 set_tests_properties(bench_prt_runtime_smoke PROPERTIES LABELS "bench;gpu"
     PASS_REGULAR_EXPRESSION "ratio BM_VulkanPrtDiffuseRgbFrame")

@@ -134,7 +134,7 @@ protected:
 
     // Creates, lights, draws (twice: new and cached pipeline) and destroys a lighting; with
     // `expected`, checks the GL state after every call.
-    void run(opal_backend backend, const backends::gl::StateSnapshot* expected) {
+    void run(opal_backend backend, const backends::gl::StateSnapshot* expected, bool glossy = false) {
         const auto check = [&](const char* call) {
             if (expected) {
                 EXPECT_EQ(differences(*expected, capture(), limits_), "") << call << " changed the host's GL state";
@@ -150,6 +150,17 @@ protected:
         desc.triangle_count = 8;
         desc.order = 2;
         desc.channels = 1;
+        // Glossy: one cluster (vector quantisation) of a 4 x 4 matrix, 0.2 x identity.
+        std::vector<float> mean(16, 0.0f);
+        for (int i = 0; i < 4; ++i) mean[i * 5] = 0.2f;
+        const std::vector<uint32_t> ids(6, 0);
+        const opal_prt_cpca_view glossy_view = {16, 1, 0, 6, mean.data(), nullptr, ids.data(), nullptr};
+        if (glossy) {
+            desc.normals = positions_.data();  // the octahedron's vertices are unit normals
+            desc.glossy = &glossy_view;
+            desc.glossy_order = 2;
+            desc.glossy_channels = 1;
+        }
         opal_prt_lighting lighting = nullptr;
         ASSERT_EQ(opal_prt_lighting_create(backend, &desc, &lighting), OPAL_OK) << opal_get_last_error_message();
         check("opal_prt_lighting_create");
@@ -207,6 +218,24 @@ TEST_F(PrtRuntimeGlState, EveryEntryPointRestoresTheHostsState) {
     ASSERT_EQ(opal_backend_destroy(backend), OPAL_OK);
     ASSERT_TRUE(host_->read_color(&color));
     EXPECT_EQ(color, reference) << "Opal's picture depended on the host's state";
+}
+
+TEST_F(PrtRuntimeGlState, GlossyEntryPointsRestoreTheHostsState) {
+    const float clear[4] = {0.1f, 0.2f, 0.3f, 1.0f};
+    opal_backend backend = nullptr;
+    ASSERT_EQ(host_->create_backend(context_, &backend), OPAL_OK) << opal_get_last_error_message();
+    ASSERT_TRUE(host_->clear_targets(clear, 1.0f));
+    run(backend, nullptr, true);
+    std::vector<float> reference, color;
+    ASSERT_TRUE(host_->read_color(&reference));
+    set_unusual_state();
+    const backends::gl::StateSnapshot host_state = capture();
+    ASSERT_TRUE(host_->clear_targets(clear, 1.0f));
+    run(backend, &host_state, true);
+    EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
+    ASSERT_EQ(opal_backend_destroy(backend), OPAL_OK);
+    ASSERT_TRUE(host_->read_color(&color));
+    EXPECT_EQ(color, reference) << "Opal's glossy picture depended on the host's state";
 }
 
 }  // namespace
