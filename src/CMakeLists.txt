@@ -26,4 +26,7 @@ target_sources(opal_objects PRIVATE
     prt/relight/relight.cpp
     capi/opal_prt_relight_api.cpp
     prt/runtime/runtime.cpp
-    capi/opal_prt_runtime_api.cpp)
+    capi/opal_prt_runtime_api.cpp
+    capi/prt_mesh_checks.cpp
+    prt/glossy/glossy.cpp
+    capi/opal_prt_glossy_api.cpp)

@@ -27,11 +27,12 @@ add_executable(opal_unit_tests
     unit/prt_probe_test.cpp
     unit/prt_cpca_test.cpp
     unit/prt_relight_test.cpp
+    unit/prt_glossy_test.cpp
     capi/prt_sh_api_test.cpp
     capi/prt_runtime_bad_input_test.cpp)
 target_link_libraries(opal_unit_tests PRIVATE opal_internal opal_tool_support GTest::gtest_main)
 target_compile_options(opal_unit_tests PRIVATE ${OPAL_WARNINGS})
-opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES Math Structs FrameView ContextApi BadInput PrtShCore PrtShApi PrtBake PrtProbe PrtCpca PrtRelight PrtRuntimeBadInput)
+opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES Math Structs FrameView ContextApi BadInput PrtShCore PrtShApi PrtBake PrtProbe PrtCpca PrtRelight PrtRuntimeBadInput PrtGlossy)
 
 # C API argument tests on the real backends (headless hosts).
 add_executable(opal_backend_capi_tests capi/backend_bad_input_test.cpp capi/vulkan_recording_only_test.cpp)

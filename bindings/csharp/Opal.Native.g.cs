@@ -90,6 +90,8 @@ namespace Opal.Native
         /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,
         /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC = 306,
+        /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320,
         /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,
@@ -188,6 +190,14 @@ namespace Opal.Native
         /// <summary>Multiply the output by each vertex's own albedo (default: factored out).</summary>
         OPAL_PRT_BAKE_INCLUDE_ALBEDO = 1,
         OPAL_PRT_BAKE_FLAG_BITS_MAX_ENUM = 0x7FFFFFFF,
+    }
+
+    /// <summary>opal_prt_glossy_bake_desc.flags bits.</summary>
+    public enum opal_prt_glossy_flag_bits : uint
+    {
+        /// <summary>Bake M = G T for desc-&gt;exponent (rows scaled by G_l); without it M = T.</summary>
+        OPAL_PRT_GLOSSY_APPLY_LOBE = 1,
+        OPAL_PRT_GLOSSY_FLAG_BITS_MAX_ENUM = 0x7FFFFFFF,
     }
 
     /// <summary>First member of every Opal struct.</summary>
@@ -759,6 +769,73 @@ namespace Opal.Native
     }
 
     /// <summary>
+    /// A glossy transfer bake: the mesh fields mean exactly what they mean in opal_prt_bake_desc.
+    /// Zero-initialise, then set the fields.
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_glossy_bake_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>float[3] per vertex, finite. Required.</summary>
+        public IntPtr positions;
+        /// <summary>float[3] per vertex, finite, non-zero (normalised). Required.</summary>
+        public IntPtr normals;
+        /// <summary>float[3] linear RGB albedo per vertex in [0, 1]; NULL = white. Only bounces use it.</summary>
+        public IntPtr albedos;
+        /// <summary>uint32_t[3] per triangle, each &lt; vertex_count. Required.</summary>
+        public IntPtr indices;
+        /// <summary>&gt; 0</summary>
+        public uint vertex_count;
+        /// <summary>&gt; 0</summary>
+        public uint triangle_count;
+        /// <summary>n: SH order of the lighting (columns), 2..6</summary>
+        public uint light_order;
+        /// <summary>m: SH order of the transferred radiance (rows), 2..light_order</summary>
+        public uint transfer_order;
+        /// <summary>an opal_prt_bake_mode (see GLOSSY TRANSFER)</summary>
+        public uint mode;
+        /// <summary>N, &gt; 0</summary>
+        public uint rays_per_vertex;
+        /// <summary>INTERREFLECTED: 0..OPAL_PRT_BAKE_MAX_BOUNCES; other modes: 0</summary>
+        public uint bounces;
+        /// <summary>threads including the caller (at most 256 used); 0 = hardware</summary>
+        public uint thread_count;
+        /// <summary>any value; the same seed gives bit-identical output</summary>
+        public ulong seed;
+        /// <summary>opal_prt_glossy_flag_bits</summary>
+        public uint flags;
+        /// <summary>1 (monochrome) or 3 (RGB)</summary>
+        public uint channels;
+        /// <summary>
+        /// The lobe exponent e with OPAL_PRT_GLOSSY_APPLY_LOBE: finite, 0..OPAL_PRT_GLOSSY_MAX_EXPONENT;
+        /// must be 0 without it.
+        /// </summary>
+        public float exponent;
+        /// <summary>must be 0 (no implicit padding)</summary>
+        public uint reserved;
+        /// <summary>
+        /// Optional; the semantics of opal_prt_bake_diffuse's callback (0 first, 1 last, non-zero
+        /// cancels with OPAL_ERROR_CANCELLED and out untouched). Must not call opal_prt_bake_glossy.
+        /// </summary>
+        public IntPtr progress;
+        /// <summary>passed to progress; never dereferenced</summary>
+        public IntPtr progress_user_data;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_prt_glossy_bake_desc Create()
+        {
+            var value = default(opal_prt_glossy_bake_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_prt_glossy_bake_desc));
+            return value;
+        }
+    }
+
+    /// <summary>
     /// The shape of a probe grid (no header: it is embedded in opal_prt_probe_bake_desc and passed
     /// as is to opal_prt_sample_probes).
     /// </summary>
@@ -1050,6 +1127,7 @@ namespace Opal.Native
         public const int OPAL_PRT_CPCA_MAX_DIMENSION = 4096;
         public const int OPAL_PRT_CPCA_MAX_CLUSTERS = 0x10000;
         public const int OPAL_PRT_CPCA_MAX_ITERATIONS = 1000;
+        public const float OPAL_PRT_GLOSSY_MAX_EXPONENT = 100000.0f;
         public const int OPAL_PRT_PROBE_MAX_NODES = 0x1000000;
 
         /// <summary>Returns the runtime library's version (OPAL_MAKE_VERSION layout). Thread-safe.</summary>
@@ -1531,6 +1609,37 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_cluster_products", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_cpca_cluster_products(ref opal_prt_cpca_view view, uint channels, uint rows, uint cols, uint light_channels, ref float lighting, ref float @out, ulong out_count);
+
+        /// <summary>
+        /// Bakes per-vertex glossy transfer matrices (see GLOSSY TRANSFER above for the definition,
+        /// the runtime formula and the output layout).
+        /// desc: required. out: receives vertex_count * channels * transfer_order^2 * light_order^2
+        /// floats; out_count: its capacity in floats.
+        /// Errors: INVALID_ARGUMENT naming the argument (every opal_prt_bake_diffuse mesh and sampling
+        /// error, light_order outside 2..6, transfer_order outside 2..light_order, flags out of range,
+        /// exponent NaN/inf, negative, too large or non-zero without OPAL_PRT_GLOSSY_APPLY_LOBE,
+        /// reserved != 0, out_count too small); CANCELLED; BACKEND_ERROR (Embree failed);
+        /// OUT_OF_MEMORY. On any failure out is left untouched.
+        /// Thread-safe (no shared state), no context needed. Blocks until done.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_glossy", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_bake_glossy(opal_prt_glossy_bake_desc* desc, float* @out, ulong out_count);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_glossy", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_bake_glossy(ref opal_prt_glossy_bake_desc desc, ref float @out, ulong out_count);
+
+        /// <summary>
+        /// Writes the Phong-like lobe's convolution factors out[l] = G_l, l = 0..order-1 (see GLOSSY
+        /// TRANSFER): G_l = (e + 1) integral_0^1 t^e P_l(t) dt, exact (a sum over P_l's monomials,
+        /// in double). order: 2..6. exponent: finite, 0..OPAL_PRT_GLOSSY_MAX_EXPONENT.
+        /// out / out_count: &gt;= order floats.
+        /// Errors: INVALID_ARGUMENT (NULL, order, exponent, out_count). Thread-safe, no context needed.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_glossy_lobe", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_glossy_lobe(uint order, float exponent, float* @out, uint out_count);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_glossy_lobe", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_glossy_lobe(uint order, float exponent, ref float @out, uint out_count);
 
         /// <summary>
         /// Bakes the visibility SH of every grid node (see the section comment above).

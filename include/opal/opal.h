@@ -175,7 +175,8 @@ typedef enum opal_structure_type {
     OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC = 303, /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC = 304,       /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,     /**< opal_prt.h */
-    /* 306..309: opal_prt.h glossy transfer and CPCA; 310..319: opal_prt.h assets;
+    OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC = 306, /**< opal_prt.h */
+    /* 307..309: opal_prt.h glossy transfer and CPCA; 310..319: opal_prt.h assets;
      * 320..329: opal_prt.h runtime. */
     OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320, /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,   /**< opal_prt.h */

@@ -565,6 +565,128 @@ OPAL_API opal_result opal_prt_cpca_cluster_products(const opal_prt_cpca_view* vi
                                                     uint32_t cols, uint32_t light_channels, const float* lighting,
                                                     float* out, uint64_t out_count);
 
+/* GLOSSY TRANSFER (opal_prt_bake_glossy; digest section 4)
+ *
+ *   Per vertex v a TRANSFER MATRIX T_v maps the lighting l (order n = light_order, n^2
+ *   coefficients, this file's convention, in the mesh's own frame) to the SH coefficients
+ *   (order m = transfer_order <= n, m^2 of them) of the TRANSFERRED INCIDENT RADIANCE at v, the
+ *   radiance arriving at v from every direction, directly from the environment or via
+ *   interreflection:  L_in(v, s) ~ sum_{j < m^2} (T_v l)_j y_j(s).
+ *   Light from below the vertex's tangent plane (n.s <= 0) never reaches the surface (the
+ *   BRDF times the cosine is 0 there), so it is defined as 0: the visibility is
+ *   V(v, s) = [n.s > 0] x (1 when the ray from v along s escapes the mesh, else 0).
+ *
+ *   DIRECT:  T0_ji(v) = integral over the sphere of V(v, s) y_j(s) y_i(s) ds.
+ *     UNSHADOWED drops the ray test: V = [n.s > 0], giving the hemisphere matrix
+ *     H_ji(n) = integral_{n.s > 0} y_j y_i (H(n) + H(-n) is the identity by orthonormality).
+ *     SHADOWED casts one occlusion ray per sample.
+ *   BOUNCES (INTERREFLECTED, bounces = B >= 1): a ray that hits the mesh at q brings q's diffuse
+ *     exit radiance, itself linear in the light: q's interreflected diffuse transfer vector
+ *     Td(q) (opal_prt_bake_diffuse with the same order n, rays and seed, B - 1 bounces, its
+ *     albedo INCLUDED, interpolated barycentrically over the hit triangle, either side), so
+ *       T_ji(v) = T0_ji(v) + integral_{n.s > 0} (1 - V(v, s)) y_j(s) Td_i(q(v, s)) ds.
+ *     The vertex's OWN albedo never enters T (it is incident radiance); the albedos of the
+ *     surfaces light bounces off do, through Td. With channels = 1 the albedo is the mean
+ *     (r + g + b) / 3 and one matrix serves every light channel; colour bleeding needs 3.
+ *   ESTIMATOR: N = rays_per_vertex directions uniform over the hemisphere about n (pdf 1/(2 pi)),
+ *     jittered-stratified exactly like opal_prt_bake_diffuse (the same directions for the same
+ *     seed and vertex), equal weights 2 pi / N, in double; per-vertex random streams, so the
+ *     output does not depend on thread_count. Ray origins are offset like the diffuse bake's.
+ *
+ *   PHONG-LIKE OUTGOING RADIANCE (digest section 4.3, [Sloan02, Ramamoorthi01])
+ *   The glossy BRDF times the cosine is approximated by a lobe circularly symmetric about the
+ *   reflected view direction r, normalised to integrate to 1:
+ *       lobe(r.s) = ((e + 1) / (2 pi)) max(r.s, 0)^e,   e = the exponent >= 0,
+ *   so L_out = integral lobe(r.s) L_in(v, s) ds. Its convolution factors (opal_prt_glossy_lobe)
+ *       G_l = (e + 1) integral_0^1 t^e P_l(t) dt:  G_0 = 1, G_1 = (e+1)/(e+2), G_2 = e/(e+3), ...
+ *   (e = 1 gives the normalised clamped cosine 1, 2/3, 1/4, 0, -1/24) make it diagonal in SH:
+ *
+ *   RUNTIME FORMULA (what a renderer evaluates per pixel or vertex, all in the mesh frame):
+ *       e_v[ch] = M_v[tc] l[lc]      (m^2 values: e_j = sum_{i < n^2} M[tc][j][i] l[lc][i])
+ *       r       = 2 (n . w_o) n - w_o
+ *       L_out(v, w_o)[ch] = k_s[ch] * sum_{j < m^2} g_j y_j(r) e_v[ch][j]
+ *   where M_v is the baked matrix, n the unit (interpolated) vertex normal, w_o the unit
+ *   direction from the surface point TO the eye, y_j this file's SH basis, ch = 0..2 the output
+ *   colour channel, tc = (channels == 1 ? 0 : ch), lc = the light's channel ch (RGB lighting is
+ *   channel-major), k_s the specular colour chosen at run time (RGB, 1 = white), and
+ *   g_j = G_{l(j)} for the band l(j) = floor(sqrt(j)) of coefficient j (G of the exponent of
+ *   the renderer's choice) -- or g_j = 1 when the matrix was baked with
+ *   OPAL_PRT_GLOSSY_APPLY_LOBE (M = G T, rows scaled by G_{l(j)}, exponent fixed at bake time).
+ *   A diffuse term, if any, is added separately (opal_prt_bake_diffuse times the albedo).
+ *   With CPCA (the matrices flattened to vectors of channels * m^2 * n^2 floats and compressed
+ *   by opal_prt_cpca_compress), e_v = P_{c,0} + sum_k w_{v,k} P_{c,k} with the per-cluster
+ *   products P of opal_prt_cpca_cluster_products(view, channels, m^2, n^2, 3, l, ...).
+ *   Check value: a constant environment of radiance 1 (l_00 = 2 sqrt(pi)) over an unoccluded
+ *   vertex viewed along its normal (r = n) gives e_j = the sky-hemisphere coefficients about n
+ *   (sqrt(pi), 1.534990, 0, -0.586184, 0, 0.367410 zonal, opal_sh_project_hemisphere) and
+ *   L_out = k_s sum_{l < m} G_l z_l sqrt((2l+1)/(4 pi)), which is exactly k_s for e = 1 at any
+ *   order and tends to k_s (the lobe integral) as m grows for any e.
+ *
+ *   OUTPUT LAYOUT: out[((v * channels + c) * m^2 + j) * n^2 + i] = M_v[c][j][i]: per vertex,
+ *   per channel, a row-major m^2 x n^2 matrix (row j = transferred coefficient, column
+ *   i = light coefficient). This is the [channel][row][col] vector layout
+ *   opal_prt_cpca_cluster_products reads with rows = m^2 and cols = n^2.
+ */
+
+/** opal_prt_glossy_bake_desc.flags bits. */
+typedef enum opal_prt_glossy_flag_bits {
+    /** Bake M = G T for desc->exponent (rows scaled by G_l); without it M = T. */
+    OPAL_PRT_GLOSSY_APPLY_LOBE = 0x1,
+    OPAL_PRT_GLOSSY_FLAG_BITS_MAX_ENUM = 0x7FFFFFFF
+} opal_prt_glossy_flag_bits;
+
+/** Largest Phong-like exponent accepted (opal_prt_glossy_lobe, opal_prt_glossy_bake_desc). */
+#define OPAL_PRT_GLOSSY_MAX_EXPONENT 100000.0f
+
+/** A glossy transfer bake: the mesh fields mean exactly what they mean in opal_prt_bake_desc.
+ *  Zero-initialise, then set the fields. */
+typedef struct opal_prt_glossy_bake_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC; next must be NULL */
+    const float* positions;    /**< float[3] per vertex, finite. Required. */
+    const float* normals;      /**< float[3] per vertex, finite, non-zero (normalised). Required. */
+    /** float[3] linear RGB albedo per vertex in [0, 1]; NULL = white. Only bounces use it. */
+    const float* albedos;
+    const uint32_t* indices;   /**< uint32_t[3] per triangle, each < vertex_count. Required. */
+    uint32_t vertex_count;     /**< > 0 */
+    uint32_t triangle_count;   /**< > 0 */
+    uint32_t light_order;      /**< n: SH order of the lighting (columns), 2..6 */
+    uint32_t transfer_order;   /**< m: SH order of the transferred radiance (rows), 2..light_order */
+    uint32_t mode;             /**< an opal_prt_bake_mode (see GLOSSY TRANSFER) */
+    uint32_t rays_per_vertex;  /**< N, > 0 */
+    uint32_t bounces;          /**< INTERREFLECTED: 0..OPAL_PRT_BAKE_MAX_BOUNCES; other modes: 0 */
+    uint32_t thread_count;     /**< threads including the caller (at most 256 used); 0 = hardware */
+    uint64_t seed;             /**< any value; the same seed gives bit-identical output */
+    uint32_t flags;            /**< opal_prt_glossy_flag_bits */
+    uint32_t channels;         /**< 1 (monochrome) or 3 (RGB) */
+    /** The lobe exponent e with OPAL_PRT_GLOSSY_APPLY_LOBE: finite, 0..OPAL_PRT_GLOSSY_MAX_EXPONENT;
+     *  must be 0 without it. */
+    float exponent;
+    uint32_t reserved;         /**< must be 0 (no implicit padding) */
+    /** Optional; the semantics of opal_prt_bake_diffuse's callback (0 first, 1 last, non-zero
+     *  cancels with OPAL_ERROR_CANCELLED and out untouched). Must not call opal_prt_bake_glossy. */
+    opal_prt_bake_progress_callback progress;
+    void* progress_user_data;  /**< passed to progress; never dereferenced */
+} opal_prt_glossy_bake_desc;
+
+/** Bakes per-vertex glossy transfer matrices (see GLOSSY TRANSFER above for the definition,
+ *  the runtime formula and the output layout).
+ *  desc: required. out: receives vertex_count * channels * transfer_order^2 * light_order^2
+ *  floats; out_count: its capacity in floats.
+ *  Errors: INVALID_ARGUMENT naming the argument (every opal_prt_bake_diffuse mesh and sampling
+ *  error, light_order outside 2..6, transfer_order outside 2..light_order, flags out of range,
+ *  exponent NaN/inf, negative, too large or non-zero without OPAL_PRT_GLOSSY_APPLY_LOBE,
+ *  reserved != 0, out_count too small); CANCELLED; BACKEND_ERROR (Embree failed);
+ *  OUT_OF_MEMORY. On any failure out is left untouched.
+ *  Thread-safe (no shared state), no context needed. Blocks until done. */
+OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc, float* out, uint64_t out_count);
+
+/** Writes the Phong-like lobe's convolution factors out[l] = G_l, l = 0..order-1 (see GLOSSY
+ *  TRANSFER): G_l = (e + 1) integral_0^1 t^e P_l(t) dt, exact (a sum over P_l's monomials,
+ *  in double). order: 2..6. exponent: finite, 0..OPAL_PRT_GLOSSY_MAX_EXPONENT.
+ *  out / out_count: >= order floats.
+ *  Errors: INVALID_ARGUMENT (NULL, order, exponent, out_count). Thread-safe, no context needed. */
+OPAL_API opal_result opal_prt_glossy_lobe(uint32_t order, float exponent, float* out, uint32_t out_count);
+
 
 /* ---- irradiance-volume probes (transfer at points in space) ----------------------------------
  *

@@ -24,11 +24,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Vertex {
-    double origin[3];
-    double normal[3], tangent[3], bitangent[3];
-};
-
 // Orthonormal basis around a unit normal (Duff et al. 2017, "Building an orthonormal basis,
 // revisited").
 void basis(const double n[3], double t[3], double b[3]) {
@@ -43,8 +38,8 @@ void basis(const double n[3], double t[3], double b[3]) {
     b[2] = -n[1];
 }
 
-// Sample j of N for one vertex: jittered k x k grid over (cos theta, phi) for j < k*k, plain
-// uniform beyond. Returns the world direction and cos theta (= H).
+}  // namespace
+
 double sample_direction(const Vertex& v, uint32_t j, uint32_t k, Random& random, double out[3]) {
     const double xi1 = random.uniform(), xi2 = random.uniform();
     double u1 = xi1, u2 = xi2;
@@ -60,6 +55,7 @@ double sample_direction(const Vertex& v, uint32_t j, uint32_t k, Random& random,
     return z;
 }
 
+namespace {
 
 const char* embree_error_text(RTCError error) {
     switch (error) {
@@ -123,21 +119,13 @@ bool escapes(const Embree& rt, const float origin[3], const double direction[3])
     return ray.tfar >= 0.0f;  // Embree sets tfar to -inf on occlusion
 }
 
-Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<double>* out, const char** error) {
-    const uint32_t vertex_count = mesh.vertex_count;
-    const int n2 = settings.order * settings.order;
-    const int channels = settings.channels;
-    const size_t stride = size_t(channels) * size_t(n2);
-    const uint32_t rays = settings.rays_per_vertex;
+uint32_t hemisphere_strata(uint32_t rays) {
     const uint32_t k = uint32_t(std::sqrt(double(rays)));
-    const uint32_t strata = (k + 1) * (k + 1) <= rays ? k + 1 : k;  // guard sqrt rounding
-    const double weight = 2.0 / double(rays);  // (1/pi) * (2 pi / N)
-    const uint32_t bounces = settings.mode == Mode::Interreflected ? settings.bounces : 0;
-    const double total_work = double(vertex_count) * double(1 + bounces);
-    std::atomic<bool> cancel{false};
+    return (k + 1) * (k + 1) <= rays ? k + 1 : k;  // guard sqrt rounding
+}
 
-    if (settings.progress && settings.progress(0.0f, settings.progress_user_data) != 0) return Status::Cancelled;
-
+std::vector<Vertex> prepare_vertices(const Mesh& mesh) {
+    const uint32_t vertex_count = mesh.vertex_count;
     // Per-vertex frames, ray origins offset along the normal by a scene-scaled epsilon.
     double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                     std::numeric_limits<double>::max()};
@@ -162,6 +150,11 @@ Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<doub
         basis(x.normal, x.tangent, x.bitangent);
     }
 
+    return vertices;
+}
+
+std::vector<double> vertex_albedo(const Mesh& mesh, int channels) {
+    const uint32_t vertex_count = mesh.vertex_count;
     // Albedo per vertex and channel (mono: the RGB mean).
     std::vector<double> albedo(size_t(vertex_count) * channels, 1.0);
     if (mesh.albedos)
@@ -172,6 +165,50 @@ Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<doub
             else
                 albedo[v] = (double(a[0]) + double(a[1]) + double(a[2])) / 3.0;
         }
+    return albedo;
+}
+
+bool first_hit(const Embree& rt, const float origin[3], const double direction[3], uint32_t* primitive,
+               double bary[3]) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit hit{};
+    hit.ray.org_x = origin[0];
+    hit.ray.org_y = origin[1];
+    hit.ray.org_z = origin[2];
+    hit.ray.dir_x = float(direction[0]);
+    hit.ray.dir_y = float(direction[1]);
+    hit.ray.dir_z = float(direction[2]);
+    hit.ray.tnear = 0.0f;
+    hit.ray.tfar = std::numeric_limits<float>::infinity();
+    hit.ray.mask = 0xFFFFFFFFu;
+    hit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rt.scene, &context, &hit);
+    if (hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    *primitive = hit.hit.primID;
+    const double u = hit.hit.u, w = hit.hit.v;
+    bary[0] = 1.0 - u - w;
+    bary[1] = u;
+    bary[2] = w;
+    return true;
+}
+
+Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<double>* out, const char** error) {
+    const uint32_t vertex_count = mesh.vertex_count;
+    const int n2 = settings.order * settings.order;
+    const int channels = settings.channels;
+    const size_t stride = size_t(channels) * size_t(n2);
+    const uint32_t rays = settings.rays_per_vertex;
+    const uint32_t strata = hemisphere_strata(rays);
+    const double weight = 2.0 / double(rays);  // (1/pi) * (2 pi / N)
+    const uint32_t bounces = settings.mode == Mode::Interreflected ? settings.bounces : 0;
+    const double total_work = double(vertex_count) * double(1 + bounces);
+    std::atomic<bool> cancel{false};
+
+    if (settings.progress && settings.progress(0.0f, settings.progress_user_data) != 0) return Status::Cancelled;
+
+    const std::vector<Vertex> vertices = prepare_vertices(mesh);
+    const std::vector<double> albedo = vertex_albedo(mesh, channels);
 
     Embree rt;
     if (settings.mode != Mode::Unshadowed) {
@@ -226,24 +263,11 @@ Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<doub
                 for (uint32_t j = 0; j < rays; ++j) {
                     double s[3];
                     const double h = sample_direction(x, j, strata, random, s);
-                    RTCIntersectContext context;
-                    rtcInitIntersectContext(&context);
-                    RTCRayHit hit{};
-                    hit.ray.org_x = float(x.origin[0]);
-                    hit.ray.org_y = float(x.origin[1]);
-                    hit.ray.org_z = float(x.origin[2]);
-                    hit.ray.dir_x = float(s[0]);
-                    hit.ray.dir_y = float(s[1]);
-                    hit.ray.dir_z = float(s[2]);
-                    hit.ray.tnear = 0.0f;
-                    hit.ray.tfar = std::numeric_limits<float>::infinity();
-                    hit.ray.mask = 0xFFFFFFFFu;
-                    hit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                    rtcIntersect1(rt.scene, &context, &hit);
-                    if (hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-                    const uint32_t* tri = mesh.indices + 3 * size_t(hit.hit.primID);
-                    const double u = hit.hit.u, w = hit.hit.v;
-                    const double bary[3] = {1.0 - u - w, u, w};
+                    uint32_t primitive;
+                    double bary[3];
+                    const float origin[3] = {float(x.origin[0]), float(x.origin[1]), float(x.origin[2])};
+                    if (!first_hit(rt, origin, s, &primitive, bary)) continue;
+                    const uint32_t* tri = mesh.indices + 3 * size_t(primitive);
                     for (int corner = 0; corner < 3; ++corner) {
                         const double* src = previous.data() + size_t(tri[corner]) * stride;
                         const double f = h * bary[corner];

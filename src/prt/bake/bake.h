@@ -86,6 +86,30 @@ bool build_scene(const float* positions, uint32_t vertex_count, const uint32_t* 
 // True when a ray from `origin` along the unit `direction` leaves the scene without a hit.
 bool escapes(const Embree& rt, const float origin[3], const double direction[3]);
 
+// Closest hit of a ray from `origin` along the unit `direction` (either side of a triangle):
+// false when it escapes, else the triangle and the barycentric weights of its three corners.
+bool first_hit(const Embree& rt, const float origin[3], const double direction[3], uint32_t* primitive,
+               double bary[3]);
+
+// A vertex's ray origin (offset along the unit normal by 2e-5 x the mesh's bounding-box
+// diagonal) and orthonormal frame (Duff et al. 2017 basis around the normal).
+struct Vertex {
+    double origin[3];
+    double normal[3], tangent[3], bitangent[3];
+};
+std::vector<Vertex> prepare_vertices(const Mesh& mesh);
+
+// Albedo per vertex and channel, [v * channels + c] (1 without albedos; mono: the RGB mean).
+std::vector<double> vertex_albedo(const Mesh& mesh, int channels);
+
+// k with k*k the stratified part of `rays` hemisphere samples (floor(sqrt(rays))).
+uint32_t hemisphere_strata(uint32_t rays);
+
+// Sample j of N for one vertex, uniform over the hemisphere about its normal: jittered k x k
+// grid over (cos theta, phi) for j < k*k, plain uniform beyond (two draws from `random` either
+// way). Writes the world direction; returns cos theta.
+double sample_direction(const Vertex& v, uint32_t j, uint32_t k, Random& random, double out[3]);
+
 using ProgressFn = uint32_t (*)(float fraction, void* user_data);
 
 // Runs body(first, last) over [0, count) in chunks of kChunk on `threads` threads (the caller

@@ -1,0 +1,137 @@
+// C ABI of the glossy transfer baker and the Phong-like lobe (opal_prt.h, "GLOSSY TRANSFER"):
+// argument checks, then the CPU core in prt/glossy. The result is computed into a private
+// buffer and copied out only on success, so a failed or cancelled bake leaves out untouched.
+#include "capi/guard.h"
+#include "capi/prt_mesh_checks.h"
+#include "core/structs.h"
+#include "prt/glossy/glossy.h"
+#include "prt/sh/sh.h"
+
+#include <opal/opal_prt.h>
+
+#include <cmath>
+#include <thread>
+#include <vector>
+
+using namespace opal;
+namespace bake = opal::prt::bake;
+namespace glossy = opal::prt::glossy;
+namespace sh = opal::prt::sh;
+
+namespace {
+
+core::Result check_exponent(float exponent, const char* argument) {
+    if (!std::isfinite(exponent))
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "%s is %g; it must be finite",
+                          argument, double(exponent));
+    if (exponent < 0.0f || exponent > OPAL_PRT_GLOSSY_MAX_EXPONENT)
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s is %g; it must be in [0, %g]", argument, double(exponent),
+                          double(OPAL_PRT_GLOSSY_MAX_EXPONENT));
+    return OPAL_OK;
+}
+
+}  // namespace
+
+extern "C" {
+
+OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc, float* out, uint64_t out_count) {
+    return capi::guarded("opal_prt_bake_glossy", [&]() -> opal_result {
+        opal_prt_glossy_bake_desc d;
+        OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC),
+                                   sizeof(opal_prt_glossy_bake_desc), "desc", &d));
+        OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
+        const capi::BakeMeshArgs args{d.positions,    d.normals, d.albedos,          d.indices, d.vertex_count,
+                                      d.triangle_count, d.mode,  d.rays_per_vertex, d.bounces};
+        OPAL_TRY(capi::check_bake_mesh_shape(args));
+        if (d.light_order < uint32_t(sh::kMinOrder) || d.light_order > uint32_t(sh::kMaxOrder))
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "desc->light_order is %u; it must be %d..%d", d.light_order, sh::kMinOrder, sh::kMaxOrder);
+        if (d.transfer_order < uint32_t(sh::kMinOrder) || d.transfer_order > d.light_order)
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "desc->transfer_order is %u; it must be %d..desc->light_order (%u)", d.transfer_order,
+                              sh::kMinOrder, d.light_order);
+        OPAL_TRY(capi::check_bake_sampling(args));
+        if ((d.flags & ~uint32_t(OPAL_PRT_GLOSSY_APPLY_LOBE)) != 0)
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "desc->flags is 0x%x; only OPAL_PRT_GLOSSY_APPLY_LOBE is defined", d.flags);
+        const bool apply_lobe = (d.flags & OPAL_PRT_GLOSSY_APPLY_LOBE) != 0;
+        if (apply_lobe) {
+            OPAL_TRY(check_exponent(d.exponent, "desc->exponent"));
+        } else if (d.exponent != 0.0f) {
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "desc->exponent is %g but OPAL_PRT_GLOSSY_APPLY_LOBE is not set; it must be 0",
+                              double(d.exponent));
+        }
+        if (d.channels != 1 && d.channels != 3)
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "desc->channels is %u; it must be 1 or 3", d.channels);
+        if (d.reserved != 0)
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "desc->reserved is %u; it must be 0", d.reserved);
+        OPAL_TRY(capi::check_bake_mesh_data(args));
+        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+        const uint64_t need = uint64_t(d.vertex_count) * d.channels * d.transfer_order * d.transfer_order *
+                              d.light_order * d.light_order;
+        if (out_count < need)
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "out_count is %llu but %u vertices x %u channel(s) x %u^2 x %u^2 need %llu floats",
+                              (unsigned long long)out_count, d.vertex_count, d.channels, d.transfer_order,
+                              d.light_order, (unsigned long long)need);
+
+        bake::Mesh mesh;
+        mesh.positions = d.positions;
+        mesh.normals = d.normals;
+        mesh.albedos = d.albedos;
+        mesh.indices = d.indices;
+        mesh.vertex_count = d.vertex_count;
+        mesh.triangle_count = d.triangle_count;
+        glossy::Settings st;
+        st.light_order = int(d.light_order);
+        st.transfer_order = int(d.transfer_order);
+        st.mode = static_cast<bake::Mode>(d.mode);
+        st.rays_per_vertex = d.rays_per_vertex;
+        st.bounces = d.bounces;
+        st.seed = d.seed;
+        const unsigned hardware = std::thread::hardware_concurrency();
+        st.thread_count = d.thread_count != 0 ? d.thread_count : (hardware != 0 ? hardware : 1);
+        st.channels = int(d.channels);
+        st.apply_lobe = apply_lobe;
+        st.exponent = double(d.exponent);
+        st.progress = d.progress;
+        st.progress_user_data = d.progress_user_data;
+
+        std::vector<double> result;
+        const char* embree_error = "";
+        switch (glossy::bake_glossy(mesh, st, &result, &embree_error)) {
+            case bake::Status::Cancelled:
+                return core::fail(nullptr, OPAL_ERROR_CANCELLED, OPAL_MESSAGE_NONE,
+                                  "opal_prt_bake_glossy: cancelled by the progress callback");
+            case bake::Status::EmbreeFailed:
+                return core::fail(nullptr, OPAL_ERROR_BACKEND_ERROR, OPAL_MESSAGE_BACKEND_CALL_FAILED,
+                                  "opal_prt_bake_glossy: Embree failed: %s", embree_error);
+            case bake::Status::Ok: break;
+        }
+        for (size_t e = 0; e < result.size(); ++e) out[e] = float(result[e]);
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_glossy_lobe(uint32_t order, float exponent, float* out, uint32_t out_count) {
+    return capi::guarded("opal_prt_glossy_lobe", [&]() -> opal_result {
+        if (order < uint32_t(sh::kMinOrder) || order > uint32_t(sh::kMaxOrder))
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "order is %u; it must be %d..%d", order, sh::kMinOrder, sh::kMaxOrder);
+        OPAL_TRY(check_exponent(exponent, "exponent"));
+        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+        if (out_count < order)
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "out_count is %u; order %u needs %u floats", out_count, order, order);
+        double g[sh::kMaxOrder];
+        glossy::lobe_factors(int(order), double(exponent), g);
+        for (uint32_t l = 0; l < order; ++l) out[l] = float(g[l]);
+        return OPAL_OK;
+    });
+}
+
+}  // extern "C"
