@@ -113,12 +113,14 @@ double sample_direction(const Vertex& v, uint32_t j, uint32_t k, Random& random,
 using ProgressFn = uint32_t (*)(float fraction, void* user_data);
 
 // Runs body(first, last) over [0, count) in chunks of kChunk on `threads` threads (the caller
-// is one of them). Only the caller reports progress: (base + done) / total. Returns false if
-// cancelled.
+// is one of them). Only the caller reports progress: (base + done) / total after each of its
+// chunks, or (base + count) / total once all are done if the helpers took every chunk. Returns
+// false if cancelled.
 template <typename Body>
 bool parallel_chunks(uint32_t count, uint32_t threads, ProgressFn progress, void* user_data, double base,
                      double total, std::atomic<bool>& cancel, Body&& body) {
     std::atomic<uint32_t> next{0}, done{0};
+    bool caller_reported = false;
     auto work = [&](bool caller) {
         for (;;) {
             if (cancel.load(std::memory_order_relaxed)) return;
@@ -127,8 +129,11 @@ bool parallel_chunks(uint32_t count, uint32_t threads, ProgressFn progress, void
             const uint32_t last = std::min(count, first + kChunk);
             body(first, last);
             const uint32_t finished = done.fetch_add(last - first, std::memory_order_relaxed) + (last - first);
-            if (caller && progress && progress(float((base + finished) / total), user_data) != 0)
-                cancel.store(true, std::memory_order_relaxed);
+            if (caller && progress) {
+                caller_reported = true;
+                if (progress(float((base + finished) / total), user_data) != 0)
+                    cancel.store(true, std::memory_order_relaxed);
+            }
         }
     };
     std::vector<std::thread> pool;
@@ -137,6 +142,10 @@ bool parallel_chunks(uint32_t count, uint32_t threads, ProgressFn progress, void
     for (uint32_t t = 0; t < helpers; ++t) pool.emplace_back(work, false);
     work(true);
     for (auto& thread : pool) thread.join();
+    // The helpers may have taken every chunk (a loaded machine): then report the pass's end from
+    // the caller, so every pass reports progress at least once.
+    if (progress && !caller_reported && !cancel.load() && progress(float((base + count) / total), user_data) != 0)
+        cancel.store(true);
     return !cancel.load();
 }
 
