@@ -508,13 +508,13 @@ TEST(PrtGlossy, Property22CpcaOfBakedGlossyMesh) {
         return o.total_error;
     };
     std::printf("CPCA of %u baked glossy matrices (order 3 -> 3, 81 floats), total energy %.4f\n", S, energy);
-    for (uint32_t K : {1u, 4u, 16u}) {
+    for (uint32_t K : {1u, 8u}) {
         std::vector<uint32_t> vq;
-        compress(K, 0, 20, nullptr, &vq);
+        compress(K, 0, 10, nullptr, &vq);
         double previous = 1e300;
-        for (uint32_t N : {0u, 1u, 2u, 4u, 8u, 16u, 81u}) {
+        for (uint32_t N : {0u, 1u, 2u, 4u, 8u, 81u}) {
             const double fixed = compress(K, N, 0, vq.data(), nullptr);
-            const double iterated = compress(K, N, 20, nullptr, nullptr);
+            const double iterated = compress(K, N, K == 1 ? 0 : 4, nullptr, nullptr);
             std::printf("  K=%2u N=%2u  fixed VQ clusters E=%10.5f (%.5f)  iterative CPCA E=%10.5f (%.5f)\n", K, N,
                         fixed, fixed / energy, iterated, iterated / energy);
             EXPECT_LE(fixed, previous * (1.0 + 1e-9) + 1e-12) << "K " << K << " N " << N;

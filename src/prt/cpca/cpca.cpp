@@ -13,44 +13,45 @@ namespace opal::prt::cpca {
 void symmetric_eigen(int n, std::vector<double>& a, std::vector<double>& values, std::vector<double>& vectors) {
     // Householder reduction to tridiagonal form, accumulating the transformation in `a`.
     std::vector<double> d(static_cast<size_t>(n)), e(static_cast<size_t>(n));
-    auto A = [&](int i, int j) -> double& { return a[size_t(i) * size_t(n) + size_t(j)]; };
+    double* const q = a.data();  // q[i * n + j] (plain indexing: fast in unoptimised builds too)
+    const size_t N = size_t(n);
     for (int i = n - 1; i > 0; --i) {
         const int l = i - 1;
         double h = 0.0;
         if (l > 0) {
             double scale = 0.0;
-            for (int k = 0; k <= l; ++k) scale += std::fabs(A(i, k));
+            for (int k = 0; k <= l; ++k) scale += std::fabs(q[size_t(i) * N + size_t(k)]);
             if (scale == 0.0) {
-                e[i] = A(i, l);
+                e[i] = q[size_t(i) * N + size_t(l)];
             } else {
                 for (int k = 0; k <= l; ++k) {
-                    A(i, k) /= scale;
-                    h += A(i, k) * A(i, k);
+                    q[size_t(i) * N + size_t(k)] /= scale;
+                    h += q[size_t(i) * N + size_t(k)] * q[size_t(i) * N + size_t(k)];
                 }
-                double f = A(i, l);
+                double f = q[size_t(i) * N + size_t(l)];
                 const double g0 = f >= 0.0 ? -std::sqrt(h) : std::sqrt(h);
                 e[i] = scale * g0;
                 h -= f * g0;
-                A(i, l) = f - g0;
+                q[size_t(i) * N + size_t(l)] = f - g0;
                 f = 0.0;
                 for (int j = 0; j <= l; ++j) {
-                    A(j, i) = A(i, j) / h;
+                    q[size_t(j) * N + size_t(i)] = q[size_t(i) * N + size_t(j)] / h;
                     double g = 0.0;
-                    for (int k = 0; k <= j; ++k) g += A(j, k) * A(i, k);
-                    for (int k = j + 1; k <= l; ++k) g += A(k, j) * A(i, k);
+                    for (int k = 0; k <= j; ++k) g += q[size_t(j) * N + size_t(k)] * q[size_t(i) * N + size_t(k)];
+                    for (int k = j + 1; k <= l; ++k) g += q[size_t(k) * N + size_t(j)] * q[size_t(i) * N + size_t(k)];
                     e[j] = g / h;
-                    f += e[j] * A(i, j);
+                    f += e[j] * q[size_t(i) * N + size_t(j)];
                 }
                 const double hh = f / (h + h);
                 for (int j = 0; j <= l; ++j) {
-                    const double fj = A(i, j);
+                    const double fj = q[size_t(i) * N + size_t(j)];
                     const double g = e[j] - hh * fj;
                     e[j] = g;
-                    for (int k = 0; k <= j; ++k) A(j, k) -= fj * e[k] + g * A(i, k);
+                    for (int k = 0; k <= j; ++k) q[size_t(j) * N + size_t(k)] -= fj * e[k] + g * q[size_t(i) * N + size_t(k)];
                 }
             }
         } else {
-            e[i] = A(i, l);
+            e[i] = q[size_t(i) * N + size_t(l)];
         }
         d[i] = h;
     }
@@ -61,24 +62,30 @@ void symmetric_eigen(int n, std::vector<double>& a, std::vector<double>& values,
         if (d[i] != 0.0) {
             for (int j = 0; j <= l; ++j) {
                 double g = 0.0;
-                for (int k = 0; k <= l; ++k) g += A(i, k) * A(k, j);
-                for (int k = 0; k <= l; ++k) A(k, j) -= g * A(k, i);
+                for (int k = 0; k <= l; ++k) g += q[size_t(i) * N + size_t(k)] * q[size_t(k) * N + size_t(j)];
+                for (int k = 0; k <= l; ++k) q[size_t(k) * N + size_t(j)] -= g * q[size_t(k) * N + size_t(i)];
             }
         }
-        d[i] = A(i, i);
-        A(i, i) = 1.0;
-        for (int j = 0; j <= l; ++j) A(j, i) = A(i, j) = 0.0;
+        d[i] = q[size_t(i) * N + size_t(i)];
+        q[size_t(i) * N + size_t(i)] = 1.0;
+        for (int j = 0; j <= l; ++j) q[size_t(j) * N + size_t(i)] = q[size_t(i) * N + size_t(j)] = 0.0;
     }
     // Implicit QL with Wilkinson-like shifts on the tridiagonal (d, e).
     for (int i = 1; i < n; ++i) e[i - 1] = e[i];
     if (n > 0) e[n - 1] = 0.0;
+    // Off-diagonals below eps * |T| are negligible at double precision (eigenvalues are only
+    // defined to that absolute accuracy); without this floor a zero-eigenvalue cluster of a
+    // rank-deficient scatter matrix would iterate to the limit.
+    double norm = 0.0;
+    for (int i = 0; i < n; ++i) norm = std::max(norm, std::fabs(d[i]) + std::fabs(e[i]));
+    const double floor = 2.220446049250313e-16 * norm;
     for (int l = 0; l < n; ++l) {
         int iteration = 0;
         int m;
         do {
             for (m = l; m < n - 1; ++m) {
                 const double dd = std::fabs(d[m]) + std::fabs(d[m + 1]);
-                if (std::fabs(e[m]) <= 1e-300 || std::fabs(e[m]) <= 2.220446049250313e-16 * dd) break;
+                if (std::fabs(e[m]) <= floor || std::fabs(e[m]) <= 2.220446049250313e-16 * dd) break;
             }
             if (m != l) {
                 if (iteration++ == 100) break;  // not reached for symmetric input in practice
@@ -106,9 +113,9 @@ void symmetric_eigen(int n, std::vector<double>& a, std::vector<double>& values,
                     d[i + 1] = g + p;
                     g = c * r - b;
                     for (int k = 0; k < n; ++k) {
-                        const double z = A(k, i + 1);
-                        A(k, i + 1) = s * A(k, i) + c * z;
-                        A(k, i) = c * A(k, i) - s * z;
+                        const double z = q[size_t(k) * N + size_t(i + 1)];
+                        q[size_t(k) * N + size_t(i + 1)] = s * q[size_t(k) * N + size_t(i)] + c * z;
+                        q[size_t(k) * N + size_t(i)] = c * q[size_t(k) * N + size_t(i)] - s * z;
                     }
                 }
                 if (underflow) continue;
