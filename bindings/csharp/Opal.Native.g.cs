@@ -899,7 +899,7 @@ namespace Opal.Native
 
     /// <summary>An in-memory mesh with diffuse transfer. Zero-initialise, then set the fields.</summary>
     [StructLayout(LayoutKind.Sequential)]
-    public struct opal_prt_lighting_desc
+    public unsafe struct opal_prt_lighting_desc
     {
         /// <summary>OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC; next must be NULL</summary>
         public opal_struct_header header;
@@ -947,6 +947,21 @@ namespace Opal.Native
         public uint glossy_order;
         /// <summary>with glossy: 1 or 3 matrices per vertex; else 0</summary>
         public uint glossy_channels;
+        /// <summary>
+        /// With glossy: the specular colour k_s (linear RGB, finite, &gt;= 0) multiplying the glossy
+        /// term; all zero = (1, 1, 1). Without glossy: must be zero.
+        /// </summary>
+        public fixed float specular_color[3];
+        /// <summary>
+        /// With glossy: per-band factors g_l (l &lt; glossy_order, finite) multiplying exit
+        /// coefficient j of band l = floor(sqrt(j)): the Phong-like lobe's convolution factors G_l
+        /// of the exponent of the renderer's choice (opal_prt_glossy_lobe), for matrices baked
+        /// without the lobe applied. All zero = 1 (matrices that already include the lobe).
+        /// Entries from glossy_order on must be 0. Without glossy: must be zero.
+        /// </summary>
+        public fixed float glossy_band_factors[6];
+        /// <summary>must be 0 (no implicit tail padding)</summary>
+        public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC;
@@ -1692,7 +1707,9 @@ namespace Opal.Native
         /// vertex_count * channels * order^2; with glossy: NULL or zero normals, glossy_order outside
         /// 2..6, glossy_channels other than 1 or 3, a view whose sample_count or dimension does not
         /// match, or that opal_prt_cpca_reconstruct would reject (NULL arrays, ids out of range,
-        /// NaN/inf); without glossy: non-zero glossy_order / glossy_channels); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
+        /// NaN/inf, a negative or non-finite specular_color, a non-finite band factor or one at or
+        /// beyond glossy_order); without glossy: non-zero glossy_order, glossy_channels,
+        /// specular_color or band factors; reserved != 0); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
         /// creation failed, e.g. a transfer larger than the device's storage-buffer range).
         /// Threading: as the backend's context. Lifetime: until opal_prt_lighting_destroy, which must
         /// come before the backend's destruction. Opal copies everything it needs from desc.

@@ -821,12 +821,15 @@ OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_pr
  *   in the reflected view direction r = reflect(-view, n) (view: the unit vector from the
  *   vertex to the camera, n: the vertex normal, both in world space), taken into the object's
  *   frame with R^T:
- *       L_c(v) += exposure * sum_{j < glossy_order^2} y_j(R^T r) e_{c,j}
- *   (a monochrome glossy transfer applies one matrix to each colour of the light). The glossy
- *   term is not multiplied by the albedos. This is the convention the Phong-like glossy PRT of
- *   Sloan et al. 2002 uses (the BRDF convolution is circularly symmetric about the reflected
- *   direction); ASSUMPTION: it is the convention of opal_prt_bake_glossy's matrices, which had
- *   not landed when this runtime was written.
+ *       L_c(v) += exposure * k_s[c] * sum_{j < glossy_order^2} g_{l(j)} y_j(R^T r) e_{c,j}
+ *   with k_s = specular_color and g = glossy_band_factors (a monochrome glossy transfer applies
+ *   one matrix to each colour of the light). The glossy term is not multiplied by the albedos.
+ *   k_s and g scale the cluster products on the CPU. This is the Phong-like glossy PRT of
+ *   Sloan et al. 2002 (the lobe is circularly symmetric about the reflected direction, so it is
+ *   diagonal in SH) and the RUNTIME FORMULA of opal_prt_bake_glossy's matrices as their
+ *   documentation states it (rows: transferred radiance, evaluated at the reflected
+ *   direction after the lobe's factors G_l). The normal is transformed with the inverse
+ *   transpose of the model matrix and normalised.
  *
  * LIGHTING AND ROTATION
  *   The host's lighting is a world-space RGB SH vector (this file's convention, channel-major,
@@ -887,6 +890,16 @@ typedef struct opal_prt_lighting_desc {
     const opal_prt_cpca_view* glossy;
     uint32_t glossy_order;    /**< with glossy: SH order of the exit radiance, 2..6; else 0 */
     uint32_t glossy_channels; /**< with glossy: 1 or 3 matrices per vertex; else 0 */
+    /** With glossy: the specular colour k_s (linear RGB, finite, >= 0) multiplying the glossy
+     *  term; all zero = (1, 1, 1). Without glossy: must be zero. */
+    float specular_color[3];
+    /** With glossy: per-band factors g_l (l < glossy_order, finite) multiplying exit
+     *  coefficient j of band l = floor(sqrt(j)): the Phong-like lobe's convolution factors G_l
+     *  of the exponent of the renderer's choice (opal_prt_glossy_lobe), for matrices baked
+     *  without the lobe applied. All zero = 1 (matrices that already include the lobe).
+     *  Entries from glossy_order on must be 0. Without glossy: must be zero. */
+    float glossy_band_factors[OPAL_SH_MAX_ORDER];
+    uint32_t reserved;        /**< must be 0 (no implicit tail padding) */
 } opal_prt_lighting_desc;
 
 /** Creates a lighting object on `backend`: validates the mesh and uploads it (see the section
@@ -900,7 +913,9 @@ typedef struct opal_prt_lighting_desc {
  *  vertex_count * channels * order^2; with glossy: NULL or zero normals, glossy_order outside
  *  2..6, glossy_channels other than 1 or 3, a view whose sample_count or dimension does not
  *  match, or that opal_prt_cpca_reconstruct would reject (NULL arrays, ids out of range,
- *  NaN/inf); without glossy: non-zero glossy_order / glossy_channels); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
+ *  NaN/inf, a negative or non-finite specular_color, a non-finite band factor or one at or
+ *  beyond glossy_order); without glossy: non-zero glossy_order, glossy_channels,
+ *  specular_color or band factors; reserved != 0); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
  *  creation failed, e.g. a transfer larger than the device's storage-buffer range).
  *  Threading: as the backend's context. Lifetime: until opal_prt_lighting_destroy, which must
  *  come before the backend's destruction. Opal copies everything it needs from desc. */

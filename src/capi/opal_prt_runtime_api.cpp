@@ -73,6 +73,15 @@ core::Result check_glossy(const core::Context* ctx, const opal_prt_lighting_desc
     OPAL_TRY(check_order(ctx, d.glossy_order, "desc->glossy_order"));
     if (d.glossy_channels != 1 && d.glossy_channels != 3)
         return fail_value(ctx, "desc->glossy_channels is %u; it must be 1 or 3", d.glossy_channels);
+    OPAL_TRY(core::check_finite(ctx, d.specular_color, 3, "desc->specular_color"));
+    for (int c = 0; c < 3; ++c)
+        if (d.specular_color[c] < 0.0f)
+            return fail_value(ctx, "desc->specular_color[%d] is %g; it must be >= 0", c, double(d.specular_color[c]));
+    OPAL_TRY(core::check_finite(ctx, d.glossy_band_factors, OPAL_SH_MAX_ORDER, "desc->glossy_band_factors"));
+    for (uint32_t l = d.glossy_order; l < OPAL_SH_MAX_ORDER; ++l)
+        if (d.glossy_band_factors[l] != 0.0f)
+            return fail_value(ctx, "desc->glossy_band_factors[%u] is %g; bands from glossy_order %u on must be 0", l,
+                              double(d.glossy_band_factors[l]), d.glossy_order);
     const opal_prt_cpca_view& g = *d.glossy;
     if (g.sample_count != d.vertex_count)
         return fail_value(ctx, "desc->glossy->sample_count is %u; it must equal desc->vertex_count %u (one matrix "
@@ -149,10 +158,15 @@ core::Result check_mesh(const core::Context* ctx, const opal_prt_lighting_desc& 
                 return fail_value(ctx, "desc->indices: triangle %llu corner %d is %u; it must be < desc->vertex_count %u",
                                   (unsigned long long)t, c, index, d.vertex_count);
         }
+    if (d.reserved != 0) return fail_value(ctx, "desc->reserved is %u; it must be 0", d.reserved);
     if (d.glossy) return check_glossy(ctx, d);
-    if (d.glossy_order != 0 || d.glossy_channels != 0)
-        return fail_value(ctx, "desc->glossy is NULL but desc->glossy_order is %u and desc->glossy_channels %u; both "
-                          "must be 0", d.glossy_order, d.glossy_channels);
+    bool glossy_fields = d.glossy_order != 0 || d.glossy_channels != 0;
+    for (float x : d.specular_color) glossy_fields = glossy_fields || x != 0.0f;
+    for (float x : d.glossy_band_factors) glossy_fields = glossy_fields || x != 0.0f;
+    if (glossy_fields)
+        return fail_value(ctx, "desc->glossy is NULL but desc->glossy_order (%u), glossy_channels (%u), "
+                          "specular_color or glossy_band_factors are set; they must be 0", d.glossy_order,
+                          d.glossy_channels);
     return OPAL_OK;
 }
 
@@ -238,6 +252,11 @@ OPAL_API opal_result opal_prt_lighting_create(opal_backend backend, const opal_p
         mesh.glossy = d.glossy;
         mesh.glossy_order = int(d.glossy_order);
         mesh.glossy_channels = int(d.glossy_channels);
+        bool default_color = true, default_bands = true;
+        for (float x : d.specular_color) default_color = default_color && x == 0.0f;
+        for (float x : d.glossy_band_factors) default_bands = default_bands && x == 0.0f;
+        for (int c = 0; c < 3; ++c) mesh.specular_color[c] = default_color ? 1.0f : d.specular_color[c];
+        for (int l = 0; l < OPAL_SH_MAX_ORDER; ++l) mesh.band_factors[l] = default_bands ? 1.0f : d.glossy_band_factors[l];
         mesh.indices = d.indices;
         mesh.transfer = d.transfer;
         mesh.albedos = d.albedos;

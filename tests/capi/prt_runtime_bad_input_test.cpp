@@ -365,6 +365,23 @@ TEST_F(PrtRuntimeBadInput, CreateRejectsBadGlossyTransfer) {
     v = view;
     v.weights = nan_weights.data();
     expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->glossy->weights[3]");
+    d = glossy;
+    d.specular_color[1] = -0.5f;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->specular_color[1]");
+    d.specular_color[1] = NAN;
+    expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->specular_color[1]");
+    d = glossy;
+    d.glossy_band_factors[2] = INFINITY;
+    expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->glossy_band_factors[2]");
+    d = glossy;
+    d.glossy_band_factors[3] = 0.5f;  // band 3 of an order-3 exit radiance does not exist
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy_band_factors[3]");
+    d = glossy;
+    d.reserved = 1;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    d = desc_;
+    d.specular_color[0] = 1.0f;
+    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "specular_color");
     // Glossy fields without a glossy view, and a glossy-only desc that still names a transfer size.
     d = desc_;
     d.glossy_order = 3;

@@ -604,11 +604,11 @@ GlossyData make_glossy(TestContext& t, const Mesh& mesh, uint32_t order) {
     return g;
 }
 
-// exposure * sum_j y_j(R^T r) (M_v l')_j per colour, r the world reflected view direction, as
-// opal_prt.h's GLOSSY section specifies; M_v from the CPCA view (reconstructed).
+// exposure * k_s * sum_j g_l(j) y_j(R^T r) (M_v l')_j per colour, r the world reflected view
+// direction, as opal_prt.h's GLOSSY section specifies; M_v from the CPCA view (reconstructed).
 void add_glossy_reference(TestContext& t, const Mesh& mesh, const GlossyData& g, uint32_t order,
                           const std::vector<float>& light, const core::Mat4& model, const Camera& camera,
-                          float exposure, std::vector<double>* colors) {
+                          float exposure, const float specular[3], const float bands[], std::vector<double>* colors) {
     const uint32_t n = order * order;
     float r3[9], rt[9];
     rotation3(model, r3);
@@ -652,9 +652,9 @@ void add_glossy_reference(TestContext& t, const Mesh& mesh, const GlossyData& g,
             for (uint32_t j = 0; j < n; ++j) {
                 double e = 0;
                 for (uint32_t i = 0; i < n; ++i) e += double(m[j * n + i]) * object_light[ch * n + i];
-                sum += y[j] * e;
+                sum += bands[int(std::sqrt(double(j)))] * y[j] * e;
             }
-            (*colors)[size_t(v) * 3 + ch] += exposure * sum;
+            (*colors)[size_t(v) * 3 + ch] += exposure * specular[ch] * sum;
         }
     }
 }
@@ -689,6 +689,9 @@ OPAL_CTS_TEST(prt_glossy_cpca, "prt_runtime.glossy_cpca_two_views",
     desc.glossy = &glossy.view;
     desc.glossy_order = order;
     desc.glossy_channels = 1;
+    const float specular[3] = {0.9f, 0.75f, 0.6f}, bands[3] = {1.0f, 0.8f, 0.45f};
+    std::memcpy(desc.specular_color, specular, sizeof(specular));
+    std::memcpy(desc.glossy_band_factors, bands, sizeof(bands));
     opal_prt_lighting lighting = nullptr;
     if (!t.check_ok(opal_prt_lighting_create(t.backend(), &desc, &lighting), "opal_prt_lighting_create")) return;
     const std::vector<float> map = make_equirect(48, 24);
@@ -713,7 +716,7 @@ OPAL_CTS_TEST(prt_glossy_cpca, "prt_runtime.glossy_cpca_two_views",
     for (int c = 0; c < 2; ++c) {
         draw(t, lighting, cameras[c], model, exposure, clear, nullptr);
         std::vector<double> colors = shade_vertices(t, mesh, transfer, order, 1, true, light, model, exposure);
-        add_glossy_reference(t, mesh, glossy, order, light, model, cameras[c], exposure, &colors);
+        add_glossy_reference(t, mesh, glossy, order, light, model, cameras[c], exposure, specular, bands, &colors);
         tools::Image expected(kSize, kSize);
         for (size_t i = 0; i < size_t(kSize) * kSize; ++i) std::memcpy(&expected.rgba[i * 4], clear, sizeof(clear));
         std::vector<float> expected_depth(size_t(kSize) * kSize, 1.0f);

@@ -212,6 +212,9 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "glossy", glossy);
     OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "glossy_order", glossy_order);
     OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "glossy_channels", glossy_channels);
+    OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "specular_color", specular_color);
+    OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "glossy_band_factors", glossy_band_factors);
+    OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "reserved", reserved);
     OPAL_LAYOUT_STRUCT(opal_prt_render_desc);
     OPAL_LAYOUT_FIELD(opal_prt_render_desc, "header", header);
     OPAL_LAYOUT_FIELD(opal_prt_render_desc, "model", model);

@@ -104,6 +104,8 @@ Result Lighting::upload(const LightingMesh& mesh) {
         cluster_count_ = view.cluster_count;
         pca_count_ = view.pca_count;
         dimension_ = view.dimension;
+        std::memcpy(specular_color_, mesh.specular_color, sizeof(specular_color_));
+        std::memcpy(band_factors_, mesh.band_factors, sizeof(band_factors_));
         means_.assign(view.means, view.means + size_t(view.cluster_count) * view.dimension);
         if (view.pca_count > 0)
             bases_.assign(view.bases, view.bases + size_t(view.cluster_count) * view.pca_count * view.dimension);
@@ -185,6 +187,14 @@ Result Lighting::record_cluster_products(rhi::CommandList& commands, const doubl
     const uint32_t rows = uint32_t(glossy_order_ * glossy_order_);
     OPAL_TRY(opal_prt_cpca_cluster_products(&view, uint32_t(glossy_channels_), rows, uint32_t(n), 3, light,
                                             products_cpu_.data(), products_cpu_.size()));
+    // k_s[ch] g_{l(j)} scale row j of colour ch (the lobe and the specular colour).
+    float scale[3][sh::kMaxCoefficients];
+    for (int ch = 0; ch < 3; ++ch)
+        for (uint32_t j = 0; j < rows; ++j) scale[ch][j] = specular_color_[ch] * band_factors_[int(std::sqrt(double(j)))];
+    for (size_t e = 0; e < products_cpu_.size(); ++e) {
+        const size_t j = e % rows, ch = (e / rows) % 3;
+        products_cpu_[e] *= scale[ch][j];
+    }
     const size_t bytes = products_cpu_.size() * sizeof(float);
     constexpr size_t kChunk = 65536;
     for (size_t offset = 0; offset < bytes; offset += kChunk)

@@ -31,6 +31,8 @@ struct LightingMesh {
                                                  // glossy_channels * glossy_order^2 * order^2
     int glossy_order = 0;
     int glossy_channels = 0;
+    float specular_color[3] = {1, 1, 1};            // k_s
+    float band_factors[sh::kMaxOrder] = {1, 1, 1, 1, 1, 1};  // g_l
 };
 
 // Coefficients per channel as the GPU stores them: n^2 rounded up to a multiple of 4 (the
@@ -118,6 +120,8 @@ private:
     uint32_t cluster_count_ = 0;
     uint32_t pca_count_ = 0;
     uint32_t dimension_ = 0;
+    float specular_color_[3] = {1, 1, 1};
+    float band_factors_[sh::kMaxOrder] = {1, 1, 1, 1, 1, 1};
     bool has_light_ = false;
     double world_light_[3 * sh::kMaxCoefficients] = {};
 };
