@@ -733,4 +733,112 @@ OPAL_CTS_TEST(prt_glossy_cpca, "prt_runtime.glossy_cpca_two_views",
     t.check_ok(opal_prt_lighting_destroy(lighting), "opal_prt_lighting_destroy");
 }
 
+OPAL_CTS_TEST(prt_glossy_baked, "prt_runtime.glossy_baked_cpca_sphere",
+              "glossy-only lighting from opal_prt_bake_glossy matrices (unshadowed, order 3 -> 3) compressed by "
+              "opal_prt_cpca_compress, with the lobe factors of opal_prt_glossy_lobe (e = 4) applied at run time: "
+              "vs the CPU reference of the GLOSSY runtime formula from the reconstructed matrices") {
+    hosts::Host& host = t.host();
+    if (!t.check(host.create_targets(kSize, kSize, hosts::ColorFormat::RGBA16F, hosts::DepthFormat::Depth32F),
+                 "create_targets: " + host.error()))
+        return;
+    Mesh mesh;
+    add_sphere(&mesh, 12, 24, 0.9f, kSphereCenter, kWarm);
+    const uint32_t order = 3, n = order * order, dimension = n * n;
+    opal_prt_glossy_bake_desc bake_desc = {};
+    bake_desc.header = {OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC, sizeof(bake_desc), nullptr};
+    bake_desc.positions = mesh.positions.data();
+    bake_desc.normals = mesh.normals.data();
+    bake_desc.indices = mesh.indices.data();
+    bake_desc.vertex_count = mesh.vertex_count();
+    bake_desc.triangle_count = mesh.triangle_count();
+    bake_desc.light_order = order;
+    bake_desc.transfer_order = order;
+    bake_desc.mode = OPAL_PRT_BAKE_MODE_UNSHADOWED;
+    bake_desc.rays_per_vertex = 64;
+    bake_desc.seed = 5;
+    bake_desc.channels = 1;
+    std::vector<float> matrices(size_t(mesh.vertex_count()) * dimension);
+    if (!t.check_ok(opal_prt_bake_glossy(&bake_desc, matrices.data(), matrices.size()), "opal_prt_bake_glossy")) return;
+
+    GlossyData g;
+    const uint32_t clusters = 4, pca = 4, vertices = mesh.vertex_count();
+    g.means.resize(size_t(clusters) * dimension);
+    g.bases.resize(size_t(clusters) * pca * dimension);
+    g.weights.resize(size_t(vertices) * pca);
+    g.ids.resize(vertices);
+    opal_prt_cpca_desc cpca = {};
+    cpca.header = {OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC, sizeof(cpca), nullptr};
+    cpca.vectors = matrices.data();
+    cpca.sample_count = vertices;
+    cpca.dimension = dimension;
+    cpca.cluster_count = clusters;
+    cpca.pca_count = pca;
+    cpca.iterations = 2;
+    cpca.seed = 9;
+    opal_prt_cpca_output out = {};
+    out.header = {OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT, sizeof(out), nullptr};
+    out.means = g.means.data();
+    out.bases = g.bases.data();
+    out.cluster_ids = g.ids.data();
+    out.weights = g.weights.data();
+    out.means_count = g.means.size();
+    out.bases_count = g.bases.size();
+    out.cluster_ids_count = g.ids.size();
+    out.weights_count = g.weights.size();
+    if (!t.check_ok(opal_prt_cpca_compress(&cpca, &out), "opal_prt_cpca_compress")) return;
+    g.view = {dimension, clusters, pca, vertices, g.means.data(), g.bases.data(), g.ids.data(), g.weights.data()};
+    g.reconstructed.resize(matrices.size());
+    t.check_ok(opal_prt_cpca_reconstruct(&g.view, g.reconstructed.data(), g.reconstructed.size()),
+               "opal_prt_cpca_reconstruct");
+
+    float bands[6] = {};
+    t.check_ok(opal_prt_glossy_lobe(order, 4.0f, bands, 6), "opal_prt_glossy_lobe");
+    const float specular[3] = {0.8f, 0.8f, 0.9f};
+    opal_prt_lighting_desc desc = {};
+    desc.header = {OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC, sizeof(desc), nullptr};
+    desc.positions = mesh.positions.data();
+    desc.normals = mesh.normals.data();
+    desc.indices = mesh.indices.data();
+    desc.vertex_count = vertices;
+    desc.triangle_count = mesh.triangle_count();
+    desc.order = order;
+    desc.glossy = &g.view;
+    desc.glossy_order = order;
+    desc.glossy_channels = 1;
+    std::memcpy(desc.specular_color, specular, sizeof(specular));
+    std::memcpy(desc.glossy_band_factors, bands, sizeof(float) * order);
+    opal_prt_lighting lighting = nullptr;
+    if (!t.check_ok(opal_prt_lighting_create(t.backend(), &desc, &lighting), "opal_prt_lighting_create")) return;
+    const std::vector<float> map = make_equirect(48, 24);
+    opal_sh_equirect_desc env = {};
+    env.header = {OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC, sizeof(env), nullptr};
+    env.pixels = map.data();
+    env.width = 48;
+    env.height = 24;
+    t.check_ok(opal_prt_lighting_set_equirect(lighting, &env), "opal_prt_lighting_set_equirect");
+    env.order = order;
+    std::vector<float> light(3 * n);
+    t.check_ok(opal_sh_project_equirect(&env, light.data(), uint32_t(light.size())), "opal_sh_project_equirect");
+
+    const float axis[3] = {1.0f, 0.3f, 0.2f};
+    const core::Mat4 model = core::mat4_multiply(core::mat4_translation(0.0f, 0.35f, 0.0f), rotation_matrix4(axis, 0.5f));
+    const Camera camera = sphere_camera(t);
+    const float clear[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    const float exposure = 1.2f;
+    draw(t, lighting, camera, model, exposure, clear, nullptr);
+    std::vector<double> colors(size_t(vertices) * 3, 0.0);
+    add_glossy_reference(t, mesh, g, order, light, model, camera, exposure, specular, bands, &colors);
+    tools::Image expected(kSize, kSize);
+    for (size_t i = 0; i < size_t(kSize) * kSize; ++i) std::memcpy(&expected.rgba[i * 4], clear, sizeof(clear));
+    std::vector<float> expected_depth(size_t(kSize) * kSize, 1.0f);
+    reference_image(camera, model, mesh, colors, false, &expected, &expected_depth);
+    const tools::Image actual = read_color(t);
+    t.compare_image("color", actual, expected, 4, 4e-3, kEdgeFraction, 0.5f);
+    t.keep_for_cross_backend("color", actual, 4, 4e-3, kEdgeFraction, 0.5f);
+    double brightest = 0;
+    for (double c : colors) brightest = std::max(brightest, c);
+    t.metric_at_least("brightest_vertex_radiance", brightest, 0.2);
+    t.check_ok(opal_prt_lighting_destroy(lighting), "opal_prt_lighting_destroy");
+}
+
 }  // namespace opal::cts
