@@ -57,6 +57,7 @@ add_subdirectory(tools)
 
 # PRT images against the CPU path tracer (CPU only; heavy on rays, so not under the sanitizers).
 add_executable(opal_prt_reference_tests unit/prt_reference_test.cpp)
-target_link_libraries(opal_prt_reference_tests PRIVATE opal_tool_support GTest::gtest_main)
+target_link_libraries(opal_prt_reference_tests PRIVATE opal_tool_support opal_tool_io GTest::gtest_main)
+target_compile_definitions(opal_prt_reference_tests PRIVATE OPAL_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/build/data")
 target_compile_options(opal_prt_reference_tests PRIVATE ${OPAL_WARNINGS})
 opal_add_gtest_suites(opal_prt_reference_tests LABELS unit prt SUITES PrtReference)

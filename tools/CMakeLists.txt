@@ -24,7 +24,9 @@ add_library(opal_tool_support STATIC
     common/reference_raster.cpp
     common/test_meshes.cpp
     common/path_tracer.cpp
-    common/vertex_color_raster.cpp)
+    common/vertex_color_raster.cpp
+    common/analytic_sky.cpp
+    common/prt_reference.cpp)
 target_include_directories(opal_tool_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(opal_tool_support PUBLIC opal_internal opal_reference_math embree)
 target_compile_options(opal_tool_support PRIVATE ${OPAL_WARNINGS})
