@@ -17,16 +17,10 @@ string(FIND "${prt_header}" "opal_prt_asset_save_file" has_asset_api)
 if(NOT has_asset_api EQUAL -1)
     list(APPEND bake_checks determinism)
 endif()
-string(FIND "${prt_header}" "opal_prt_bake_glossy" has_glossy_api)
-if(has_glossy_api EQUAL -1)
-    set(bake_glossy OFF)
-else()
-    set(bake_glossy ON)
-endif()
 foreach(check IN LISTS bake_checks)
     add_test(NAME opal_bake_${check}
              COMMAND ${CMAKE_COMMAND} -DBAKE=$<TARGET_FILE:opal-bake> -DFIXTURE=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/box_on_plane.obj
-                     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/opal_bake_${check} -DCHECK=${check} -DGLOSSY=${bake_glossy}
+                     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/opal_bake_${check} -DCHECK=${check}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/opal_bake_cli.cmake)
     set_tests_properties(opal_bake_${check} PROPERTIES LABELS "tools" TIMEOUT 300)
 endforeach()

@@ -4,8 +4,8 @@
 #              and nothing is written.
 # determinism: the same input and seed baked with --threads 1 and --threads 2 (and once more with
 #              --threads 2) give byte-identical .opalprt files (issue 3 §2 and §5), in each of
-#              the lossless and the quantised encodings (and with -DGLOSSY=ON, a --glossy bake
-#              with CPCA); the summary reports the counts.
+#              the lossless and the quantised encodings and a --glossy bake with CPCA; the
+#              summary reports the counts and the read-back check.
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
 
@@ -67,10 +67,7 @@ if(CHECK STREQUAL "usage")
         message(FATAL_ERROR "a failed run wrote ${out}")
     endif()
 elseif(CHECK STREQUAL "determinism")
-    set(variants "--lossless" "--quantize=10")
-    if(GLOSSY)
-        list(APPEND variants "--glossy|--glossy-order=2|--clusters=4|--pca=2|--lossless")
-    endif()
+    set(variants "--lossless" "--quantize=10" "--glossy|--glossy-order=2|--clusters=4|--pca=2|--lossless")
     foreach(variant IN LISTS variants)  # options separated by |
         string(REPLACE "|" " " encoding_text "${variant}")
         string(REPLACE "|" ";" encoding "${variant}")

@@ -11,13 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
-// The glossy bake and the asset API are added to opal_prt.h by other work in progress; this tool
-// uses them as soon as the header has them.
-#if defined(OPAL_PRT_GLOSSY_MAX_EXPONENT)
-#define OPAL_BAKE_HAS_GLOSSY 1
-#else
-#define OPAL_BAKE_HAS_GLOSSY 0
-#endif
+// The asset API is being added to opal_prt.h; this tool writes assets as soon as it is there.
 #if defined(OPAL_PRT_ASSET_FORMAT_VERSION)
 #define OPAL_BAKE_HAS_ASSET 1
 #else
@@ -205,9 +199,6 @@ int main(int argc, char** argv) {
     if (!opal::tools::load_mesh(input, &mesh, &error)) return fail(error);
     const double load_seconds = seconds_since(start);
     if (channels == 0) channels = mesh.albedos.empty() ? 1 : 3;
-#if !OPAL_BAKE_HAS_GLOSSY
-    if (glossy) return fail("--glossy: this build's opal_prt.h has no glossy bake (opal_prt_bake_glossy) yet");
-#endif
 
     std::printf("opal-bake: %s: %u vertices, %u triangles (%u primitive%s%s), normals computed for %u\n",
                 input.c_str(), mesh.vertex_count(), mesh.triangle_count(), mesh.primitive_count,
@@ -261,7 +252,6 @@ int main(int argc, char** argv) {
     const uint32_t glossy_dimension = channels * glossy_order * glossy_order * order * order;
     std::vector<float> means, bases, weights;
     std::vector<uint32_t> cluster_ids;
-#if OPAL_BAKE_HAS_GLOSSY
     if (glossy) {
         if (glossy_dimension > OPAL_PRT_CPCA_MAX_DIMENSION)
             return usage_error("--glossy: " + std::to_string(glossy_dimension) +
@@ -335,9 +325,6 @@ int main(int argc, char** argv) {
         cpca_error = out.total_error;
         cpca_iterations = out.iterations_done;
     }
-#else
-    (void)exponent, (void)iterations, (void)clusters, (void)pca;
-#endif
 
     // ---- the asset ----
     uint64_t file_size = 0;
