@@ -168,8 +168,8 @@ std::vector<double> vertex_albedo(const Mesh& mesh, int channels) {
     return albedo;
 }
 
-bool first_hit(const Embree& rt, const float origin[3], const double direction[3], uint32_t* primitive,
-               double bary[3]) {
+bool first_hit(const Embree& rt, const float origin[3], const double direction[3], uint32_t* primitive, float* u,
+               float* v) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRayHit hit{};
@@ -186,12 +186,33 @@ bool first_hit(const Embree& rt, const float origin[3], const double direction[3
     rtcIntersect1(rt.scene, &context, &hit);
     if (hit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
     *primitive = hit.hit.primID;
-    const double u = hit.hit.u, w = hit.hit.v;
-    bary[0] = 1.0 - u - w;
-    bary[1] = u;
-    bary[2] = w;
+    *u = hit.hit.u;
+    *v = hit.hit.v;
     return true;
 }
+
+bool first_hit(const Embree& rt, const float origin[3], const double direction[3], uint32_t* primitive,
+               double bary[3]) {
+    float u, v;
+    if (!first_hit(rt, origin, direction, primitive, &u, &v)) return false;
+    bary[0] = 1.0 - double(u) - double(v);
+    bary[1] = u;
+    bary[2] = v;
+    return true;
+}
+
+namespace {
+
+// A pass-0 ray that hit the mesh, kept for the bounce passes: its cosine weight and where it hit.
+struct CachedHit {
+    double h = 0.0;
+    uint32_t primitive = 0;
+    float u = 0.0f, v = 0.0f;
+};
+// The most memory the hit cache of one bake may take; vertices beyond it re-trace.
+constexpr uint64_t kHitCacheBytes = uint64_t(512) << 20;
+
+}  // namespace
 
 Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<double>* out, const char** error) {
     const uint32_t vertex_count = mesh.vertex_count;
@@ -216,26 +237,48 @@ Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<doub
             return Status::EmbreeFailed;
     }
 
-    // Pass 0: factored direct transfer (one vector, the same for every channel).
+    // Pass 0: factored direct transfer (one vector, the same for every channel). With bounces to
+    // come, the rays find their first hit instead of only testing occlusion, and each vertex's
+    // hits are kept (up to kHitCacheBytes in all) so the bounce passes gather without tracing
+    // again; a vertex that did not fit re-traces the same rays, so the result is the same bits.
     std::vector<double> direct(size_t(vertex_count) * n2);
     const bool shadowed = settings.mode != Mode::Unshadowed;
+    std::vector<std::vector<CachedHit>> hit_cache(bounces > 0 ? vertex_count : 0);
+    std::vector<uint8_t> cached(bounces > 0 ? vertex_count : 0, 0);
+    std::atomic<uint64_t> cache_bytes{0};
     auto direct_pass = [&](uint32_t first, uint32_t last) {
         double y[sh::kMaxCoefficients];
+        std::vector<CachedHit> hits;
         for (uint32_t v = first; v < last; ++v) {
             const Vertex& x = vertices[v];
             Random random = vertex_stream(settings.seed, v);
             double sum[sh::kMaxCoefficients] = {};
+            hits.clear();
+            const float origin[3] = {float(x.origin[0]), float(x.origin[1]), float(x.origin[2])};
             for (uint32_t j = 0; j < rays; ++j) {
                 double s[3];
                 const double h = sample_direction(x, j, strata, random, s);
-                if (shadowed) {
-                    const float origin[3] = {float(x.origin[0]), float(x.origin[1]), float(x.origin[2])};
-                    if (!escapes(rt, origin, s)) continue;
+                if (bounces > 0) {
+                    CachedHit hit;
+                    if (first_hit(rt, origin, s, &hit.primitive, &hit.u, &hit.v)) {
+                        hit.h = h;
+                        hits.push_back(hit);
+                        continue;
+                    }
+                } else if (shadowed && !escapes(rt, origin, s)) {
+                    continue;
                 }
                 sh::evaluate(settings.order, s[0], s[1], s[2], y);
                 for (int i = 0; i < n2; ++i) sum[i] += h * y[i];
             }
             for (int i = 0; i < n2; ++i) direct[size_t(v) * n2 + i] = weight * sum[i];
+            if (bounces > 0) {
+                const uint64_t bytes = hits.size() * sizeof(CachedHit);
+                if (cache_bytes.fetch_add(bytes, std::memory_order_relaxed) + bytes <= kHitCacheBytes) {
+                    hit_cache[v] = hits;
+                    cached[v] = 1;
+                }
+            }
         }
     };
     if (!parallel_chunks(vertex_count, settings.thread_count, settings.progress, settings.progress_user_data, 0.0,
@@ -260,18 +303,25 @@ Status bake_diffuse(const Mesh& mesh, const Settings& settings, std::vector<doub
                 const Vertex& x = vertices[v];
                 Random random = vertex_stream(settings.seed, v);  // the same directions as pass 0
                 double sum[3 * sh::kMaxCoefficients] = {};
-                for (uint32_t j = 0; j < rays; ++j) {
-                    double s[3];
-                    const double h = sample_direction(x, j, strata, random, s);
-                    uint32_t primitive;
-                    double bary[3];
-                    const float origin[3] = {float(x.origin[0]), float(x.origin[1]), float(x.origin[2])};
-                    if (!first_hit(rt, origin, s, &primitive, bary)) continue;
-                    const uint32_t* tri = mesh.indices + 3 * size_t(primitive);
+                auto gather = [&](const CachedHit& hit) {
+                    const double u = hit.u, w = hit.v;
+                    const double bary[3] = {1.0 - u - w, u, w};
+                    const uint32_t* tri = mesh.indices + 3 * size_t(hit.primitive);
                     for (int corner = 0; corner < 3; ++corner) {
                         const double* src = previous.data() + size_t(tri[corner]) * stride;
-                        const double f = h * bary[corner];
+                        const double f = hit.h * bary[corner];
                         for (size_t e = 0; e < stride; ++e) sum[e] += f * src[e];
+                    }
+                };
+                if (cached[v]) {
+                    for (const CachedHit& hit : hit_cache[v]) gather(hit);
+                } else {
+                    const float origin[3] = {float(x.origin[0]), float(x.origin[1]), float(x.origin[2])};
+                    for (uint32_t j = 0; j < rays; ++j) {
+                        double s[3];
+                        CachedHit hit;
+                        hit.h = sample_direction(x, j, strata, random, s);
+                        if (first_hit(rt, origin, s, &hit.primitive, &hit.u, &hit.v)) gather(hit);
                     }
                 }
                 for (size_t e = 0; e < stride; ++e) {

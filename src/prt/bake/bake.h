@@ -90,6 +90,9 @@ bool escapes(const Embree& rt, const float origin[3], const double direction[3])
 // false when it escapes, else the triangle and the barycentric weights of its three corners.
 bool first_hit(const Embree& rt, const float origin[3], const double direction[3], uint32_t* primitive,
                double bary[3]);
+// first_hit with Embree's own (float) barycentric u, v of corners 1 and 2.
+bool first_hit(const Embree& rt, const float origin[3], const double direction[3], uint32_t* primitive, float* u,
+               float* v);
 
 // A vertex's ray origin (offset along the unit normal by 2e-5 x the mesh's bounding-box
 // diagonal) and orthonormal frame (Duff et al. 2017 basis around the normal).

@@ -44,9 +44,26 @@ double normalisation(int l, int m) {
     return std::sqrt((2.0 * l + 1.0) / (4.0 * kPi) * factorial(l - m) / factorial(l + m));
 }
 
+// The associated-Legendre recurrence's factors (2l-1)/(l-m) and (l+m-1)/(l-m), and sqrt(2) K_l^m
+// for m > 0, computed once so evaluate() (the bakers' inner loop) only multiplies.
+struct RecurrenceTable {
+    double a[kMaxCoefficients] = {}, b[kMaxCoefficients] = {}, k[kMaxCoefficients] = {};
+    RecurrenceTable() {
+        const auto& normalisation = normalisation_table();
+        for (int l = 0; l < kMaxOrder; ++l)
+            for (int m = 0; m <= l; ++m) {
+                const int i = index(l, m);
+                if (l > m) {
+                    a[i] = (2.0 * l - 1.0) / (l - m);
+                    b[i] = (l + m - 1.0) / (l - m);
+                }
+                k[i] = (m == 0 ? 1.0 : std::sqrt(2.0)) * normalisation[i];
+            }
+    }
+};
+
 void evaluate(int order, double x, double y, double z, double* out) {
-    const auto& k = normalisation_table();
-    const double sqrt2 = std::sqrt(2.0);
+    static const RecurrenceTable table;  // thread-safe initialisation
     // c[m] + i s[m] = (x + i y)^m = sin^m(theta) (cos m phi + i sin m phi).
     double c[kMaxOrder], s[kMaxOrder];
     c[0] = 1.0;
@@ -63,17 +80,18 @@ void evaluate(int order, double x, double y, double z, double* out) {
         if (m > 0) pmm *= 2.0 * m - 1.0;
         double p_prev = 0.0, p = pmm;
         for (int l = m; l < order; ++l) {
+            const int i = index(l, m);
             if (l > m) {
-                const double next = ((2.0 * l - 1.0) * z * p - (l + m - 1.0) * p_prev) / (l - m);
+                const double next = table.a[i] * z * p - table.b[i] * p_prev;
                 p_prev = p;
                 p = next;
             }
-            const double kp = k[index(l, m)] * p;
+            const double kp = table.k[i] * p;
             if (m == 0) {
-                out[index(l, 0)] = kp;
+                out[i] = kp;
             } else {
-                out[index(l, m)] = sqrt2 * kp * c[m];
-                out[index(l, -m)] = sqrt2 * kp * s[m];
+                out[i] = kp * c[m];
+                out[index(l, -m)] = kp * s[m];
             }
         }
     }
