@@ -42,6 +42,12 @@ find_package(Threads REQUIRED)
 target_link_libraries(opal_objects PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
 find_package(embree 3 REQUIRED)
 target_link_libraries(opal_objects PRIVATE embree)
+# Draco (libdraco-dev on Debian 12: the shared draco::draco target) compresses .opalprt assets.
+find_package(draco REQUIRED CONFIG)
+if(NOT TARGET draco::draco)
+    message(FATAL_ERROR "the draco CMake package does not define draco::draco (install libdraco-dev)")
+endif()
+target_link_libraries(opal_objects PRIVATE draco::draco)
 
 add_subdirectory(src)
 add_subdirectory(backends)
@@ -49,7 +55,7 @@ add_subdirectory(backends)
 add_library(opal SHARED $<TARGET_OBJECTS:opal_objects>)
 add_library(Opal::opal ALIAS opal)
 target_link_libraries(opal PRIVATE Threads::Threads ${CMAKE_DL_LIBS})
-target_link_libraries(opal PRIVATE embree)
+target_link_libraries(opal PRIVATE embree draco::draco)
 target_include_directories(opal PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(opal PROPERTIES

@@ -19,6 +19,7 @@ PACKAGES=(
     mono-mcs mono-runtime
     libembree-dev
     nlohmann-json3-dev libdraco-dev libopenexr-dev
+    clang libclang-rt-14-dev
 )
 
 log() { printf '\033[1m[opal]\033[0m %s\n' "$*"; }

@@ -29,4 +29,7 @@ target_sources(opal_objects PRIVATE
     capi/opal_prt_runtime_api.cpp
     capi/prt_mesh_checks.cpp
     prt/glossy/glossy.cpp
-    capi/opal_prt_glossy_api.cpp)
+    capi/opal_prt_glossy_api.cpp
+    prt/asset/asset.cpp
+    prt/asset/format.cpp
+    capi/opal_prt_asset_api.cpp)

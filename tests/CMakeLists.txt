@@ -28,11 +28,12 @@ add_executable(opal_unit_tests
     unit/prt_cpca_test.cpp
     unit/prt_relight_test.cpp
     unit/prt_glossy_test.cpp
+    unit/prt_asset_test.cpp
     capi/prt_sh_api_test.cpp
     capi/prt_runtime_bad_input_test.cpp)
 target_link_libraries(opal_unit_tests PRIVATE opal_internal opal_tool_support GTest::gtest_main)
 target_compile_options(opal_unit_tests PRIVATE ${OPAL_WARNINGS})
-opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES Math Structs FrameView ContextApi BadInput PrtShCore PrtShApi PrtBake PrtProbe PrtCpca PrtRelight PrtRuntimeBadInput PrtGlossy)
+opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES Math Structs FrameView ContextApi BadInput PrtShCore PrtShApi PrtBake PrtProbe PrtCpca PrtRelight PrtRuntimeBadInput PrtGlossy PrtAsset)
 
 # C API argument tests on the real backends (headless hosts).
 add_executable(opal_backend_capi_tests capi/backend_bad_input_test.cpp capi/vulkan_recording_only_test.cpp)
@@ -50,6 +51,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/abi/CMakeLists.txt)
     add_subdirectory(abi)
 endif()
 add_subdirectory(conformance)
+add_subdirectory(fuzz)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
     add_subdirectory(bench)
 endif()

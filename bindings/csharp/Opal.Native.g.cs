@@ -92,6 +92,10 @@ namespace Opal.Native
         /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC = 306,
         /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC = 310,
+        /// <summary>opal_prt.h</summary>
+        OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC = 311,
+        /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320,
         /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,
@@ -198,6 +202,25 @@ namespace Opal.Native
         /// <summary>Bake M = G T for desc-&gt;exponent (rows scaled by G_l); without it M = T.</summary>
         OPAL_PRT_GLOSSY_APPLY_LOBE = 1,
         OPAL_PRT_GLOSSY_FLAG_BITS_MAX_ENUM = 0x7FFFFFFF,
+    }
+
+    /// <summary>How the transfer samples are laid out (version 1 has one layout).</summary>
+    public enum opal_prt_sample_layout : uint
+    {
+        /// <summary>One transfer vector per mesh vertex, in the mesh's vertex order.</summary>
+        OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX = 0,
+        OPAL_PRT_SAMPLE_LAYOUT_MAX_ENUM = 0x7FFFFFFF,
+    }
+
+    /// <summary>opal_prt_transfer_view.flags bits.</summary>
+    public enum opal_prt_transfer_flag_bits : uint
+    {
+        /// <summary>
+        /// The transfer has each vertex's own albedo factored out (opal_prt_bake_diffuse's default,
+        /// i.e. baked without OPAL_PRT_BAKE_INCLUDE_ALBEDO): multiply by an albedo at run time.
+        /// </summary>
+        OPAL_PRT_TRANSFER_ALBEDO_FACTORED = 1,
+        OPAL_PRT_TRANSFER_FLAG_BITS_MAX_ENUM = 0x7FFFFFFF,
     }
 
     /// <summary>First member of every Opal struct.</summary>
@@ -897,6 +920,169 @@ namespace Opal.Native
         }
     }
 
+    /// <summary>A triangle mesh (no header: embedded in opal_prt_asset_desc).</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_mesh_view
+    {
+        /// <summary>float[3] per vertex, finite. Required.</summary>
+        public IntPtr positions;
+        /// <summary>
+        /// float[3] per vertex, finite, non-zero. Required. opal_prt_asset_create stores them
+        /// normalised (divided by their length in double, rounded to float).
+        /// </summary>
+        public IntPtr normals;
+        /// <summary>float[3] linear RGB per vertex in [0, 1], or NULL (none stored).</summary>
+        public IntPtr albedos;
+        /// <summary>uint32_t[3] per triangle, each &lt; vertex_count. Required.</summary>
+        public IntPtr indices;
+        /// <summary>1..OPAL_PRT_ASSET_MAX_ELEMENTS</summary>
+        public uint vertex_count;
+        /// <summary>1..OPAL_PRT_ASSET_MAX_ELEMENTS</summary>
+        public uint triangle_count;
+    }
+
+    /// <summary>
+    /// Per-vertex diffuse transfer, as opal_prt_bake_diffuse writes it (no header: embedded in
+    /// opal_prt_asset_desc).
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_transfer_view
+    {
+        /// <summary>
+        /// vertex_count * channels * order^2 floats, finite,
+        /// coefficients[(v * channels + c) * order^2 + i] (the bake's OUTPUT LAYOUT). Required.
+        /// </summary>
+        public IntPtr coefficients;
+        /// <summary>SH order, 2..6</summary>
+        public uint order;
+        /// <summary>1 (monochrome) or 3 (RGB)</summary>
+        public uint channels;
+        /// <summary>the opal_prt_bake_mode it was baked with (metadata)</summary>
+        public uint mode;
+        /// <summary>0..OPAL_PRT_BAKE_MAX_BOUNCES; 0 unless mode is INTERREFLECTED</summary>
+        public uint bounces;
+        /// <summary>opal_prt_transfer_flag_bits</summary>
+        public uint flags;
+        /// <summary>an opal_prt_sample_layout (OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX)</summary>
+        public uint sample_layout;
+    }
+
+    /// <summary>
+    /// A glossy transfer compressed by CPCA, per vertex (no header: pointed to by
+    /// opal_prt_asset_desc). Each vertex's vector x_s (cpca.dimension floats) is its transfer
+    /// matrix from order `light_order` lighting to order `transferred_order` incident radiance,
+    /// one matrix per channel: dimension = channels * transferred_order^2 * light_order^2 exactly;
+    /// the order of the elements within x_s is the producer's (the glossy bake documents it).
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_glossy_view
+    {
+        /// <summary>
+        /// The compressed vectors; sample_count must equal the mesh's vertex_count. Every float
+        /// finite, every cluster id &lt; cluster_count, pca_count &lt;= dimension.
+        /// </summary>
+        public opal_prt_cpca_view cpca;
+        /// <summary>2..6</summary>
+        public uint light_order;
+        /// <summary>2..6</summary>
+        public uint transferred_order;
+        /// <summary>1 or 3</summary>
+        public uint channels;
+        /// <summary>
+        /// The BRDF lobe parameter it was baked with (e.g. the Phong-like exponent of
+        /// opal_prt_glossy_bake_desc), finite, &gt;= 0.
+        /// </summary>
+        public float lobe_parameter;
+        /// <summary>
+        /// opal_prt_glossy_flag_bits it was baked with (OPAL_PRT_GLOSSY_APPLY_LOBE: the lobe's
+        /// factors are already in the matrices).
+        /// </summary>
+        public uint flags;
+        /// <summary>must be 0</summary>
+        public uint reserved;
+    }
+
+    /// <summary>A probe grid (no header: pointed to by opal_prt_asset_desc).</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_probe_grid_view
+    {
+        /// <summary>
+        /// The grid (opal_prt_bake_probes' GRID): finite origin, finite cell_size &gt; 0, counts &gt;= 1
+        /// with at most OPAL_PRT_PROBE_MAX_NODES nodes, order 2..6.
+        /// </summary>
+        public opal_prt_probe_grid_info info;
+        /// <summary>
+        /// count[0] count[1] count[2] order^2 floats, finite, laid out as opal_prt_bake_probes
+        /// writes them (ready for opal_prt_sample_probes). Required.
+        /// </summary>
+        public IntPtr vectors;
+    }
+
+    /// <summary>
+    /// The contents of an asset: the input of opal_prt_asset_create and the output of
+    /// opal_prt_asset_get_desc. Zero-initialise, then set the fields.
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_asset_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        public opal_prt_mesh_view mesh;
+        public opal_prt_transfer_view transfer;
+        /// <summary>NULL = no glossy transfer.</summary>
+        public IntPtr glossy;
+        /// <summary>probe_grid_count grids; may be NULL when probe_grid_count is 0.</summary>
+        public IntPtr probe_grids;
+        /// <summary>0..OPAL_PRT_ASSET_MAX_PROBE_GRIDS</summary>
+        public uint probe_grid_count;
+        /// <summary>must be 0 (no implicit tail padding)</summary>
+        public uint reserved;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_prt_asset_desc Create()
+        {
+            var value = default(opal_prt_asset_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_prt_asset_desc));
+            return value;
+        }
+    }
+
+    /// <summary>
+    /// How opal_prt_asset_save_* compresses the Draco attributes: per attribute kind, 0 = lossless
+    /// (bit-exact) or 4..30 quantisation bits (see QUANTISATION). A NULL desc, or a desc zero apart
+    /// from its header, saves everything losslessly.
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_prt_asset_save_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>0 or 4..30</summary>
+        public uint position_bits;
+        /// <summary>0 or 4..30</summary>
+        public uint normal_bits;
+        /// <summary>0 or 4..30 (ignored without albedos)</summary>
+        public uint albedo_bits;
+        /// <summary>0 or 4..30</summary>
+        public uint transfer_bits;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_prt_asset_save_desc Create()
+        {
+            var value = default(opal_prt_asset_save_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_prt_asset_save_desc));
+            return value;
+        }
+    }
+
     /// <summary>An in-memory mesh with diffuse transfer. Zero-initialise, then set the fields.</summary>
     [StructLayout(LayoutKind.Sequential)]
     public unsafe struct opal_prt_lighting_desc
@@ -1144,6 +1330,10 @@ namespace Opal.Native
         public const int OPAL_PRT_CPCA_MAX_ITERATIONS = 1000;
         public const float OPAL_PRT_GLOSSY_MAX_EXPONENT = 100000.0f;
         public const int OPAL_PRT_PROBE_MAX_NODES = 0x1000000;
+        public const int OPAL_PRT_ASSET_FORMAT_VERSION = 1;
+        public const int OPAL_PRT_ASSET_MAX_ELEMENTS = 0x4000000;
+        public const int OPAL_PRT_ASSET_MAX_EXPANSION = 4096;
+        public const int OPAL_PRT_ASSET_MAX_PROBE_GRIDS = 64;
 
         /// <summary>Returns the runtime library's version (OPAL_MAKE_VERSION layout). Thread-safe.</summary>
         [DllImport(LibraryName, EntryPoint = "opal_get_version", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -1194,7 +1384,7 @@ namespace Opal.Native
         public static extern opal_result opal_context_create(ref opal_context_desc desc, out IntPtr @out);
 
         /// <summary>
-        /// Destroys a context. All its backends must have been destroyed first (else
+        /// Destroys a context. All its backends and PRT assets (opal_prt.h) must have been destroyed first (else
         /// INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE, and nothing is destroyed).
         /// Errors: INVALID_ARGUMENT for NULL or an already destroyed/unknown handle, INVALID_STATE.
         /// </summary>
@@ -1694,6 +1884,105 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_prt_sample_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_sample_probes(ref float grid, ref opal_prt_probe_grid_info info, ref float position, ref float @out, uint out_count);
+
+        /// <summary>
+        /// Creates an asset holding a copy of desc's arrays (normals normalised).
+        /// context: a live context. desc: required, see opal_prt_asset_desc and the views.
+        /// out: required; receives the handle, NULL on failure.
+        /// Errors: INVALID_ARGUMENT naming the argument (NULL or stale context, NULL pointers, header
+        /// type/size, a chained struct, reserved != 0, zero or too large counts, an index out of range
+        /// (naming the triangle), NaN/inf values (naming the element), a zero normal, an albedo outside
+        /// [0, 1], order, channels, mode, bounces, flags or sample_layout out of range, a glossy view
+        /// whose dimension, sample_count, orders, channels, lobe_parameter, flags, reserved or cluster ids are wrong, a
+        /// probe grid with a bad info); OUT_OF_MEMORY. Threading: the context's. Lifetime: until
+        /// opal_prt_asset_destroy, before the context's destruction.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_create", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_create(IntPtr context, opal_prt_asset_desc* desc, IntPtr* @out);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_create", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_create(IntPtr context, ref opal_prt_asset_desc desc, out IntPtr @out);
+
+        /// <summary>
+        /// Destroys an asset; the pointers opal_prt_asset_get_desc gave become invalid.
+        /// Errors: INVALID_ARGUMENT for NULL or a stale handle.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_destroy", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_destroy(IntPtr asset);
+
+        /// <summary>
+        /// Describes an asset: fills *out (whose header the caller sets to
+        /// OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC and sizeof) with views whose pointers (arrays, glossy,
+        /// probe_grids) point into the asset and stay valid, unchanged, until it is destroyed.
+        /// albedos is NULL when the asset has none. Passing *out to opal_prt_asset_create makes an
+        /// identical asset. out-&gt;header.next is set to NULL.
+        /// Errors: INVALID_ARGUMENT (NULL, stale handle, out's header type or size). Thread-safe for
+        /// one asset (see LIFETIME AND THREADING).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_get_desc", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_get_desc(IntPtr asset, opal_prt_asset_desc* @out);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_get_desc", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_get_desc(IntPtr asset, ref opal_prt_asset_desc @out);
+
+        /// <summary>
+        /// Encodes the asset as a .opalprt file into memory. The encoding is deterministic: the same
+        /// asset and desc give the same bytes, and a lossless file loaded and saved again losslessly
+        /// gives the identical bytes.
+        /// desc: NULL or see opal_prt_asset_save_desc. size: required; always receives the file's size
+        /// in bytes when the encoding succeeds. buffer: NULL to query the size only, or `capacity`
+        /// bytes, which receive the file when capacity &gt;= *size (else INVALID_ARGUMENT and buffer is
+        /// untouched). The last encoding is cached in the asset, so a size query followed by the write
+        /// with the same desc encodes once.
+        /// Errors: INVALID_ARGUMENT (NULL asset or size, stale handle, desc header type/size, a chained
+        /// struct, bits outside 0 and 4..30, capacity too small, a block beyond
+        /// OPAL_PRT_ASSET_MAX_EXPANSION); BACKEND_ERROR (Draco failed to encode); OUT_OF_MEMORY.
+        /// Thread-safe for one asset.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_save_memory", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_save_memory(IntPtr asset, opal_prt_asset_save_desc* desc, IntPtr buffer, ulong capacity, ulong* size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_save_memory", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_save_memory(IntPtr asset, ref opal_prt_asset_save_desc desc, IntPtr buffer, ulong capacity, ref ulong size);
+
+        /// <summary>
+        /// Encodes the asset (as opal_prt_asset_save_memory) into the file `path` (UTF-8, created or
+        /// replaced). The bytes are first written to `path` + ".tmp" in the same directory, which is
+        /// then renamed over `path`, so a failed save leaves any previous file intact.
+        /// Errors: those of opal_prt_asset_save_memory for asset and desc; INVALID_ARGUMENT (NULL
+        /// path); IO (the file cannot be created, written or renamed: the message names the path and
+        /// the system's reason). Thread-safe for one asset (two threads must not save to one path).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_save_file", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_save_file(IntPtr asset, opal_prt_asset_save_desc* desc, IntPtr path);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_save_file", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_save_file(IntPtr asset, ref opal_prt_asset_save_desc desc, IntPtr path);
+
+        /// <summary>
+        /// Decodes a .opalprt file held in memory into a new asset (see HOSTILE INPUT).
+        /// context: a live context. data: `size` bytes, required (the bytes are not kept).
+        /// out: required; receives the handle, NULL on failure.
+        /// Errors: INVALID_ARGUMENT (NULL or stale context, NULL data or out); CORRUPT_DATA (anything
+        /// wrong with the bytes, named in the message); OUT_OF_MEMORY. Threading: the context's.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_load_memory", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_load_memory(IntPtr context, IntPtr data, ulong size, IntPtr* @out);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_load_memory", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_load_memory(IntPtr context, IntPtr data, ulong size, out IntPtr @out);
+
+        /// <summary>
+        /// Reads the file `path` (UTF-8) and decodes it as opal_prt_asset_load_memory.
+        /// Errors: those of opal_prt_asset_load_memory; INVALID_ARGUMENT (NULL path); IO (the file
+        /// cannot be opened or read: the message names the path and the system's reason).
+        /// Threading: the context's.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_load_file", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_load_file(IntPtr context, IntPtr path, IntPtr* @out);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_asset_load_file", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_asset_load_file(IntPtr context, IntPtr path, out IntPtr @out);
 
         /// <summary>
         /// Creates a lighting object on `backend`: validates the mesh and uploads it (see the section

@@ -178,6 +178,8 @@ typedef enum opal_structure_type {
     OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC = 306, /**< opal_prt.h */
     /* 307..309: opal_prt.h glossy transfer and CPCA; 310..319: opal_prt.h assets;
      * 320..329: opal_prt.h runtime. */
+    OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC = 310,      /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC = 311, /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320, /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,   /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
@@ -245,7 +247,7 @@ OPAL_API opal_result opal_context_desc_defaults(opal_context_desc* desc);
  *  Lifetime: until opal_context_destroy. Opal copies what it needs from desc. */
 OPAL_API opal_result opal_context_create(const opal_context_desc* desc, opal_context* out);
 
-/** Destroys a context. All its backends must have been destroyed first (else
+/** Destroys a context. All its backends and PRT assets (opal_prt.h) must have been destroyed first (else
  *  INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE, and nothing is destroyed).
  *  Errors: INVALID_ARGUMENT for NULL or an already destroyed/unknown handle, INVALID_STATE. */
 OPAL_API opal_result opal_context_destroy(opal_context context);

@@ -783,7 +783,267 @@ OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_pr
 
 
 /* ---- .opalprt assets ------------------------------------------------------------------------
+ *
+ * An opal_prt_asset holds everything a host ships for one PRT object: its mesh (positions,
+ * normals, triangle indices, optional per-vertex albedo), its per-vertex diffuse transfer,
+ * optionally a glossy transfer compressed by CPCA, and optionally irradiance-volume probe grids.
+ * It is created from views of host arrays (copied), saved to and loaded from the `.opalprt`
+ * file format (a file or a memory buffer), and read back through the same views.
+ *
+ * LIFETIME AND THREADING
+ *   An asset belongs to the context it was created in: its arrays are allocated through the
+ *   context's allocation callbacks, and opal_context_destroy returns INVALID_STATE
+ *   (OPAL_MESSAGE_OBJECTS_STILL_ALIVE) while the context has live assets. A destroyed asset's
+ *   handle is stale: every function given it returns INVALID_ARGUMENT with
+ *   OPAL_MESSAGE_INVALID_HANDLE. An asset never changes after creation; the functions reading it
+ *   (opal_prt_asset_get_desc, opal_prt_asset_save_*) may be called from several threads at
+ *   once, but like every object of a context it must not be destroyed while another thread
+ *   uses it. Creation, loading and destruction follow the context's threading rule (externally
+ *   synchronised). Not covered by the allocation callbacks: the Draco library's temporary
+ *   buffers while saving or loading, and the file bytes read by opal_prt_asset_load_file.
+ *
+ * THE FILE FORMAT (.opalprt, version 1, little-endian, no alignment padding)
+ *   File header, 64 bytes:
+ *     bytes  0..7   magic "OPALPRT\0"
+ *     u32    8      format version (OPAL_PRT_ASSET_FORMAT_VERSION); any other is rejected
+ *     u32   12      header size in bytes (64)
+ *     u32   16      SH order of the diffuse transfer (2..6)
+ *     u8    20..23  SH convention: normalisation (1 = orthonormal), Condon-Shortley phase
+ *                   (0 = none), index order (0 = l*l + l + m), channel layout (0 = channel-major);
+ *                   version 1 files hold exactly 1, 0, 0, 0 (the convention of this file)
+ *     u32   24      channels (1 or 3)      u32 28  bake mode (opal_prt_bake_mode)
+ *     u32   32      bounces                u32 36  transfer flags (OPAL_PRT_TRANSFER_*)
+ *     u32   40      sample layout (opal_prt_sample_layout)
+ *     u32   44      vertex count           u32 48  triangle count
+ *     u32   52      block count            u32 56  reserved, 0
+ *     u32   60      CRC-32 (IEEE 802.3, as zlib's crc32) of bytes 0..59
+ *   Then `block count` blocks, back to back, each a 24-byte block header
+ *     u32 type (fourcc: "MESH", "XFER", "CPCA", "PROB"), u32 reserved 0, u64 payload size,
+ *     u32 CRC-32 of the payload, u32 reserved 0
+ *   followed by the payload. The file ends exactly after the last block. MESH and XFER appear
+ *   exactly once, CPCA at most once, PROB once per probe grid, in that order.
+ *     MESH: u32 position bits, u32 normal bits, u32 albedo bits, u32 has albedo (0/1), then a
+ *           Draco mesh (sequential connectivity, so the vertex order is the host's) with
+ *           attribute 0 = positions, 1 = normals, 2 = albedos when present.
+ *     XFER: u32 transfer bits, u32 reserved 0, then a Draco point cloud (sequential encoding)
+ *           with one attribute per (channel c, SH band l), c major, holding the 2l+1
+ *           coefficients l*l .. l*l + 2l of that channel for every vertex.
+ *     CPCA: u32 light order, u32 transferred order, u32 channels, f32 lobe parameter, u32
+ *           glossy flags, u32 dimension, u32 cluster count, u32 PCA count, u32 sample count,
+ *           then the raw f32
+ *           means, f32 bases, u32 cluster ids and f32 weights of opal_prt_cpca_view.
+ *     PROB: opal_prt_probe_grid_info as 6 f32 + 4 u32, then the raw f32 node vectors.
+ *   Draco bitstream 2.2 (mesh) / 2.3 (point cloud), as Debian 12's libdraco 1.5.5 writes it.
+ *   A "bits" value 0 marks a lossless kind: each float's bits, mapped to an order-preserving
+ *   integer, are split into their high and low 16 bits, stored as two Draco int32 attributes
+ *   (the high halves, sign, exponent and leading mantissa bits, predict well from vertex to
+ *   vertex), and decode bit-exactly; so a lossless kind takes two consecutive attribute ids.
+ *   4..30 is Draco's quantisation (next paragraph). CPCA and probe data are stored raw (lossless).
+ *
+ * QUANTISATION (opal_prt_asset_save_desc bits 4..30)
+ *   Draco quantises each attribute over its own bounding range: with m_k the minimum of
+ *   component k over all vertices and r the largest (max_k - m_k) over the attribute's
+ *   components, a value x is stored as round((x - m_k) (2^bits - 1) / r). The attributes are:
+ *   positions (3 components), normals (3), albedos (3), and for the transfer one attribute per
+ *   channel and SH band (2l+1 components). Every decoded component y of such an attribute obeys
+ *       |y - x| <= r / 2^bits + 2^-21 * a,
+ *   with a the largest |component| of the attribute (the second term covers float rounding);
+ *   e.g. 12 bits on a band whose coefficients span r = 2 keeps every coefficient within
+ *   4.9e-4. Albedos are clamped to [0, 1] after decoding. Normals are stored normalised (see
+ *   opal_prt_mesh_view); a quantised normal is not renormalised.
+ *
+ * HOSTILE INPUT
+ *   The loaders treat every byte as hostile: a short or over-long file, a wrong magic, version,
+ *   header size or convention, a CRC mismatch, a block of unknown type, out of order, missing or
+ *   repeated, a payload whose size disagrees with its counts, a Draco stream that does not
+ *   decode or whose point, face or attribute counts disagree with the header, an index out of
+ *   range, a NaN, infinite or zero normal, a cluster id out of range: each is refused with
+ *   OPAL_ERROR_CORRUPT_DATA (OPAL_MESSAGE_INVALID_VALUE) and a message naming the block and the
+ *   problem. Counts are checked against the bytes present before anything is allocated: the
+ *   decoded arrays of a block are never more than OPAL_PRT_ASSET_MAX_EXPANSION times larger
+ *   than the block, and no count may exceed the limits below. The loaders never crash and
+ *   leave nothing allocated on failure.
  */
+
+/** The .opalprt format version this library writes and reads. */
+#define OPAL_PRT_ASSET_FORMAT_VERSION 1
+/** Largest vertex count, triangle count, CPCA sample count of an asset (2^26). */
+#define OPAL_PRT_ASSET_MAX_ELEMENTS 67108864
+/** Largest ratio of a block's decoded arrays (in bytes) to its payload size that a loader
+ *  accepts (see HOSTILE INPUT). Saving refuses (INVALID_ARGUMENT) an asset whose compressed
+ *  block would exceed it, which takes nearly constant data at tens of thousands of vertices. */
+#define OPAL_PRT_ASSET_MAX_EXPANSION 4096
+
+/** A PRT asset (opal_prt_asset_create, opal_prt_asset_load_*). */
+typedef struct opal_prt_asset_t* opal_prt_asset;
+
+/** How the transfer samples are laid out (version 1 has one layout). */
+typedef enum opal_prt_sample_layout {
+    /** One transfer vector per mesh vertex, in the mesh's vertex order. */
+    OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX = 0,
+    OPAL_PRT_SAMPLE_LAYOUT_MAX_ENUM = 0x7FFFFFFF
+} opal_prt_sample_layout;
+
+/** opal_prt_transfer_view.flags bits. */
+typedef enum opal_prt_transfer_flag_bits {
+    /** The transfer has each vertex's own albedo factored out (opal_prt_bake_diffuse's default,
+     *  i.e. baked without OPAL_PRT_BAKE_INCLUDE_ALBEDO): multiply by an albedo at run time. */
+    OPAL_PRT_TRANSFER_ALBEDO_FACTORED = 0x1,
+    OPAL_PRT_TRANSFER_FLAG_BITS_MAX_ENUM = 0x7FFFFFFF
+} opal_prt_transfer_flag_bits;
+
+/** A triangle mesh (no header: embedded in opal_prt_asset_desc). */
+typedef struct opal_prt_mesh_view {
+    /** float[3] per vertex, finite. Required. */
+    const float* positions;
+    /** float[3] per vertex, finite, non-zero. Required. opal_prt_asset_create stores them
+     *  normalised (divided by their length in double, rounded to float). */
+    const float* normals;
+    /** float[3] linear RGB per vertex in [0, 1], or NULL (none stored). */
+    const float* albedos;
+    /** uint32_t[3] per triangle, each < vertex_count. Required. */
+    const uint32_t* indices;
+    uint32_t vertex_count;   /**< 1..OPAL_PRT_ASSET_MAX_ELEMENTS */
+    uint32_t triangle_count; /**< 1..OPAL_PRT_ASSET_MAX_ELEMENTS */
+} opal_prt_mesh_view;
+
+/** Per-vertex diffuse transfer, as opal_prt_bake_diffuse writes it (no header: embedded in
+ *  opal_prt_asset_desc). */
+typedef struct opal_prt_transfer_view {
+    /** vertex_count * channels * order^2 floats, finite,
+     *  coefficients[(v * channels + c) * order^2 + i] (the bake's OUTPUT LAYOUT). Required. */
+    const float* coefficients;
+    uint32_t order;         /**< SH order, 2..6 */
+    uint32_t channels;      /**< 1 (monochrome) or 3 (RGB) */
+    uint32_t mode;          /**< the opal_prt_bake_mode it was baked with (metadata) */
+    uint32_t bounces;       /**< 0..OPAL_PRT_BAKE_MAX_BOUNCES; 0 unless mode is INTERREFLECTED */
+    uint32_t flags;         /**< opal_prt_transfer_flag_bits */
+    uint32_t sample_layout; /**< an opal_prt_sample_layout (OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX) */
+} opal_prt_transfer_view;
+
+/** A glossy transfer compressed by CPCA, per vertex (no header: pointed to by
+ *  opal_prt_asset_desc). Each vertex's vector x_s (cpca.dimension floats) is its transfer
+ *  matrix from order `light_order` lighting to order `transferred_order` incident radiance,
+ *  one matrix per channel: dimension = channels * transferred_order^2 * light_order^2 exactly;
+ *  the order of the elements within x_s is the producer's (the glossy bake documents it). */
+typedef struct opal_prt_glossy_view {
+    /** The compressed vectors; sample_count must equal the mesh's vertex_count. Every float
+     *  finite, every cluster id < cluster_count, pca_count <= dimension. */
+    opal_prt_cpca_view cpca;
+    uint32_t light_order;       /**< 2..6 */
+    uint32_t transferred_order; /**< 2..6 */
+    uint32_t channels;          /**< 1 or 3 */
+    /** The BRDF lobe parameter it was baked with (e.g. the Phong-like exponent of
+     *  opal_prt_glossy_bake_desc), finite, >= 0. */
+    float lobe_parameter;
+    /** opal_prt_glossy_flag_bits it was baked with (OPAL_PRT_GLOSSY_APPLY_LOBE: the lobe's
+     *  factors are already in the matrices). */
+    uint32_t flags;
+    uint32_t reserved; /**< must be 0 */
+} opal_prt_glossy_view;
+
+/** A probe grid (no header: pointed to by opal_prt_asset_desc). */
+typedef struct opal_prt_probe_grid_view {
+    /** The grid (opal_prt_bake_probes' GRID): finite origin, finite cell_size > 0, counts >= 1
+     *  with at most OPAL_PRT_PROBE_MAX_NODES nodes, order 2..6. */
+    opal_prt_probe_grid_info info;
+    /** count[0] count[1] count[2] order^2 floats, finite, laid out as opal_prt_bake_probes
+     *  writes them (ready for opal_prt_sample_probes). Required. */
+    const float* vectors;
+} opal_prt_probe_grid_view;
+
+/** Largest opal_prt_asset_desc.probe_grid_count. */
+#define OPAL_PRT_ASSET_MAX_PROBE_GRIDS 64
+
+/** The contents of an asset: the input of opal_prt_asset_create and the output of
+ *  opal_prt_asset_get_desc. Zero-initialise, then set the fields. */
+typedef struct opal_prt_asset_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC; next must be NULL */
+    opal_prt_mesh_view mesh;
+    opal_prt_transfer_view transfer;
+    /** NULL = no glossy transfer. */
+    const opal_prt_glossy_view* glossy;
+    /** probe_grid_count grids; may be NULL when probe_grid_count is 0. */
+    const opal_prt_probe_grid_view* probe_grids;
+    uint32_t probe_grid_count; /**< 0..OPAL_PRT_ASSET_MAX_PROBE_GRIDS */
+    uint32_t reserved;         /**< must be 0 (no implicit tail padding) */
+} opal_prt_asset_desc;
+
+/** How opal_prt_asset_save_* compresses the Draco attributes: per attribute kind, 0 = lossless
+ *  (bit-exact) or 4..30 quantisation bits (see QUANTISATION). A NULL desc, or a desc zero apart
+ *  from its header, saves everything losslessly. */
+typedef struct opal_prt_asset_save_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC; next must be NULL */
+    uint32_t position_bits; /**< 0 or 4..30 */
+    uint32_t normal_bits;   /**< 0 or 4..30 */
+    uint32_t albedo_bits;   /**< 0 or 4..30 (ignored without albedos) */
+    uint32_t transfer_bits; /**< 0 or 4..30 */
+} opal_prt_asset_save_desc;
+
+/** Creates an asset holding a copy of desc's arrays (normals normalised).
+ *  context: a live context. desc: required, see opal_prt_asset_desc and the views.
+ *  out: required; receives the handle, NULL on failure.
+ *  Errors: INVALID_ARGUMENT naming the argument (NULL or stale context, NULL pointers, header
+ *  type/size, a chained struct, reserved != 0, zero or too large counts, an index out of range
+ *  (naming the triangle), NaN/inf values (naming the element), a zero normal, an albedo outside
+ *  [0, 1], order, channels, mode, bounces, flags or sample_layout out of range, a glossy view
+ *  whose dimension, sample_count, orders, channels, lobe_parameter, flags, reserved or cluster ids are wrong, a
+ *  probe grid with a bad info); OUT_OF_MEMORY. Threading: the context's. Lifetime: until
+ *  opal_prt_asset_destroy, before the context's destruction. */
+OPAL_API opal_result opal_prt_asset_create(opal_context context, const opal_prt_asset_desc* desc,
+                                           opal_prt_asset* out);
+
+/** Destroys an asset; the pointers opal_prt_asset_get_desc gave become invalid.
+ *  Errors: INVALID_ARGUMENT for NULL or a stale handle. */
+OPAL_API opal_result opal_prt_asset_destroy(opal_prt_asset asset);
+
+/** Describes an asset: fills *out (whose header the caller sets to
+ *  OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC and sizeof) with views whose pointers (arrays, glossy,
+ *  probe_grids) point into the asset and stay valid, unchanged, until it is destroyed.
+ *  albedos is NULL when the asset has none. Passing *out to opal_prt_asset_create makes an
+ *  identical asset. out->header.next is set to NULL.
+ *  Errors: INVALID_ARGUMENT (NULL, stale handle, out's header type or size). Thread-safe for
+ *  one asset (see LIFETIME AND THREADING). */
+OPAL_API opal_result opal_prt_asset_get_desc(opal_prt_asset asset, opal_prt_asset_desc* out);
+
+/** Encodes the asset as a .opalprt file into memory. The encoding is deterministic: the same
+ *  asset and desc give the same bytes, and a lossless file loaded and saved again losslessly
+ *  gives the identical bytes.
+ *  desc: NULL or see opal_prt_asset_save_desc. size: required; always receives the file's size
+ *  in bytes when the encoding succeeds. buffer: NULL to query the size only, or `capacity`
+ *  bytes, which receive the file when capacity >= *size (else INVALID_ARGUMENT and buffer is
+ *  untouched). The last encoding is cached in the asset, so a size query followed by the write
+ *  with the same desc encodes once.
+ *  Errors: INVALID_ARGUMENT (NULL asset or size, stale handle, desc header type/size, a chained
+ *  struct, bits outside 0 and 4..30, capacity too small, a block beyond
+ *  OPAL_PRT_ASSET_MAX_EXPANSION); BACKEND_ERROR (Draco failed to encode); OUT_OF_MEMORY.
+ *  Thread-safe for one asset. */
+OPAL_API opal_result opal_prt_asset_save_memory(opal_prt_asset asset, const opal_prt_asset_save_desc* desc,
+                                                void* buffer, uint64_t capacity, uint64_t* size);
+
+/** Encodes the asset (as opal_prt_asset_save_memory) into the file `path` (UTF-8, created or
+ *  replaced). The bytes are first written to `path` + ".tmp" in the same directory, which is
+ *  then renamed over `path`, so a failed save leaves any previous file intact.
+ *  Errors: those of opal_prt_asset_save_memory for asset and desc; INVALID_ARGUMENT (NULL
+ *  path); IO (the file cannot be created, written or renamed: the message names the path and
+ *  the system's reason). Thread-safe for one asset (two threads must not save to one path). */
+OPAL_API opal_result opal_prt_asset_save_file(opal_prt_asset asset, const opal_prt_asset_save_desc* desc,
+                                              const char* path);
+
+/** Decodes a .opalprt file held in memory into a new asset (see HOSTILE INPUT).
+ *  context: a live context. data: `size` bytes, required (the bytes are not kept).
+ *  out: required; receives the handle, NULL on failure.
+ *  Errors: INVALID_ARGUMENT (NULL or stale context, NULL data or out); CORRUPT_DATA (anything
+ *  wrong with the bytes, named in the message); OUT_OF_MEMORY. Threading: the context's. */
+OPAL_API opal_result opal_prt_asset_load_memory(opal_context context, const void* data, uint64_t size,
+                                                opal_prt_asset* out);
+
+/** Reads the file `path` (UTF-8) and decodes it as opal_prt_asset_load_memory.
+ *  Errors: those of opal_prt_asset_load_memory; INVALID_ARGUMENT (NULL path); IO (the file
+ *  cannot be opened or read: the message names the path and the system's reason).
+ *  Threading: the context's. */
+OPAL_API opal_result opal_prt_asset_load_file(opal_context context, const char* path, opal_prt_asset* out);
+
 
 
 /* ---- runtime: PRT lighting on a backend -----------------------------------------------------

@@ -22,6 +22,8 @@ public:
 
     // Number of backends created from this context and not yet destroyed.
     uint32_t live_backends = 0;
+    // Number of opal_prt_asset objects created in this context and not yet destroyed.
+    uint32_t live_prt_assets = 0;
 
 private:
     Allocator allocator_;

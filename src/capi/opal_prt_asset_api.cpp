@@ -1,0 +1,304 @@
+// C ABI of .opalprt assets (opal_prt.h, ".opalprt assets"): handles owned by a context, argument
+// checks, file IO; the contents and the codec live in prt/asset.
+#include "capi/guard.h"
+#include "capi/handles.h"
+#include "core/structs.h"
+#include "prt/asset/asset.h"
+
+#include <opal/opal_prt.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <mutex>
+#include <string>
+#include <vector>
+
+using namespace opal;
+namespace asset = opal::prt::asset;
+
+struct opal_prt_asset_t {
+    explicit opal_prt_asset_t(opal_context_t* owner)
+        : context(owner), data(&owner->core.allocator()), grid_views(&owner->core.allocator()),
+          encoded(&owner->core.allocator()) {}
+    opal_context_t* context;
+    asset::Data data;
+    opal_prt_glossy_view glossy_view{};
+    asset::Vector<opal_prt_probe_grid_view> grid_views;
+    // The last encoding (size query then write encode once); guarded by `mutex`.
+    std::mutex mutex;
+    bool encoded_valid = false;
+    asset::SaveOptions encoded_options;
+    asset::Vector<uint8_t> encoded;
+};
+
+namespace {
+
+core::Result check_asset(opal_prt_asset a, const char* argument) {
+    if (!a)
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s must not be NULL",
+                          argument);
+    if (!capi::is_live(a, capi::HandleKind::PrtAsset))
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
+                          "%s (%p) is not a live opal_prt_asset: destroyed, or not made by opal_prt_asset_create or "
+                          "opal_prt_asset_load_*",
+                          argument, static_cast<const void*>(a));
+    return OPAL_OK;
+}
+
+// Allocates an empty asset in the context's allocator (not yet registered).
+core::Result new_asset(opal_context context, opal_prt_asset_t** out) {
+    core::Allocator& allocator = context->core.allocator();
+    void* memory = allocator.allocate_bytes(sizeof(opal_prt_asset_t), alignof(opal_prt_asset_t));
+    if (!memory)
+        return core::fail(&context->core, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                          "the allocate callback returned NULL for the asset (%zu bytes)", sizeof(opal_prt_asset_t));
+    *out = new (memory) opal_prt_asset_t(context);
+    return OPAL_OK;
+}
+
+void delete_asset(opal_prt_asset_t* a) {
+    core::Allocator& allocator = a->context->core.allocator();
+    a->~opal_prt_asset_t();
+    allocator.free_bytes(a, sizeof(opal_prt_asset_t));
+}
+
+// Builds the views and registers the handle.
+void publish(opal_prt_asset_t* a, opal_prt_asset* out) {
+    a->grid_views.resize(a->data.grid_infos.size());
+    opal_prt_asset_desc ignored{};
+    asset::describe(a->data, &a->glossy_view, a->grid_views.data(), &ignored);
+    capi::register_handle(a, capi::HandleKind::PrtAsset);
+    ++a->context->core.live_prt_assets;
+    *out = a;
+}
+
+// Fills `run` with an asset fresh from `fill`, which returns OPAL_OK or an error; on error
+// (including exceptions, rethrown after cleanup) nothing is left allocated.
+template <typename Fill>
+opal_result make_asset(opal_context context, opal_prt_asset* out, Fill&& fill) {
+    opal_prt_asset_t* a = nullptr;
+    OPAL_TRY(new_asset(context, &a));
+    opal_result result;
+    try {
+        result = fill(a);
+    } catch (...) {
+        delete_asset(a);
+        throw;
+    }
+    if (result != OPAL_OK) {
+        delete_asset(a);
+        return result;
+    }
+    publish(a, out);
+    return OPAL_OK;
+}
+
+core::Result read_save_options(const opal_prt_asset_save_desc* desc, asset::SaveOptions* options) {
+    *options = asset::SaveOptions{};
+    if (!desc) return OPAL_OK;
+    opal_prt_asset_save_desc d;
+    OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC),
+                               sizeof(opal_prt_asset_save_desc), "desc", &d));
+    OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
+    const struct {
+        uint32_t bits;
+        const char* name;
+    } fields[] = {{d.position_bits, "desc->position_bits"},
+                  {d.normal_bits, "desc->normal_bits"},
+                  {d.albedo_bits, "desc->albedo_bits"},
+                  {d.transfer_bits, "desc->transfer_bits"}};
+    for (const auto& f : fields)
+        if (f.bits != 0 && (f.bits < 4 || f.bits > 30))
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "%s is %u; it must be 0 (lossless) or 4..30 quantisation bits", f.name, f.bits);
+    options->position_bits = d.position_bits;
+    options->normal_bits = d.normal_bits;
+    options->albedo_bits = d.albedo_bits;
+    options->transfer_bits = d.transfer_bits;
+    return OPAL_OK;
+}
+
+bool same(const asset::SaveOptions& a, const asset::SaveOptions& b) {
+    return a.position_bits == b.position_bits && a.normal_bits == b.normal_bits && a.albedo_bits == b.albedo_bits &&
+           a.transfer_bits == b.transfer_bits;
+}
+
+// Encodes into a->encoded unless the cache already holds this encoding. Call with a->mutex held.
+core::Result encode_cached(opal_prt_asset_t* a, const asset::SaveOptions& options, const char* function) {
+    if (a->encoded_valid && same(a->encoded_options, options)) return OPAL_OK;
+    a->encoded_valid = false;
+    std::vector<uint8_t> bytes;
+    asset::Message message;
+    switch (asset::encode(a->data, options, &bytes, &message)) {
+        case asset::Status::Ok: break;
+        case asset::Status::InvalidArgument:
+            return core::fail(&a->context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: %s",
+                              function, message.text);
+        default:
+            return core::fail(&a->context->core, OPAL_ERROR_BACKEND_ERROR, OPAL_MESSAGE_BACKEND_CALL_FAILED, "%s: %s",
+                              function, message.text);
+    }
+    a->encoded.assign(bytes.begin(), bytes.end());
+    a->encoded_options = options;
+    a->encoded_valid = true;
+    return OPAL_OK;
+}
+
+core::Result decode_into(opal_context context, const uint8_t* bytes, size_t size, opal_prt_asset_t* a,
+                         const char* what) {
+    asset::Message message;
+    if (asset::decode(bytes, size, &a->data, &message) != asset::Status::Ok)
+        return core::fail(&context->core, OPAL_ERROR_CORRUPT_DATA, OPAL_MESSAGE_INVALID_VALUE, "%s: %s", what,
+                          message.text);
+    return OPAL_OK;
+}
+
+}  // namespace
+
+extern "C" {
+
+OPAL_API opal_result opal_prt_asset_create(opal_context context, const opal_prt_asset_desc* desc,
+                                           opal_prt_asset* out) {
+    return capi::guarded("opal_prt_asset_create", [&]() -> opal_result {
+        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+        *out = nullptr;
+        OPAL_TRY(capi::check_context(context, "context"));
+        opal_prt_asset_desc d;
+        OPAL_TRY(core::read_struct(&context->core, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC),
+                                   sizeof(opal_prt_asset_desc), "desc", &d));
+        OPAL_TRY(core::walk_chain(&context->core, d.header.next, "desc->header.next", nullptr, 0, nullptr));
+        asset::Message message;
+        bool is_null = false;
+        if (!asset::validate(d, "desc->", &message, &is_null))
+            return core::fail(&context->core, OPAL_ERROR_INVALID_ARGUMENT,
+                              is_null ? OPAL_MESSAGE_NULL_ARGUMENT : OPAL_MESSAGE_INVALID_VALUE, "%s", message.text);
+        return make_asset(context, out, [&](opal_prt_asset_t* a) -> opal_result {
+            asset::copy_from(d, &a->data);
+            return OPAL_OK;
+        });
+    });
+}
+
+OPAL_API opal_result opal_prt_asset_destroy(opal_prt_asset a) {
+    return capi::guarded("opal_prt_asset_destroy", [&]() -> opal_result {
+        OPAL_TRY(check_asset(a, "asset"));
+        capi::unregister_handle(a);
+        --a->context->core.live_prt_assets;
+        delete_asset(a);
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_asset_get_desc(opal_prt_asset a, opal_prt_asset_desc* out) {
+    return capi::guarded("opal_prt_asset_get_desc", [&]() -> opal_result {
+        OPAL_TRY(check_asset(a, "asset"));
+        OPAL_TRY(core::check_output_struct(nullptr, out, OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC,
+                                           sizeof(opal_prt_asset_desc), "out"));
+        opal_prt_asset_desc d{};
+        d.header.type = out->header.type;
+        d.header.size = out->header.size;
+        asset::describe(a->data, &a->glossy_view, a->grid_views.data(), &d);
+        *out = d;
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_asset_save_memory(opal_prt_asset a, const opal_prt_asset_save_desc* desc,
+                                                void* buffer, uint64_t capacity, uint64_t* size) {
+    return capi::guarded("opal_prt_asset_save_memory", [&]() -> opal_result {
+        OPAL_TRY(check_asset(a, "asset"));
+        OPAL_TRY(core::check_not_null(nullptr, size, "size"));
+        asset::SaveOptions options;
+        OPAL_TRY(read_save_options(desc, &options));
+        std::lock_guard<std::mutex> lock(a->mutex);
+        OPAL_TRY(encode_cached(a, options, "opal_prt_asset_save_memory"));
+        *size = a->encoded.size();
+        if (!buffer) return OPAL_OK;
+        if (capacity < a->encoded.size())
+            return core::fail(&a->context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "capacity is %llu bytes but the file needs %llu", (unsigned long long)capacity,
+                              (unsigned long long)a->encoded.size());
+        std::memcpy(buffer, a->encoded.data(), a->encoded.size());
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_asset_save_file(opal_prt_asset a, const opal_prt_asset_save_desc* desc,
+                                              const char* path) {
+    return capi::guarded("opal_prt_asset_save_file", [&]() -> opal_result {
+        OPAL_TRY(check_asset(a, "asset"));
+        OPAL_TRY(core::check_not_null(nullptr, path, "path"));
+        asset::SaveOptions options;
+        OPAL_TRY(read_save_options(desc, &options));
+        std::lock_guard<std::mutex> lock(a->mutex);
+        OPAL_TRY(encode_cached(a, options, "opal_prt_asset_save_file"));
+        const std::string temporary = std::string(path) + ".tmp";
+        std::FILE* file = std::fopen(temporary.c_str(), "wb");
+        if (!file)
+            return core::fail(&a->context->core, OPAL_ERROR_IO, OPAL_MESSAGE_NONE, "cannot create \"%s\": %s",
+                              temporary.c_str(), std::strerror(errno));
+        const size_t written = std::fwrite(a->encoded.data(), 1, a->encoded.size(), file);
+        const int write_errno = errno;
+        const bool closed = std::fclose(file) == 0;
+        if (written != a->encoded.size() || !closed) {
+            std::remove(temporary.c_str());
+            return core::fail(&a->context->core, OPAL_ERROR_IO, OPAL_MESSAGE_NONE, "cannot write \"%s\": %s",
+                              temporary.c_str(), std::strerror(written != a->encoded.size() ? write_errno : errno));
+        }
+        if (std::rename(temporary.c_str(), path) != 0) {
+            const int rename_errno = errno;
+            std::remove(temporary.c_str());
+            return core::fail(&a->context->core, OPAL_ERROR_IO, OPAL_MESSAGE_NONE, "cannot rename \"%s\" to \"%s\": %s",
+                              temporary.c_str(), path, std::strerror(rename_errno));
+        }
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_prt_asset_load_memory(opal_context context, const void* data, uint64_t size,
+                                                opal_prt_asset* out) {
+    return capi::guarded("opal_prt_asset_load_memory", [&]() -> opal_result {
+        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+        *out = nullptr;
+        OPAL_TRY(capi::check_context(context, "context"));
+        OPAL_TRY(core::check_not_null(&context->core, data, "data"));
+        if (size > uint64_t(SIZE_MAX))
+            return core::fail(&context->core, OPAL_ERROR_CORRUPT_DATA, OPAL_MESSAGE_INVALID_VALUE,
+                              "opal_prt_asset_load_memory: %llu bytes is more than this process can address",
+                              (unsigned long long)size);
+        return make_asset(context, out, [&](opal_prt_asset_t* a) -> opal_result {
+            return decode_into(context, static_cast<const uint8_t*>(data), size_t(size), a,
+                               "opal_prt_asset_load_memory");
+        });
+    });
+}
+
+OPAL_API opal_result opal_prt_asset_load_file(opal_context context, const char* path, opal_prt_asset* out) {
+    return capi::guarded("opal_prt_asset_load_file", [&]() -> opal_result {
+        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+        *out = nullptr;
+        OPAL_TRY(capi::check_context(context, "context"));
+        OPAL_TRY(core::check_not_null(&context->core, path, "path"));
+        std::FILE* file = std::fopen(path, "rb");
+        if (!file)
+            return core::fail(&context->core, OPAL_ERROR_IO, OPAL_MESSAGE_NONE, "cannot open \"%s\": %s", path,
+                              std::strerror(errno));
+        std::vector<uint8_t> bytes;
+        uint8_t chunk[65536];
+        size_t got;
+        while ((got = std::fread(chunk, 1, sizeof chunk, file)) > 0) bytes.insert(bytes.end(), chunk, chunk + got);
+        const bool failed = std::ferror(file) != 0;
+        const int read_errno = errno;
+        std::fclose(file);
+        if (failed)
+            return core::fail(&context->core, OPAL_ERROR_IO, OPAL_MESSAGE_NONE, "cannot read \"%s\": %s", path,
+                              std::strerror(read_errno));
+        const std::string what = std::string("opal_prt_asset_load_file(\"") + path + "\")";
+        return make_asset(context, out, [&](opal_prt_asset_t* a) -> opal_result {
+            return decode_into(context, bytes.data(), bytes.size(), a, what.c_str());
+        });
+    });
+}
+
+}  // extern "C"
