@@ -9,7 +9,11 @@
 #     mkdir -p /tmp/opalprt-corpus
 #     build/release/tests/fuzz/opalprt_fuzz -max_total_time=600 -rss_limit_mb=2048 \
 #         -artifact_prefix=tests/fuzz/crashes/ /tmp/opalprt-corpus tests/fuzz/corpus
-#   Commit every crash input under crashes/ (with the fix), so the replay keeps checking it.
+#   Commit every crash input under crashes/ (with the fix), so the replay keeps checking it, and
+#   the run's minimised corpus under corpus/found/:
+#     build/release/tests/fuzz/opalprt_fuzz -merge=1 tests/fuzz/corpus/found /tmp/opalprt-corpus
+#   corpus/ holds the seeds written by opalprt_make_corpus; corpus/found/ the merged corpus of
+#   a 6-minute run (893530 executions, no crash).
 set(OPAL_FUZZ_CODEC ${PROJECT_SOURCE_DIR}/src/prt/asset/asset.cpp ${PROJECT_SOURCE_DIR}/src/prt/asset/format.cpp)
 
 add_executable(opalprt_fuzz_replay opalprt_fuzz.cpp replay_main.cpp ${OPAL_FUZZ_CODEC})
