@@ -242,9 +242,9 @@ int main(int argc, char** argv) {
     const double bake_seconds = seconds_since(progress.start);
     if (result == OPAL_ERROR_CANCELLED) return interrupted();
     if (result != OPAL_OK) return fail(std::string("opal_prt_bake_diffuse: ") + opal_get_last_error_message());
-    // Rays: one per sample and pass (direct + each bounce); UNSHADOWED casts none.
-    const uint64_t passes = mode == OPAL_PRT_BAKE_MODE_UNSHADOWED ? 0 : 1 + uint64_t(bounces);
-    const uint64_t ray_count = uint64_t(mesh.vertex_count()) * rays * passes;
+    // Rays: one per vertex sample (the bounce passes gather at the first pass's hits); UNSHADOWED
+    // casts none.
+    const uint64_t ray_count = mode == OPAL_PRT_BAKE_MODE_UNSHADOWED ? 0 : uint64_t(mesh.vertex_count()) * rays;
 
     // ---- glossy transfer + CPCA ----
     double glossy_seconds = 0, cpca_seconds = 0, cpca_error = 0, cpca_energy = 0;
@@ -433,7 +433,7 @@ int main(int argc, char** argv) {
                 (unsigned long long)seed, threads ? std::to_string(threads).c_str() : "all");
     std::printf("  vertices   %u\n  triangles  %u\n", mesh.vertex_count(), mesh.triangle_count());
     if (ray_count > 0)
-        std::printf("  rays       %llu cast (diffuse), %.3g rays/s\n", (unsigned long long)ray_count,
+        std::printf("  rays       %llu diffuse sample rays (vertices x rays), %.3g rays/s\n", (unsigned long long)ray_count,
                     bake_seconds > 0 ? double(ray_count) / bake_seconds : 0.0);
     else
         std::printf("  rays       none (unshadowed), %.3g samples/s\n",
