@@ -9,15 +9,8 @@ target_compile_options(opal_tool_tests PRIVATE ${OPAL_WARNINGS})
 opal_add_gtest_suites(opal_tool_tests LABELS unit tools sanitize SUITES ToolMeshObj ToolMeshGltf ToolMeshFiles ToolExr)
 opal_add_gtest_suites(opal_tool_tests LABELS tools data SUITES ToolRealData)
 
-# The opal-bake command line: usage errors, and byte-identical output for 1 and 2 threads (once
-# opal_prt.h has the .opalprt asset API that opal-bake writes with).
-set(bake_checks usage)
-file(READ ${PROJECT_SOURCE_DIR}/include/opal/opal_prt.h prt_header)
-string(FIND "${prt_header}" "opal_prt_asset_save_file" has_asset_api)
-if(NOT has_asset_api EQUAL -1)
-    list(APPEND bake_checks determinism)
-endif()
-foreach(check IN LISTS bake_checks)
+# The opal-bake command line: usage errors, and byte-identical output for 1 and 2 threads.
+foreach(check usage determinism)
     add_test(NAME opal_bake_${check}
              COMMAND ${CMAKE_COMMAND} -DBAKE=$<TARGET_FILE:opal-bake> -DFIXTURE=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/box_on_plane.obj
                      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/opal_bake_${check} -DCHECK=${check}

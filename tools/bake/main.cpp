@@ -11,13 +11,6 @@
 
 #include <CLI/CLI.hpp>
 
-// The asset API is being added to opal_prt.h; this tool writes assets as soon as it is there.
-#if defined(OPAL_PRT_ASSET_FORMAT_VERSION)
-#define OPAL_BAKE_HAS_ASSET 1
-#else
-#define OPAL_BAKE_HAS_ASSET 0
-#endif
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -329,7 +322,6 @@ int main(int argc, char** argv) {
     // ---- the asset ----
     uint64_t file_size = 0;
     double save_seconds = 0, transfer_error = 0;
-#if OPAL_BAKE_HAS_ASSET
     const Clock::time_point save_start = Clock::now();
     opal_context_desc context_desc;
     opal_context_desc_defaults(&context_desc);
@@ -416,10 +408,6 @@ int main(int argc, char** argv) {
     if (!verify_error.empty()) return fail("verifying " + output + ": " + verify_error);
     if (lossless && transfer_error != 0.0)
         return fail("verifying " + output + ": the lossless file's transfer differs from the bake");
-#else
-    (void)lossless, (void)quantize, (void)file_size, (void)save_seconds, (void)transfer_error;
-    return fail("writing " + output + ": this build's opal_prt.h has no .opalprt asset API yet");
-#endif
 
     // ---- summary ----
     const uint64_t raw_bytes =
