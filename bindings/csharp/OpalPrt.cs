@@ -5,6 +5,7 @@
 // for the duration of the call only, and keeps nothing.
 
 using System;
+using System.Runtime.CompilerServices;
 using System.Runtime.InteropServices;
 using Opal.Native;
 
@@ -143,6 +144,23 @@ namespace Opal
         public Func<float, bool> Progress;
     }
 
+    /// <summary>Settings of a glossy transfer-matrix bake (opal_prt_glossy_bake_desc).</summary>
+    public sealed class PrtGlossyBakeSettings
+    {
+        public int LightOrder = 3;
+        public int TransferOrder = 3;
+        public opal_prt_bake_mode Mode = opal_prt_bake_mode.OPAL_PRT_BAKE_MODE_SHADOWED;
+        public int RaysPerVertex = 256;
+        public int Bounces;
+        public ulong Seed;
+        public int ThreadCount;
+        public int Channels = 1;
+        /// <summary>With ApplyLobe: the Phong-like exponent whose factors are baked in (M = G T).</summary>
+        public bool ApplyLobe;
+        public float Exponent;
+        public Func<float, bool> Progress;
+    }
+
     /// <summary>The CPU bakers and the CPU relighting of opal_prt.h.</summary>
     public static unsafe class Prt
     {
@@ -184,6 +202,60 @@ namespace Opal
                 OpalException.Check(status, "opal_prt_bake_diffuse");
             }
             return result;
+        }
+
+        /// <summary>opal_prt_bake_glossy: per vertex and channel a TransferOrder^2 x LightOrder^2
+        /// row-major matrix, out[((v * channels + c) * m^2 + j) * n^2 + i].</summary>
+        public static float[] BakeGlossy(PrtMesh mesh, PrtGlossyBakeSettings settings)
+        {
+            if (mesh == null)
+                throw new ArgumentNullException("mesh");
+            if (settings == null)
+                throw new ArgumentNullException("settings");
+            var desc = opal_prt_glossy_bake_desc.Create();
+            desc.vertex_count = (uint)mesh.VertexCount;
+            desc.triangle_count = (uint)mesh.TriangleCount;
+            desc.light_order = (uint)settings.LightOrder;
+            desc.transfer_order = (uint)settings.TransferOrder;
+            desc.mode = (uint)settings.Mode;
+            desc.rays_per_vertex = (uint)settings.RaysPerVertex;
+            desc.bounces = (uint)settings.Bounces;
+            desc.seed = settings.Seed;
+            desc.thread_count = (uint)settings.ThreadCount;
+            desc.channels = (uint)settings.Channels;
+            desc.exponent = settings.Exponent;
+            desc.flags = settings.ApplyLobe ? (uint)opal_prt_glossy_flag_bits.OPAL_PRT_GLOSSY_APPLY_LOBE : 0u;
+            long size = (long)mesh.VertexCount * Math.Max(1, settings.Channels) *
+                        Math.Max(1, settings.LightOrder * settings.LightOrder) *
+                        Math.Max(1, settings.TransferOrder * settings.TransferOrder);
+            var result = new float[Math.Max(1L, size)];
+            using (var progress = new ProgressBridge(settings.Progress))
+            fixed (float* p = mesh.Positions)
+            fixed (float* n = mesh.Normals)
+            fixed (float* a = mesh.Albedos)
+            fixed (uint* i = mesh.Indices)
+            fixed (float* o = result)
+            {
+                desc.positions = (IntPtr)p;
+                desc.normals = (IntPtr)n;
+                desc.albedos = (IntPtr)a;
+                desc.indices = (IntPtr)i;
+                desc.progress = progress.Pointer;
+                var status = OpalNative.opal_prt_bake_glossy(&desc, o, (ulong)result.Length);
+                progress.Rethrow();
+                OpalException.Check(status, "opal_prt_bake_glossy");
+            }
+            return result;
+        }
+
+        /// <summary>opal_prt_glossy_lobe: the lobe's convolution factors G_l, l = 0..order-1.</summary>
+        public static float[] GlossyLobe(int order, float exponent)
+        {
+            var result = new float[OpalNative.OPAL_SH_MAX_ORDER];
+            fixed (float* o = result)
+                OpalException.Check(OpalNative.opal_prt_glossy_lobe((uint)order, exponent, o, (uint)result.Length),
+                                    "opal_prt_glossy_lobe");
+            return SphericalHarmonics.Truncate(result, order);
         }
 
         /// <summary>opal_prt_relight_vertices: 3 floats (RGB exit radiance) per vertex.</summary>
@@ -351,6 +423,241 @@ namespace Opal
             r.TotalError = output.total_error;
             r.IterationsDone = (int)output.iterations_done;
             return r;
+        }
+    }
+
+    /// <summary>What a PRT lighting object draws (opal_prt_lighting_desc): a mesh with diffuse
+    /// transfer and/or CPCA-compressed glossy matrices. Opal copies it at creation.</summary>
+    public sealed class PrtLightingData
+    {
+        public float[] Positions;
+        public uint[] Indices;
+        public int Order;
+        public int Channels;
+        /// <summary>Diffuse transfer as Prt.BakeDiffuse returns it; null for glossy only.</summary>
+        public float[] Transfer;
+        public float[] Albedos;
+        /// <summary>Glossy: float[3] normals per vertex and the compressed matrices.</summary>
+        public float[] Normals;
+        public CpcaResult Glossy;
+        public int GlossyOrder;
+        public int GlossyChannels;
+        public float[] SpecularColor = { 1, 1, 1 };
+        /// <summary>G_l per band (Prt.GlossyLobe) for matrices baked without ApplyLobe; null = all 1.</summary>
+        public float[] GlossyBandFactors;
+    }
+
+    /// <summary>Owns a native opal_prt_lighting and a reference on its backend's handle, so the
+    /// backend outlives it (opal_backend_destroy refuses while lightings are alive).</summary>
+    public sealed class OpalPrtLightingHandle : SafeHandle
+    {
+        private OpalBackendHandle _backend;
+
+        public OpalPrtLightingHandle()
+            : base(IntPtr.Zero, true)
+        {
+        }
+
+        public override bool IsInvalid
+        {
+            get { return handle == IntPtr.Zero; }
+        }
+
+        internal unsafe static OpalPrtLightingHandle Create(OpalBackendHandle backend, opal_prt_lighting_desc* desc)
+        {
+            var result = new OpalPrtLightingHandle();
+            bool referenced = false;
+            opal_result status = opal_result.OPAL_OK;
+            RuntimeHelpers.PrepareConstrainedRegions();
+            try
+            {
+                backend.DangerousAddRef(ref referenced);
+            }
+            finally
+            {
+                if (referenced)
+                {
+                    IntPtr raw;
+                    status = OpalNative.opal_prt_lighting_create(backend.DangerousGetHandle(), desc, &raw);
+                    if ((int)status >= 0)
+                    {
+                        result.SetHandle(raw);
+                        result._backend = backend;
+                    }
+                    else
+                    {
+                        backend.DangerousRelease();
+                    }
+                }
+            }
+            if ((int)status < 0)
+            {
+                result.SetHandleAsInvalid();
+                OpalException.Check(status, "opal_prt_lighting_create");
+            }
+            return result;
+        }
+
+        protected override bool ReleaseHandle()
+        {
+            if ((int)OpalNative.opal_prt_lighting_destroy(handle) < 0)
+                return false;
+            var backend = _backend;
+            _backend = null;
+            if (backend != null)
+                backend.DangerousRelease();
+            return true;
+        }
+    }
+
+    /// <summary>A PRT lighting object on a backend (opal_prt_lighting_*): set the lighting,
+    /// render into the host's targets. Externally synchronised with its backend's context;
+    /// Dispose it before the backend.</summary>
+    public sealed unsafe class OpalPrtLighting : IDisposable
+    {
+        private readonly OpalPrtLightingHandle _handle;
+
+        public OpalPrtLighting(OpalBackend backend, PrtLightingData data)
+        {
+            if (backend == null)
+                throw new ArgumentNullException("backend");
+            if (data == null || data.Positions == null || data.Indices == null)
+                throw new ArgumentException("data needs Positions and Indices", "data");
+            var desc = opal_prt_lighting_desc.Create();
+            desc.vertex_count = (uint)(data.Positions.Length / 3);
+            desc.triangle_count = (uint)(data.Indices.Length / 3);
+            desc.order = (uint)data.Order;
+            desc.channels = data.Transfer == null ? 0u : (uint)data.Channels;
+            desc.transfer_count = data.Transfer == null ? 0ul : (ulong)data.Transfer.Length;
+            desc.glossy_order = data.Glossy == null ? 0u : (uint)data.GlossyOrder;
+            desc.glossy_channels = data.Glossy == null ? 0u : (uint)data.GlossyChannels;
+            if (data.Glossy != null)
+            {
+                for (int c = 0; c < 3; ++c)
+                    desc.specular_color[c] = data.SpecularColor != null && data.SpecularColor.Length > c ? data.SpecularColor[c] : 1.0f;
+                for (int l = 0; l < OpalNative.OPAL_SH_MAX_ORDER; ++l)
+                    desc.glossy_band_factors[l] = data.GlossyBandFactors != null && data.GlossyBandFactors.Length > l
+                                                      ? data.GlossyBandFactors[l]
+                                                      : 1.0f;
+            }
+            CpcaResult glossy = data.Glossy ?? new CpcaResult();
+            fixed (float* p = data.Positions)
+            fixed (uint* i = data.Indices)
+            fixed (float* t = data.Transfer)
+            fixed (float* a = data.Albedos)
+            fixed (float* n = data.Normals)
+            fixed (float* m = glossy.Means)
+            fixed (float* b = glossy.Bases)
+            fixed (float* w = glossy.Weights)
+            fixed (uint* c = glossy.ClusterIds)
+            {
+                desc.positions = (IntPtr)p;
+                desc.indices = (IntPtr)i;
+                desc.transfer = (IntPtr)t;
+                desc.albedos = (IntPtr)a;
+                desc.normals = (IntPtr)n;
+                var view = new opal_prt_cpca_view
+                {
+                    dimension = (uint)glossy.Dimension,
+                    cluster_count = (uint)glossy.ClusterCount,
+                    pca_count = (uint)glossy.PcaCount,
+                    sample_count = (uint)glossy.SampleCount,
+                    means = (IntPtr)m,
+                    bases = glossy.PcaCount > 0 ? (IntPtr)b : IntPtr.Zero,
+                    cluster_ids = (IntPtr)c,
+                    weights = glossy.PcaCount > 0 ? (IntPtr)w : IntPtr.Zero,
+                };
+                desc.glossy = data.Glossy != null ? (IntPtr)(&view) : IntPtr.Zero;
+                _handle = OpalPrtLightingHandle.Create(backend.Handle, &desc);
+            }
+        }
+
+        /// <summary>opal_prt_lighting_set_sh: world-space RGB SH of any order 2..6.</summary>
+        public void SetSh(int order, float[] coefficients)
+        {
+            if (coefficients == null)
+                throw new ArgumentNullException("coefficients");
+            Call(raw =>
+            {
+                fixed (float* c = coefficients)
+                    return OpalNative.opal_prt_lighting_set_sh(raw, (uint)order, c, (uint)coefficients.Length);
+            }, "opal_prt_lighting_set_sh");
+        }
+
+        /// <summary>opal_prt_lighting_set_equirect: projects an RGB equirect map on the CPU
+        /// (order 0 = the transfer's order).</summary>
+        public void SetEquirect(float[] rgb, int width, int height, int order = 0)
+        {
+            if (rgb == null)
+                throw new ArgumentNullException("rgb");
+            if ((long)rgb.Length < 3L * width * height)
+                throw new ArgumentException("rgb holds fewer than width * height * 3 floats", "rgb");
+            Call(raw =>
+            {
+                var desc = opal_sh_equirect_desc.Create();
+                desc.width = (uint)width;
+                desc.height = (uint)height;
+                desc.order = (uint)order;
+                fixed (float* pixels = rgb)
+                {
+                    desc.pixels = (IntPtr)pixels;
+                    return OpalNative.opal_prt_lighting_set_equirect(raw, &desc);
+                }
+            }, "opal_prt_lighting_set_equirect");
+        }
+
+        /// <summary>opal_prt_lighting_render. frame.header.next must point at the backend's
+        /// targets struct, pinned by the caller for the call. model: column-major 4x4 or null
+        /// (identity); exposure 0 = 1.</summary>
+        public void Render(ref opal_frame_desc frame, float[] model = null, float exposure = 1.0f)
+        {
+            if (model != null && model.Length != 16)
+                throw new ArgumentException("model must hold 16 floats (column-major 4x4)", "model");
+            var desc = opal_prt_render_desc.Create();
+            if (model != null)
+                for (int k = 0; k < 16; ++k)
+                    desc.model[k] = model[k];
+            else
+                for (int k = 0; k < 4; ++k)
+                    desc.model[k * 5] = 1.0f;
+            desc.exposure = exposure;
+            if (_handle.IsClosed)
+                throw new ObjectDisposedException("OpalPrtLighting");
+            bool referenced = false;
+            try
+            {
+                _handle.DangerousAddRef(ref referenced);
+                fixed (opal_frame_desc* f = &frame)
+                    OpalException.Check(OpalNative.opal_prt_lighting_render(_handle.DangerousGetHandle(), f, &desc),
+                                        "opal_prt_lighting_render");
+            }
+            finally
+            {
+                if (referenced)
+                    _handle.DangerousRelease();
+            }
+        }
+
+        public void Dispose()
+        {
+            _handle.Dispose();
+        }
+
+        private void Call(Func<IntPtr, opal_result> body, string function)
+        {
+            if (_handle.IsClosed)
+                throw new ObjectDisposedException("OpalPrtLighting");
+            bool referenced = false;
+            try
+            {
+                _handle.DangerousAddRef(ref referenced);
+                OpalException.Check(body(_handle.DangerousGetHandle()), function);
+            }
+            finally
+            {
+                if (referenced)
+                    _handle.DangerousRelease();
+            }
         }
     }
 

@@ -188,6 +188,72 @@ namespace Opal.Tests
             }
         }
 
+        // The lobe factors G_l = (e+1) integral_0^1 t^e P_l(t) dt: for e = 1 they are the
+        // normalised clamped cosine A_l / A_0 = 1, 2/3, 1/4, 0 (digest property 4).
+        private static void GlossyLobeOfExponentOne()
+        {
+            float[] g = Prt.GlossyLobe(4, 1.0f);
+            Check.Equal(4, g.Length, "4 bands");
+            Near(1.0, g[0], 1e-6, "G_0");
+            Near(2.0 / 3.0, g[1], 1e-6, "G_1");
+            Near(0.25, g[2], 1e-6, "G_2");
+            Near(0.0, g[3], 1e-6, "G_3");
+        }
+
+        // Glossy transfer of an unoccluded point facing +z is the hemisphere matrix H(+z):
+        // H_00 = integral over the upper hemisphere of y_00^2 = 1/2, H_10,00 = integral of
+        // y_10 y_00 = sqrt(3)/4 (property 1 restricted to a hemisphere).
+        private static void GlossyBakeHemisphereMatrix()
+        {
+            var settings = new PrtGlossyBakeSettings
+            {
+                LightOrder = 2,
+                TransferOrder = 2,
+                Mode = opal_prt_bake_mode.OPAL_PRT_BAKE_MODE_UNSHADOWED,
+                RaysPerVertex = 4096,
+                Seed = 11,
+            };
+            float[] m = Prt.BakeGlossy(FlatTriangle(), settings);
+            Check.Equal(3 * 16, m.Length, "3 vertices x 4 x 4");
+            for (int v = 0; v < 3; ++v)
+            {
+                Near(0.5, m[v * 16 + 0], 1e-2, "H_00 of vertex " + v);
+                Near(Math.Sqrt(3.0) / 4.0, m[v * 16 + 2 * 4 + 0], 1e-2, "H_(10,00) of vertex " + v);
+            }
+        }
+
+        // A lighting object on the null backend: created from a bake, lit, rendered (the null
+        // backend validates and draws nothing); the backend refuses to go while it lives; bad
+        // lighting throws naming the element.
+        private static void LightingOnTheNullBackend()
+        {
+            using (var context = new OpalContext())
+            using (var backend = context.CreateNullBackend())
+            {
+                PrtMesh mesh = FlatTriangle();
+                float[] transfer = Prt.BakeDiffuse(mesh, new PrtBakeSettings { Order = 3, RaysPerVertex = 64 });
+                var data = new PrtLightingData { Positions = mesh.Positions, Indices = mesh.Indices, Order = 3, Channels = 1,
+                                                 Transfer = transfer };
+                using (var lighting = new OpalPrtLighting(backend, data))
+                {
+                    var light = new float[27];
+                    light[0] = light[9] = light[18] = (float)(2.0 * SqrtPi);
+                    lighting.SetSh(3, light);
+                    var frame = opal_frame_desc.Create();
+                    lighting.Render(ref frame, null, 1.5f);
+                    var refused = Check.Throws<OpalException>(() => backend.Destroy(), "backend destroy with a live lighting");
+                    Check.Equal(opal_result.OPAL_ERROR_INVALID_STATE, refused.Result, "destroy result");
+                    light[13] = float.NaN;
+                    var bad = Check.Throws<OpalException>(() => lighting.SetSh(3, light), "NaN lighting");
+                    Check.Equal(opal_message_id.OPAL_MESSAGE_NOT_FINITE, bad.MessageId, "message id");
+                    var wrong = new PrtLightingData { Positions = mesh.Positions, Indices = mesh.Indices, Order = 4, Channels = 1,
+                                                      Transfer = transfer };
+                    Check.Throws<OpalException>(() => new OpalPrtLighting(backend, wrong), "transfer of the wrong order");
+                }
+                backend.Destroy();
+            }
+        }
+
         public static void Register()
         {
             Harness.Test("sh_wrapper_projection_rotation", ShWrapperProjectionAndRotation);
@@ -197,6 +263,9 @@ namespace Opal.Tests
             Harness.Test("prt_probes_unoccluded", PrtProbesUnoccluded);
             Harness.Test("cpca_full_rank_exact", CpcaFullRankIsExact);
             Harness.Test("prt_bad_input", PrtBadInputThrowsNamingTheArgument);
+            Harness.Test("glossy_lobe_exponent_one", GlossyLobeOfExponentOne);
+            Harness.Test("glossy_bake_hemisphere_matrix", GlossyBakeHemisphereMatrix);
+            Harness.Test("prt_lighting_null_backend", LightingOnTheNullBackend);
         }
     }
 }
