@@ -1,7 +1,8 @@
 /* host_gl_osmesa.c — the OpenGL integration tutorial: a minimal "engine" that owns an OpenGL 4.5
  * core context and its render targets and lets Opal draw into one frame.
  *
- * What an engine has to do, in order (each step is a function below):
+ * What an engine has to do, in order (steps 1 and 2, the engine's own GL work, are in
+ * osmesa_engine.h, shared with the other GL example; the Opal steps are below):
  *   1. create an OpenGL 4.5 core context and make it current (here OSMesa, so the program runs
  *      headless on llvmpipe; GLX, EGL, WGL or SDL contexts work the same way);
  *   2. create its render targets as immutable GL_TEXTURE_2D textures: a colour texture and a
@@ -21,115 +22,10 @@
  * failure and prints Opal's message.
  *
  * Build: cc -std=c99 host_gl_osmesa.c -lopal -lOSMesa -lm (see examples/CMakeLists.txt). */
-#include <opal/opal.h>
+#define EXAMPLE_NAME "host_gl_osmesa"
+#include "osmesa_engine.h" /* steps 1 and 2 and the engine's helpers: context, textures, loader */
+
 #include <opal/opal_gl.h>
-
-#include <GL/osmesa.h> /* also includes GL/gl.h and GL/glext.h (the PFNGL...PROC types) */
-
-#include <math.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#include <stb/stb_image_write.h>
-
-#define WIDTH 320
-#define HEIGHT 240
-
-/* Everything the "engine" owns. Zero-initialised so cleanup() can run after any failure. */
-typedef struct App {
-    OSMesaContext gl_context;
-    unsigned char* default_framebuffer; /* OSMesa's window stand-in; the targets are textures */
-    GLuint color_texture, depth_texture;
-    /* GL 1.1 functions are exported by libOSMesa; everything newer comes from the loader, exactly
-     * as on GLX/EGL/WGL. */
-    PFNGLCREATETEXTURESPROC CreateTextures;
-    PFNGLTEXTURESTORAGE2DPROC TextureStorage2D;
-    PFNGLGETTEXTUREIMAGEPROC GetTextureImage;
-    opal_context context;
-    opal_backend backend;
-} App;
-
-static int opal_ok(opal_result result, const char* call)
-{
-    if (result == OPAL_OK)
-        return 1;
-    fprintf(stderr, "host_gl_osmesa: %s failed: %s: %s\n", call, opal_result_string(result),
-            opal_get_last_error_message());
-    return 0;
-}
-
-static int gl_ok(const char* what)
-{
-    GLenum error = glGetError();
-    if (error == GL_NO_ERROR)
-        return 1;
-    fprintf(stderr, "host_gl_osmesa: %s raised GL error 0x%04X\n", what, (unsigned)error);
-    return 0;
-}
-
-/* Step 1: an OpenGL 4.5 core context, current on this thread. */
-static int create_gl_context(App* app)
-{
-    const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE,
-                              OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 4,
-                              OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
-    app->gl_context = OSMesaCreateContextAttribs(attributes, NULL);
-    if (!app->gl_context) {
-        fprintf(stderr, "host_gl_osmesa: OSMesa could not create a GL 4.5 core context\n");
-        return 0;
-    }
-    app->default_framebuffer = (unsigned char*)calloc(16 * 16, 4);
-    if (!app->default_framebuffer || !OSMesaMakeCurrent(app->gl_context, app->default_framebuffer, GL_UNSIGNED_BYTE, 16, 16)) {
-        fprintf(stderr, "host_gl_osmesa: OSMesaMakeCurrent failed\n");
-        return 0;
-    }
-    /* Converting between function pointer types is well defined in C. */
-    app->CreateTextures = (PFNGLCREATETEXTURESPROC)OSMesaGetProcAddress("glCreateTextures");
-    app->TextureStorage2D = (PFNGLTEXTURESTORAGE2DPROC)OSMesaGetProcAddress("glTextureStorage2D");
-    app->GetTextureImage = (PFNGLGETTEXTUREIMAGEPROC)OSMesaGetProcAddress("glGetTextureImage");
-    if (!app->CreateTextures || !app->TextureStorage2D || !app->GetTextureImage) {
-        fprintf(stderr, "host_gl_osmesa: the GL loader lacks the GL 4.5 texture functions\n");
-        return 0;
-    }
-    printf("GL %s / %s\n", (const char*)glGetString(GL_VERSION), (const char*)glGetString(GL_RENDERER));
-    return 1;
-}
-
-/* Step 2: the engine's render targets. Opal accepts GL_RGBA8, GL_SRGB8_ALPHA8, GL_RGBA16F or
- * GL_RGBA32F colour and GL_DEPTH_COMPONENT16/24/32F, GL_DEPTH24_STENCIL8 or GL_DEPTH32F_STENCIL8
- * depth, with equal sizes. */
-static int create_targets(App* app)
-{
-    app->CreateTextures(GL_TEXTURE_2D, 1, &app->color_texture);
-    app->TextureStorage2D(app->color_texture, 1, GL_RGBA8, WIDTH, HEIGHT);
-    app->CreateTextures(GL_TEXTURE_2D, 1, &app->depth_texture);
-    app->TextureStorage2D(app->depth_texture, 1, GL_DEPTH_COMPONENT32F, WIDTH, HEIGHT);
-    return gl_ok("creating the render targets");
-}
-
-/* Opal's GL loader callback: the engine's own loader behind Opal's signature. ISO C has no
- * conversion from a function pointer to void*, so the bits are copied; every platform with a
- * GL loader (POSIX dlsym included) represents both alike. */
-static void* get_gl_proc_address(const char* name, void* user_data)
-{
-    OSMESAproc function = OSMesaGetProcAddress(name);
-    void* address = NULL;
-    (void)user_data;
-    if (sizeof(address) != sizeof(function))
-        return NULL;
-    memcpy(&address, &function, sizeof(address));
-    return address;
-}
-
-static void log_message(uint32_t severity, uint32_t message_id, const char* message, void* user_data)
-{
-    static const char* const names[] = {"debug", "info", "warning", "error"};
-    (void)message_id;
-    (void)user_data;
-    fprintf(stderr, "opal %s: %s\n", severity < 4 ? names[severity] : "message", message);
-}
 
 /* Step 3: the Opal context and a GL backend on the current context. */
 static int create_opal(App* app)
@@ -148,76 +44,20 @@ static int create_opal(App* app)
     return opal_ok(opal_backend_create_gl(app->context, &backend_desc, &app->backend), "opal_backend_create_gl");
 }
 
-/* Right-handed look-at and a perspective projection for GL's [-1, 1] clip depth, column-major
- * (element [column * 4 + row]) as opal_frame_desc expects. */
-static void look_at(const float eye[3], const float target[3], const float up[3], float m[16])
-{
-    float f[3], s[3], u[3], length;
-    int i;
-    for (i = 0; i < 3; ++i)
-        f[i] = target[i] - eye[i];
-    length = sqrtf(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    for (i = 0; i < 3; ++i)
-        f[i] /= length;
-    s[0] = f[1] * up[2] - f[2] * up[1]; /* s = f x up: the camera's right */
-    s[1] = f[2] * up[0] - f[0] * up[2];
-    s[2] = f[0] * up[1] - f[1] * up[0];
-    length = sqrtf(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-    for (i = 0; i < 3; ++i)
-        s[i] /= length;
-    u[0] = s[1] * f[2] - s[2] * f[1]; /* u = s x f: the camera's up */
-    u[1] = s[2] * f[0] - s[0] * f[2];
-    u[2] = s[0] * f[1] - s[1] * f[0];
-    memset(m, 0, 16 * sizeof(float));
-    for (i = 0; i < 3; ++i) {
-        m[i * 4 + 0] = s[i];
-        m[i * 4 + 1] = u[i];
-        m[i * 4 + 2] = -f[i]; /* the camera looks down -Z */
-    }
-    m[12] = -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]);
-    m[13] = -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]);
-    m[14] = f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2];
-    m[15] = 1.0f;
-}
-
-static void perspective_gl(float fov_y, float aspect, float near_plane, float far_plane, float m[16])
-{
-    const float focal = 1.0f / tanf(fov_y * 0.5f);
-    memset(m, 0, 16 * sizeof(float));
-    m[0] = focal / aspect;
-    m[5] = focal;
-    m[10] = (far_plane + near_plane) / (near_plane - far_plane); /* near -> -1, far -> +1 */
-    m[11] = -1.0f;
-    m[14] = 2.0f * far_plane * near_plane / (near_plane - far_plane);
-}
-
 /* Step 4: one frame. */
 static int render_frame(App* app)
 {
-    const float eye[3] = {2.4f, 2.0f, 3.2f}, target[3] = {0.0f, 0.3f, 0.0f}, up[3] = {0.0f, 1.0f, 0.0f};
+    const float eye[3] = {2.4f, 2.0f, 3.2f}, target[3] = {0.0f, 0.3f, 0.0f};
     const float sky[4] = {0.16f, 0.22f, 0.32f, 1.0f};
     opal_gl_frame_targets targets;
     opal_frame_desc frame;
     opal_test_scene_desc scene;
 
-    /* The targets of this frame: texture names and their mip-0 size. */
-    memset(&targets, 0, sizeof(targets));
-    targets.header.type = OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS;
-    targets.header.size = sizeof(targets);
-    targets.color_texture = app->color_texture;
-    targets.depth_texture = app->depth_texture;
-    targets.width = WIDTH;
-    targets.height = HEIGHT;
-
-    /* The camera, and how its depth is laid out: GL's [-1, 1] clip range, near and far planes. */
-    if (!opal_ok(opal_frame_desc_defaults(&frame), "opal_frame_desc_defaults"))
+    /* The targets of this frame and the camera (describe_frame in osmesa_engine.h: an
+     * opal_gl_frame_targets with the texture names and size, chained into an opal_frame_desc
+     * with view, projection and GL's [-1, 1] clip depth). */
+    if (!describe_frame(app, eye, target, &targets, &frame))
         return 0;
-    frame.header.next = &targets;
-    look_at(eye, target, up, frame.view);
-    perspective_gl(0.8f, (float)WIDTH / (float)HEIGHT, 0.1f, 50.0f, frame.projection);
-    frame.near_plane = 0.1f;
-    frame.far_plane = 50.0f;
-    frame.clip_depth = OPAL_CLIP_DEPTH_NEGATIVE_ONE_TO_ONE;
 
     /* The built-in integration check: if this looks right, Opal sees the targets and camera. */
     if (!opal_ok(opal_test_scene_desc_defaults(&scene), "opal_test_scene_desc_defaults"))
@@ -228,47 +68,8 @@ static int render_frame(App* app)
     return opal_ok(opal_test_scene_render(app->backend, &frame, &scene), "opal_test_scene_render");
 }
 
-/* Reads the colour texture back and writes it as a PNG. GL's texel row 0 is the bottom of the
- * picture, PNG's first row is the top: stb flips while writing. */
-static int write_png(App* app, const char* path)
-{
-    unsigned char* pixels = (unsigned char*)malloc((size_t)WIDTH * HEIGHT * 4);
-    int written;
-    if (!pixels)
-        return 0;
-    /* This program never changed the pixel-pack state, and Opal restored what it touched, so the
-     * defaults hold (no pack buffer, 4-byte rows). */
-    app->GetTextureImage(app->color_texture, 0, GL_RGBA, GL_UNSIGNED_BYTE, WIDTH * HEIGHT * 4, pixels);
-    if (!gl_ok("glGetTextureImage")) {
-        free(pixels);
-        return 0;
-    }
-    stbi_flip_vertically_on_write(1);
-    written = stbi_write_png(path, WIDTH, HEIGHT, 4, pixels, WIDTH * 4);
-    free(pixels);
-    if (!written) {
-        fprintf(stderr, "host_gl_osmesa: could not write %s\n", path);
-        return 0;
-    }
-    printf("wrote %s\n", path);
-    return 1;
-}
-
-/* Step 5: Opal first (it deletes its GL objects, so the context must still be current). */
-static void cleanup(App* app)
-{
-    if (app->backend)
-        opal_backend_destroy(app->backend);
-    if (app->context)
-        opal_context_destroy(app->context);
-    if (app->color_texture)
-        glDeleteTextures(1, &app->color_texture);
-    if (app->depth_texture)
-        glDeleteTextures(1, &app->depth_texture);
-    if (app->gl_context)
-        OSMesaDestroyContext(app->gl_context);
-    free(app->default_framebuffer);
-}
+/* Step 5, cleanup(), is in osmesa_engine.h: Opal first (it deletes its GL objects, so the context
+ * must still be current), then the engine's objects. */
 
 int main(int argc, char** argv)
 {
