@@ -6,9 +6,8 @@
  *   1. the engine's mesh: a sphere resting on a floor (made here; a real engine has its own);
  *   2. bake its per-vertex diffuse transfer on the CPU with shadows (opal_prt_bake_diffuse);
  *   3. store mesh + transfer in a PRT asset and save it as a .opalprt file (opal_prt_asset_*);
- *   4. at "load time", read the file back and create a lighting object from its contents
- *      (opal_prt_asset_get_desc gives views of the mesh and transfer; opal_prt_lighting_create
- *      uploads them to the GPU once);
+ *   4. at "load time", read the file back and create a lighting object from it
+ *      (opal_prt_lighting_create_from_asset uploads the mesh, transfer and albedos once);
  *   5. per frame, set the lighting (a sky hemisphere plus a sun disc, projected into SH) and
  *      draw into the engine's colour and depth textures (opal_prt_lighting_render).
  * Then it reads the picture back, checks that the floor is darker in the sphere's contact shadow
@@ -97,6 +96,20 @@ static void free_mesh(Mesh* m)
 }
 
 /* Steps 2 and 3: bake shadowed transfer and save mesh + transfer as a .opalprt file. */
+/* The engine's material: a terracotta sphere on a grey floor (linear RGB albedo per vertex). */
+static float* make_albedos(const Mesh* mesh)
+{
+    float* albedos = (float*)malloc(sizeof(float) * 3 * mesh->vertex_count);
+    uint32_t v;
+    for (v = 0; albedos && v < mesh->vertex_count; ++v) {
+        const int on_floor = mesh->positions[3 * v + 1] == 0.0f;
+        albedos[3 * v + 0] = on_floor ? 0.7f : 0.9f;
+        albedos[3 * v + 1] = on_floor ? 0.7f : 0.45f;
+        albedos[3 * v + 2] = on_floor ? 0.7f : 0.3f;
+    }
+    return albedos;
+}
+
 static int bake_and_save(opal_context context, const Mesh* mesh, const char* path)
 {
     opal_prt_bake_desc bake;
@@ -104,9 +117,13 @@ static int bake_and_save(opal_context context, const Mesh* mesh, const char* pat
     opal_prt_asset_save_desc save;
     opal_prt_asset asset = NULL;
     float* transfer = (float*)malloc(sizeof(float) * N * mesh->vertex_count);
+    float* albedos = make_albedos(mesh);
     int ok;
-    if (!transfer)
+    if (!transfer || !albedos) {
+        free(transfer);
+        free(albedos);
         return 0;
+    }
     memset(&bake, 0, sizeof(bake));
     bake.header.type = OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC;
     bake.header.size = sizeof(bake);
@@ -127,6 +144,7 @@ static int bake_and_save(opal_context context, const Mesh* mesh, const char* pat
     asset_desc.header.size = sizeof(asset_desc);
     asset_desc.mesh.positions = mesh->positions;
     asset_desc.mesh.normals = mesh->normals;
+    asset_desc.mesh.albedos = albedos; /* stored with the mesh; the transfer has them factored out */
     asset_desc.mesh.indices = mesh->indices;
     asset_desc.mesh.vertex_count = mesh->vertex_count;
     asset_desc.mesh.triangle_count = mesh->triangle_count;
@@ -143,59 +161,27 @@ static int bake_and_save(opal_context context, const Mesh* mesh, const char* pat
     save.header.size = sizeof(save);
     save.position_bits = 16;
     save.normal_bits = 12;
+    save.albedo_bits = 8;
     save.transfer_bits = 12;
     ok = ok && opal_ok(opal_prt_asset_save_file(asset, &save, path), "opal_prt_asset_save_file");
     if (asset)
         opal_prt_asset_destroy(asset);
     free(transfer); /* the asset copied what it needed, and is gone now too */
+    free(albedos);
     if (ok)
         printf("baked %u vertices at order %d and saved %s\n", mesh->vertex_count, ORDER, path);
     return ok;
 }
 
-/* Step 4: load the file and create the GPU lighting object from the asset's views. */
+/* Step 4: load the file and create the GPU lighting object from it: the asset's mesh, transfer
+ * and albedos are uploaded once; the asset itself is not needed afterwards. */
 static int load_lighting(opal_context context, opal_backend backend, const char* path, opal_prt_lighting* out)
 {
     opal_prt_asset asset = NULL;
-    opal_prt_asset_desc contents;
-    opal_prt_lighting_desc desc;
-    static const float albedo_grey = 0.7f;
-    float* albedos = NULL;
-    uint32_t v;
-    int ok = opal_ok(opal_prt_asset_load_file(context, path, &asset), "opal_prt_asset_load_file");
-    memset(&contents, 0, sizeof(contents));
-    contents.header.type = OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC;
-    contents.header.size = sizeof(contents);
-    ok = ok && opal_ok(opal_prt_asset_get_desc(asset, &contents), "opal_prt_asset_get_desc");
-    if (ok) {
-        /* The transfer has the albedo factored out: the engine's material supplies it. */
-        albedos = (float*)malloc(sizeof(float) * 3 * contents.mesh.vertex_count);
-        ok = albedos != NULL;
-        for (v = 0; ok && v < contents.mesh.vertex_count; ++v) {
-            const int on_floor = contents.mesh.positions[3 * v + 1] == 0.0f;
-            albedos[3 * v + 0] = on_floor ? albedo_grey : 0.9f;
-            albedos[3 * v + 1] = on_floor ? albedo_grey : 0.45f;
-            albedos[3 * v + 2] = on_floor ? albedo_grey : 0.3f;
-        }
-    }
-    if (ok) {
-        memset(&desc, 0, sizeof(desc));
-        desc.header.type = OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC;
-        desc.header.size = sizeof(desc);
-        desc.positions = contents.mesh.positions;
-        desc.indices = contents.mesh.indices;
-        desc.vertex_count = contents.mesh.vertex_count;
-        desc.triangle_count = contents.mesh.triangle_count;
-        desc.transfer = contents.transfer.coefficients;
-        desc.transfer_count = (uint64_t)contents.mesh.vertex_count * contents.transfer.channels * N;
-        desc.order = contents.transfer.order;
-        desc.channels = contents.transfer.channels;
-        desc.albedos = albedos;
-        ok = opal_ok(opal_prt_lighting_create(backend, &desc, out), "opal_prt_lighting_create");
-    }
-    free(albedos);
+    int ok = opal_ok(opal_prt_asset_load_file(context, path, &asset), "opal_prt_asset_load_file") &&
+             opal_ok(opal_prt_lighting_create_from_asset(backend, asset, NULL, out), "opal_prt_lighting_create_from_asset");
     if (asset)
-        opal_prt_asset_destroy(asset); /* the lighting object keeps its own GPU copy */
+        opal_prt_asset_destroy(asset);
     return ok;
 }
 

@@ -1182,6 +1182,25 @@ typedef struct opal_prt_lighting_desc {
 OPAL_API opal_result opal_prt_lighting_create(opal_backend backend, const opal_prt_lighting_desc* desc,
                                               opal_prt_lighting* out);
 
+/** Creates a lighting object from a PRT asset (opal_prt_asset_create / opal_prt_asset_load_*):
+ *  opal_prt_lighting_create with the asset's mesh positions and indices, its diffuse transfer
+ *  (order, channels), the asset's albedos when the transfer has the albedo factored out
+ *  (OPAL_PRT_TRANSFER_ALBEDO_FACTORED; none stored = 1) and none otherwise, and, when the asset
+ *  holds glossy transfer, its normals and CPCA block with glossy_order = the transferred order,
+ *  glossy_channels = its channels, glossy_band_factors = 1 when it was baked with
+ *  OPAL_PRT_GLOSSY_APPLY_LOBE and opal_prt_glossy_lobe(transferred order, lobe_parameter)
+ *  otherwise, and specular_color as given. Everything is copied: the asset may be destroyed
+ *  right after.
+ *  backend: a live backend of the asset's context. asset: a live asset. specular_color:
+ *  float[3] RGB k_s, finite and >= 0, or NULL = (1, 1, 1); ignored without glossy transfer.
+ *  out: required; receives the handle, NULL on failure.
+ *  Errors: INVALID_ARGUMENT (NULL out, stale backend or asset, an asset of another context,
+ *  bad specular_color); UNSUPPORTED (glossy matrices whose light order differs from the
+ *  diffuse transfer's order, which one lighting object cannot draw); and every error of
+ *  opal_prt_lighting_create. Threading: as the backend's context. */
+OPAL_API opal_result opal_prt_lighting_create_from_asset(opal_backend backend, opal_prt_asset asset,
+                                                         const float* specular_color, opal_prt_lighting* out);
+
 /** Destroys a lighting object and its GPU buffers and pipelines. Vulkan: the GPU must have
  *  finished every command buffer that drew it. GL: the host's context must be current.
  *  Errors: INVALID_ARGUMENT for NULL or a stale handle. */

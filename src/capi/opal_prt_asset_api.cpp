@@ -301,4 +301,66 @@ OPAL_API opal_result opal_prt_asset_load_file(opal_context context, const char* 
     });
 }
 
+OPAL_API opal_result opal_prt_lighting_create_from_asset(opal_backend backend, opal_prt_asset asset,
+                                                         const float* specular_color, opal_prt_lighting* out) {
+    return capi::guarded("opal_prt_lighting_create_from_asset", [&]() -> opal_result {
+        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
+        *out = nullptr;
+        OPAL_TRY(capi::check_backend(backend, "backend"));
+        OPAL_TRY(check_asset(asset, "asset"));
+        if (asset->context != backend->context)
+            return core::fail(&backend->context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "asset belongs to another context than backend");
+        if (specular_color) {
+            OPAL_TRY(core::check_finite(&backend->context->core, specular_color, 3, "specular_color"));
+            for (int c = 0; c < 3; ++c)
+                if (specular_color[c] < 0.0f)
+                    return core::fail(&backend->context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                      "specular_color[%d] is %g; it must be >= 0", c, double(specular_color[c]));
+        }
+        opal_prt_asset_desc contents;
+        std::memset(&contents, 0, sizeof(contents));
+        contents.header.type = OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC;
+        contents.header.size = sizeof(contents);
+        OPAL_TRY(opal_prt_asset_get_desc(asset, &contents));
+
+        opal_prt_lighting_desc desc;
+        std::memset(&desc, 0, sizeof(desc));
+        desc.header.type = OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC;
+        desc.header.size = sizeof(desc);
+        desc.positions = contents.mesh.positions;
+        desc.indices = contents.mesh.indices;
+        desc.vertex_count = contents.mesh.vertex_count;
+        desc.triangle_count = contents.mesh.triangle_count;
+        const opal_prt_transfer_view& t = contents.transfer;
+        if (t.coefficients) {
+            desc.transfer = t.coefficients;
+            desc.transfer_count = uint64_t(contents.mesh.vertex_count) * t.channels * t.order * t.order;
+            desc.order = t.order;
+            desc.channels = t.channels;
+            if (t.flags & OPAL_PRT_TRANSFER_ALBEDO_FACTORED) desc.albedos = contents.mesh.albedos;
+        }
+        if (const opal_prt_glossy_view* g = contents.glossy) {
+            if (t.coefficients && g->light_order != t.order)
+                return core::fail(&backend->context->core, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_INVALID_VALUE,
+                                  "asset's glossy matrices take order-%u light but its diffuse transfer is order %u; "
+                                  "one lighting object draws both at one order",
+                                  g->light_order, t.order);
+            desc.order = g->light_order;
+            desc.normals = contents.mesh.normals;
+            desc.glossy = &g->cpca;
+            desc.glossy_order = g->transferred_order;
+            desc.glossy_channels = g->channels;
+            for (int c = 0; c < 3; ++c) desc.specular_color[c] = specular_color ? specular_color[c] : 1.0f;
+            if (g->flags & OPAL_PRT_GLOSSY_APPLY_LOBE) {
+                for (float& factor : desc.glossy_band_factors) factor = 1.0f;
+            } else {
+                OPAL_TRY(opal_prt_glossy_lobe(g->transferred_order, g->lobe_parameter, desc.glossy_band_factors,
+                                              OPAL_SH_MAX_ORDER));
+            }
+        }
+        return opal_prt_lighting_create(backend, &desc, out);
+    });
+}
+
 }  // extern "C"

@@ -405,4 +405,63 @@ TEST_F(PrtRuntimeBadInput, CreateRejectsBadGlossyTransfer) {
     EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
 }
 
+
+// opal_prt_lighting_create_from_asset: the asset's mesh, transfer and albedos become a lighting
+// object that renders; NULL out, stale or foreign assets and bad specular colours are refused.
+TEST_F(PrtRuntimeBadInput, CreateFromAssetUsesTheAssetAndRejectsBadHandles) {
+    const std::vector<float> normals = {-1, -1, -1, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    opal_prt_asset_desc a;
+    std::memset(&a, 0, sizeof(a));
+    a.header = {OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC, sizeof(a), nullptr};
+    a.mesh.positions = positions_.data();
+    a.mesh.normals = normals.data();
+    a.mesh.albedos = albedos_.data();
+    a.mesh.indices = indices_.data();
+    a.mesh.vertex_count = 4;
+    a.mesh.triangle_count = 4;
+    a.transfer.coefficients = transfer_.data();
+    a.transfer.order = 3;
+    a.transfer.channels = 3;
+    a.transfer.mode = OPAL_PRT_BAKE_MODE_SHADOWED;
+    a.transfer.flags = OPAL_PRT_TRANSFER_ALBEDO_FACTORED;
+    a.transfer.sample_layout = OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX;
+    opal_prt_asset asset = nullptr;
+    ASSERT_EQ(opal_prt_asset_create(context_, &a, &asset), OPAL_OK) << opal_get_last_error_message();
+
+    ASSERT_EQ(opal_prt_lighting_create_from_asset(backend_, asset, nullptr, &lighting_), OPAL_OK)
+        << opal_get_last_error_message();
+    EXPECT_EQ(opal_prt_lighting_render(lighting_, &frame_, &render_), OPAL_ERROR_INVALID_STATE);  // no light yet
+    ASSERT_EQ(opal_prt_lighting_set_sh(lighting_, 3, light_.data(), 27), OPAL_OK);
+    EXPECT_EQ(opal_prt_lighting_render(lighting_, &frame_, &render_), OPAL_OK) << opal_get_last_error_message();
+
+    opal_prt_lighting other = nullptr;
+    expect_rejected(opal_prt_lighting_create_from_asset(backend_, asset, nullptr, nullptr), OPAL_MESSAGE_NULL_ARGUMENT,
+                    "out");
+    const float negative[3] = {1.0f, -0.5f, 1.0f};
+    expect_rejected(opal_prt_lighting_create_from_asset(backend_, asset, negative, &other), OPAL_MESSAGE_INVALID_VALUE,
+                    "specular_color[1]");
+    EXPECT_EQ(other, nullptr);
+    expect_rejected(opal_prt_lighting_create_from_asset(backend_, nullptr, nullptr, &other), OPAL_MESSAGE_NULL_ARGUMENT,
+                    "asset");
+
+    // An asset of another context.
+    opal_context_desc cd;
+    ASSERT_EQ(opal_context_desc_defaults(&cd), OPAL_OK);
+    opal_context second = nullptr;
+    ASSERT_EQ(opal_context_create(&cd, &second), OPAL_OK);
+    opal_prt_asset foreign = nullptr;
+    ASSERT_EQ(opal_prt_asset_create(second, &a, &foreign), OPAL_OK);
+    expect_rejected(opal_prt_lighting_create_from_asset(backend_, foreign, nullptr, &other), OPAL_MESSAGE_INVALID_VALUE,
+                    "asset");
+    EXPECT_EQ(opal_prt_asset_destroy(foreign), OPAL_OK);
+    EXPECT_EQ(opal_context_destroy(second), OPAL_OK);
+
+    // The lighting holds its own copy: the asset can go, and a stale asset is refused.
+    EXPECT_EQ(opal_prt_asset_destroy(asset), OPAL_OK);
+    EXPECT_EQ(opal_prt_lighting_render(lighting_, &frame_, &render_), OPAL_OK);
+    expect_rejected(opal_prt_lighting_create_from_asset(backend_, asset, nullptr, &other), OPAL_MESSAGE_INVALID_HANDLE,
+                    "asset");
+    EXPECT_EQ(other, nullptr);
+}
+
 }  // namespace
