@@ -1,18 +1,35 @@
 #include "prt/relight/relight.h"
 
 #include <algorithm>
+#include <cstring>
 #include <thread>
 #include <vector>
 
 namespace opal::prt::relight {
 namespace {
 
-// Dot product of kCount floats with 8 interleaved partial sums combined in a fixed tree: the
-// compiler keeps the 8 lanes in one vector register, and the order never depends on threads.
+// Dot product of kCount floats with 8 interleaved partial sums (term i goes to lane i % 8)
+// combined in a fixed tree, so the order never depends on threads. Lanes 0-3 and 4-7 are two
+// 4-float vectors (GCC/Clang vector extensions: SSE on x86-64, NEON on AArch64); the tail
+// terms go to their lanes one by one, which gives the same bits as the scalar definition.
+typedef float Float4 __attribute__((vector_size(16)));
+
+inline Float4 load4(const float* p) {
+    Float4 v;
+    std::memcpy(&v, p, sizeof(v));
+    return v;
+}
+
 template <int kCount>
 inline float dot(const float* a, const float* b) {
-    float lane[8] = {};
-    for (int i = 0; i < kCount; ++i) lane[i % 8] += a[i] * b[i];
+    Float4 low = {0.0f, 0.0f, 0.0f, 0.0f}, high = {0.0f, 0.0f, 0.0f, 0.0f};
+    int i = 0;
+    for (; i + 8 <= kCount; i += 8) {
+        low += load4(a + i) * load4(b + i);
+        high += load4(a + i + 4) * load4(b + i + 4);
+    }
+    float lane[8] = {low[0], low[1], low[2], low[3], high[0], high[1], high[2], high[3]};
+    for (; i < kCount; ++i) lane[i % 8] += a[i] * b[i];
     return ((lane[0] + lane[4]) + (lane[1] + lane[5])) + ((lane[2] + lane[6]) + (lane[3] + lane[7]));
 }
 
