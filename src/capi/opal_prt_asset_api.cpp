@@ -353,7 +353,8 @@ OPAL_API opal_result opal_prt_lighting_create_from_asset(opal_backend backend, o
             desc.glossy_channels = g->channels;
             for (int c = 0; c < 3; ++c) desc.specular_color[c] = specular_color ? specular_color[c] : 1.0f;
             if (g->flags & OPAL_PRT_GLOSSY_APPLY_LOBE) {
-                for (float& factor : desc.glossy_band_factors) factor = 1.0f;
+                for (uint32_t l = 0; l < g->transferred_order && l < OPAL_SH_MAX_ORDER; ++l)
+                    desc.glossy_band_factors[l] = 1.0f;  // the rest stay 0, as the runtime requires
             } else {
                 OPAL_TRY(opal_prt_glossy_lobe(g->transferred_order, g->lobe_parameter, desc.glossy_band_factors,
                                               OPAL_SH_MAX_ORDER));

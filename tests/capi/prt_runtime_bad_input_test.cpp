@@ -464,4 +464,63 @@ TEST_F(PrtRuntimeBadInput, CreateFromAssetUsesTheAssetAndRejectsBadHandles) {
     EXPECT_EQ(other, nullptr);
 }
 
+
+// Glossy assets: the CPCA block and its lobe become the lighting's glossy path, with the band
+// factors 1 (lobe baked in) or opal_prt_glossy_lobe's (lobe applied at run time).
+TEST_F(PrtRuntimeBadInput, CreateFromAssetTakesTheGlossyBlock) {
+    const std::vector<float> normals = {-1, -1, -1, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const std::vector<float> means(4 * 9, 0.05f);  // one cluster: 1 channel x 2^2 rows x 3^2 columns
+    const std::vector<uint32_t> ids(4, 0);
+    for (uint32_t flags : {uint32_t(OPAL_PRT_GLOSSY_APPLY_LOBE), 0u}) {
+        opal_prt_glossy_view glossy;
+        std::memset(&glossy, 0, sizeof(glossy));
+        glossy.cpca.dimension = 36;
+        glossy.cpca.cluster_count = 1;
+        glossy.cpca.sample_count = 4;
+        glossy.cpca.means = means.data();
+        glossy.cpca.cluster_ids = ids.data();
+        glossy.light_order = 3;
+        glossy.transferred_order = 2;
+        glossy.channels = 1;
+        glossy.lobe_parameter = 8.0f;
+        glossy.flags = flags;
+        opal_prt_asset_desc a;
+        std::memset(&a, 0, sizeof(a));
+        a.header = {OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC, sizeof(a), nullptr};
+        a.mesh.positions = positions_.data();
+        a.mesh.normals = normals.data();
+        a.mesh.indices = indices_.data();
+        a.mesh.vertex_count = 4;
+        a.mesh.triangle_count = 4;
+        a.transfer.coefficients = transfer_.data();
+        a.transfer.order = 3;
+        a.transfer.channels = 3;
+        a.transfer.mode = OPAL_PRT_BAKE_MODE_SHADOWED;
+        a.transfer.sample_layout = OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX;
+        a.glossy = &glossy;
+        opal_prt_asset asset = nullptr;
+        ASSERT_EQ(opal_prt_asset_create(context_, &a, &asset), OPAL_OK) << opal_get_last_error_message();
+        const float specular[3] = {0.5f, 0.4f, 0.3f};
+        opal_prt_lighting lighting = nullptr;
+        EXPECT_EQ(opal_prt_lighting_create_from_asset(backend_, asset, specular, &lighting), OPAL_OK)
+            << "flags " << flags << ": " << opal_get_last_error_message();
+        if (lighting) {
+            EXPECT_EQ(opal_prt_lighting_set_sh(lighting, 3, light_.data(), 27), OPAL_OK);
+            EXPECT_EQ(opal_prt_lighting_render(lighting, &frame_, &render_), OPAL_OK) << opal_get_last_error_message();
+            EXPECT_EQ(opal_prt_lighting_destroy(lighting), OPAL_OK);
+        }
+        // Glossy matrices for order-4 light over order-3 diffuse transfer: one object cannot draw both.
+        glossy.light_order = 4;
+        glossy.cpca.dimension = 4 * 16;
+        const std::vector<float> wide(4 * 16, 0.05f);
+        glossy.cpca.means = wide.data();
+        opal_prt_asset mismatched = nullptr;
+        ASSERT_EQ(opal_prt_asset_create(context_, &a, &mismatched), OPAL_OK) << opal_get_last_error_message();
+        EXPECT_EQ(opal_prt_lighting_create_from_asset(backend_, mismatched, nullptr, &lighting), OPAL_ERROR_UNSUPPORTED);
+        EXPECT_EQ(lighting, nullptr);
+        EXPECT_EQ(opal_prt_asset_destroy(mismatched), OPAL_OK);
+        EXPECT_EQ(opal_prt_asset_destroy(asset), OPAL_OK);
+    }
+}
+
 }  // namespace
