@@ -17,6 +17,8 @@ namespace opal::demo {
 namespace {
 
 constexpr uint32_t kOrder = 5, kN = kOrder * kOrder;
+constexpr uint32_t kGlossyOrder = 3, kGlossyRows = kGlossyOrder * kGlossyOrder;
+constexpr float kGlossyExponent = 24.0f;
 constexpr const char* kEnvironment = "hdri/esplanade.exr";
 constexpr const char* kMesh = "models/bunny.glb";  // KHR_draco_mesh_compression
 
@@ -26,6 +28,11 @@ struct Baked {
     std::vector<uint32_t> indices;
     std::vector<float> unshadowed, shadowed, bounced;  // order kOrder, monochrome, albedo factored out
     std::vector<float> light;                          // 3 * kN, world space (+Y up)
+    // Glossy: order-kOrder light -> order-kGlossyOrder exit radiance, lobe baked in, CPCA.
+    std::vector<float> cpca_means, cpca_bases, cpca_weights;
+    std::vector<uint32_t> cpca_ids;
+    uint32_t cpca_clusters = 0, cpca_pca = 0;
+    double cpca_relative_error = 0.0;
     float exposure = 1.0f;
     uint32_t vertices() const { return uint32_t(positions.size() / 3); }
     uint32_t triangles() const { return uint32_t(indices.size() / 3); }
@@ -110,6 +117,66 @@ bool bake(const Baked& b, opal_prt_bake_mode mode, uint32_t bounces, std::vector
     return true;
 }
 
+// Glossy transfer matrices of the whole scene (shadowed, Phong-like lobe baked in), then CPCA.
+bool bake_glossy(Baked* b, std::string* error) {
+    opal_prt_glossy_bake_desc d;
+    std::memset(&d, 0, sizeof(d));
+    d.header.type = OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC;
+    d.header.size = sizeof(d);
+    d.positions = b->positions.data();
+    d.normals = b->normals.data();
+    d.indices = b->indices.data();
+    d.vertex_count = b->vertices();
+    d.triangle_count = b->triangles();
+    d.light_order = kOrder;
+    d.transfer_order = kGlossyOrder;
+    d.mode = OPAL_PRT_BAKE_MODE_SHADOWED;
+    d.rays_per_vertex = 512;
+    d.seed = 2026;
+    d.flags = OPAL_PRT_GLOSSY_APPLY_LOBE;
+    d.channels = 1;
+    d.exponent = kGlossyExponent;
+    const uint32_t dimension = kGlossyRows * kN;
+    std::vector<float> matrices(size_t(b->vertices()) * dimension);
+    if (opal_prt_bake_glossy(&d, matrices.data(), matrices.size()) != OPAL_OK)
+        return *error = std::string("opal_prt_bake_glossy: ") + opal_get_last_error_message(), false;
+    b->cpca_clusters = 64;
+    b->cpca_pca = 6;
+    b->cpca_means.resize(size_t(b->cpca_clusters) * dimension);
+    b->cpca_bases.resize(size_t(b->cpca_clusters) * b->cpca_pca * dimension);
+    b->cpca_weights.resize(size_t(b->vertices()) * b->cpca_pca);
+    b->cpca_ids.resize(b->vertices());
+    opal_prt_cpca_desc c;
+    std::memset(&c, 0, sizeof(c));
+    c.header.type = OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC;
+    c.header.size = sizeof(c);
+    c.vectors = matrices.data();
+    c.sample_count = b->vertices();
+    c.dimension = dimension;
+    c.cluster_count = b->cpca_clusters;
+    c.pca_count = b->cpca_pca;
+    c.iterations = 4;
+    c.seed = 7;
+    opal_prt_cpca_output o;
+    std::memset(&o, 0, sizeof(o));
+    o.header.type = OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT;
+    o.header.size = sizeof(o);
+    o.means = b->cpca_means.data();
+    o.bases = b->cpca_bases.data();
+    o.cluster_ids = b->cpca_ids.data();
+    o.weights = b->cpca_weights.data();
+    o.means_count = b->cpca_means.size();
+    o.bases_count = b->cpca_bases.size();
+    o.cluster_ids_count = b->cpca_ids.size();
+    o.weights_count = b->cpca_weights.size();
+    if (opal_prt_cpca_compress(&c, &o) != OPAL_OK)
+        return *error = std::string("opal_prt_cpca_compress: ") + opal_get_last_error_message(), false;
+    double energy = 0.0;
+    for (float x : matrices) energy += double(x) * x;
+    b->cpca_relative_error = energy > 0.0 ? o.total_error / energy : 0.0;
+    return true;
+}
+
 opal_frame_desc panel_frame(hosts::Host& host, const void* targets, uint32_t panel, uint32_t panels) {
     const bool zero_to_one = host.type() == OPAL_BACKEND_TYPE_VULKAN;
     const uint32_t width = host.width() / panels;
@@ -140,7 +207,8 @@ public:
     ~Lightings() {
         for (opal_prt_lighting l : lightings_) opal_prt_lighting_destroy(l);
     }
-    opal_prt_lighting add(opal_backend backend, const Baked& b, const std::vector<float>& transfer, std::string* error) {
+    opal_prt_lighting add(opal_backend backend, const Baked& b, const std::vector<float>& transfer, bool glossy,
+                          std::string* error) {
         opal_prt_lighting_desc desc;
         std::memset(&desc, 0, sizeof(desc));
         desc.header.type = OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC;
@@ -154,6 +222,24 @@ public:
         desc.triangle_count = b.triangles();
         desc.order = kOrder;
         desc.channels = 1;
+        opal_prt_cpca_view view;
+        std::memset(&view, 0, sizeof(view));
+        if (glossy) {
+            view.dimension = kGlossyRows * kN;
+            view.cluster_count = b.cpca_clusters;
+            view.pca_count = b.cpca_pca;
+            view.sample_count = b.vertices();
+            view.means = b.cpca_means.data();
+            view.bases = b.cpca_bases.data();
+            view.cluster_ids = b.cpca_ids.data();
+            view.weights = b.cpca_weights.data();
+            desc.normals = b.normals.data();
+            desc.glossy = &view;
+            desc.glossy_order = kGlossyOrder;
+            desc.glossy_channels = 1;
+            for (float& k : desc.specular_color) k = 0.35f;  // a varnished bunny
+            for (uint32_t l = 0; l < kGlossyOrder; ++l) desc.glossy_band_factors[l] = 1.0f;  // lobe baked in
+        }
         opal_prt_lighting lighting = nullptr;
         if (opal_prt_lighting_create(backend, &desc, &lighting) != OPAL_OK) {
             *error = std::string("opal_prt_lighting_create: ") + opal_get_last_error_message();
@@ -170,11 +256,12 @@ private:
 // Draws one panel per (transfer, lighting) pair side by side.
 bool render_panels(hosts::Host& host, opal_backend backend, const Baked& b,
                    const std::vector<const std::vector<float>*>& transfers,
-                   const std::vector<std::vector<float>>& lights, std::string* error) {
+                   const std::vector<std::vector<float>>& lights, std::string* error,
+                   const std::vector<bool>& glossy = {}) {
     Lightings objects;
     std::vector<opal_prt_lighting> lightings;
     for (size_t p = 0; p < transfers.size(); ++p) {
-        opal_prt_lighting l = objects.add(backend, b, *transfers[p], error);
+        opal_prt_lighting l = objects.add(backend, b, *transfers[p], p < glossy.size() && glossy[p], error);
         if (!l) return false;
         if (opal_prt_lighting_set_sh(l, kOrder, lights[p].data(), 3 * kN) != OPAL_OK)
             return *error = std::string("opal_prt_lighting_set_sh: ") + opal_get_last_error_message(), false;
@@ -209,11 +296,15 @@ bool make_prt_scenes(const std::string& data_dir, std::vector<GalleryScene>* sce
     }
     if (!bake(*data, OPAL_PRT_BAKE_MODE_UNSHADOWED, 0, &data->unshadowed, error) ||
         !bake(*data, OPAL_PRT_BAKE_MODE_SHADOWED, 0, &data->shadowed, error) ||
-        !bake(*data, OPAL_PRT_BAKE_MODE_INTERREFLECTED, 2, &data->bounced, error))
+        !bake(*data, OPAL_PRT_BAKE_MODE_INTERREFLECTED, 2, &data->bounced, error) || !bake_glossy(data.get(), error))
         return false;
-    std::printf("prt: baked %s + ground (%u vertices, %u triangles) at order %u in 3 modes, 1024 rays/vertex: %.1f s\n",
+    std::printf("prt: baked %s + ground (%u vertices, %u triangles) at order %u in 3 modes, 1024 rays/vertex, plus glossy: %.1f s\n",
                 kMesh, data->vertices(), data->triangles(), kOrder,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    std::printf("prt: glossy order %u -> %u, exponent %g, CPCA %u clusters x %u vectors: squared error %.3f %% of the "
+                "matrices' energy\n",
+                kOrder, kGlossyOrder, double(kGlossyExponent), data->cpca_clusters, data->cpca_pca,
+                100.0 * data->cpca_relative_error);
 
     scenes->push_back({"prt_bunny_modes",
                        "PRT bunny under Poly Haven 'esplanade' (order 5): unshadowed | shadowed | 2 bounces",
@@ -221,6 +312,12 @@ bool make_prt_scenes(const std::string& data_dir, std::vector<GalleryScene>* sce
                            return render_panels(host, backend, *data,
                                                 {&data->unshadowed, &data->shadowed, &data->bounced},
                                                 {data->light, data->light, data->light}, e);
+                       }});
+    scenes->push_back({"prt_bunny_glossy",
+                       "2-bounce diffuse | the same plus glossy transfer (Phong-like lobe, exponent 24, CPCA-compressed)",
+                       [data](hosts::Host& host, opal_backend backend, std::string* e) {
+                           return render_panels(host, backend, *data, {&data->bounced, &data->bounced},
+                                                {data->light, data->light}, e, {false, true});
                        }});
     scenes->push_back({"prt_light_strip",
                        "the same 2-bounce transfer, environment rotated by 0, 90, 180, 270 degrees about +Y",
