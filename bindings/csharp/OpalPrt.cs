@@ -463,7 +463,20 @@ namespace Opal
             get { return handle == IntPtr.Zero; }
         }
 
+        internal delegate opal_result CreateFunction(IntPtr backend, out IntPtr lighting);
+
         internal unsafe static OpalPrtLightingHandle Create(OpalBackendHandle backend, opal_prt_lighting_desc* desc)
+        {
+            return Create(backend, (IntPtr b, out IntPtr o) =>
+            {
+                IntPtr raw;
+                var r = OpalNative.opal_prt_lighting_create(b, desc, &raw);
+                o = raw;
+                return r;
+            }, "opal_prt_lighting_create");
+        }
+
+        internal static OpalPrtLightingHandle Create(OpalBackendHandle backend, CreateFunction create, string function)
         {
             var result = new OpalPrtLightingHandle();
             bool referenced = false;
@@ -478,7 +491,7 @@ namespace Opal
                 if (referenced)
                 {
                     IntPtr raw;
-                    status = OpalNative.opal_prt_lighting_create(backend.DangerousGetHandle(), desc, &raw);
+                    status = create(backend.DangerousGetHandle(), out raw);
                     if ((int)status >= 0)
                     {
                         result.SetHandle(raw);
@@ -493,7 +506,7 @@ namespace Opal
             if ((int)status < 0)
             {
                 result.SetHandleAsInvalid();
-                OpalException.Check(status, "opal_prt_lighting_create");
+                OpalException.Check(status, function);
             }
             return result;
         }
@@ -516,6 +529,17 @@ namespace Opal
     public sealed unsafe class OpalPrtLighting : IDisposable
     {
         private readonly OpalPrtLightingHandle _handle;
+
+        private OpalPrtLighting(OpalPrtLightingHandle handle)
+        {
+            _handle = handle;
+        }
+
+        internal static OpalPrtLighting FromCreate(OpalBackend backend, OpalPrtLightingHandle.CreateFunction create)
+        {
+            return new OpalPrtLighting(OpalPrtLightingHandle.Create(backend.Handle, create,
+                                                                    "opal_prt_lighting_create_from_asset"));
+        }
 
         public OpalPrtLighting(OpalBackend backend, PrtLightingData data)
         {
@@ -658,6 +682,281 @@ namespace Opal
                 if (referenced)
                     _handle.DangerousRelease();
             }
+        }
+    }
+
+    /// <summary>Owns a native opal_prt_asset and a reference on its context's handle.</summary>
+    public sealed class OpalPrtAssetHandle : SafeHandle
+    {
+        private OpalContextHandle _context;
+
+        public OpalPrtAssetHandle()
+            : base(IntPtr.Zero, true)
+        {
+        }
+
+        public override bool IsInvalid
+        {
+            get { return handle == IntPtr.Zero; }
+        }
+
+        internal delegate opal_result CreateFunction(IntPtr context, out IntPtr asset);
+
+        internal static OpalPrtAssetHandle Create(OpalContextHandle context, string function, CreateFunction create)
+        {
+            var result = new OpalPrtAssetHandle();
+            bool referenced = false;
+            opal_result status = opal_result.OPAL_OK;
+            RuntimeHelpers.PrepareConstrainedRegions();
+            try
+            {
+                context.DangerousAddRef(ref referenced);
+            }
+            finally
+            {
+                if (referenced)
+                {
+                    IntPtr raw;
+                    status = create(context.DangerousGetHandle(), out raw);
+                    if ((int)status >= 0)
+                    {
+                        result.SetHandle(raw);
+                        result._context = context;
+                    }
+                    else
+                    {
+                        context.DangerousRelease();
+                    }
+                }
+            }
+            if ((int)status < 0)
+            {
+                result.SetHandleAsInvalid();
+                OpalException.Check(status, function);
+            }
+            return result;
+        }
+
+        protected override bool ReleaseHandle()
+        {
+            if ((int)OpalNative.opal_prt_asset_destroy(handle) < 0)
+                return false;
+            var context = _context;
+            _context = null;
+            if (context != null)
+                context.DangerousRelease();
+            return true;
+        }
+    }
+
+    /// <summary>A .opalprt asset (opal_prt_asset_*): a mesh with its diffuse transfer, created
+    /// from arrays or loaded from a file or bytes, saved with Draco compression, and turned into
+    /// a lighting object. Dispose it before its context.</summary>
+    public sealed unsafe class OpalPrtAsset : IDisposable
+    {
+        private readonly OpalPrtAssetHandle _handle;
+
+        private OpalPrtAsset(OpalPrtAssetHandle handle)
+        {
+            _handle = handle;
+        }
+
+        /// <summary>opal_prt_asset_create from a mesh and its diffuse transfer (as
+        /// Prt.BakeDiffuse returns it; albedoFactored: baked with the albedo factored out, the
+        /// bake's default).</summary>
+        public static OpalPrtAsset Create(OpalContext context, PrtMesh mesh, float[] transfer, int order, int channels,
+                                          opal_prt_bake_mode mode, int bounces = 0, bool albedoFactored = true)
+        {
+            if (context == null)
+                throw new ArgumentNullException("context");
+            if (mesh == null)
+                throw new ArgumentNullException("mesh");
+            if (transfer == null)
+                throw new ArgumentNullException("transfer");
+            if ((long)transfer.Length < (long)mesh.VertexCount * channels * order * order)
+                throw new ArgumentException("transfer is shorter than vertices * channels * order^2", "transfer");
+            var desc = opal_prt_asset_desc.Create();
+            fixed (float* p = mesh.Positions)
+            fixed (float* n = mesh.Normals)
+            fixed (float* a = mesh.Albedos)
+            fixed (uint* i = mesh.Indices)
+            fixed (float* t = transfer)
+            {
+                desc.mesh.positions = (IntPtr)p;
+                desc.mesh.normals = (IntPtr)n;
+                desc.mesh.albedos = (IntPtr)a;
+                desc.mesh.indices = (IntPtr)i;
+                desc.mesh.vertex_count = (uint)mesh.VertexCount;
+                desc.mesh.triangle_count = (uint)mesh.TriangleCount;
+                desc.transfer.coefficients = (IntPtr)t;
+                desc.transfer.order = (uint)order;
+                desc.transfer.channels = (uint)channels;
+                desc.transfer.mode = (uint)mode;
+                desc.transfer.bounces = (uint)bounces;
+                desc.transfer.flags = albedoFactored ? (uint)opal_prt_transfer_flag_bits.OPAL_PRT_TRANSFER_ALBEDO_FACTORED : 0u;
+                desc.transfer.sample_layout = (uint)opal_prt_sample_layout.OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX;
+                opal_prt_asset_desc* d = &desc;
+                return new OpalPrtAsset(OpalPrtAssetHandle.Create(context.Handle, "opal_prt_asset_create",
+                                                                  (IntPtr c, out IntPtr o) =>
+                                                                  {
+                                                                      IntPtr raw;
+                                                                      var r = OpalNative.opal_prt_asset_create(c, d, &raw);
+                                                                      o = raw;
+                                                                      return r;
+                                                                  }));
+            }
+        }
+
+        /// <summary>opal_prt_asset_load_file (OPAL_ERROR_IO, OPAL_ERROR_CORRUPT_DATA as OpalException).</summary>
+        public static OpalPrtAsset LoadFile(OpalContext context, string path)
+        {
+            if (context == null)
+                throw new ArgumentNullException("context");
+            byte[] utf8 = Utf8Z(path);
+            return new OpalPrtAsset(OpalPrtAssetHandle.Create(context.Handle, "opal_prt_asset_load_file",
+                                                              (IntPtr c, out IntPtr o) =>
+                                                              {
+                                                                  fixed (byte* p = utf8)
+                                                                      return OpalNative.opal_prt_asset_load_file(c, (IntPtr)p, out o);
+                                                              }));
+        }
+
+        /// <summary>opal_prt_asset_load_memory: hostile bytes give OpalException with OPAL_ERROR_CORRUPT_DATA.</summary>
+        public static OpalPrtAsset LoadMemory(OpalContext context, byte[] data)
+        {
+            if (context == null)
+                throw new ArgumentNullException("context");
+            if (data == null)
+                throw new ArgumentNullException("data");
+            return new OpalPrtAsset(OpalPrtAssetHandle.Create(context.Handle, "opal_prt_asset_load_memory",
+                                                              (IntPtr c, out IntPtr o) =>
+                                                              {
+                                                                  fixed (byte* p = data)
+                                                                      return OpalNative.opal_prt_asset_load_memory(c, (IntPtr)p, (ulong)data.Length, out o);
+                                                              }));
+        }
+
+        /// <summary>opal_prt_asset_save_memory with the given bits per attribute kind (0 = lossless).</summary>
+        public byte[] SaveMemory(int positionBits = 0, int normalBits = 0, int albedoBits = 0, int transferBits = 0)
+        {
+            var save = SaveDesc(positionBits, normalBits, albedoBits, transferBits);
+            ulong size = 0;
+            using (var use = new HandleUse(_handle, "OpalPrtAsset"))
+            {
+                OpalException.Check(OpalNative.opal_prt_asset_save_memory(use.Raw, &save, IntPtr.Zero, 0, &size),
+                                    "opal_prt_asset_save_memory");
+                var bytes = new byte[size];
+                fixed (byte* b = bytes)
+                    OpalException.Check(OpalNative.opal_prt_asset_save_memory(use.Raw, &save, (IntPtr)b, (ulong)bytes.Length,
+                                                                             &size),
+                                        "opal_prt_asset_save_memory");
+                return bytes;
+            }
+        }
+
+        /// <summary>opal_prt_asset_save_file (written to path.tmp, then renamed).</summary>
+        public void SaveFile(string path, int positionBits = 0, int normalBits = 0, int albedoBits = 0, int transferBits = 0)
+        {
+            var save = SaveDesc(positionBits, normalBits, albedoBits, transferBits);
+            byte[] utf8 = Utf8Z(path);
+            using (var use = new HandleUse(_handle, "OpalPrtAsset"))
+            fixed (byte* p = utf8)
+                OpalException.Check(OpalNative.opal_prt_asset_save_file(use.Raw, &save, (IntPtr)p), "opal_prt_asset_save_file");
+        }
+
+        /// <summary>The asset's vertex count, transfer order and channels (opal_prt_asset_get_desc).</summary>
+        public opal_prt_asset_desc Describe()
+        {
+            var desc = opal_prt_asset_desc.Create();
+            using (var use = new HandleUse(_handle, "OpalPrtAsset"))
+                OpalException.Check(OpalNative.opal_prt_asset_get_desc(use.Raw, &desc), "opal_prt_asset_get_desc");
+            return desc;
+        }
+
+        /// <summary>A copy of the stored transfer coefficients.</summary>
+        public float[] Transfer()
+        {
+            using (var use = new HandleUse(_handle, "OpalPrtAsset"))
+            {
+                var desc = opal_prt_asset_desc.Create();
+                OpalException.Check(OpalNative.opal_prt_asset_get_desc(use.Raw, &desc), "opal_prt_asset_get_desc");
+                long count = (long)desc.mesh.vertex_count * desc.transfer.channels * desc.transfer.order * desc.transfer.order;
+                var result = new float[count];
+                if (count > 0)
+                    Marshal.Copy(desc.transfer.coefficients, result, 0, (int)count);
+                return result;
+            }
+        }
+
+        /// <summary>opal_prt_lighting_create_from_asset on `backend` (of the same context).</summary>
+        public OpalPrtLighting CreateLighting(OpalBackend backend, float[] specularColor = null)
+        {
+            if (backend == null)
+                throw new ArgumentNullException("backend");
+            if (specularColor != null && specularColor.Length != 3)
+                throw new ArgumentException("specularColor must hold 3 floats", "specularColor");
+            using (var use = new HandleUse(_handle, "OpalPrtAsset"))
+            {
+                IntPtr asset = use.Raw;
+                return OpalPrtLighting.FromCreate(backend, (IntPtr b, out IntPtr o) =>
+                {
+                    IntPtr raw;
+                    opal_result r;
+                    fixed (float* k = specularColor)
+                        r = OpalNative.opal_prt_lighting_create_from_asset(b, asset, k, &raw);
+                    o = raw;
+                    return r;
+                });
+            }
+        }
+
+        public void Dispose()
+        {
+            _handle.Dispose();
+        }
+
+        private static opal_prt_asset_save_desc SaveDesc(int positionBits, int normalBits, int albedoBits, int transferBits)
+        {
+            var save = opal_prt_asset_save_desc.Create();
+            save.position_bits = (uint)positionBits;
+            save.normal_bits = (uint)normalBits;
+            save.albedo_bits = (uint)albedoBits;
+            save.transfer_bits = (uint)transferBits;
+            return save;
+        }
+
+        private static byte[] Utf8Z(string text)
+        {
+            if (text == null)
+                throw new ArgumentNullException("path");
+            byte[] bytes = System.Text.Encoding.UTF8.GetBytes(text);
+            Array.Resize(ref bytes, bytes.Length + 1);
+            return bytes;
+        }
+    }
+
+    /// <summary>A reference on a SafeHandle for the duration of one native call.</summary>
+    internal sealed class HandleUse : IDisposable
+    {
+        private readonly SafeHandle _handle;
+        private bool _referenced;
+
+        public HandleUse(SafeHandle handle, string owner)
+        {
+            if (handle.IsClosed)
+                throw new ObjectDisposedException(owner);
+            _handle = handle;
+            handle.DangerousAddRef(ref _referenced);
+            Raw = handle.DangerousGetHandle();
+        }
+
+        public IntPtr Raw { get; private set; }
+
+        public void Dispose()
+        {
+            if (_referenced)
+                _handle.DangerousRelease();
+            _referenced = false;
         }
     }
 

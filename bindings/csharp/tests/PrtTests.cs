@@ -254,6 +254,48 @@ namespace Opal.Tests
             }
         }
 
+        // .opalprt through the wrapper: a lossless save round-trips the transfer bit for bit (in
+        // memory and through a file), hostile bytes give OPAL_ERROR_CORRUPT_DATA, and the loaded
+        // asset becomes a lighting object on the null backend.
+        private static void AssetRoundTripAndLighting()
+        {
+            PrtMesh mesh = FlatTriangle(new float[] { 0.2f, 0.4f, 0.6f, 0.2f, 0.4f, 0.6f, 0.2f, 0.4f, 0.6f });
+            float[] transfer = Prt.BakeDiffuse(mesh, new PrtBakeSettings { Order = 3, RaysPerVertex = 64, Seed = 2 });
+            using (var context = new OpalContext())
+            {
+                byte[] bytes;
+                using (var asset = OpalPrtAsset.Create(context, mesh, transfer, 3, 1, opal_prt_bake_mode.OPAL_PRT_BAKE_MODE_SHADOWED))
+                    bytes = asset.SaveMemory();
+                using (var loaded = OpalPrtAsset.LoadMemory(context, bytes))
+                {
+                    float[] back = loaded.Transfer();
+                    Check.Equal(transfer.Length, back.Length, "coefficients");
+                    for (int i = 0; i < transfer.Length; ++i)
+                        Check.Equal(transfer[i], back[i], "lossless coefficient " + i);
+                    string path = System.IO.Path.Combine(System.IO.Path.GetTempPath(), "opal_csharp_test.opalprt");
+                    loaded.SaveFile(path);
+                    using (var fromFile = OpalPrtAsset.LoadFile(context, path))
+                        Check.Equal(3u, fromFile.Describe().mesh.vertex_count, "vertices from the file");
+                    System.IO.File.Delete(path);
+                    using (var backend = context.CreateNullBackend())
+                    using (var lighting = loaded.CreateLighting(backend))
+                    {
+                        var light = new float[27];
+                        light[0] = light[9] = light[18] = (float)(2.0 * SqrtPi);
+                        lighting.SetSh(3, light);
+                        var frame = opal_frame_desc.Create();
+                        lighting.Render(ref frame);
+                    }
+                }
+                bytes[bytes.Length / 2] ^= 0xFF;
+                var corrupt = Check.Throws<OpalException>(() => OpalPrtAsset.LoadMemory(context, bytes), "a flipped byte");
+                Check.Equal(opal_result.OPAL_ERROR_CORRUPT_DATA, corrupt.Result, "result");
+                var missing = Check.Throws<OpalException>(() => OpalPrtAsset.LoadFile(context, "/nonexistent/x.opalprt"),
+                                                          "a missing file");
+                Check.Equal(opal_result.OPAL_ERROR_IO, missing.Result, "result");
+            }
+        }
+
         public static void Register()
         {
             Harness.Test("sh_wrapper_projection_rotation", ShWrapperProjectionAndRotation);
@@ -266,6 +308,7 @@ namespace Opal.Tests
             Harness.Test("glossy_lobe_exponent_one", GlossyLobeOfExponentOne);
             Harness.Test("glossy_bake_hemisphere_matrix", GlossyBakeHemisphereMatrix);
             Harness.Test("prt_lighting_null_backend", LightingOnTheNullBackend);
+            Harness.Test("prt_asset_round_trip_and_lighting", AssetRoundTripAndLighting);
         }
     }
 }
