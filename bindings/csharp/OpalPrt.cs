@@ -447,13 +447,13 @@ namespace Opal
         public float[] GlossyBandFactors;
     }
 
-    /// <summary>Owns a native opal_prt_lighting and a reference on its backend's handle, so the
-    /// backend outlives it (opal_backend_destroy refuses while lightings are alive).</summary>
-    public sealed class OpalPrtLightingHandle : SafeHandle
+    /// <summary>A native Opal object owned by a parent handle (its backend or context): holds a
+    /// reference on the parent until the object is destroyed, so the parent cannot go first.</summary>
+    public abstract class OpalChildHandle : SafeHandle
     {
-        private OpalBackendHandle _backend;
+        private SafeHandle _parent;
 
-        public OpalPrtLightingHandle()
+        protected OpalChildHandle()
             : base(IntPtr.Zero, true)
         {
         }
@@ -463,43 +463,35 @@ namespace Opal
             get { return handle == IntPtr.Zero; }
         }
 
-        internal delegate opal_result CreateFunction(IntPtr backend, out IntPtr lighting);
+        internal delegate opal_result CreateFunction(IntPtr parent, out IntPtr child);
 
-        internal unsafe static OpalPrtLightingHandle Create(OpalBackendHandle backend, opal_prt_lighting_desc* desc)
-        {
-            return Create(backend, (IntPtr b, out IntPtr o) =>
-            {
-                IntPtr raw;
-                var r = OpalNative.opal_prt_lighting_create(b, desc, &raw);
-                o = raw;
-                return r;
-            }, "opal_prt_lighting_create");
-        }
+        /// <summary>The C function that destroys the native object.</summary>
+        protected abstract opal_result DestroyNative(IntPtr native);
 
-        internal static OpalPrtLightingHandle Create(OpalBackendHandle backend, CreateFunction create, string function)
+        internal static T Create<T>(SafeHandle parent, string function, CreateFunction create) where T : OpalChildHandle, new()
         {
-            var result = new OpalPrtLightingHandle();
+            var result = new T();
             bool referenced = false;
             opal_result status = opal_result.OPAL_OK;
             RuntimeHelpers.PrepareConstrainedRegions();
             try
             {
-                backend.DangerousAddRef(ref referenced);
+                parent.DangerousAddRef(ref referenced);
             }
             finally
             {
                 if (referenced)
                 {
                     IntPtr raw;
-                    status = create(backend.DangerousGetHandle(), out raw);
+                    status = create(parent.DangerousGetHandle(), out raw);
                     if ((int)status >= 0)
                     {
                         result.SetHandle(raw);
-                        result._backend = backend;
+                        result._parent = parent; // keeps the reference until ReleaseHandle
                     }
                     else
                     {
-                        backend.DangerousRelease();
+                        parent.DangerousRelease();
                     }
                 }
             }
@@ -513,13 +505,23 @@ namespace Opal
 
         protected override bool ReleaseHandle()
         {
-            if ((int)OpalNative.opal_prt_lighting_destroy(handle) < 0)
-                return false;
-            var backend = _backend;
-            _backend = null;
-            if (backend != null)
-                backend.DangerousRelease();
+            if ((int)DestroyNative(handle) < 0)
+                return false; // the native object lives on: keep the parent
+            var parent = _parent;
+            _parent = null;
+            if (parent != null)
+                parent.DangerousRelease();
             return true;
+        }
+    }
+
+    /// <summary>Owns a native opal_prt_lighting and a reference on its backend's handle, so the
+    /// backend outlives it (opal_backend_destroy refuses while lightings are alive).</summary>
+    public sealed class OpalPrtLightingHandle : OpalChildHandle
+    {
+        protected override opal_result DestroyNative(IntPtr native)
+        {
+            return OpalNative.opal_prt_lighting_destroy(native);
         }
     }
 
@@ -535,10 +537,10 @@ namespace Opal
             _handle = handle;
         }
 
-        internal static OpalPrtLighting FromCreate(OpalBackend backend, OpalPrtLightingHandle.CreateFunction create)
+        internal static OpalPrtLighting FromCreate(OpalBackend backend, OpalChildHandle.CreateFunction create)
         {
-            return new OpalPrtLighting(OpalPrtLightingHandle.Create(backend.Handle, create,
-                                                                    "opal_prt_lighting_create_from_asset"));
+            return new OpalPrtLighting(
+                OpalChildHandle.Create<OpalPrtLightingHandle>(backend.Handle, "opal_prt_lighting_create_from_asset", create));
         }
 
         public OpalPrtLighting(OpalBackend backend, PrtLightingData data)
@@ -592,7 +594,15 @@ namespace Opal
                     weights = glossy.PcaCount > 0 ? (IntPtr)w : IntPtr.Zero,
                 };
                 desc.glossy = data.Glossy != null ? (IntPtr)(&view) : IntPtr.Zero;
-                _handle = OpalPrtLightingHandle.Create(backend.Handle, &desc);
+                opal_prt_lighting_desc* d = &desc;
+                _handle = OpalChildHandle.Create<OpalPrtLightingHandle>(backend.Handle, "opal_prt_lighting_create",
+                                                                        (IntPtr owner, out IntPtr o) =>
+                                                                        {
+                                                                            IntPtr raw;
+                                                                            var r = OpalNative.opal_prt_lighting_create(owner, d, &raw);
+                                                                            o = raw;
+                                                                            return r;
+                                                                        });
             }
         }
 
@@ -686,66 +696,11 @@ namespace Opal
     }
 
     /// <summary>Owns a native opal_prt_asset and a reference on its context's handle.</summary>
-    public sealed class OpalPrtAssetHandle : SafeHandle
+    public sealed class OpalPrtAssetHandle : OpalChildHandle
     {
-        private OpalContextHandle _context;
-
-        public OpalPrtAssetHandle()
-            : base(IntPtr.Zero, true)
+        protected override opal_result DestroyNative(IntPtr native)
         {
-        }
-
-        public override bool IsInvalid
-        {
-            get { return handle == IntPtr.Zero; }
-        }
-
-        internal delegate opal_result CreateFunction(IntPtr context, out IntPtr asset);
-
-        internal static OpalPrtAssetHandle Create(OpalContextHandle context, string function, CreateFunction create)
-        {
-            var result = new OpalPrtAssetHandle();
-            bool referenced = false;
-            opal_result status = opal_result.OPAL_OK;
-            RuntimeHelpers.PrepareConstrainedRegions();
-            try
-            {
-                context.DangerousAddRef(ref referenced);
-            }
-            finally
-            {
-                if (referenced)
-                {
-                    IntPtr raw;
-                    status = create(context.DangerousGetHandle(), out raw);
-                    if ((int)status >= 0)
-                    {
-                        result.SetHandle(raw);
-                        result._context = context;
-                    }
-                    else
-                    {
-                        context.DangerousRelease();
-                    }
-                }
-            }
-            if ((int)status < 0)
-            {
-                result.SetHandleAsInvalid();
-                OpalException.Check(status, function);
-            }
-            return result;
-        }
-
-        protected override bool ReleaseHandle()
-        {
-            if ((int)OpalNative.opal_prt_asset_destroy(handle) < 0)
-                return false;
-            var context = _context;
-            _context = null;
-            if (context != null)
-                context.DangerousRelease();
-            return true;
+            return OpalNative.opal_prt_asset_destroy(native);
         }
     }
 
@@ -796,7 +751,7 @@ namespace Opal
                 desc.transfer.flags = albedoFactored ? (uint)opal_prt_transfer_flag_bits.OPAL_PRT_TRANSFER_ALBEDO_FACTORED : 0u;
                 desc.transfer.sample_layout = (uint)opal_prt_sample_layout.OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX;
                 opal_prt_asset_desc* d = &desc;
-                return new OpalPrtAsset(OpalPrtAssetHandle.Create(context.Handle, "opal_prt_asset_create",
+                return new OpalPrtAsset(OpalChildHandle.Create<OpalPrtAssetHandle>(context.Handle, "opal_prt_asset_create",
                                                                   (IntPtr c, out IntPtr o) =>
                                                                   {
                                                                       IntPtr raw;
@@ -813,7 +768,7 @@ namespace Opal
             if (context == null)
                 throw new ArgumentNullException("context");
             byte[] utf8 = Utf8Z(path);
-            return new OpalPrtAsset(OpalPrtAssetHandle.Create(context.Handle, "opal_prt_asset_load_file",
+            return new OpalPrtAsset(OpalChildHandle.Create<OpalPrtAssetHandle>(context.Handle, "opal_prt_asset_load_file",
                                                               (IntPtr c, out IntPtr o) =>
                                                               {
                                                                   fixed (byte* p = utf8)
@@ -828,7 +783,7 @@ namespace Opal
                 throw new ArgumentNullException("context");
             if (data == null)
                 throw new ArgumentNullException("data");
-            return new OpalPrtAsset(OpalPrtAssetHandle.Create(context.Handle, "opal_prt_asset_load_memory",
+            return new OpalPrtAsset(OpalChildHandle.Create<OpalPrtAssetHandle>(context.Handle, "opal_prt_asset_load_memory",
                                                               (IntPtr c, out IntPtr o) =>
                                                               {
                                                                   fixed (byte* p = data)
