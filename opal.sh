@@ -82,7 +82,7 @@ case "${1:-help}" in
         build_preset release
         log "running the test suite"
         ctest --test-dir build/release --output-on-failure -j "$(jobs)"
-        build_preset asan --target opal_unit_tests opal_backend_capi_tests opal_gl_tests vulkan_rhi_test opal_tool_tests
+        build_preset asan --target opal_unit_tests opal_backend_capi_tests opal_gl_tests vulkan_rhi_test opal_tool_tests opalprt_fuzz_replay
         log "running the unit and C API tests under AddressSanitizer + UndefinedBehaviorSanitizer"
         export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
         # Core, C API and null-backend tests: every leak counts.
