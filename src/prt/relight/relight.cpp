@@ -28,9 +28,14 @@ inline float dot(const float* a, const float* b) {
         low += load4(a + i) * load4(b + i);
         high += load4(a + i + 4) * load4(b + i + 4);
     }
-    float lane[8] = {low[0], low[1], low[2], low[3], high[0], high[1], high[2], high[3]};
-    for (; i < kCount; ++i) lane[i % 8] += a[i] * b[i];
-    return ((lane[0] + lane[4]) + (lane[1] + lane[5])) + ((lane[2] + lane[6]) + (lane[3] + lane[7]));
+    for (; i < kCount; ++i) {
+        if (i % 8 < 4)
+            low[i % 4] += a[i] * b[i];
+        else
+            high[i % 4] += a[i] * b[i];
+    }
+    const Float4 pairs = low + high;  // the tree's first level: lane k + lane k + 4
+    return (pairs[0] + pairs[1]) + (pairs[2] + pairs[3]);
 }
 
 template <int kOrder>
