@@ -50,21 +50,14 @@ OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float
                            (unsigned long long)transfer_count, d.vertex_count, d.channels, d.order,
                            (unsigned long long)need);
 
-        bake::Mesh mesh;
-        mesh.positions = d.positions;
-        mesh.normals = d.normals;
-        mesh.albedos = d.albedos;
-        mesh.indices = d.indices;
-        mesh.vertex_count = d.vertex_count;
-        mesh.triangle_count = d.triangle_count;
+        const bake::Mesh mesh = capi::to_bake_mesh(args);
         bake::Settings settings;
         settings.order = int(d.order);
         settings.mode = static_cast<bake::Mode>(d.mode);
         settings.rays_per_vertex = d.rays_per_vertex;
         settings.bounces = d.bounces;
         settings.seed = d.seed;
-        const unsigned hardware = std::thread::hardware_concurrency();
-        settings.thread_count = d.thread_count != 0 ? d.thread_count : (hardware != 0 ? hardware : 1);
+        settings.thread_count = capi::resolve_thread_count(d.thread_count);
         settings.channels = int(d.channels);
         settings.include_albedo = (d.flags & OPAL_PRT_BAKE_INCLUDE_ALBEDO) != 0;
         settings.progress = d.progress;

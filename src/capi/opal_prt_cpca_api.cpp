@@ -2,6 +2,7 @@
 // checks, then the CPU core in prt/cpca. Results are computed into private buffers and copied
 // out only on success, so a failed or cancelled call leaves every output untouched.
 #include "capi/guard.h"
+#include "capi/prt_mesh_checks.h"
 #include "core/structs.h"
 #include "prt/cpca/cpca.h"
 
@@ -142,8 +143,7 @@ OPAL_API opal_result opal_prt_cpca_compress(const opal_prt_cpca_desc* desc, opal
         st.pca = d.pca_count;
         st.iterations = d.iterations;
         st.seed = d.seed;
-        const unsigned hardware = std::thread::hardware_concurrency();
-        st.thread_count = d.thread_count != 0 ? d.thread_count : (hardware != 0 ? hardware : 1);
+        st.thread_count = capi::resolve_thread_count(d.thread_count);
         st.initial_ids = d.initial_cluster_ids;
         st.progress = d.progress;
         st.progress_user_data = d.progress_user_data;

@@ -79,13 +79,7 @@ OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc,
                               (unsigned long long)out_count, d.vertex_count, d.channels, d.transfer_order,
                               d.light_order, (unsigned long long)need);
 
-        bake::Mesh mesh;
-        mesh.positions = d.positions;
-        mesh.normals = d.normals;
-        mesh.albedos = d.albedos;
-        mesh.indices = d.indices;
-        mesh.vertex_count = d.vertex_count;
-        mesh.triangle_count = d.triangle_count;
+        const bake::Mesh mesh = capi::to_bake_mesh(args);
         glossy::Settings st;
         st.light_order = int(d.light_order);
         st.transfer_order = int(d.transfer_order);
@@ -93,8 +87,7 @@ OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc,
         st.rays_per_vertex = d.rays_per_vertex;
         st.bounces = d.bounces;
         st.seed = d.seed;
-        const unsigned hardware = std::thread::hardware_concurrency();
-        st.thread_count = d.thread_count != 0 ? d.thread_count : (hardware != 0 ? hardware : 1);
+        st.thread_count = capi::resolve_thread_count(d.thread_count);
         st.channels = int(d.channels);
         st.apply_lobe = apply_lobe;
         st.exponent = double(d.exponent);

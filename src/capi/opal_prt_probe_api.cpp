@@ -2,6 +2,7 @@
 // checks, then the CPU core in prt/probes. The bake is computed into a private buffer and
 // copied out only on success, so a failed or cancelled bake leaves out untouched.
 #include "capi/guard.h"
+#include "capi/prt_mesh_checks.h"
 #include "core/structs.h"
 #include "prt/probes/probes.h"
 #include "prt/sh/sh.h"
@@ -114,8 +115,7 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
         probes::Settings settings;
         settings.rays_per_probe = d.rays_per_probe;
         settings.seed = d.seed;
-        const unsigned hardware = std::thread::hardware_concurrency();
-        settings.thread_count = d.thread_count != 0 ? d.thread_count : (hardware != 0 ? hardware : 1);
+        settings.thread_count = capi::resolve_thread_count(d.thread_count);
         settings.progress = d.progress;
         settings.progress_user_data = d.progress_user_data;
 

@@ -1,13 +1,13 @@
 // C ABI of CPU relighting (opal_prt.h, opal_prt_relight_vertices): argument checks, then the
 // core in prt/relight. The output is written only once every argument has passed.
 #include "capi/guard.h"
+#include "capi/prt_mesh_checks.h"
 #include "core/structs.h"
 #include "prt/relight/relight.h"
 #include "prt/sh/sh.h"
 
 #include <opal/opal_prt.h>
 
-#include <thread>
 
 using namespace opal;
 namespace sh = opal::prt::sh;
@@ -44,8 +44,7 @@ OPAL_API opal_result opal_prt_relight_vertices(uint32_t order, uint32_t channels
         input.vertex_count = vertex_count;
         input.lighting = lighting;
         input.albedos = albedos;
-        const unsigned hardware = std::thread::hardware_concurrency();
-        prt::relight::relight(input, thread_count != 0 ? thread_count : (hardware != 0 ? hardware : 1), out);
+        prt::relight::relight(input, capi::resolve_thread_count(thread_count), out);
         return OPAL_OK;
     });
 }

@@ -6,6 +6,7 @@
 #include <opal/opal_prt.h>
 
 #include <cmath>
+#include <thread>
 
 namespace opal::capi {
 
@@ -76,6 +77,23 @@ core::Result check_bake_mesh_data(const BakeMeshArgs& a) {
                                    c, index, a.vertex_count);
             }
         return OPAL_OK;
+}
+
+prt::bake::Mesh to_bake_mesh(const BakeMeshArgs& a) {
+    prt::bake::Mesh mesh;
+    mesh.positions = a.positions;
+    mesh.normals = a.normals;
+    mesh.albedos = a.albedos;
+    mesh.indices = a.indices;
+    mesh.vertex_count = a.vertex_count;
+    mesh.triangle_count = a.triangle_count;
+    return mesh;
+}
+
+uint32_t resolve_thread_count(uint32_t requested) {
+    if (requested != 0) return requested;
+    const unsigned hardware = std::thread::hardware_concurrency();
+    return hardware != 0 ? hardware : 1;
 }
 
 }  // namespace opal::capi

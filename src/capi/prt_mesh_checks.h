@@ -1,8 +1,10 @@
 // Argument checks the PRT mesh bakers (opal_prt_bake_diffuse, opal_prt_bake_glossy) share: the
-// host mesh and the sampling settings, with messages naming the desc field.
+// host mesh and the sampling settings, with messages naming the desc field; and the thread-count
+// rule of every PRT entry point.
 #pragma once
 
 #include "core/result.h"
+#include "prt/bake/bake.h"
 
 #include <cstdint>
 
@@ -24,5 +26,11 @@ core::Result check_bake_mesh_shape(const BakeMeshArgs& a);
 core::Result check_bake_sampling(const BakeMeshArgs& a);
 // Finite positions and normals, no zero normal, finite albedos in [0, 1], indices in range.
 core::Result check_bake_mesh_data(const BakeMeshArgs& a);
+
+// The checked mesh as the bakers' core takes it.
+prt::bake::Mesh to_bake_mesh(const BakeMeshArgs& a);
+
+// A C API thread_count: 0 = the hardware concurrency (1 when unknown), else as given.
+uint32_t resolve_thread_count(uint32_t requested);
 
 }  // namespace opal::capi
