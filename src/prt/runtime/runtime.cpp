@@ -50,7 +50,7 @@ Lighting::Lighting(core::Context& context, rhi::Device& device)
       pipelines_(&context.allocator()),
       means_(&context.allocator()),
       bases_(&context.allocator()),
-      products_cpu_(&context.allocator()) {}
+      products_cpu_(&context.allocator()), zero_weights_(&context.allocator()) {}
 
 Result Lighting::upload(const LightingMesh& mesh) {
     order_ = mesh.order;
@@ -118,6 +118,7 @@ Result Lighting::upload(const LightingMesh& mesh) {
         desc.debug_name = "opal.prt_lighting.weights";
         OPAL_TRY(device_.create_buffer(desc, view.pca_count > 0 ? view.weights : &unused, &weights_));
         products_cpu_.resize(size_t(cluster_count_) * (pca_count_ + 1) * 3 * glossy_order_ * glossy_order_);
+        zero_weights_.assign(std::max<uint32_t>(pca_count_, 1), 0.0f);
         desc.size = products_cpu_.size() * sizeof(float);
         desc.debug_name = "opal.prt_lighting.cluster_products";
         OPAL_TRY(device_.create_buffer(desc, nullptr, &products_));
@@ -173,8 +174,6 @@ Result Lighting::record_cluster_products(rhi::CommandList& commands, const doubl
     float light[3 * sh::kMaxCoefficients];
     for (int k = 0; k < 3 * n; ++k) light[k] = float(object_light[k]);
     const uint32_t id = 0;
-    core::Vector<float> zero_weights(&context_.allocator());
-    zero_weights.assign(std::max<uint32_t>(pca_count_, 1), 0.0f);
     opal_prt_cpca_view view = {};
     view.dimension = dimension_;
     view.cluster_count = cluster_count_;
@@ -183,7 +182,7 @@ Result Lighting::record_cluster_products(rhi::CommandList& commands, const doubl
     view.means = means_.data();
     view.bases = pca_count_ > 0 ? bases_.data() : nullptr;
     view.cluster_ids = &id;
-    view.weights = pca_count_ > 0 ? zero_weights.data() : nullptr;
+    view.weights = pca_count_ > 0 ? zero_weights_.data() : nullptr;
     const uint32_t rows = uint32_t(glossy_order_ * glossy_order_);
     OPAL_TRY(opal_prt_cpca_cluster_products(&view, uint32_t(glossy_channels_), rows, uint32_t(n), 3, light,
                                             products_cpu_.data(), products_cpu_.size()));

@@ -111,6 +111,7 @@ private:
     core::Vector<float> means_;  // CPU copies of the cluster means and bases (for the products)
     core::Vector<float> bases_;
     core::Vector<float> products_cpu_;
+    core::Vector<float> zero_weights_;  // the one-sample view's weights (pca_count zeros), made once
     uint32_t index_count_ = 0;
     int order_ = 0;
     int channels_ = 0;
