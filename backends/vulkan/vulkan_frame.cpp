@@ -31,7 +31,9 @@ core::Result VulkanDevice::wrap_host_image(const opal_vulkan_image& image, rhi::
     desc.format = format;
     desc.width = image.width;
     desc.height = image.height;
-    desc.usage = depth ? (rhi::kTextureDepthTarget | rhi::kTextureSampled) : rhi::kTextureColorTarget;
+    // Both may be sampled by modules (the particles' host depth, the heat shimmer's colour):
+    // the host's image then needs VK_IMAGE_USAGE_SAMPLED_BIT, as their headers say.
+    desc.usage = (depth ? rhi::kTextureDepthTarget : rhi::kTextureColorTarget) | rhi::kTextureSampled;
     desc.debug_name = depth ? "host depth target" : "host colour target";
     auto texture = core::make_owned<VulkanTexture>(context_.allocator(), *this, desc, true);
     if (!texture)
@@ -40,9 +42,9 @@ core::Result VulkanDevice::wrap_host_image(const opal_vulkan_image& image, rhi::
     texture->image = image.image;
     texture->format = image.format;
     texture->attachment_view = image.view;
-    // Modules sample the host depth through the host's view (a single-aspect depth view: Vulkan
-    // samples one aspect at a time).
-    if (depth) texture->sampled_view = image.view;
+    // Modules sample host targets through the host's view (for depth a single-aspect view:
+    // Vulkan samples one aspect at a time).
+    texture->sampled_view = image.view;
     texture->layout = image.layout_before;
     *out = std::move(texture);
     return OPAL_OK;

@@ -206,6 +206,8 @@ typedef enum opal_structure_type {
     /* 430..449: opal_particles.h rendering. */
     OPAL_STRUCTURE_TYPE_PARTICLE_RENDERER_DESC = 430, /**< opal_particles.h */
     OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC = 431,     /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC = 432, /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC = 433,  /**< opal_particles.h */
     OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } opal_structure_type;
 

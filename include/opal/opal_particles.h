@@ -8,7 +8,7 @@
  *               and depth linearisation; the CPU reference the renderers are tested against;
  *   SIMULATION  deterministic CPU particle systems: emitters, forces, collisions, the
  *               explosion preset, and back-to-front sorting;
- *   RENDERING   drawing particle batches into the host's targets on a backend (first cut).
+ *   RENDERING   drawing particle batches into the host's targets on a backend.
  *
  * Structure types 400..449 belong to this header (opal.h): 400..409 optics, 410..429
  * simulation, 430..449 rendering.
@@ -1070,7 +1070,7 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
 /* ==== RENDERING ============================================================================= */
 
 /*
- * Drawing particle batches on a backend (issue 4, section 2; FIRST CUT). An
+ * Drawing particle batches on a backend. An
  * opal_particle_renderer belongs to one backend (it counts among the backend's live objects:
  * destroy it before the backend). Each opal_particle_renderer_render draws ONE batch of
  * particles, given as structure-of-arrays in WORLD space with the field names of the
@@ -1120,6 +1120,8 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *               renderer's black-body table (opal_particle_blackbody_table with the
  *               renderer desc's range and scale, OPAL_PARTICLE_RENDER_BLACKBODY_TEXELS texels)
  *               read with linear interpolation at u(T) (its LAYOUT), clamped to the range.
+ *   HEAT        nothing visible: writes the heat target only (HEAT SHIMMER); albedo and
+ *               temperature are ignored (may be NULL).
  *
  * REDUCED RESOLUTION (opal_particle_draw_desc.resolution_divisor k = 2 or 4)
  *   Three passes replace step 4, on targets the renderer owns (created on first use for each
@@ -1142,9 +1144,66 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *      no weight left (a clamped border), the block whose min is nearest to d.
  *   k = 1 (or 0) is exactly the full-resolution path.
  *
- * NOT IN THIS CUT: heat shimmer,
- * detail (perturbation) 3D textures, the phase lookup texture (the phase function is
- * evaluated in closed form instead), the LINEAR density profile, the C# binding.
+ * DETAIL VOLUME (the paper's section 4: "perturbation" textures)
+ *   Every renderer holds one detail volume: a 3D texture of RGBA16F texels, read with
+ *   trilinear filtering and REPEAT wrapping on all three axes, so it loops in space and in
+ *   time. Its channels are
+ *     R  v, the detail value (1 is neutral),
+ *     G  the heat offset's x component, B its y component (HEAT SHIMMER).
+ *   At creation it is PROCEDURAL (OPAL_PARTICLE_DETAIL_PROCEDURAL_WIDTH x _HEIGHT x _DEPTH,
+ *   seed 0): each channel is the sum of three octaves of periodic gradient noise (4, 8 and 16
+ *   lattice cells across the width and the height, 2, 4 and 8 along the depth, at most one per
+ *   texel; amplitudes 1, 1/2, 1/4), whose mean is then subtracted and which is scaled to a
+ *   largest magnitude of 1; R is
+ *   then 1 + 0.75 n (in [0.25, 1.75]), G and B are n (in [-1, 1]), each from its own seed.
+ *   opal_particle_renderer_set_detail_volume replaces it with the host's data (a 3D texture's
+ *   slices or a flipbook of video frames) or with a procedural volume of another size or seed.
+ *   Texture coordinates of a fragment of particle i (centre P, radius r):
+ *     x, y  (Q.xy - P.xy) / (2 r): Q is the point of the quad's plane on the pixel ray in
+ *           SPHERICAL, PLANAR and SOFT, and the ray's closest point to P in
+ *           SPHERICAL_PERSPECTIVE; both lie in [-1/2, 1/2] inside the disc;
+ *     uvw = (fract(37 phase_i) + detail_size x, fract(61 phase_i) + detail_size y,
+ *            fract(detail_time) + phase_i),
+ *   phase_i = detail_phase[i] (0 when detail_phase is NULL): each particle reads its own
+ *   sub-rectangle of the volume, at its own time offset (the paper's randomly placed sub-
+ *   rectangle of the video). w is in loops: the depth axis of the volume is one loop, and
+ *   detail_time and detail_time + 1 give the same picture bit for bit (fract is taken on the
+ *   CPU in double precision).
+ *   With detail_mode = VOLUME the fragment uses v (the paper leaves the operator open; ours):
+ *     every kind  tau' = tau (1 - w + w v), w = detail_opacity in [0, 1], so the rim fade and
+ *                 the clipping stay continuous and alpha stays in [0, 1];
+ *     FIRE        T' = T_i + detail_temperature (v - 1) before the black-body lookup: with
+ *                 T_i = T0 + T1 and detail_temperature = T1 this is the paper's T0 + T1 v.
+ *   A volume of constant v = 1 (or w = 0 and detail_temperature = 0) gives the unperturbed
+ *   billboard exactly.
+ *
+ * HEAT SHIMMER (the paper's section 6, after Nguyen)
+ *   A FIRE batch with heat_weight h > 0, and every HEAT batch (h: 0 = 1), also writes a heat
+ *   layer into a screen-space RGBA16F heat target the renderer owns (MRT with the fire pass;
+ *   HEAT batches write only it, nothing visible): with the same alpha as the colour, the
+ *   fragment writes (alpha h G, alpha h B, 0, alpha) blended premultiplied "over", G and B the
+ *   detail volume's heat channels at the fragment's uvw (whatever detail_mode is). The heat
+ *   target has the size of the particle pass: the viewport at full resolution, or
+ *   ceil(width / k) x ceil(height / k) with resolution_divisor k. It is cleared by the first
+ *   heat-writing render after the renderer's creation or after the last shimmer, and
+ *   accumulates every heat-writing render until then; all of them must use the same size
+ *   (INVALID_STATE otherwise).
+ *   opal_particle_renderer_apply_heat_shimmer then distorts the host's colour target: with H(p)
+ *   the heat at the pixel centre p (bilinear at reduced size) and C the colour target as it
+ *   was before the call, every pixel p of the viewport becomes
+ *       C(p + strength H(p)),
+ *   in framebuffer texel coordinates (those of gl_FragCoord; GL's rows count upwards from
+ *   the bottom, Vulkan's downwards from the top), read with bilinear interpolation between
+ *   texel centres and clamped to the viewport's texels. A pixel whose offset is exactly zero
+ *   is not written (it keeps its value bit for bit), and an integer offset (du, dv) moves the
+ *   picture by exactly that many texels. The heat is then consumed. Recommended order (the
+ *   paper's composition, ours): dust, fire (writing heat), the shimmer, smoke: the shimmer
+ *   distorts what lies behind the hot gas, and smoke in front of it stays sharp.
+ *
+ * DENSITY PROFILES: all three of the OPTICS section, LINEAR integrated exactly in the shader.
+ *
+ * The phase function is evaluated in closed form per pixel (the paper used a lookup
+ * texture; opal_particle_phase_table gives hosts that table).
  */
 
 /** Largest opal_particle_renderer_desc.max_particles (and default). */
@@ -1157,6 +1216,8 @@ typedef struct opal_particle_renderer_t* opal_particle_renderer;
 typedef enum opal_particle_kind {
     OPAL_PARTICLE_KIND_SCATTERING = 0, /**< smoke and dust: lit by the light and ambient */
     OPAL_PARTICLE_KIND_FIRE = 1,       /**< black-body emission, albedo 0 */
+    /** Invisible hot gas: writes only the heat target (HEAT SHIMMER), not the colour target. */
+    OPAL_PARTICLE_KIND_HEAT = 2,
     OPAL_PARTICLE_KIND_MAX_ENUM = 0x7FFFFFFF
 } opal_particle_kind;
 
@@ -1194,8 +1255,7 @@ typedef struct opal_particle_draw_desc {
     uint32_t count;            /**< particles, 0..the renderer's max_particles (0 draws nothing) */
     uint32_t kind;             /**< opal_particle_kind */
     uint32_t billboard_mode;   /**< opal_particle_billboard_mode */
-    /** opal_particle_density_profile: RIM_FADE or CONSTANT (LINEAR is not in this cut). */
-    uint32_t density_profile;
+    uint32_t density_profile;  /**< opal_particle_density_profile */
     uint32_t phase_function;   /**< opal_particle_phase_function (SCATTERING) */
     float phase_g;             /**< g, in (-1, 1) */
     const float* position_x;   /**< world-space centres, finite; required when count > 0 */
@@ -1224,7 +1284,81 @@ typedef struct opal_particle_draw_desc {
      *  viewport, then composited with a depth-aware upsample (see REDUCED RESOLUTION). */
     uint32_t resolution_divisor;
     uint32_t reserved2;         /**< must be 0 */
+    /* Appended (a desc whose header.size ends before detail_mode draws without detail and
+     * heat): see DETAIL VOLUME and HEAT SHIMMER. */
+    uint32_t detail_mode;       /**< opal_particle_detail_mode */
+    /** w: weight of the detail value on the density, in [0, 1] (VOLUME only). */
+    float detail_opacity;
+    /** FIRE, VOLUME only: kelvin per unit of (v - 1), finite (may be negative). */
+    float detail_temperature;
+    /** The animation time in loops of the volume's depth axis, finite (only its fraction
+     *  counts). */
+    float detail_time;
+    /** Side of a particle's sub-rectangle in texture widths, finite, >= 0; 0 = 0.5. */
+    float detail_size;
+    /** Heat written per unit of the volume's heat channels (HEAT SHIMMER), finite, >= 0.
+     *  FIRE: 0 writes no heat; HEAT: 0 = 1; SCATTERING: must be 0. */
+    float heat_weight;
+    /** Per particle time offset in loops (the simulation view's detail_phase), finite;
+     *  optional (NULL: 0 for every particle). Read whenever the volume is (VOLUME or heat). */
+    const float* detail_phase;
 } opal_particle_draw_desc;
+
+typedef enum opal_particle_detail_mode {
+    OPAL_PARTICLE_DETAIL_MODE_NONE = 0,   /**< unperturbed billboards */
+    OPAL_PARTICLE_DETAIL_MODE_VOLUME = 1, /**< perturbed by the renderer's detail volume */
+    OPAL_PARTICLE_DETAIL_MODE_MAX_ENUM = 0x7FFFFFFF
+} opal_particle_detail_mode;
+
+/** The procedural detail volume's size at creation. */
+#define OPAL_PARTICLE_DETAIL_PROCEDURAL_WIDTH 64u
+#define OPAL_PARTICLE_DETAIL_PROCEDURAL_HEIGHT 64u
+#define OPAL_PARTICLE_DETAIL_PROCEDURAL_DEPTH 32u
+/** Largest width, height and depth of a detail volume. */
+#define OPAL_PARTICLE_DETAIL_MAX_SIZE 256u
+
+/** A detail volume (DETAIL VOLUME). A desc that is zero apart from its header is the
+ *  procedural volume of creation. */
+typedef struct opal_particle_detail_volume_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC; next must be NULL */
+    /** Texels per frame across and down, and frames (the loop): each 1..OPAL_PARTICLE_DETAIL_MAX_SIZE;
+     *  all three 0 = the procedural size. The texture is width x height x depth. */
+    uint32_t width;
+    uint32_t height;
+    uint32_t depth;
+    /** Floats per texel of `texels`: 1 (v only; the heat channels are then the procedural
+     *  noise of this size and seed) or 3 (v, heat x, heat y). Ignored when texels is NULL. */
+    uint32_t channels;
+    /** Layout of `texels`. 0: `depth` slices one after another, each `height` rows of `width`
+     *  texels (a 3D texture's order). > 0: a FLIPBOOK, one 2D image of frames_x frames across
+     *  and ceil(depth / frames_x) down, each frame width x height, frame k at column
+     *  k % frames_x and row k / frames_x, rows of frames_x * width texels top to bottom as the
+     *  frames' rows (a video's frames in an atlas); frames_x <= depth. */
+    uint32_t frames_x;
+    /** Floats readable at `texels`: at least width x height x channels x depth (slices) or
+     *  x frames_x x ceil(depth / frames_x) (flipbook). */
+    uint32_t value_count;
+    /** The host's values, finite; v >= 0; all of magnitude <= 65504 (half-float range); read
+     *  during the call only. NULL: a procedural volume of this size from `seed`. */
+    const float* texels;
+    uint64_t seed;             /**< procedural noise seed (v uses seed, heat x seed + 1, heat y seed + 2) */
+} opal_particle_detail_volume_desc;
+
+/** Writes the header and the defaults (all other fields zero) into *desc.
+ *  Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed. */
+OPAL_API opal_result opal_particle_detail_volume_desc_defaults(opal_particle_detail_volume_desc* desc);
+
+/** The shimmer composite (HEAT SHIMMER). */
+typedef struct opal_particle_heat_shimmer_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC; next must be NULL */
+    /** Texels of displacement per unit of heat, finite, >= 0. */
+    float strength;
+    uint32_t reserved;         /**< must be 0 */
+} opal_particle_heat_shimmer_desc;
+
+/** Writes the header and the defaults (strength 4 texels) into *desc.
+ *  Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed. */
+OPAL_API opal_result opal_particle_heat_shimmer_desc_defaults(opal_particle_heat_shimmer_desc* desc);
 
 /** Writes the header and the defaults (all other fields zero) into *desc.
  *  Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed. */
@@ -1253,6 +1387,36 @@ OPAL_API opal_result opal_particle_renderer_destroy(opal_particle_renderer rende
  *  first use of a size), backend errors. */
 OPAL_API opal_result opal_particle_renderer_render(opal_particle_renderer renderer, const opal_frame_desc* frame,
                                                    const opal_particle_draw_desc* desc);
+
+/** Replaces the renderer's detail volume (DETAIL VOLUME): the host's slices or flipbook, or a
+ *  procedural volume of the desc's size and seed. The new volume is made and filled before the
+ *  old one is released (BLOCKING on Vulkan: an upload), so on any failure the old one stays.
+ *  Renders recorded before the call used the old volume (Vulkan: the GPU must be done with
+ *  them, as for opal_particle_renderer_destroy).
+ *  renderer: live. desc: required.
+ *  Errors: INVALID_ARGUMENT (NULL, stale handle, header type/size, a chained struct, a size
+ *  out of range, channels not 1 or 3, frames_x > depth, value_count too small, a NaN, negative
+ *  v or out-of-range value named with its index, e.g. "desc->texels[17]"), INVALID_STATE (the
+ *  backend is inside a frame), OUT_OF_MEMORY, backend errors. Threading: externally
+ *  synchronised per backend. */
+OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_renderer renderer,
+                                                              const opal_particle_detail_volume_desc* desc);
+
+/** Distorts the frame's host colour target by the heat written since the last shimmer (HEAT
+ *  SHIMMER) and consumes that heat. Without heat written it records nothing and returns
+ *  OPAL_OK. Two passes: the viewport of the colour target is copied into a texture the
+ *  renderer owns (of the colour target's format and the viewport's size, created on first
+ *  use and kept, counted in the memory usage), then drawn back displaced. The host's colour
+ *  target is SAMPLED: on Vulkan its image needs VK_IMAGE_USAGE_SAMPLED_BIT; it is left in the
+ *  frame's layout_after. The depth target is not used.
+ *  renderer: live. frame: as opal_particle_renderer_render, with the viewport the heat was
+ *  written with (INVALID_STATE otherwise). desc: required.
+ *  Errors: INVALID_ARGUMENT (NULL, stale handle, headers, the frame, strength, reserved),
+ *  INVALID_STATE (the backend inside another frame, a viewport of another size than the
+ *  heat's), OUT_OF_MEMORY, backend errors. */
+OPAL_API opal_result opal_particle_renderer_apply_heat_shimmer(opal_particle_renderer renderer,
+                                                               const opal_frame_desc* frame,
+                                                               const opal_particle_heat_shimmer_desc* desc);
 
 /* ==== end of RENDERING ====================================================================== */
 

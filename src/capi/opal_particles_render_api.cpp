@@ -83,12 +83,9 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
     OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC,
                                offsetof(opal_particle_draw_desc, resolution_divisor), "desc", &d));
     OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
-    OPAL_TRY(core::check_enum(ctx, d.kind, 2, "desc->kind"));
+    OPAL_TRY(core::check_enum(ctx, d.kind, 3, "desc->kind"));
     OPAL_TRY(core::check_enum(ctx, d.billboard_mode, 4, "desc->billboard_mode"));
     OPAL_TRY(core::check_enum(ctx, d.density_profile, 3, "desc->density_profile"));
-    if (d.density_profile == OPAL_PARTICLE_DENSITY_PROFILE_LINEAR)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
-                          "desc->density_profile LINEAR is not rendered yet; use RIM_FADE or CONSTANT");
     OPAL_TRY(core::check_enum(ctx, d.phase_function, 2, "desc->phase_function"));
     OPAL_TRY(core::check_finite(ctx, &d.phase_g, 1, "desc->phase_g"));
     if (!(d.phase_g > -1.0f && d.phase_g < 1.0f))
@@ -114,6 +111,19 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
         return fail_value(ctx, "desc->resolution_divisor is %u; it must be 0 or 1 (full resolution), 2 or 4",
                           d.resolution_divisor);
     if (d.reserved2 != 0) return fail_value(ctx, "desc->reserved2 must be 0");
+    // Detail and heat (appended after reserved2; zero for an older desc).
+    OPAL_TRY(core::check_enum(ctx, d.detail_mode, 2, "desc->detail_mode"));
+    const float detail_values[5] = {d.detail_opacity, d.detail_temperature, d.detail_time, d.detail_size, d.heat_weight};
+    const char* detail_names[5] = {"desc->detail_opacity", "desc->detail_temperature", "desc->detail_time",
+                                   "desc->detail_size", "desc->heat_weight"};
+    for (int k = 0; k < 5; ++k) OPAL_TRY(core::check_finite(ctx, &detail_values[k], 1, detail_names[k]));
+    if (!(d.detail_opacity >= 0.0f && d.detail_opacity <= 1.0f))
+        return fail_value(ctx, "desc->detail_opacity is %g; it must be in [0, 1]", double(d.detail_opacity));
+    OPAL_TRY(check_nonnegative(ctx, &d.detail_size, 1, "desc->detail_size"));
+    OPAL_TRY(check_nonnegative(ctx, &d.heat_weight, 1, "desc->heat_weight"));
+    if (d.kind == OPAL_PARTICLE_KIND_SCATTERING && d.heat_weight != 0.0f)
+        return fail_value(ctx, "desc->heat_weight is %g; only FIRE and HEAT batches write heat (it must be 0 for "
+                          "SCATTERING)", double(d.heat_weight));
 
     const uint32_t n = d.count;
     if (n > 0) {
@@ -126,6 +136,7 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
         if (d.kind == OPAL_PARTICLE_KIND_SCATTERING) OPAL_TRY(check_array(ctx, d.albedo, n, "albedo", 0.0f, false, 1.0f));
         if (d.kind == OPAL_PARTICLE_KIND_FIRE)
             OPAL_TRY(check_array(ctx, d.temperature, n, "temperature", -kMax, false, kMax));
+        if (d.detail_phase) OPAL_TRY(check_array(ctx, d.detail_phase, n, "detail_phase", -kMax, false, kMax));
     }
     render::Batch& b = *out;
     b.count = n;
@@ -149,6 +160,14 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
     b.emission_scale = d.emission_scale == 0.0f ? 1.0f : d.emission_scale;
     b.soft_distance = d.soft_distance;
     b.divisor = d.resolution_divisor > 1 ? d.resolution_divisor : 1;
+    b.detail = d.detail_mode == OPAL_PARTICLE_DETAIL_MODE_VOLUME;
+    b.detail_opacity = d.detail_opacity;
+    b.detail_temperature = d.detail_temperature;
+    b.detail_time = float(double(d.detail_time) - std::floor(double(d.detail_time)));
+    if (!(b.detail_time < 1.0f)) b.detail_time = 0.0f;  // a fraction just below 1 that rounds up
+    b.detail_size = d.detail_size == 0.0f ? 0.5f : d.detail_size;
+    b.heat_weight = d.kind == OPAL_PARTICLE_KIND_HEAT && d.heat_weight == 0.0f ? 1.0f : d.heat_weight;
+    b.detail_phase = n > 0 ? d.detail_phase : nullptr;
     return OPAL_OK;
 }
 
@@ -161,6 +180,23 @@ OPAL_API opal_result opal_particle_draw_desc_defaults(opal_particle_draw_desc* d
     *desc = opal_particle_draw_desc{};
     desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC;
     desc->header.size = sizeof(opal_particle_draw_desc);
+    return OPAL_OK;
+}
+
+OPAL_API opal_result opal_particle_detail_volume_desc_defaults(opal_particle_detail_volume_desc* desc) {
+    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
+    *desc = opal_particle_detail_volume_desc{};
+    desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC;
+    desc->header.size = sizeof(opal_particle_detail_volume_desc);
+    return OPAL_OK;
+}
+
+OPAL_API opal_result opal_particle_heat_shimmer_desc_defaults(opal_particle_heat_shimmer_desc* desc) {
+    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
+    *desc = opal_particle_heat_shimmer_desc{};
+    desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC;
+    desc->header.size = sizeof(opal_particle_heat_shimmer_desc);
+    desc->strength = 4.0f;
     return OPAL_OK;
 }
 
@@ -242,6 +278,88 @@ OPAL_API opal_result opal_particle_renderer_render(opal_particle_renderer render
         OPAL_TRY(rhi::validate_frame_desc(context, device.kind(), frame, &frame_copy, &view));
         return capi::record_frame(backend, frame_copy, view, "opal_particle_renderer_render",
                                   [&](const rhi::FrameView& v) { return renderer->impl->render(v, batch); });
+    });
+}
+
+OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_renderer renderer,
+                                                              const opal_particle_detail_volume_desc* desc) {
+    return capi::guarded("opal_particle_renderer_set_detail_volume", [&]() -> opal_result {
+        OPAL_TRY(check_renderer(renderer, "renderer"));
+        opal_backend_t* backend = renderer->backend;
+        core::Context& context = backend->context->core;
+        const core::Context* ctx = &context;
+        opal_particle_detail_volume_desc d;
+        OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC,
+                                   sizeof(opal_particle_detail_volume_desc), "desc", &d));
+        OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
+        if (d.width == 0 && d.height == 0 && d.depth == 0) {
+            d.width = OPAL_PARTICLE_DETAIL_PROCEDURAL_WIDTH;
+            d.height = OPAL_PARTICLE_DETAIL_PROCEDURAL_HEIGHT;
+            d.depth = OPAL_PARTICLE_DETAIL_PROCEDURAL_DEPTH;
+        }
+        const uint32_t sizes[3] = {d.width, d.height, d.depth};
+        const char* size_names[3] = {"width", "height", "depth"};
+        for (int k = 0; k < 3; ++k)
+            if (sizes[k] < 1 || sizes[k] > OPAL_PARTICLE_DETAIL_MAX_SIZE)
+                return fail_value(ctx, "desc->%s is %u; it must be in 1..%u (all three 0: the procedural size)",
+                                  size_names[k], sizes[k], OPAL_PARTICLE_DETAIL_MAX_SIZE);
+        uint32_t channels = 1;
+        if (d.texels) {
+            channels = d.channels;
+            if (channels != 1 && channels != 3)
+                return fail_value(ctx, "desc->channels is %u; it must be 1 (v) or 3 (v, heat x, heat y)", channels);
+            if (d.frames_x > d.depth)
+                return fail_value(ctx, "desc->frames_x is %u; a flipbook has at most depth (%u) frames across",
+                                  d.frames_x, d.depth);
+            const uint64_t frames = d.frames_x == 0 ? d.depth : uint64_t(d.frames_x) * ((d.depth + d.frames_x - 1) / d.frames_x);
+            const uint64_t needed = uint64_t(d.width) * d.height * channels * frames;
+            if (d.value_count < needed)
+                return fail_value(ctx, "desc->value_count is %u; %ux%u texels of %u channel(s) in %llu frame(s) need %llu "
+                                  "floats",
+                                  d.value_count, d.width, d.height, channels, static_cast<unsigned long long>(frames),
+                                  static_cast<unsigned long long>(needed));
+            for (uint64_t i = 0; i < needed; ++i) {
+                const float x = d.texels[i];
+                if (!std::isfinite(x))
+                    return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE,
+                                      "desc->texels[%llu] is not finite (%g)", static_cast<unsigned long long>(i), double(x));
+                if (std::fabs(x) > 65504.0f)
+                    return fail_value(ctx, "desc->texels[%llu] is %g; values must be within the half-float range "
+                                      "+/-65504",
+                                      static_cast<unsigned long long>(i), double(x));
+                if (i % channels == 0 && x < 0.0f)
+                    return fail_value(ctx, "desc->texels[%llu] is %g; the detail value v must be >= 0",
+                                      static_cast<unsigned long long>(i), double(x));
+            }
+        }
+        if (backend->in_frame)
+            return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                              "opal_particle_renderer_set_detail_volume called while this backend is inside a frame");
+        rhi::HostCallScope scope(*backend->device);
+        return renderer->impl->set_detail_volume(d.width, d.height, d.depth, d.seed, d.texels, channels, d.frames_x);
+    });
+}
+
+OPAL_API opal_result opal_particle_renderer_apply_heat_shimmer(opal_particle_renderer renderer,
+                                                               const opal_frame_desc* frame,
+                                                               const opal_particle_heat_shimmer_desc* desc) {
+    return capi::guarded("opal_particle_renderer_apply_heat_shimmer", [&]() -> opal_result {
+        OPAL_TRY(check_renderer(renderer, "renderer"));
+        opal_backend_t* backend = renderer->backend;
+        core::Context& context = backend->context->core;
+        const core::Context* ctx = &context;
+        opal_particle_heat_shimmer_desc d;
+        OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC,
+                                   sizeof(opal_particle_heat_shimmer_desc), "desc", &d));
+        OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
+        OPAL_TRY(check_nonnegative(ctx, &d.strength, 1, "desc->strength"));
+        if (d.reserved != 0) return fail_value(ctx, "desc->reserved must be 0");
+        rhi::Device& device = *backend->device;
+        opal_frame_desc frame_copy;
+        rhi::FrameView view;
+        OPAL_TRY(rhi::validate_frame_desc(context, device.kind(), frame, &frame_copy, &view));
+        return capi::record_frame(backend, frame_copy, view, "opal_particle_renderer_apply_heat_shimmer",
+                                  [&](const rhi::FrameView& v) { return renderer->impl->apply_shimmer(v, d.strength); });
     });
 }
 

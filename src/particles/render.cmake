@@ -3,4 +3,5 @@
 # particles/render/shaders/ are found by src/shaders/CMakeLists.txt's glob.
 target_sources(opal_objects PRIVATE
     particles/render/renderer.cpp
+    particles/render/detail_volume.cpp
     capi/opal_particles_render_api.cpp)

@@ -159,7 +159,7 @@ TEST_F(ParticleRenderBadInput, RenderRejectsBadArguments) {
     d.header.next = &frame_;
     expect_render_rejected(d, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
     d = draw_;
-    d.kind = 2;
+    d.kind = 3;
     expect_render_rejected(d, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->kind");
     d = draw_;
     d.billboard_mode = 4;
@@ -168,7 +168,7 @@ TEST_F(ParticleRenderBadInput, RenderRejectsBadArguments) {
     d.density_profile = 3;
     expect_render_rejected(d, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->density_profile");
     d.density_profile = OPAL_PARTICLE_DENSITY_PROFILE_LINEAR;
-    expect_render_rejected(d, OPAL_MESSAGE_UNSUPPORTED_FEATURE, "desc->density_profile");
+    EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &d), OPAL_OK) << opal_get_last_error_message();
     d = draw_;
     d.phase_function = 2;
     expect_render_rejected(d, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->phase_function");
@@ -240,6 +240,169 @@ TEST_F(ParticleRenderBadInput, RenderRejectsBadArguments) {
     opal_particle_draw_desc empty;
     opal_particle_draw_desc_defaults(&empty);
     EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &empty), OPAL_OK) << opal_get_last_error_message();
+}
+
+TEST_F(ParticleRenderBadInput, DetailAndHeatFields) {
+    create();
+    opal_particle_draw_desc d = draw_;
+    d.detail_mode = 2;
+    expect_render_rejected(d, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->detail_mode");
+    d = draw_;
+    d.detail_opacity = 1.5f;
+    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->detail_opacity");
+    d.detail_opacity = NAN;
+    expect_render_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->detail_opacity");
+    d = draw_;
+    d.detail_temperature = INFINITY;
+    expect_render_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->detail_temperature");
+    d = draw_;
+    d.detail_time = NAN;
+    expect_render_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->detail_time");
+    d = draw_;
+    d.detail_size = -0.5f;
+    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->detail_size");
+    d = draw_;
+    d.heat_weight = -1.0f;
+    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->heat_weight");
+    d.heat_weight = 1.0f;  // SCATTERING writes no heat
+    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->heat_weight");
+    float phases[2] = {0.25f, NAN};
+    d = draw_;
+    d.detail_phase = phases;
+    expect_render_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->detail_phase[1]");
+    phases[1] = 0.75f;
+    d.detail_mode = OPAL_PARTICLE_DETAIL_MODE_VOLUME;
+    d.detail_opacity = 1.0f;
+    d.detail_time = -3.75f;
+    EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &d), OPAL_OK) << opal_get_last_error_message();
+    // FIRE with heat and HEAT (albedo and temperature not needed) draw; then the shimmer.
+    d.kind = OPAL_PARTICLE_KIND_FIRE;
+    d.temperature = temperature_;
+    d.heat_weight = 2.0f;
+    EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &d), OPAL_OK) << opal_get_last_error_message();
+    d = draw_;
+    d.kind = OPAL_PARTICLE_KIND_HEAT;
+    d.albedo = nullptr;
+    EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &d), OPAL_OK) << opal_get_last_error_message();
+    // Heat of another size while heat is pending: INVALID_STATE, and the pending heat stays.
+    d.resolution_divisor = 4;
+    EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &d), OPAL_ERROR_INVALID_STATE);
+    EXPECT_NE(std::strstr(opal_get_last_error_message(), "apply the shimmer first"), nullptr)
+        << opal_get_last_error_message();
+    opal_particle_heat_shimmer_desc shimmer;
+    ASSERT_EQ(opal_particle_heat_shimmer_desc_defaults(&shimmer), OPAL_OK);
+    EXPECT_EQ(shimmer.strength, 4.0f);
+    EXPECT_EQ(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &shimmer), OPAL_OK)
+        << opal_get_last_error_message();
+    // Consumed: heat of the other size is fine now, and a shimmer without heat records nothing.
+    EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &d), OPAL_OK) << opal_get_last_error_message();
+    EXPECT_EQ(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &shimmer), OPAL_OK);
+    EXPECT_EQ(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &shimmer), OPAL_OK);
+    // An older desc (ending at reserved2) draws without detail or heat.
+    opal_particle_draw_desc old = draw_;
+    old.header.size = uint32_t(offsetof(opal_particle_draw_desc, detail_mode));
+    old.detail_mode = 99;  // beyond the host's size: not read
+    EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &old), OPAL_OK) << opal_get_last_error_message();
+}
+
+TEST_F(ParticleRenderBadInput, ShimmerRejectsBadArguments) {
+    opal_particle_heat_shimmer_desc desc;
+    expect_rejected(opal_particle_heat_shimmer_desc_defaults(nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
+    opal_particle_heat_shimmer_desc_defaults(&desc);
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(nullptr, &frame_, &desc), OPAL_MESSAGE_NULL_ARGUMENT,
+                    "renderer");
+    create();
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, nullptr, &desc), OPAL_MESSAGE_NULL_ARGUMENT,
+                    "frame");
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, nullptr), OPAL_MESSAGE_NULL_ARGUMENT,
+                    "desc");
+    opal_particle_heat_shimmer_desc d = desc;
+    d.header.type = OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC;
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &d), OPAL_MESSAGE_WRONG_STRUCT_TYPE,
+                    "desc");
+    d = desc;
+    d.header.next = &frame_;
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &d),
+                    OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
+    d = desc;
+    d.strength = -1.0f;
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &d), OPAL_MESSAGE_INVALID_VALUE,
+                    "desc->strength");
+    d.strength = NAN;
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &d), OPAL_MESSAGE_NOT_FINITE,
+                    "desc->strength");
+    d = desc;
+    d.reserved = 3;
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &d), OPAL_MESSAGE_INVALID_VALUE,
+                    "desc->reserved");
+    opal_frame_desc bad_frame = frame_;
+    bad_frame.projection[0] = INFINITY;
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &bad_frame, &desc), OPAL_MESSAGE_NOT_FINITE,
+                    "projection");
+}
+
+TEST_F(ParticleRenderBadInput, SetDetailVolumeRejectsBadArguments) {
+    opal_particle_detail_volume_desc desc;
+    expect_rejected(opal_particle_detail_volume_desc_defaults(nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
+    opal_particle_detail_volume_desc_defaults(&desc);
+    expect_rejected(opal_particle_renderer_set_detail_volume(nullptr, &desc), OPAL_MESSAGE_NULL_ARGUMENT, "renderer");
+    create();
+    expect_rejected(opal_particle_renderer_set_detail_volume(renderer_, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
+    auto rejected = [&](const opal_particle_detail_volume_desc& d, uint32_t id, const char* argument) {
+        expect_rejected(opal_particle_renderer_set_detail_volume(renderer_, &d), id, argument);
+    };
+    opal_particle_detail_volume_desc d = desc;
+    d.header.size = 12;
+    rejected(d, OPAL_MESSAGE_WRONG_STRUCT_SIZE, "desc");
+    d = desc;
+    d.header.next = &frame_;
+    rejected(d, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
+    d = desc;
+    d.width = 4;  // one size given, the others 0
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->height");
+    d.height = d.depth = OPAL_PARTICLE_DETAIL_MAX_SIZE + 1;
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->height");
+    std::vector<float> texels(4 * 4 * 6 * 3, 1.0f);
+    d = desc;
+    d.width = d.height = 4;
+    d.depth = 6;
+    d.texels = texels.data();
+    d.value_count = uint32_t(texels.size());
+    d.channels = 2;
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->channels");
+    d.channels = 3;
+    d.value_count = uint32_t(texels.size()) - 1;
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->value_count");
+    d.value_count = uint32_t(texels.size());
+    d.frames_x = 7;  // more frames across than there are
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->frames_x");
+    d.frames_x = 4;  // a 4 x 2 flipbook of 6 frames needs 8 frames of room
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->value_count");
+    d.frames_x = 0;
+    texels[40] = NAN;
+    rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->texels[40]");
+    texels[40] = 70000.0f;
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->texels[40]");
+    texels[40] = -2.0f;  // a heat channel may be negative (40 = texel 13, channel 1)
+    EXPECT_EQ(opal_particle_renderer_set_detail_volume(renderer_, &d), OPAL_OK) << opal_get_last_error_message();
+    texels[39] = -0.5f;  // v may not (texel 13, channel 0)
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->texels[39]");
+    texels[39] = 0.5f;
+    // A flipbook of 3 x 2 frames; procedural volumes of other sizes and seeds.
+    d.frames_x = 3;
+    EXPECT_EQ(opal_particle_renderer_set_detail_volume(renderer_, &d), OPAL_OK) << opal_get_last_error_message();
+    d = desc;
+    d.width = 16;
+    d.height = 8;
+    d.depth = 3;
+    d.seed = 99;
+    EXPECT_EQ(opal_particle_renderer_set_detail_volume(renderer_, &d), OPAL_OK) << opal_get_last_error_message();
+    EXPECT_EQ(opal_particle_renderer_set_detail_volume(renderer_, &desc), OPAL_OK) << opal_get_last_error_message();
+    // The renderer still draws with detail.
+    opal_particle_draw_desc draw = draw_;
+    draw.detail_mode = OPAL_PARTICLE_DETAIL_MODE_VOLUME;
+    draw.detail_opacity = 0.5f;
+    EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &draw), OPAL_OK) << opal_get_last_error_message();
 }
 
 TEST_F(ParticleRenderBadInput, ResolutionDivisor) {

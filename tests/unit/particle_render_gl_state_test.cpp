@@ -100,6 +100,54 @@ protected:
             ASSERT_TRUE(host_->end_frame()) << host_->error();
             check("opal_particle_renderer_render");
         }
+        // Detail, fire with heat (MRT), HEAT at half resolution, then the shimmer (which samples
+        // the host's colour texture and draws back into it).
+        opal_particle_detail_volume_desc volume;
+        opal_particle_detail_volume_desc_defaults(&volume);
+        volume.width = volume.height = 16;
+        volume.depth = 8;
+        volume.seed = 5;
+        ASSERT_EQ(opal_particle_renderer_set_detail_volume(renderer, &volume), OPAL_OK) << opal_get_last_error_message();
+        check("opal_particle_renderer_set_detail_volume");
+        const float temperature[2] = {2600.0f, 3000.0f};
+        for (uint32_t kind : {uint32_t(OPAL_PARTICLE_KIND_FIRE), uint32_t(OPAL_PARTICLE_KIND_HEAT)}) {
+            const core::Mat4 projection = core::mat4_perspective(0.9f, float(kWidth) / kHeight, 0.3f, 20.0f, false, false, false);
+            opal_frame_desc frame;
+            opal_frame_desc_defaults(&frame);
+            frame.header.next = host_->begin_frame();
+            std::memcpy(frame.projection, projection.m, sizeof(frame.projection));
+            opal_particle_draw_desc draw;
+            opal_particle_draw_desc_defaults(&draw);
+            draw.count = 2;
+            draw.kind = kind;
+            draw.position_x = x;
+            draw.position_y = y;
+            draw.position_z = z;
+            draw.radius = radius;
+            draw.extinction = extinction;
+            draw.temperature = temperature;
+            draw.detail_mode = OPAL_PARTICLE_DETAIL_MODE_VOLUME;
+            draw.detail_opacity = 0.8f;
+            draw.detail_temperature = 300.0f;
+            draw.heat_weight = 1.0f;
+            ASSERT_EQ(opal_particle_renderer_render(renderer, &frame, &draw), OPAL_OK) << opal_get_last_error_message();
+            ASSERT_TRUE(host_->end_frame()) << host_->error();
+            check(kind == OPAL_PARTICLE_KIND_FIRE ? "opal_particle_renderer_render (fire, heat)"
+                                                  : "opal_particle_renderer_render (heat)");
+        }
+        {
+            const core::Mat4 projection = core::mat4_perspective(0.9f, float(kWidth) / kHeight, 0.3f, 20.0f, false, false, false);
+            opal_frame_desc frame;
+            opal_frame_desc_defaults(&frame);
+            frame.header.next = host_->begin_frame();
+            std::memcpy(frame.projection, projection.m, sizeof(frame.projection));
+            opal_particle_heat_shimmer_desc shimmer;
+            opal_particle_heat_shimmer_desc_defaults(&shimmer);
+            ASSERT_EQ(opal_particle_renderer_apply_heat_shimmer(renderer, &frame, &shimmer), OPAL_OK)
+                << opal_get_last_error_message();
+            ASSERT_TRUE(host_->end_frame()) << host_->error();
+            check("opal_particle_renderer_apply_heat_shimmer");
+        }
         ASSERT_EQ(opal_particle_renderer_destroy(renderer), OPAL_OK);
         check("opal_particle_renderer_destroy");
     }

@@ -1,6 +1,7 @@
 #include "particles/render/renderer.h"
 
 #include "particles/optics/opacity.h"
+#include "particles/render/detail_volume.h"
 #include "particles/sim/radix_sort.h"
 
 #include <algorithm>
@@ -70,6 +71,7 @@ Renderer::Renderer(core::Context& context, rhi::Device& device)
       device_(device),
       pipelines_(&context.allocator()),
       reduced_(&context.allocator()),
+      copies_(&context.allocator()),
       staging_(&context.allocator()),
       depths_(&context.allocator()),
       order_(&context.allocator()),
@@ -109,7 +111,35 @@ Result Renderer::create(uint32_t max_particles, const float* table, uint32_t tex
     OPAL_TRY(device_.create_texture(texture, &data, &no_depth_));
     rhi::SamplerDesc sampler;
     sampler.min_filter = sampler.mag_filter = rhi::Filter::Nearest;
-    return device_.create_sampler(sampler, &sampler_);
+    OPAL_TRY(device_.create_sampler(sampler, &sampler_));
+    sampler.min_filter = sampler.mag_filter = rhi::Filter::Linear;
+    sampler.address_u = sampler.address_v = sampler.address_w = rhi::AddressMode::Repeat;
+    OPAL_TRY(device_.create_sampler(sampler, &detail_sampler_));
+    return set_detail_volume(OPAL_PARTICLE_DETAIL_PROCEDURAL_WIDTH, OPAL_PARTICLE_DETAIL_PROCEDURAL_HEIGHT,
+                             OPAL_PARTICLE_DETAIL_PROCEDURAL_DEPTH, 0, nullptr, 1, 0);
+}
+
+Result Renderer::set_detail_volume(uint32_t width, uint32_t height, uint32_t depth, uint64_t seed, const float* host,
+                                   uint32_t channels, uint32_t frames_x) {
+    const size_t count = size_t(width) * height * depth;
+    core::Vector<float> scratch(&context_.allocator());
+    core::Vector<uint16_t> texels(&context_.allocator());
+    scratch.resize(count);
+    texels.resize(count * 4);
+    detail_volume_texels(width, height, depth, seed, host, channels, frames_x, scratch.data(), texels.data());
+    rhi::TextureDesc desc;
+    desc.type = rhi::TextureType::Texture3D;
+    desc.format = rhi::Format::RGBA16Float;
+    desc.width = width;
+    desc.height = height;
+    desc.depth = depth;
+    desc.usage = rhi::kTextureSampled;
+    desc.debug_name = "opal.particle_renderer.detail_volume";
+    rhi::TextureData data{texels.data(), texels.size() * sizeof(uint16_t)};
+    core::Owned<rhi::Texture> volume;
+    OPAL_TRY(device_.create_texture(desc, &data, &volume));
+    detail_ = std::move(volume);
+    return OPAL_OK;
 }
 
 Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline** out) {
@@ -122,39 +152,77 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
     desc.bindings.slots[0] = {0, rhi::BindingType::UniformBuffer, rhi::kStageVertex | rhi::kStageFragment};
     desc.color_count = 1;
     desc.color_formats[0] = color;
-    if (program == Program::Billboards) {
-        desc.vertex_shader = "particles/render/shaders/particle_billboard.vert";
-        desc.fragment_shader = "particles/render/shaders/particle_billboard.frag";
-        desc.bindings.slot_count = 4;
-        desc.bindings.slots[1] = {1, rhi::BindingType::StorageBuffer, rhi::kStageVertex};
-        desc.bindings.slots[2] = {2, rhi::BindingType::StorageBuffer, rhi::kStageFragment};
-        desc.bindings.slots[3] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-        desc.debug_name = "opal.particle_renderer.billboards";
-    } else if (program == Program::Downsample) {
-        // Min and max block depth, two R32F targets (the RHI has no two-channel float format).
-        desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
-        desc.fragment_shader = "particles/render/shaders/particle_depth_downsample.frag";
-        desc.bindings.slot_count = 2;
-        desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-        desc.color_count = 2;
-        desc.color_formats[1] = color;
-        desc.debug_name = "opal.particle_renderer.depth_downsample";
-    } else {
-        desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
-        desc.fragment_shader = "particles/render/shaders/particle_composite.frag";
-        desc.bindings.slot_count = 5;
-        desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-        desc.bindings.slots[2] = {4, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-        desc.bindings.slots[3] = {5, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-        desc.bindings.slots[4] = {6, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-        desc.debug_name = "opal.particle_renderer.composite";
+    bool blend = true;
+    switch (program) {
+        case Program::Billboards:
+        case Program::BillboardsHeat:
+        case Program::Heat:
+            desc.vertex_shader = "particles/render/shaders/particle_billboard.vert";
+            desc.bindings.slot_count = 5;
+            desc.bindings.slots[1] = {1, rhi::BindingType::StorageBuffer, rhi::kStageVertex};
+            desc.bindings.slots[2] = {2, rhi::BindingType::StorageBuffer, rhi::kStageFragment};
+            desc.bindings.slots[3] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.bindings.slots[4] = {4, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            if (program == Program::Billboards) {
+                desc.fragment_shader = "particles/render/shaders/particle_billboard.frag";
+                desc.debug_name = "opal.particle_renderer.billboards";
+            } else if (program == Program::BillboardsHeat) {
+                // Fire colour into attachment 0 and its heat into attachment 1 (MRT).
+                desc.fragment_shader = "particles/render/shaders/particle_billboard_heat.frag";
+                desc.color_count = 2;
+                desc.color_formats[1] = rhi::Format::RGBA16Float;
+                desc.debug_name = "opal.particle_renderer.billboards_heat";
+            } else {
+                desc.fragment_shader = "particles/render/shaders/particle_heat.frag";
+                desc.debug_name = "opal.particle_renderer.heat";
+            }
+            break;
+        case Program::Downsample:
+            // Min and max block depth, two R32F targets (the RHI has no two-channel float format).
+            desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
+            desc.fragment_shader = "particles/render/shaders/particle_depth_downsample.frag";
+            desc.bindings.slot_count = 2;
+            desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.color_count = 2;
+            desc.color_formats[1] = color;
+            desc.debug_name = "opal.particle_renderer.depth_downsample";
+            blend = false;
+            break;
+        case Program::Composite:
+            desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
+            desc.fragment_shader = "particles/render/shaders/particle_composite.frag";
+            desc.bindings.slot_count = 5;
+            desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.bindings.slots[2] = {4, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.bindings.slots[3] = {5, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.bindings.slots[4] = {6, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.debug_name = "opal.particle_renderer.composite";
+            break;
+        case Program::ShimmerCopy:
+            desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
+            desc.fragment_shader = "particles/render/shaders/particle_shimmer_copy.frag";
+            desc.bindings.slot_count = 2;
+            desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.debug_name = "opal.particle_renderer.shimmer_copy";
+            blend = false;
+            break;
+        case Program::Shimmer:
+            desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
+            desc.fragment_shader = "particles/render/shaders/particle_shimmer.frag";
+            desc.bindings.slot_count = 3;
+            desc.bindings.slots[1] = {4, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.bindings.slots[2] = {5, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.debug_name = "opal.particle_renderer.shimmer";
+            blend = false;
+            break;
     }
-    if (program != Program::Downsample) {
-        // Premultiplied "over": dst = src + (1 - src.a) dst, for colour and alpha alike.
-        desc.blend[0].enable = true;
-        desc.blend[0].src_color = desc.blend[0].src_alpha = rhi::BlendFactor::One;
-        desc.blend[0].dst_color = desc.blend[0].dst_alpha = rhi::BlendFactor::OneMinusSrcAlpha;
-    }
+    if (blend)
+        for (uint32_t k = 0; k < desc.color_count; ++k) {
+            // Premultiplied "over": dst = src + (1 - src.a) dst, for colour and alpha alike.
+            desc.blend[k].enable = true;
+            desc.blend[k].src_color = desc.blend[k].src_alpha = rhi::BlendFactor::One;
+            desc.blend[k].dst_color = desc.blend[k].dst_alpha = rhi::BlendFactor::OneMinusSrcAlpha;
+        }
     desc.depth_format = rhi::Format::Undefined;  // the depth test is off: occlusion is Zs in the shader
     desc.cull = rhi::CullMode::None;
     PipelineEntry entry{program, color, {}};
@@ -187,6 +255,39 @@ Result Renderer::targets_for(uint32_t width, uint32_t height, ReducedTargets** o
     OPAL_TRY(device_.create_texture(desc, nullptr, &targets.color));
     reduced_.push_back(std::move(targets));
     *out = &reduced_.back();
+    return OPAL_OK;
+}
+
+Result Renderer::heat_target_for(uint32_t width, uint32_t height, uint32_t divisor, const rhi::FrameView& view,
+                                 bool* clear) {
+    if (heat_pending_) {
+        const rhi::TextureDesc& desc = heat_->desc();
+        if (desc.width != width || desc.height != height || heat_divisor_ != divisor ||
+            heat_viewport_[0] != view.viewport.width || heat_viewport_[1] != view.viewport.height)
+            return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                              "this render writes heat for a %gx%g viewport at resolution divisor %u, but the heat "
+                              "written since the last opal_particle_renderer_apply_heat_shimmer is for %gx%g at "
+                              "divisor %u: apply the shimmer first, or write all heat of a frame alike",
+                              double(view.viewport.width), double(view.viewport.height), divisor,
+                              double(heat_viewport_[0]), double(heat_viewport_[1]), heat_divisor_);
+        *clear = false;
+        return OPAL_OK;
+    }
+    if (!heat_ || heat_->desc().width != width || heat_->desc().height != height) {
+        rhi::TextureDesc desc;
+        desc.width = width;
+        desc.height = height;
+        desc.format = rhi::Format::RGBA16Float;
+        desc.usage = rhi::kTextureSampled | rhi::kTextureColorTarget;
+        desc.debug_name = "opal.particle_renderer.heat";
+        core::Owned<rhi::Texture> texture;
+        OPAL_TRY(device_.create_texture(desc, nullptr, &texture));
+        heat_ = std::move(texture);
+    }
+    heat_divisor_ = divisor;
+    heat_viewport_[0] = view.viewport.width;
+    heat_viewport_[1] = view.viewport.height;
+    *clear = true;
     return OPAL_OK;
 }
 
@@ -230,9 +331,36 @@ void Renderer::prepare_particles(const rhi::FrameView& view, const Batch& batch)
         p.quad[3] = float(drawn.y_max);
         p.plane[0] = float(quad.depth);
         p.plane[1] = float(drawn.depth);
-        p.plane[2] = p.plane[3] = 0.0f;
+        p.plane[2] = batch.detail_phase ? batch.detail_phase[i] : 0.0f;
+        p.plane[3] = 0.0f;
     }
 }
+
+namespace {
+
+// The uniforms every pass of a render or a shimmer shares: the camera, the viewport and the
+// depth conventions.
+void frame_uniforms(const rhi::FrameView& view, bool host_depth, RenderUniforms* uniforms) {
+    *uniforms = RenderUniforms{};
+    std::memcpy(uniforms->projection, view.projection.m, sizeof(uniforms->projection));
+    std::memcpy(uniforms->inverse_projection, view.inverse_projection.m, sizeof(uniforms->inverse_projection));
+    uniforms->viewport[0] = view.viewport.x;
+    uniforms->viewport[1] = view.viewport.y;
+    uniforms->viewport[2] = view.viewport.width;
+    uniforms->viewport[3] = view.viewport.height;
+    // Window depth -> NDC z: [0, 1] stays, [-1, 1] is 2 d - 1 (glDepthRange(0, 1)).
+    const bool zero_to_one = view.clip_depth == OPAL_CLIP_DEPTH_ZERO_TO_ONE;
+    uniforms->depth_params[0] = zero_to_one ? 1.0f : 2.0f;
+    uniforms->depth_params[1] = zero_to_one ? 0.0f : -1.0f;
+    uniforms->depth_params[2] = host_depth ? 1.0f : 0.0f;
+    uniforms->depth_params[3] = view.near_plane;
+}
+
+uint32_t reduced_extent(float extent, uint32_t divisor) {
+    return std::max(1u, uint32_t(std::ceil(extent / float(divisor))));
+}
+
+}  // namespace
 
 Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     if (batch.count == 0) return OPAL_OK;
@@ -240,30 +368,32 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     rhi::CommandList& commands = *view.frame.commands;
     const uint32_t divisor = batch.divisor;
     const bool reduced = divisor > 1;
+    const bool color = batch.writes_color();
+    const bool heat = batch.writes_heat();
+    const uint32_t pass_width = reduced ? reduced_extent(view.viewport.width, divisor) : 0;
+    const uint32_t pass_height = reduced ? reduced_extent(view.viewport.height, divisor) : 0;
     rhi::Pipeline* pipeline = nullptr;
     rhi::Pipeline* downsample = nullptr;
     rhi::Pipeline* composite = nullptr;
     ReducedTargets* low = nullptr;
-    uint32_t low_width = 0, low_height = 0;
+    const Program program = !color ? Program::Heat : heat ? Program::BillboardsHeat : Program::Billboards;
+    const rhi::Format pass_format = (reduced || !color) ? rhi::Format::RGBA16Float : targets.color->desc().format;
+    OPAL_TRY(pipeline_for(program, pass_format, &pipeline));
     if (reduced) {
-        low_width = std::max(1u, uint32_t(std::ceil(view.viewport.width / float(divisor))));
-        low_height = std::max(1u, uint32_t(std::ceil(view.viewport.height / float(divisor))));
-        OPAL_TRY(pipeline_for(Program::Billboards, rhi::Format::RGBA16Float, &pipeline));
         OPAL_TRY(pipeline_for(Program::Downsample, rhi::Format::R32Float, &downsample));
-        OPAL_TRY(pipeline_for(Program::Composite, targets.color->desc().format, &composite));
-        OPAL_TRY(targets_for(low_width, low_height, &low));
-    } else {
-        OPAL_TRY(pipeline_for(Program::Billboards, targets.color->desc().format, &pipeline));
+        if (color) OPAL_TRY(pipeline_for(Program::Composite, targets.color->desc().format, &composite));
+        OPAL_TRY(targets_for(pass_width, pass_height, &low));
+    }
+    bool clear_heat = false;
+    if (heat) {
+        const uint32_t w = reduced ? pass_width : uint32_t(std::ceil(view.viewport.width));
+        const uint32_t h = reduced ? pass_height : uint32_t(std::ceil(view.viewport.height));
+        OPAL_TRY(heat_target_for(w, h, divisor, view, &clear_heat));
     }
 
     prepare_particles(view, batch);
-    RenderUniforms uniforms = {};
-    std::memcpy(uniforms.projection, view.projection.m, sizeof(uniforms.projection));
-    std::memcpy(uniforms.inverse_projection, view.inverse_projection.m, sizeof(uniforms.inverse_projection));
-    uniforms.viewport[0] = view.viewport.x;
-    uniforms.viewport[1] = view.viewport.y;
-    uniforms.viewport[2] = view.viewport.width;
-    uniforms.viewport[3] = view.viewport.height;
+    RenderUniforms uniforms;
+    frame_uniforms(view, targets.depth != nullptr, &uniforms);
     // The light into view space (the view's rotation; its columns are orthonormal for a rigid
     // camera, and the direction is renormalised for any other).
     double light[3] = {};
@@ -276,15 +406,9 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     uniforms.light_irradiance[3] = float(batch.phase);
     std::memcpy(uniforms.ambient, batch.ambient_radiance, sizeof(batch.ambient_radiance));
     uniforms.ambient[3] = batch.emission_scale;
-    // Window depth -> NDC z: [0, 1] stays, [-1, 1] is 2 d - 1 (glDepthRange(0, 1)).
-    const bool zero_to_one = view.clip_depth == OPAL_CLIP_DEPTH_ZERO_TO_ONE;
-    uniforms.depth_params[0] = zero_to_one ? 1.0f : 2.0f;
-    uniforms.depth_params[1] = zero_to_one ? 0.0f : -1.0f;
-    uniforms.depth_params[2] = targets.depth ? 1.0f : 0.0f;
-    uniforms.depth_params[3] = view.near_plane;
     uniforms.modes[0] = float(batch.mode);
     uniforms.modes[1] = float(batch.profile);
-    uniforms.modes[2] = float(batch.kind);
+    uniforms.modes[2] = float(batch.kind == OPAL_PARTICLE_KIND_FIRE ? 1 : 0);
     uniforms.modes[3] = batch.soft_distance;
     uniforms.table[0] = float(texel_count_);
     uniforms.table[1] = min_temperature_;
@@ -297,8 +421,14 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     uniforms.lowres[1] = reduced ? view.viewport.x : 0.0f;
     uniforms.lowres[2] = reduced ? view.viewport.y : 0.0f;
     uniforms.lowres[3] = reduced ? 1.0f : 0.0f;
-    uniforms.clip_scale[0] = reduced ? float(double(view.viewport.width) / (double(divisor) * low_width)) : 1.0f;
-    uniforms.clip_scale[1] = reduced ? float(double(view.viewport.height) / (double(divisor) * low_height)) : 1.0f;
+    uniforms.clip_scale[0] = reduced ? float(double(view.viewport.width) / (double(divisor) * pass_width)) : 1.0f;
+    uniforms.clip_scale[1] = reduced ? float(double(view.viewport.height) / (double(divisor) * pass_height)) : 1.0f;
+    uniforms.detail[0] = batch.detail ? 1.0f : 0.0f;
+    uniforms.detail[1] = batch.detail_opacity;
+    uniforms.detail[2] = batch.detail_temperature;
+    uniforms.detail[3] = batch.detail_size;
+    uniforms.detail2[0] = batch.detail_time;
+    uniforms.detail2[1] = batch.heat_weight;
 
     // Uploads in command order, before the pass: each render of a frame sees its own batch.
     commands.update_buffer(*uniforms_, 0, &uniforms, sizeof(uniforms));
@@ -309,12 +439,29 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     rhi::Texture& depth = targets.depth ? *targets.depth : *no_depth_;
     commands.transition(depth, rhi::TextureState::Sampled);
 
-    if (!reduced) {
+    // The particle pass: colour (host target, or the reduced layer) and/or heat.
+    auto particle_pass = [&](rhi::Texture* color_target, bool clear_color, rhi::Texture& clip_depth) {
         rhi::RenderPassDesc pass;
-        pass.color_count = 1;
-        pass.colors[0].texture = targets.color;
-        pass.colors[0].load = rhi::LoadOp::Load;
-        pass.viewport = view.viewport;
+        if (color_target) {
+            pass.colors[pass.color_count].texture = color_target;
+            pass.colors[pass.color_count].load = clear_color ? rhi::LoadOp::Clear : rhi::LoadOp::Load;
+            ++pass.color_count;
+        }
+        if (heat) {
+            pass.colors[pass.color_count].texture = heat_.get();
+            pass.colors[pass.color_count].load = clear_heat ? rhi::LoadOp::Clear : rhi::LoadOp::Load;
+            ++pass.color_count;
+        }
+        if (reduced) {
+            pass.viewport.width = float(pass_width);
+            pass.viewport.height = float(pass_height);
+        } else if (color_target) {
+            pass.viewport = view.viewport;
+        } else {
+            // Heat only at full resolution: the heat target is the viewport's size.
+            pass.viewport.width = view.viewport.width;
+            pass.viewport.height = view.viewport.height;
+        }
         pass.mirror_winding = view.mirror_winding;
         pass.clip_depth = view.clip_depth;
         commands.begin_render_pass(pass);
@@ -322,68 +469,146 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
         commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
         commands.bind_storage_buffer(1, *particles_, 0, 0);
         commands.bind_storage_buffer(2, *table_, 0, 0);
-        commands.bind_texture(3, depth, *sampler_);
+        commands.bind_texture(3, clip_depth, *sampler_);
+        commands.bind_texture(4, *detail_, *detail_sampler_);
         commands.draw(6 * batch.count, 1, 0, 0);
         commands.end_render_pass();
-        return commands.status();
+    };
+
+    if (!reduced) {
+        // Full resolution. A heat-only pass at full resolution draws into the heat target at
+        // its origin: the fragment's host pixel is then viewport.xy + gl_FragCoord.xy.
+        if (!color) {
+            uniforms.lowres[1] = view.viewport.x;
+            uniforms.lowres[2] = view.viewport.y;
+            uniforms.lowres[3] = 2.0f;
+            commands.update_buffer(*uniforms_, 0, &uniforms, sizeof(uniforms));
+        }
+        particle_pass(color ? targets.color : nullptr, false, depth);
+    } else {
+        rhi::Viewport low_viewport;
+        low_viewport.width = float(pass_width);
+        low_viewport.height = float(pass_height);
+        // a. Block min and max depth.
+        rhi::RenderPassDesc pass;
+        pass.color_count = 2;
+        pass.colors[0].texture = low->min_depth.get();
+        pass.colors[0].load = rhi::LoadOp::DontCare;
+        pass.colors[1].texture = low->max_depth.get();
+        pass.colors[1].load = rhi::LoadOp::DontCare;
+        pass.viewport = low_viewport;
+        pass.clip_depth = view.clip_depth;
+        commands.begin_render_pass(pass);
+        commands.set_pipeline(*downsample);
+        commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
+        commands.bind_texture(3, depth, *sampler_);
+        commands.draw(3, 1, 0, 0);
+        commands.end_render_pass();
+        commands.transition(*low->min_depth, rhi::TextureState::Sampled);
+        commands.transition(*low->max_depth, rhi::TextureState::Sampled);
+
+        // b. The particles over transparent black, clipped at each block's nearest depth.
+        particle_pass(color ? low->color.get() : nullptr, true, *low->min_depth);
+
+        // c. Depth-aware upsample, "over" into the host's colour target.
+        if (color) {
+            commands.transition(*low->color, rhi::TextureState::Sampled);
+            pass = rhi::RenderPassDesc();
+            pass.color_count = 1;
+            pass.colors[0].texture = targets.color;
+            pass.colors[0].load = rhi::LoadOp::Load;
+            pass.viewport = view.viewport;
+            pass.clip_depth = view.clip_depth;
+            commands.begin_render_pass(pass);
+            commands.set_pipeline(*composite);
+            commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
+            commands.bind_texture(3, depth, *sampler_);
+            commands.bind_texture(4, *low->min_depth, *sampler_);
+            commands.bind_texture(5, *low->max_depth, *sampler_);
+            commands.bind_texture(6, *low->color, *sampler_);
+            commands.draw(3, 1, 0, 0);
+            commands.end_render_pass();
+        }
+    }
+    const Result status = commands.status();
+    if (status == OPAL_OK && heat) heat_pending_ = true;
+    return status;
+}
+
+Result Renderer::apply_shimmer(const rhi::FrameView& view, float strength) {
+    if (!heat_pending_) return OPAL_OK;
+    if (heat_viewport_[0] != view.viewport.width || heat_viewport_[1] != view.viewport.height)
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "the heat was written for a %gx%g viewport; this frame's viewport is %gx%g",
+                          double(heat_viewport_[0]), double(heat_viewport_[1]), double(view.viewport.width),
+                          double(view.viewport.height));
+    rhi::Texture& color = *view.frame.targets.color;
+    const rhi::Format format = color.desc().format;
+    const uint32_t width = uint32_t(std::ceil(view.viewport.width));
+    const uint32_t height = uint32_t(std::ceil(view.viewport.height));
+    rhi::Pipeline* copy = nullptr;
+    rhi::Pipeline* shimmer = nullptr;
+    OPAL_TRY(pipeline_for(Program::ShimmerCopy, format, &copy));
+    OPAL_TRY(pipeline_for(Program::Shimmer, format, &shimmer));
+    SceneCopy* scene = nullptr;
+    for (SceneCopy& entry : copies_)
+        if (entry.format == format && entry.width == width && entry.height == height) scene = &entry;
+    if (!scene) {
+        SceneCopy entry;
+        entry.format = format;
+        entry.width = width;
+        entry.height = height;
+        rhi::TextureDesc desc;
+        desc.width = width;
+        desc.height = height;
+        desc.format = format;
+        desc.usage = rhi::kTextureSampled | rhi::kTextureColorTarget;
+        desc.debug_name = "opal.particle_renderer.shimmer_copy";
+        OPAL_TRY(device_.create_texture(desc, nullptr, &entry.texture));
+        copies_.push_back(std::move(entry));
+        scene = &copies_.back();
     }
 
-    rhi::Viewport low_viewport;
-    low_viewport.width = float(low_width);
-    low_viewport.height = float(low_height);
-    // a. Block min and max depth.
+    RenderUniforms uniforms;
+    frame_uniforms(view, false, &uniforms);
+    uniforms.lowres[0] = float(heat_divisor_);
+    uniforms.detail2[2] = strength;
+    rhi::CommandList& commands = *view.frame.commands;
+    commands.update_buffer(*uniforms_, 0, &uniforms, sizeof(uniforms));
+    commands.transition(color, rhi::TextureState::Sampled);
+    commands.transition(*heat_, rhi::TextureState::Sampled);
+    // 1. The viewport of the host's colour target into the copy.
     rhi::RenderPassDesc pass;
-    pass.color_count = 2;
-    pass.colors[0].texture = low->min_depth.get();
+    pass.color_count = 1;
+    pass.colors[0].texture = scene->texture.get();
     pass.colors[0].load = rhi::LoadOp::DontCare;
-    pass.colors[1].texture = low->max_depth.get();
-    pass.colors[1].load = rhi::LoadOp::DontCare;
-    pass.viewport = low_viewport;
+    pass.viewport.width = float(width);
+    pass.viewport.height = float(height);
     pass.clip_depth = view.clip_depth;
     commands.begin_render_pass(pass);
-    commands.set_pipeline(*downsample);
+    commands.set_pipeline(*copy);
     commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
-    commands.bind_texture(3, depth, *sampler_);
+    commands.bind_texture(3, color, *sampler_);
     commands.draw(3, 1, 0, 0);
     commands.end_render_pass();
-    commands.transition(*low->min_depth, rhi::TextureState::Sampled);
-    commands.transition(*low->max_depth, rhi::TextureState::Sampled);
-
-    // b. The particles over transparent black, clipped at each block's nearest depth.
+    commands.transition(*scene->texture, rhi::TextureState::Sampled);
+    // 2. Displaced back into the host's target.
     pass = rhi::RenderPassDesc();
     pass.color_count = 1;
-    pass.colors[0].texture = low->color.get();
-    pass.colors[0].load = rhi::LoadOp::Clear;
-    pass.viewport = low_viewport;
-    pass.mirror_winding = view.mirror_winding;
-    pass.clip_depth = view.clip_depth;
-    commands.begin_render_pass(pass);
-    commands.set_pipeline(*pipeline);
-    commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
-    commands.bind_storage_buffer(1, *particles_, 0, 0);
-    commands.bind_storage_buffer(2, *table_, 0, 0);
-    commands.bind_texture(3, *low->min_depth, *sampler_);
-    commands.draw(6 * batch.count, 1, 0, 0);
-    commands.end_render_pass();
-    commands.transition(*low->color, rhi::TextureState::Sampled);
-
-    // c. Depth-aware upsample, "over" into the host's colour target.
-    pass = rhi::RenderPassDesc();
-    pass.color_count = 1;
-    pass.colors[0].texture = targets.color;
+    pass.colors[0].texture = &color;
     pass.colors[0].load = rhi::LoadOp::Load;
     pass.viewport = view.viewport;
     pass.clip_depth = view.clip_depth;
     commands.begin_render_pass(pass);
-    commands.set_pipeline(*composite);
+    commands.set_pipeline(*shimmer);
     commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
-    commands.bind_texture(3, depth, *sampler_);
-    commands.bind_texture(4, *low->min_depth, *sampler_);
-    commands.bind_texture(5, *low->max_depth, *sampler_);
-    commands.bind_texture(6, *low->color, *sampler_);
+    commands.bind_texture(4, *heat_, *sampler_);
+    commands.bind_texture(5, *scene->texture, *sampler_);
     commands.draw(3, 1, 0, 0);
     commands.end_render_pass();
-    return commands.status();
+    const Result status = commands.status();
+    if (status == OPAL_OK) heat_pending_ = false;
+    return status;
 }
 
 }  // namespace opal::particles::render

@@ -28,15 +28,17 @@ struct RenderUniforms {
     float table[4];             // texels, min temperature, (texels - 1) / (max - min), 0
     float lowres[4];            // divisor k, host pixel of the target's texel 0 (x, y), binding 3 is linear
     float clip_scale[4];        // x, y: clip-space scale of the reduced target's viewport
+    float detail[4];            // detail mode, detail_opacity, detail_temperature, detail_size
+    float detail2[4];           // fract(detail_time), heat weight, shimmer strength, 0
 };
-static_assert(sizeof(RenderUniforms) == 272, "std140 layout of ParticleUniforms");
+static_assert(sizeof(RenderUniforms) == 304, "std140 layout of ParticleUniforms");
 
 // One particle as the shaders read it (std430 struct of four vec4s).
 struct GpuParticle {
     float center_radius[4];  // view-space centre, radius
     float material[4];       // tau, albedo, temperature, coverage (0 rectangle, 1 full view, 2 hidden)
     float quad[4];           // the quad's rectangle in its plane
-    float plane[4];          // depth of the plane that defines Q, depth the quad is drawn at, 0, 0
+    float plane[4];          // depth of the plane that defines Q, depth the quad is drawn at, detail phase, 0
 };
 static_assert(sizeof(GpuParticle) == 64, "std430 layout of Particle");
 
@@ -59,6 +61,16 @@ struct Batch {
     float emission_scale = 1;
     float soft_distance = 0;
     uint32_t divisor = 1;  // 1 (direct), 2 or 4 (reduced resolution)
+    bool detail = false;   // detail_mode VOLUME
+    float detail_opacity = 0;
+    float detail_temperature = 0;
+    float detail_time = 0;  // fract(detail_time), taken in double
+    float detail_size = 0.5f;
+    float heat_weight = 0;  // resolved: HEAT's 0 is 1; SCATTERING 0
+    const float* detail_phase = nullptr;
+
+    bool writes_heat() const { return heat_weight > 0 && kind != OPAL_PARTICLE_KIND_SCATTERING; }
+    bool writes_color() const { return kind != OPAL_PARTICLE_KIND_HEAT; }
 };
 
 // Back-to-front order of `depths` (finite; largest first, equal depths in array order): the
@@ -79,8 +91,17 @@ public:
     // Records one batch into the frame.
     Result render(const rhi::FrameView& view, const Batch& batch);
 
+    // Replaces the detail volume (DETAIL VOLUME): `host` NULL makes a procedural one from
+    // `seed`. The new texture is made before the old one is dropped.
+    Result set_detail_volume(uint32_t width, uint32_t height, uint32_t depth, uint64_t seed, const float* host,
+                             uint32_t channels, uint32_t frames_x);
+
+    // The heat shimmer composite into the frame's colour target; consumes the heat. Records
+    // nothing without heat.
+    Result apply_shimmer(const rhi::FrameView& view, float strength);
+
 private:
-    enum class Program : uint32_t { Billboards, Downsample, Composite };
+    enum class Program : uint32_t { Billboards, BillboardsHeat, Heat, Downsample, Composite, ShimmerCopy, Shimmer };
     struct PipelineEntry {
         Program program;
         rhi::Format color;
@@ -93,8 +114,17 @@ private:
         core::Owned<rhi::Texture> max_depth;  // R32F, farthest of the block
         core::Owned<rhi::Texture> color;      // RGBA16F premultiplied particles over 0
     };
+    // A copy of the host's colour viewport for the shimmer.
+    struct SceneCopy {
+        rhi::Format format = rhi::Format::Undefined;
+        uint32_t width = 0, height = 0;
+        core::Owned<rhi::Texture> texture;
+    };
     Result pipeline_for(Program program, rhi::Format color, rhi::Pipeline** out);
     Result targets_for(uint32_t width, uint32_t height, ReducedTargets** out);
+    // The heat target for a heat-writing pass of width x height: (re)made when no heat is
+    // pending; INVALID_STATE when pending heat has another size. *clear: the pass clears it.
+    Result heat_target_for(uint32_t width, uint32_t height, uint32_t divisor, const rhi::FrameView& view, bool* clear);
     void prepare_particles(const rhi::FrameView& view, const Batch& batch);
 
     core::Context& context_;
@@ -106,6 +136,13 @@ private:
     core::Owned<rhi::Buffer> uniforms_;
     core::Owned<rhi::Texture> no_depth_;  // bound when the frame has no depth target
     core::Owned<rhi::Sampler> sampler_;
+    core::Owned<rhi::Texture> detail_;          // RGBA16F 3D: v, heat x, heat y, 1
+    core::Owned<rhi::Sampler> detail_sampler_;  // trilinear, REPEAT
+    core::Owned<rhi::Texture> heat_;            // RGBA16F: the heat layer
+    uint32_t heat_divisor_ = 1;
+    float heat_viewport_[2] = {};               // the viewport size the pending heat was written for
+    bool heat_pending_ = false;
+    core::Vector<SceneCopy> copies_;
     core::Vector<GpuParticle> staging_;
     core::Vector<float> depths_;
     core::Vector<uint32_t> order_;
