@@ -129,6 +129,10 @@ namespace Opal.Native
         OPAL_STRUCTURE_TYPE_PARTICLE_RENDERER_DESC = 430,
         /// <summary>opal_particles.h</summary>
         OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC = 431,
+        /// <summary>opal_particles.h</summary>
+        OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC = 432,
+        /// <summary>opal_particles.h</summary>
+        OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC = 433,
         OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
@@ -356,6 +360,8 @@ namespace Opal.Native
         OPAL_PARTICLE_KIND_SCATTERING = 0,
         /// <summary>black-body emission, albedo 0</summary>
         OPAL_PARTICLE_KIND_FIRE = 1,
+        /// <summary>Invisible hot gas: writes only the heat target (HEAT SHIMMER), not the colour target.</summary>
+        OPAL_PARTICLE_KIND_HEAT = 2,
         OPAL_PARTICLE_KIND_MAX_ENUM = 0x7FFFFFFF,
     }
 
@@ -370,6 +376,15 @@ namespace Opal.Native
         /// <summary>PLANAR with a depth fade</summary>
         OPAL_PARTICLE_BILLBOARD_MODE_SOFT = 3,
         OPAL_PARTICLE_BILLBOARD_MODE_MAX_ENUM = 0x7FFFFFFF,
+    }
+
+    public enum opal_particle_detail_mode : uint
+    {
+        /// <summary>unperturbed billboards</summary>
+        OPAL_PARTICLE_DETAIL_MODE_NONE = 0,
+        /// <summary>perturbed by the renderer's detail volume</summary>
+        OPAL_PARTICLE_DETAIL_MODE_VOLUME = 1,
+        OPAL_PARTICLE_DETAIL_MODE_MAX_ENUM = 0x7FFFFFFF,
     }
 
     /// <summary>Windows against ringing (Gibbs overshoot of truncated SH). Band l is multiplied by w_l.</summary>
@@ -1439,7 +1454,7 @@ namespace Opal.Native
         public uint kind;
         /// <summary>opal_particle_billboard_mode</summary>
         public uint billboard_mode;
-        /// <summary>opal_particle_density_profile: RIM_FADE or CONSTANT (LINEAR is not in this cut).</summary>
+        /// <summary>opal_particle_density_profile</summary>
         public uint density_profile;
         /// <summary>opal_particle_phase_function (SCATTERING)</summary>
         public uint phase_function;
@@ -1484,6 +1499,29 @@ namespace Opal.Native
         public uint resolution_divisor;
         /// <summary>must be 0</summary>
         public uint reserved2;
+        /// <summary>opal_particle_detail_mode</summary>
+        public uint detail_mode;
+        /// <summary>w: weight of the detail value on the density, in [0, 1] (VOLUME only).</summary>
+        public float detail_opacity;
+        /// <summary>FIRE, VOLUME only: kelvin per unit of (v - 1), finite (may be negative).</summary>
+        public float detail_temperature;
+        /// <summary>
+        /// The animation time in loops of the volume's depth axis, finite (only its fraction
+        /// counts).
+        /// </summary>
+        public float detail_time;
+        /// <summary>Side of a particle's sub-rectangle in texture widths, finite, &gt;= 0; 0 = 0.5.</summary>
+        public float detail_size;
+        /// <summary>
+        /// Heat written per unit of the volume's heat channels (HEAT SHIMMER), finite, &gt;= 0.
+        /// FIRE: 0 writes no heat; HEAT: 0 = 1; SCATTERING: must be 0.
+        /// </summary>
+        public float heat_weight;
+        /// <summary>
+        /// Per particle time offset in loops (the simulation view's detail_phase), finite;
+        /// optional (NULL: 0 for every particle). Read whenever the volume is (VOLUME or heat).
+        /// </summary>
+        public IntPtr detail_phase;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC;
@@ -1494,6 +1532,85 @@ namespace Opal.Native
             var value = default(opal_particle_draw_desc);
             value.header.type = (uint)StructureType;
             value.header.size = (uint)Marshal.SizeOf(typeof(opal_particle_draw_desc));
+            return value;
+        }
+    }
+
+    /// <summary>
+    /// A detail volume (DETAIL VOLUME). A desc that is zero apart from its header is the
+    /// procedural volume of creation.
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_particle_detail_volume_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>
+        /// Texels per frame across and down, and frames (the loop): each 1..OPAL_PARTICLE_DETAIL_MAX_SIZE;
+        /// all three 0 = the procedural size. The texture is width x height x depth.
+        /// </summary>
+        public uint width;
+        public uint height;
+        public uint depth;
+        /// <summary>
+        /// Floats per texel of `texels`: 1 (v only; the heat channels are then the procedural
+        /// noise of this size and seed) or 3 (v, heat x, heat y). Ignored when texels is NULL.
+        /// </summary>
+        public uint channels;
+        /// <summary>
+        /// Layout of `texels`. 0: `depth` slices one after another, each `height` rows of `width`
+        /// texels (a 3D texture's order). &gt; 0: a FLIPBOOK, one 2D image of frames_x frames across
+        /// and ceil(depth / frames_x) down, each frame width x height, frame k at column
+        /// k % frames_x and row k / frames_x, rows of frames_x * width texels top to bottom as the
+        /// frames' rows (a video's frames in an atlas); frames_x &lt;= depth.
+        /// </summary>
+        public uint frames_x;
+        /// <summary>
+        /// Floats readable at `texels`: at least width x height x channels x depth (slices) or
+        /// x frames_x x ceil(depth / frames_x) (flipbook).
+        /// </summary>
+        public uint value_count;
+        /// <summary>
+        /// The host's values, finite; v &gt;= 0; all of magnitude &lt;= 65504 (half-float range); read
+        /// during the call only. NULL: a procedural volume of this size from `seed`.
+        /// </summary>
+        public IntPtr texels;
+        /// <summary>procedural noise seed (v uses seed, heat x seed + 1, heat y seed + 2)</summary>
+        public ulong seed;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_particle_detail_volume_desc Create()
+        {
+            var value = default(opal_particle_detail_volume_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_particle_detail_volume_desc));
+            return value;
+        }
+    }
+
+    /// <summary>The shimmer composite (HEAT SHIMMER).</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_particle_heat_shimmer_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>Texels of displacement per unit of heat, finite, &gt;= 0.</summary>
+        public float strength;
+        /// <summary>must be 0</summary>
+        public uint reserved;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_particle_heat_shimmer_desc Create()
+        {
+            var value = default(opal_particle_heat_shimmer_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_particle_heat_shimmer_desc));
             return value;
         }
     }
@@ -2411,6 +2528,10 @@ namespace Opal.Native
         public const uint OPAL_PARTICLE_EMITTER_HOST = 0xFFFFFFFFu;
         public const uint OPAL_PARTICLE_RENDER_MAX_PARTICLES = 0x10000u;
         public const uint OPAL_PARTICLE_RENDER_BLACKBODY_TEXELS = 1024u;
+        public const uint OPAL_PARTICLE_DETAIL_PROCEDURAL_WIDTH = 64u;
+        public const uint OPAL_PARTICLE_DETAIL_PROCEDURAL_HEIGHT = 64u;
+        public const uint OPAL_PARTICLE_DETAIL_PROCEDURAL_DEPTH = 32u;
+        public const uint OPAL_PARTICLE_DETAIL_MAX_SIZE = 256u;
         public const int OPAL_SH_MIN_ORDER = 2;
         public const int OPAL_SH_MAX_ORDER = 6;
         public const int OPAL_SH_MAX_COEFFICIENTS = 36;
@@ -3070,6 +3191,26 @@ namespace Opal.Native
         /// Writes the header and the defaults (all other fields zero) into *desc.
         /// Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed.
         /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_detail_volume_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_detail_volume_desc_defaults(opal_particle_detail_volume_desc* desc);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_detail_volume_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_detail_volume_desc_defaults(ref opal_particle_detail_volume_desc desc);
+
+        /// <summary>
+        /// Writes the header and the defaults (strength 4 texels) into *desc.
+        /// Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_heat_shimmer_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_heat_shimmer_desc_defaults(opal_particle_heat_shimmer_desc* desc);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_heat_shimmer_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_heat_shimmer_desc_defaults(ref opal_particle_heat_shimmer_desc desc);
+
+        /// <summary>
+        /// Writes the header and the defaults (all other fields zero) into *desc.
+        /// Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed.
+        /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_draw_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_draw_desc_defaults(opal_particle_draw_desc* desc);
 
@@ -3112,6 +3253,45 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_render", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_renderer_render(IntPtr renderer, ref opal_frame_desc frame, ref opal_particle_draw_desc desc);
+
+        /// <summary>
+        /// Replaces the renderer's detail volume (DETAIL VOLUME): the host's slices or flipbook, or a
+        /// procedural volume of the desc's size and seed. The new volume is made and filled before the
+        /// old one is released (BLOCKING on Vulkan: an upload), so on any failure the old one stays.
+        /// Renders recorded before the call used the old volume (Vulkan: the GPU must be done with
+        /// them, as for opal_particle_renderer_destroy).
+        /// renderer: live. desc: required.
+        /// Errors: INVALID_ARGUMENT (NULL, stale handle, header type/size, a chained struct, a size
+        /// out of range, channels not 1 or 3, frames_x &gt; depth, value_count too small, a NaN, negative
+        /// v or out-of-range value named with its index, e.g. "desc-&gt;texels[17]"), INVALID_STATE (the
+        /// backend is inside a frame), OUT_OF_MEMORY, backend errors. Threading: externally
+        /// synchronised per backend.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_set_detail_volume", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_renderer_set_detail_volume(IntPtr renderer, opal_particle_detail_volume_desc* desc);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_set_detail_volume", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_renderer_set_detail_volume(IntPtr renderer, ref opal_particle_detail_volume_desc desc);
+
+        /// <summary>
+        /// Distorts the frame's host colour target by the heat written since the last shimmer (HEAT
+        /// SHIMMER) and consumes that heat. Without heat written it records nothing and returns
+        /// OPAL_OK. Two passes: the viewport of the colour target is copied into a texture the
+        /// renderer owns (of the colour target's format and the viewport's size, created on first
+        /// use and kept, counted in the memory usage), then drawn back displaced. The host's colour
+        /// target is SAMPLED: on Vulkan its image needs VK_IMAGE_USAGE_SAMPLED_BIT; it is left in the
+        /// frame's layout_after. The depth target is not used.
+        /// renderer: live. frame: as opal_particle_renderer_render, with the viewport the heat was
+        /// written with (INVALID_STATE otherwise). desc: required.
+        /// Errors: INVALID_ARGUMENT (NULL, stale handle, headers, the frame, strength, reserved),
+        /// INVALID_STATE (the backend inside another frame, a viewport of another size than the
+        /// heat's), OUT_OF_MEMORY, backend errors.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_apply_heat_shimmer", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_renderer_apply_heat_shimmer(IntPtr renderer, opal_frame_desc* frame, opal_particle_heat_shimmer_desc* desc);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_apply_heat_shimmer", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_renderer_apply_heat_shimmer(IntPtr renderer, ref opal_frame_desc frame, ref opal_particle_heat_shimmer_desc desc);
 
         /// <summary>
         /// Writes order*order to *count.

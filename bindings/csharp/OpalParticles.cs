@@ -439,8 +439,9 @@ namespace Opal
         }
 
         /// <summary>opal_particle_renderer_render of `system`'s live particles with the settings
-        /// of `draw` (start from DefaultDraw(); its count and arrays are filled here from the
-        /// system's view, and kind from the system).</summary>
+        /// of `draw` (start from DefaultDraw(); its count and arrays, detail_phase included, are
+        /// filled here from the system's view, and kind from the system unless `draw` says
+        /// HEAT).</summary>
         public void Render(ref opal_frame_desc frame, OpalParticleSystem system, opal_particle_draw_desc draw)
         {
             if (system == null)
@@ -451,7 +452,10 @@ namespace Opal
                 var view = opal_particle_view.Create();
                 OpalException.Check(OpalNative.opal_particle_system_get_view(owner.Raw, &view), "opal_particle_system_get_view");
                 draw.count = view.count;
-                draw.kind = view.kind;
+                // The system's kind, unless the caller draws it as invisible hot gas (HEAT).
+                if (draw.kind != (uint)opal_particle_kind.OPAL_PARTICLE_KIND_HEAT)
+                    draw.kind = view.kind;
+                draw.detail_phase = view.detail_phase;
                 draw.position_x = view.position_x;
                 draw.position_y = view.position_y;
                 draw.position_z = view.position_z;
@@ -462,6 +466,66 @@ namespace Opal
                 fixed (opal_frame_desc* f = &frame)
                     OpalException.Check(OpalNative.opal_particle_renderer_render(use.Raw, f, &draw), "opal_particle_renderer_render");
             }
+        }
+
+        /// <summary>opal_particle_renderer_set_detail_volume with the host's texels: `channels`
+        /// (1: v; 3: v, heat x, heat y) floats per texel, `depth` slices of `height` rows of
+        /// `width` texels, or with framesX > 0 a flipbook of framesX frames across (see
+        /// opal_particles.h, DETAIL VOLUME).</summary>
+        public void SetDetailVolume(int width, int height, int depth, int channels, float[] texels, int framesX = 0)
+        {
+            if (texels == null)
+                throw new ArgumentNullException("texels");
+            if (width < 0 || height < 0 || depth < 0 || channels < 0 || framesX < 0)
+                throw new ArgumentOutOfRangeException("width", "sizes must not be negative");
+            var desc = opal_particle_detail_volume_desc.Create();
+            OpalException.Check(OpalNative.opal_particle_detail_volume_desc_defaults(&desc),
+                                "opal_particle_detail_volume_desc_defaults");
+            desc.width = (uint)width;
+            desc.height = (uint)height;
+            desc.depth = (uint)depth;
+            desc.channels = (uint)channels;
+            desc.frames_x = (uint)framesX;
+            desc.value_count = (uint)texels.Length;
+            using (var use = new HandleUse(_handle, "OpalParticleRenderer"))
+            fixed (float* t = texels)
+            {
+                desc.texels = (IntPtr)t;
+                OpalException.Check(OpalNative.opal_particle_renderer_set_detail_volume(use.Raw, &desc),
+                                    "opal_particle_renderer_set_detail_volume");
+            }
+        }
+
+        /// <summary>opal_particle_renderer_set_detail_volume with a procedural volume (all sizes 0:
+        /// the creation size, 64 x 64 x 32).</summary>
+        public void SetProceduralDetailVolume(ulong seed, int width = 0, int height = 0, int depth = 0)
+        {
+            if (width < 0 || height < 0 || depth < 0)
+                throw new ArgumentOutOfRangeException("width", "sizes must not be negative");
+            var desc = opal_particle_detail_volume_desc.Create();
+            OpalException.Check(OpalNative.opal_particle_detail_volume_desc_defaults(&desc),
+                                "opal_particle_detail_volume_desc_defaults");
+            desc.width = (uint)width;
+            desc.height = (uint)height;
+            desc.depth = (uint)depth;
+            desc.seed = seed;
+            using (var use = new HandleUse(_handle, "OpalParticleRenderer"))
+                OpalException.Check(OpalNative.opal_particle_renderer_set_detail_volume(use.Raw, &desc),
+                                    "opal_particle_renderer_set_detail_volume");
+        }
+
+        /// <summary>opal_particle_renderer_apply_heat_shimmer: distorts the frame's colour target by
+        /// the heat written since the last shimmer, `strength` texels per unit of heat.</summary>
+        public void ApplyHeatShimmer(ref opal_frame_desc frame, float strength = 4.0f)
+        {
+            var desc = opal_particle_heat_shimmer_desc.Create();
+            OpalException.Check(OpalNative.opal_particle_heat_shimmer_desc_defaults(&desc),
+                                "opal_particle_heat_shimmer_desc_defaults");
+            desc.strength = strength;
+            using (var use = new HandleUse(_handle, "OpalParticleRenderer"))
+            fixed (opal_frame_desc* f = &frame)
+                OpalException.Check(OpalNative.opal_particle_renderer_apply_heat_shimmer(use.Raw, f, &desc),
+                                    "opal_particle_renderer_apply_heat_shimmer");
         }
 
         public void Dispose()

@@ -138,8 +138,67 @@ namespace Opal.Tests
             }
         }
 
+        // Detail volumes and the heat shimmer through the renderer on the null backend: host
+        // texels and procedural volumes are taken, bad ones refused with the argument named, and
+        // fire with heat followed by the shimmer draws.
+        private static void DetailAndHeat()
+        {
+            using (var context = new OpalContext())
+            using (var backend = context.CreateNullBackend())
+            {
+                OpalParticleSystem[] layers = OpalParticleSystem.CreateExplosion(context, 0, 0, 0);
+                try
+                {
+                    using (var renderer = new OpalParticleRenderer(backend))
+                    {
+                        var texels = new float[4 * 4 * 3 * 3];
+                        for (int i = 0; i < texels.Length; ++i)
+                            texels[i] = (i % 3 == 0) ? 1.0f : 0.5f;
+                        renderer.SetDetailVolume(4, 4, 3, 3, texels);
+                        // A flipbook of 3 frames, 2 across: the atlas has room for 2 x 2.
+                        var atlas = new float[4 * 4 * 4 * 3];
+                        var short_atlas = Check.Throws<OpalException>(() => renderer.SetDetailVolume(4, 4, 3, 3, texels, 2), "atlas too small");
+                        Check.True(short_atlas.Message.Contains("desc->value_count"), "the message names desc->value_count: " + short_atlas.Message);
+                        renderer.SetDetailVolume(4, 4, 3, 3, atlas, 2);
+                        renderer.SetProceduralDetailVolume(7, 16, 16, 8);
+                        var bad = Check.Throws<OpalException>(() => renderer.SetDetailVolume(4, 4, 3, 2, texels), "2 channels");
+                        Check.Equal(opal_result.OPAL_ERROR_INVALID_ARGUMENT, bad.Result, "2 channels result");
+                        Check.True(bad.Message.Contains("desc->channels"), "the message names desc->channels: " + bad.Message);
+                        texels[5] = float.NaN;
+                        var nan = Check.Throws<OpalException>(() => renderer.SetDetailVolume(4, 4, 3, 3, texels), "NaN texel");
+                        Check.True(nan.Message.Contains("desc->texels[5]"), "the message names the texel: " + nan.Message);
+
+                        layers[1].Step(0.8f);
+                        var frame = opal_frame_desc.Create();
+                        var draw = OpalParticleRenderer.DefaultDraw();
+                        draw.detail_mode = (uint)opal_particle_detail_mode.OPAL_PARTICLE_DETAIL_MODE_VOLUME;
+                        draw.detail_opacity = 0.8f;
+                        draw.detail_temperature = 400.0f;
+                        draw.heat_weight = 1.0f;
+                        renderer.Render(ref frame, layers[1], draw);
+                        draw.kind = (uint)opal_particle_kind.OPAL_PARTICLE_KIND_HEAT;
+                        renderer.Render(ref frame, layers[1], draw);
+                        renderer.ApplyHeatShimmer(ref frame, 3.0f);
+                        var negative = Check.Throws<OpalException>(() => renderer.ApplyHeatShimmer(ref frame, -1.0f), "negative strength");
+                        Check.True(negative.Message.Contains("desc->strength"), "the message names desc->strength: " + negative.Message);
+                        // Smoke cannot write heat.
+                        draw.kind = (uint)opal_particle_kind.OPAL_PARTICLE_KIND_SCATTERING;
+                        layers[2].Step(0.8f);
+                        var smoke = Check.Throws<OpalException>(() => renderer.Render(ref frame, layers[2], draw), "smoke with heat");
+                        Check.True(smoke.Message.Contains("desc->heat_weight"), "the message names desc->heat_weight: " + smoke.Message);
+                    }
+                }
+                finally
+                {
+                    foreach (var layer in layers)
+                        layer.Dispose();
+                }
+            }
+        }
+
         public static void Register()
         {
+            Harness.Test("particle_detail_volume_and_heat_shimmer", DetailAndHeat);
             Harness.Test("particle_system_ballistic", BallisticSystem);
             Harness.Test("particle_explosion_preset_and_renderer", ExplosionPreset);
             Harness.Test("particle_opacity_properties_1_2_3_9", OpacityProperties);

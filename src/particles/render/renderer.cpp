@@ -113,6 +113,7 @@ Result Renderer::create(uint32_t max_particles, const float* table, uint32_t tex
     sampler.min_filter = sampler.mag_filter = rhi::Filter::Nearest;
     OPAL_TRY(device_.create_sampler(sampler, &sampler_));
     sampler.min_filter = sampler.mag_filter = rhi::Filter::Linear;
+    OPAL_TRY(device_.create_sampler(sampler, &linear_sampler_));
     sampler.address_u = sampler.address_v = sampler.address_w = rhi::AddressMode::Repeat;
     OPAL_TRY(device_.create_sampler(sampler, &detail_sampler_));
     return set_detail_volume(OPAL_PARTICLE_DETAIL_PROCEDURAL_WIDTH, OPAL_PARTICLE_DETAIL_PROCEDURAL_HEIGHT,
@@ -191,11 +192,12 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
         case Program::Composite:
             desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
             desc.fragment_shader = "particles/render/shaders/particle_composite.frag";
-            desc.bindings.slot_count = 5;
+            desc.bindings.slot_count = 6;
             desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
             desc.bindings.slots[2] = {4, rhi::BindingType::SampledTexture, rhi::kStageFragment};
             desc.bindings.slots[3] = {5, rhi::BindingType::SampledTexture, rhi::kStageFragment};
             desc.bindings.slots[4] = {6, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.bindings.slots[5] = {7, rhi::BindingType::SampledTexture, rhi::kStageFragment};
             desc.debug_name = "opal.particle_renderer.composite";
             break;
         case Program::ShimmerCopy:
@@ -526,6 +528,7 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
             commands.bind_texture(4, *low->min_depth, *sampler_);
             commands.bind_texture(5, *low->max_depth, *sampler_);
             commands.bind_texture(6, *low->color, *sampler_);
+            commands.bind_texture(7, *low->color, *linear_sampler_);
             commands.draw(3, 1, 0, 0);
             commands.end_render_pass();
         }

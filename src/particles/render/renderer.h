@@ -136,6 +136,7 @@ private:
     core::Owned<rhi::Buffer> uniforms_;
     core::Owned<rhi::Texture> no_depth_;  // bound when the frame has no depth target
     core::Owned<rhi::Sampler> sampler_;
+    core::Owned<rhi::Sampler> linear_sampler_;  // bilinear, clamped: the composite's flat path
     core::Owned<rhi::Texture> detail_;          // RGBA16F 3D: v, heat x, heat y, 1
     core::Owned<rhi::Sampler> detail_sampler_;  // trilinear, REPEAT
     core::Owned<rhi::Texture> heat_;            // RGBA16F: the heat layer

@@ -14,13 +14,30 @@ layout(OPAL_BINDING(3)) uniform sampler2D host_depth;
 layout(OPAL_BINDING(4)) uniform sampler2D block_min;
 layout(OPAL_BINDING(5)) uniform sampler2D block_max;
 layout(OPAL_BINDING(6)) uniform sampler2D reduced_color;
+layout(OPAL_BINDING(7)) uniform sampler2D reduced_color_linear;
 layout(location = 0) out vec4 out_color;
 
 void main() {
     vec2 pixel = gl_FragCoord.xy;
+    vec2 q = (pixel - u.lowres.yz) / u.lowres.x - 0.5;
+    // Flat footprint: when the 4 blocks' depth ranges agree within the tolerance, the pixel's
+    // own block (one of them) holds its depth, every block contains it with x <= 0.005, and
+    // the weighted sum below is plain bilinear interpolation (within 2.5e-5): one filtered
+    // read, and no host depth. (Binding 7 is the reduced colour with a linear sampler; the
+    // gathers return the same 2 x 2 texels as the bilinear footprint, clamped at the edges.)
+    vec2 uv = (q + 0.5) / vec2(textureSize(block_min, 0));
+    vec4 mins = textureGather(block_min, uv, 0);
+    vec4 maxs = textureGather(block_max, uv, 0);
+    float low = min(min(mins.x, mins.y), min(mins.z, mins.w));
+    float high = max(max(maxs.x, maxs.y), max(maxs.z, maxs.w));
+    if (high - low <= 1.0e-4 * low) {
+        vec4 color = texture(reduced_color_linear, uv);
+        if (color.a == 0.0 && color.r == 0.0 && color.g == 0.0 && color.b == 0.0) discard;  // nothing to blend
+        out_color = color;
+        return;
+    }
     float depth = host_linear_depth(host_depth, pixel);
     float tolerance = 1.0e-4 * depth;
-    vec2 q = (pixel - u.lowres.yz) / u.lowres.x - 0.5;
     vec2 base = floor(q);
     vec2 f = q - base;
     ivec2 last = textureSize(block_min, 0) - 1;
