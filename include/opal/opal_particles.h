@@ -1126,8 +1126,9 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  * REDUCED RESOLUTION (opal_particle_draw_desc.resolution_divisor k = 2 or 4)
  *   Three passes replace step 4, on targets the renderer owns (created on first use for each
  *   size, kept until the renderer is destroyed, counted in opal_backend_get_memory_usage as
- *   every RHI texture): two R32F "block depth" targets and one RGBA16F particle target, each
- *   ceil(viewport width / k) x ceil(viewport height / k) texels.
+ *   every RHI texture): one RGBA32F "block depth range" target (nearest and farthest in r and
+ *   g) and one RGBA16F particle target, each ceil(viewport width / k) x ceil(viewport height /
+ *   k) texels (24 bytes a texel).
  *   a. Downsample: each block of k x k host pixels is linearised (as step 3) and its MIN and
  *      MAX view depth are written (no host depth: both are "no geometry").
  *   b. The particles are drawn into the RGBA16F target cleared to 0 with the same blending,
@@ -1175,7 +1176,8 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *     FIRE        T' = T_i + detail_temperature (v - 1) before the black-body lookup: with
  *                 T_i = T0 + T1 and detail_temperature = T1 this is the paper's T0 + T1 v.
  *   A volume of constant v = 1 (or w = 0 and detail_temperature = 0) gives the unperturbed
- *   billboard exactly.
+ *   billboard: exactly the same arithmetic, drawn with the renderer's detail shader variant,
+ *   whose rounding may differ from the plain one's by an ulp.
  *
  * HEAT SHIMMER (the paper's section 6, after Nguyen)
  *   A FIRE batch with heat_weight h > 0, and every HEAT batch (h: 0 = 1), also writes a heat

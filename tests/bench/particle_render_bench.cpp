@@ -88,7 +88,7 @@ Backend* backend_for(opal_backend_type type) {
     return b.renderer ? &b : nullptr;
 }
 
-void frame(benchmark::State& state, opal_backend_type type, uint32_t mode, uint32_t divisor) {
+void frame(benchmark::State& state, opal_backend_type type, uint32_t mode, uint32_t divisor, uint32_t count = kParticles) {
     Backend* b = backend_for(type);
     if (!b) {
         state.SkipWithError("no host/backend/renderer for this API");
@@ -97,7 +97,7 @@ void frame(benchmark::State& state, opal_backend_type type, uint32_t mode, uint3
     const Field& f = field();
     opal_particle_draw_desc desc;
     opal_particle_draw_desc_defaults(&desc);
-    desc.count = kParticles;
+    desc.count = count;
     desc.billboard_mode = mode;
     desc.position_x = f.x.data();
     desc.position_y = f.y.data();
@@ -137,6 +137,12 @@ void BM_VulkanParticlesFull(benchmark::State& s) { frame(s, OPAL_BACKEND_TYPE_VU
 void BM_VulkanParticlesHalf(benchmark::State& s) { frame(s, OPAL_BACKEND_TYPE_VULKAN, kSpherical, 2); }
 void BM_VulkanParticlesQuarter(benchmark::State& s) { frame(s, OPAL_BACKEND_TYPE_VULKAN, kSpherical, 4); }
 void BM_VulkanParticlesFullPlanar(benchmark::State& s) { frame(s, OPAL_BACKEND_TYPE_VULKAN, kPlanar, 1); }
+// The fixed cost of each path: one particle (the host's clear and end_frame, and at reduced
+// resolution the depth downsample and the full-screen composite).
+void BM_GlOneParticleFull(benchmark::State& s) { frame(s, OPAL_BACKEND_TYPE_GL, kSpherical, 1, 1); }
+void BM_GlOneParticleHalf(benchmark::State& s) { frame(s, OPAL_BACKEND_TYPE_GL, kSpherical, 2, 1); }
+void BM_VulkanOneParticleFull(benchmark::State& s) { frame(s, OPAL_BACKEND_TYPE_VULKAN, kSpherical, 1, 1); }
+void BM_VulkanOneParticleHalf(benchmark::State& s) { frame(s, OPAL_BACKEND_TYPE_VULKAN, kSpherical, 2, 1); }
 BENCHMARK(BM_GlParticlesFull)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_GlParticlesHalf)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_GlParticlesQuarter)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -145,14 +151,27 @@ BENCHMARK(BM_VulkanParticlesFull)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_VulkanParticlesHalf)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_VulkanParticlesQuarter)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_VulkanParticlesFullPlanar)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GlOneParticleFull)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GlOneParticleHalf)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VulkanOneParticleFull)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VulkanOneParticleHalf)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 class RatioReporter : public benchmark::ConsoleReporter {
 public:
     void ReportRuns(const std::vector<Run>& runs) override {
         ConsoleReporter::ReportRuns(runs);
-        for (const Run& run : runs)
-            if (!run.error_occurred && run.iterations > 0)
-                seconds_[run.run_name.function_name] = run.real_accumulated_time / double(run.iterations);
+        // With --benchmark_repetitions the ratios use the medians; otherwise the single runs.
+        for (const Run& run : runs) {
+            if (run.error_occurred) continue;
+            const bool median = run.run_type == Run::RT_Aggregate && run.aggregate_name == "median";
+            const std::string& name = run.run_name.function_name;
+            if (median) {
+                seconds_[name] = run.GetAdjustedRealTime();
+                from_median_[name] = true;
+            } else if (run.run_type == Run::RT_Iteration && run.iterations > 0 && !from_median_[name]) {
+                seconds_[name] = run.GetAdjustedRealTime();
+            }
+        }
     }
     void Finalize() override {
         ConsoleReporter::Finalize();
@@ -161,6 +180,8 @@ public:
             print_ratio(p + "Half", p + "Full");
             print_ratio(p + "Quarter", p + "Full");
             print_ratio(p + "Full", p + "FullPlanar");
+            const std::string one = std::string("BM_") + api + "OneParticle";
+            print_ratio(one + "Half", one + "Full");
         }
     }
 
@@ -170,7 +191,8 @@ private:
         if (m == seconds_.end() || b == seconds_.end()) return;
         std::printf("ratio %s / %s = %.3f\n", measured.c_str(), baseline.c_str(), m->second / b->second);
     }
-    std::map<std::string, double> seconds_;
+    std::map<std::string, double> seconds_;  // in the runs' time unit (ms)
+    std::map<std::string, bool> from_median_;
 };
 
 }  // namespace

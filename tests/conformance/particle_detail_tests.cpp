@@ -158,9 +158,9 @@ tools::Image translated(const tools::Image& scene, int du, int dv) {
 
 OPAL_CTS_TEST(particle_detail_neutral, "particle_detail.neutral_volume",
               "property 21: a detail volume of constant v = 1 gives smoke (w = 0.7) and fire (w = 0.7, "
-              "detail_temperature 500 K) exactly the unperturbed billboards (max diff 0), which match the CPU "
-              "reference <= 1e-3; the procedural volume with w = 0 and no temperature detail too; with w = 0.6 it "
-              "changes the picture by >= 0.01") {
+              "detail_temperature 500 K) the unperturbed billboards (<= 1e-6: another shader variant; and bit for "
+              "bit the same as w = 0, T1 = 0 in that variant), which match the CPU reference <= 1e-3; the "
+              "procedural volume with w = 0 too; with w = 0.6 it changes the picture by >= 0.01") {
     if (!make_targets(t, kSize)) return;
     opal_particle_renderer renderer = create_renderer(t);
     if (!renderer) return;
@@ -186,8 +186,16 @@ OPAL_CTS_TEST(particle_detail_neutral, "particle_detail.neutral_volume",
         detailed.detail_temperature = 500.0f;
         detailed.detail_time = 0.37f;
         detailed.detail_phase = kPhases;
-        t.compare_image(name + "_neutral_volume", clear_and_render(t, renderer, camera, detailed), unperturbed, 4, 0.0,
-                        0.0);
+        // VOLUME batches use the detail shader variant, which may round differently (1 ulp).
+        const tools::Image neutral = clear_and_render(t, renderer, camera, detailed);
+        t.compare_image(name + "_neutral_volume", neutral, unperturbed, 4, 1e-6, 0.0);
+        // Within that variant the operators are exact: w = 0 and T1 = 0 give the same bits.
+        opal_particle_draw_desc weightless = detailed;
+        weightless.detail_opacity = 0.0f;
+        weightless.detail_temperature = 0.0f;
+        weightless.detail_time = 0.81f;
+        t.compare_image(name + "_neutral_volume_vs_w0", neutral, clear_and_render(t, renderer, camera, weightless), 4,
+                        0.0, 0.0);
     }
     if (!set_procedural_volume(t, renderer)) return;
     opal_particle_draw_desc plain = draw_desc(smoke, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, smoke_lighting);
@@ -195,7 +203,7 @@ OPAL_CTS_TEST(particle_detail_neutral, "particle_detail.neutral_volume",
     opal_particle_draw_desc weightless = plain;
     weightless.detail_mode = OPAL_PARTICLE_DETAIL_MODE_VOLUME;
     weightless.detail_phase = kPhases;
-    t.compare_image("procedural_w0", clear_and_render(t, renderer, camera, weightless), unperturbed, 4, 0.0, 0.0);
+    t.compare_image("procedural_w0", clear_and_render(t, renderer, camera, weightless), unperturbed, 4, 1e-6, 0.0);
     opal_particle_draw_desc perturbed = weightless;
     perturbed.detail_opacity = 0.6f;
     const tools::Image detailed = clear_and_render(t, renderer, camera, perturbed);
@@ -343,8 +351,8 @@ OPAL_CTS_TEST(particle_heat_translation, "particle_heat.constant_translation",
 }
 
 OPAL_CTS_TEST(particle_heat_fire_mrt, "particle_heat.fire_mrt",
-              "fire writing heat through MRT (heat_weight 1) draws exactly the same colour as without heat (max "
-              "diff 0); its shimmer (strength 4) distorts the picture by >= 0.01 near the fire and leaves pixels "
+              "fire writing heat through MRT (heat_weight 1) draws the same colour as without heat (<= 1e-6, "
+              "another shader variant); its shimmer (strength 4) distorts the picture by >= 0.01 near the fire and leaves pixels "
               "without heat bit for bit; the same with the fire at resolution divisor 2; heat of another size "
               "before the shimmer is INVALID_STATE") {
     if (!make_targets(t, kSize)) return;
@@ -367,7 +375,8 @@ OPAL_CTS_TEST(particle_heat_fire_mrt, "particle_heat.fire_mrt",
         hot.heat_weight = 1.0f;
         hot.detail_phase = kPhases;
         render(t, renderer, camera, hot);
-        t.compare_image("fire_colour_with_heat" + suffix, read_color(t), without_heat, 4, 0.0, 0.0);
+        // The MRT variant may round differently from the colour-only one (1 ulp).
+        t.compare_image("fire_colour_with_heat" + suffix, read_color(t), without_heat, 4, 1e-6, 0.0);
         shimmer(t, renderer, camera, 4.0f);
         const tools::Image shimmered = read_color(t);
         t.metric_at_least("fire_shimmer_changes_by" + suffix, max_difference(shimmered, without_heat), 0.01);

@@ -113,7 +113,6 @@ Result Renderer::create(uint32_t max_particles, const float* table, uint32_t tex
     sampler.min_filter = sampler.mag_filter = rhi::Filter::Nearest;
     OPAL_TRY(device_.create_sampler(sampler, &sampler_));
     sampler.min_filter = sampler.mag_filter = rhi::Filter::Linear;
-    OPAL_TRY(device_.create_sampler(sampler, &linear_sampler_));
     sampler.address_u = sampler.address_v = sampler.address_w = rhi::AddressMode::Repeat;
     OPAL_TRY(device_.create_sampler(sampler, &detail_sampler_));
     return set_detail_volume(OPAL_PARTICLE_DETAIL_PROCEDURAL_WIDTH, OPAL_PARTICLE_DETAIL_PROCEDURAL_HEIGHT,
@@ -156,6 +155,7 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
     bool blend = true;
     switch (program) {
         case Program::Billboards:
+        case Program::BillboardsFull:
         case Program::BillboardsHeat:
         case Program::Heat:
             desc.vertex_shader = "particles/render/shaders/particle_billboard.vert";
@@ -167,6 +167,10 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
             if (program == Program::Billboards) {
                 desc.fragment_shader = "particles/render/shaders/particle_billboard.frag";
                 desc.debug_name = "opal.particle_renderer.billboards";
+            } else if (program == Program::BillboardsFull) {
+                // With the detail volume and the LINEAR profile (the lean one has neither).
+                desc.fragment_shader = "particles/render/shaders/particle_billboard_full.frag";
+                desc.debug_name = "opal.particle_renderer.billboards_full";
             } else if (program == Program::BillboardsHeat) {
                 // Fire colour into attachment 0 and its heat into attachment 1 (MRT).
                 desc.fragment_shader = "particles/render/shaders/particle_billboard_heat.frag";
@@ -179,25 +183,22 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
             }
             break;
         case Program::Downsample:
-            // Min and max block depth, two R32F targets (the RHI has no two-channel float format).
+            // Min and max block depth in r and g of one RGBA32F target (the RHI has no two-channel
+            // float format; one target halves the composite's fetches against two R32F ones).
             desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
             desc.fragment_shader = "particles/render/shaders/particle_depth_downsample.frag";
             desc.bindings.slot_count = 2;
             desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-            desc.color_count = 2;
-            desc.color_formats[1] = color;
             desc.debug_name = "opal.particle_renderer.depth_downsample";
             blend = false;
             break;
         case Program::Composite:
             desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
             desc.fragment_shader = "particles/render/shaders/particle_composite.frag";
-            desc.bindings.slot_count = 6;
+            desc.bindings.slot_count = 4;
             desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
             desc.bindings.slots[2] = {4, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-            desc.bindings.slots[3] = {5, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-            desc.bindings.slots[4] = {6, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-            desc.bindings.slots[5] = {7, rhi::BindingType::SampledTexture, rhi::kStageFragment};
+            desc.bindings.slots[3] = {6, rhi::BindingType::SampledTexture, rhi::kStageFragment};
             desc.debug_name = "opal.particle_renderer.composite";
             break;
         case Program::ShimmerCopy:
@@ -247,11 +248,9 @@ Result Renderer::targets_for(uint32_t width, uint32_t height, ReducedTargets** o
     desc.width = width;
     desc.height = height;
     desc.usage = rhi::kTextureSampled | rhi::kTextureColorTarget;
-    desc.format = rhi::Format::R32Float;
-    desc.debug_name = "opal.particle_renderer.min_depth";
-    OPAL_TRY(device_.create_texture(desc, nullptr, &targets.min_depth));
-    desc.debug_name = "opal.particle_renderer.max_depth";
-    OPAL_TRY(device_.create_texture(desc, nullptr, &targets.max_depth));
+    desc.format = rhi::Format::RGBA32Float;
+    desc.debug_name = "opal.particle_renderer.depth_range";
+    OPAL_TRY(device_.create_texture(desc, nullptr, &targets.depth_range));
     desc.format = rhi::Format::RGBA16Float;
     desc.debug_name = "opal.particle_renderer.reduced_color";
     OPAL_TRY(device_.create_texture(desc, nullptr, &targets.color));
@@ -378,11 +377,15 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     rhi::Pipeline* downsample = nullptr;
     rhi::Pipeline* composite = nullptr;
     ReducedTargets* low = nullptr;
-    const Program program = !color ? Program::Heat : heat ? Program::BillboardsHeat : Program::Billboards;
+    const bool full = batch.detail || batch.profile == OPAL_PARTICLE_DENSITY_PROFILE_LINEAR;
+    const Program program = !color  ? Program::Heat
+                            : heat  ? Program::BillboardsHeat
+                            : full  ? Program::BillboardsFull
+                                    : Program::Billboards;
     const rhi::Format pass_format = (reduced || !color) ? rhi::Format::RGBA16Float : targets.color->desc().format;
     OPAL_TRY(pipeline_for(program, pass_format, &pipeline));
     if (reduced) {
-        OPAL_TRY(pipeline_for(Program::Downsample, rhi::Format::R32Float, &downsample));
+        OPAL_TRY(pipeline_for(Program::Downsample, rhi::Format::RGBA32Float, &downsample));
         if (color) OPAL_TRY(pipeline_for(Program::Composite, targets.color->desc().format, &composite));
         OPAL_TRY(targets_for(pass_width, pass_height, &low));
     }
@@ -493,11 +496,9 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
         low_viewport.height = float(pass_height);
         // a. Block min and max depth.
         rhi::RenderPassDesc pass;
-        pass.color_count = 2;
-        pass.colors[0].texture = low->min_depth.get();
+        pass.color_count = 1;
+        pass.colors[0].texture = low->depth_range.get();
         pass.colors[0].load = rhi::LoadOp::DontCare;
-        pass.colors[1].texture = low->max_depth.get();
-        pass.colors[1].load = rhi::LoadOp::DontCare;
         pass.viewport = low_viewport;
         pass.clip_depth = view.clip_depth;
         commands.begin_render_pass(pass);
@@ -506,11 +507,10 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
         commands.bind_texture(3, depth, *sampler_);
         commands.draw(3, 1, 0, 0);
         commands.end_render_pass();
-        commands.transition(*low->min_depth, rhi::TextureState::Sampled);
-        commands.transition(*low->max_depth, rhi::TextureState::Sampled);
+        commands.transition(*low->depth_range, rhi::TextureState::Sampled);
 
         // b. The particles over transparent black, clipped at each block's nearest depth.
-        particle_pass(color ? low->color.get() : nullptr, true, *low->min_depth);
+        particle_pass(color ? low->color.get() : nullptr, true, *low->depth_range);
 
         // c. Depth-aware upsample, "over" into the host's colour target.
         if (color) {
@@ -525,10 +525,8 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
             commands.set_pipeline(*composite);
             commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
             commands.bind_texture(3, depth, *sampler_);
-            commands.bind_texture(4, *low->min_depth, *sampler_);
-            commands.bind_texture(5, *low->max_depth, *sampler_);
+            commands.bind_texture(4, *low->depth_range, *sampler_);
             commands.bind_texture(6, *low->color, *sampler_);
-            commands.bind_texture(7, *low->color, *linear_sampler_);
             commands.draw(3, 1, 0, 0);
             commands.end_render_pass();
         }

@@ -101,7 +101,7 @@ public:
     Result apply_shimmer(const rhi::FrameView& view, float strength);
 
 private:
-    enum class Program : uint32_t { Billboards, BillboardsHeat, Heat, Downsample, Composite, ShimmerCopy, Shimmer };
+    enum class Program : uint32_t { Billboards, BillboardsFull, BillboardsHeat, Heat, Downsample, Composite, ShimmerCopy, Shimmer };
     struct PipelineEntry {
         Program program;
         rhi::Format color;
@@ -110,8 +110,7 @@ private:
     // The reduced-resolution targets of one size (created on first use, kept).
     struct ReducedTargets {
         uint32_t width = 0, height = 0;
-        core::Owned<rhi::Texture> min_depth;  // R32F linear view depth, nearest of the block
-        core::Owned<rhi::Texture> max_depth;  // R32F, farthest of the block
+        core::Owned<rhi::Texture> depth_range;  // RGBA32F: r nearest, g farthest linear view depth of the block
         core::Owned<rhi::Texture> color;      // RGBA16F premultiplied particles over 0
     };
     // A copy of the host's colour viewport for the shimmer.
@@ -136,7 +135,6 @@ private:
     core::Owned<rhi::Buffer> uniforms_;
     core::Owned<rhi::Texture> no_depth_;  // bound when the frame has no depth target
     core::Owned<rhi::Sampler> sampler_;
-    core::Owned<rhi::Sampler> linear_sampler_;  // bilinear, clamped: the composite's flat path
     core::Owned<rhi::Texture> detail_;          // RGBA16F 3D: v, heat x, heat y, 1
     core::Owned<rhi::Sampler> detail_sampler_;  // trilinear, REPEAT
     core::Owned<rhi::Texture> heat_;            // RGBA16F: the heat layer

@@ -1,5 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// The particle billboard fragment (particle_billboard_main.glsl): colour only.
+// The particle billboard fragment (particle_billboard_main.glsl): colour only, the lean variant
+// (no detail volume, no LINEAR profile).
 #define PARTICLE_COLOR_OUTPUT 0
 #include "particle_billboard_main.glsl"

@@ -4,7 +4,8 @@
 //   PARTICLE_COLOR_OUTPUT  premultiplied (alpha (a C + (1 - a) Le), alpha) for "over" blending;
 //   PARTICLE_HEAT_OUTPUT   premultiplied (alpha h G, alpha h B, 0, alpha) into the heat target
 //                          (G, B: the detail volume's heat channels at the fragment).
-// Each defines the location of the outputs it has.
+// Each defines the location of the outputs it has; PARTICLE_FULL adds the detail volume and the
+// LINEAR profile (the heat variants always have them).
 #ifndef PARTICLE_BILLBOARD_MAIN_GLSL
 #define PARTICLE_BILLBOARD_MAIN_GLSL
 #include "particle_common.glsl"
@@ -38,14 +39,9 @@ vec3 unproject(vec2 ndc, float z) {
 // Reduced pass (lowres.w = 1): binding 3 holds the block's nearest linear depth
 // (particle_depth_downsample). Otherwise the host's pixel (a heat-only pass draws at the heat
 // target's origin, lowres.w = 2).
-float scene_depth(vec2 ndc, vec2 pixel) {
+float scene_depth(vec2 pixel) {
     if (u.lowres.w > 0.5 && u.lowres.w < 1.5) return texelFetch(host_depth, ivec2(gl_FragCoord.xy), 0).r;
-    if (u.depth_params.z < 0.5) return kNoGeometry;
-    float window = texelFetch(host_depth, ivec2(pixel), 0).r;
-    vec4 q = u.inverse_projection * vec4(ndc, window * u.depth_params.x + u.depth_params.y, 1.0);
-    if (abs(q.w) < 1.0e-30) return kNoGeometry;
-    float depth = -q.z / q.w;
-    return depth >= 0.0 ? min(depth, kNoGeometry) : kNoGeometry;
+    return host_linear_depth(host_depth, pixel);
 }
 
 float phase(float mu, float g) {
@@ -83,7 +79,7 @@ void main() {
     vec3 origin = unproject(ndc, 0.25);
     vec3 direction = unproject(ndc, 0.75) - origin;
     if (direction.z > 0.0) direction = -direction;  // oriented into the view
-    float zs = scene_depth(ndc, pixel);
+    float zs = scene_depth(pixel);
 
     float distance;
     float s;
@@ -133,30 +129,40 @@ void main() {
 
     // The detail volume at the particle's sub-rectangle and time (DETAIL VOLUME in
     // opal_particles.h); read for VOLUME detail and for heat.
+    // The lean variant (PARTICLE_FULL undefined) has neither the volume nor the LINEAR profile:
+    // llvmpipe and lavapipe run both sides of a branch under a mask, so a volume read that a
+    // uniform turns off would still cost a trilinear 3D fetch per fragment.
+    vec4 texel = vec4(1.0, 0.0, 0.0, 0.0);
+#ifdef PARTICLE_FULL
     bool detail = u.detail.x > 0.5;
 #ifdef PARTICLE_HEAT_OUTPUT
     bool read_volume = true;
 #else
     bool read_volume = detail;
 #endif
-    vec4 texel = vec4(1.0, 0.0, 0.0, 0.0);
     if (read_volume) {
         float offset = v_plane.z;  // the particle's detail phase
         vec3 uvw = vec3(fract(37.0 * offset) + u.detail.w * local.x, fract(61.0 * offset) + u.detail.w * local.y,
                         u.detail2.x + offset);
         texel = textureLod(detail_volume, uvw, 0.0);
     }
+#else
+    const bool detail = false;
+#endif
     float tau = v_material.x;
     if (detail) tau *= 1.0 + u.detail.y * (texel.r - 1.0);  // exactly tau where v = 1
     float optical_depth;
     if (u.modes.y < 0.5) {
         optical_depth = tau * (1.0 - distance / r) * s;  // eq. 3: rim fade
-    } else if (u.modes.y < 1.5) {
-        optical_depth = tau * s;  // constant density
     } else {
-        // Linear density tau (1 - |x - P| / r), integrated exactly over the kept segment.
-        optical_depth = s > 0.0 ? max(0.0, tau * (s - (chord_integral(distance, u1) - chord_integral(distance, u0)) / r))
-                                : 0.0;
+        optical_depth = tau * s;  // constant density
+#ifdef PARTICLE_FULL
+        if (u.modes.y > 1.5) {
+            // Linear density tau (1 - |x - P| / r), integrated exactly over the kept segment.
+            optical_depth = s > 0.0 ? max(0.0, tau * (s - (chord_integral(distance, u1) - chord_integral(distance, u0)) / r))
+                                    : 0.0;
+        }
+#endif
     }
     float alpha = (1.0 - exp(-optical_depth)) * fade;
 

@@ -30,9 +30,13 @@ float host_linear_depth(sampler2D depth_texture, vec2 pixel) {
     if (u.depth_params.z < 0.5) return kNoGeometry;
     float window = texelFetch(depth_texture, ivec2(pixel), 0).r;
     vec2 ndc = 2.0 * (pixel - u.viewport.xy) / u.viewport.zw - 1.0;
-    vec4 q = u.inverse_projection * vec4(ndc, window * u.depth_params.x + u.depth_params.y, 1.0);
-    if (abs(q.w) < 1.0e-30) return kNoGeometry;
-    float depth = -q.z / q.w;
+    vec4 p = vec4(ndc, window * u.depth_params.x + u.depth_params.y, 1.0);
+    // Only z and w of the unprojected point matter (rows 2 and 3 of the inverse projection).
+    mat4 m = u.inverse_projection;
+    float qz = dot(vec4(m[0].z, m[1].z, m[2].z, m[3].z), p);
+    float qw = dot(vec4(m[0].w, m[1].w, m[2].w, m[3].w), p);
+    if (abs(qw) < 1.0e-30) return kNoGeometry;
+    float depth = -qz / qw;
     return depth >= 0.0 ? min(depth, kNoGeometry) : kNoGeometry;
 }
 

@@ -9,38 +9,21 @@
 // 1 / (1 + x^2), x = (d - min) / (0.02 d): a block was clipped at its min, so one whose min
 // lies far in front of d (a block straddling a depth edge) lacks the medium between min and d
 // and yields to its neighbours. Without any weight (a clamped border), the texel whose
-// nearest depth is closest to d.
+// nearest depth is closest to d. Straight-line code with 9 fetches: llvmpipe and lavapipe run
+// both sides of a branch under a mask, so a "fast path" branch only adds its own cost.
 layout(OPAL_BINDING(3)) uniform sampler2D host_depth;
-layout(OPAL_BINDING(4)) uniform sampler2D block_min;
-layout(OPAL_BINDING(5)) uniform sampler2D block_max;
+layout(OPAL_BINDING(4)) uniform sampler2D block_range;  // r: nearest, g: farthest block depth
 layout(OPAL_BINDING(6)) uniform sampler2D reduced_color;
-layout(OPAL_BINDING(7)) uniform sampler2D reduced_color_linear;
 layout(location = 0) out vec4 out_color;
 
 void main() {
     vec2 pixel = gl_FragCoord.xy;
     vec2 q = (pixel - u.lowres.yz) / u.lowres.x - 0.5;
-    // Flat footprint: when the 4 blocks' depth ranges agree within the tolerance, the pixel's
-    // own block (one of them) holds its depth, every block contains it with x <= 0.005, and
-    // the weighted sum below is plain bilinear interpolation (within 2.5e-5): one filtered
-    // read, and no host depth. (Binding 7 is the reduced colour with a linear sampler; the
-    // gathers return the same 2 x 2 texels as the bilinear footprint, clamped at the edges.)
-    vec2 uv = (q + 0.5) / vec2(textureSize(block_min, 0));
-    vec4 mins = textureGather(block_min, uv, 0);
-    vec4 maxs = textureGather(block_max, uv, 0);
-    float low = min(min(mins.x, mins.y), min(mins.z, mins.w));
-    float high = max(max(maxs.x, maxs.y), max(maxs.z, maxs.w));
-    if (high - low <= 1.0e-4 * low) {
-        vec4 color = texture(reduced_color_linear, uv);
-        if (color.a == 0.0 && color.r == 0.0 && color.g == 0.0 && color.b == 0.0) discard;  // nothing to blend
-        out_color = color;
-        return;
-    }
     float depth = host_linear_depth(host_depth, pixel);
     float tolerance = 1.0e-4 * depth;
     vec2 base = floor(q);
     vec2 f = q - base;
-    ivec2 last = textureSize(block_min, 0) - 1;
+    ivec2 last = textureSize(block_range, 0) - 1;
     vec4 sum = vec4(0.0);
     float weight_sum = 0.0;
     float best_gap = 3.4e38;
@@ -49,16 +32,15 @@ void main() {
         for (int i = 0; i < 2; ++i) {
             ivec2 texel = clamp(ivec2(base) + ivec2(i, j), ivec2(0), last);
             float w = (i == 1 ? f.x : 1.0 - f.x) * (j == 1 ? f.y : 1.0 - f.y);
-            float near_depth = texelFetch(block_min, texel, 0).r;
-            float far_depth = texelFetch(block_max, texel, 0).r;
+            vec2 range = texelFetch(block_range, texel, 0).rg;  // nearest, farthest
             vec4 color = texelFetch(reduced_color, texel, 0);
-            if (depth >= near_depth - tolerance && depth <= far_depth + tolerance) {
-                float x = max(depth - near_depth, 0.0) / (0.02 * depth);
+            if (depth >= range.x - tolerance && depth <= range.y + tolerance) {
+                float x = max(depth - range.x, 0.0) / (0.02 * depth);
                 w /= 1.0 + x * x;
                 sum += w * color;
                 weight_sum += w;
             }
-            float gap = abs(depth - near_depth);
+            float gap = abs(depth - range.x);
             if (gap < best_gap) {
                 best_gap = gap;
                 best = color;

@@ -2,11 +2,11 @@
 #extension GL_GOOGLE_include_directive : require
 #include "particle_common.glsl"
 
-// Reduced resolution, pass a: texel (i, j) of the two R32F targets receives the nearest and
-// the farthest linear view depth of its k x k block of host pixels (those inside the viewport).
+// Reduced resolution, pass a: texel (i, j) of the RGBA32F depth-range target receives the
+// nearest (r) and the farthest (g) linear view depth of its k x k block of host pixels (those
+// inside the viewport).
 layout(OPAL_BINDING(3)) uniform sampler2D host_depth;
-layout(location = 0) out float out_min;
-layout(location = 1) out float out_max;
+layout(location = 0) out vec4 out_range;
 
 void main() {
     int k = int(u.lowres.x + 0.5);
@@ -22,6 +22,5 @@ void main() {
             nearest = min(nearest, depth);
             farthest = max(farthest, depth);
         }
-    out_min = nearest;
-    out_max = max(farthest, nearest);
+    out_range = vec4(nearest, max(farthest, nearest), 0.0, 0.0);
 }

@@ -1,0 +1,7 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// The particle billboard fragment (particle_billboard_main.glsl): colour, with the detail volume
+// and the LINEAR profile.
+#define PARTICLE_COLOR_OUTPUT 0
+#define PARTICLE_FULL
+#include "particle_billboard_main.glsl"
