@@ -9,8 +9,9 @@
 // 1 / (1 + x^2), x = (d - min) / (0.02 d): a block was clipped at its min, so one whose min
 // lies far in front of d (a block straddling a depth edge) lacks the medium between min and d
 // and yields to its neighbours. Without any weight (a clamped border), the texel whose
-// nearest depth is closest to d. Straight-line code with 9 fetches: llvmpipe and lavapipe run
-// both sides of a branch under a mask, so a "fast path" branch only adds its own cost.
+// nearest depth is closest to d. Straight-line code with 1 + 2 gathers + 4 fetches: llvmpipe
+// and lavapipe run both sides of a branch under a mask, so a "fast path" branch only adds its
+// own cost.
 layout(OPAL_BINDING(3)) uniform sampler2D host_depth;
 layout(OPAL_BINDING(4)) uniform sampler2D block_range;  // r: nearest, g: farthest block depth
 layout(OPAL_BINDING(6)) uniform sampler2D reduced_color;
@@ -23,28 +24,30 @@ void main() {
     float tolerance = 1.0e-4 * depth;
     vec2 base = floor(q);
     vec2 f = q - base;
-    ivec2 last = textureSize(block_range, 0) - 1;
-    vec4 sum = vec4(0.0);
-    float weight_sum = 0.0;
-    float best_gap = 3.4e38;
-    vec4 best = vec4(0.0);
-    for (int j = 0; j < 2; ++j)
-        for (int i = 0; i < 2; ++i) {
-            ivec2 texel = clamp(ivec2(base) + ivec2(i, j), ivec2(0), last);
-            float w = (i == 1 ? f.x : 1.0 - f.x) * (j == 1 ? f.y : 1.0 - f.y);
-            vec2 range = texelFetch(block_range, texel, 0).rg;  // nearest, farthest
-            vec4 color = texelFetch(reduced_color, texel, 0);
-            if (depth >= range.x - tolerance && depth <= range.y + tolerance) {
-                float x = max(depth - range.x, 0.0) / (0.02 * depth);
-                w /= 1.0 + x * x;
-                sum += w * color;
-                weight_sum += w;
-            }
-            float gap = abs(depth - range.x);
-            if (gap < best_gap) {
-                best_gap = gap;
-                best = color;
-            }
-        }
+    ivec2 size = textureSize(block_range, 0);
+    ivec2 last = size - 1;
+    // The 2 x 2 footprint's nearest and farthest depths in two gathers (texel order of
+    // textureGather: (0,1), (1,1), (1,0), (0,0)), clamped at the edges like the fetches.
+    vec2 uv = (base + 1.0) / vec2(size);
+    vec4 near4 = textureGather(block_range, uv, 0);
+    vec4 far4 = textureGather(block_range, uv, 1);
+    ivec2 b = ivec2(base);
+    vec4 c00 = texelFetch(reduced_color, clamp(b, ivec2(0), last), 0);
+    vec4 c10 = texelFetch(reduced_color, clamp(b + ivec2(1, 0), ivec2(0), last), 0);
+    vec4 c01 = texelFetch(reduced_color, clamp(b + ivec2(0, 1), ivec2(0), last), 0);
+    vec4 c11 = texelFetch(reduced_color, clamp(b + ivec2(1, 1), ivec2(0), last), 0);
+    vec4 w = vec4((1.0 - f.x) * f.y, f.x * f.y, f.x * (1.0 - f.y), (1.0 - f.x) * (1.0 - f.y));
+    vec4 inside = step(near4 - tolerance, vec4(depth)) * step(vec4(depth), far4 + tolerance);
+    vec4 x = max(vec4(depth) - near4, 0.0) / (0.02 * depth);
+    w *= inside / (1.0 + x * x);
+    float weight_sum = w.x + w.y + w.z + w.w;
+    vec4 sum = w.x * c01 + w.y * c11 + w.z * c10 + w.w * c00;
+    // No weight left (a clamped border): the texel whose nearest depth is closest to d.
+    vec4 gap = abs(vec4(depth) - near4);
+    vec4 best = c01;
+    float best_gap = gap.x;
+    if (gap.y < best_gap) { best = c11; best_gap = gap.y; }
+    if (gap.z < best_gap) { best = c10; best_gap = gap.z; }
+    if (gap.w < best_gap) { best = c00; }
     out_color = weight_sum > 1.0e-6 ? sum / weight_sum : best;
 }
