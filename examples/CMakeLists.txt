@@ -1,5 +1,5 @@
-# The C example hosts double as the README's integration tutorial; ctest runs both.
-foreach(example host_gl_osmesa host_vulkan_headless prt_host_gl)
+# The C example hosts double as the README's integration tutorials; ctest runs each.
+foreach(example host_gl_osmesa host_vulkan_headless prt_host_gl particles_host_gl)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${example}.c)
         add_executable(${example} ${example}.c)
         set_target_properties(${example} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
@@ -10,7 +10,7 @@ foreach(example host_gl_osmesa host_vulkan_headless prt_host_gl)
         set_tests_properties(example_${example} PROPERTIES LABELS "example;gpu")
     endif()
 endforeach()
-foreach(example host_gl_osmesa prt_host_gl)
+foreach(example host_gl_osmesa prt_host_gl particles_host_gl)
     if(TARGET ${example})
         target_link_libraries(${example} PRIVATE PkgConfig::OSMESA)
     endif()
