@@ -2,6 +2,7 @@
 // out/gallery/*.png and prints each scene's time. Each module adds its scenes here.
 #include "common/image.h"
 #include "core/math.h"
+#include "demo/particle_gallery.h"
 #include "demo/prt_gallery.h"
 #include "hosts/host.h"
 
@@ -9,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -113,6 +115,8 @@ int main(int argc, char** argv) {
     app.add_option("--backend", backend_choice, "gl, vulkan or all")->check(CLI::IsMember({"gl", "vulkan", "all"}));
     app.add_option("--width", width, "image width")->check(CLI::Range(16u, 4096u));
     app.add_option("--height", height, "image height")->check(CLI::Range(16u, 4096u));
+    std::string only;
+    app.add_option("--only", only, "render only the scenes whose name starts with this prefix");
     CLI11_PARSE(app, argc, argv);
 
     std::vector<demo::GalleryScene> scenes = {
@@ -121,11 +125,22 @@ int main(int argc, char** argv) {
     };
     std::filesystem::create_directories(out_dir);
     int failures = 0;
-    std::string prt_error;
-    if (!demo::make_prt_scenes(data_dir, &scenes, &prt_error)) {
+    // A module's scenes are prepared only when --only can select one of them.
+    const auto wanted = [&only](const std::string& prefix) {
+        return only.compare(0, prefix.size(), prefix) == 0 || prefix.compare(0, only.size(), only) == 0;
+    };
+    std::string prt_error, particle_error;
+    if (wanted("prt_") && !demo::make_prt_scenes(data_dir, &scenes, &prt_error)) {
         std::fprintf(stderr, "prt: %s\n", prt_error.c_str());
         ++failures;
     }
+    if (wanted("particle_") && !demo::make_particle_scenes(&scenes, &particle_error)) {
+        std::fprintf(stderr, "particles: %s\n", particle_error.c_str());
+        ++failures;
+    }
+    scenes.erase(std::remove_if(scenes.begin(), scenes.end(),
+                                [&only](const demo::GalleryScene& s) { return s.name.compare(0, only.size(), only) != 0; }),
+                 scenes.end());
     for (const char* backend_name : {"gl", "vulkan"}) {
         if (backend_choice != "all" && backend_choice != backend_name) continue;
         std::string error;
@@ -149,7 +164,8 @@ int main(int argc, char** argv) {
             continue;
         }
         for (const demo::GalleryScene& scene : scenes) {
-            if (!host->create_targets(width, height, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F)) {
+            const uint32_t scene_width = scene.width ? scene.width : width, scene_height = scene.height ? scene.height : height;
+            if (!host->create_targets(scene_width, scene_height, scene.color_format, hosts::DepthFormat::Depth32F)) {
                 std::fprintf(stderr, "%s: %s\n", backend_name, host->error().c_str());
                 ++failures;
                 continue;
@@ -158,8 +174,9 @@ int main(int argc, char** argv) {
             std::string scene_error;
             bool ok = scene.render(*host, backend, &scene_error);
             const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-            tools::Image image(width, height);
+            tools::Image image(scene_width, scene_height);
             if (ok) ok = host->read_color(&image.rgba) || (scene_error = host->error(), false);
+            if (ok && scene.tone_map) scene.tone_map(&image);
             const std::string path = out_dir + "/" + scene.name + "_" + backend_name + ".png";
             if (ok) ok = tools::write_png(path, image, 1.0f, &scene_error);
             if (!ok) {

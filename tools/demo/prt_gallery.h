@@ -3,6 +3,7 @@
 // opal_prt_lighting_* on every backend.
 #pragma once
 
+#include "demo/gallery_scene.h"
 #include "hosts/host.h"
 
 #include <opal/opal.h>
@@ -13,13 +14,6 @@
 #include <vector>
 
 namespace opal::demo {
-
-struct GalleryScene {
-    std::string name;
-    std::string caption;
-    // Renders into the host's targets; returns false with a message on failure.
-    std::function<bool(hosts::Host&, opal_backend, std::string*)> render;
-};
 
 // Loads the bunny and the environment from `data_dir` (tools/data/fetch.sh's output), bakes
 // the transfer and returns the PRT scenes; false with *error when the data is missing or a
