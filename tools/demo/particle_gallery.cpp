@@ -21,9 +21,8 @@ constexpr uint32_t kOrder = 4, kN = kOrder * kOrder;
 constexpr double kStep = 1.0 / 60.0;  // the simulation's fixed time step
 constexpr float kFov = 0.8f, kNear = 0.3f, kFar = 200.0f;
 constexpr float kExposure = 1.6f;     // tone map: 1 - exp(-kExposure x), then sRGB
-// Times of the explosion strip, and of the two comparison rows.
+// Times of the explosion strip.
 constexpr double kStripTimes[] = {0.3, 0.8, 1.5, 3.0, 5.0};
-constexpr double kCutTime = 1.5, kInsideTime = 2.0;
 
 // The "engine's" scene: the explosion's ground point is the origin; an opaque box stands beside
 // it with a corner inside the fireball. Sun and sky as the C example's (particles_host_gl.c).
@@ -50,7 +49,7 @@ struct ParticleData {
     tools::TestMesh mesh;
     std::vector<float> albedos, transfer, light;  // per-vertex RGB, order-kOrder transfer, 3 * kN
     std::vector<Snapshot> strip;
-    Snapshot cut, inside;
+    Snapshot cut, single;  // hand-placed smoke for the comparison
 };
 
 // A face of the box: (cells + 1)^2 vertices from `origin` along u and v (u x v = the outward
@@ -169,8 +168,6 @@ bool simulate(ParticleData* d, std::string* error) {
     std::vector<std::pair<long, Snapshot*>> wanted;
     d->strip.resize(std::size(kStripTimes));
     for (size_t i = 0; i < std::size(kStripTimes); ++i) wanted.push_back({std::lround(kStripTimes[i] / kStep), &d->strip[i]});
-    wanted.push_back({std::lround(kCutTime / kStep), &d->cut});
-    wanted.push_back({std::lround(kInsideTime / kStep), &d->inside});
     long last = 0;
     for (const auto& w : wanted) last = std::max(last, w.first);
     for (long step = 1; ok && step <= last; ++step) {
@@ -204,6 +201,30 @@ bool simulate(ParticleData* d, std::string* error) {
         if (s) opal_particle_system_destroy(s);
     opal_context_destroy(context);
     return ok;
+}
+
+// The comparison's smoke, placed by hand where clipping happens: five large particles on the
+// ground around and through the box, and one that the camera flies through.
+void place_smoke(ParticleData* d) {
+    struct Sphere {
+        float x, y, z, r;
+    };
+    const Sphere cut[] = {{-1.3f, 0.2f, 1.2f, 1.6f}, {0.75f, 0.9f, 1.1f, 1.4f}, {2.5f, 0.3f, 0.5f, 1.5f},
+                          {0.4f, 0.1f, 3.3f, 1.3f},  {0.2f, 2.3f, -0.8f, 1.7f}};
+    const Sphere single[] = {{0.75f, 1.5f, 4.6f, 1.5f}};
+    auto fill = [](Layer* layer, const Sphere* spheres, size_t count) {
+        for (size_t i = 0; i < count; ++i) {
+            layer->x.push_back(spheres[i].x);
+            layer->y.push_back(spheres[i].y);
+            layer->z.push_back(spheres[i].z);
+            layer->radius.push_back(spheres[i].r);
+            layer->extinction.push_back(0.9f);
+            layer->albedo.push_back(0.45f);
+            layer->temperature.push_back(293.15f);
+        }
+    };
+    fill(&d->cut.layers[OPAL_PARTICLE_EXPLOSION_SMOKE], cut, std::size(cut));
+    fill(&d->single.layers[OPAL_PARTICLE_EXPLOSION_SMOKE], single, std::size(single));
 }
 
 // The objects one gallery image draws with, destroyed with it.
@@ -316,7 +337,7 @@ bool draw_panel(const Drawers& drawers, const opal_frame_desc& frame, const Snap
 
 // A camera that frames the particles and the box: the bounding box of every sphere, seen along
 // a fixed direction from the distance at which its bounding sphere fills the panel's narrower
-// half-angle (times 0.8: the box's corners may leave the picture, its contents do not).
+// half-angle (times 0.62: the bounding box is looser than the cloud).
 void frame_snapshot(const Snapshot& s, float aspect, float eye[3], float target[3]) {
     float lo[3], hi[3];
     for (int a = 0; a < 3; ++a) lo[a] = kBoxMin[a], hi[a] = kBoxMax[a];
@@ -336,7 +357,7 @@ void frame_snapshot(const Snapshot& s, float aspect, float eye[3], float target[
     }
     radius = std::sqrt(radius);
     const float half_angle = std::min(0.5f * kFov, std::atan(std::tan(0.5f * kFov) * aspect));
-    const float distance = 0.8f * radius / std::sin(half_angle);
+    const float distance = 0.62f * radius / std::sin(half_angle);
     const float direction[3] = {-0.55f, 0.16f, 0.82f};  // unit: from the target to the eye
     for (int a = 0; a < 3; ++a) eye[a] = target[a] + distance * direction[a];
     eye[1] = std::max(eye[1], 0.6f);
@@ -363,8 +384,9 @@ bool explosion_strip(hosts::Host& host, opal_backend backend, const ParticleData
     return ok && ended;
 }
 
-// Top row: the cloud's base at t = 1.5 s, where dust and smoke are cut by the ground and the
-// box. Bottom row: the eye inside the smoke column at t = 2 s. Left PLANAR, right SPHERICAL.
+// Top half: the five large particles cut by the ground and the box, PLANAR | SPHERICAL.
+// Bottom half: the eye flying through one particle, 4 moments (left to right, top to bottom:
+// its centre 2.2, 0.9, 0.2 and -0.6 m ahead; the near plane is at 0.3 m), PLANAR | SPHERICAL.
 bool planar_vs_spherical(hosts::Host& host, opal_backend backend, const ParticleData& d, std::string* error) {
     Drawers drawers;
     if (!drawers.create(backend, d, error)) return false;
@@ -373,19 +395,21 @@ bool planar_vs_spherical(hosts::Host& host, opal_backend backend, const Particle
     const void* targets = host.begin_frame();
     if (!targets) return *error = host.error(), false;
     const uint32_t w = host.width() / 2, h = host.height() / 2;
-    const float cut_eye[3] = {-4.6f, 1.1f, 5.6f}, cut_target[3] = {0.6f, 0.9f, 0.4f};
-    const float inside_eye[3] = {0.2f, 3.7f, 1.0f}, inside_target[3] = {1.2f, 3.4f, -2.0f};
+    const uint32_t modes[2] = {OPAL_PARTICLE_BILLBOARD_MODE_PLANAR, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL};
+    const float cut_eye[3] = {-2.6f, 3.6f, 7.2f}, cut_target[3] = {0.5f, 0.5f, 1.0f};
+    const float ahead[4] = {2.2f, 0.9f, 0.2f, -0.6f};
+    const Layer& single = d.single.layers[OPAL_PARTICLE_EXPLOSION_SMOKE];
     bool ok = true;
-    for (uint32_t row = 0; ok && row < 2; ++row)
-        for (uint32_t column = 0; ok && column < 2; ++column) {
-            const Panel panel{int32_t(column * w), int32_t((1 - row) * h), w, h};
-            const bool cut = row == 0;
-            const opal_frame_desc frame =
-                make_frame(host, targets, panel, cut ? cut_eye : inside_eye, cut ? cut_target : inside_target);
-            ok = draw_panel(drawers, frame, cut ? d.cut : d.inside,
-                            column == 0 ? OPAL_PARTICLE_BILLBOARD_MODE_PLANAR : OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL,
-                            error);
+    for (uint32_t m = 0; ok && m < 2; ++m) {
+        const Panel top{int32_t(m * w), int32_t(h), w, h};
+        ok = draw_panel(drawers, make_frame(host, targets, top, cut_eye, cut_target), d.cut, modes[m], error);
+        for (uint32_t k = 0; ok && k < 4; ++k) {
+            const Panel small{int32_t(m * w + (k % 2) * (w / 2)), int32_t((1 - k / 2) * (h / 2)), w / 2, h / 2};
+            const float eye[3] = {single.x[0], single.y[0], single.z[0] + ahead[k]};
+            const float target[3] = {eye[0], eye[1] - 0.25f, eye[2] - 1.0f};
+            ok = draw_panel(drawers, make_frame(host, targets, small, eye, target), d.single, modes[m], error);
         }
+    }
     const bool ended = host.end_frame();
     if (ok && !ended) *error = host.error();
     return ok && ended;
@@ -409,6 +433,7 @@ bool make_particle_scenes(std::vector<GalleryScene>* scenes, std::string* error)
     auto data = std::make_shared<ParticleData>();
     const auto start = std::chrono::steady_clock::now();
     if (!bake_scene(data.get(), error) || !simulate(data.get(), error)) return false;
+    place_smoke(data.get());
     uint32_t live = 0;
     for (const Layer& layer : data->strip.back().layers) live += layer.count();
     std::printf("particles: baked the ground and box (%u vertices, order %u), simulated the explosion preset to "
@@ -427,8 +452,8 @@ bool make_particle_scenes(std::vector<GalleryScene>* scenes, std::string* error)
     strip.tone_map = tone_map;
     scenes->push_back(strip);
     GalleryScene comparison{"particle_planar_vs_spherical",
-                            "ParticleFX: planar (left) vs spherical (right) billboards; top: the cloud's base cut "
-                            "by the ground and the box (t = 1.5 s), bottom: the eye inside the smoke (t = 2 s)",
+                            "ParticleFX: planar (left) vs spherical (right) billboards of large smoke particles; top: "
+                            "cut by the ground and the box; bottom: the eye flying through one particle",
                             [data](hosts::Host& host, opal_backend backend, std::string* e) {
                                 return planar_vs_spherical(host, backend, *data, e);
                             }};
