@@ -14,14 +14,16 @@
  *      particles softly; the camera flies along a straight path THROUGH the smoke cloud.
  * The program checks known answers on the frames it draws (and exits non-zero when one fails):
  *   - no pixel is NaN or infinite;
- *   - the early fireball has bright, warm pixels (R > G > B, R > 1 in linear HDR);
+ *   - the early fireball has bright, warm pixels (R > G > B, R > 1 in linear HDR), and while
+ *     the fire is hot its brightest pixel is 0.4 to 1 times what the hottest particle emits
+ *     (opal_particle_blackbody_color of the renderer's table times the emission scale);
  *   - the particles cover part of the box (its pixels differ from a particle-free frame);
  *   - ground pixels near the box that no particle's billboard quad covers are bit-identical to
  *     the particle-free frame (the renderer touches nothing outside its quads);
  *   - with the eye deep inside a smoke particle, the view is hazed almost everywhere (the
  *     near plane cuts no hole into the billboard).
  * It writes a 2 x 2 contact sheet of four frames, tone mapped, as a PNG to argv[1] (default
- * particles_host_gl.png).
+ * particles_host_gl.png); argv[2..5] optionally choose the four frames (0..104).
  *
  * Build: cc -std=c99 particles_host_gl.c -lopal -lOSMesa -lm (see examples/CMakeLists.txt). */
 #define EXAMPLE_NAME "particles_host_gl"
@@ -36,10 +38,11 @@
 #define NEAR_PLANE 0.1f   /* describe_frame's planes and field of view */
 #define FAR_PLANE 50.0f
 #define FOV_Y 0.8f
+#define FIRE_EMISSION_SCALE 3.0f /* fire luminance 3 at the black-body table's 2000 K reference */
 
 /* Frames of the contact sheet: the ignition flash beside the box, the cooling fireball, the
  * smoke column over the dust, and inside the smoke column. */
-static const int sheet_frames[SHEET_FRAMES] = {9, 24, 45, 78};
+static int sheet_frames[SHEET_FRAMES] = {9, 24, 45, 78}; /* argv[2..5] may choose others */
 
 /* The scene: the explosion's ground point is the origin; the box stands beside it so that
  * its corner is inside the fireball. */
@@ -372,7 +375,7 @@ static int draw_layer(opal_particle_renderer renderer, const opal_frame_desc* fr
     desc.albedo = view.albedo;
     desc.temperature = view.temperature;
     if (view.kind == OPAL_PARTICLE_KIND_FIRE) {
-        desc.emission_scale = 3.0f; /* luminance 3 at the table's 2000 K reference */
+        desc.emission_scale = FIRE_EMISSION_SCALE;
     } else {
         for (i = 0; i < 3; ++i) {
             const float tint = layer == OPAL_PARTICLE_EXPLOSION_DUST ? sand[i] : 1.0f;
@@ -397,6 +400,11 @@ typedef struct Measures {
     long non_finite;           /* NaN or infinite channels over every frame */
     long warm_pixels;          /* fireball frames: R > G > B, R > 1, brighter than the scene */
     float brightest_fire;      /* largest R among them */
+    /* frames of hot fire: the brightest pixel's R over the hottest fire particle's emitted R
+     * (emission_scale * the black-body colour): least and largest ratio over the frames. At most
+     * 1, as "over" makes every pixel a weighted mean of sources (whose weights sum to <= 1) and
+     * the scene and the lit smoke are far dimmer; well above 0 where the fireball is dense. */
+    double fire_ratio_min, fire_ratio_max;
     double box_covered;        /* largest fraction of box pixels the particles changed */
     int box_frame;
     long ground_clear_pixels;  /* ground pixels near the box outside every billboard quad */
@@ -453,6 +461,36 @@ static int mark_quads(const opal_frame_desc* frame, opal_particle_system* system
     return 1;
 }
 
+/* The red channel the hottest live fire particle emits: emission_scale times the colour of
+ * the renderer's black-body table (the same desc: its range clamps the temperature). */
+static float hottest_fire_emission(opal_particle_system fire, const opal_particle_renderer_desc* renderer_desc)
+{
+    opal_particle_view view;
+    opal_particle_blackbody_table_desc table;
+    float hottest = 0.0f, rgb[3];
+    uint32_t i;
+    memset(&view, 0, sizeof(view));
+    view.header.type = OPAL_STRUCTURE_TYPE_PARTICLE_VIEW;
+    view.header.size = sizeof(view);
+    if (opal_particle_system_get_view(fire, &view) != OPAL_OK || view.count == 0)
+        return 0.0f;
+    for (i = 0; i < view.count; ++i)
+        hottest = view.temperature[i] > hottest ? view.temperature[i] : hottest;
+    hottest = hottest < renderer_desc->min_temperature ? renderer_desc->min_temperature : hottest;
+    hottest = hottest > renderer_desc->max_temperature ? renderer_desc->max_temperature : hottest;
+    memset(&table, 0, sizeof(table));
+    table.header.type = OPAL_STRUCTURE_TYPE_PARTICLE_BLACKBODY_TABLE_DESC;
+    table.header.size = sizeof(table);
+    table.scale = renderer_desc->blackbody_scale;
+    table.texel_count = OPAL_PARTICLE_RENDER_BLACKBODY_TEXELS;
+    table.min_temperature = renderer_desc->min_temperature;
+    table.max_temperature = renderer_desc->max_temperature;
+    table.reference_temperature = renderer_desc->reference_temperature;
+    if (!opal_ok(opal_particle_blackbody_color(&table, hottest, rgb), "opal_particle_blackbody_color"))
+        return 0.0f;
+    return FIRE_EMISSION_SCALE * rgb[0];
+}
+
 /* Is the eye deep inside a smoke particle (closer to its centre than half its radius)? */
 static int eye_in_smoke(opal_particle_system smoke, const float eye[3])
 {
@@ -472,9 +510,10 @@ static int eye_in_smoke(opal_particle_system smoke, const float eye[3])
 }
 
 static void measure(int frame_index, const float* base, const float* final_rgba, const unsigned char* mask, int mask_ok,
-                    int inside, Measures* m)
+                    int inside, float hottest_emission, Measures* m)
 {
     long box = 0, box_changed = 0, hazed = 0;
+    float frame_fire = 0.0f;
     int p, c;
     for (p = 0; p < WIDTH * HEIGHT; ++p) {
         const float* b = base + 4 * p;
@@ -489,6 +528,8 @@ static void measure(int frame_index, const float* base, const float* final_rgba,
             ++m->warm_pixels;
             if (f[0] > m->brightest_fire)
                 m->brightest_fire = f[0];
+            if (f[0] > frame_fire)
+                frame_fire = f[0];
         }
         if (b[3] == 2.0f) { /* the box (the engine's material id) */
             ++box;
@@ -500,6 +541,13 @@ static void measure(int frame_index, const float* base, const float* final_rgba,
                 m->ground_clear_diff = diff;
         }
         hazed += diff > 0.01;
+    }
+    if (hottest_emission > 3.0f) { /* while the fire is hot (the first 0.55 s) */
+        const double ratio = frame_fire / hottest_emission;
+        if (m->fire_ratio_max == 0.0 || ratio < m->fire_ratio_min)
+            m->fire_ratio_min = ratio;
+        if (ratio > m->fire_ratio_max)
+            m->fire_ratio_max = ratio;
     }
     if (box > 0 && (double)box_changed / (double)box > m->box_covered) {
         m->box_covered = (double)box_changed / (double)box;
@@ -558,6 +606,13 @@ int main(int argc, char** argv)
     memset(&scene, 0, sizeof(scene));
     memset(&m, 0, sizeof(m));
     ok = base && final_rgba && mask && sheet;
+    for (i = 0; i + 2 < argc && i < SHEET_FRAMES; ++i) {
+        sheet_frames[i] = atoi(argv[i + 2]);
+        if (sheet_frames[i] < 0 || sheet_frames[i] >= FRAMES) {
+            fprintf(stderr, EXAMPLE_NAME ": frame %s is not in 0..%d\n", argv[i + 2], FRAMES - 1);
+            ok = 0;
+        }
+    }
     ok = ok && create_gl_context(&app) && create_hdr_targets(&app) && load_engine_gl(&scene.gl) &&
          make_scene(&scene) && attach_targets(&scene, &app);
     ok = ok && opal_ok(opal_context_desc_defaults(&context_desc), "opal_context_desc_defaults");
@@ -608,10 +663,11 @@ int main(int argc, char** argv)
             break;
         mask_ok = mark_quads(&frame, systems, mask);
         inside = eye_in_smoke(systems[OPAL_PARTICLE_EXPLOSION_SMOKE], eye);
-        measure(frame_index, base, final_rgba, mask, mask_ok, inside, &m);
+        measure(frame_index, base, final_rgba, mask, mask_ok, inside,
+                hottest_fire_emission(systems[OPAL_PARTICLE_EXPLOSION_FIRE], &renderer_desc), &m);
         for (i = 0; i < SHEET_FRAMES; ++i)
             if (sheet_frames[i] == frame_index)
-                add_to_sheet(final_rgba, slot++, sheet);
+                add_to_sheet(final_rgba, i, sheet), ++slot;
     }
 
     if (ok) {
@@ -622,6 +678,9 @@ int main(int argc, char** argv)
         printf("fireball (t < 1.2 s): %ld warm pixels (R > G > B, R > 1), brightest R = %.2f (expected >= 50, > 2)\n",
                m.warm_pixels, (double)m.brightest_fire);
         passed &= m.warm_pixels >= 50 && m.brightest_fire > 2.0f;
+        printf("hot fire: brightest pixel R / hottest particle's emitted R in %.3f .. %.3f (expected in 0.4 .. 1)\n",
+               m.fire_ratio_min, m.fire_ratio_max);
+        passed &= m.fire_ratio_max > 0.0 && m.fire_ratio_min >= 0.4 && m.fire_ratio_max <= 1.0;
         printf("box pixels covered by particles: %.1f %% at frame %d (expected > 30 %%)\n", 100.0 * m.box_covered,
                m.box_frame);
         passed &= m.box_covered > 0.3;
