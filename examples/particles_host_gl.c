@@ -11,15 +11,16 @@
  *   4. per frame: the engine draws its scene, then the three layers are drawn in the order
  *      dust, fire, smoke (one opal_particle_renderer_render each, smoke last) with SPHERICAL
  *      billboards, which read the engine's depth texture so the box and the ground cut the
- *      particles softly; the camera flies along a straight path THROUGH the smoke cloud.
+ *      particles softly; the camera flies towards the explosion, climbing, and THROUGH the
+ *      rising smoke column.
  * The program checks known answers on the frames it draws (and exits non-zero when one fails):
  *   - no pixel is NaN or infinite;
  *   - the early fireball has bright, warm pixels (R > G > B, R > 1 in linear HDR), and while
  *     the fire is hot its brightest pixel is 0.4 to 1 times what the hottest particle emits
  *     (opal_particle_blackbody_color of the renderer's table times the emission scale);
  *   - the particles cover part of the box (its pixels differ from a particle-free frame);
- *   - ground pixels near the box that no particle's billboard quad covers are bit-identical to
- *     the particle-free frame (the renderer touches nothing outside its quads);
+ *   - ground pixels within 3 m of the box that no particle's billboard quad covers are
+ *     bit-identical to the particle-free frame (the renderer touches nothing outside its quads);
  *   - with the eye deep inside a smoke particle, the view is hazed almost everywhere (the
  *     near plane cuts no hole into the billboard).
  * It writes a 2 x 2 contact sheet of four frames, tone mapped, as a PNG to argv[1] (default
@@ -407,7 +408,7 @@ typedef struct Measures {
     double fire_ratio_min, fire_ratio_max;
     double box_covered;        /* largest fraction of box pixels the particles changed */
     int box_frame;
-    long ground_clear_pixels;  /* ground pixels near the box outside every billboard quad */
+    long ground_clear_pixels;  /* ground pixels within 3 m of the box outside every billboard quad */
     double ground_clear_diff;  /* their largest |difference| to the particle-free frame */
     double inside_hazed;       /* frames with the eye inside a smoke particle: least hazed fraction */
     int inside_frames;
@@ -502,15 +503,39 @@ static int eye_in_smoke(opal_particle_system smoke, const float eye[3])
     if (opal_particle_system_get_view(smoke, &view) != OPAL_OK)
         return 0;
     for (i = 0; i < view.count; ++i) {
-        const float dx = view.position_x[i] - eye[0], dy = view.position_y[i] - eye[1], dz = view.position_z[i] - eye[2];
+        const float dx = view.position_x[i] - eye[0], dy = view.position_y[i] - eye[1];
+        const float dz = view.position_z[i] - eye[2];
         if (dx * dx + dy * dy + dz * dz < 0.25f * view.radius[i] * view.radius[i])
             return 1;
     }
     return 0;
 }
 
-static void measure(int frame_index, const float* base, const float* final_rgba, const unsigned char* mask, int mask_ok,
-                    int inside, float hottest_emission, Measures* m)
+/* Is the ground seen through pixel p within 3 m (horizontally) of the box? The pixel's ray,
+ * rotated to world space by the view matrix's transpose, meets the plane y = 0. */
+static int ground_near_box(const opal_frame_desc* frame, const float eye[3], int p)
+{
+    const float focal = 1.0f / tanf(0.5f * FOV_Y), aspect = (float)WIDTH / (float)HEIGHT;
+    const float* m = frame->view;
+    const float d[3] = {(2.0f * ((float)(p % WIDTH) + 0.5f) / WIDTH - 1.0f) * aspect / focal,
+                        (2.0f * ((float)(p / WIDTH) + 0.5f) / HEIGHT - 1.0f) / focal, -1.0f};
+    float world[3], t, x, z, dx, dz;
+    int i;
+    for (i = 0; i < 3; ++i)
+        world[i] = d[0] * m[i * 4 + 0] + d[1] * m[i * 4 + 1] + d[2] * m[i * 4 + 2];
+    if (world[1] >= 0.0f)
+        return 0;
+    t = -eye[1] / world[1];
+    x = eye[0] + t * world[0];
+    z = eye[2] + t * world[2];
+    dx = x < box_min[0] ? box_min[0] - x : x > box_max[0] ? x - box_max[0] : 0.0f;
+    dz = z < box_min[2] ? box_min[2] - z : z > box_max[2] ? z - box_max[2] : 0.0f;
+    return dx * dx + dz * dz < 9.0f;
+}
+
+static void measure(int frame_index, const opal_frame_desc* frame, const float eye[3], const float* base,
+                    const float* final_rgba, const unsigned char* mask, int mask_ok, int inside, float hottest_emission,
+                    Measures* m)
 {
     long box = 0, box_changed = 0, hazed = 0;
     float frame_fire = 0.0f;
@@ -535,7 +560,7 @@ static void measure(int frame_index, const float* base, const float* final_rgba,
             ++box;
             box_changed += diff > 0.02 * (b[0] + b[1] + b[2]) / 3.0;
         }
-        if (mask_ok && b[3] == 1.0f && !mask[p]) {
+        if (mask_ok && b[3] == 1.0f && !mask[p] && ground_near_box(frame, eye, p)) {
             ++m->ground_clear_pixels;
             if (diff > m->ground_clear_diff)
                 m->ground_clear_diff = diff;
@@ -630,7 +655,8 @@ int main(int argc, char** argv)
     ok = ok && opal_ok(opal_particle_explosion_desc_defaults(&explosion), "opal_particle_explosion_desc_defaults");
     if (ok)
         explosion.seed = 7;
-    ok = ok && opal_ok(opal_particle_explosion_create(app.context, &explosion, systems, OPAL_PARTICLE_EXPLOSION_LAYER_COUNT),
+    ok = ok && opal_ok(opal_particle_explosion_create(app.context, &explosion, systems,
+                                                      OPAL_PARTICLE_EXPLOSION_LAYER_COUNT),
                        "opal_particle_explosion_create");
 
     /* Step 3: an HDR fire table: luminance 1 at 2000 K, physical ratios between temperatures. */
@@ -642,7 +668,8 @@ int main(int argc, char** argv)
     renderer_desc.min_temperature = 1000.0f;
     renderer_desc.max_temperature = 3500.0f;
     renderer_desc.reference_temperature = 2000.0f;
-    ok = ok && opal_ok(opal_particle_renderer_create(app.backend, &renderer_desc, &renderer), "opal_particle_renderer_create");
+    ok = ok && opal_ok(opal_particle_renderer_create(app.backend, &renderer_desc, &renderer),
+                       "opal_particle_renderer_create");
 
     /* Step 4: the frames. */
     for (frame_index = 0; ok && frame_index < FRAMES; ++frame_index) {
@@ -663,7 +690,7 @@ int main(int argc, char** argv)
             break;
         mask_ok = mark_quads(&frame, systems, mask);
         inside = eye_in_smoke(systems[OPAL_PARTICLE_EXPLOSION_SMOKE], eye);
-        measure(frame_index, base, final_rgba, mask, mask_ok, inside,
+        measure(frame_index, &frame, eye, base, final_rgba, mask, mask_ok, inside,
                 hottest_fire_emission(systems[OPAL_PARTICLE_EXPLOSION_FIRE], &renderer_desc), &m);
         for (i = 0; i < SHEET_FRAMES; ++i)
             if (sheet_frames[i] == frame_index)
@@ -684,10 +711,12 @@ int main(int argc, char** argv)
         printf("box pixels covered by particles: %.1f %% at frame %d (expected > 30 %%)\n", 100.0 * m.box_covered,
                m.box_frame);
         passed &= m.box_covered > 0.3;
-        printf("ground pixels outside every billboard: %ld, largest change %.3g (expected > 1000, exactly 0)\n",
+        printf("ground pixels within 3 m of the box outside every billboard: %ld, largest change %.3g "
+               "(expected > 1000, exactly 0)\n",
                m.ground_clear_pixels, m.ground_clear_diff);
         passed &= m.ground_clear_pixels > 1000 && m.ground_clear_diff == 0.0;
-        printf("frames with the eye inside the smoke: %d, least hazed fraction %.1f %% (expected >= 1 frame, > 90 %%)\n",
+        printf("frames with the eye inside the smoke: %d, least hazed fraction %.1f %% "
+               "(expected >= 1 frame, > 90 %%)\n",
                m.inside_frames, 100.0 * m.inside_hazed);
         passed &= m.inside_frames >= 1 && m.inside_hazed > 0.9;
         if (!passed)
