@@ -138,9 +138,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "particles: %s\n", particle_error.c_str());
         ++failures;
     }
-    scenes.erase(std::remove_if(scenes.begin(), scenes.end(),
-                                [&only](const demo::GalleryScene& s) { return s.name.compare(0, only.size(), only) != 0; }),
-                 scenes.end());
+    const auto unwanted = [&only](const demo::GalleryScene& s) { return s.name.compare(0, only.size(), only) != 0; };
+    scenes.erase(std::remove_if(scenes.begin(), scenes.end(), unwanted), scenes.end());
     for (const char* backend_name : {"gl", "vulkan"}) {
         if (backend_choice != "all" && backend_choice != backend_name) continue;
         std::string error;
@@ -164,7 +163,8 @@ int main(int argc, char** argv) {
             continue;
         }
         for (const demo::GalleryScene& scene : scenes) {
-            const uint32_t scene_width = scene.width ? scene.width : width, scene_height = scene.height ? scene.height : height;
+            const uint32_t scene_width = scene.width ? scene.width : width;
+            const uint32_t scene_height = scene.height ? scene.height : height;
             if (!host->create_targets(scene_width, scene_height, scene.color_format, hosts::DepthFormat::Depth32F)) {
                 std::fprintf(stderr, "%s: %s\n", backend_name, host->error().c_str());
                 ++failures;
@@ -185,6 +185,12 @@ int main(int argc, char** argv) {
                 continue;
             }
             std::printf("  %-26s %8.1f ms  %s  (%s)\n", scene.name.c_str(), ms, path.c_str(), scene.caption.c_str());
+            if (host->debug_message_count() > 0) {  // the API's debug layer (Vulkan validation, GL KHR_debug)
+                const std::string messages = host->debug_messages();
+                std::fprintf(stderr, "  warning: %u debug-layer messages, the first: %s\n", host->debug_message_count(),
+                             messages.substr(0, messages.find('\n')).c_str());
+                host->clear_debug_messages();
+            }
         }
         opal_backend_destroy(backend);
         opal_context_destroy(context);

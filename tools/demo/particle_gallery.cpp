@@ -5,6 +5,7 @@
 
 #include <opal/opal_particles.h>
 #include <opal/opal_prt.h>
+#include <opal/opal_vulkan.h>
 
 #include <algorithm>
 #include <array>
@@ -71,7 +72,7 @@ void add_face(tools::TestMesh* m, const float origin[3], const float u[3], const
 }
 
 // Ground y = 0 over [-60, 60]^2 with cells graded from 0.19 m at the centre (the box's contact
-// shadow) to 3.6 m at the rim, then the box's four sides and top.
+// shadow) to 3.4 m at the rim, then the box's four sides and top.
 tools::TestMesh make_mesh() {
     tools::TestMesh m;
     constexpr uint32_t kCells = 96;
@@ -158,7 +159,8 @@ bool simulate(ParticleData* d, std::string* error) {
     opal_context_desc context_desc;
     opal_context_desc_defaults(&context_desc);
     opal_context context = nullptr;
-    if (opal_context_create(&context_desc, &context) != OPAL_OK) return *error = last_error("opal_context_create"), false;
+    if (opal_context_create(&context_desc, &context) != OPAL_OK)
+        return *error = last_error("opal_context_create"), false;
     opal_particle_explosion_desc desc;
     opal_particle_explosion_desc_defaults(&desc);
     desc.seed = 7;
@@ -167,12 +169,14 @@ bool simulate(ParticleData* d, std::string* error) {
     if (!ok) *error = last_error("opal_particle_explosion_create");
     std::vector<std::pair<long, Snapshot*>> wanted;
     d->strip.resize(std::size(kStripTimes));
-    for (size_t i = 0; i < std::size(kStripTimes); ++i) wanted.push_back({std::lround(kStripTimes[i] / kStep), &d->strip[i]});
+    for (size_t i = 0; i < std::size(kStripTimes); ++i)
+        wanted.push_back({std::lround(kStripTimes[i] / kStep), &d->strip[i]});
     long last = 0;
     for (const auto& w : wanted) last = std::max(last, w.first);
     for (long step = 1; ok && step <= last; ++step) {
         for (opal_particle_system s : systems)
-            if (ok && opal_particle_system_step(s, kStep) != OPAL_OK) ok = false, *error = last_error("opal_particle_system_step");
+            if (ok && opal_particle_system_step(s, kStep) != OPAL_OK)
+                ok = false, *error = last_error("opal_particle_system_step");
         for (const auto& w : wanted) {
             if (!ok || w.first != step) continue;
             w.second->time = step * kStep;
@@ -269,6 +273,30 @@ struct Drawers {
     }
 };
 
+// The host's targets for the many Opal calls of one host frame. On Vulkan each call leaves both
+// images in layout_after, so every call after the first must say that they start there (the
+// host's begin_frame describes the layouts before the frame). GL has no layouts.
+class FrameTargets {
+public:
+    FrameTargets(const hosts::Host& host, const void* targets)
+        : targets_(targets), vulkan_(host.type() == OPAL_BACKEND_TYPE_VULKAN) {
+        if (vulkan_) vulkan_targets_ = *static_cast<const opal_vulkan_frame_targets*>(targets);
+    }
+    // What to chain into the next call's opal_frame_desc.
+    const void* get() const { return vulkan_ ? &vulkan_targets_ : targets_; }
+    // After a call that succeeded (a failed one leaves the images in layout_before).
+    void recorded() {
+        if (!vulkan_) return;
+        vulkan_targets_.color.layout_before = vulkan_targets_.color.layout_after;
+        vulkan_targets_.depth.layout_before = vulkan_targets_.depth.layout_after;
+    }
+
+private:
+    const void* targets_;
+    bool vulkan_;
+    opal_vulkan_frame_targets vulkan_targets_ = {};
+};
+
 struct Panel {
     int32_t x = 0, y = 0;  // viewport origin (y = 0 is the bottom row)
     uint32_t width = 0, height = 0;
@@ -297,12 +325,14 @@ opal_frame_desc make_frame(const hosts::Host& host, const void* targets, const P
 }
 
 // One panel: the scene (depth-writing), then dust, fire and smoke, each one render, smoke last.
-bool draw_panel(const Drawers& drawers, const opal_frame_desc& frame, const Snapshot& snapshot, uint32_t mode,
-                std::string* error) {
+// `frame` chains targets.get().
+bool draw_panel(const Drawers& drawers, const opal_frame_desc& frame, FrameTargets* targets, const Snapshot& snapshot,
+                uint32_t mode, std::string* error) {
     opal_prt_render_desc scene;
     opal_prt_render_desc_defaults(&scene);
     if (opal_prt_lighting_render(drawers.scene, &frame, &scene) != OPAL_OK)
         return *error = last_error("opal_prt_lighting_render"), false;
+    targets->recorded();
     for (int l = 0; l < OPAL_PARTICLE_EXPLOSION_LAYER_COUNT; ++l) {
         const Layer& layer = snapshot.layers[l];
         opal_particle_draw_desc desc;
@@ -331,6 +361,7 @@ bool draw_panel(const Drawers& drawers, const opal_frame_desc& frame, const Snap
         }
         if (opal_particle_renderer_render(drawers.particles, &frame, &desc) != OPAL_OK)
             return *error = last_error("opal_particle_renderer_render"), false;
+        targets->recorded();
     }
     return true;
 }
@@ -368,15 +399,16 @@ bool explosion_strip(hosts::Host& host, opal_backend backend, const ParticleData
     if (!drawers.create(backend, d, error)) return false;
     const float sky[4] = {kSky[0], kSky[1], kSky[2], 1.0f};
     if (!host.clear_targets(sky, 1.0f)) return *error = host.error(), false;
-    const void* targets = host.begin_frame();
-    if (!targets) return *error = host.error(), false;
+    const void* host_targets = host.begin_frame();
+    if (!host_targets) return *error = host.error(), false;
+    FrameTargets targets(host, host_targets);
     const uint32_t panels = uint32_t(d.strip.size()), width = host.width() / panels;
     bool ok = true;
     for (uint32_t p = 0; ok && p < panels; ++p) {
         Panel panel{int32_t(p * width), 0, width, host.height()};
         float eye[3], target[3];
         frame_snapshot(d.strip[p], float(width) / float(host.height()), eye, target);
-        ok = draw_panel(drawers, make_frame(host, targets, panel, eye, target), d.strip[p],
+        ok = draw_panel(drawers, make_frame(host, targets.get(), panel, eye, target), &targets, d.strip[p],
                         OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, error);
     }
     const bool ended = host.end_frame();
@@ -392,8 +424,9 @@ bool planar_vs_spherical(hosts::Host& host, opal_backend backend, const Particle
     if (!drawers.create(backend, d, error)) return false;
     const float sky[4] = {kSky[0], kSky[1], kSky[2], 1.0f};
     if (!host.clear_targets(sky, 1.0f)) return *error = host.error(), false;
-    const void* targets = host.begin_frame();
-    if (!targets) return *error = host.error(), false;
+    const void* host_targets = host.begin_frame();
+    if (!host_targets) return *error = host.error(), false;
+    FrameTargets targets(host, host_targets);
     const uint32_t w = host.width() / 2, h = host.height() / 2;
     const uint32_t modes[2] = {OPAL_PARTICLE_BILLBOARD_MODE_PLANAR, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL};
     const float cut_eye[3] = {-2.6f, 3.6f, 7.2f}, cut_target[3] = {0.5f, 0.5f, 1.0f};
@@ -402,12 +435,14 @@ bool planar_vs_spherical(hosts::Host& host, opal_backend backend, const Particle
     bool ok = true;
     for (uint32_t m = 0; ok && m < 2; ++m) {
         const Panel top{int32_t(m * w), int32_t(h), w, h};
-        ok = draw_panel(drawers, make_frame(host, targets, top, cut_eye, cut_target), d.cut, modes[m], error);
+        ok = draw_panel(drawers, make_frame(host, targets.get(), top, cut_eye, cut_target), &targets, d.cut, modes[m],
+                        error);
         for (uint32_t k = 0; ok && k < 4; ++k) {
             const Panel small{int32_t(m * w + (k % 2) * (w / 2)), int32_t((1 - k / 2) * (h / 2)), w / 2, h / 2};
             const float eye[3] = {single.x[0], single.y[0], single.z[0] + ahead[k]};
             const float target[3] = {eye[0], eye[1] - 0.25f, eye[2] - 1.0f};
-            ok = draw_panel(drawers, make_frame(host, targets, small, eye, target), d.single, modes[m], error);
+            ok = draw_panel(drawers, make_frame(host, targets.get(), small, eye, target), &targets, d.single, modes[m],
+                            error);
         }
     }
     const bool ended = host.end_frame();
