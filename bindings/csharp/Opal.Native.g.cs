@@ -1069,6 +1069,13 @@ namespace Opal.Native
         public uint turbulence_octaves;
         /// <summary>must be 0</summary>
         public uint reserved;
+        /// <summary>
+        /// e-folding time of the extinction tau, s, finite, &gt;= 0; 0 = constant (default): a fire
+        /// that cools into transparent gas instead of black soot.
+        /// </summary>
+        public float extinction_time;
+        /// <summary>must be 0</summary>
+        public uint reserved2;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS;
@@ -3281,8 +3288,9 @@ namespace Opal.Native
         /// use and kept, counted in the memory usage), then drawn back displaced. The host's colour
         /// target is SAMPLED: on Vulkan its image needs VK_IMAGE_USAGE_SAMPLED_BIT; it is left in the
         /// frame's layout_after. The depth target is not used.
-        /// renderer: live. frame: as opal_particle_renderer_render, with the viewport the heat was
-        /// written with (INVALID_STATE otherwise). desc: required.
+        /// renderer: live. frame: as opal_particle_renderer_render, with the viewport (and, at full
+        /// resolution, the colour target size) the heat was written with (INVALID_STATE otherwise).
+        /// desc: required.
         /// Errors: INVALID_ARGUMENT (NULL, stale handle, headers, the frame, strength, reserved),
         /// INVALID_STATE (the backend inside another frame, a viewport of another size than the
         /// heat's), OUT_OF_MEMORY, backend errors.

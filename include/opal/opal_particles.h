@@ -534,6 +534,7 @@ OPAL_API opal_result opal_particle_depth_encode(const opal_particle_depth_desc* 
  *   velocity): with drag 0 they have no effect.
  *   Temperature relaxes exactly towards the ambient: T1 = Ta + (T0 - Ta) exp(-h / cooling_time)
  *   (no cooling when cooling_time is 0). Radius: r1 = max(0, r0 + radius_growth h).
+ *   Extinction fades exactly: tau1 = tau0 exp(-h / extinction_time) (constant when 0).
  *
  * BUOYANCY
  *   buoyancy * (T - ambient_temperature) * up (the Boussinesq term of Fedkiw, Stam and Jensen,
@@ -643,6 +644,11 @@ typedef struct opal_particle_dynamics {
     float turbulence_frequency;  /**< noise cells per world unit, finite, >= 0; 0 = 1 (default 1) */
     uint32_t turbulence_octaves; /**< 0..OPAL_PARTICLE_MAX_OCTAVES; 0 = 1 (default 1) */
     uint32_t reserved;           /**< must be 0 */
+    /* Appended: a struct whose header.size ends here keeps extinction constant. */
+    /** e-folding time of the extinction tau, s, finite, >= 0; 0 = constant (default): a fire
+     *  that cools into transparent gas instead of black soot. */
+    float extinction_time;
+    uint32_t reserved2;          /**< must be 0 */
 } opal_particle_dynamics;
 
 /** Writes the header and the defaults into *dynamics. Errors: INVALID_ARGUMENT for NULL.
@@ -1008,9 +1014,10 @@ OPAL_API opal_result opal_particle_sort_keys(const float* keys, uint32_t count, 
  *   t = 0      ignition: FIRE, N = 135, bursts from a ball of radius 0.4 s centred 0.5 s above
  *              the ground point: albedo 0, tau 1 / s, temperature 2500..3200 K, radius
  *              0.3..0.55 s, radial speed 2..5 s per second, lifetime 0.8..1.6 s. Dynamics: no
- *              gravity, drag 3, buoyancy 0.15 B, cooling time 0.9 s, turbulence 1 s per
- *              second, growth 0.7 s per second: a fireball that expands, rises about 1.5 s in
- *              its first 0.75 s, cools and burns out by 1.6 s.
+ *              gravity, drag 3, buoyancy 0.15 B, cooling time 0.9 s, extinction time 0.5 s,
+ *              turbulence 1 s per second, growth 0.7 s per second: a fireball that expands,
+ *              rises about 1.5 s in its first 0.75 s, cools, thins out (no black soot) and
+ *              burns out by 1.6 s.
  *   t = 0.05   DUST, N = 16 large particles, bursts from a sphere shell of radius 0.5 s at the
  *              ground point, in a cone of 75 degrees about up: albedo 0.9, tau 0.4 / s, radius
  *              1.0..1.6 s, speed 1.5..3 s per second, lifetime 4..6 s, the ambient
@@ -1022,7 +1029,7 @@ OPAL_API opal_result opal_particle_sort_keys(const float* keys, uint32_t count, 
  *              35 degrees about up: albedo 0.2, tau 0.4 / s, temperature 600..900 K, radius
  *              0.5..0.8 s, speed 0.5..1.5 s per second, lifetime 4.5..6.5 s. Dynamics: no
  *              gravity, drag 1.5, buoyancy 0.3 B, cooling time 2.5 s, turbulence 0.6 s per
- *              second, growth 0.45 s per second: smoke that rises about 4 s by t = 4 s.
+ *              second, growth 0.45 s per second: smoke whose centre rises about 6 s by t = 4 s.
  * Every system: ambient 293.15 K, turbulence of 2 octaves at 0.6 / s cells per world unit,
  * max_substep 1/60 s, capacity = its count, and one collider, the ground plane through
  * `position` with normal `up` (restitution 0.2, friction 0.3, particle centres). The systems
@@ -1185,11 +1192,11 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *   HEAT batches write only it, nothing visible): with the same alpha as the colour, the
  *   fragment writes (alpha h G, alpha h B, 0, alpha) blended premultiplied "over", G and B the
  *   detail volume's heat channels at the fragment's uvw (whatever detail_mode is). The heat
- *   target has the size of the particle pass: the viewport at full resolution, or
- *   ceil(width / k) x ceil(height / k) with resolution_divisor k. It is cleared by the first
- *   heat-writing render after the renderer's creation or after the last shimmer, and
- *   accumulates every heat-writing render until then; all of them must use the same size
- *   (INVALID_STATE otherwise).
+ *   target has the size of the particle pass: the host colour target's at full resolution
+ *   (an attachment beside it), or ceil(width / k) x ceil(height / k) of the viewport with
+ *   resolution_divisor k. It is cleared by the first heat-writing render after the renderer's
+ *   creation or after the last shimmer, and accumulates every heat-writing render until then;
+ *   all of them must use the same viewport, divisor and target size (INVALID_STATE otherwise).
  *   opal_particle_renderer_apply_heat_shimmer then distorts the host's colour target: with H(p)
  *   the heat at the pixel centre p (bilinear at reduced size) and C the colour target as it
  *   was before the call, every pixel p of the viewport becomes
@@ -1411,8 +1418,9 @@ OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_rend
  *  use and kept, counted in the memory usage), then drawn back displaced. The host's colour
  *  target is SAMPLED: on Vulkan its image needs VK_IMAGE_USAGE_SAMPLED_BIT; it is left in the
  *  frame's layout_after. The depth target is not used.
- *  renderer: live. frame: as opal_particle_renderer_render, with the viewport the heat was
- *  written with (INVALID_STATE otherwise). desc: required.
+ *  renderer: live. frame: as opal_particle_renderer_render, with the viewport (and, at full
+ *  resolution, the colour target size) the heat was written with (INVALID_STATE otherwise).
+ *  desc: required.
  *  Errors: INVALID_ARGUMENT (NULL, stale handle, headers, the frame, strength, reserved),
  *  INVALID_STATE (the backend inside another frame, a viewport of another size than the
  *  heat's), OUT_OF_MEMORY, backend errors. */

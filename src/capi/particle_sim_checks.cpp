@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdarg>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 
@@ -175,8 +176,9 @@ void particle_dynamics_defaults(opal_particle_dynamics* d) {
 Result read_particle_dynamics(const Context* context, const opal_particle_dynamics* dynamics, const char* argument,
                               sim::Dynamics* out) {
     opal_particle_dynamics d;
+    // extinction_time and reserved2 were appended: a struct ending before them is valid (zeroed).
     OPAL_TRY(core::read_struct(context, dynamics, opal_structure_type(OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS),
-                               sizeof(opal_particle_dynamics), argument, &d));
+                               offsetof(opal_particle_dynamics, extinction_time), argument, &d));
     char name[96];
     auto field = [&](const char* f) {
         std::snprintf(name, sizeof name, "%s->%s", argument, f);
@@ -198,6 +200,8 @@ Result read_particle_dynamics(const Context* context, const opal_particle_dynami
         return invalid(context, "%s is %u; it must be 0..%u", field("turbulence_octaves"), d.turbulence_octaves,
                        OPAL_PARTICLE_MAX_OCTAVES);
     OPAL_TRY(reserved_zero(context, d.reserved, field("reserved")));
+    OPAL_TRY(at_least(context, d.extinction_time, 0.0f, field("extinction_time")));
+    OPAL_TRY(reserved_zero(context, d.reserved2, field("reserved2")));
     for (int a = 0; a < 3; ++a) {
         r.gravity[a] = d.gravity[a];
         r.wind[a] = d.wind[a];
@@ -206,6 +210,7 @@ Result read_particle_dynamics(const Context* context, const opal_particle_dynami
     r.buoyancy = d.buoyancy;
     r.ambient_temperature = d.ambient_temperature > 0.0f ? d.ambient_temperature : 293.15f;
     r.cooling_time = d.cooling_time;
+    r.extinction_time = d.extinction_time;
     r.radius_growth = d.radius_growth;
     r.turbulence_amplitude = d.turbulence_amplitude;
     r.turbulence_frequency = d.turbulence_frequency > 0.0f ? d.turbulence_frequency : 1.0f;

@@ -218,6 +218,37 @@ TEST_F(ParticleSim, CoolingIsExponentialAndDrivesBuoyancy) {
     EXPECT_NEAR(v.velocity_y[0], continuous, 0.02 * continuous);  // first-order in h
 }
 
+// Extinction fades by exp(-h / extinction_time) per substep (exact), and is constant with 0;
+// an older dynamics struct (ending before extinction_time) keeps it constant.
+TEST_F(ParticleSim, ExtinctionFadesExponentially) {
+    opal_particle_dynamics d = still();
+    d.extinction_time = 0.4f;
+    opal_particle_system s = make(2, d, 0.0f);
+    const float position[3] = {0, 0, 0}, tau = 0.8f;
+    opal_particle_data data;
+    std::memset(&data, 0, sizeof data);
+    data.header.type = OPAL_STRUCTURE_TYPE_PARTICLE_DATA;
+    data.header.size = sizeof data;
+    data.position_x = &position[0], data.position_y = &position[1], data.position_z = &position[2];
+    data.extinction = &tau;
+    ASSERT_EQ(opal_particle_system_spawn(s, &data, 1, nullptr), OPAL_OK) << opal_get_last_error_message();
+    const double tau0 = tau;
+    for (int i = 0; i < 60; ++i) ASSERT_EQ(opal_particle_system_step(s, 1.0f / 60.0f), OPAL_OK);
+    const double t = view_of(s).time;
+    EXPECT_NEAR(view_of(s).extinction[0], tau0 * std::exp(-t / 0.4), 1e-5 * tau0);
+    opal_particle_dynamics old = d;
+    old.header.size = uint32_t(offsetof(opal_particle_dynamics, extinction_time));
+    ASSERT_EQ(opal_particle_system_set_dynamics(s, &old), OPAL_OK) << opal_get_last_error_message();
+    const float before = view_of(s).extinction[0];
+    for (int i = 0; i < 30; ++i) ASSERT_EQ(opal_particle_system_step(s, 1.0f / 60.0f), OPAL_OK);
+    EXPECT_EQ(view_of(s).extinction[0], before);
+    d.extinction_time = -1.0f;
+    EXPECT_EQ(opal_particle_system_set_dynamics(s, &d), OPAL_ERROR_INVALID_ARGUMENT);
+    d.extinction_time = 0.4f;
+    d.reserved2 = 1;
+    EXPECT_EQ(opal_particle_system_set_dynamics(s, &d), OPAL_ERROR_INVALID_ARGUMENT);
+}
+
 // Radius grows linearly by radius_growth and never goes below 0.
 TEST_F(ParticleSim, RadiusGrowsOverLife) {
     opal_particle_dynamics d = still();

@@ -37,7 +37,7 @@ constexpr float kSand[3] = {0.75f, 0.52f, 0.30f};
 
 struct Layer {
     uint32_t kind = OPAL_PARTICLE_KIND_SCATTERING;
-    std::vector<float> x, y, z, radius, extinction, albedo, temperature;
+    std::vector<float> x, y, z, radius, extinction, albedo, temperature, phase;
     uint32_t count() const { return uint32_t(x.size()); }
 };
 
@@ -198,6 +198,7 @@ bool simulate(ParticleData* d, std::string* error) {
                 layer.extinction.assign(view.extinction, view.extinction + view.count);
                 layer.albedo.assign(view.albedo, view.albedo + view.count);
                 layer.temperature.assign(view.temperature, view.temperature + view.count);
+                layer.phase.assign(view.detail_phase, view.detail_phase + view.count);
             }
         }
     }
@@ -225,6 +226,7 @@ void place_smoke(ParticleData* d) {
             layer->extinction.push_back(0.9f);
             layer->albedo.push_back(0.45f);
             layer->temperature.push_back(293.15f);
+            layer->phase.push_back(0.0f);
         }
     };
     fill(&d->cut.layers[OPAL_PARTICLE_EXPLOSION_SMOKE], cut, std::size(cut));
@@ -325,9 +327,11 @@ opal_frame_desc make_frame(const hosts::Host& host, const void* targets, const P
 }
 
 // One panel: the scene (depth-writing), then dust, fire and smoke, each one render, smoke last.
-// `frame` chains targets.get().
+// `frame` chains targets.get(). `detailed`: every layer perturbed by the renderer's procedural
+// detail volume (animated at half a loop per second), the fire writing heat, and the heat
+// shimmer applied after the fire, before the smoke.
 bool draw_panel(const Drawers& drawers, const opal_frame_desc& frame, FrameTargets* targets, const Snapshot& snapshot,
-                uint32_t mode, std::string* error) {
+                uint32_t mode, std::string* error, bool detailed = false) {
     opal_prt_render_desc scene;
     opal_prt_render_desc_defaults(&scene);
     if (opal_prt_lighting_render(drawers.scene, &frame, &scene) != OPAL_OK)
@@ -349,6 +353,15 @@ bool draw_panel(const Drawers& drawers, const opal_frame_desc& frame, FrameTarge
         desc.extinction = layer.extinction.data();
         desc.albedo = layer.albedo.data();
         desc.temperature = layer.temperature.data();
+        if (detailed) {
+            desc.detail_mode = OPAL_PARTICLE_DETAIL_MODE_VOLUME;
+            desc.detail_opacity = 1.0f;
+            desc.detail_temperature = 700.0f;
+            desc.detail_time = float(0.5 * snapshot.time);
+            desc.detail_size = 1.5f;
+            desc.detail_phase = layer.phase.data();
+            if (layer.kind == OPAL_PARTICLE_KIND_FIRE) desc.heat_weight = 1.0f;
+        }
         if (layer.kind == OPAL_PARTICLE_KIND_FIRE) {
             desc.emission_scale = 3.0f;
         } else {
@@ -362,6 +375,14 @@ bool draw_panel(const Drawers& drawers, const opal_frame_desc& frame, FrameTarge
         if (opal_particle_renderer_render(drawers.particles, &frame, &desc) != OPAL_OK)
             return *error = last_error("opal_particle_renderer_render"), false;
         targets->recorded();
+        if (detailed && layer.kind == OPAL_PARTICLE_KIND_FIRE) {
+            opal_particle_heat_shimmer_desc shimmer;
+            opal_particle_heat_shimmer_desc_defaults(&shimmer);
+            shimmer.strength = 3.0f;
+            if (opal_particle_renderer_apply_heat_shimmer(drawers.particles, &frame, &shimmer) != OPAL_OK)
+                return *error = last_error("opal_particle_renderer_apply_heat_shimmer"), false;
+            targets->recorded();
+        }
     }
     return true;
 }
@@ -409,7 +430,33 @@ bool explosion_strip(hosts::Host& host, opal_backend backend, const ParticleData
         float eye[3], target[3];
         frame_snapshot(d.strip[p], float(width) / float(host.height()), eye, target);
         ok = draw_panel(drawers, make_frame(host, targets.get(), panel, eye, target), &targets, d.strip[p],
-                        OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, error);
+                        OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, error, true);
+    }
+    const bool ended = host.end_frame();
+    if (ok && !ended) *error = host.error();
+    return ok && ended;
+}
+
+// The fireball at 0.3 s and the cloud at 1.5 s, each without and with the detail volume and the
+// heat shimmer (plain | detailed | plain | detailed).
+bool detail_and_shimmer(hosts::Host& host, opal_backend backend, const ParticleData& d, std::string* error) {
+    Drawers drawers;
+    if (!drawers.create(backend, d, error)) return false;
+    const float sky[4] = {kSky[0], kSky[1], kSky[2], 1.0f};
+    if (!host.clear_targets(sky, 1.0f)) return *error = host.error(), false;
+    const void* host_targets = host.begin_frame();
+    if (!host_targets) return *error = host.error(), false;
+    FrameTargets targets(host, host_targets);
+    const uint32_t width = host.width() / 4;
+    const Snapshot* moments[2] = {&d.strip[0], &d.strip[2]};  // 0.3 s and 1.5 s
+    bool ok = true;
+    for (uint32_t p = 0; ok && p < 4; ++p) {
+        const Snapshot& snapshot = *moments[p / 2];
+        Panel panel{int32_t(p * width), 0, width, host.height()};
+        float eye[3], target[3];
+        frame_snapshot(snapshot, float(width) / float(host.height()), eye, target);
+        ok = draw_panel(drawers, make_frame(host, targets.get(), panel, eye, target), &targets, snapshot,
+                        OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, error, p % 2 == 1);
     }
     const bool ended = host.end_frame();
     if (ok && !ended) *error = host.error();
@@ -477,7 +524,8 @@ bool make_particle_scenes(std::vector<GalleryScene>* scenes, std::string* error)
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     GalleryScene strip{"particle_explosion_strip",
                        "ParticleFX: the explosion preset at t = 0.3, 0.8, 1.5, 3 and 5 s (dust, fire, smoke as "
-                       "spherical billboards; each panel framed to the cloud)",
+                       "spherical billboards with the procedural detail volume, the fire's heat shimmer; each "
+                       "panel framed to the cloud)",
                        [data](hosts::Host& host, opal_backend backend, std::string* e) {
                            return explosion_strip(host, backend, *data, e);
                        }};
@@ -486,6 +534,17 @@ bool make_particle_scenes(std::vector<GalleryScene>* scenes, std::string* error)
     strip.height = 400;
     strip.tone_map = tone_map;
     scenes->push_back(strip);
+    GalleryScene detail{"particle_detail_shimmer",
+                        "ParticleFX: the fireball at 0.3 s and the cloud at 1.5 s, each plain and with the detail "
+                        "volume (density and temperature perturbed) and the fire's heat shimmer",
+                        [data](hosts::Host& host, opal_backend backend, std::string* e) {
+                            return detail_and_shimmer(host, backend, *data, e);
+                        }};
+    detail.color_format = hosts::ColorFormat::RGBA16F;
+    detail.width = 1280;
+    detail.height = 400;
+    detail.tone_map = tone_map;
+    scenes->push_back(detail);
     GalleryScene comparison{"particle_planar_vs_spherical",
                             "ParticleFX: planar (left) vs spherical (right) billboards of large smoke particles; top: "
                             "cut by the ground and the box; bottom: the eye flying through one particle",

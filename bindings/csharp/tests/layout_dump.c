@@ -159,6 +159,8 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_particle_dynamics, "turbulence_frequency", turbulence_frequency);
     OPAL_LAYOUT_FIELD(opal_particle_dynamics, "turbulence_octaves", turbulence_octaves);
     OPAL_LAYOUT_FIELD(opal_particle_dynamics, "reserved", reserved);
+    OPAL_LAYOUT_FIELD(opal_particle_dynamics, "extinction_time", extinction_time);
+    OPAL_LAYOUT_FIELD(opal_particle_dynamics, "reserved2", reserved2);
     OPAL_LAYOUT_STRUCT(opal_particle_system_desc);
     OPAL_LAYOUT_FIELD(opal_particle_system_desc, "header", header);
     OPAL_LAYOUT_FIELD(opal_particle_system_desc, "capacity", capacity);

@@ -263,14 +263,18 @@ Result Renderer::heat_target_for(uint32_t width, uint32_t height, uint32_t divis
                                  bool* clear) {
     if (heat_pending_) {
         const rhi::TextureDesc& desc = heat_->desc();
+        const float viewport[4] = {view.viewport.x, view.viewport.y, view.viewport.width, view.viewport.height};
         if (desc.width != width || desc.height != height || heat_divisor_ != divisor ||
-            heat_viewport_[0] != view.viewport.width || heat_viewport_[1] != view.viewport.height)
+            std::memcmp(heat_viewport_, viewport, sizeof(viewport)) != 0)
             return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
-                              "this render writes heat for a %gx%g viewport at resolution divisor %u, but the heat "
-                              "written since the last opal_particle_renderer_apply_heat_shimmer is for %gx%g at "
-                              "divisor %u: apply the shimmer first, or write all heat of a frame alike",
-                              double(view.viewport.width), double(view.viewport.height), divisor,
-                              double(heat_viewport_[0]), double(heat_viewport_[1]), heat_divisor_);
+                              "this render writes heat for the viewport (%g, %g, %g, %g) of a %ux%u target at "
+                              "resolution divisor %u, but the heat written since the last "
+                              "opal_particle_renderer_apply_heat_shimmer is for (%g, %g, %g, %g) at divisor %u: apply "
+                              "the shimmer first, or write all heat of a shimmer alike",
+                              double(viewport[0]), double(viewport[1]), double(viewport[2]), double(viewport[3]),
+                              view.frame.targets.color->desc().width, view.frame.targets.color->desc().height, divisor,
+                              double(heat_viewport_[0]), double(heat_viewport_[1]), double(heat_viewport_[2]),
+                              double(heat_viewport_[3]), heat_divisor_);
         *clear = false;
         return OPAL_OK;
     }
@@ -286,8 +290,10 @@ Result Renderer::heat_target_for(uint32_t width, uint32_t height, uint32_t divis
         heat_ = std::move(texture);
     }
     heat_divisor_ = divisor;
-    heat_viewport_[0] = view.viewport.width;
-    heat_viewport_[1] = view.viewport.height;
+    heat_viewport_[0] = view.viewport.x;
+    heat_viewport_[1] = view.viewport.y;
+    heat_viewport_[2] = view.viewport.width;
+    heat_viewport_[3] = view.viewport.height;
     *clear = true;
     return OPAL_OK;
 }
@@ -391,8 +397,10 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     }
     bool clear_heat = false;
     if (heat) {
-        const uint32_t w = reduced ? pass_width : uint32_t(std::ceil(view.viewport.width));
-        const uint32_t h = reduced ? pass_height : uint32_t(std::ceil(view.viewport.height));
+        // Full resolution: the heat is an attachment beside the host's colour target, so it has
+        // the target's size and the host's pixel coordinates. Reduced: the reduced layer's.
+        const uint32_t w = reduced ? pass_width : targets.color->desc().width;
+        const uint32_t h = reduced ? pass_height : targets.color->desc().height;
         OPAL_TRY(heat_target_for(w, h, divisor, view, &clear_heat));
     }
 
@@ -460,12 +468,8 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
         if (reduced) {
             pass.viewport.width = float(pass_width);
             pass.viewport.height = float(pass_height);
-        } else if (color_target) {
-            pass.viewport = view.viewport;
         } else {
-            // Heat only at full resolution: the heat target is the viewport's size.
-            pass.viewport.width = view.viewport.width;
-            pass.viewport.height = view.viewport.height;
+            pass.viewport = view.viewport;
         }
         pass.mirror_winding = view.mirror_winding;
         pass.clip_depth = view.clip_depth;
@@ -481,14 +485,6 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     };
 
     if (!reduced) {
-        // Full resolution. A heat-only pass at full resolution draws into the heat target at
-        // its origin: the fragment's host pixel is then viewport.xy + gl_FragCoord.xy.
-        if (!color) {
-            uniforms.lowres[1] = view.viewport.x;
-            uniforms.lowres[2] = view.viewport.y;
-            uniforms.lowres[3] = 2.0f;
-            commands.update_buffer(*uniforms_, 0, &uniforms, sizeof(uniforms));
-        }
         particle_pass(color ? targets.color : nullptr, false, depth);
     } else {
         rhi::Viewport low_viewport;
@@ -538,11 +534,17 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
 
 Result Renderer::apply_shimmer(const rhi::FrameView& view, float strength) {
     if (!heat_pending_) return OPAL_OK;
-    if (heat_viewport_[0] != view.viewport.width || heat_viewport_[1] != view.viewport.height)
+    const float viewport[4] = {view.viewport.x, view.viewport.y, view.viewport.width, view.viewport.height};
+    const bool same_target = heat_divisor_ > 1 || (heat_->desc().width == view.frame.targets.color->desc().width &&
+                                                   heat_->desc().height == view.frame.targets.color->desc().height);
+    if (std::memcmp(heat_viewport_, viewport, sizeof(viewport)) != 0 || !same_target)
         return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
-                          "the heat was written for a %gx%g viewport; this frame's viewport is %gx%g",
-                          double(heat_viewport_[0]), double(heat_viewport_[1]), double(view.viewport.width),
-                          double(view.viewport.height));
+                          "the heat was written for the viewport (%g, %g, %g, %g) of another frame's targets; this "
+                          "frame's viewport is (%g, %g, %g, %g): shimmer with the targets and viewport the heat was "
+                          "written for",
+                          double(heat_viewport_[0]), double(heat_viewport_[1]), double(heat_viewport_[2]),
+                          double(heat_viewport_[3]), double(viewport[0]), double(viewport[1]), double(viewport[2]),
+                          double(viewport[3]));
     rhi::Texture& color = *view.frame.targets.color;
     const rhi::Format format = color.desc().format;
     const uint32_t width = uint32_t(std::ceil(view.viewport.width));

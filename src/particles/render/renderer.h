@@ -121,8 +121,10 @@ private:
     };
     Result pipeline_for(Program program, rhi::Format color, rhi::Pipeline** out);
     Result targets_for(uint32_t width, uint32_t height, ReducedTargets** out);
-    // The heat target for a heat-writing pass of width x height: (re)made when no heat is
-    // pending; INVALID_STATE when pending heat has another size. *clear: the pass clears it.
+    // The heat target for a heat-writing pass of width x height (full resolution: the host
+    // colour target's size; reduced: the reduced layer's): (re)made when no heat is pending;
+    // INVALID_STATE when pending heat has another size, divisor or viewport. *clear: the pass
+    // clears it.
     Result heat_target_for(uint32_t width, uint32_t height, uint32_t divisor, const rhi::FrameView& view, bool* clear);
     void prepare_particles(const rhi::FrameView& view, const Batch& batch);
 
@@ -139,7 +141,7 @@ private:
     core::Owned<rhi::Sampler> detail_sampler_;  // trilinear, REPEAT
     core::Owned<rhi::Texture> heat_;            // RGBA16F: the heat layer
     uint32_t heat_divisor_ = 1;
-    float heat_viewport_[2] = {};               // the viewport size the pending heat was written for
+    float heat_viewport_[4] = {};               // the viewport (x, y, w, h) the pending heat was written for
     bool heat_pending_ = false;
     core::Vector<SceneCopy> copies_;
     core::Vector<GpuParticle> staging_;

@@ -101,6 +101,7 @@ ExplosionLayerSettings explosion_layer(const ExplosionSettings& e, ExplosionLaye
             d.drag = 3.0f;
             d.buoyancy = 0.15f * kIdealGasBuoyancy * s;
             d.cooling_time = 0.9f;
+            d.extinction_time = 0.5f;  // cooled gas turns transparent, not into black soot
             d.turbulence_amplitude = 1.0f * s;
             d.radius_growth = 0.7f * s;
             break;

@@ -16,6 +16,7 @@ struct Dynamics {
     float up[3] = {0.0f, 1.0f, 0.0f};
     float ambient_temperature = 293.15f;
     float cooling_time = 0.0f;  // 0 = no cooling
+    float extinction_time = 0.0f;  // 0 = constant extinction
     float radius_growth = 0.0f;
     float turbulence_amplitude = 0.0f;
     float turbulence_frequency = 1.0f;

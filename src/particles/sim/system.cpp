@@ -25,6 +25,7 @@ struct Motion {
     float h;
     float decay, phi1, phi2;  // exp(-k h), (1 - E) / k, (h - phi1) / k
     float cooling;            // exp(-h / cooling_time)
+    float fading;             // exp(-h / extinction_time)
     float growth;             // radius_growth * h
     float ambient, buoyancy;
     float gravity[3], up[3];
@@ -37,8 +38,9 @@ void advance(const Motion m, uint32_t n, const float* __restrict ux, const float
              const float* __restrict uz, const float* __restrict x0, const float* __restrict y0,
              const float* __restrict z0, float* __restrict px, float* __restrict py, float* __restrict pz,
              float* __restrict vx, float* __restrict vy, float* __restrict vz, float* __restrict temperature,
-             float* __restrict radius, float* __restrict age) {
+             float* __restrict radius, float* __restrict extinction, float* __restrict age) {
     const float h = m.h, decay = m.decay, phi1 = m.phi1, phi2 = m.phi2, cooling = m.cooling, growth = m.growth;
+    const float fading = m.fading;
     const float ambient = m.ambient, buoyancy = m.buoyancy;
     const float gx = m.gravity[0], gy = m.gravity[1], gz = m.gravity[2];
     const float upx = m.up[0], upy = m.up[1], upz = m.up[2];
@@ -55,6 +57,7 @@ void advance(const Motion m, uint32_t n, const float* __restrict ux, const float
         temperature[j] = ambient + (temperature[j] - ambient) * cooling;
         const float grown = radius[j] + growth;
         radius[j] = grown > 0.0f ? grown : 0.0f;
+        extinction[j] *= fading;
         age[j] += h;
     }
 }
@@ -181,6 +184,7 @@ void System::substep(float h) {
     m.decay = float(std::exp(-x));
     m.cooling = d.cooling_time > 0.0f ? float(std::exp(-hd / double(d.cooling_time))) : 1.0f;
     m.growth = float(double(d.radius_growth) * hd);
+    m.fading = d.extinction_time > 0.0f ? float(std::exp(-hd / double(d.extinction_time))) : 1.0f;
     m.ambient = d.ambient_temperature;
     m.buoyancy = d.buoyancy;
     for (int a = 0; a < 3; ++a) {
@@ -218,6 +222,7 @@ void System::integrate(const Substep& s, uint32_t begin, uint32_t end) {
     float* vz = attributes_[kVelocityZ].data();
     float* radius = attributes_[kRadius].data();
     float* temperature = attributes_[kTemperature].data();
+    float* extinction = attributes_[kExtinction].data();
     float* age = attributes_[kAge].data();
     const float* lifetime = attributes_[kLifetime].data();
     const bool colliding = !colliders_.empty();
@@ -250,7 +255,7 @@ void System::integrate(const Substep& s, uint32_t begin, uint32_t end) {
             }
         }
         advance(s.motion, n, ux, uy, uz, x0, y0, z0, px + block, py + block, pz + block, vx + block, vy + block,
-                vz + block, temperature + block, radius + block, age + block);
+                vz + block, temperature + block, radius + block, extinction + block, age + block);
         if (colliding) {
             for (uint32_t j = 0; j < n; ++j) {
                 const uint32_t i = block + j;

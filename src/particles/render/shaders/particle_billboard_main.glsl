@@ -37,10 +37,9 @@ vec3 unproject(vec2 ndc, float z) {
 // Zs: the host's depth buffer linearised through the inverse projection (every clip range,
 // reversed Z and infinite far alike; the far end of an infinite projection is no geometry).
 // Reduced pass (lowres.w = 1): binding 3 holds the block's nearest linear depth
-// (particle_depth_downsample). Otherwise the host's pixel (a heat-only pass draws at the heat
-// target's origin, lowres.w = 2).
+// (particle_depth_downsample). Otherwise the host's pixel.
 float scene_depth(vec2 pixel) {
-    if (u.lowres.w > 0.5 && u.lowres.w < 1.5) return texelFetch(host_depth, ivec2(gl_FragCoord.xy), 0).r;
+    if (u.lowres.w > 0.5) return texelFetch(host_depth, ivec2(gl_FragCoord.xy), 0).r;
     return host_linear_depth(host_depth, pixel);
 }
 

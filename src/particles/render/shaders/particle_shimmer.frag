@@ -4,7 +4,8 @@
 
 // Heat shimmer, pass 2 (HEAT SHIMMER in opal_particles.h): host pixel p becomes C(p + strength
 // H(p)), C the copy of pass 1 read bilinearly between texel centres and clamped to the
-// viewport, H the heat layer (bilinear at reduced size). A zero offset writes nothing, so the
+// viewport, H the heat layer (bilinear at reduced size; at full resolution the heat target has
+// the host colour target's size and pixel coordinates). A zero offset writes nothing, so the
 // pixel keeps its value bit for bit; an integer offset reads texel centres exactly (the
 // interpolation is done here, weights 0 and 1 give the texel itself).
 layout(OPAL_BINDING(4)) uniform sampler2D heat;
@@ -30,7 +31,7 @@ void main() {
         vec2 h11 = texelFetch(heat, clamp(b + ivec2(1, 1), ivec2(0), last), 0).rg;
         h = mix(mix(h00, h10, t.x), mix(h01, h11, t.x), t.y);
     } else {
-        h = texelFetch(heat, ivec2(local), 0).rg;
+        h = texelFetch(heat, ivec2(pixel), 0).rg;  // full resolution: the host's pixel coordinates
     }
     vec2 offset = u.detail2.z * h;
     if (offset.x == 0.0 && offset.y == 0.0) discard;
