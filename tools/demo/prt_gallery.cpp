@@ -274,13 +274,15 @@ bool render_panels(hosts::Host& host, opal_backend backend, const Baked& b,
     opal_prt_render_desc draw;
     opal_prt_render_desc_defaults(&draw);
     draw.exposure = b.exposure;
+    FrameTargets chained(host, targets);  // each call after the first starts where the last left the images
     for (size_t p = 0; p < lightings.size(); ++p) {
-        const opal_frame_desc frame = panel_frame(host, targets, uint32_t(p), uint32_t(lightings.size()));
+        const opal_frame_desc frame = panel_frame(host, chained.get(), uint32_t(p), uint32_t(lightings.size()));
         if (opal_prt_lighting_render(lightings[p], &frame, &draw) != OPAL_OK) {
             *error = std::string("opal_prt_lighting_render: ") + opal_get_last_error_message();
             host.end_frame();
             return false;
         }
+        chained.recorded();
     }
     return host.end_frame() || (*error = host.error(), false);
 }
