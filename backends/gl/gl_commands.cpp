@@ -83,8 +83,12 @@ void GlCommandList::reset() {
 }
 
 void GlCommandList::transition(rhi::Texture& texture, rhi::TextureState next) {
-    (void)texture;
-    (void)next;
+    if (texture.is_host_texture() && next != rhi::TextureState::Sampled) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                     "transition: a host texture (import_texture) is only ever sampled; state %u is refused",
+                     static_cast<unsigned>(next));
+        return;
+    }
     // Dispatches end with a full barrier. Storage writes from draws are the remaining hazard:
     // GL orders everything else (render-target writes before sampling, uploads) implicitly.
     if (storage_writes_pending_) {
@@ -340,8 +344,34 @@ void GlCommandList::bind_storage_buffer(uint32_t binding, rhi::Buffer& buffer, u
     bound_[binding] = {true, rhi::BindingType::StorageBuffer, rhi::Format::Undefined};
 }
 
+bool GlCommandList::host_texture_intact(rhi::Texture& texture, const char* command) {
+    if (!texture.is_host_texture()) return true;
+    // The host may have deleted its texture or redefined it since import_texture: sampling a
+    // deleted name reads a default texture, and another size or format another picture.
+    auto& host = static_cast<GlTexture&>(texture);
+    const rhi::TextureDesc& desc = texture.desc();
+    GlDevice::HostTextureLevel level;
+    char why[320];
+    if (!device_.inspect_host_texture(host.name(), host.target(), &level, why, sizeof(why))) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_HANDLE, "%s: the host's GL texture %u %s", command,
+                     host.name(), why);
+        return false;
+    }
+    if (uint32_t(level.width) != desc.width || uint32_t(level.height) != desc.height ||
+        uint32_t(level.depth) != desc.depth || level.internal_format != host.format().internal_format) {
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_HANDLE,
+                     "%s: the host's GL texture %u is now %dx%dx%d (internal format 0x%04X); it was %ux%ux%u (0x%04X) "
+                     "when it was imported",
+                     command, host.name(), level.width, level.height, level.depth, unsigned(level.internal_format),
+                     desc.width, desc.height, desc.depth, unsigned(host.format().internal_format));
+        return false;
+    }
+    return true;
+}
+
 void GlCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rhi::Sampler& sampler) {
     if (!check_binding(binding, "bind_texture")) return;
+    if (!host_texture_intact(texture, "bind_texture")) return;
     const GlFunctions& gl = device_.gl();
     gl.BindTextureUnit(binding, static_cast<GlTexture&>(texture).sampling_name());
     gl.BindSampler(binding, static_cast<GlSampler&>(sampler).name());

@@ -36,15 +36,17 @@ private:
 
 class GlTexture final : public rhi::Texture {
 public:
-    // `name` is deleted on destruction unless the texture is a host target.
+    // `name` is deleted on destruction unless the texture is a host target. `host_texture`: a
+    // host texture (import_texture), sampled directly, neither deleted nor counted.
     GlTexture(GlDevice& device, const rhi::TextureDesc& desc, const GlFormat& format, GLuint name, bool host_target,
-              uint64_t bytes);
+              uint64_t bytes, bool host_texture = false);
     ~GlTexture() override;
     GLuint name() const { return name_; }
     // The name to sample through. A host target is sampled through a view of its own (made on
     // first use), so the host's texture parameters (swizzle, depth/stencil texture mode, base
     // and max level) do not reach Opal's shaders; a mutable host texture, which cannot have
-    // views, is sampled directly.
+    // views, is sampled directly. A host texture (import_texture) is sampled directly: its
+    // name is checked again at every bind, and a view would keep deleted storage alive.
     GLuint sampling_name();
     GLenum target() const;
     const GlFormat& format() const { return format_; }
@@ -138,6 +140,8 @@ private:
     bool prepare_draw(const char* command);
     // False (and the command list failed) when a host buffer is gone or shrank since import.
     bool host_buffer_intact(rhi::Buffer& buffer, const char* command);
+    // False (and the command list failed) when a host texture is gone or changed since import.
+    bool host_texture_intact(rhi::Texture& texture, const char* command);
     bool bind_buffer_range(GLenum target, uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size,
                            const char* command);
 
@@ -196,6 +200,16 @@ public:
     // The current size of the buffer object `name`; false when `name` is not a buffer (any
     // more). Changes no binding.
     bool buffer_object_size(GLuint name, uint64_t* size);
+    Result import_texture(const rhi::HostTextureDesc& desc, Owned<rhi::Texture>* out) override;
+    // Level 0 of a host texture as import_texture found it.
+    struct HostTextureLevel {
+        GLint width = 0, height = 0, depth = 0;
+        GLenum internal_format = 0;
+    };
+    // True when `name` is a texture of `target` Opal can sample as float with a mipmap
+    // filter (see import_texture); *level gets its level 0. Otherwise false, with the reason
+    // in `why`. Queries only what cannot raise GL errors; changes no binding.
+    bool inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, char* why, size_t why_size);
     Result create_texture(const rhi::TextureDesc& desc, const rhi::TextureData* initial_data,
                           Owned<rhi::Texture>* out) override;
     Result create_sampler(const rhi::SamplerDesc& desc, Owned<rhi::Sampler>* out) override;

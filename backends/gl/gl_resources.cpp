@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 
 namespace opal::backends::gl {
 namespace {
@@ -62,6 +63,86 @@ GLint min_filter(rhi::Filter min, rhi::Filter mip) {
     return mip == rhi::Filter::Nearest ? GL_LINEAR_MIPMAP_NEAREST : GL_LINEAR_MIPMAP_LINEAR;
 }
 
+// Colour formats a sampler3D (or sampler2D) reads as float: normalised, float and shared-
+// exponent ones, each with the rhi::Format it matches (Undefined where none does). Integer,
+// depth and stencil formats are not here (sampling them as float is undefined).
+struct SampledFormat {
+    GLenum internal_format;
+    const char* name;
+    rhi::Format format;
+};
+constexpr SampledFormat kSampledFormats[] = {
+    {GL_R8, "GL_R8", rhi::Format::Undefined},
+    {GL_R8_SNORM, "GL_R8_SNORM", rhi::Format::Undefined},
+    {GL_R16, "GL_R16", rhi::Format::Undefined},
+    {GL_R16_SNORM, "GL_R16_SNORM", rhi::Format::Undefined},
+    {GL_RG8, "GL_RG8", rhi::Format::Undefined},
+    {GL_RG8_SNORM, "GL_RG8_SNORM", rhi::Format::Undefined},
+    {GL_RG16, "GL_RG16", rhi::Format::Undefined},
+    {GL_RG16_SNORM, "GL_RG16_SNORM", rhi::Format::Undefined},
+    {GL_RGB8, "GL_RGB8", rhi::Format::Undefined},
+    {GL_RGB8_SNORM, "GL_RGB8_SNORM", rhi::Format::Undefined},
+    {GL_RGB16, "GL_RGB16", rhi::Format::Undefined},
+    {GL_RGB16_SNORM, "GL_RGB16_SNORM", rhi::Format::Undefined},
+    {GL_SRGB8, "GL_SRGB8", rhi::Format::Undefined},
+    {GL_RGBA8, "GL_RGBA8", rhi::Format::RGBA8Unorm},
+    {GL_RGBA8_SNORM, "GL_RGBA8_SNORM", rhi::Format::Undefined},
+    {GL_SRGB8_ALPHA8, "GL_SRGB8_ALPHA8", rhi::Format::RGBA8Srgb},
+    {GL_RGBA16, "GL_RGBA16", rhi::Format::Undefined},
+    {GL_RGBA16_SNORM, "GL_RGBA16_SNORM", rhi::Format::Undefined},
+    {GL_RGB10_A2, "GL_RGB10_A2", rhi::Format::Undefined},
+    {GL_R11F_G11F_B10F, "GL_R11F_G11F_B10F", rhi::Format::Undefined},
+    {GL_RGB9_E5, "GL_RGB9_E5", rhi::Format::Undefined},
+    {GL_R16F, "GL_R16F", rhi::Format::Undefined},
+    {GL_RG16F, "GL_RG16F", rhi::Format::Undefined},
+    {GL_RGB16F, "GL_RGB16F", rhi::Format::Undefined},
+    {GL_RGBA16F, "GL_RGBA16F", rhi::Format::RGBA16Float},
+    {GL_R32F, "GL_R32F", rhi::Format::R32Float},
+    {GL_RG32F, "GL_RG32F", rhi::Format::Undefined},
+    {GL_RGB32F, "GL_RGB32F", rhi::Format::Undefined},
+    {GL_RGBA32F, "GL_RGBA32F", rhi::Format::RGBA32Float},
+};
+
+const SampledFormat* sampled_format(GLenum internal_format) {
+    for (const SampledFormat& entry : kSampledFormats)
+        if (entry.internal_format == internal_format) return &entry;
+    return nullptr;
+}
+
+const char* internal_format_label(GLenum internal_format) {
+    if (const SampledFormat* entry = sampled_format(internal_format)) return entry->name;
+    switch (internal_format) {
+        case GL_R8UI: return "GL_R8UI";
+        case GL_R8I: return "GL_R8I";
+        case GL_R16UI: return "GL_R16UI";
+        case GL_R16I: return "GL_R16I";
+        case GL_R32UI: return "GL_R32UI";
+        case GL_R32I: return "GL_R32I";
+        case GL_RGBA8UI: return "GL_RGBA8UI";
+        case GL_RGBA16UI: return "GL_RGBA16UI";
+        case GL_RGBA32UI: return "GL_RGBA32UI";
+        case GL_RGBA32I: return "GL_RGBA32I";
+        default: return gl_internal_format_name(internal_format);
+    }
+}
+
+const char* texture_target_name(GLint target) {
+    switch (target) {
+        case GL_TEXTURE_1D: return "GL_TEXTURE_1D";
+        case GL_TEXTURE_1D_ARRAY: return "GL_TEXTURE_1D_ARRAY";
+        case GL_TEXTURE_2D: return "GL_TEXTURE_2D";
+        case GL_TEXTURE_2D_ARRAY: return "GL_TEXTURE_2D_ARRAY";
+        case GL_TEXTURE_2D_MULTISAMPLE: return "GL_TEXTURE_2D_MULTISAMPLE";
+        case GL_TEXTURE_2D_MULTISAMPLE_ARRAY: return "GL_TEXTURE_2D_MULTISAMPLE_ARRAY";
+        case GL_TEXTURE_3D: return "GL_TEXTURE_3D";
+        case GL_TEXTURE_CUBE_MAP: return "GL_TEXTURE_CUBE_MAP";
+        case GL_TEXTURE_CUBE_MAP_ARRAY: return "GL_TEXTURE_CUBE_MAP_ARRAY";
+        case GL_TEXTURE_RECTANGLE: return "GL_TEXTURE_RECTANGLE";
+        case GL_TEXTURE_BUFFER: return "GL_TEXTURE_BUFFER";
+        default: return "an unknown target";
+    }
+}
+
 }  // namespace
 
 // ---- object lifetimes -------------------------------------------------------------------------
@@ -79,8 +160,8 @@ GlBuffer::~GlBuffer() {
 }
 
 GlTexture::GlTexture(GlDevice& device, const rhi::TextureDesc& desc, const GlFormat& format, GLuint name,
-                     bool host_target, uint64_t bytes)
-    : rhi::Texture(desc, host_target), device_(device), format_(format), name_(name), bytes_(bytes) {
+                     bool host_target, uint64_t bytes, bool host_texture)
+    : rhi::Texture(desc, host_target, host_texture), device_(device), format_(format), name_(name), bytes_(bytes) {
     desc_.debug_name = nullptr;
     if (!host_target_) device_.account_texture(bytes_, true);
 }
@@ -96,6 +177,7 @@ GlTexture::~GlTexture() {
 }
 
 GLuint GlTexture::sampling_name() {
+    if (host_texture_) return name_;
     if (!host_target_ || view_) return view_ ? view_ : name_;
     const GlFunctions& gl = device_.gl();
     GLint immutable = GL_FALSE;
@@ -186,6 +268,125 @@ Result GlDevice::import_buffer(const rhi::HostBufferDesc& desc, Owned<rhi::Buffe
         return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
                           "out of host memory for a host buffer wrapper");
     *out = core::owned_cast<rhi::Buffer>(std::move(buffer));
+    return OPAL_OK;
+}
+
+bool GlDevice::inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, char* why, size_t why_size) {
+    *level = HostTextureLevel{};
+    // glIsTexture is false for name 0, for deleted names and for names glGenTextures made but
+    // nothing bound yet: after it, the queries below cannot raise errors on the host's context.
+    if (name == 0 || gl_.IsTexture(name) != GL_TRUE) {
+        std::snprintf(why, why_size, "is not a texture on the current context (deleted, never bound, or of another "
+                      "share group)");
+        return false;
+    }
+    GLint actual_target = 0;
+    gl_.GetTextureParameteriv(name, GL_TEXTURE_TARGET, &actual_target);
+    if (static_cast<GLenum>(actual_target) != target) {
+        std::snprintf(why, why_size, "is a %s texture; a %s texture is needed", texture_target_name(actual_target),
+                      texture_target_name(GLint(target)));
+        return false;
+    }
+    GLint internal_format = 0;
+    gl_.GetTextureLevelParameteriv(name, 0, GL_TEXTURE_WIDTH, &level->width);
+    gl_.GetTextureLevelParameteriv(name, 0, GL_TEXTURE_HEIGHT, &level->height);
+    gl_.GetTextureLevelParameteriv(name, 0, GL_TEXTURE_DEPTH, &level->depth);
+    gl_.GetTextureLevelParameteriv(name, 0, GL_TEXTURE_INTERNAL_FORMAT, &internal_format);
+    level->internal_format = static_cast<GLenum>(internal_format);
+    if (level->width <= 0 || level->height <= 0 || level->depth <= 0) {
+        std::snprintf(why, why_size, "has no level 0 image (its size is %dx%dx%d)", level->width, level->height,
+                      level->depth);
+        return false;
+    }
+    if (!sampled_format(level->internal_format)) {
+        std::snprintf(why, why_size, "has internal format %s (0x%04X), which Opal cannot sample as float (a "
+                      "normalised or float colour format is needed; integer, depth and stencil formats are refused)",
+                      internal_format_label(level->internal_format), static_cast<unsigned>(internal_format));
+        return false;
+    }
+    GLint base_level = 0, immutable = GL_FALSE, max_level = 0;
+    gl_.GetTextureParameteriv(name, GL_TEXTURE_BASE_LEVEL, &base_level);
+    if (base_level != 0) {
+        std::snprintf(why, why_size, "has GL_TEXTURE_BASE_LEVEL %d; Opal samples from level 0, so it must be 0",
+                      base_level);
+        return false;
+    }
+    // Opal's samplers filter between mips, so the texture must be mipmap complete: immutable
+    // storage always is (its levels are clamped to those it has); a mutable texture needs
+    // GL_TEXTURE_MAX_LEVEL 0 or every level down to its last, of the same internal format.
+    gl_.GetTextureParameteriv(name, GL_TEXTURE_IMMUTABLE_FORMAT, &immutable);
+    if (immutable == GL_TRUE) return true;
+    gl_.GetTextureParameteriv(name, GL_TEXTURE_MAX_LEVEL, &max_level);
+    const bool is_3d = target == GL_TEXTURE_3D;
+    const uint32_t largest = std::max({uint32_t(level->width), uint32_t(level->height), is_3d ? uint32_t(level->depth) : 1u});
+    const GLint last = std::min<GLint>(max_level, GLint(max_mip_levels(largest)) - 1);
+    for (GLint l = 1; l <= last; ++l) {
+        GLint w = 0, h = 0, d = 0, f = 0;
+        gl_.GetTextureLevelParameteriv(name, l, GL_TEXTURE_WIDTH, &w);
+        gl_.GetTextureLevelParameteriv(name, l, GL_TEXTURE_HEIGHT, &h);
+        gl_.GetTextureLevelParameteriv(name, l, GL_TEXTURE_DEPTH, &d);
+        gl_.GetTextureLevelParameteriv(name, l, GL_TEXTURE_INTERNAL_FORMAT, &f);
+        const GLint ew = GLint(level_extent(uint32_t(level->width), uint32_t(l)));
+        const GLint eh = GLint(level_extent(uint32_t(level->height), uint32_t(l)));
+        const GLint ed = is_3d ? GLint(level_extent(uint32_t(level->depth), uint32_t(l))) : 1;
+        if (w != ew || h != eh || d != ed || static_cast<GLenum>(f) != level->internal_format) {
+            std::snprintf(why, why_size, "is a mutable texture that is not mipmap complete: level %d is %dx%dx%d (%s), "
+                          "%dx%dx%d (%s) is needed (set GL_TEXTURE_MAX_LEVEL to 0, define every level, or use "
+                          "glTextureStorage3D)",
+                          l, w, h, d, internal_format_label(static_cast<GLenum>(f)), ew, eh, ed,
+                          internal_format_label(level->internal_format));
+            return false;
+        }
+    }
+    return true;
+}
+
+Result GlDevice::import_texture(const rhi::HostTextureDesc& desc, Owned<rhi::Texture>* out) {
+    *out = nullptr;
+    const core::Context* ctx = &context_;
+    const char* what = desc.debug_name ? desc.debug_name : "host texture";
+    if (desc.handle == 0 || desc.handle > UINT32_MAX)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
+                          "%s: %llu is not a GL texture name (1..2^32-1)", what, (unsigned long long)desc.handle);
+    if (desc.view != 0 || desc.vk_format != 0 || desc.vk_layout != 0)
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s: a GL texture takes no Vulkan view, format or layout (they must be 0)", what);
+    if (desc.type != rhi::TextureType::Texture2D && desc.type != rhi::TextureType::Texture3D)
+        return core::fail(ctx, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
+                          "%s: only 2D and 3D host textures can be imported", what);
+    const GLuint name = static_cast<GLuint>(desc.handle);
+    drain_host_errors();
+    HostTextureLevel level;
+    char why[320];
+    if (!inspect_host_texture(name, texture_target(desc.type), &level, why, sizeof(why))) {
+        OPAL_TRY(check_errors("import_texture"));
+        const bool format = level.internal_format != 0 && !sampled_format(level.internal_format) && level.width > 0;
+        return core::fail(ctx, format ? OPAL_ERROR_UNSUPPORTED : OPAL_ERROR_INVALID_ARGUMENT,
+                          format ? OPAL_MESSAGE_UNSUPPORTED_FORMAT : OPAL_MESSAGE_INVALID_HANDLE, "%s: GL texture %u %s",
+                          what, name, why);
+    }
+    OPAL_TRY(check_errors("glGetTextureLevelParameteriv (import_texture)"));
+    const uint32_t given[3] = {desc.width, desc.height, desc.depth};
+    const GLint found[3] = {level.width, level.height, level.depth};
+    for (int k = 0; k < 3; ++k)
+        if (given[k] != 0 && given[k] != uint32_t(found[k]))
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "%s: %ux%ux%u was given but GL texture %u is %dx%dx%d at level 0 (0 = as queried)", what,
+                              desc.width, desc.height, desc.depth, name, level.width, level.height, level.depth);
+    rhi::TextureDesc wrapped;
+    wrapped.type = desc.type;
+    wrapped.format = sampled_format(level.internal_format)->format;
+    wrapped.width = uint32_t(level.width);
+    wrapped.height = uint32_t(level.height);
+    wrapped.depth = uint32_t(level.depth);
+    wrapped.usage = rhi::kTextureSampled;
+    GlFormat format;
+    format.internal_format = level.internal_format;
+    auto texture = core::make_owned<GlTexture>(context_.allocator(), *this, wrapped, format, name, true, 0u, true);
+    if (!texture)
+        return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                          "out of host memory for a host texture wrapper");
+    *out = core::owned_cast<rhi::Texture>(std::move(texture));
     return OPAL_OK;
 }
 
@@ -372,6 +573,9 @@ Result GlDevice::read_texture(rhi::Texture& texture, uint32_t mip_level, uint32_
     const rhi::TextureDesc& desc = texture.desc();
     if (!data)
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "read_texture: data must not be NULL");
+    if (texture.is_host_texture())
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
+                          "read_texture: the texture is the host's (import_texture); the host reads it itself");
     if (mip_level >= desc.mip_levels)
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                           "read_texture: mip level %u of a texture with %u levels", mip_level, desc.mip_levels);

@@ -39,7 +39,8 @@ private:
 
 class NullTexture final : public Texture {
 public:
-    NullTexture(const TextureDesc& desc, bool host, MemoryUsage* usage) : Texture(desc, host), usage_(usage) {
+    NullTexture(const TextureDesc& desc, bool host, MemoryUsage* usage, bool host_texture = false)
+        : Texture(desc, host, host_texture), usage_(usage) {
         if (usage_) {
             usage_->texture_bytes += texture_bytes(desc);
             ++usage_->texture_count;
@@ -139,6 +140,30 @@ public:
         return OPAL_OK;
     }
 
+    Result import_texture(const HostTextureDesc& desc, Owned<Texture>* out) override {
+        *out = nullptr;
+        const char* what = desc.debug_name ? desc.debug_name : "host texture";
+        if (desc.handle == 0)
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                              "%s: the host texture handle is 0", what);
+        if (desc.width == 0 || desc.height == 0 || desc.depth == 0)
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                              "%s: the size is %ux%ux%u; every extent must be > 0", what, desc.width, desc.height,
+                              desc.depth);
+        TextureDesc wrapped;
+        wrapped.type = desc.type;
+        wrapped.format = Format::Undefined;  // the host's; nothing here reads it
+        wrapped.width = desc.width;
+        wrapped.height = desc.height;
+        wrapped.depth = desc.depth;
+        wrapped.usage = kTextureSampled;
+        // Not counted: the memory is the host's.
+        auto texture = core::make_owned<NullTexture>(context_.allocator(), wrapped, true, nullptr, true);
+        if (!texture) return out_of_memory();
+        *out = core::owned_cast<Texture>(std::move(texture));
+        return OPAL_OK;
+    }
+
     Result create_texture(const TextureDesc& desc, const TextureData*, Owned<Texture>* out) override {
         if (desc.width == 0 || desc.height == 0 || desc.depth == 0 || desc.mip_levels == 0)
             return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "texture extent is 0");
@@ -182,7 +207,10 @@ public:
         return OPAL_OK;
     }
 
-    Result read_texture(Texture&, uint32_t, uint32_t, void* data, size_t size) override {
+    Result read_texture(Texture& texture, uint32_t, uint32_t, void* data, size_t size) override {
+        if (texture.is_host_texture())  // as GL and Vulkan: the host reads its own textures
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
+                              "read_texture: the texture is the host's (import_texture); the host reads it itself");
         std::memset(data, 0, size);
         return OPAL_OK;
     }

@@ -89,6 +89,14 @@ void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next
         return;
     }
     auto& target = static_cast<VulkanTexture&>(texture);
+    if (target.is_host_texture()) {
+        // The host keeps its image in a sampled layout (import_texture): nothing to record.
+        if (next != rhi::TextureState::Sampled)
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                         "transition: a host texture (import_texture) is only ever sampled; state %u is refused",
+                         static_cast<unsigned>(next));
+        return;
+    }
     const bool depth = rhi::is_depth_format(target.desc().format);
     const bool wants_depth = next == rhi::TextureState::DepthTarget || next == rhi::TextureState::DepthReadOnly;
     if ((depth && (next == rhi::TextureState::ColorTarget || next == rhi::TextureState::Storage)) || (!depth && wants_depth)) {
@@ -294,7 +302,9 @@ void VulkanCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rh
     const rhi::SamplerDesc& filters = sampler.desc();
     const bool linear = filters.min_filter == rhi::Filter::Linear || filters.mag_filter == rhi::Filter::Linear ||
                         (filters.mip_filter == rhi::Filter::Linear && target.desc().mip_levels > 1);
-    if (linear && !(device_.format_features(target.desc().format) & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT))
+    const VkFormatFeatureFlags features =
+        target.is_host_texture() ? target.host_features : device_.format_features(target.desc().format);
+    if (linear && !(features & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT))
         return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
                             "bind_texture: binding %u: this device cannot filter %s linearly; use a Nearest sampler",
                             binding, rhi::format_name(target.desc().format));
@@ -443,6 +453,7 @@ void VulkanCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t 
         const BoundResource& resource = bound_[layout.slots[i].binding];
         if (!resource.bound || !resource.texture || resource.type != layout.slots[i].type) continue;
         VulkanTexture& texture = *resource.texture;
+        if (texture.is_host_texture()) continue;  // in the host's sampled layout, never moved
         const VkImageLayout wanted = resource.type == rhi::BindingType::StorageTexture
                                          ? VK_IMAGE_LAYOUT_GENERAL
                                          : layout_for_state(texture.desc().format, rhi::TextureState::Sampled);

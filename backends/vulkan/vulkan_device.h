@@ -43,8 +43,10 @@ public:
 
 class VulkanTexture final : public rhi::Texture {
 public:
-    VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc, bool host_target)
-        : rhi::Texture(desc, host_target), device_(&device) {}
+    // `host_texture`: a host image and view (import_texture), neither destroyed nor counted,
+    // whose layout is the host's and never changes.
+    VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc, bool host_target, bool host_texture = false)
+        : rhi::Texture(desc, host_target, host_texture), device_(&device) {}
     ~VulkanTexture() override;
 
     VulkanDevice* device_;
@@ -57,6 +59,7 @@ public:
     VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;  // at the end of what has been recorded
     uint32_t layers = 1;
     uint64_t counted_bytes = 0;  // included in memory_usage() when non-zero
+    VkFormatFeatureFlags host_features = 0;  // host textures: the optimal-tiling features of `format`
 };
 
 class VulkanSampler final : public rhi::Sampler {
@@ -179,6 +182,7 @@ public:
 
     core::Result create_buffer(const rhi::BufferDesc& desc, const void* initial_data, Owned<rhi::Buffer>* out) override;
     core::Result import_buffer(const rhi::HostBufferDesc& desc, Owned<rhi::Buffer>* out) override;
+    core::Result import_texture(const rhi::HostTextureDesc& desc, Owned<rhi::Texture>* out) override;
     core::Result create_texture(const rhi::TextureDesc& desc, const rhi::TextureData* initial_data,
                                 Owned<rhi::Texture>* out) override;
     core::Result create_sampler(const rhi::SamplerDesc& desc, Owned<rhi::Sampler>* out) override;

@@ -4,6 +4,7 @@
 
 #include "core/context.h"
 
+#include <algorithm>
 #include <cstring>
 
 namespace opal::backends::vulkan {
@@ -200,6 +201,77 @@ core::Result VulkanDevice::import_buffer(const rhi::HostBufferDesc& desc, Owned<
         return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY, "%s: allocation failed", name);
     buffer->buffer = reinterpret_cast<VkBuffer>(desc.handle);
     *out = core::owned_cast<rhi::Buffer>(std::move(buffer));
+    return OPAL_OK;
+}
+
+core::Result VulkanDevice::import_texture(const rhi::HostTextureDesc& desc, Owned<rhi::Texture>* out) {
+    *out = nullptr;
+    // Messages name the desc's fields after `name` ("desc->vk_layout").
+    const char* name = desc.debug_name ? desc.debug_name : "host texture";
+    if (desc.handle == 0 || desc.view == 0)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                          "%s->%s must not be VK_NULL_HANDLE", name, desc.handle == 0 ? "vk_image" : "vk_image_view");
+    if (desc.type != rhi::TextureType::Texture2D && desc.type != rhi::TextureType::Texture3D)
+        return core::fail(&context_, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
+                          "%s: only 2D and 3D host textures can be imported", name);
+    const bool is_3d = desc.type == rhi::TextureType::Texture3D;
+    if (desc.width == 0 || desc.height == 0 || desc.depth == 0)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                          "%s->width x height x depth is %ux%ux%u; Vulkan cannot query an image's size, so every "
+                          "extent must be given and > 0", name, desc.width, desc.height, desc.depth);
+    const uint32_t limit = is_3d ? limits().maxImageDimension3D : limits().maxImageDimension2D;
+    if (std::max({desc.width, desc.height, is_3d ? desc.depth : 1u}) > limit || (!is_3d && desc.depth != 1))
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s->width x height x depth is %ux%ux%u, not a %s image size on this device (at most %u per "
+                          "side%s)", name, desc.width,
+                          desc.height, desc.depth, is_3d ? "3D" : "2D", limit, is_3d ? "" : ", depth 1");
+    const VkImageLayout layout = static_cast<VkImageLayout>(desc.vk_layout);
+    if (layout != VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL && layout != VK_IMAGE_LAYOUT_GENERAL)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE,
+                          "%s->vk_layout is %d; the image must stay in VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL (%d) "
+                          "or VK_IMAGE_LAYOUT_GENERAL (%d) while Opal samples it",
+                          name, desc.vk_layout, int(VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL), int(VK_IMAGE_LAYOUT_GENERAL));
+    const VkFormat format = static_cast<VkFormat>(desc.vk_format);
+    if (format == VK_FORMAT_UNDEFINED)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s->vk_format is VK_FORMAT_UNDEFINED; give the view's VkFormat", name);
+    switch (format) {
+        case VK_FORMAT_D16_UNORM:
+        case VK_FORMAT_X8_D24_UNORM_PACK32:
+        case VK_FORMAT_D32_SFLOAT:
+        case VK_FORMAT_S8_UINT:
+        case VK_FORMAT_D16_UNORM_S8_UINT:
+        case VK_FORMAT_D24_UNORM_S8_UINT:
+        case VK_FORMAT_D32_SFLOAT_S8_UINT:
+            return core::fail(&context_, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                              "%s->vk_format is VkFormat %d, a depth/stencil format; a colour format is needed", name,
+                              desc.vk_format);
+        default: break;
+    }
+    // Integer formats never offer linear filtering, so this refuses them too.
+    VkFormatProperties properties = {};
+    vk_.vkGetPhysicalDeviceFormatProperties(desc_.physical_device, format, &properties);
+    const VkFormatFeatureFlags needed = VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
+    if ((properties.optimalTilingFeatures & needed) != needed)
+        return core::fail(&context_, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                          "%s->vk_format is VkFormat %d, which this device cannot sample with linear filtering in "
+                          "optimal tiling (integer formats never can)", name, desc.vk_format);
+    rhi::TextureDesc wrapped;
+    wrapped.type = desc.type;
+    wrapped.format = from_vk_color_format(format);  // Undefined where the RHI has no such format
+    wrapped.width = desc.width;
+    wrapped.height = desc.height;
+    wrapped.depth = is_3d ? desc.depth : 1u;
+    wrapped.usage = rhi::kTextureSampled;
+    auto texture = core::make_owned<VulkanTexture>(context_.allocator(), *this, wrapped, true, true);
+    if (!texture)
+        return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY, "%s: allocation failed", name);
+    texture->image = reinterpret_cast<VkImage>(desc.handle);
+    texture->sampled_view = reinterpret_cast<VkImageView>(desc.view);
+    texture->format = format;
+    texture->layout = layout;
+    texture->host_features = properties.optimalTilingFeatures;
+    *out = core::owned_cast<rhi::Texture>(std::move(texture));
     return OPAL_OK;
 }
 

@@ -208,6 +208,7 @@ typedef enum opal_structure_type {
     OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC = 431,     /**< opal_particles.h */
     OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC = 432, /**< opal_particles.h */
     OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC = 433,  /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC = 434, /**< opal_particles.h */
     OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } opal_structure_type;
 

@@ -1165,7 +1165,10 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *   largest magnitude of 1; R is
  *   then 1 + 0.75 n (in [0.25, 1.75]), G and B are n (in [-1, 1]), each from its own seed.
  *   opal_particle_renderer_set_detail_volume replaces it with the host's data (a 3D texture's
- *   slices or a flipbook of video frames) or with a procedural volume of another size or seed.
+ *   slices or a flipbook of video frames) or with a procedural volume of another size or seed;
+ *   opal_particle_renderer_set_detail_texture makes it sample a 3D texture of the host's own
+ *   GPU (a GL texture, or a Vulkan image and view) in the same way, where a channel the
+ *   texture lacks reads 0 (an R-only texture: G = B = 0, no heat offset).
  *   Texture coordinates of a fragment of particle i (centre P, radius r):
  *     x, y  (Q.xy - P.xy) / (2 r): Q is the point of the quad's plane on the pixel ray in
  *           SPHERICAL, PLANAR and SOFT, and the ray's closest point to P in
@@ -1410,6 +1413,81 @@ OPAL_API opal_result opal_particle_renderer_render(opal_particle_renderer render
  *  synchronised per backend. */
 OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_renderer renderer,
                                                               const opal_particle_detail_volume_desc* desc);
+
+/** The host's own GPU 3D texture as the detail volume (opal_particle_renderer_set_detail_texture).
+ *  Fill the fields of the renderer's backend and leave the others 0. */
+typedef struct opal_particle_detail_texture_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC; next must be NULL */
+    /** GL: the name of a GL_TEXTURE_3D texture of the backend's context (or its share group).
+     *  Vulkan: must be 0. Null: this or vk_image must be non-zero (nothing is read). */
+    uint64_t gl_texture;
+    /** Vulkan: the VkImage (as a 64-bit handle) of a VK_IMAGE_TYPE_3D image of the backend's
+     *  VkDevice with VK_IMAGE_USAGE_SAMPLED_BIT, optimal tiling, one sample. GL: must be 0. */
+    uint64_t vk_image;
+    /** Vulkan: a VkImageView of vk_image, VK_IMAGE_VIEW_TYPE_3D, colour aspect; its mips and
+     *  component swizzle are what is sampled. Required on Vulkan; GL: must be 0. */
+    uint64_t vk_image_view;
+    /** Vulkan: the view's VkFormat (a VkFormat value), one this device can sample with linear
+     *  filtering in optimal tiling (no integer, depth or stencil formats). GL: must be 0. */
+    int32_t vk_format;
+    /** Vulkan: the VkImageLayout the image is in whenever GPU work recorded by the renders
+     *  that use it runs: VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL or VK_IMAGE_LAYOUT_GENERAL.
+     *  GL: must be 0. */
+    int32_t vk_layout;
+    /** Size of level 0 in texels. Vulkan and null: required, each > 0 and at most the
+     *  device's 3D image limit (Opal cannot query a VkImage). GL: 0 = as GL reports it, else
+     *  each must equal it (a check of the host's expectation). */
+    uint32_t width;
+    uint32_t height;
+    uint32_t depth;
+    uint32_t reserved; /**< must be 0 */
+} opal_particle_detail_texture_desc;
+
+/** Writes the header and the defaults (all other fields zero) into *desc.
+ *  Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed. */
+OPAL_API opal_result opal_particle_detail_texture_desc_defaults(opal_particle_detail_texture_desc* desc);
+
+/** Makes the renderer sample the host's own 3D texture as its detail volume (DETAIL VOLUME)
+ *  from now on, until opal_particle_renderer_set_detail_volume or another call of this one
+ *  replaces it. Nothing is copied: renders read the host's texels as they are when the GPU
+ *  runs them, with the renderer's trilinear REPEAT sampler (mip filter nearest: give the
+ *  texture one level to read level 0 exactly). R is v, G and B the heat offset; a channel
+ *  the format lacks reads 0 (alpha 1), as GL and Vulkan sample it: an R-only texture gives no
+ *  heat offset. Unorm formats read [0, 1], snorm [-1, 1], sRGB ones are decoded; the texture's
+ *  own swizzle (GL texture parameters, the Vulkan view's components) applies. Opal cannot
+ *  check the values: v should be finite and >= 0 (otherwise the picture, not the call, is
+ *  undefined).
+ *  Ownership and lifetime: the texture stays the host's; Opal never writes, transitions,
+ *  reads back or frees it and does not count it in the memory usage. The host keeps it
+ *  alive, of the same size and format, while renders may use it: until it is replaced or the
+ *  renderer destroyed, and on Vulkan until the GPU is done with the frames that used it (as
+ *  for opal_particle_renderer_destroy). GL re-checks at every render that samples it that
+ *  the name is still a GL_TEXTURE_3D texture of the imported size and internal format that
+ *  can be sampled: otherwise that render returns INVALID_STATE before drawing and the frame
+ *  stays untouched. Vulkan cannot check: destroying the image or view, or leaving it in
+ *  another layout, while renders use it is undefined behaviour, as for the host's own draws.
+ *  The host orders its own writes to the texture before the renders that read it (GL: on
+ *  the same context that is implicit; Vulkan: with its own barriers, Opal records none).
+ *  GL checks here: the name is a texture (glIsTexture) of target GL_TEXTURE_3D, level 0 has
+ *  a non-zero size (equal to width/height/depth where given) and a normalised or float colour
+ *  internal format (e.g. GL_R8, GL_RGBA8, GL_R16F, GL_RGBA16F, GL_R32F, GL_RGBA32F,
+ *  GL_R11F_G11F_B10F), GL_TEXTURE_BASE_LEVEL is 0, and the texture is mipmap complete
+ *  (immutable storage from glTextureStorage3D, or GL_TEXTURE_MAX_LEVEL 0, or every level).
+ *  Vulkan checks only the fields and the format's features.
+ *  On any failure the previous detail volume stays. Renders recorded before the call used
+ *  the previous one (Vulkan: the GPU must be done with them, as for
+ *  opal_particle_renderer_set_detail_volume).
+ *  renderer: live. desc: required.
+ *  Errors: INVALID_ARGUMENT (NULL, stale handle, header type/size, a chained struct,
+ *  reserved, a handle missing or given for another backend (named, e.g.
+ *  "desc->vk_image_view"), a size of 0 or too large, a layout other than the two; GL: a
+ *  name that is not a texture, a target other than GL_TEXTURE_3D, a size other than the
+ *  given one, a base level other than 0, a mutable texture that is not mipmap complete),
+ *  UNSUPPORTED (a format Opal cannot sample as float with linear filtering), INVALID_STATE
+ *  (the backend is inside a frame), OUT_OF_MEMORY. Threading: externally synchronised per
+ *  backend; on GL the backend's context must be current. */
+OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_renderer renderer,
+                                                               const opal_particle_detail_texture_desc* desc);
 
 /** Distorts the frame's host colour target by the heat written since the last shimmer (HEAT
  *  SHIMMER) and consumes that heat. Without heat written it records nothing and returns

@@ -191,6 +191,14 @@ OPAL_API opal_result opal_particle_detail_volume_desc_defaults(opal_particle_det
     return OPAL_OK;
 }
 
+OPAL_API opal_result opal_particle_detail_texture_desc_defaults(opal_particle_detail_texture_desc* desc) {
+    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
+    *desc = opal_particle_detail_texture_desc{};
+    desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC;
+    desc->header.size = sizeof(opal_particle_detail_texture_desc);
+    return OPAL_OK;
+}
+
 OPAL_API opal_result opal_particle_heat_shimmer_desc_defaults(opal_particle_heat_shimmer_desc* desc) {
     OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
     *desc = opal_particle_heat_shimmer_desc{};
@@ -337,6 +345,83 @@ OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_rend
                               "opal_particle_renderer_set_detail_volume called while this backend is inside a frame");
         rhi::HostCallScope scope(*backend->device);
         return renderer->impl->set_detail_volume(d.width, d.height, d.depth, d.seed, d.texels, channels, d.frames_x);
+    });
+}
+
+OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_renderer renderer,
+                                                               const opal_particle_detail_texture_desc* desc) {
+    return capi::guarded("opal_particle_renderer_set_detail_texture", [&]() -> opal_result {
+        OPAL_TRY(check_renderer(renderer, "renderer"));
+        opal_backend_t* backend = renderer->backend;
+        core::Context& context = backend->context->core;
+        const core::Context* ctx = &context;
+        opal_particle_detail_texture_desc d;
+        OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC,
+                                   sizeof(opal_particle_detail_texture_desc), "desc", &d));
+        OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
+        if (d.reserved != 0) return fail_value(ctx, "desc->reserved must be 0");
+        rhi::Device& device = *backend->device;
+        const rhi::BackendKind kind = device.kind();
+        rhi::HostTextureDesc host;
+        host.type = rhi::TextureType::Texture3D;
+        host.width = d.width;
+        host.height = d.height;
+        host.depth = d.depth;
+        if (kind == rhi::BackendKind::GL) {
+            // The Vulkan fields must be 0: a host that fills them is on the wrong backend.
+            const char* vulkan_field = d.vk_image ? "desc->vk_image" : d.vk_image_view ? "desc->vk_image_view"
+                                       : d.vk_format ? "desc->vk_format" : d.vk_layout ? "desc->vk_layout" : nullptr;
+            if (vulkan_field)
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_BACKEND,
+                                  "%s must be 0 on a GL backend (give the texture's name in desc->gl_texture)",
+                                  vulkan_field);
+            if (d.gl_texture == 0)
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                                  "desc->gl_texture must not be 0 on a GL backend");
+            host.handle = d.gl_texture;
+            host.debug_name = "desc->gl_texture";
+        } else if (kind == rhi::BackendKind::Vulkan) {
+            if (d.gl_texture != 0)
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_BACKEND,
+                                  "desc->gl_texture must be 0 on a Vulkan backend (give desc->vk_image and "
+                                  "desc->vk_image_view)");
+            if (d.vk_image == 0 || d.vk_image_view == 0)
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                                  "%s must not be VK_NULL_HANDLE on a Vulkan backend",
+                                  d.vk_image == 0 ? "desc->vk_image" : "desc->vk_image_view");
+            if (d.vk_format == 0)
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                  "desc->vk_format must not be VK_FORMAT_UNDEFINED (0) on a Vulkan backend: give the "
+                                  "view's format");
+            host.handle = d.vk_image;
+            host.view = d.vk_image_view;
+            host.vk_format = d.vk_format;
+            host.vk_layout = d.vk_layout;
+            host.debug_name = "desc";  // the Vulkan backend's messages name the field: "desc->vk_layout"
+        } else {
+            if (d.gl_texture == 0 && d.vk_image == 0)
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                                  "desc->gl_texture and desc->vk_image are both 0; one must name the host's texture");
+            host.handle = d.gl_texture ? d.gl_texture : d.vk_image;
+            host.debug_name = "desc";
+        }
+        if (kind != rhi::BackendKind::GL) {
+            const uint32_t sizes[3] = {d.width, d.height, d.depth};
+            const char* size_names[3] = {"width", "height", "depth"};
+            for (int k = 0; k < 3; ++k)
+                if (sizes[k] == 0)
+                    return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                                      "desc->%s is 0; the texture's size must be given on a %s backend", size_names[k],
+                                      kind == rhi::BackendKind::Vulkan ? "Vulkan" : "null");
+        }
+        if (backend->in_frame)
+            return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                              "opal_particle_renderer_set_detail_texture called while this backend is inside a frame");
+        rhi::HostCallScope scope(device);
+        core::Owned<rhi::Texture> texture;
+        OPAL_TRY(device.import_texture(host, &texture));
+        renderer->impl->set_detail_texture(std::move(texture));
+        return OPAL_OK;
     });
 }
 

@@ -134,13 +134,40 @@ class Texture {
 public:
     virtual ~Texture() = default;
     const TextureDesc& desc() const { return desc_; }
-    // True for host render targets wrapped for one frame (Opal does not own their memory).
+    // True for textures whose memory Opal does not own: host render targets wrapped for one
+    // frame, and host textures wrapped by Device::import_texture.
     bool is_host_target() const { return host_target_; }
+    // True for a host texture wrapped by Device::import_texture: sampled only, in a layout the
+    // host keeps (transition accepts only Sampled and records nothing for it).
+    bool is_host_texture() const { return host_texture_; }
 
 protected:
-    Texture(const TextureDesc& desc, bool host_target) : desc_(desc), host_target_(host_target) {}
+    Texture(const TextureDesc& desc, bool host_target, bool host_texture = false)
+        : desc_(desc), host_target_(host_target || host_texture), host_texture_(host_texture) {}
     TextureDesc desc_;
     bool host_target_;
+    bool host_texture_;
+};
+
+// A texture the host owns, for Device::import_texture. Opal only samples it (bind_texture):
+// it never writes, transitions, reads back or frees it, and dropping the wrapper leaves it alone.
+struct HostTextureDesc {
+    TextureType type = TextureType::Texture3D;  // the type the caller samples it as
+    // GL: the texture name. Vulkan: the VkImage. Null: any non-zero value.
+    uint64_t handle = 0;
+    // Vulkan: the VkImageView (of `type`, colour aspect) Opal samples through; GL and Null: 0.
+    uint64_t view = 0;
+    // Vulkan: the view's VkFormat and the layout the image is in whenever Opal's work runs on
+    // the GPU (VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL or VK_IMAGE_LAYOUT_GENERAL); GL and
+    // Null: 0.
+    int32_t vk_format = 0;
+    int32_t vk_layout = 0;
+    // Level 0's size. GL: 0 = as queried, else must equal it; Vulkan and Null: required.
+    uint32_t width = 0;
+    uint32_t height = 0;
+    uint32_t depth = 0;
+    // Names the argument in messages (e.g. "desc->gl_texture").
+    const char* debug_name = nullptr;
 };
 
 // Initial contents for create_texture: `data` holds mip 0 of every layer/slice, rows tightly
@@ -399,6 +426,13 @@ public:
     // or reallocated it since); Vulkan trusts the handle, its usage flags and size (the host's
     // responsibility, as for its own draws). The host synchronises its own writes to it.
     virtual Result import_buffer(const HostBufferDesc& desc, Owned<Buffer>* out) = 0;
+    // Wraps a host texture (HostTextureDesc) for sampling. GL checks that the name is a
+    // texture of desc.type with a level 0 of the given size and a float or normalised colour
+    // format that is sampled complete (base level 0; immutable, or max level 0, or a full mip
+    // chain), here and again each time a command list binds it; Vulkan trusts the image, view,
+    // format and layout (the host's responsibility) and checks only that the format can be
+    // sampled with linear filtering. The host synchronises its own writes to it.
+    virtual Result import_texture(const HostTextureDesc& desc, Owned<Texture>* out) = 0;
     virtual Result create_texture(const TextureDesc& desc, const TextureData* initial_data, Owned<Texture>* out) = 0;
     virtual Result create_sampler(const SamplerDesc& desc, Owned<Sampler>* out) = 0;
     virtual Result create_graphics_pipeline(const GraphicsPipelineDesc& desc, Owned<Pipeline>* out) = 0;

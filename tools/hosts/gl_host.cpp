@@ -30,6 +30,8 @@ namespace {
     X(DeleteTextures, PFNGLDELETETEXTURESPROC)                    \
     X(TextureStorage2D, PFNGLTEXTURESTORAGE2DPROC)                \
     X(TextureSubImage2D, PFNGLTEXTURESUBIMAGE2DPROC)              \
+    X(TextureStorage3D, PFNGLTEXTURESTORAGE3DPROC)                \
+    X(TextureSubImage3D, PFNGLTEXTURESUBIMAGE3DPROC)              \
     X(ClearTexImage, PFNGLCLEARTEXIMAGEPROC)                      \
     X(GetTextureImage, PFNGLGETTEXTUREIMAGEPROC)                  \
     X(BindBuffer, PFNGLBINDBUFFERPROC)                            \
@@ -106,6 +108,17 @@ public:
             }
     }
 
+    HostTexture create_texture_3d(uint32_t width, uint32_t height, uint32_t depth, VolumeFormat format,
+                                  const float* texels, bool flat) override;
+    void destroy_texture_3d(const HostTexture& texture) override {
+        for (size_t i = 0; i < textures_.size(); ++i)
+            if (textures_[i] == texture.gl_texture) {
+                gl_.DeleteTextures(1, &textures_[i]);
+                textures_.erase(textures_.begin() + long(i));
+                return;
+            }
+    }
+
 
 private:
     static void APIENTRY on_message(GLenum, GLenum type, GLuint, GLenum severity, GLsizei length, const GLchar* message,
@@ -150,6 +163,8 @@ private:
         if (gl_.DeleteTextures) destroy_targets();
         if (gl_.DeleteBuffers && !buffers_.empty()) gl_.DeleteBuffers(GLsizei(buffers_.size()), buffers_.data());
         buffers_.clear();
+        if (gl_.DeleteTextures && !textures_.empty()) gl_.DeleteTextures(GLsizei(textures_.size()), textures_.data());
+        textures_.clear();
     }
 
     std::unique_ptr<GlContext> context_;  // current on this thread from creation on
@@ -159,8 +174,51 @@ private:
     DepthFormat depth_format_ = DepthFormat::Depth32F;
     opal_gl_frame_targets targets_ = {};
     std::vector<GLuint> buffers_;  // create_geometry_buffer's
+    std::vector<GLuint> textures_;  // create_texture_3d's
 
 };
+
+HostTexture GlHost::create_texture_3d(uint32_t width, uint32_t height, uint32_t depth, VolumeFormat format,
+                                      const float* texels, bool flat) {
+    HostTexture result;
+    if (width == 0 || height == 0 || depth == 0 || (flat && depth != 1) || !texels) {
+        fail("create_texture_3d: zero size, a flat texture with depth > 1, or no texels");
+        return result;
+    }
+    GLenum internal_format = GL_RGBA32F, client_format = GL_RGBA, client_type = GL_FLOAT;
+    switch (format) {
+        case VolumeFormat::R16F: internal_format = GL_R16F, client_format = GL_RED, client_type = GL_HALF_FLOAT; break;
+        case VolumeFormat::R32F: internal_format = GL_R32F, client_format = GL_RED, client_type = GL_FLOAT; break;
+        case VolumeFormat::RGBA16F: internal_format = GL_RGBA16F, client_format = GL_RGBA, client_type = GL_HALF_FLOAT; break;
+        case VolumeFormat::RGBA32F: break;
+        case VolumeFormat::R32UI:
+            internal_format = GL_R32UI, client_format = GL_RED_INTEGER, client_type = GL_UNSIGNED_INT;
+            break;
+    }
+    const std::vector<unsigned char> bytes = volume_texel_bytes(format, texels, size_t(width) * height * depth);
+    GLuint name = 0;
+    gl_.CreateTextures(flat ? GL_TEXTURE_2D : GL_TEXTURE_3D, 1, &name);
+    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);  // rows of R16F texels need not be 4-byte aligned
+    if (flat) {
+        gl_.TextureStorage2D(name, 1, internal_format, GLsizei(width), GLsizei(height));
+        gl_.TextureSubImage2D(name, 0, 0, 0, GLsizei(width), GLsizei(height), client_format, client_type, bytes.data());
+    } else {
+        gl_.TextureStorage3D(name, 1, internal_format, GLsizei(width), GLsizei(height), GLsizei(depth));
+        gl_.TextureSubImage3D(name, 0, 0, 0, 0, GLsizei(width), GLsizei(height), GLsizei(depth), client_format,
+                              client_type, bytes.data());
+    }
+    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    if (!check("create_texture_3d")) {
+        gl_.DeleteTextures(1, &name);
+        return result;
+    }
+    textures_.push_back(name);
+    result.gl_texture = name;
+    result.width = width;
+    result.height = height;
+    result.depth = depth;
+    return result;
+}
 
 bool GlHost::initialize() {
     const opal_gl_get_proc_address load = context_->loader();

@@ -20,6 +20,28 @@ namespace opal::hosts {
 enum class ColorFormat : uint32_t { RGBA8, RGBA16F, RGBA32F };
 enum class DepthFormat : uint32_t { Depth32F, Depth24Stencil8 };
 
+// Formats of the host textures create_texture_3d makes: one (R) or four (RGBA) channels of
+// half floats, floats, or (for refusal tests) 32-bit unsigned integers.
+enum class VolumeFormat : uint32_t { R16F, R32F, RGBA16F, RGBA32F, R32UI };
+uint32_t volume_channels(VolumeFormat format);
+// The half float nearest to `value` (ties to even; overflow gives infinity), as bits.
+uint16_t float_to_half_bits(float value);
+// `count` texels of volume_channels(format) floats each, as the format's bytes (R32UI: the
+// floats' values, truncated).
+std::vector<unsigned char> volume_texel_bytes(VolumeFormat format, const float* texels, size_t count);
+
+// A texture of the host's own API (create_texture_3d), in the fields
+// opal_particle_detail_texture_desc takes. All zero on failure.
+struct HostTexture {
+    uint64_t gl_texture = 0;     // GL: the texture name
+    uint64_t vk_image = 0;       // Vulkan: VkImage
+    uint64_t vk_image_view = 0;  // Vulkan: VkImageView of the whole image
+    int32_t vk_format = 0;       // Vulkan: VkFormat
+    int32_t vk_layout = 0;       // Vulkan: VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL after the upload
+    uint32_t width = 0, height = 0, depth = 0;
+    bool valid() const { return gl_texture != 0 || vk_image != 0; }
+};
+
 class Host {
 public:
     virtual ~Host() = default;
@@ -56,6 +78,19 @@ public:
     // on destruction.
     virtual uint64_t create_geometry_buffer(const void* data, size_t size) = 0;
     virtual void destroy_geometry_buffer(uint64_t handle) = 0;
+
+    // A sampled texture of the host's own API with one level: 3D (width x height x depth), or
+    // with `flat` 2D (depth must be 1). `texels`: width*height*depth texels of
+    // volume_channels(format) floats, depth slices of height rows of width texels, uploaded
+    // as volume_texel_bytes converts them. GL: glCreateTextures + glTextureStorage3D/2D +
+    // glTextureSubImage3D/2D; Vulkan: an optimal-tiling image with SAMPLED and TRANSFER_DST
+    // usage, filled through a staging buffer and left in SHADER_READ_ONLY_OPTIMAL, and a view
+    // of the same type. Invalid (all zero) on failure (see error()). The host frees what is
+    // left on destruction.
+    virtual HostTexture create_texture_3d(uint32_t width, uint32_t height, uint32_t depth, VolumeFormat format,
+                                          const float* texels, bool flat = false) = 0;
+    // Frees a texture of create_texture_3d at once (Vulkan: after the device is idle).
+    virtual void destroy_texture_3d(const HostTexture& texture) = 0;
 
     // Messages from the API's debug layer since creation (GL KHR_debug errors, Vulkan
     // validation messages of warning severity or above). Tests fail when this is non-zero.

@@ -83,6 +83,17 @@ public:
         geometry_.push_back(buffer);
         return uint64_t(reinterpret_cast<uintptr_t>(buffer.buffer));
     }
+    HostTexture create_texture_3d(uint32_t width, uint32_t height, uint32_t depth, VolumeFormat format,
+                                  const float* texels, bool flat) override;
+    void destroy_texture_3d(const HostTexture& texture) override {
+        for (size_t i = 0; i < textures_.size(); ++i)
+            if (uint64_t(reinterpret_cast<uintptr_t>(textures_[i].image)) == texture.vk_image) {
+                vkDeviceWaitIdle(device_);
+                destroy_image(&textures_[i]);
+                textures_.erase(textures_.begin() + long(i));
+                return;
+            }
+    }
     void destroy_geometry_buffer(uint64_t handle) override {
         for (size_t i = 0; i < geometry_.size(); ++i)
             if (uint64_t(reinterpret_cast<uintptr_t>(geometry_[i].buffer)) == handle) {
@@ -130,6 +141,7 @@ private:
         VkDeviceMemory memory = VK_NULL_HANDLE;
     };
     std::vector<GeometryBuffer> geometry_;  // create_geometry_buffer's
+    std::vector<Image> textures_;           // create_texture_3d's
     bool read_image(Image& image, VkImageAspectFlags aspect, uint32_t texel_bytes, std::vector<unsigned char>* bytes);
     uint32_t memory_type(uint32_t bits, VkMemoryPropertyFlags flags) const;
 
@@ -355,6 +367,8 @@ void VulkanHost::destroy() {
             vkFreeMemory(device_, buffer.memory, nullptr);
         }
         geometry_.clear();
+        for (Image& texture : textures_) destroy_image(&texture);
+        textures_.clear();
         if (fence_) vkDestroyFence(device_, fence_, nullptr);
         if (pool_) vkDestroyCommandPool(device_, pool_, nullptr);
         vkDestroyDevice(device_, nullptr);
@@ -459,6 +473,86 @@ bool VulkanHost::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, VkBu
     HOST_CHECK(vkBindBufferMemory(device_, *buffer, *memory, 0));
     HOST_CHECK(vkMapMemory(device_, *memory, 0, VK_WHOLE_SIZE, 0, mapped));
     return true;
+}
+
+HostTexture VulkanHost::create_texture_3d(uint32_t width, uint32_t height, uint32_t depth, VolumeFormat format,
+                                          const float* texels, bool flat) {
+    HostTexture result;
+    if (width == 0 || height == 0 || depth == 0 || (flat && depth != 1) || !texels || frame_open_) {
+        fail("create_texture_3d: zero size, a flat texture with depth > 1, no texels, or an open frame");
+        return result;
+    }
+    VkFormat vk_format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    switch (format) {
+        case VolumeFormat::R16F: vk_format = VK_FORMAT_R16_SFLOAT; break;
+        case VolumeFormat::R32F: vk_format = VK_FORMAT_R32_SFLOAT; break;
+        case VolumeFormat::RGBA16F: vk_format = VK_FORMAT_R16G16B16A16_SFLOAT; break;
+        case VolumeFormat::RGBA32F: break;
+        case VolumeFormat::R32UI: vk_format = VK_FORMAT_R32_UINT; break;
+    }
+    const std::vector<unsigned char> bytes = volume_texel_bytes(format, texels, size_t(width) * height * depth);
+    Image image;
+    image.format = vk_format;
+    image.aspects = VK_IMAGE_ASPECT_COLOR_BIT;
+    VkImageCreateInfo info = {VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    info.imageType = flat ? VK_IMAGE_TYPE_2D : VK_IMAGE_TYPE_3D;
+    info.format = vk_format;
+    info.extent = {width, height, depth};
+    info.mipLevels = 1;
+    info.arrayLayers = 1;
+    info.samples = VK_SAMPLE_COUNT_1_BIT;
+    info.tiling = VK_IMAGE_TILING_OPTIMAL;
+    info.usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    VkBuffer staging = VK_NULL_HANDLE;
+    VkDeviceMemory staging_memory = VK_NULL_HANDLE;
+    void* mapped = nullptr;
+    bool ok = false;
+    do {
+        VkResult vr = vkCreateImage(device_, &info, nullptr, &image.image);
+        if (vr != VK_SUCCESS) { fail("vkCreateImage (create_texture_3d) failed", vr); break; }
+        VkMemoryRequirements requirements;
+        vkGetImageMemoryRequirements(device_, image.image, &requirements);
+        uint32_t type = memory_type(requirements.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+        if (type == UINT32_MAX) type = memory_type(requirements.memoryTypeBits, 0);
+        VkMemoryAllocateInfo allocate = {VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, nullptr, requirements.size, type};
+        vr = vkAllocateMemory(device_, &allocate, nullptr, &image.memory);
+        if (vr != VK_SUCCESS) { fail("vkAllocateMemory (create_texture_3d) failed", vr); break; }
+        vr = vkBindImageMemory(device_, image.image, image.memory, 0);
+        if (vr != VK_SUCCESS) { fail("vkBindImageMemory (create_texture_3d) failed", vr); break; }
+        VkImageViewCreateInfo view = {VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+        view.image = image.image;
+        view.viewType = flat ? VK_IMAGE_VIEW_TYPE_2D : VK_IMAGE_VIEW_TYPE_3D;
+        view.format = vk_format;
+        view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+        vr = vkCreateImageView(device_, &view, nullptr, &image.view);
+        if (vr != VK_SUCCESS) { fail("vkCreateImageView (create_texture_3d) failed", vr); break; }
+        if (!create_buffer(VkDeviceSize(bytes.size()), kStagingUsage, &staging, &staging_memory, &mapped)) break;
+        std::memcpy(mapped, bytes.data(), bytes.size());
+        if (!begin_commands()) break;
+        transition(image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+        VkBufferImageCopy region = {};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {width, height, depth};
+        vkCmdCopyBufferToImage(commands_, staging, image.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+        transition(image, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        ok = submit_commands();
+    } while (false);
+    if (staging) vkDestroyBuffer(device_, staging, nullptr);
+    if (staging_memory) vkFreeMemory(device_, staging_memory, nullptr);
+    if (!ok) {
+        destroy_image(&image);
+        return result;
+    }
+    textures_.push_back(image);
+    result.vk_image = uint64_t(reinterpret_cast<uintptr_t>(image.image));
+    result.vk_image_view = uint64_t(reinterpret_cast<uintptr_t>(image.view));
+    result.vk_format = int32_t(vk_format);
+    result.vk_layout = int32_t(VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+    result.width = width;
+    result.height = height;
+    result.depth = depth;
+    return result;
 }
 
 bool VulkanHost::write_depth(const std::vector<float>& depth) {

@@ -142,6 +142,8 @@ Result Renderer::set_detail_volume(uint32_t width, uint32_t height, uint32_t dep
     return OPAL_OK;
 }
 
+void Renderer::set_detail_texture(core::Owned<rhi::Texture> texture) { detail_ = std::move(texture); }
+
 Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline** out) {
     for (PipelineEntry& entry : pipelines_)
         if (entry.program == program && entry.color == color) {

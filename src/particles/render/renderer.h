@@ -96,6 +96,10 @@ public:
     Result set_detail_volume(uint32_t width, uint32_t height, uint32_t depth, uint64_t seed, const float* host,
                              uint32_t channels, uint32_t frames_x);
 
+    // Samples `texture` (a host texture from rhi::Device::import_texture, 3D) as the detail
+    // volume from now on; the previous volume is released.
+    void set_detail_texture(core::Owned<rhi::Texture> texture);
+
     // The heat shimmer composite into the frame's colour target; consumes the heat. Records
     // nothing without heat.
     Result apply_shimmer(const rhi::FrameView& view, float strength);
@@ -137,7 +141,7 @@ private:
     core::Owned<rhi::Buffer> uniforms_;
     core::Owned<rhi::Texture> no_depth_;  // bound when the frame has no depth target
     core::Owned<rhi::Sampler> sampler_;
-    core::Owned<rhi::Texture> detail_;          // RGBA16F 3D: v, heat x, heat y, 1
+    core::Owned<rhi::Texture> detail_;          // RGBA16F 3D: v, heat x, heat y, 1 (or the host's)
     core::Owned<rhi::Sampler> detail_sampler_;  // trilinear, REPEAT
     core::Owned<rhi::Texture> heat_;            // RGBA16F: the heat layer
     uint32_t heat_divisor_ = 1;
