@@ -351,8 +351,9 @@ bool GlCommandList::host_texture_intact(rhi::Texture& texture, const char* comma
     auto& host = static_cast<GlTexture&>(texture);
     const rhi::TextureDesc& desc = texture.desc();
     GlDevice::HostTextureLevel level;
+    opal_message_id id = OPAL_MESSAGE_NONE;
     char why[320];
-    if (!device_.inspect_host_texture(host.name(), host.target(), &level, why, sizeof(why))) {
+    if (!device_.inspect_host_texture(host.name(), host.target(), &level, &id, why, sizeof(why))) {
         fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_HANDLE, "%s: the host's GL texture %u %s", command,
                      host.name(), why);
         return false;

@@ -209,7 +209,10 @@ public:
     // True when `name` is a texture of `target` Opal can sample as float with a mipmap
     // filter (see import_texture); *level gets its level 0. Otherwise false, with the reason
     // in `why`. Queries only what cannot raise GL errors; changes no binding.
-    bool inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, char* why, size_t why_size);
+    // *id classifies the reason: INVALID_HANDLE (no texture), TARGET_MISMATCH (another
+    // target), UNSUPPORTED_FORMAT, ZERO_SIZE, INVALID_VALUE (base level, mip completeness).
+    bool inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, opal_message_id* id, char* why,
+                              size_t why_size);
     Result create_texture(const rhi::TextureDesc& desc, const rhi::TextureData* initial_data,
                           Owned<rhi::Texture>* out) override;
     Result create_sampler(const rhi::SamplerDesc& desc, Owned<rhi::Sampler>* out) override;

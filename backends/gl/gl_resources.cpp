@@ -271,8 +271,10 @@ Result GlDevice::import_buffer(const rhi::HostBufferDesc& desc, Owned<rhi::Buffe
     return OPAL_OK;
 }
 
-bool GlDevice::inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, char* why, size_t why_size) {
+bool GlDevice::inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, opal_message_id* id, char* why,
+                                    size_t why_size) {
     *level = HostTextureLevel{};
+    *id = OPAL_MESSAGE_INVALID_HANDLE;
     // glIsTexture is false for name 0, for deleted names and for names glGenTextures made but
     // nothing bound yet: after it, the queries below cannot raise errors on the host's context.
     if (name == 0 || gl_.IsTexture(name) != GL_TRUE) {
@@ -283,6 +285,7 @@ bool GlDevice::inspect_host_texture(GLuint name, GLenum target, HostTextureLevel
     GLint actual_target = 0;
     gl_.GetTextureParameteriv(name, GL_TEXTURE_TARGET, &actual_target);
     if (static_cast<GLenum>(actual_target) != target) {
+        *id = OPAL_MESSAGE_TARGET_MISMATCH;
         std::snprintf(why, why_size, "is a %s texture; a %s texture is needed", texture_target_name(actual_target),
                       texture_target_name(GLint(target)));
         return false;
@@ -294,16 +297,19 @@ bool GlDevice::inspect_host_texture(GLuint name, GLenum target, HostTextureLevel
     gl_.GetTextureLevelParameteriv(name, 0, GL_TEXTURE_INTERNAL_FORMAT, &internal_format);
     level->internal_format = static_cast<GLenum>(internal_format);
     if (level->width <= 0 || level->height <= 0 || level->depth <= 0) {
+        *id = OPAL_MESSAGE_ZERO_SIZE;
         std::snprintf(why, why_size, "has no level 0 image (its size is %dx%dx%d)", level->width, level->height,
                       level->depth);
         return false;
     }
     if (!sampled_format(level->internal_format)) {
+        *id = OPAL_MESSAGE_UNSUPPORTED_FORMAT;
         std::snprintf(why, why_size, "has internal format %s (0x%04X), which Opal cannot sample as float (a "
                       "normalised or float colour format is needed; integer, depth and stencil formats are refused)",
                       internal_format_label(level->internal_format), static_cast<unsigned>(internal_format));
         return false;
     }
+    *id = OPAL_MESSAGE_INVALID_VALUE;
     GLint base_level = 0, immutable = GL_FALSE, max_level = 0;
     gl_.GetTextureParameteriv(name, GL_TEXTURE_BASE_LEVEL, &base_level);
     if (base_level != 0) {
@@ -357,12 +363,12 @@ Result GlDevice::import_texture(const rhi::HostTextureDesc& desc, Owned<rhi::Tex
     const GLuint name = static_cast<GLuint>(desc.handle);
     drain_host_errors();
     HostTextureLevel level;
+    opal_message_id id = OPAL_MESSAGE_NONE;
     char why[320];
-    if (!inspect_host_texture(name, texture_target(desc.type), &level, why, sizeof(why))) {
+    if (!inspect_host_texture(name, texture_target(desc.type), &level, &id, why, sizeof(why))) {
         OPAL_TRY(check_errors("import_texture"));
-        const bool format = level.internal_format != 0 && !sampled_format(level.internal_format) && level.width > 0;
-        return core::fail(ctx, format ? OPAL_ERROR_UNSUPPORTED : OPAL_ERROR_INVALID_ARGUMENT,
-                          format ? OPAL_MESSAGE_UNSUPPORTED_FORMAT : OPAL_MESSAGE_INVALID_HANDLE, "%s: GL texture %u %s",
+        const bool format = id == OPAL_MESSAGE_UNSUPPORTED_FORMAT;
+        return core::fail(ctx, format ? OPAL_ERROR_UNSUPPORTED : OPAL_ERROR_INVALID_ARGUMENT, id, "%s: GL texture %u %s",
                           what, name, why);
     }
     OPAL_TRY(check_errors("glGetTextureLevelParameteriv (import_texture)"));
@@ -370,8 +376,9 @@ Result GlDevice::import_texture(const rhi::HostTextureDesc& desc, Owned<rhi::Tex
     const GLint found[3] = {level.width, level.height, level.depth};
     for (int k = 0; k < 3; ++k)
         if (given[k] != 0 && given[k] != uint32_t(found[k]))
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                              "%s: %ux%ux%u was given but GL texture %u is %dx%dx%d at level 0 (0 = as queried)", what,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+                              "%s: %ux%ux%u was given (desc->width, height, depth) but GL texture %u is %dx%dx%d at "
+                              "level 0 (0 = as queried)", what,
                               desc.width, desc.height, desc.depth, name, level.width, level.height, level.depth);
     rhi::TextureDesc wrapped;
     wrapped.type = desc.type;

@@ -1168,7 +1168,8 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *   slices or a flipbook of video frames) or with a procedural volume of another size or seed;
  *   opal_particle_renderer_set_detail_texture makes it sample a 3D texture of the host's own
  *   GPU (a GL texture, or a Vulkan image and view) in the same way, where a channel the
- *   texture lacks reads 0 (an R-only texture: G = B = 0, no heat offset).
+ *   texture lacks reads 0 (an R-only texture: G = B = 0, no heat offset; unlike a 1-channel
+ *   upload, whose heat channels are procedural noise).
  *   Texture coordinates of a fragment of particle i (centre P, radius r):
  *     x, y  (Q.xy - P.xy) / (2 r): Q is the point of the quad's plane on the pixel ray in
  *           SPHERICAL, PLANAR and SOFT, and the ray's closest point to P in
@@ -1461,10 +1462,11 @@ OPAL_API opal_result opal_particle_detail_texture_desc_defaults(opal_particle_de
  *  reads back or frees it and does not count it in the memory usage. The host keeps it
  *  alive, of the same size and format, while renders may use it: until it is replaced or the
  *  renderer destroyed, and on Vulkan until the GPU is done with the frames that used it (as
- *  for opal_particle_renderer_destroy). GL re-checks at every render that samples it that
- *  the name is still a GL_TEXTURE_3D texture of the imported size and internal format that
- *  can be sampled: otherwise that render returns INVALID_STATE before drawing and the frame
- *  stays untouched. Vulkan cannot check: destroying the image or view, or leaving it in
+ *  for opal_particle_renderer_destroy). GL re-checks at every render (each binds the detail
+ *  volume, whatever its detail_mode) that the name is still a GL_TEXTURE_3D texture of the
+ *  imported size and internal format that can be sampled: otherwise the render returns
+ *  INVALID_STATE before drawing anything and the frame stays untouched, and so does every
+ *  later render until the volume is replaced. Vulkan cannot check: destroying the image or view, or leaving it in
  *  another layout, while renders use it is undefined behaviour, as for the host's own draws.
  *  The host orders its own writes to the texture before the renders that read it (GL: on
  *  the same context that is implicit; Vulkan: with its own barriers, Opal records none).

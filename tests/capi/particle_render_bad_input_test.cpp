@@ -442,6 +442,78 @@ TEST_F(ParticleRenderBadInput, ResolutionDivisor) {
     expect_render_rejected(d, OPAL_MESSAGE_WRONG_STRUCT_SIZE, "desc");
 }
 
+TEST_F(ParticleRenderBadInput, SetDetailTextureRejectsBadArguments) {
+    opal_particle_detail_texture_desc desc;
+    expect_rejected(opal_particle_detail_texture_desc_defaults(nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
+    ASSERT_EQ(opal_particle_detail_texture_desc_defaults(&desc), OPAL_OK);
+    EXPECT_EQ(desc.header.type, uint32_t(OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC));
+    EXPECT_EQ(desc.header.size, uint32_t(sizeof(desc)));
+    EXPECT_EQ(desc.gl_texture | desc.vk_image | desc.vk_image_view, 0u);
+    EXPECT_EQ(desc.width + desc.height + desc.depth + desc.reserved, 0u);
+    // The null backend reads nothing: a handle and the size suffice.
+    desc.gl_texture = 7;
+    desc.width = 8;
+    desc.height = 4;
+    desc.depth = 2;
+    expect_rejected(opal_particle_renderer_set_detail_texture(nullptr, &desc), OPAL_MESSAGE_NULL_ARGUMENT, "renderer");
+    create();
+    expect_rejected(opal_particle_renderer_set_detail_texture(renderer_, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
+    auto rejected = [&](const opal_particle_detail_texture_desc& d, uint32_t id, const char* argument) {
+        expect_rejected(opal_particle_renderer_set_detail_texture(renderer_, &d), id, argument);
+    };
+    opal_particle_detail_texture_desc d = desc;
+    d.header.type = OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC;
+    rejected(d, OPAL_MESSAGE_WRONG_STRUCT_TYPE, "desc");
+    d = desc;
+    d.header.size = 16;
+    rejected(d, OPAL_MESSAGE_WRONG_STRUCT_SIZE, "desc");
+    d = desc;
+    d.header.next = &frame_;
+    rejected(d, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
+    d = desc;
+    d.reserved = 1;
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    d = desc;
+    d.gl_texture = 0;
+    rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "desc->gl_texture");
+    const char* size_names[3] = {"desc->width", "desc->height", "desc->depth"};
+    for (int k = 0; k < 3; ++k) {
+        d = desc;
+        (k == 0 ? d.width : k == 1 ? d.height : d.depth) = 0;
+        rejected(d, OPAL_MESSAGE_ZERO_SIZE, size_names[k]);
+    }
+    // A stale renderer.
+    opal_particle_renderer stale = reinterpret_cast<opal_particle_renderer>(&d);
+    expect_rejected(opal_particle_renderer_set_detail_texture(stale, &desc), OPAL_MESSAGE_INVALID_HANDLE, "renderer");
+
+    // Accepted (a GL name or a VkImage: the null backend takes either), then replaced by a CPU
+    // volume and back; the renderer draws with each.
+    EXPECT_EQ(opal_particle_renderer_set_detail_texture(renderer_, &desc), OPAL_OK) << opal_get_last_error_message();
+    opal_particle_draw_desc draw = draw_;
+    draw.detail_mode = OPAL_PARTICLE_DETAIL_MODE_VOLUME;
+    draw.detail_opacity = 0.5f;
+    draw.heat_weight = 0.0f;
+    EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &draw), OPAL_OK) << opal_get_last_error_message();
+    opal_particle_detail_volume_desc volume;
+    opal_particle_detail_volume_desc_defaults(&volume);
+    EXPECT_EQ(opal_particle_renderer_set_detail_volume(renderer_, &volume), OPAL_OK) << opal_get_last_error_message();
+    d = desc;
+    d.gl_texture = 0;
+    d.vk_image = 0x1234;
+    EXPECT_EQ(opal_particle_renderer_set_detail_texture(renderer_, &d), OPAL_OK) << opal_get_last_error_message();
+    EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &draw), OPAL_OK) << opal_get_last_error_message();
+    // The host's texture is not counted as Opal's memory.
+    opal_memory_usage usage = {};
+    usage.header = {OPAL_STRUCTURE_TYPE_MEMORY_USAGE, sizeof(usage), nullptr};
+    ASSERT_EQ(opal_backend_get_memory_usage(backend_, &usage), OPAL_OK);
+    const uint64_t with_host_texture = usage.texture_bytes;
+    EXPECT_EQ(opal_particle_renderer_set_detail_volume(renderer_, &volume), OPAL_OK) << opal_get_last_error_message();
+    ASSERT_EQ(opal_backend_get_memory_usage(backend_, &usage), OPAL_OK);
+    EXPECT_EQ(usage.texture_bytes - with_host_texture,
+              uint64_t(OPAL_PARTICLE_DETAIL_PROCEDURAL_WIDTH) * OPAL_PARTICLE_DETAIL_PROCEDURAL_HEIGHT *
+                  OPAL_PARTICLE_DETAIL_PROCEDURAL_DEPTH * 8u);
+}
+
 }  // namespace
 
 namespace {
