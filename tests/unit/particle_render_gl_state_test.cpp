@@ -109,6 +109,15 @@ protected:
         volume.seed = 5;
         ASSERT_EQ(opal_particle_renderer_set_detail_volume(renderer, &volume), OPAL_OK) << opal_get_last_error_message();
         check("opal_particle_renderer_set_detail_volume");
+        // Then the host's own 3D texture (made before the host state was set): its checks
+        // (glIsTexture, the target and level queries) and every bind must leave the state too.
+        ASSERT_TRUE(detail_texture_.valid());
+        opal_particle_detail_texture_desc host_volume;
+        opal_particle_detail_texture_desc_defaults(&host_volume);
+        host_volume.gl_texture = detail_texture_.gl_texture;
+        ASSERT_EQ(opal_particle_renderer_set_detail_texture(renderer, &host_volume), OPAL_OK)
+            << opal_get_last_error_message();
+        check("opal_particle_renderer_set_detail_texture");
         const float temperature[2] = {2600.0f, 3000.0f};
         for (uint32_t kind : {uint32_t(OPAL_PARTICLE_KIND_FIRE), uint32_t(OPAL_PARTICLE_KIND_HEAT)}) {
             const core::Mat4 projection = core::mat4_perspective(0.9f, float(kWidth) / kHeight, 0.3f, 20.0f, false, false, false);
@@ -152,6 +161,7 @@ protected:
         check("opal_particle_renderer_destroy");
     }
 
+    hosts::HostTexture detail_texture_;  // the host's detail volume (freed with the host)
 };
 
 TEST_F(ParticleRenderGlState, EveryEntryPointRestoresTheHostsState) {
@@ -159,6 +169,10 @@ TEST_F(ParticleRenderGlState, EveryEntryPointRestoresTheHostsState) {
     opal_backend backend = nullptr;
     ASSERT_EQ(host_->create_backend(context_, &backend), OPAL_OK) << opal_get_last_error_message();
     ASSERT_TRUE(host_->clear_targets(clear, 1.0f));
+    std::vector<float> texels(8 * 8 * 4 * 4);
+    for (size_t i = 0; i < texels.size(); ++i) texels[i] = i % 4 == 0 ? 0.5f + float(i % 7) / 8.0f : 0.25f;
+    detail_texture_ = host_->create_texture_3d(8, 8, 4, hosts::VolumeFormat::RGBA16F, texels.data());
+    ASSERT_TRUE(detail_texture_.valid()) << host_->error();
     run(backend, nullptr);
     std::vector<float> reference, color;
     ASSERT_TRUE(host_->read_color(&reference));

@@ -198,7 +198,13 @@ HostTexture GlHost::create_texture_3d(uint32_t width, uint32_t height, uint32_t 
     const std::vector<unsigned char> bytes = volume_texel_bytes(format, texels, size_t(width) * height * depth);
     GLuint name = 0;
     gl_.CreateTextures(flat ? GL_TEXTURE_2D : GL_TEXTURE_3D, 1, &name);
-    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);  // rows of R16F texels need not be 4-byte aligned
+    // The upload reads client memory with tightly packed rows (R16F rows need not be 4-byte
+    // aligned); the host's own unpack state comes back afterwards.
+    GLint alignment = 4, unpack_buffer = 0;
+    gl_.GetIntegerv(GL_UNPACK_ALIGNMENT, &alignment);
+    gl_.GetIntegerv(GL_PIXEL_UNPACK_BUFFER_BINDING, &unpack_buffer);
+    gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     if (flat) {
         gl_.TextureStorage2D(name, 1, internal_format, GLsizei(width), GLsizei(height));
         gl_.TextureSubImage2D(name, 0, 0, 0, GLsizei(width), GLsizei(height), client_format, client_type, bytes.data());
@@ -207,7 +213,8 @@ HostTexture GlHost::create_texture_3d(uint32_t width, uint32_t height, uint32_t 
         gl_.TextureSubImage3D(name, 0, 0, 0, 0, GLsizei(width), GLsizei(height), GLsizei(depth), client_format,
                               client_type, bytes.data());
     }
-    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, alignment);
+    gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, GLuint(unpack_buffer));
     if (!check("create_texture_3d")) {
         gl_.DeleteTextures(1, &name);
         return result;
