@@ -514,6 +514,34 @@ namespace Opal
                                     "opal_particle_renderer_set_detail_volume");
         }
 
+        /// <summary>opal_particle_renderer_set_detail_texture: the renderer samples the host's own
+        /// GPU 3D texture as its detail volume from now on (until SetDetailVolume or another
+        /// SetDetailTexture). GL: glTexture (a GL_TEXTURE_3D name; the sizes 0 = as GL reports,
+        /// else checked). Vulkan: vkImage, vkImageView, vkFormat (a VkFormat), vkLayout
+        /// (SHADER_READ_ONLY_OPTIMAL or GENERAL) and the sizes, all required. The others stay 0.
+        /// The texture stays the host's: keep it alive and of the same size while renders may
+        /// use it (see opal_particles.h). On failure the previous volume stays.</summary>
+        public void SetDetailTexture(ulong glTexture = 0, ulong vkImage = 0, ulong vkImageView = 0, int vkFormat = 0,
+                                     int vkLayout = 0, int width = 0, int height = 0, int depth = 0)
+        {
+            if (width < 0 || height < 0 || depth < 0)
+                throw new ArgumentOutOfRangeException("width", "sizes must not be negative");
+            var desc = opal_particle_detail_texture_desc.Create();
+            OpalException.Check(OpalNative.opal_particle_detail_texture_desc_defaults(&desc),
+                                "opal_particle_detail_texture_desc_defaults");
+            desc.gl_texture = glTexture;
+            desc.vk_image = vkImage;
+            desc.vk_image_view = vkImageView;
+            desc.vk_format = vkFormat;
+            desc.vk_layout = vkLayout;
+            desc.width = (uint)width;
+            desc.height = (uint)height;
+            desc.depth = (uint)depth;
+            using (var use = new HandleUse(_handle, "OpalParticleRenderer"))
+                OpalException.Check(OpalNative.opal_particle_renderer_set_detail_texture(use.Raw, &desc),
+                                    "opal_particle_renderer_set_detail_texture");
+        }
+
         /// <summary>opal_particle_renderer_apply_heat_shimmer: distorts the frame's colour target by
         /// the heat written since the last shimmer, `strength` texels per unit of heat.</summary>
         public void ApplyHeatShimmer(ref opal_frame_desc frame, float strength = 4.0f)

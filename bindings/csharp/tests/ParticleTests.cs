@@ -196,8 +196,47 @@ namespace Opal.Tests
             }
         }
 
+        // The host's own texture as the detail volume on the null backend (which reads nothing):
+        // taken with a handle and a size, refused with the field named otherwise, and the
+        // renderer draws with it and after SetDetailVolume replaced it.
+        private static void HostDetailTexture()
+        {
+            using (var context = new OpalContext())
+            using (var backend = context.CreateNullBackend())
+            {
+                OpalParticleSystem[] layers = OpalParticleSystem.CreateExplosion(context, 0, 0, 0);
+                try
+                {
+                    using (var renderer = new OpalParticleRenderer(backend))
+                    {
+                        renderer.SetDetailTexture(glTexture: 3, width: 8, height: 8, depth: 4);
+                        var frame = opal_frame_desc.Create();
+                        var draw = OpalParticleRenderer.DefaultDraw();
+                        draw.detail_mode = (uint)opal_particle_detail_mode.OPAL_PARTICLE_DETAIL_MODE_VOLUME;
+                        draw.detail_opacity = 0.8f;
+                        layers[2].Step(0.8f);
+                        renderer.Render(ref frame, layers[2], draw);
+                        var none = Check.Throws<OpalException>(() => renderer.SetDetailTexture(width: 8, height: 8, depth: 4), "no handle");
+                        Check.Equal(opal_result.OPAL_ERROR_INVALID_ARGUMENT, none.Result, "no handle result");
+                        Check.True(none.Message.Contains("desc->gl_texture"), "the message names desc->gl_texture: " + none.Message);
+                        var flat = Check.Throws<OpalException>(() => renderer.SetDetailTexture(vkImage: 9, width: 8, height: 8), "depth 0");
+                        Check.True(flat.Message.Contains("desc->depth"), "the message names desc->depth: " + flat.Message);
+                        Check.Throws<ArgumentOutOfRangeException>(() => renderer.SetDetailTexture(glTexture: 3, width: -1), "negative width");
+                        renderer.SetProceduralDetailVolume(2);
+                        renderer.Render(ref frame, layers[2], draw);
+                    }
+                }
+                finally
+                {
+                    foreach (var layer in layers)
+                        layer.Dispose();
+                }
+            }
+        }
+
         public static void Register()
         {
+            Harness.Test("particle_host_detail_texture", HostDetailTexture);
             Harness.Test("particle_detail_volume_and_heat_shimmer", DetailAndHeat);
             Harness.Test("particle_system_ballistic", BallisticSystem);
             Harness.Test("particle_explosion_preset_and_renderer", ExplosionPreset);
