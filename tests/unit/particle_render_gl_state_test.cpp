@@ -191,4 +191,103 @@ TEST_F(ParticleRenderGlState, EveryEntryPointRestoresTheHostsState) {
     EXPECT_EQ(color, reference) << "the picture under the host's state";
 }
 
+// A mutable host texture (glTexImage3D) as the detail volume: refused while it is not mipmap
+// complete for Opal's sampler, taken with GL_TEXTURE_MAX_LEVEL 0 or a full chain, and every
+// render re-checks it: a base level other than 0, or level 0 redefined to another size, makes
+// the render INVALID_STATE before it draws (the picture stays), without a GL error.
+TEST_F(ParticleRenderGlState, MutableHostDetailTextureIsCheckedAtImportAndEveryRender) {
+    using TexImage3D = void(APIENTRYP)(GLenum, GLint, GLint, GLsizei, GLsizei, GLsizei, GLint, GLenum, GLenum, const void*);
+    using TextureParameteri = void(APIENTRYP)(GLuint, GLenum, GLint);
+    const auto tex_image_3d = reinterpret_cast<TexImage3D>(desc_.get_proc_address("glTexImage3D", desc_.user_data));
+    const auto texture_parameteri =
+        reinterpret_cast<TextureParameteri>(desc_.get_proc_address("glTextureParameteri", desc_.user_data));
+    ASSERT_NE(tex_image_3d, nullptr);
+    ASSERT_NE(texture_parameteri, nullptr);
+    std::vector<float> texels(8 * 8 * 8 * 4, 0.75f);
+    GLuint name = 0;
+    gl_.GenTextures(1, &name);
+    gl_.BindTexture(GL_TEXTURE_3D, name);
+    tex_image_3d(GL_TEXTURE_3D, 0, GL_RGBA16F, 4, 4, 4, 0, GL_RGBA, GL_FLOAT, texels.data());
+    ASSERT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
+
+    opal_backend backend = nullptr;
+    ASSERT_EQ(host_->create_backend(context_, &backend), OPAL_OK) << opal_get_last_error_message();
+    opal_particle_renderer_desc renderer_desc = {};
+    renderer_desc.header = {OPAL_STRUCTURE_TYPE_PARTICLE_RENDERER_DESC, sizeof(renderer_desc), nullptr};
+    opal_particle_renderer renderer = nullptr;
+    ASSERT_EQ(opal_particle_renderer_create(backend, &renderer_desc, &renderer), OPAL_OK) << opal_get_last_error_message();
+    opal_particle_detail_texture_desc desc;
+    opal_particle_detail_texture_desc_defaults(&desc);
+    desc.gl_texture = name;
+    // Level 0 only, GL_TEXTURE_MAX_LEVEL 1000: incomplete for a mipmap filter.
+    EXPECT_EQ(opal_particle_renderer_set_detail_texture(renderer, &desc), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_INVALID_VALUE));
+    EXPECT_NE(std::strstr(opal_get_last_error_message(), "not mipmap complete"), nullptr) << opal_get_last_error_message();
+    texture_parameteri(name, GL_TEXTURE_MAX_LEVEL, 0);
+    EXPECT_EQ(opal_particle_renderer_set_detail_texture(renderer, &desc), OPAL_OK) << opal_get_last_error_message();
+
+    const float clear[4] = {0.5f, 0.5f, 0.5f, 1.0f};
+    const float x[1] = {0.0f}, y[1] = {0.0f}, z[1] = {-4.0f}, radius[1] = {1.5f}, extinction[1] = {2.0f}, albedo[1] = {0.8f};
+    const auto render = [&]() {
+        const core::Mat4 projection = core::mat4_perspective(0.9f, float(kWidth) / kHeight, 0.3f, 20.0f, false, false, false);
+        opal_frame_desc frame;
+        opal_frame_desc_defaults(&frame);
+        frame.header.next = host_->begin_frame();
+        std::memcpy(frame.projection, projection.m, sizeof(frame.projection));
+        opal_particle_draw_desc draw;
+        opal_particle_draw_desc_defaults(&draw);
+        draw.count = 1;
+        draw.position_x = x;
+        draw.position_y = y;
+        draw.position_z = z;
+        draw.radius = radius;
+        draw.extinction = extinction;
+        draw.albedo = albedo;
+        draw.detail_mode = OPAL_PARTICLE_DETAIL_MODE_VOLUME;
+        draw.detail_opacity = 1.0f;
+        const opal_result result = opal_particle_renderer_render(renderer, &frame, &draw);
+        EXPECT_TRUE(host_->end_frame()) << host_->error();
+        return result;
+    };
+    std::vector<float> cleared, drawn, after;
+    ASSERT_TRUE(host_->clear_targets(clear, 1.0f));
+    ASSERT_TRUE(host_->read_color(&cleared));
+    EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
+    ASSERT_TRUE(host_->read_color(&drawn));
+    EXPECT_NE(drawn, cleared) << "the particle draws";
+
+    // A base level other than 0, set after the import: the next render refuses, draws nothing.
+    texture_parameteri(name, GL_TEXTURE_BASE_LEVEL, 1);
+    ASSERT_TRUE(host_->clear_targets(clear, 1.0f));
+    EXPECT_EQ(render(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_NE(std::strstr(opal_get_last_error_message(), "GL_TEXTURE_BASE_LEVEL 1"), nullptr) << opal_get_last_error_message();
+    ASSERT_TRUE(host_->read_color(&after));
+    EXPECT_EQ(after, cleared) << "a refused render leaves the frame";
+    texture_parameteri(name, GL_TEXTURE_BASE_LEVEL, 0);
+    EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
+
+    // Level 0 redefined to 8x8x8 (still complete with max level 0): another size than imported.
+    gl_.BindTexture(GL_TEXTURE_3D, name);
+    tex_image_3d(GL_TEXTURE_3D, 0, GL_RGBA16F, 8, 8, 8, 0, GL_RGBA, GL_FLOAT, texels.data());
+    ASSERT_TRUE(host_->clear_targets(clear, 1.0f));
+    EXPECT_EQ(render(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_NE(std::strstr(opal_get_last_error_message(), "it was 4x4x4"), nullptr) << opal_get_last_error_message();
+    ASSERT_TRUE(host_->read_color(&after));
+    EXPECT_EQ(after, cleared) << "a refused render leaves the frame";
+
+    // A full chain of 8x8x8 (4 levels) with GL_TEXTURE_MAX_LEVEL 1000: complete, taken again.
+    for (GLint level = 1; level < 4; ++level)
+        tex_image_3d(GL_TEXTURE_3D, level, GL_RGBA16F, 8 >> level, 8 >> level, 8 >> level, 0, GL_RGBA, GL_FLOAT,
+                     texels.data());
+    texture_parameteri(name, GL_TEXTURE_MAX_LEVEL, 1000);
+    EXPECT_EQ(opal_particle_renderer_set_detail_texture(renderer, &desc), OPAL_OK) << opal_get_last_error_message();
+    EXPECT_EQ(render(), OPAL_OK) << opal_get_last_error_message();
+
+    EXPECT_EQ(opal_particle_renderer_destroy(renderer), OPAL_OK);
+    EXPECT_EQ(opal_backend_destroy(backend), OPAL_OK);
+    EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
+    EXPECT_EQ(host_->debug_message_count(), 0u) << host_->debug_messages();
+    gl_.DeleteTextures(1, &name);
+}
+
 }  // namespace
