@@ -235,6 +235,14 @@ core::Result VulkanDevice::import_texture(const rhi::HostTextureDesc& desc, Owne
     if (format == VK_FORMAT_UNDEFINED)
         return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                           "%s->vk_format is VK_FORMAT_UNDEFINED; give the view's VkFormat", name);
+    // Only values of the VkFormat enum reach the driver: the single-plane formats of Vulkan 1.3
+    // (1.0's 1..184, the ASTC HDR blocks and the two 4444 formats; multi-planar formats need a
+    // sampler YCbCr conversion, which Opal's samplers do not have).
+    const int32_t f = desc.vk_format;
+    const bool known = (f >= 1 && f <= 184) || (f >= 1000066000 && f <= 1000066013) || f == 1000340000 || f == 1000340001;
+    if (!known)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE,
+                          "%s->vk_format is %d, not a single-plane VkFormat of Vulkan 1.3", name, f);
     switch (format) {
         case VK_FORMAT_D16_UNORM:
         case VK_FORMAT_X8_D24_UNORM_PACK32:

@@ -1428,16 +1428,17 @@ typedef struct opal_particle_detail_texture_desc {
     /** Vulkan: a VkImageView of vk_image, VK_IMAGE_VIEW_TYPE_3D, colour aspect; its mips and
      *  component swizzle are what is sampled. Required on Vulkan; GL: must be 0. */
     uint64_t vk_image_view;
-    /** Vulkan: the view's VkFormat (a VkFormat value), one this device can sample with linear
-     *  filtering in optimal tiling (no integer, depth or stencil formats). GL: must be 0. */
+    /** Vulkan: the view's VkFormat, a single-plane format of Vulkan 1.3 this device can sample
+     *  with linear filtering in optimal tiling (no integer, depth, stencil or multi-planar
+     *  formats). GL: must be 0. */
     int32_t vk_format;
     /** Vulkan: the VkImageLayout the image is in whenever GPU work recorded by the renders
      *  that use it runs: VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL or VK_IMAGE_LAYOUT_GENERAL.
      *  GL: must be 0. */
     int32_t vk_layout;
-    /** Size of level 0 in texels. Vulkan and null: required, each > 0 and at most the
-     *  device's 3D image limit (Opal cannot query a VkImage). GL: 0 = as GL reports it, else
-     *  each must equal it (a check of the host's expectation). */
+    /** Size of level 0 in texels. Vulkan and null: required, each > 0 (Opal cannot query a
+     *  VkImage; Vulkan: at most maxImageDimension3D). GL: 0 = as GL reports it, else each
+     *  must equal it (a check of the host's expectation). */
     uint32_t width;
     uint32_t height;
     uint32_t depth;
@@ -1457,37 +1458,48 @@ OPAL_API opal_result opal_particle_detail_texture_desc_defaults(opal_particle_de
  *  heat offset. Unorm formats read [0, 1], snorm [-1, 1], sRGB ones are decoded; the texture's
  *  own swizzle (GL texture parameters, the Vulkan view's components) applies. Opal cannot
  *  check the values: v should be finite and >= 0 (otherwise the picture, not the call, is
- *  undefined).
+ *  undefined). An RGBA16F texture of the texels a CPU volume holds (v, heat x, heat y, 1)
+ *  renders the same picture bit for bit; RGBA32F ones holding the same values within 1e-3
+ *  (the particle_host_texture CTS; bit for bit on Mesa).
+ *
  *  Ownership and lifetime: the texture stays the host's; Opal never writes, transitions,
  *  reads back or frees it and does not count it in the memory usage. The host keeps it
- *  alive, of the same size and format, while renders may use it: until it is replaced or the
- *  renderer destroyed, and on Vulkan until the GPU is done with the frames that used it (as
- *  for opal_particle_renderer_destroy). GL re-checks at every render (each binds the detail
- *  volume, whatever its detail_mode) that the name is still a GL_TEXTURE_3D texture of the
- *  imported size and internal format that can be sampled: otherwise the render returns
- *  INVALID_STATE before drawing anything and the frame stays untouched, and so does every
- *  later render until the volume is replaced. Vulkan cannot check: destroying the image or view, or leaving it in
- *  another layout, while renders use it is undefined behaviour, as for the host's own draws.
- *  The host orders its own writes to the texture before the renders that read it (GL: on
- *  the same context that is implicit; Vulkan: with its own barriers, Opal records none).
- *  GL checks here: the name is a texture (glIsTexture) of target GL_TEXTURE_3D, level 0 has
- *  a non-zero size (equal to width/height/depth where given) and a normalised or float colour
- *  internal format (e.g. GL_R8, GL_RGBA8, GL_R16F, GL_RGBA16F, GL_R32F, GL_RGBA32F,
- *  GL_R11F_G11F_B10F), GL_TEXTURE_BASE_LEVEL is 0, and the texture is mipmap complete
- *  (immutable storage from glTextureStorage3D, or GL_TEXTURE_MAX_LEVEL 0, or every level).
- *  Vulkan checks only the fields and the format's features.
+ *  alive, of the same size and format, while renders may use it: until it is replaced or
+ *  the renderer destroyed, and on Vulkan until the GPU is done with the frames that used it
+ *  (as for opal_particle_renderer_destroy). The host orders its own writes to the texture
+ *  before the renders that read it (GL: implicit on the same context; Vulkan: with its own
+ *  barriers, Opal records none).
+ *  GL re-checks at every render (each binds the detail volume, whatever its detail_mode)
+ *  that the name is still a GL_TEXTURE_3D texture of the imported size and internal format
+ *  that can be sampled: otherwise opal_particle_renderer_render returns INVALID_STATE
+ *  (OPAL_MESSAGE_INVALID_HANDLE, naming the texture) before it draws anything, the frame
+ *  stays untouched, and so does every later render until the volume is replaced. Vulkan
+ *  cannot check: destroying the image or view, or leaving the image in another layout, while
+ *  renders use it is undefined behaviour, as for the host's own draws.
+ *
+ *  Checks here. GL: the name is a texture (glIsTexture) of target GL_TEXTURE_3D; level 0 has
+ *  a non-zero size (equal to width/height/depth where given) and a normalised or float
+ *  colour internal format (e.g. GL_R8, GL_RGBA8, GL_R16F, GL_RGBA16F, GL_R32F, GL_RGBA32F,
+ *  GL_R11F_G11F_B10F, GL_SRGB8_ALPHA8); GL_TEXTURE_BASE_LEVEL is 0; the texture is mipmap
+ *  complete (immutable storage from glTextureStorage3D, or GL_TEXTURE_MAX_LEVEL 0, or every
+ *  level defined). Vulkan: the fields as documented above and the format's features (Opal
+ *  cannot see the image or the view). Null: a handle and the size.
  *  On any failure the previous detail volume stays. Renders recorded before the call used
  *  the previous one (Vulkan: the GPU must be done with them, as for
  *  opal_particle_renderer_set_detail_volume).
  *  renderer: live. desc: required.
  *  Errors: INVALID_ARGUMENT (NULL, stale handle, header type/size, a chained struct,
- *  reserved, a handle missing or given for another backend (named, e.g.
- *  "desc->vk_image_view"), a size of 0 or too large, a layout other than the two; GL: a
- *  name that is not a texture, a target other than GL_TEXTURE_3D, a size other than the
- *  given one, a base level other than 0, a mutable texture that is not mipmap complete),
- *  UNSUPPORTED (a format Opal cannot sample as float with linear filtering), INVALID_STATE
- *  (the backend is inside a frame), OUT_OF_MEMORY. Threading: externally synchronised per
- *  backend; on GL the backend's context must be current. */
+ *  reserved; a field of the other backend set (OPAL_MESSAGE_WRONG_BACKEND, e.g.
+ *  "desc->vk_image_view must be 0 on a GL backend"); a required handle 0 (NULL_ARGUMENT); a
+ *  size of 0 (ZERO_SIZE) or beyond the device's limit; Vulkan: vk_layout not one of the two,
+ *  vk_format not a single-plane VkFormat (ENUM_OUT_OF_RANGE); GL: a name that is not a
+ *  texture (INVALID_HANDLE), a target other than GL_TEXTURE_3D or a size other than the
+ *  given one (TARGET_MISMATCH), a base level other than 0 or a mutable texture that is not
+ *  mipmap complete (INVALID_VALUE)), UNSUPPORTED (OPAL_MESSAGE_UNSUPPORTED_FORMAT: a format
+ *  Opal cannot sample as float with linear filtering, e.g. GL_R32UI, VK_FORMAT_R32_UINT,
+ *  depth or stencil formats), INVALID_STATE (the backend is inside a frame), OUT_OF_MEMORY.
+ *  Threading: externally synchronised per backend; on GL the backend's context must be
+ *  current, as for every call (the texture may come from its share group). */
 OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_renderer renderer,
                                                                const opal_particle_detail_texture_desc* desc);
 

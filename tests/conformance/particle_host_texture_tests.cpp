@@ -419,7 +419,8 @@ OPAL_CTS_TEST(particle_host_texture_refusals, "particle_host_texture.refusals",
               "set_detail_texture refuses, with the documented error and a message naming the field: GL a 2D "
               "texture, a name that is no texture, a size other than the texture's, an integer (R32UI) texture, "
               "Vulkan fields on GL; Vulkan a missing image or view, a zero size, a layout other than "
-              "SHADER_READ_ONLY_OPTIMAL/GENERAL, a depth or integer format, a GL name. After each the previous "
+              "SHADER_READ_ONLY_OPTIMAL/GENERAL, a depth, integer, multi-planar or unknown format, a size beyond "
+              "the device's 3D limit, a GL name. After each the previous "
               "volume stays: the detailed picture is unchanged bit for bit") {
     if (!make_targets(t, kSize)) return;
     opal_particle_renderer renderer = create_renderer(t);
@@ -504,12 +505,17 @@ OPAL_CTS_TEST(particle_host_texture_refusals, "particle_host_texture.refusals",
         d.vk_format = 0;
         refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->vk_format", "VK_FORMAT_UNDEFINED");
         d = texture_desc(good);
+        d.vk_format = 1000156000;  // VK_FORMAT_G8B8G8R8_422_UNORM: needs a YCbCr conversion
+        refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->vk_format", "a multi-planar format");
+        d.vk_format = 12345;
+        refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->vk_format", "no VkFormat");
+        d = texture_desc(good);
         d.width = 1u << 20;
         refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->width", "beyond the 3D limit");
         d = texture_desc(good);
         d.gl_texture = 3;
         refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_BACKEND, "desc->gl_texture", "a GL name on Vulkan");
-        expected_refusals = 9;
+        expected_refusals = 11;
         t.host().destroy_texture_3d(integer);
         // GENERAL is accepted too (the host's image is in SHADER_READ_ONLY_OPTIMAL, so the
         // desc is replaced at once, before anything samples it).
