@@ -133,6 +133,8 @@ namespace Opal.Native
         OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC = 432,
         /// <summary>opal_particles.h</summary>
         OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC = 433,
+        /// <summary>opal_particles.h</summary>
+        OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC = 434,
         OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
@@ -1618,6 +1620,66 @@ namespace Opal.Native
             var value = default(opal_particle_heat_shimmer_desc);
             value.header.type = (uint)StructureType;
             value.header.size = (uint)Marshal.SizeOf(typeof(opal_particle_heat_shimmer_desc));
+            return value;
+        }
+    }
+
+    /// <summary>
+    /// The host's own GPU 3D texture as the detail volume (opal_particle_renderer_set_detail_texture).
+    /// Fill the fields of the renderer's backend and leave the others 0.
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_particle_detail_texture_desc
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>
+        /// GL: the name of a GL_TEXTURE_3D texture of the backend's context (or its share group).
+        /// Vulkan: must be 0. Null: this or vk_image must be non-zero (nothing is read).
+        /// </summary>
+        public ulong gl_texture;
+        /// <summary>
+        /// Vulkan: the VkImage (as a 64-bit handle) of a VK_IMAGE_TYPE_3D image of the backend's
+        /// VkDevice with VK_IMAGE_USAGE_SAMPLED_BIT, optimal tiling, one sample. GL: must be 0.
+        /// </summary>
+        public ulong vk_image;
+        /// <summary>
+        /// Vulkan: a VkImageView of vk_image, VK_IMAGE_VIEW_TYPE_3D, colour aspect; its mips and
+        /// component swizzle are what is sampled. Required on Vulkan; GL: must be 0.
+        /// </summary>
+        public ulong vk_image_view;
+        /// <summary>
+        /// Vulkan: the view's VkFormat, a single-plane format of Vulkan 1.3 this device can sample
+        /// with linear filtering in optimal tiling (no integer, depth, stencil or multi-planar
+        /// formats). GL: must be 0.
+        /// </summary>
+        public int vk_format;
+        /// <summary>
+        /// Vulkan: the VkImageLayout the image is in whenever GPU work recorded by the renders
+        /// that use it runs: VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL or VK_IMAGE_LAYOUT_GENERAL.
+        /// GL: must be 0.
+        /// </summary>
+        public int vk_layout;
+        /// <summary>
+        /// Size of level 0 in texels. Vulkan and null: required, each &gt; 0 (Opal cannot query a
+        /// VkImage; Vulkan: at most maxImageDimension3D). GL: 0 = as GL reports it, else each
+        /// must equal it (a check of the host's expectation).
+        /// </summary>
+        public uint width;
+        public uint height;
+        public uint depth;
+        /// <summary>must be 0</summary>
+        public uint reserved;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_particle_detail_texture_desc Create()
+        {
+            var value = default(opal_particle_detail_texture_desc);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_particle_detail_texture_desc));
             return value;
         }
     }
@@ -3251,9 +3313,12 @@ namespace Opal.Native
         /// Errors: INVALID_ARGUMENT (NULL, stale handle, headers, chained structs, enums, the frame,
         /// count over max_particles, a required array NULL, a non-finite or out-of-range element
         /// (named with its index, e.g. "desc-&gt;radius[3]"), a non-zero irradiance with a zero light
-        /// direction, reserved, resolution_divisor not 0, 1, 2 or 4, reserved2), INVALID_STATE (the
-        /// backend is inside another frame), OUT_OF_MEMORY (also the reduced-resolution targets on
-        /// first use of a size), backend errors.
+        /// direction, reserved, resolution_divisor not 0, 1, 2 or 4, reserved2, a detail or heat
+        /// field), INVALID_STATE (the backend is inside another frame; heat of another viewport,
+        /// divisor or target size pending (HEAT SHIMMER); GL: the host's detail texture of
+        /// opal_particle_renderer_set_detail_texture is gone or changed and this render reads it),
+        /// OUT_OF_MEMORY (also the reduced-resolution targets on first use of a size), backend
+        /// errors.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_render", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_renderer_render(IntPtr renderer, opal_frame_desc* frame, opal_particle_draw_desc* desc);
@@ -3279,6 +3344,76 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_set_detail_volume", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_renderer_set_detail_volume(IntPtr renderer, ref opal_particle_detail_volume_desc desc);
+
+        /// <summary>
+        /// Writes the header and the defaults (all other fields zero) into *desc.
+        /// Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_detail_texture_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_detail_texture_desc_defaults(opal_particle_detail_texture_desc* desc);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_detail_texture_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_detail_texture_desc_defaults(ref opal_particle_detail_texture_desc desc);
+
+        /// <summary>
+        /// Makes the renderer sample the host's own 3D texture as its detail volume (DETAIL VOLUME)
+        /// from now on, until opal_particle_renderer_set_detail_volume or another call of this one
+        /// replaces it. Nothing is copied: renders read the host's texels as they are when the GPU
+        /// runs them, with the renderer's trilinear REPEAT sampler (mip filter nearest: give the
+        /// texture one level to read level 0 exactly). R is v, G and B the heat offset; a channel
+        /// the format lacks reads 0 (alpha 1), as GL and Vulkan sample it: an R-only texture gives no
+        /// heat offset. Unorm formats read [0, 1], snorm [-1, 1], sRGB ones are decoded; the texture's
+        /// own swizzle (GL texture parameters, the Vulkan view's components) applies. Opal cannot
+        /// check the values: v should be finite and &gt;= 0 (otherwise the picture, not the call, is
+        /// undefined). An RGBA16F texture of the texels a CPU volume holds (v, heat x, heat y, 1)
+        /// renders the same picture bit for bit; RGBA32F ones holding the same values within 1e-3
+        /// (the particle_host_texture CTS; bit for bit on Mesa).
+        ///
+        /// Ownership and lifetime: the texture stays the host's; Opal never writes, transitions,
+        /// reads back or frees it and does not count it in the memory usage. The host keeps it
+        /// alive, of the same size and format, while renders may use it: until it is replaced or
+        /// the renderer destroyed, and on Vulkan until the GPU is done with the frames that used it
+        /// (as for opal_particle_renderer_destroy). The host orders its own writes to the texture
+        /// before the renders that read it (GL: implicit on the same context; Vulkan: with its own
+        /// barriers, Opal records none).
+        /// GL re-checks at every render that reads the volume (VOLUME detail, heat, the LINEAR
+        /// profile: the renderer's detail shader variants) that the name is still a GL_TEXTURE_3D
+        /// texture of the imported size and internal format that can be sampled: otherwise
+        /// opal_particle_renderer_render returns INVALID_STATE (OPAL_MESSAGE_INVALID_HANDLE, naming
+        /// the texture) before it draws anything, the frame stays untouched, and so does every later
+        /// such render until the volume is replaced. Plain renders go on drawing. Vulkan
+        /// cannot check: destroying the image or view, or leaving the image in another layout, while
+        /// renders use it is undefined behaviour, as for the host's own draws.
+        ///
+        /// Checks here. GL: the name is a texture (glIsTexture) of target GL_TEXTURE_3D; level 0 has
+        /// a non-zero size (equal to width/height/depth where given) and a normalised or float
+        /// colour internal format (e.g. GL_R8, GL_RGBA8, GL_R16F, GL_RGBA16F, GL_R32F, GL_RGBA32F,
+        /// GL_R11F_G11F_B10F, GL_SRGB8_ALPHA8); GL_TEXTURE_BASE_LEVEL is 0; the texture is mipmap
+        /// complete (immutable storage from glTextureStorage3D, or GL_TEXTURE_MAX_LEVEL 0, or every
+        /// level defined). Vulkan: the fields as documented above and the format's features (Opal
+        /// cannot see the image or the view). Null: a handle and the size.
+        /// On any failure the previous detail volume stays. Renders recorded before the call used
+        /// the previous one (Vulkan: the GPU must be done with them, as for
+        /// opal_particle_renderer_set_detail_volume).
+        /// renderer: live. desc: required.
+        /// Errors: INVALID_ARGUMENT (NULL, stale handle, header type/size, a chained struct,
+        /// reserved; a field of the other backend set (OPAL_MESSAGE_WRONG_BACKEND, e.g.
+        /// "desc-&gt;vk_image_view must be 0 on a GL backend"); a required handle 0 (NULL_ARGUMENT); a
+        /// size of 0 (ZERO_SIZE) or beyond the device's limit; Vulkan: vk_layout not one of the two,
+        /// vk_format not a single-plane VkFormat (ENUM_OUT_OF_RANGE); GL: a name that is not a
+        /// texture (INVALID_HANDLE), a target other than GL_TEXTURE_3D or a size other than the
+        /// given one (TARGET_MISMATCH), a base level other than 0 or a mutable texture that is not
+        /// mipmap complete (INVALID_VALUE)), UNSUPPORTED (OPAL_MESSAGE_UNSUPPORTED_FORMAT: a format
+        /// Opal cannot sample as float with linear filtering, e.g. GL_R32UI, VK_FORMAT_R32_UINT,
+        /// depth or stencil formats), INVALID_STATE (the backend is inside a frame), OUT_OF_MEMORY.
+        /// Threading: externally synchronised per backend; on GL the backend's context must be
+        /// current, as for every call (the texture may come from its share group).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_set_detail_texture", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_renderer_set_detail_texture(IntPtr renderer, opal_particle_detail_texture_desc* desc);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_set_detail_texture", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_renderer_set_detail_texture(IntPtr renderer, ref opal_particle_detail_texture_desc desc);
 
         /// <summary>
         /// Distorts the frame's host colour target by the heat written since the last shimmer (HEAT

@@ -1395,9 +1395,12 @@ OPAL_API opal_result opal_particle_renderer_destroy(opal_particle_renderer rende
  *  Errors: INVALID_ARGUMENT (NULL, stale handle, headers, chained structs, enums, the frame,
  *  count over max_particles, a required array NULL, a non-finite or out-of-range element
  *  (named with its index, e.g. "desc->radius[3]"), a non-zero irradiance with a zero light
- *  direction, reserved, resolution_divisor not 0, 1, 2 or 4, reserved2), INVALID_STATE (the
- *  backend is inside another frame), OUT_OF_MEMORY (also the reduced-resolution targets on
- *  first use of a size), backend errors. */
+ *  direction, reserved, resolution_divisor not 0, 1, 2 or 4, reserved2, a detail or heat
+ *  field), INVALID_STATE (the backend is inside another frame; heat of another viewport,
+ *  divisor or target size pending (HEAT SHIMMER); GL: the host's detail texture of
+ *  opal_particle_renderer_set_detail_texture is gone or changed and this render reads it),
+ *  OUT_OF_MEMORY (also the reduced-resolution targets on first use of a size), backend
+ *  errors. */
 OPAL_API opal_result opal_particle_renderer_render(opal_particle_renderer renderer, const opal_frame_desc* frame,
                                                    const opal_particle_draw_desc* desc);
 
@@ -1469,11 +1472,12 @@ OPAL_API opal_result opal_particle_detail_texture_desc_defaults(opal_particle_de
  *  (as for opal_particle_renderer_destroy). The host orders its own writes to the texture
  *  before the renders that read it (GL: implicit on the same context; Vulkan: with its own
  *  barriers, Opal records none).
- *  GL re-checks at every render (each binds the detail volume, whatever its detail_mode)
- *  that the name is still a GL_TEXTURE_3D texture of the imported size and internal format
- *  that can be sampled: otherwise opal_particle_renderer_render returns INVALID_STATE
- *  (OPAL_MESSAGE_INVALID_HANDLE, naming the texture) before it draws anything, the frame
- *  stays untouched, and so does every later render until the volume is replaced. Vulkan
+ *  GL re-checks at every render that reads the volume (VOLUME detail, heat, the LINEAR
+ *  profile: the renderer's detail shader variants) that the name is still a GL_TEXTURE_3D
+ *  texture of the imported size and internal format that can be sampled: otherwise
+ *  opal_particle_renderer_render returns INVALID_STATE (OPAL_MESSAGE_INVALID_HANDLE, naming
+ *  the texture) before it draws anything, the frame stays untouched, and so does every later
+ *  such render until the volume is replaced. Plain renders go on drawing. Vulkan
  *  cannot check: destroying the image or view, or leaving the image in another layout, while
  *  renders use it is undefined behaviour, as for the host's own draws.
  *

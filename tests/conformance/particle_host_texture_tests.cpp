@@ -352,9 +352,9 @@ OPAL_CTS_TEST(particle_host_texture_neutral, "particle_host_texture.neutral_and_
 }
 
 OPAL_CTS_TEST(particle_host_texture_lifetime, "particle_host_texture.lifetime",
-              "GL: after the host deletes its texture, every render (detailed at full and half resolution, and "
-              "plain: the volume is always bound) returns INVALID_STATE naming the texture and leaves the frame bit "
-              "for bit, until set_detail_volume replaces it (then the CPU volume's picture, bit for bit). Both "
+              "GL: after the host deletes its texture, every render that reads the volume (detailed at full and "
+              "half resolution) returns INVALID_STATE naming the texture and leaves the frame bit for bit (a plain "
+              "render still draws), until set_detail_volume replaces it (then the CPU volume's picture, bit for bit). Both "
               "backends: a host texture replaced by set_detail_volume may be freed by the host, and the renderer "
               "draws on") {
     if (!make_targets(t, kSize)) return;
@@ -377,18 +377,15 @@ OPAL_CTS_TEST(particle_host_texture_lifetime, "particle_host_texture.lifetime",
     if (!t.is_vulkan()) {
         const tools::Image scene = draw_pattern(t, renderer, camera);  // while the texture lives
         t.host().destroy_texture_3d(texture);
-        // Every render binds the detail volume (whatever detail_mode is), so every one fails
-        // now, before it draws: detailed at full and half resolution, and plain.
-        opal_particle_draw_desc plain = detailed;
-        plain.detail_mode = OPAL_PARTICLE_DETAIL_MODE_NONE;
-        const opal_particle_draw_desc cases[3] = {detailed, [&] {
+        // Every render that reads the detail volume fails now, before it draws (detailed at full
+        // and half resolution); a plain render (the lean variant, no volume bound) still draws.
+        const opal_particle_draw_desc cases[2] = {detailed, [&] {
                                                       opal_particle_draw_desc d = detailed;
                                                       d.resolution_divisor = 2;
                                                       return d;
-                                                  }(),
-                                                  plain};
-        const char* const names[3] = {"detailed", "detailed_half", "plain"};
-        for (int k = 0; k < 3; ++k) {
+                                                  }()};
+        const char* const names[2] = {"detailed", "detailed_half"};
+        for (int k = 0; k < 2; ++k) {
             in_frame(t, camera, [&](const opal_frame_desc& frame) {
                 const opal_result result = opal_particle_renderer_render(renderer, &frame, &cases[k]);
                 t.check(result == OPAL_ERROR_INVALID_STATE,
@@ -399,6 +396,12 @@ OPAL_CTS_TEST(particle_host_texture_lifetime, "particle_host_texture.lifetime",
             });
             t.compare_image(std::string("frame_untouched_") + names[k], read_color(t), scene, 4, 0.0, 0.0);
         }
+        opal_particle_draw_desc plain = detailed;
+        plain.detail_mode = OPAL_PARTICLE_DETAIL_MODE_NONE;
+        in_frame(t, camera, [&](const opal_frame_desc& frame) {
+            return t.check_ok(opal_particle_renderer_render(renderer, &frame, &plain),
+                              "a plain render after the host deleted its detail texture");
+        });
         // set_detail_volume makes the renderer whole again.
         if (!set_volume(t, renderer, texels, 3)) return;
         t.compare_image("after_set_detail_volume", clear_and_render(t, renderer, camera, detailed), cpu, 4, 0.0, 0.0);

@@ -317,6 +317,17 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_particle_heat_shimmer_desc, "header", header);
     OPAL_LAYOUT_FIELD(opal_particle_heat_shimmer_desc, "strength", strength);
     OPAL_LAYOUT_FIELD(opal_particle_heat_shimmer_desc, "reserved", reserved);
+    OPAL_LAYOUT_STRUCT(opal_particle_detail_texture_desc);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "header", header);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "gl_texture", gl_texture);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "vk_image", vk_image);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "vk_image_view", vk_image_view);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "vk_format", vk_format);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "vk_layout", vk_layout);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "width", width);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "height", height);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "depth", depth);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "reserved", reserved);
     OPAL_LAYOUT_STRUCT(opal_sh_equirect_desc);
     OPAL_LAYOUT_FIELD(opal_sh_equirect_desc, "header", header);
     OPAL_LAYOUT_FIELD(opal_sh_equirect_desc, "pixels", pixels);

@@ -144,6 +144,10 @@ Result Renderer::set_detail_volume(uint32_t width, uint32_t height, uint32_t dep
 
 void Renderer::set_detail_texture(core::Owned<rhi::Texture> texture) { detail_ = std::move(texture); }
 
+bool Renderer::uses_detail_volume(Program program) {
+    return program != Program::Billboards && program != Program::BillboardsReduced;
+}
+
 Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline** out) {
     for (PipelineEntry& entry : pipelines_)
         if (entry.program == program && entry.color == color) {
@@ -157,11 +161,15 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
     bool blend = true;
     switch (program) {
         case Program::Billboards:
+        case Program::BillboardsReduced:
         case Program::BillboardsFull:
+        case Program::BillboardsFullReduced:
         case Program::BillboardsHeat:
         case Program::Heat:
             desc.vertex_shader = "particles/render/shaders/particle_billboard.vert";
-            desc.bindings.slot_count = 5;
+            // The lean variants have no detail volume: binding 4 only where it is sampled (so a
+            // host's detail texture that has gone fails only the renders that read it).
+            desc.bindings.slot_count = uses_detail_volume(program) ? 5 : 4;
             desc.bindings.slots[1] = {1, rhi::BindingType::StorageBuffer, rhi::kStageVertex};
             desc.bindings.slots[2] = {2, rhi::BindingType::StorageBuffer, rhi::kStageFragment};
             desc.bindings.slots[3] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
@@ -169,10 +177,16 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
             if (program == Program::Billboards) {
                 desc.fragment_shader = "particles/render/shaders/particle_billboard.frag";
                 desc.debug_name = "opal.particle_renderer.billboards";
+            } else if (program == Program::BillboardsReduced) {
+                desc.fragment_shader = "particles/render/shaders/particle_billboard_reduced.frag";
+                desc.debug_name = "opal.particle_renderer.billboards_reduced";
             } else if (program == Program::BillboardsFull) {
                 // With the detail volume and the LINEAR profile (the lean one has neither).
                 desc.fragment_shader = "particles/render/shaders/particle_billboard_full.frag";
                 desc.debug_name = "opal.particle_renderer.billboards_full";
+            } else if (program == Program::BillboardsFullReduced) {
+                desc.fragment_shader = "particles/render/shaders/particle_billboard_full_reduced.frag";
+                desc.debug_name = "opal.particle_renderer.billboards_full_reduced";
             } else if (program == Program::BillboardsHeat) {
                 // Fire colour into attachment 0 and its heat into attachment 1 (MRT).
                 desc.fragment_shader = "particles/render/shaders/particle_billboard_heat.frag";
@@ -388,8 +402,8 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     const bool full = batch.detail || batch.profile == OPAL_PARTICLE_DENSITY_PROFILE_LINEAR;
     const Program program = !color  ? Program::Heat
                             : heat  ? Program::BillboardsHeat
-                            : full  ? Program::BillboardsFull
-                                    : Program::Billboards;
+                            : full  ? (reduced ? Program::BillboardsFullReduced : Program::BillboardsFull)
+                                    : (reduced ? Program::BillboardsReduced : Program::Billboards);
     const rhi::Format pass_format = (reduced || !color) ? rhi::Format::RGBA16Float : targets.color->desc().format;
     OPAL_TRY(pipeline_for(program, pass_format, &pipeline));
     if (reduced) {
@@ -481,7 +495,7 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
         commands.bind_storage_buffer(1, *particles_, 0, 0);
         commands.bind_storage_buffer(2, *table_, 0, 0);
         commands.bind_texture(3, clip_depth, *sampler_);
-        commands.bind_texture(4, *detail_, *detail_sampler_);
+        if (uses_detail_volume(program)) commands.bind_texture(4, *detail_, *detail_sampler_);
         commands.draw(6 * batch.count, 1, 0, 0);
         commands.end_render_pass();
     };

@@ -105,7 +105,7 @@ public:
     Result apply_shimmer(const rhi::FrameView& view, float strength);
 
 private:
-    enum class Program : uint32_t { Billboards, BillboardsFull, BillboardsHeat, Heat, Downsample, Composite, ShimmerCopy, Shimmer };
+    enum class Program : uint32_t { Billboards, BillboardsReduced, BillboardsFull, BillboardsFullReduced, BillboardsHeat, Heat, Downsample, Composite, ShimmerCopy, Shimmer };
     struct PipelineEntry {
         Program program;
         rhi::Format color;
@@ -123,6 +123,7 @@ private:
         uint32_t width = 0, height = 0;
         core::Owned<rhi::Texture> texture;
     };
+    static bool uses_detail_volume(Program program);  // binding 4 (all but the lean variants)
     Result pipeline_for(Program program, rhi::Format color, rhi::Pipeline** out);
     Result targets_for(uint32_t width, uint32_t height, ReducedTargets** out);
     // The heat target for a heat-writing pass of width x height (full resolution: the host

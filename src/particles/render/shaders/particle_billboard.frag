@@ -1,6 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// The particle billboard fragment (particle_billboard_main.glsl): colour only, the lean variant
-// (no detail volume, no LINEAR profile).
+// The particle billboard fragment (particle_billboard_main.glsl): colour only, the lean variant (no detail
+// volume, no LINEAR profile), full-resolution pass.
 #define PARTICLE_COLOR_OUTPUT 0
+#define PARTICLE_DIRECT
 #include "particle_billboard_main.glsl"

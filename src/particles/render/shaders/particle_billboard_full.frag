@@ -1,7 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// The particle billboard fragment (particle_billboard_main.glsl): colour, with the detail volume
-// and the LINEAR profile.
+// The particle billboard fragment (particle_billboard_main.glsl): colour with the detail volume and the
+// LINEAR profile, full-resolution pass.
 #define PARTICLE_COLOR_OUTPUT 0
 #define PARTICLE_FULL
+#define PARTICLE_DIRECT
 #include "particle_billboard_main.glsl"

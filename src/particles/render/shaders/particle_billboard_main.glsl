@@ -5,7 +5,8 @@
 //   PARTICLE_HEAT_OUTPUT   premultiplied (alpha h G, alpha h B, 0, alpha) into the heat target
 //                          (G, B: the detail volume's heat channels at the fragment).
 // Each defines the location of the outputs it has; PARTICLE_FULL adds the detail volume and the
-// LINEAR profile (the heat variants always have them).
+// LINEAR profile (the heat variants always have them); PARTICLE_DIRECT or PARTICLE_REDUCED fixes
+// the pass (llvmpipe and lavapipe would run both sides of a uniform branch).
 #ifndef PARTICLE_BILLBOARD_MAIN_GLSL
 #define PARTICLE_BILLBOARD_MAIN_GLSL
 #include "particle_common.glsl"
@@ -14,7 +15,9 @@ layout(OPAL_BINDING(2), std430) readonly buffer BlackbodyTable {
     float blackbody_rgb[];  // N RGB texels (opal_particle_blackbody_table's LAYOUT)
 };
 layout(OPAL_BINDING(3)) uniform sampler2D host_depth;
+#ifdef PARTICLE_FULL
 layout(OPAL_BINDING(4)) uniform sampler3D detail_volume;  // R: v, G and B: heat offset; REPEAT
+#endif
 
 layout(location = 0) flat in vec4 v_center_radius;  // the particle's record (see the vertex shader)
 layout(location = 1) flat in vec4 v_material;
@@ -38,9 +41,17 @@ vec3 unproject(vec2 ndc, float z) {
 // reversed Z and infinite far alike; the far end of an infinite projection is no geometry).
 // Reduced pass (lowres.w = 1): binding 3 holds the block's nearest linear depth
 // (particle_depth_downsample). Otherwise the host's pixel.
+// PARTICLE_REDUCED / PARTICLE_DIRECT fix the pass at compile time (the billboard variants);
+// without either (the heat variants) the uniform decides.
 float scene_depth(vec2 pixel) {
+#if defined(PARTICLE_REDUCED)
+    return texelFetch(host_depth, ivec2(gl_FragCoord.xy), 0).r;
+#elif defined(PARTICLE_DIRECT)
+    return host_linear_depth(host_depth, pixel);
+#else
     if (u.lowres.w > 0.5) return texelFetch(host_depth, ivec2(gl_FragCoord.xy), 0).r;
     return host_linear_depth(host_depth, pixel);
+#endif
 }
 
 float phase(float mu, float g) {
@@ -73,7 +84,13 @@ void main() {
     int mode = int(u.modes.x + 0.5);
 
     // The host pixel this fragment stands for (reduced pass: the centre of its k x k block).
+#if defined(PARTICLE_REDUCED)
+    vec2 pixel = u.lowres.yz + u.lowres.x * gl_FragCoord.xy;
+#elif defined(PARTICLE_DIRECT)
+    vec2 pixel = gl_FragCoord.xy;
+#else
     vec2 pixel = u.lowres.w > 0.5 ? u.lowres.yz + u.lowres.x * gl_FragCoord.xy : gl_FragCoord.xy;
+#endif
     vec2 ndc = 2.0 * (pixel - u.viewport.xy) / u.viewport.zw - 1.0;
     vec3 origin = unproject(ndc, 0.25);
     vec3 direction = unproject(ndc, 0.75) - origin;
