@@ -16,29 +16,11 @@ namespace {
 
 using namespace particle_cts;
 
-// Smoke and fire batches with their own detail phases (the simulation's detail_phase).
-Batch smoke_batch() {
-    Batch batch;
-    batch.add(0.0f, 0.0f, -5.0f, 1.0f, 1.0f, 0.6f);
-    batch.add(1.3f, 0.8f, -7.0f, 1.2f, 0.7f, 0.9f);
-    batch.add(-1.4f, -0.6f, -6.0f, 0.9f, 1.4f, 0.4f);
-    return batch;
-}
-
 Batch fire_batch(float kelvin) {
     Batch batch;
     batch.add(-0.8f, 0.1f, -6.0f, 1.0f, 1.5f, 0.0f, kelvin);
     batch.add(0.7f, -0.3f, -5.5f, 0.9f, 1.0f, 0.0f, kelvin);
     return batch;
-}
-
-const float kPhases[8] = {0.13f, 0.71f, 0.42f, 0.05f, 0.93f, 0.27f, 0.66f, 0.38f};
-
-Lighting fire_lighting() {
-    Lighting lighting;
-    lighting.kind = OPAL_PARTICLE_KIND_FIRE;
-    lighting.emission_scale = 1.5f;
-    return lighting;
 }
 
 // Sets the renderer's detail volume to `channels`-channel constant texels of `values`.
@@ -63,82 +45,6 @@ bool set_procedural_volume(TestContext& t, opal_particle_renderer renderer) {
     opal_particle_detail_volume_desc_defaults(&desc);
     return t.check_ok(opal_particle_renderer_set_detail_volume(renderer, &desc),
                       "opal_particle_renderer_set_detail_volume (procedural)");
-}
-
-// One host frame around `record` (the host's targets as they are: nothing is cleared).
-bool in_frame(TestContext& t, const Camera& camera, const std::function<bool(const opal_frame_desc&)>& record) {
-    hosts::Host& host = t.host();
-    const void* targets = host.begin_frame();
-    if (!t.check(targets != nullptr, "host begin_frame: " + host.error())) return false;
-    const opal_frame_desc frame = make_frame_desc(camera, targets);
-    const bool ok = record(frame);
-    return t.check(host.end_frame(), "host end_frame: " + host.error()) && ok;
-}
-
-bool render(TestContext& t, opal_particle_renderer renderer, const Camera& camera, const opal_particle_draw_desc& desc) {
-    return in_frame(t, camera, [&](const opal_frame_desc& frame) {
-        return t.check_ok(opal_particle_renderer_render(renderer, &frame, &desc), "opal_particle_renderer_render");
-    });
-}
-
-bool shimmer(TestContext& t, opal_particle_renderer renderer, const Camera& camera, float strength) {
-    opal_particle_heat_shimmer_desc desc;
-    opal_particle_heat_shimmer_desc_defaults(&desc);
-    desc.strength = strength;
-    return in_frame(t, camera, [&](const opal_frame_desc& frame) {
-        return t.check_ok(opal_particle_renderer_apply_heat_shimmer(renderer, &frame, &desc),
-                          "opal_particle_renderer_apply_heat_shimmer");
-    });
-}
-
-// Clears the targets to black and renders `desc`; returns the read-back.
-tools::Image clear_and_render(TestContext& t, opal_particle_renderer renderer, const Camera& camera,
-                              const opal_particle_draw_desc& desc) {
-    const float clear[4] = {0, 0, 0, 0};
-    draw(t, renderer, camera, desc, clear, nullptr);
-    return read_color(t);
-}
-
-double max_difference(const tools::Image& a, const tools::Image& b) {
-    double largest = 0;
-    for (size_t i = 0; i < a.rgba.size() && i < b.rgba.size(); ++i)
-        largest = std::max(largest, double(std::fabs(a.rgba[i] - b.rgba[i])));
-    return a.rgba.size() == b.rgba.size() ? largest : 1e30;
-}
-
-Camera standard_camera(TestContext& t) { return particle_camera(t, DepthConvention::Standard, 0.5f, 20.0f); }
-
-// A detailed host "scene" for the shimmer: a 7 x 7 grid of small dense smoke particles of
-// varied albedo and size over a grey background, drawn by Opal and left in the host's target.
-tools::Image draw_pattern(TestContext& t, opal_particle_renderer renderer, const Camera& camera) {
-    Batch pattern;
-    uint32_t state = 12345u;
-    auto next = [&state]() {
-        state = state * 1664525u + 1013904223u;
-        return float(state >> 8) / 16777216.0f;
-    };
-    for (int j = 0; j < 7; ++j)
-        for (int i = 0; i < 7; ++i)
-            pattern.add(-2.4f + 0.8f * i, -2.4f + 0.8f * j, -8.0f, 0.25f + 0.2f * next(), 6.0f, 0.2f + 0.8f * next());
-    Lighting lighting;
-    lighting.density_profile = OPAL_PARTICLE_DENSITY_PROFILE_CONSTANT;
-    const float grey[4] = {0.25f, 0.3f, 0.35f, 1.0f};
-    draw(t, renderer, camera, draw_desc(pattern, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, lighting), grey, nullptr);
-    return read_color(t);
-}
-
-// A HEAT batch of one sphere around the eye (radius 30, constant density 100): alpha is 1 on
-// every pixel, so the heat layer is exactly the volume's heat channels times the weight.
-opal_particle_draw_desc full_view_heat(Batch& storage) {
-    storage = Batch();
-    storage.add(0.0f, 0.0f, -5.0f, 30.0f, 100.0f, 0.0f);
-    Lighting lighting;
-    lighting.kind = OPAL_PARTICLE_KIND_HEAT;
-    lighting.density_profile = OPAL_PARTICLE_DENSITY_PROFILE_CONSTANT;
-    opal_particle_draw_desc desc = draw_desc(storage, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, lighting);
-    desc.albedo = nullptr;
-    desc.temperature = nullptr;
-    return desc;
 }
 
 // scene translated: texel (x, y) of the result is texel (x + du, y + dv) of `scene`, clamped.

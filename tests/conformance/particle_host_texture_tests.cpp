@@ -19,8 +19,6 @@ namespace {
 using namespace particle_cts;
 
 constexpr uint32_t kW = 16, kH = 8, kD = 4;
-const float kPhases[8] = {0.13f, 0.71f, 0.42f, 0.05f, 0.93f, 0.27f, 0.66f, 0.38f};
-
 // (v, heat x, heat y) per texel, every value a multiple of 1/64 (exact in half precision, so
 // the RGBA16F and RGBA32F host textures and Opal's own RGBA16F volume hold the same numbers):
 // v in [0.25, 1.75], heat in [-1, 1].
@@ -92,30 +90,6 @@ bool set_volume(TestContext& t, opal_particle_renderer renderer, const std::vect
                       "opal_particle_renderer_set_detail_volume");
 }
 
-// One host frame around `record` (the host's targets as they are).
-bool in_frame(TestContext& t, const Camera& camera, const std::function<bool(const opal_frame_desc&)>& record) {
-    hosts::Host& host = t.host();
-    const void* targets = host.begin_frame();
-    if (!t.check(targets != nullptr, "host begin_frame: " + host.error())) return false;
-    const opal_frame_desc frame = make_frame_desc(camera, targets);
-    const bool ok = record(frame);
-    return t.check(host.end_frame(), "host end_frame: " + host.error()) && ok;
-}
-
-tools::Image clear_and_render(TestContext& t, opal_particle_renderer renderer, const Camera& camera,
-                              const opal_particle_draw_desc& desc) {
-    const float clear[4] = {0, 0, 0, 0};
-    draw(t, renderer, camera, desc, clear, nullptr);
-    return read_color(t);
-}
-
-double max_difference(const tools::Image& a, const tools::Image& b) {
-    double largest = 0;
-    for (size_t i = 0; i < a.rgba.size() && i < b.rgba.size(); ++i)
-        largest = std::max(largest, double(std::fabs(a.rgba[i] - b.rgba[i])));
-    return a.rgba.size() == b.rgba.size() ? largest : 1e30;
-}
-
 // Fraction of the values of `a` and `b` whose bits differ.
 double differing_fraction(const tools::Image& a, const tools::Image& b) {
     if (a.rgba.size() != b.rgba.size() || a.rgba.empty()) return 1.0;
@@ -124,74 +98,11 @@ double differing_fraction(const tools::Image& a, const tools::Image& b) {
     return double(differing) / double(a.rgba.size());
 }
 
-Camera standard_camera(TestContext& t) { return particle_camera(t, DepthConvention::Standard, 0.5f, 20.0f); }
-
-Batch smoke_batch() {
-    Batch batch;
-    batch.add(0.0f, 0.0f, -5.0f, 1.0f, 1.0f, 0.6f);
-    batch.add(1.3f, 0.8f, -7.0f, 1.2f, 0.7f, 0.9f);
-    batch.add(-1.4f, -0.6f, -6.0f, 0.9f, 1.4f, 0.4f);
-    return batch;
-}
-
 Batch fire_batch() {
     Batch batch;
     batch.add(-0.8f, 0.1f, -6.0f, 1.0f, 1.5f, 0.0f, 2600.0f);
     batch.add(0.7f, -0.3f, -5.5f, 0.9f, 1.0f, 0.0f, 2300.0f);
     return batch;
-}
-
-Lighting fire_lighting() {
-    Lighting lighting;
-    lighting.kind = OPAL_PARTICLE_KIND_FIRE;
-    lighting.emission_scale = 1.5f;
-    return lighting;
-}
-
-// A detailed host "scene" for the shimmer: a grid of small dense smoke particles over grey.
-tools::Image draw_pattern(TestContext& t, opal_particle_renderer renderer, const Camera& camera) {
-    Batch pattern;
-    for (int j = 0; j < 7; ++j)
-        for (int i = 0; i < 7; ++i)
-            pattern.add(-2.4f + 0.8f * i, -2.4f + 0.8f * j, -8.0f, 0.25f + 0.03f * float((i * 7 + j) % 6), 6.0f,
-                        0.2f + 0.1f * float((i + 2 * j) % 8));
-    Lighting lighting;
-    lighting.density_profile = OPAL_PARTICLE_DENSITY_PROFILE_CONSTANT;
-    const float grey[4] = {0.25f, 0.3f, 0.35f, 1.0f};
-    draw(t, renderer, camera, draw_desc(pattern, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, lighting), grey, nullptr);
-    return read_color(t);
-}
-
-// A HEAT batch of one sphere around the eye: alpha 1 on every pixel, so the heat layer is
-// the volume's heat channels.
-opal_particle_draw_desc full_view_heat(Batch& storage) {
-    storage = Batch();
-    storage.add(0.0f, 0.0f, -5.0f, 30.0f, 100.0f, 0.0f);
-    Lighting lighting;
-    lighting.kind = OPAL_PARTICLE_KIND_HEAT;
-    lighting.density_profile = OPAL_PARTICLE_DENSITY_PROFILE_CONSTANT;
-    opal_particle_draw_desc desc = draw_desc(storage, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, lighting);
-    desc.albedo = nullptr;
-    desc.temperature = nullptr;
-    desc.detail_phase = kPhases;
-    desc.detail_size = 0.8f;
-    return desc;
-}
-
-bool render(TestContext& t, opal_particle_renderer renderer, const Camera& camera, const opal_particle_draw_desc& desc) {
-    return in_frame(t, camera, [&](const opal_frame_desc& frame) {
-        return t.check_ok(opal_particle_renderer_render(renderer, &frame, &desc), "opal_particle_renderer_render");
-    });
-}
-
-bool shimmer(TestContext& t, opal_particle_renderer renderer, const Camera& camera, float strength) {
-    opal_particle_heat_shimmer_desc desc;
-    opal_particle_heat_shimmer_desc_defaults(&desc);
-    desc.strength = strength;
-    return in_frame(t, camera, [&](const opal_frame_desc& frame) {
-        return t.check_ok(opal_particle_renderer_apply_heat_shimmer(renderer, &frame, &desc),
-                          "opal_particle_renderer_apply_heat_shimmer");
-    });
 }
 
 // The pictures the detail volume decides: detailed smoke, detailed fire (full and half

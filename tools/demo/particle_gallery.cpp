@@ -14,6 +14,8 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <utility>
+#include <vector>
 
 namespace opal::demo {
 namespace {
@@ -391,7 +393,10 @@ void frame_snapshot(const Snapshot& s, float aspect, float eye[3], float target[
     eye[1] = std::max(eye[1], 0.6f);
 }
 
-bool explosion_strip(hosts::Host& host, opal_backend backend, const ParticleData& d, std::string* error) {
+// Panels side by side across the whole target, each a snapshot framed by frame_snapshot, in
+// SPHERICAL mode, detailed where `detailed[p]` says.
+bool snapshot_row(hosts::Host& host, opal_backend backend, const ParticleData& d,
+                  const std::vector<std::pair<const Snapshot*, bool>>& panels, std::string* error) {
     Drawers drawers;
     if (!drawers.create(backend, d, error)) return false;
     const float sky[4] = {kSky[0], kSky[1], kSky[2], 1.0f};
@@ -399,44 +404,32 @@ bool explosion_strip(hosts::Host& host, opal_backend backend, const ParticleData
     const void* host_targets = host.begin_frame();
     if (!host_targets) return *error = host.error(), false;
     FrameTargets targets(host, host_targets);
-    const uint32_t panels = uint32_t(d.strip.size()), width = host.width() / panels;
+    const uint32_t width = host.width() / uint32_t(panels.size());
     bool ok = true;
-    for (uint32_t p = 0; ok && p < panels; ++p) {
+    for (uint32_t p = 0; ok && p < panels.size(); ++p) {
         Panel panel{int32_t(p * width), 0, width, host.height()};
         float eye[3], target[3];
-        frame_snapshot(d.strip[p], float(width) / float(host.height()), eye, target);
-        ok = draw_panel(drawers, make_frame(host, targets.get(), panel, eye, target), &targets, d.strip[p],
-                        OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, error, true);
+        frame_snapshot(*panels[p].first, float(width) / float(host.height()), eye, target);
+        ok = draw_panel(drawers, make_frame(host, targets.get(), panel, eye, target), &targets, *panels[p].first,
+                        OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, error, panels[p].second);
     }
     const bool ended = host.end_frame();
     if (ok && !ended) *error = host.error();
     return ok && ended;
 }
 
+bool explosion_strip(hosts::Host& host, opal_backend backend, const ParticleData& d, std::string* error) {
+    std::vector<std::pair<const Snapshot*, bool>> panels;
+    for (const Snapshot& snapshot : d.strip) panels.push_back({&snapshot, true});
+    return snapshot_row(host, backend, d, panels, error);
+}
+
 // The fireball at 0.3 s and the cloud at 1.5 s, each without and with the detail volume and the
 // heat shimmer (plain | detailed | plain | detailed).
 bool detail_and_shimmer(hosts::Host& host, opal_backend backend, const ParticleData& d, std::string* error) {
-    Drawers drawers;
-    if (!drawers.create(backend, d, error)) return false;
-    const float sky[4] = {kSky[0], kSky[1], kSky[2], 1.0f};
-    if (!host.clear_targets(sky, 1.0f)) return *error = host.error(), false;
-    const void* host_targets = host.begin_frame();
-    if (!host_targets) return *error = host.error(), false;
-    FrameTargets targets(host, host_targets);
-    const uint32_t width = host.width() / 4;
-    const Snapshot* moments[2] = {&d.strip[0], &d.strip[2]};  // 0.3 s and 1.5 s
-    bool ok = true;
-    for (uint32_t p = 0; ok && p < 4; ++p) {
-        const Snapshot& snapshot = *moments[p / 2];
-        Panel panel{int32_t(p * width), 0, width, host.height()};
-        float eye[3], target[3];
-        frame_snapshot(snapshot, float(width) / float(host.height()), eye, target);
-        ok = draw_panel(drawers, make_frame(host, targets.get(), panel, eye, target), &targets, snapshot,
-                        OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, error, p % 2 == 1);
-    }
-    const bool ended = host.end_frame();
-    if (ok && !ended) *error = host.error();
-    return ok && ended;
+    return snapshot_row(host, backend, d, {{&d.strip[0], false}, {&d.strip[0], true}, {&d.strip[2], false},
+                                           {&d.strip[2], true}},
+                        error);
 }
 
 // Top half: the five large particles cut by the ground and the box, PLANAR | SPHERICAL.
@@ -498,38 +491,29 @@ bool make_particle_scenes(std::vector<GalleryScene>* scenes, std::string* error)
                 "%.1f s at 1/60 s (%u particles live at the end): %.1f s\n",
                 data->mesh.vertex_count(), kOrder, data->strip.back().time, live,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    GalleryScene strip{"particle_explosion_strip",
-                       "ParticleFX: the explosion preset at t = 0.3, 0.8, 1.5, 3 and 5 s (dust, fire, smoke as "
-                       "spherical billboards with the procedural detail volume, the fire's heat shimmer; each "
-                       "panel framed to the cloud)",
-                       [data](hosts::Host& host, opal_backend backend, std::string* e) {
-                           return explosion_strip(host, backend, *data, e);
-                       }};
-    strip.color_format = hosts::ColorFormat::RGBA16F;
-    strip.width = 1280;
-    strip.height = 400;
-    strip.tone_map = tone_map;
-    scenes->push_back(strip);
-    GalleryScene detail{"particle_detail_shimmer",
-                        "ParticleFX: the fireball at 0.3 s and the cloud at 1.5 s, each plain and with the detail "
-                        "volume (density and temperature perturbed) and the fire's heat shimmer",
-                        [data](hosts::Host& host, opal_backend backend, std::string* e) {
-                            return detail_and_shimmer(host, backend, *data, e);
-                        }};
-    detail.color_format = hosts::ColorFormat::RGBA16F;
-    detail.width = 1280;
-    detail.height = 400;
-    detail.tone_map = tone_map;
-    scenes->push_back(detail);
-    GalleryScene comparison{"particle_planar_vs_spherical",
-                            "ParticleFX: planar (left) vs spherical (right) billboards of large smoke particles; top: "
-                            "cut by the ground and the box; bottom: the eye flying through one particle",
-                            [data](hosts::Host& host, opal_backend backend, std::string* e) {
-                                return planar_vs_spherical(host, backend, *data, e);
-                            }};
-    comparison.color_format = hosts::ColorFormat::RGBA16F;
-    comparison.tone_map = tone_map;
-    scenes->push_back(comparison);
+    using Render = bool (*)(hosts::Host&, opal_backend, const ParticleData&, std::string*);
+    auto add = [&](const char* name, const char* caption, Render render, uint32_t width, uint32_t height) {
+        GalleryScene scene{name, caption, [data, render](hosts::Host& host, opal_backend backend, std::string* e) {
+                               return render(host, backend, *data, e);
+                           }};
+        scene.color_format = hosts::ColorFormat::RGBA16F;  // tone mapped, as a host would
+        scene.width = width;
+        scene.height = height;
+        scene.tone_map = tone_map;
+        scenes->push_back(scene);
+    };
+    add("particle_explosion_strip",
+        "ParticleFX: the explosion preset at t = 0.3, 0.8, 1.5, 3 and 5 s (dust, fire, smoke as spherical billboards "
+        "with the procedural detail volume, the fire's heat shimmer; each panel framed to the cloud)",
+        explosion_strip, 1280, 400);
+    add("particle_detail_shimmer",
+        "ParticleFX: the fireball at 0.3 s and the cloud at 1.5 s, each plain and with the detail volume (density and "
+        "temperature perturbed) and the fire's heat shimmer",
+        detail_and_shimmer, 1280, 400);
+    add("particle_planar_vs_spherical",
+        "ParticleFX: planar (left) vs spherical (right) billboards of large smoke particles; top: cut by the ground "
+        "and the box; bottom: the eye flying through one particle",
+        planar_vs_spherical, 0, 0);
     return true;
 }
 
