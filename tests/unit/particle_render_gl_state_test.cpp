@@ -61,6 +61,16 @@ protected:
         ASSERT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
     }
 
+    // A frame of the host's targets with the tests' camera (the host's frame begins here).
+    opal_frame_desc begin_host_frame() {
+        const core::Mat4 projection = core::mat4_perspective(0.9f, float(kWidth) / kHeight, 0.3f, 20.0f, false, false, false);
+        opal_frame_desc frame;
+        opal_frame_desc_defaults(&frame);
+        frame.header.next = host_->begin_frame();
+        std::memcpy(frame.projection, projection.m, sizeof(frame.projection));
+        return frame;
+    }
+
     // Creates a renderer, draws two batches (new and cached pipeline; spherical and planar)
     // and destroys it; with `expected`, checks the GL state after every call.
     void run(opal_backend backend, const backends::gl::StateSnapshot* expected) {
@@ -78,11 +88,7 @@ protected:
         const float radius[2] = {1.0f, 1.3f}, extinction[2] = {1.5f, 0.8f}, albedo[2] = {0.7f, 0.9f};
         const uint32_t modes[2] = {OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, OPAL_PARTICLE_BILLBOARD_MODE_PLANAR};
         for (uint32_t mode : modes) {
-            const core::Mat4 projection = core::mat4_perspective(0.9f, float(kWidth) / kHeight, 0.3f, 20.0f, false, false, false);
-            opal_frame_desc frame;
-            opal_frame_desc_defaults(&frame);
-            frame.header.next = host_->begin_frame();
-            std::memcpy(frame.projection, projection.m, sizeof(frame.projection));
+            const opal_frame_desc frame = begin_host_frame();
             opal_particle_draw_desc draw;
             opal_particle_draw_desc_defaults(&draw);
             draw.count = 2;
@@ -120,11 +126,7 @@ protected:
         check("opal_particle_renderer_set_detail_texture");
         const float temperature[2] = {2600.0f, 3000.0f};
         for (uint32_t kind : {uint32_t(OPAL_PARTICLE_KIND_FIRE), uint32_t(OPAL_PARTICLE_KIND_HEAT)}) {
-            const core::Mat4 projection = core::mat4_perspective(0.9f, float(kWidth) / kHeight, 0.3f, 20.0f, false, false, false);
-            opal_frame_desc frame;
-            opal_frame_desc_defaults(&frame);
-            frame.header.next = host_->begin_frame();
-            std::memcpy(frame.projection, projection.m, sizeof(frame.projection));
+            const opal_frame_desc frame = begin_host_frame();
             opal_particle_draw_desc draw;
             opal_particle_draw_desc_defaults(&draw);
             draw.count = 2;
@@ -145,11 +147,7 @@ protected:
                                                   : "opal_particle_renderer_render (heat)");
         }
         {
-            const core::Mat4 projection = core::mat4_perspective(0.9f, float(kWidth) / kHeight, 0.3f, 20.0f, false, false, false);
-            opal_frame_desc frame;
-            opal_frame_desc_defaults(&frame);
-            frame.header.next = host_->begin_frame();
-            std::memcpy(frame.projection, projection.m, sizeof(frame.projection));
+            const opal_frame_desc frame = begin_host_frame();
             opal_particle_heat_shimmer_desc shimmer;
             opal_particle_heat_shimmer_desc_defaults(&shimmer);
             ASSERT_EQ(opal_particle_renderer_apply_heat_shimmer(renderer, &frame, &shimmer), OPAL_OK)
@@ -229,11 +227,7 @@ TEST_F(ParticleRenderGlState, MutableHostDetailTextureIsCheckedAtImportAndEveryR
     const float clear[4] = {0.5f, 0.5f, 0.5f, 1.0f};
     const float x[1] = {0.0f}, y[1] = {0.0f}, z[1] = {-4.0f}, radius[1] = {1.5f}, extinction[1] = {2.0f}, albedo[1] = {0.8f};
     const auto render = [&]() {
-        const core::Mat4 projection = core::mat4_perspective(0.9f, float(kWidth) / kHeight, 0.3f, 20.0f, false, false, false);
-        opal_frame_desc frame;
-        opal_frame_desc_defaults(&frame);
-        frame.header.next = host_->begin_frame();
-        std::memcpy(frame.projection, projection.m, sizeof(frame.projection));
+        const opal_frame_desc frame = begin_host_frame();
         opal_particle_draw_desc draw;
         opal_particle_draw_desc_defaults(&draw);
         draw.count = 1;
