@@ -1,4 +1,4 @@
-// ParticleFX rendering conformance tests (issue 4 section 2, first cut): spherical billboards
+// ParticleFX rendering conformance tests (issue 4 section 2): spherical billboards
 // drawn by opal_particle_renderer_render on every backend against the CPU reference of the
 // OPTICS section (opal_particle_render_reference, read back from RGBA32F targets), the
 // digest's section-10 properties (numbers in the names), and GL against Vulkan (<= 2/255).
