@@ -1077,9 +1077,8 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
 /* ==== RENDERING ============================================================================= */
 
 /*
- * Drawing particle batches on a backend. An
- * opal_particle_renderer belongs to one backend (it counts among the backend's live objects:
- * destroy it before the backend). Each opal_particle_renderer_render draws ONE batch of
+ * Drawing particle batches on a backend. An opal_particle_renderer belongs to one backend (it
+ * counts among the backend's live objects: destroy it before the backend). Each opal_particle_renderer_render draws ONE batch of
  * particles, given as structure-of-arrays in WORLD space with the field names of the
  * simulation's particle view (position_x/y/z, radius, extinction, albedo, temperature, count),
  * into the host's colour target of the frame. Threading as opal.h: externally synchronised per
@@ -1088,8 +1087,8 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *
  * WHAT ONE RENDER DOES
  *   1. Transforms the centres to view space (frame->view) and sorts the particles back to
- *      front by view depth -z_view, largest first, equal depths in array order (a stable sort
- *      on the CPU each render; the simulation's radix sort may replace it, same order).
+ *      front by view depth -z_view, largest first, equal depths in array order (the
+ *      simulation's stable radix sort, on the CPU each render).
  *   2. Uploads them in command order (update_buffer), so several renders in one frame each
  *      see their own particles.
  *   3. Samples the host's DEPTH target (never attaches it; it may be absent: no geometry) and
@@ -1182,7 +1181,7 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *   detail_time and detail_time + 1 give the same picture bit for bit (fract is taken on the
  *   CPU in double precision).
  *   With detail_mode = VOLUME the fragment uses v (the paper leaves the operator open; ours):
- *     every kind  tau' = tau (1 - w + w v), w = detail_opacity in [0, 1], so the rim fade and
+ *     every kind  tau' = tau (1 + w (v - 1)), w = detail_opacity in [0, 1], so the rim fade and
  *                 the clipping stay continuous and alpha stays in [0, 1];
  *     FIRE        T' = T_i + detail_temperature (v - 1) before the black-body lookup: with
  *                 T_i = T0 + T1 and detail_temperature = T1 this is the paper's T0 + T1 v.
