@@ -1132,11 +1132,10 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  * REDUCED RESOLUTION (opal_particle_draw_desc.resolution_divisor k = 2 or 4)
  *   Three passes replace step 4, on targets the renderer owns (created on first use for each
  *   size, kept until the renderer is destroyed, counted in opal_backend_get_memory_usage as
- *   every RHI texture): one RGBA32F "block depth range" target (nearest and farthest in r and
- *   g) and one RGBA16F particle target, each ceil(viewport width / k) x ceil(viewport height /
- *   k) texels (24 bytes a texel).
- *   a. Downsample: each block of k x k host pixels is linearised (as step 3) and its MIN and
- *      MAX view depth are written (no host depth: both are "no geometry").
+ *   every RHI texture): one R32F "block depth" target and one RGBA16F particle target, each
+ *   ceil(viewport width / k) x ceil(viewport height / k) texels (12 bytes a texel).
+ *   a. Downsample: each block of k x k host pixels is linearised (as step 3) and its MIN (the
+ *      nearest) view depth is written (no host depth: "no geometry").
  *   b. The particles are drawn into the RGBA16F target cleared to 0 with the same blending,
  *      one ray per block (through the block's centre), the chord clipped at the block's
  *      NEAREST depth (min). Nearest, not farthest: the low-resolution layer then never
@@ -1144,9 +1143,9 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *      bleeds onto near geometry; the error is medium missing behind the nearest surface for
  *      the far pixels of blocks that straddle a depth edge, which step c hides.
  *   c. Composite into the host's colour target, premultiplied "over" as step 4: a pixel of
- *      linear depth d takes the bilinear weights of its 4 nearest block texels, keeping only
- *      the blocks whose [min, max] range contains d (a relative tolerance of 1e-4; its own
- *      block always does), each scaled by 1 / (1 + x^2), x = (d - min) / (0.02 d), so that a
+ *      linear depth d takes the bilinear weights of its 4 nearest block texels, dropping the
+ *      blocks whose min lies behind d (a relative tolerance of 1e-4; its own block is always
+ *      kept: d >= its min), each scaled by 1 / (1 + x^2), x = (d - min) / (0.02 d), so that a
  *      block clipped far in front of d (one straddling an edge) yields to its neighbours. With
  *      no weight left (a clamped border), the block whose min is nearest to d.
  *   k = 1 (or 0) is exactly the full-resolution path.

@@ -9,10 +9,10 @@
 // is asserted anywhere. Iterations are sized by wall time (the GPU work is not this process's CPU
 // time on a real GPU). The one-particle runs give each path's fixed cost. With
 // --benchmark_repetitions the ratios use the medians. Measured 2026-12-14 on 2 cores, llvmpipe GL
-// and lavapipe (Mesa 22.3.6), --benchmark_repetitions=3: half / full 0.329 and 0.321 (3.04x and
-// 3.12x), quarter / full 0.129 and 0.124, spherical / planar at full resolution 0.823 and 0.843
+// and lavapipe (Mesa 22.3.6), --benchmark_repetitions=3: half / full 0.322 and 0.323 (3.10x and
+// 3.09x), quarter / full 0.122 and 0.122, spherical / planar at full resolution 0.832 and 0.835
 // (the spherical quad lies at z_p + r, farther, so it covers fewer pixels than the planar one at
-// z_p); the reduced path's fixed cost (depth downsample, composite) 37 ms against 2.5 ms.
+// z_p); the reduced path's fixed cost (depth downsample, composite) 33.5 ms against 2.4 ms.
 #include "core/math.h"
 #include "hosts/host.h"
 

@@ -192,12 +192,12 @@ OPAL_CTS_TEST(particle_lowres_smooth_field, "particle_render.lowres_smooth_field
     draw(t, renderer, camera, field_desc(field, 2), window);
     const tools::Image half = read_color(t);
     const uint64_t half_size = (kSize + 1) / 2;
-    // One RGBA32F depth-range target and one RGBA16F colour target: 24 bytes a reduced texel.
+    // One R32F block-depth target and one RGBA16F colour target: 12 bytes a reduced texel.
     t.metric_at_most("half_target_bytes_error",
-                     std::fabs(double(texture_bytes(t) - before) - double(half_size * half_size * 24)), 0.0);
+                     std::fabs(double(texture_bytes(t) - before) - double(half_size * half_size * 12)), 0.0);
     draw(t, renderer, camera, field_desc(field, 2), window);  // the targets are kept, not remade
     t.metric_at_most("half_target_bytes_second_render",
-                     std::fabs(double(texture_bytes(t) - before) - double(half_size * half_size * 24)), 0.0);
+                     std::fabs(double(texture_bytes(t) - before) - double(half_size * half_size * 12)), 0.0);
     draw(t, renderer, camera, field_desc(field, 4), window);
     const tools::Image quarter = read_color(t);
     // Measured 62.7 dB (1/2) and 56.2 dB (1/4) on llvmpipe GL and Vulkan; 1/4 asserts 50 dB,

@@ -199,8 +199,7 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
             }
             break;
         case Program::Downsample:
-            // Min and max block depth in r and g of one RGBA32F target (the RHI has no two-channel
-            // float format; one target halves the composite's fetches against two R32F ones).
+            // The nearest depth of each block (R32F).
             desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
             desc.fragment_shader = "particles/render/shaders/particle_depth_downsample.frag";
             desc.bindings.slot_count = 2;
@@ -264,9 +263,9 @@ Result Renderer::targets_for(uint32_t width, uint32_t height, ReducedTargets** o
     desc.width = width;
     desc.height = height;
     desc.usage = rhi::kTextureSampled | rhi::kTextureColorTarget;
-    desc.format = rhi::Format::RGBA32Float;
-    desc.debug_name = "opal.particle_renderer.depth_range";
-    OPAL_TRY(device_.create_texture(desc, nullptr, &targets.depth_range));
+    desc.format = rhi::Format::R32Float;
+    desc.debug_name = "opal.particle_renderer.block_depth";
+    OPAL_TRY(device_.create_texture(desc, nullptr, &targets.nearest));
     desc.format = rhi::Format::RGBA16Float;
     desc.debug_name = "opal.particle_renderer.reduced_color";
     OPAL_TRY(device_.create_texture(desc, nullptr, &targets.color));
@@ -407,7 +406,7 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     const rhi::Format pass_format = (reduced || !color) ? rhi::Format::RGBA16Float : targets.color->desc().format;
     OPAL_TRY(pipeline_for(program, pass_format, &pipeline));
     if (reduced) {
-        OPAL_TRY(pipeline_for(Program::Downsample, rhi::Format::RGBA32Float, &downsample));
+        OPAL_TRY(pipeline_for(Program::Downsample, rhi::Format::R32Float, &downsample));
         if (color) OPAL_TRY(pipeline_for(Program::Composite, targets.color->desc().format, &composite));
         OPAL_TRY(targets_for(pass_width, pass_height, &low));
     }
@@ -509,7 +508,7 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
         // a. Block min and max depth.
         rhi::RenderPassDesc pass;
         pass.color_count = 1;
-        pass.colors[0].texture = low->depth_range.get();
+        pass.colors[0].texture = low->nearest.get();
         pass.colors[0].load = rhi::LoadOp::DontCare;
         pass.viewport = low_viewport;
         pass.clip_depth = view.clip_depth;
@@ -519,10 +518,10 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
         commands.bind_texture(3, depth, *sampler_);
         commands.draw(3, 1, 0, 0);
         commands.end_render_pass();
-        commands.transition(*low->depth_range, rhi::TextureState::Sampled);
+        commands.transition(*low->nearest, rhi::TextureState::Sampled);
 
         // b. The particles over transparent black, clipped at each block's nearest depth.
-        particle_pass(color ? low->color.get() : nullptr, true, *low->depth_range);
+        particle_pass(color ? low->color.get() : nullptr, true, *low->nearest);
 
         // c. Depth-aware upsample, "over" into the host's colour target.
         if (color) {
@@ -537,7 +536,7 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
             commands.set_pipeline(*composite);
             commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
             commands.bind_texture(3, depth, *sampler_);
-            commands.bind_texture(4, *low->depth_range, *sampler_);
+            commands.bind_texture(4, *low->nearest, *sampler_);
             commands.bind_texture(6, *low->color, *sampler_);
             commands.draw(3, 1, 0, 0);
             commands.end_render_pass();

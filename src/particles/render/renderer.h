@@ -114,7 +114,7 @@ private:
     // The reduced-resolution targets of one size (created on first use, kept).
     struct ReducedTargets {
         uint32_t width = 0, height = 0;
-        core::Owned<rhi::Texture> depth_range;  // RGBA32F: r nearest, g farthest linear view depth of the block
+        core::Owned<rhi::Texture> nearest;  // R32F: the nearest linear view depth of the block
         core::Owned<rhi::Texture> color;      // RGBA16F premultiplied particles over 0
     };
     // A copy of the host's colour viewport for the shimmer.

@@ -2,12 +2,11 @@
 #extension GL_GOOGLE_include_directive : require
 #include "particle_common.glsl"
 
-// Reduced resolution, pass a: texel (i, j) of the RGBA32F depth-range target receives the
-// nearest (r) and the farthest (g) linear view depth of its k x k block of host pixels (those
-// inside the viewport). The block is read as 2 x 2 groups, one textureGather each (k is 2 or
+// Reduced resolution, pass a: texel (i, j) of the R32F block-depth target receives the nearest
+// linear view depth of its k x k block of host pixels (those inside the viewport). The block is read as 2 x 2 groups, one textureGather each (k is 2 or
 // 4), and the four window depths of a group are linearised together as a vec4.
 layout(OPAL_BINDING(3)) uniform sampler2D host_depth;
-layout(location = 0) out vec4 out_range;
+layout(location = 0) out float out_nearest;
 
 void main() {
     int k = int(u.lowres.x + 0.5);
@@ -16,7 +15,7 @@ void main() {
     vec2 size = vec2(textureSize(host_depth, 0));
     mat4 m = u.inverse_projection;
     vec4 row_z = vec4(m[0].z, m[1].z, m[2].z, m[3].z), row_w = vec4(m[0].w, m[1].w, m[2].w, m[3].w);
-    vec4 nearest = vec4(kNoGeometry), farthest = vec4(0.0);
+    vec4 nearest = vec4(kNoGeometry);
     for (int j = 0; j < k; j += 2)
         for (int i = 0; i < k; i += 2) {
             vec2 corner = origin + vec2(i, j);
@@ -38,9 +37,6 @@ void main() {
             // Pixels past the viewport's edge (a block that overhangs it) do not count.
             vec4 inside = step(px, vec4(limit.x)) * step(py, vec4(limit.y));
             nearest = min(nearest, mix(vec4(kNoGeometry), depth, inside));
-            farthest = max(farthest, mix(vec4(0.0), depth, inside));
         }
-    float low = min(min(nearest.x, nearest.y), min(nearest.z, nearest.w));
-    float high = max(max(farthest.x, farthest.y), max(farthest.z, farthest.w));
-    out_range = vec4(low, max(high, low), 0.0, 0.0);
+    out_nearest = min(min(nearest.x, nearest.y), min(nearest.z, nearest.w));
 }
