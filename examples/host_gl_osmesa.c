@@ -27,22 +27,8 @@
 
 #include <opal/opal_gl.h>
 
-/* Step 3: the Opal context and a GL backend on the current context. */
-static int create_opal(App* app)
-{
-    opal_context_desc context_desc;
-    opal_gl_backend_desc backend_desc;
-    if (!opal_ok(opal_context_desc_defaults(&context_desc), "opal_context_desc_defaults"))
-        return 0;
-    context_desc.log_callback = log_message;
-    context_desc.log_min_severity = OPAL_LOG_SEVERITY_WARNING;
-    if (!opal_ok(opal_context_create(&context_desc, &app->context), "opal_context_create"))
-        return 0;
-    if (!opal_ok(opal_gl_backend_desc_defaults(&backend_desc), "opal_gl_backend_desc_defaults"))
-        return 0;
-    backend_desc.get_proc_address = get_gl_proc_address;
-    return opal_ok(opal_backend_create_gl(app->context, &backend_desc, &app->backend), "opal_backend_create_gl");
-}
+/* Step 3, the Opal context and a GL backend on the current context, is create_opal_gl in
+ * osmesa_engine.h (the other GL examples share it). */
 
 /* Step 4: one frame. */
 static int render_frame(App* app)
@@ -77,7 +63,7 @@ int main(int argc, char** argv)
     App app;
     int ok;
     memset(&app, 0, sizeof(app));
-    ok = create_gl_context(&app) && create_targets(&app) && create_opal(&app) && render_frame(&app) &&
+    ok = create_gl_context(&app) && create_targets(&app) && create_opal_gl(&app) && render_frame(&app) &&
          write_png(&app, path);
     cleanup(&app);
     return ok ? EXIT_SUCCESS : EXIT_FAILURE;

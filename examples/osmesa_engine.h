@@ -123,6 +123,24 @@ static void log_message(uint32_t severity, uint32_t message_id, const char* mess
     fprintf(stderr, "opal %s: %s\n", severity < 4 ? names[severity] : "message", message);
 }
 
+/* Opal's context (warnings and errors logged to stderr) and a GL backend on the engine's
+ * current context. */
+static int create_opal_gl(App* app)
+{
+    opal_context_desc context_desc;
+    opal_gl_backend_desc backend_desc;
+    int ok = opal_ok(opal_context_desc_defaults(&context_desc), "opal_context_desc_defaults");
+    if (ok) {
+        context_desc.log_callback = log_message;
+        context_desc.log_min_severity = OPAL_LOG_SEVERITY_WARNING;
+    }
+    ok = ok && opal_ok(opal_context_create(&context_desc, &app->context), "opal_context_create");
+    ok = ok && opal_ok(opal_gl_backend_desc_defaults(&backend_desc), "opal_gl_backend_desc_defaults");
+    if (ok)
+        backend_desc.get_proc_address = get_gl_proc_address;
+    return ok && opal_ok(opal_backend_create_gl(app->context, &backend_desc, &app->backend), "opal_backend_create_gl");
+}
+
 /* Right-handed look-at and a perspective projection for GL's [-1, 1] clip depth, column-major
  * (element [column * 4 + row]) as opal_frame_desc expects. */
 static void look_at(const float eye[3], const float target[3], const float up[3], float m[16])

@@ -612,8 +612,6 @@ int main(int argc, char** argv)
     const char* png = argc > 1 ? argv[1] : "particles_host_gl.png";
     App app;
     Scene scene;
-    opal_gl_backend_desc backend_desc;
-    opal_context_desc context_desc;
     opal_particle_explosion_desc explosion;
     opal_particle_renderer_desc renderer_desc;
     opal_particle_system systems[OPAL_PARTICLE_EXPLOSION_LAYER_COUNT] = {NULL, NULL, NULL};
@@ -640,16 +638,7 @@ int main(int argc, char** argv)
     }
     ok = ok && create_gl_context(&app) && create_hdr_targets(&app) && load_engine_gl(&scene.gl) &&
          make_scene(&scene) && attach_targets(&scene, &app);
-    ok = ok && opal_ok(opal_context_desc_defaults(&context_desc), "opal_context_desc_defaults");
-    if (ok) {
-        context_desc.log_callback = log_message;
-        context_desc.log_min_severity = OPAL_LOG_SEVERITY_WARNING;
-    }
-    ok = ok && opal_ok(opal_context_create(&context_desc, &app.context), "opal_context_create");
-    ok = ok && opal_ok(opal_gl_backend_desc_defaults(&backend_desc), "opal_gl_backend_desc_defaults");
-    if (ok)
-        backend_desc.get_proc_address = get_gl_proc_address;
-    ok = ok && opal_ok(opal_backend_create_gl(app.context, &backend_desc, &app.backend), "opal_backend_create_gl");
+    ok = ok && create_opal_gl(&app);
 
     /* Step 2: the preset at the origin, in metres (scale 1), with its default counts. */
     ok = ok && opal_ok(opal_particle_explosion_desc_defaults(&explosion), "opal_particle_explosion_desc_defaults");

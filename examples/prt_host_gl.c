@@ -329,8 +329,6 @@ int main(int argc, char** argv)
     const char* asset_path = argc > 2 ? argv[2] : "prt_host_gl.opalprt";
     App app;
     Mesh mesh;
-    opal_gl_backend_desc backend_desc;
-    opal_context_desc context_desc;
     opal_prt_lighting lighting = NULL;
     GLuint engine_buffer = 0;
     size_t index_offset = 0;
@@ -338,16 +336,7 @@ int main(int argc, char** argv)
     memset(&app, 0, sizeof(app));
     memset(&mesh, 0, sizeof(mesh));
     ok = create_gl_context(&app) && create_targets(&app) && make_mesh(&mesh);
-    ok = ok && opal_ok(opal_context_desc_defaults(&context_desc), "opal_context_desc_defaults");
-    if (ok) {
-        context_desc.log_callback = log_message;
-        context_desc.log_min_severity = OPAL_LOG_SEVERITY_WARNING;
-    }
-    ok = ok && opal_ok(opal_context_create(&context_desc, &app.context), "opal_context_create");
-    ok = ok && opal_ok(opal_gl_backend_desc_defaults(&backend_desc), "opal_gl_backend_desc_defaults");
-    if (ok)
-        backend_desc.get_proc_address = get_gl_proc_address;
-    ok = ok && opal_ok(opal_backend_create_gl(app.context, &backend_desc, &app.backend), "opal_backend_create_gl");
+    ok = ok && create_opal_gl(&app);
     ok = ok && bake_and_save(app.context, &mesh, asset_path);
     ok = ok && upload_engine_mesh(&mesh, &engine_buffer, &index_offset);
     ok = ok && load_lighting(app.context, app.backend, asset_path, engine_buffer, index_offset, &lighting);

@@ -209,6 +209,21 @@ inline bool make_targets(TestContext& t, uint32_t size) {
 // Per-particle detail phases (the simulation's detail_phase) for up to 8 particles.
 const float kPhases[8] = {0.13f, 0.71f, 0.42f, 0.05f, 0.93f, 0.27f, 0.66f, 0.38f};
 
+// Sets the renderer's detail volume to the host's texels (`channels` floats each, w x h x d).
+inline bool set_volume_texels(TestContext& t, opal_particle_renderer renderer, const std::vector<float>& texels,
+                              uint32_t channels, uint32_t w, uint32_t h, uint32_t d) {
+    opal_particle_detail_volume_desc desc;
+    opal_particle_detail_volume_desc_defaults(&desc);
+    desc.width = w;
+    desc.height = h;
+    desc.depth = d;
+    desc.channels = channels;
+    desc.texels = texels.data();
+    desc.value_count = uint32_t(texels.size());
+    return t.check_ok(opal_particle_renderer_set_detail_volume(renderer, &desc),
+                      "opal_particle_renderer_set_detail_volume");
+}
+
 inline Camera standard_camera(TestContext& t) { return particle_camera(t, DepthConvention::Standard, 0.5f, 20.0f); }
 
 // One host frame around `record` (the host's targets as they are: nothing is cleared).

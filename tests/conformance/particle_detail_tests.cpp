@@ -28,16 +28,7 @@ bool set_constant_volume(TestContext& t, opal_particle_renderer renderer, uint32
     const uint32_t w = 8, h = 8, d = 4;
     std::vector<float> texels(size_t(w) * h * d * channels);
     for (size_t i = 0; i < texels.size(); ++i) texels[i] = values[i % channels];
-    opal_particle_detail_volume_desc desc;
-    opal_particle_detail_volume_desc_defaults(&desc);
-    desc.width = w;
-    desc.height = h;
-    desc.depth = d;
-    desc.channels = channels;
-    desc.texels = texels.data();
-    desc.value_count = uint32_t(texels.size());
-    return t.check_ok(opal_particle_renderer_set_detail_volume(renderer, &desc),
-                      "opal_particle_renderer_set_detail_volume");
+    return set_volume_texels(t, renderer, texels, channels, w, h, d);
 }
 
 bool set_procedural_volume(TestContext& t, opal_particle_renderer renderer) {

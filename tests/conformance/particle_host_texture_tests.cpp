@@ -78,16 +78,7 @@ bool set_texture(TestContext& t, opal_particle_renderer renderer, const hosts::H
 
 bool set_volume(TestContext& t, opal_particle_renderer renderer, const std::vector<float>& texels, uint32_t channels,
                 uint32_t w = kW, uint32_t h = kH, uint32_t d = kD) {
-    opal_particle_detail_volume_desc desc;
-    opal_particle_detail_volume_desc_defaults(&desc);
-    desc.width = w;
-    desc.height = h;
-    desc.depth = d;
-    desc.channels = channels;
-    desc.texels = texels.data();
-    desc.value_count = uint32_t(texels.size());
-    return t.check_ok(opal_particle_renderer_set_detail_volume(renderer, &desc),
-                      "opal_particle_renderer_set_detail_volume");
+    return set_volume_texels(t, renderer, texels, channels, w, h, d);
 }
 
 // Fraction of the values of `a` and `b` whose bits differ.
