@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <vector>
 
 namespace opal::particles::render {
 
@@ -14,6 +15,7 @@ namespace {
 struct Lattice {
     uint32_t period[3];
     uint64_t seed;
+    std::vector<double> gradients;  // 3 per lattice point, (i * py + j) * pz + k (fill_gradients)
 };
 
 // The unit gradient at lattice point (i, j, k), each already wrapped into its period: a
@@ -29,29 +31,48 @@ void gradient(const Lattice& lattice, uint32_t i, uint32_t j, uint32_t k, double
     g[2] = z;
 }
 
+// Every lattice point's gradient, once (at most 16 x 16 x 8 points an octave).
+void fill_gradients(Lattice* lattice) {
+    const uint32_t px = lattice->period[0], py = lattice->period[1], pz = lattice->period[2];
+    lattice->gradients.resize(size_t(px) * py * pz * 3);
+    for (uint32_t i = 0; i < px; ++i)
+        for (uint32_t j = 0; j < py; ++j)
+            for (uint32_t k = 0; k < pz; ++k)
+                gradient(*lattice, i, j, k, &lattice->gradients[((size_t(i) * py + j) * pz + k) * 3]);
+}
+
 double fade(double t) { return t * t * t * (t * (t * 6.0 - 15.0) + 10.0); }
 
-// Gradient noise at p (lattice units), periodic with the lattice's periods.
-double noise(const Lattice& lattice, const double p[3]) {
-    uint32_t cell[3];
-    double frac[3], weight[3];
-    for (int a = 0; a < 3; ++a) {
-        const double base = std::floor(p[a]);
-        frac[a] = p[a] - base;
-        weight[a] = fade(frac[a]);
-        const int64_t period = lattice.period[a];
-        cell[a] = uint32_t(((int64_t(base) % period) + period) % period);
-    }
+// Where a texel centre falls along one axis of a lattice: its cell (wrapped into the period),
+// the fraction across it and the fade weight. The noise is separable in these, so each axis's
+// samples are computed once per octave, not once per texel.
+struct AxisSample {
+    uint32_t cell[2];  // the cell's lower lattice point and its upper one, wrapped
+    double frac, weight;
+};
+
+AxisSample axis_sample(uint32_t texel, uint32_t size, uint32_t period) {
+    const double p = (texel + 0.5) / size * period;
+    const double base = std::floor(p);
+    AxisSample sample;
+    sample.frac = p - base;
+    sample.weight = fade(sample.frac);
+    sample.cell[0] = uint32_t(((int64_t(base) % int64_t(period)) + int64_t(period)) % int64_t(period));
+    sample.cell[1] = (sample.cell[0] + 1) % period;
+    return sample;
+}
+
+// Gradient noise at the point the three axis samples describe, periodic with the lattice.
+double noise(const Lattice& lattice, const AxisSample* const axes[3]) {
     double sum = 0.0;
     for (int corner = 0; corner < 8; ++corner) {
         const int c[3] = {corner & 1, (corner >> 1) & 1, (corner >> 2) & 1};
-        double g[3];
-        gradient(lattice, (cell[0] + c[0]) % lattice.period[0], (cell[1] + c[1]) % lattice.period[1],
-                 (cell[2] + c[2]) % lattice.period[2], g);
+        const uint32_t i = axes[0]->cell[c[0]], j = axes[1]->cell[c[1]], k = axes[2]->cell[c[2]];
+        const double* g = &lattice.gradients[((size_t(i) * lattice.period[1] + j) * lattice.period[2] + k) * 3];
         double dot = 0.0, w = 1.0;
         for (int a = 0; a < 3; ++a) {
-            dot += g[a] * (frac[a] - c[a]);
-            w *= c[a] ? weight[a] : 1.0 - weight[a];
+            dot += g[a] * (axes[a]->frac - c[a]);
+            w *= c[a] ? axes[a]->weight : 1.0 - axes[a]->weight;
         }
         sum += w * dot;
     }
@@ -74,19 +95,22 @@ void periodic_noise(uint32_t width, uint32_t height, uint32_t depth, uint64_t se
     for (uint32_t o = 0; o < 3; ++o) {
         for (int a = 0; a < 3; ++a) lattices[o].period[a] = std::max(1u, std::min(size[a], (a == 2 ? 2u : 4u) << o));
         lattices[o].seed = seed_key(seed, o);
+        fill_gradients(&lattices[o]);
     }
+    std::vector<AxisSample> samples[3][3];  // [octave][axis][texel index along the axis]
+    for (int o = 0; o < 3; ++o)
+        for (int a = 0; a < 3; ++a)
+            for (uint32_t t = 0; t < size[a]; ++t) samples[o][a].push_back(axis_sample(t, size[a], lattices[o].period[a]));
     const size_t count = size_t(width) * height * depth;
     double mean = 0.0;
     size_t index = 0;
     for (uint32_t z = 0; z < depth; ++z)
         for (uint32_t y = 0; y < height; ++y)
             for (uint32_t x = 0; x < width; ++x, ++index) {
-                const uint32_t texel[3] = {x, y, z};
                 double value = 0.0;
                 for (int o = 0; o < 3; ++o) {
-                    double p[3];
-                    for (int a = 0; a < 3; ++a) p[a] = (texel[a] + 0.5) / size[a] * lattices[o].period[a];
-                    value += amplitude[o] * noise(lattices[o], p);
+                    const AxisSample* const axes[3] = {&samples[o][0][x], &samples[o][1][y], &samples[o][2][z]};
+                    value += amplitude[o] * noise(lattices[o], axes);
                 }
                 out[index] = float(value);
                 mean += value;

@@ -12,7 +12,8 @@ namespace opal::particles::render {
 // along the depth (at most one per texel; the lattice wraps with the grid, so the volume
 // tiles), amplitudes 1, 1/2, 1/4; then the mean is subtracted and the result scaled to a largest
 // magnitude of 1 (all zero stays zero). out: width * height * depth floats, x fastest.
-// Deterministic for a seed on every platform (double arithmetic, splitmix64 gradients).
+// Deterministic for a seed on every platform (double arithmetic, splitmix64 gradients). Each
+// octave's gradients and each axis's cells and fade weights are computed once.
 void periodic_noise(uint32_t width, uint32_t height, uint32_t depth, uint64_t seed, float* out);
 
 // The RGBA16F texels (4 halves each, x fastest, then y, then z) of a detail volume:

@@ -73,6 +73,7 @@ Renderer::Renderer(core::Context& context, rhi::Device& device)
       reduced_(&context.allocator()),
       copies_(&context.allocator()),
       staging_(&context.allocator()),
+      centers_(&context.allocator()),
       depths_(&context.allocator()),
       order_(&context.allocator()),
       sort_scratch_(&context.allocator()) {}
@@ -84,6 +85,7 @@ Result Renderer::create(uint32_t max_particles, const float* table, uint32_t tex
     min_temperature_ = min_temperature;
     max_temperature_ = max_temperature;
     staging_.resize(max_particles);
+    centers_.resize(size_t(max_particles) * 3);
     depths_.resize(max_particles);
     order_.resize(max_particles);
     sort_scratch_.resize(size_t(max_particles) * 3 + opal::particles::sim::kRadixBuckets);
@@ -318,6 +320,7 @@ void Renderer::prepare_particles(const rhi::FrameView& view, const Batch& batch)
     for (uint32_t i = 0; i < n; ++i) {
         float center[3];
         to_view(view.view, batch.position[0][i], batch.position[1][i], batch.position[2][i], center);
+        std::memcpy(&centers_[3 * size_t(i)], center, sizeof(center));
         depths_[i] = -center[2];
     }
     uint32_t* scratch = sort_scratch_.data();
@@ -330,8 +333,7 @@ void Renderer::prepare_particles(const rhi::FrameView& view, const Batch& batch)
                                            : optics::RayModel::Paper;
     for (uint32_t k = 0; k < n; ++k) {
         const uint32_t i = order_[k];
-        float center[3];
-        to_view(view.view, batch.position[0][i], batch.position[1][i], batch.position[2][i], center);
+        const float* center = &centers_[3 * size_t(i)];
         optics::Sphere sphere;
         sphere.center = {center[0], center[1], center[2]};
         sphere.radius = batch.radius[i];
@@ -341,7 +343,7 @@ void Renderer::prepare_particles(const rhi::FrameView& view, const Batch& batch)
         optics::Billboard drawn = quad;
         if (spherical) pull_inside_far_plane(view, &drawn);
         GpuParticle& p = staging_[k];
-        std::memcpy(p.center_radius, center, sizeof(center));
+        std::memcpy(p.center_radius, center, 3 * sizeof(float));
         p.center_radius[3] = batch.radius[i];
         p.material[0] = batch.extinction[i];
         p.material[1] = batch.albedo ? batch.albedo[i] : 0.0f;

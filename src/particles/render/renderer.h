@@ -150,6 +150,7 @@ private:
     bool heat_pending_ = false;
     core::Vector<SceneCopy> copies_;
     core::Vector<GpuParticle> staging_;
+    core::Vector<float> centers_;  // view-space centres of the batch, in array order (3 floats each)
     core::Vector<float> depths_;
     core::Vector<uint32_t> order_;
     core::Vector<uint32_t> sort_scratch_;  // keys, key scratch and index scratch (3 x max), histograms
