@@ -8,6 +8,7 @@ target_sources(opal_objects PRIVATE
     rhi/formats.cpp
     rhi/frame_view.cpp
     rhi/shaders.cpp
+    rhi/texture_pool.cpp
     capi/handles.cpp
     capi/opal_core_api.cpp
     capi/opal_backend_api.cpp

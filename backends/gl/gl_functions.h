@@ -125,6 +125,8 @@ namespace opal::backends::gl {
     X(CullFace, PFNGLCULLFACEPROC)                                                         \
     X(FrontFace, PFNGLFRONTFACEPROC)                                                       \
     X(PolygonMode, PFNGLPOLYGONMODEPROC)                                                   \
+    X(PolygonOffset, PFNGLPOLYGONOFFSETPROC)                                               \
+    X(ProvokingVertex, PFNGLPROVOKINGVERTEXPROC)                                           \
     X(PointSize, PFNGLPOINTSIZEPROC)                                                       \
     X(LineWidth, PFNGLLINEWIDTHPROC)                                                       \
     X(ClearColor, PFNGLCLEARCOLORPROC)                                                     \

@@ -277,6 +277,10 @@ void restore_state(const GlFunctions& gl, const StateLimits& limits, const State
     // Core profiles keep one polygon mode for both faces.
     gl.PolygonMode(GL_FRONT_AND_BACK, static_cast<GLenum>(as_uint(s.get(S::PolygonMode, 0, 0))));
     set_enabled(gl, GL_POLYGON_OFFSET_FILL, s.get(S::PolygonOffsetFill));
+    set_enabled(gl, GL_POLYGON_OFFSET_LINE, s.get(S::PolygonOffsetLine));
+    set_enabled(gl, GL_POLYGON_OFFSET_POINT, s.get(S::PolygonOffsetPoint));
+    gl.PolygonOffset(static_cast<GLfloat>(s.get(S::PolygonOffsetFactor)), static_cast<GLfloat>(s.get(S::PolygonOffsetUnits)));
+    gl.ProvokingVertex(static_cast<GLenum>(as_uint(s.get(S::ProvokingVertex))));
     set_enabled(gl, GL_PRIMITIVE_RESTART, s.get(S::PrimitiveRestart));
     set_enabled(gl, GL_PRIMITIVE_RESTART_FIXED_INDEX, s.get(S::PrimitiveRestartFixedIndex));
     set_enabled(gl, GL_FRAMEBUFFER_SRGB, s.get(S::FramebufferSrgb));
@@ -320,8 +324,11 @@ void restore_state(const GlFunctions& gl, const StateLimits& limits, const State
 void apply_fixed_state(const GlFunctions& gl, const StateLimits& limits) {
     const GLenum off[] = {GL_COLOR_LOGIC_OP,  GL_DEPTH_CLAMP, GL_SAMPLE_ALPHA_TO_COVERAGE, GL_SAMPLE_ALPHA_TO_ONE,
                           GL_SAMPLE_COVERAGE, GL_SAMPLE_MASK, GL_SAMPLE_SHADING,          GL_DITHER,
-                          GL_PROGRAM_POINT_SIZE, GL_LINE_SMOOTH, GL_POLYGON_SMOOTH};
+                          GL_PROGRAM_POINT_SIZE, GL_LINE_SMOOTH, GL_POLYGON_SMOOTH,   GL_POLYGON_OFFSET_FILL,
+                          GL_POLYGON_OFFSET_LINE, GL_POLYGON_OFFSET_POINT};
     for (GLenum cap : off) gl.Disable(cap);
+    gl.PolygonOffset(0.0f, 0.0f);
+    gl.ProvokingVertex(GL_FIRST_VERTEX_CONVENTION);  // Vulkan's
     for (uint32_t i = 0; i < limits.clip_distances; ++i) gl.Disable(GL_CLIP_DISTANCE0 + i);
     gl.Enable(GL_TEXTURE_CUBE_MAP_SEAMLESS);  // Vulkan always filters across cube faces
     gl.PointSize(1.0f);

@@ -113,6 +113,11 @@ enum class StateRange : uint8_t {
     X(FrontFace, "front face", Integer, GL_FRONT_FACE, 1, One)                                                \
     X(PolygonMode, "polygon mode", Integer, GL_POLYGON_MODE, 2, One)                                          \
     X(PolygonOffsetFill, "polygon offset fill", Enabled, GL_POLYGON_OFFSET_FILL, 1, One)                      \
+    X(PolygonOffsetLine, "polygon offset line", Enabled, GL_POLYGON_OFFSET_LINE, 1, One)                      \
+    X(PolygonOffsetPoint, "polygon offset point", Enabled, GL_POLYGON_OFFSET_POINT, 1, One)                   \
+    X(PolygonOffsetFactor, "polygon offset factor", Float, GL_POLYGON_OFFSET_FACTOR, 1, One)                  \
+    X(PolygonOffsetUnits, "polygon offset units", Float, GL_POLYGON_OFFSET_UNITS, 1, One)                     \
+    X(ProvokingVertex, "provoking vertex", Integer, GL_PROVOKING_VERTEX, 1, One)                              \
     X(PrimitiveRestart, "primitive restart", Enabled, GL_PRIMITIVE_RESTART, 1, One)                           \
     X(PrimitiveRestartFixedIndex, "primitive restart (fixed index)", Enabled, GL_PRIMITIVE_RESTART_FIXED_INDEX, 1, One) \
     X(FramebufferSrgb, "framebuffer sRGB", Enabled, GL_FRAMEBUFFER_SRGB, 1, One)                              \
@@ -207,9 +212,11 @@ void capture_state(const GlFunctions& gl, const StateLimits& limits, StateSnapsh
 void restore_state(const GlFunctions& gl, const StateLimits& limits, const StateSnapshot& snapshot);
 
 // The listed states no pipeline or pass describes, set to the values Opal's output assumes
-// (Vulkan's fixed behaviour): no logic op, depth clamp, dither, smoothing, clip distances or
-// sample coverage/mask/shading tricks; seamless cube maps; points of size 1 (shaders do not
-// write gl_PointSize) and lines of width 1. Render passes and dispatches call it first.
+// (Vulkan's fixed behaviour): no logic op, depth clamp, dither, smoothing, clip distances,
+// polygon offset (of any mode: some drivers apply the line and point offsets to filled
+// triangles) or sample coverage/mask/shading tricks; seamless cube maps; the first vertex as
+// the provoking vertex (Vulkan's convention); points of size 1 (shaders do not write
+// gl_PointSize) and lines of width 1. Render passes and dispatches call it first.
 void apply_fixed_state(const GlFunctions& gl, const StateLimits& limits);
 
 }  // namespace opal::backends::gl

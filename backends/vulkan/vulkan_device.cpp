@@ -10,7 +10,7 @@
 namespace opal::backends::vulkan {
 
 VulkanDevice::VulkanDevice(core::Context& context, const opal_vulkan_backend_desc& desc)
-    : context_(context), desc_(desc), frame_list_(*this), standalone_list_(*this) {
+    : context_(context), desc_(desc), retired_(&context.allocator()), frame_list_(*this), standalone_list_(*this) {
     info_.kind = rhi::BackendKind::Vulkan;
 }
 
@@ -19,6 +19,8 @@ VulkanDevice::~VulkanDevice() {
     frame_color_.reset();
     frame_depth_.reset();
     if (!vk_.vkDestroyCommandPool) return;  // initialisation failed before loading functions
+    // The host has waited for its frames (opal_backend_destroy's contract): everything goes.
+    destroy_released(UINT64_MAX);
     VkDevice device = desc_.device;
     if (fence_) vk_.vkDestroyFence(device, fence_, desc_.allocation_callbacks);
     // Destroying the pool frees its command buffers.
@@ -67,6 +69,85 @@ core::Result VulkanDevice::initialize() {
     VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     OPAL_TRY(vk_check(context, vk_.vkCreateFence(desc_.device, &fence_info, desc_.allocation_callbacks, &fence_),
                       "vkCreateFence"));
+    return OPAL_OK;
+}
+
+void VulkanDevice::destroy_object(VkObjectType type, uint64_t handle) const {
+    VkDevice device = desc_.device;
+    const VkAllocationCallbacks* callbacks = desc_.allocation_callbacks;
+    switch (type) {
+        case VK_OBJECT_TYPE_IMAGE: vk_.vkDestroyImage(device, reinterpret_cast<VkImage>(handle), callbacks); break;
+        case VK_OBJECT_TYPE_IMAGE_VIEW:
+            vk_.vkDestroyImageView(device, reinterpret_cast<VkImageView>(handle), callbacks);
+            break;
+        case VK_OBJECT_TYPE_BUFFER: vk_.vkDestroyBuffer(device, reinterpret_cast<VkBuffer>(handle), callbacks); break;
+        case VK_OBJECT_TYPE_DEVICE_MEMORY:
+            vk_.vkFreeMemory(device, reinterpret_cast<VkDeviceMemory>(handle), callbacks);
+            break;
+        case VK_OBJECT_TYPE_SAMPLER: vk_.vkDestroySampler(device, reinterpret_cast<VkSampler>(handle), callbacks); break;
+        case VK_OBJECT_TYPE_PIPELINE: vk_.vkDestroyPipeline(device, reinterpret_cast<VkPipeline>(handle), callbacks); break;
+        case VK_OBJECT_TYPE_PIPELINE_LAYOUT:
+            vk_.vkDestroyPipelineLayout(device, reinterpret_cast<VkPipelineLayout>(handle), callbacks);
+            break;
+        case VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT:
+            vk_.vkDestroyDescriptorSetLayout(device, reinterpret_cast<VkDescriptorSetLayout>(handle), callbacks);
+            break;
+        default: break;  // release() is only called with the types above
+    }
+}
+
+void VulkanDevice::release(VkObjectType type, uint64_t handle) {
+    if (!handle || !vk_.vkDestroyImage) return;
+    // Before the first host frame only Opal's own blocking submissions, all waited for, can
+    // have used the object.
+    if (!frames_recorded_) {
+        destroy_object(type, handle);
+        return;
+    }
+    try {
+        retired_.push_back(Released{newest_frame_, handle, type});
+    } catch (...) {
+        // Out of host memory for the queue entry: waiting for the device is the one safe way
+        // left (a recorded but unsubmitted host command buffer is the host's to not submit).
+        core::log(&context_, OPAL_LOG_SEVERITY_ERROR, OPAL_MESSAGE_OUT_OF_MEMORY,
+                  "out of host memory for the Vulkan release queue: waiting for the device to go idle before "
+                  "destroying an object");
+        vk_.vkDeviceWaitIdle(desc_.device);
+        destroy_object(type, handle);
+    }
+}
+
+void VulkanDevice::destroy_released(uint64_t up_to_frame) {
+    size_t kept = 0;
+    for (size_t i = 0; i < retired_.size(); ++i) {
+        if (retired_[i].frame <= up_to_frame) destroy_object(retired_[i].type, retired_[i].handle);
+        else retired_[kept++] = retired_[i];
+    }
+    retired_.resize(kept);
+}
+
+core::Result VulkanDevice::advance_frame(uint64_t frame_index) {
+    const uint32_t in_flight = desc_.frames_in_flight;
+    if (in_flight == 0 && frame_index != 0)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_FRAME_INDEX,
+                          "opal_vulkan_frame_targets.frame_index is %llu, but the backend was created with "
+                          "frames_in_flight = 0 (no frame pacing): pass 0, or create the backend with the number of "
+                          "frames the host keeps in flight",
+                          static_cast<unsigned long long>(frame_index));
+    if (in_flight > 0 && frame_index == 0)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_FRAME_INDEX,
+                          "opal_vulkan_frame_targets.frame_index is 0, but the backend was created with "
+                          "frames_in_flight = %u: pass the host's frame counter (1, 2, 3, ...)",
+                          in_flight);
+    if (frame_index < newest_frame_)
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_FRAME_INDEX,
+                          "opal_vulkan_frame_targets.frame_index is %llu, below the %llu of an earlier frame: frame "
+                          "indices must never decrease",
+                          static_cast<unsigned long long>(frame_index), static_cast<unsigned long long>(newest_frame_));
+    newest_frame_ = frame_index;
+    // Frame F is recorded only after frame F - N completed, so everything released while the
+    // newest frame was at most F - N is no longer used.
+    if (in_flight > 0 && frame_index >= in_flight) destroy_released(frame_index - in_flight);
     return OPAL_OK;
 }
 

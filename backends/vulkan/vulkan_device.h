@@ -234,6 +234,19 @@ public:
 
     bool recording_open() const { return frame_open_ || standalone_open_; }
 
+    // Destroys `handle` (a VkImage, VkImageView, VkBuffer, VkDeviceMemory, VkSampler, VkPipeline,
+    // VkPipelineLayout or VkDescriptorSetLayout this backend created) once no command buffer
+    // Opal recorded into can still execute (opal_vulkan.h, FRAMES IN FLIGHT): at once while no
+    // host frame was ever recorded, else when a frame index frames_in_flight past the newest
+    // one seen arrives, or when the backend is destroyed.
+    void release(VkObjectType type, uint64_t handle);
+    template <typename Handle>
+    void release(VkObjectType type, Handle handle) {
+        release(type, reinterpret_cast<uint64_t>(handle));
+    }
+    // Objects waiting in the release queue (for tests).
+    size_t pending_releases() const { return retired_.size(); }
+
 private:
     core::Result create_texture_views(VulkanTexture& texture);
     core::Result upload_texture(VulkanTexture& texture, const rhi::TextureData& data);
@@ -243,6 +256,20 @@ private:
     core::Result create_shader_module(const char* name, rhi::ShaderStage stage, VkShaderModule* out);
     core::Result wrap_host_image(const opal_vulkan_image& image, rhi::Format format, bool depth,
                                  Owned<VulkanTexture>* out);
+    // Checks a frame's frame_index against the backend's pacing and destroys what the frames
+    // completed since allow.
+    core::Result advance_frame(uint64_t frame_index);
+    void destroy_object(VkObjectType type, uint64_t handle) const;
+    void destroy_released(uint64_t up_to_frame);  // releases tagged <= up_to_frame
+
+    struct Released {
+        uint64_t frame;   // the newest frame index seen when it was released
+        uint64_t handle;
+        VkObjectType type;
+    };
+    core::Vector<Released> retired_;
+    uint64_t newest_frame_ = 0;   // the newest frame_index seen (0: none, or no pacing)
+    bool frames_recorded_ = false;  // begin_frame ever succeeded
 
     core::Context& context_;
     opal_vulkan_backend_desc desc_;

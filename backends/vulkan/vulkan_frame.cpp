@@ -8,6 +8,7 @@
 
 #include <opal/opal_gl.h>
 
+#include <cstddef>
 #include <cstdio>
 
 namespace opal::backends::vulkan {
@@ -67,9 +68,10 @@ core::Result VulkanDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame*
                           "frame->header.next (opal_vulkan_frame_targets) must not be NULL: a Vulkan frame needs the "
                           "host's command buffer and targets");
     opal_vulkan_frame_targets targets;
+    // Version 0.1 ended before frame_index; an older caller's struct means frame_index 0.
     OPAL_TRY(core::read_struct(&context_, found[0], OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS,
-                               sizeof(opal_vulkan_frame_targets), "frame->header.next (opal_vulkan_frame_targets)",
-                               &targets));
+                               offsetof(opal_vulkan_frame_targets, frame_index),
+                               "frame->header.next (opal_vulkan_frame_targets)", &targets));
     if (targets.header.next)
         return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT,
                           "opal_vulkan_frame_targets.header.next must be NULL (no extensions are defined)");
@@ -109,6 +111,7 @@ core::Result VulkanDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame*
                           "the colour target is %ux%u but the depth target is %ux%u; they must match",
                           targets.color.width, targets.color.height, targets.depth.width, targets.depth.height);
 
+    OPAL_TRY(advance_frame(targets.frame_index));
     Owned<VulkanTexture> color, depth;
     OPAL_TRY(wrap_host_image(targets.color, formats[0], false, &color));
     OPAL_TRY(wrap_host_image(targets.depth, formats[1], true, &depth));
@@ -120,6 +123,7 @@ core::Result VulkanDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame*
     frame_depth_after_ = targets.depth.layout_after;
     frame_list_.reset(targets.command_buffer, true);
     frame_open_ = true;
+    frames_recorded_ = true;
     frame_abandoned_ = false;
 
     out->commands = &frame_list_;

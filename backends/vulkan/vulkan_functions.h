@@ -62,6 +62,7 @@ namespace opal::backends::vulkan {
     X(vkResetFences)                \
     X(vkQueueSubmit)                \
     X(vkQueueWaitIdle)              \
+    X(vkDeviceWaitIdle)             \
     X(vkCmdPipelineBarrier)         \
     X(vkCmdCopyBuffer)              \
     X(vkCmdCopyBufferToImage)       \

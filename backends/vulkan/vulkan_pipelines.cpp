@@ -22,11 +22,9 @@ struct ShaderModule {
 }  // namespace
 
 VulkanPipeline::~VulkanPipeline() {
-    const Functions& vk = device_->vk();
-    VkDevice device = device_->device();
-    if (pipeline) vk.vkDestroyPipeline(device, pipeline, device_->allocator());
-    if (layout) vk.vkDestroyPipelineLayout(device, layout, device_->allocator());
-    if (set_layout) vk.vkDestroyDescriptorSetLayout(device, set_layout, device_->allocator());
+    device_->release(VK_OBJECT_TYPE_PIPELINE, pipeline);
+    device_->release(VK_OBJECT_TYPE_PIPELINE_LAYOUT, layout);
+    device_->release(VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, set_layout);
 }
 
 core::Result VulkanDevice::create_shader_module(const char* name, rhi::ShaderStage stage, VkShaderModule* out) {

@@ -82,30 +82,26 @@ core::Result check_range(const core::Context& context, const rhi::Buffer& buffer
 
 }  // namespace
 
+// Opal's own objects go through the release queue: a host command buffer recorded earlier may
+// still use them (opal_vulkan.h, FRAMES IN FLIGHT).
 VulkanBuffer::~VulkanBuffer() {
     if (host_buffer_) return;  // the host's VkBuffer and memory
-    const Functions& vk = device_->vk();
-    if (buffer) vk.vkDestroyBuffer(device_->device(), buffer, device_->allocator());
-    if (memory) vk.vkFreeMemory(device_->device(), memory, device_->allocator());  // also unmaps
+    device_->release(VK_OBJECT_TYPE_BUFFER, buffer);
+    device_->release(VK_OBJECT_TYPE_DEVICE_MEMORY, memory);  // freeing also unmaps
     if (counted) device_->track_buffer(-1, desc_.size);
 }
 
 VulkanTexture::~VulkanTexture() {
     if (host_target_) return;  // the host's image and view
-    const Functions& vk = device_->vk();
-    VkDevice device = device_->device();
-    for (VkImageView view : storage_views)
-        if (view) vk.vkDestroyImageView(device, view, device_->allocator());
-    if (sampled_view) vk.vkDestroyImageView(device, sampled_view, device_->allocator());
-    if (attachment_view) vk.vkDestroyImageView(device, attachment_view, device_->allocator());
-    if (image) vk.vkDestroyImage(device, image, device_->allocator());
-    if (memory) vk.vkFreeMemory(device, memory, device_->allocator());
+    for (VkImageView view : storage_views) device_->release(VK_OBJECT_TYPE_IMAGE_VIEW, view);
+    device_->release(VK_OBJECT_TYPE_IMAGE_VIEW, sampled_view);
+    device_->release(VK_OBJECT_TYPE_IMAGE_VIEW, attachment_view);
+    device_->release(VK_OBJECT_TYPE_IMAGE, image);
+    device_->release(VK_OBJECT_TYPE_DEVICE_MEMORY, memory);
     if (counted_bytes) device_->track_texture(-1, counted_bytes);
 }
 
-VulkanSampler::~VulkanSampler() {
-    if (sampler) device_->vk().vkDestroySampler(device_->device(), sampler, device_->allocator());
-}
+VulkanSampler::~VulkanSampler() { device_->release(VK_OBJECT_TYPE_SAMPLER, sampler); }
 
 core::Result VulkanDevice::copy_buffer_blocking(VkBuffer source, uint64_t source_offset, VkBuffer destination,
                                                 uint64_t destination_offset, uint64_t size) {

@@ -59,6 +59,14 @@ namespace Opal.Native
         OPAL_MESSAGE_SHADER_FAILED = 18,
         OPAL_MESSAGE_INVALID_VALUE = 19,
         OPAL_MESSAGE_DEVICE_LOST = 20,
+        /// <summary>A frame index that breaks the backend's frame pacing (opal_vulkan.h).</summary>
+        OPAL_MESSAGE_FRAME_INDEX = 21,
+        /// <summary>A count or index beyond what the object holds (more indices than live particles, ...).</summary>
+        OPAL_MESSAGE_COUNT_OUT_OF_RANGE = 22,
+        /// <summary>A file could not be opened, read or written (missing, a directory, no permission).</summary>
+        OPAL_MESSAGE_IO_FAILED = 23,
+        /// <summary>A progress callback asked the call to stop (OPAL_ERROR_CANCELLED).</summary>
+        OPAL_MESSAGE_CANCELLED = 24,
         OPAL_MESSAGE_CONTEXT_CREATED = 100,
         OPAL_MESSAGE_BACKEND_CREATED = 101,
         OPAL_MESSAGE_MAX_ENUM = 0x7FFFFFFF,
@@ -2478,6 +2486,13 @@ namespace Opal.Native
         public IntPtr allocation_callbacks;
         /// <summary>A pipeline cache to create pipelines with, or VK_NULL_HANDLE. Must outlive the backend.</summary>
         public ulong pipeline_cache;
+        /// <summary>
+        /// The most frames the host lets the GPU execute at once (1..16), or 0: no frame pacing (see
+        /// FRAMES IN FLIGHT AND OBJECT LIFETIME). Added in 0.2; default 0.
+        /// </summary>
+        public uint frames_in_flight;
+        /// <summary>must be 0</summary>
+        public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC;
@@ -2527,6 +2542,12 @@ namespace Opal.Native
         public IntPtr command_buffer;
         public opal_vulkan_image color;
         public opal_vulkan_image depth;
+        /// <summary>
+        /// The host's frame counter (1, 2, 3, ...; the same for every Opal call into one frame) on a
+        /// backend with frames_in_flight &gt; 0; 0 on a backend without pacing. It must never decrease.
+        /// Added in 0.2; default 0.
+        /// </summary>
+        public ulong frame_index;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS;
@@ -3176,7 +3197,8 @@ namespace Opal.Native
         /// Removes the particles at indices[0 .. count-1] (any order, each once), from the highest
         /// index down: each removed slot receives the current last particle (ORDER OF PARTICLES).
         /// Errors: INVALID_ARGUMENT naming the element (NULL or stale system, NULL indices with
-        /// count &gt; 0, an index &gt;= the live count, an index given twice). On failure nothing changes.
+        /// count &gt; 0, an index &gt;= the live count, an index given twice); count above the live count is
+        /// refused before indices is read (OPAL_MESSAGE_COUNT_OUT_OF_RANGE). On failure nothing changes.
         /// Threading: the system's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_kill", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -4090,7 +4112,8 @@ namespace Opal.Native
 
         /// <summary>
         /// Creates a Vulkan backend on the host's device.
-        /// Errors: INVALID_ARGUMENT (NULL handles, struct type/size), UNSUPPORTED (device below 1.3,
+        /// Errors: INVALID_ARGUMENT (NULL handles, struct type/size, frames_in_flight above 16 or
+        /// reserved not 0: OPAL_MESSAGE_INVALID_VALUE), UNSUPPORTED (device below 1.3,
         /// missing function: the message names it), OUT_OF_MEMORY, BACKEND_ERROR (a VkResult, named).
         /// Lifetime: until opal_backend_destroy; the device and instance must outlive it.
         /// </summary>

@@ -142,6 +142,14 @@ typedef enum opal_message_id {
     OPAL_MESSAGE_SHADER_FAILED = 18,
     OPAL_MESSAGE_INVALID_VALUE = 19,
     OPAL_MESSAGE_DEVICE_LOST = 20,
+    /** A frame index that breaks the backend's frame pacing (opal_vulkan.h). */
+    OPAL_MESSAGE_FRAME_INDEX = 21,
+    /** A count or index beyond what the object holds (more indices than live particles, ...). */
+    OPAL_MESSAGE_COUNT_OUT_OF_RANGE = 22,
+    /** A file could not be opened, read or written (missing, a directory, no permission). */
+    OPAL_MESSAGE_IO_FAILED = 23,
+    /** A progress callback asked the call to stop (OPAL_ERROR_CANCELLED). */
+    OPAL_MESSAGE_CANCELLED = 24,
     OPAL_MESSAGE_CONTEXT_CREATED = 100,
     OPAL_MESSAGE_BACKEND_CREATED = 101,
     OPAL_MESSAGE_MAX_ENUM = 0x7FFFFFFF

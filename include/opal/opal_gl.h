@@ -15,16 +15,17 @@
  *     0..15, image unit 0..7 bindings, draw and read framebuffers, viewport, depth range, scissor
  *     box and test, blend enable/func/equation (separate) and colour mask per draw buffer 0..3,
  *     blend constant colour, depth test/func/mask, stencil test/func/op/write masks (front and
- *     back), cull face enable/mode, front face, polygon mode, polygon offset fill, primitive
- *     restart, primitive restart with fixed index, framebuffer sRGB, rasterizer discard, multisample,
+ *     back), cull face enable/mode, front face, polygon mode, polygon offset fill/line/point
+ *     enables, polygon offset factor and units, provoking vertex, primitive restart, primitive restart with fixed index, framebuffer sRGB, rasterizer discard, multisample,
  *     colour logic op enable, depth clamp, sample alpha-to-coverage/alpha-to-one/coverage/mask/
  *     shading enables, clip distance enables 0..7, dither, seamless cube maps, program point
  *     size, point size, line width, line and polygon smooth, clip control (origin, depth mode),
  *     clear colour/depth/stencil values, pack/unpack pixel store (alignment, row length,
  *     image height, skip pixels/rows/images, swap bytes, LSB first).
  *   Opal sets the fixed-function states it depends on for its own work (no logic op, depth
- *   clamp, dither, smoothing, clip distances or sample coverage/mask; seamless cube maps; point
- *   size and line width 1), so a host's values there do not change Opal's output.
+ *   clamp, dither, smoothing, clip distances, polygon offset of any mode (factor and units 0)
+ *   or sample coverage/mask; seamless cube maps; the first vertex as provoking vertex, as in
+ *   Vulkan; point size and line width 1), so a host's values there do not change Opal's output.
  *
  * ERRORS
  *   Opal checks glGetError after its work; a GL error becomes OPAL_ERROR_BACKEND_ERROR with the

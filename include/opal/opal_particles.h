@@ -934,7 +934,8 @@ OPAL_API opal_result opal_particle_system_write(opal_particle_system system, uin
 /** Removes the particles at indices[0 .. count-1] (any order, each once), from the highest
  *  index down: each removed slot receives the current last particle (ORDER OF PARTICLES).
  *  Errors: INVALID_ARGUMENT naming the element (NULL or stale system, NULL indices with
- *  count > 0, an index >= the live count, an index given twice). On failure nothing changes.
+ *  count > 0, an index >= the live count, an index given twice); count above the live count is
+ *  refused before indices is read (OPAL_MESSAGE_COUNT_OUT_OF_RANGE). On failure nothing changes.
  *  Threading: the system's. */
 OPAL_API opal_result opal_particle_system_kill(opal_particle_system system, const uint32_t* indices,
                                                uint32_t count);

@@ -16,13 +16,48 @@
  * PER FRAME
  *   The host passes an opal_vulkan_frame_targets with its command buffer in the recording state,
  *   outside any render pass. Opal records into it and never submits, presents or waits. The
- *   host's images arrive in layout_before and are left in layout_after; Opal synchronises them
- *   with a barrier from all prior commands (ALL_COMMANDS, MEMORY_WRITE) on entry and to all later
- *   commands on exit. Command buffers that Opal recorded into must be submitted in the order they
- *   were recorded. Required image usage: colour COLOR_ATTACHMENT; depth DEPTH_STENCIL_ATTACHMENT
- *   and SAMPLED (modules read the host depth); views must be 2D, mip 0, one layer. For the
- *   depth-stencil formats the depth view must show the DEPTH aspect only: Opal both attaches and
- *   samples it, and Vulkan samples one aspect at a time (Opal never touches stencil).
+ *   host's images arrive in layout_before and are left in layout_after. Opal's first barrier on
+ *   a host image waits for all prior commands (the host's earlier use is unknown to Opal) and its
+ *   last makes Opal's writes available to all later commands. Command buffers that Opal recorded
+ *   into must be submitted to one queue in the order they were recorded (Opal tracks the layouts
+ *   of its own images at record time).
+ *
+ * REQUIRED IMAGE USAGE
+ *   colour: VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, plus VK_IMAGE_USAGE_SAMPLED_BIT for calls that
+ *           read the scene colour (opal_particle_renderer_apply_heat_shimmer);
+ *   depth:  VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT and VK_IMAGE_USAGE_SAMPLED_BIT (modules
+ *           read the host depth).
+ *   Views must be 2D, mip 0, one layer. For the depth-stencil formats the depth view must show
+ *   the DEPTH aspect only: Opal both attaches and samples it, and Vulkan samples one aspect at a
+ *   time (Opal never touches stencil).
+ *
+ * FRAMES IN FLIGHT AND OBJECT LIFETIME
+ *   A host records frame F+1 while the GPU may still execute frame F. Opal never destroys,
+ *   reuses for other data or rewrites from the CPU an object of its own that a command buffer
+ *   it recorded into may still execute:
+ *   - Set opal_vulkan_backend_desc.frames_in_flight to N (1..16), the most frames the host lets
+ *     the GPU work on at once, and pass each frame's opal_vulkan_frame_targets.frame_index: the
+ *     host's frame counter, starting at 1 and increasing by one per frame (equal for every Opal
+ *     call into the same frame). Promise: before recording frame F, the host has waited until
+ *     frame F - N has completed on the GPU (the fence wait every engine does before reusing a
+ *     frame's command buffer).
+ *   - Objects Opal releases (a destroyed renderer's images, a replaced detail volume, a
+ *     transient target evicted after a resize) go to a release queue tagged with the newest
+ *     frame index seen, and are destroyed when a frame index N later arrives. Opal's transient
+ *     targets (reduced-resolution layers, heat and scene copies) are recycled by size and format
+ *     rather than recreated, so changing sizes every frame allocates nothing after warm-up.
+ *   - frames_in_flight = 0 (the default) means the host gives no pacing: frame_index must then be
+ *     0, and released objects wait until opal_backend_destroy. Only hosts that never release
+ *     objects while frames are pending should run this way.
+ *   - opal_backend_destroy destroys everything at once: the host must first wait until every
+ *     command buffer Opal recorded into has completed (for example vkDeviceWaitIdle).
+ *   opal_memory_usage counts live objects only; memory waiting in the release queue returns to
+ *   the driver as the frames complete.
+ *
+ * DEVICE FEATURES
+ *   Opal's shaders are SPIR-V 1.5 for Vulkan 1.2, so VkPhysicalDeviceVulkan13Features::
+ *   maintenance4 is NOT required (compute workgroup sizes are literals, not LocalSizeId); a host
+ *   may enable it or not.
  *
  * THREADING: as the context; the host's VkDevice may be used by other threads meanwhile.
  */
@@ -48,13 +83,18 @@ typedef struct opal_vulkan_backend_desc {
     const VkAllocationCallbacks* allocation_callbacks;
     /** A pipeline cache to create pipelines with, or VK_NULL_HANDLE. Must outlive the backend. */
     VkPipelineCache pipeline_cache;
+    /** The most frames the host lets the GPU execute at once (1..16), or 0: no frame pacing (see
+     *  FRAMES IN FLIGHT AND OBJECT LIFETIME). Added in 0.2; default 0. */
+    uint32_t frames_in_flight;
+    uint32_t reserved;                            /**< must be 0 */
 } opal_vulkan_backend_desc;
 
 /** Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
 OPAL_API opal_result opal_vulkan_backend_desc_defaults(opal_vulkan_backend_desc* desc);
 
 /** Creates a Vulkan backend on the host's device.
- *  Errors: INVALID_ARGUMENT (NULL handles, struct type/size), UNSUPPORTED (device below 1.3,
+ *  Errors: INVALID_ARGUMENT (NULL handles, struct type/size, frames_in_flight above 16 or
+ *  reserved not 0: OPAL_MESSAGE_INVALID_VALUE), UNSUPPORTED (device below 1.3,
  *  missing function: the message names it), OUT_OF_MEMORY, BACKEND_ERROR (a VkResult, named).
  *  Lifetime: until opal_backend_destroy; the device and instance must outlive it. */
 OPAL_API opal_result opal_backend_create_vulkan(opal_context context, const opal_vulkan_backend_desc* desc,
@@ -80,6 +120,10 @@ typedef struct opal_vulkan_frame_targets {
     VkCommandBuffer command_buffer; /**< required: recording, outside a render pass */
     opal_vulkan_image color;
     opal_vulkan_image depth;
+    /** The host's frame counter (1, 2, 3, ...; the same for every Opal call into one frame) on a
+     *  backend with frames_in_flight > 0; 0 on a backend without pacing. It must never decrease.
+     *  Added in 0.2; default 0. */
+    uint64_t frame_index;
 } opal_vulkan_frame_targets;
 
 #ifdef __cplusplus

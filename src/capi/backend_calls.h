@@ -51,7 +51,6 @@ void destroy_backend_object(Object* object) {
     }
     core::OwnedDeleter deleter{&context.allocator(), sizeof(Object)};
     deleter(object);
-    --backend->live_objects;
 }
 
 }  // namespace opal::capi

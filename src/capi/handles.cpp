@@ -2,6 +2,7 @@
 
 #include "diagnostics/test_scenes.h"
 
+#include <cstdio>
 #include <mutex>
 #include <unordered_map>
 
@@ -14,9 +15,14 @@ opal_backend_t::~opal_backend_t() {
 namespace opal::capi {
 namespace {
 
+struct Entry {
+    HandleKind kind;
+    const void* owner;
+};
+
 struct Registry {
     std::mutex mutex;
-    std::unordered_map<const void*, HandleKind> live;
+    std::unordered_map<const void*, Entry> live;
 };
 
 Registry& registry() {
@@ -26,10 +32,49 @@ Registry& registry() {
 
 }  // namespace
 
-void register_handle(const void* handle, HandleKind kind) {
+const char* handle_kind_name(HandleKind kind) {
+    switch (kind) {
+        case HandleKind::Context: return "opal_context";
+        case HandleKind::Backend: return "opal_backend";
+        case HandleKind::PrtLighting: return "opal_prt_lighting";
+        case HandleKind::PrtAsset: return "opal_prt_asset";
+        case HandleKind::ParticleRenderer: return "opal_particle_renderer";
+        case HandleKind::ParticleSystem: return "opal_particle_system";
+        case HandleKind::Count: break;
+    }
+    return "opal handle";
+}
+
+void register_handle(const void* handle, HandleKind kind, const void* owner) {
     Registry& r = registry();
     std::lock_guard<std::mutex> lock(r.mutex);
-    r.live[handle] = kind;
+    r.live[handle] = Entry{kind, owner};
+}
+
+uint32_t count_owned(const void* owner, char* description, size_t description_size) {
+    constexpr uint32_t kinds = static_cast<uint32_t>(HandleKind::Count);
+    uint32_t counts[kinds] = {};
+    uint32_t total = 0;
+    {
+        Registry& r = registry();
+        std::lock_guard<std::mutex> lock(r.mutex);
+        for (const auto& [handle, entry] : r.live)
+            if (entry.owner == owner && owner) {
+                ++counts[static_cast<uint32_t>(entry.kind)];
+                ++total;
+            }
+    }
+    if (description && description_size > 0) {
+        description[0] = '\0';
+        size_t used = 0;
+        for (uint32_t k = 0; k < kinds; ++k) {
+            if (!counts[k] || used >= description_size) continue;
+            const int n = std::snprintf(description + used, description_size - used, "%s%u %s", used ? ", " : "",
+                                        counts[k], handle_kind_name(static_cast<HandleKind>(k)));
+            if (n > 0) used += size_t(n);
+        }
+    }
+    return total;
 }
 
 void unregister_handle(const void* handle) {
@@ -42,7 +87,7 @@ bool is_live(const void* handle, HandleKind kind) {
     Registry& r = registry();
     std::lock_guard<std::mutex> lock(r.mutex);
     auto it = r.live.find(handle);
-    return it != r.live.end() && it->second == kind;
+    return it != r.live.end() && it->second.kind == kind;
 }
 
 core::Result check_context(opal_context context, const char* argument) {

@@ -19,20 +19,26 @@ struct opal_backend_t {
     opal::core::Owned<opal::rhi::Device> device;
     opal::core::Owned<opal::diagnostics::TestScenes> test_scenes;  // created on first use
     bool in_frame = false;
-    // Module objects created on this backend and not yet destroyed (opal_prt_lighting, ...):
-    // the backend cannot be destroyed while any is alive.
-    uint32_t live_objects = 0;
     ~opal_backend_t();
 };
 
 namespace opal::capi {
 
-enum class HandleKind : uint32_t { Context, Backend, PrtLighting, PrtAsset, ParticleRenderer, ParticleSystem };
+enum class HandleKind : uint32_t { Context, Backend, PrtLighting, PrtAsset, ParticleRenderer, ParticleSystem, Count };
 
-void register_handle(const void* handle, HandleKind kind);
+// The C type name of a kind's handles ("opal_prt_lighting").
+const char* handle_kind_name(HandleKind kind);
+
+// Every live handle is registered with its kind and its owner: the context (backends, assets,
+// particle systems) or the backend (objects holding GPU resources) it was created from, or
+// NULL for contexts. Owners refuse to be destroyed while they own live handles, and say which.
+void register_handle(const void* handle, HandleKind kind, const void* owner);
 void unregister_handle(const void* handle);
 // True when `handle` is a live handle of `kind` (never dereferences it).
 bool is_live(const void* handle, HandleKind kind);
+// The number of live handles `owner` owns; `description` (when not NULL) receives them by
+// kind, e.g. "2 opal_prt_lighting, 1 opal_particle_renderer".
+uint32_t count_owned(const void* owner, char* description, size_t description_size);
 
 // Validates a handle argument: NULL → NULL_ARGUMENT, unknown or destroyed → INVALID_HANDLE.
 core::Result check_context(opal_context context, const char* argument);

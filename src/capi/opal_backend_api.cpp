@@ -10,6 +10,7 @@
 #include <opal/opal_gl.h>
 #include <opal/opal_vulkan.h>
 
+#include <cstddef>
 #include <cstring>
 
 using namespace opal;
@@ -37,9 +38,8 @@ opal_result adopt_device(opal_context context, core::Owned<rhi::Device> device, 
     const rhi::DeviceInfo& info = backend->device->info();
     core::log(&core_context, OPAL_LOG_SEVERITY_INFO, OPAL_MESSAGE_BACKEND_CREATED, "backend created: %s",
               info.device_name);
-    ++core_context.live_backends;
     opal_backend handle = backend.release();
-    capi::register_handle(handle, capi::HandleKind::Backend);
+    capi::register_handle(handle, capi::HandleKind::Backend, context);
     *out = handle;
     return OPAL_OK;
 }
@@ -47,13 +47,13 @@ opal_result adopt_device(opal_context context, core::Owned<rhi::Device> device, 
 // Shared shape of every backend factory: checks, desc copy, device creation, adoption.
 template <typename Desc, typename Create>
 opal_result create_backend(opal_context context, const Desc* desc, opal_backend* out, opal_structure_type type,
-                           Create&& create) {
+                           Create&& create, size_t min_size = sizeof(Desc)) {
     OPAL_TRY(core::check_not_null(nullptr, out, "out"));
     *out = nullptr;
     OPAL_TRY(capi::check_context(context, "context"));
     const core::Context* ctx = &context->core;
     Desc copy;
-    OPAL_TRY(core::read_struct(ctx, desc, type, sizeof(Desc), "desc", &copy));
+    OPAL_TRY(core::read_struct(ctx, desc, type, min_size, "desc", &copy));
     const void* found = nullptr;
     OPAL_TRY(core::walk_chain(ctx, copy.header.next, "desc->header.next", nullptr, 0, &found));
     core::Owned<rhi::Device> device;
@@ -131,18 +131,27 @@ OPAL_API opal_result opal_backend_create_vulkan(opal_context context, const opal
                 OPAL_TRY(core::check_not_null(&ctx, copy.queue, "desc->queue"));
                 OPAL_TRY(core::check_not_null(&ctx, reinterpret_cast<const void*>(copy.get_instance_proc_addr),
                                               "desc->get_instance_proc_addr"));
+                if (copy.frames_in_flight > 16)
+                    return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                      "desc->frames_in_flight is %u; it must be 0 (no pacing) to 16",
+                                      copy.frames_in_flight);
+                if (copy.reserved != 0)
+                    return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                      "desc->reserved must be 0");
                 return backends::create_vulkan_device(ctx, copy, device);
-            });
+            },
+            // Version 0.1 of the struct ended before frames_in_flight.
+            offsetof(opal_vulkan_backend_desc, frames_in_flight));
     });
 }
 
 OPAL_API opal_result opal_backend_destroy(opal_backend backend) {
     return capi::guarded("opal_backend_destroy", [&]() -> opal_result {
         OPAL_TRY(capi::check_backend(backend, "backend"));
-        if (backend->live_objects != 0)
+        char alive[256];
+        if (capi::count_owned(backend, alive, sizeof(alive)) != 0)
             return core::fail(&backend->context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE,
-                              "opal_backend_destroy: %u module object(s) (e.g. opal_prt_lighting) created on this "
-                              "backend are still alive; destroy them first", backend->live_objects);
+                              "objects created on this backend are still alive (%s); destroy them first", alive);
         capi::unregister_handle(backend);
         core::Context& context = backend->context->core;
         {
@@ -151,7 +160,6 @@ OPAL_API opal_result opal_backend_destroy(opal_backend backend) {
         }
         core::OwnedDeleter deleter{&context.allocator(), sizeof(opal_backend_t)};
         deleter(backend);
-        --context.live_backends;
         return OPAL_OK;
     });
 }

@@ -75,7 +75,7 @@ OPAL_API opal_result opal_context_create(const opal_context_desc* desc, opal_con
                               "opal_context_create: the allocate callback returned NULL for %zu bytes",
                               sizeof(opal_context_t));
         auto* context = new (memory) opal_context_t(copy);
-        capi::register_handle(context, capi::HandleKind::Context);
+        capi::register_handle(context, capi::HandleKind::Context, nullptr);
         core::log(&context->core, OPAL_LOG_SEVERITY_INFO, OPAL_MESSAGE_CONTEXT_CREATED, "Opal %u.%u.%u context created",
                   OPAL_VERSION_MAJOR, OPAL_VERSION_MINOR, OPAL_VERSION_PATCH);
         *out = context;
@@ -86,18 +86,10 @@ OPAL_API opal_result opal_context_create(const opal_context_desc* desc, opal_con
 OPAL_API opal_result opal_context_destroy(opal_context context) {
     return capi::guarded("opal_context_destroy", [&]() -> opal_result {
         OPAL_TRY(capi::check_context(context, "context"));
-        if (context->core.live_backends != 0)
+        char alive[256];
+        if (capi::count_owned(context, alive, sizeof(alive)) != 0)
             return core::fail(&context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE,
-                              "context still has %u live backend(s); destroy them first",
-                              context->core.live_backends);
-        if (context->core.live_prt_assets != 0)
-            return core::fail(&context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE,
-                              "context still has %u live opal_prt_asset(s); destroy them first",
-                              context->core.live_prt_assets);
-        if (context->core.live_particle_systems != 0)
-            return core::fail(&context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE,
-                              "context still has %u live opal_particle_system(s); destroy them first",
-                              context->core.live_particle_systems);
+                              "objects created from this context are still alive (%s); destroy them first", alive);
         capi::unregister_handle(context);
         core::Allocator allocator = context->core.allocator();
         context->~opal_context_t();

@@ -256,9 +256,8 @@ OPAL_API opal_result opal_particle_renderer_create(opal_backend backend, const o
                               "out of host memory for the particle renderer");
         OPAL_TRY(renderer->impl->create(renderer->max_particles, texels.data(), OPAL_PARTICLE_RENDER_BLACKBODY_TEXELS,
                                         table.min_temperature, table.max_temperature));
-        ++backend->live_objects;
         opal_particle_renderer handle = renderer.release();
-        capi::register_handle(handle, capi::HandleKind::ParticleRenderer);
+        capi::register_handle(handle, capi::HandleKind::ParticleRenderer, backend);
         *out = handle;
         return OPAL_OK;
     });

@@ -70,8 +70,7 @@ void delete_system(opal_particle_system_t* s) {
 }
 
 void publish(opal_particle_system_t* s) {
-    capi::register_handle(s, capi::HandleKind::ParticleSystem);
-    ++s->context->core.live_particle_systems;
+    capi::register_handle(s, capi::HandleKind::ParticleSystem, s->context);
 }
 
 core::Result check_emitter_index(const opal_particle_system_t* s, uint32_t index) {
@@ -169,7 +168,6 @@ OPAL_API opal_result opal_particle_system_destroy(opal_particle_system system) {
     return capi::guarded("opal_particle_system_destroy", [&]() -> opal_result {
         OPAL_TRY(capi::check_particle_system(system, "system"));
         capi::unregister_handle(system);
-        --system->context->core.live_particle_systems;
         delete_system(system);
         return OPAL_OK;
     });
@@ -346,6 +344,12 @@ OPAL_API opal_result opal_particle_system_kill(opal_particle_system system, cons
         const core::Context* ctx = &system->context->core;
         OPAL_TRY(core::check_not_null(ctx, indices, "indices"));
         sim::System& s = system->system;
+        // Each live particle can be killed once, so a longer list is wrong before any of it is
+        // read (and `count` bounds what is allocated and read below).
+        if (count > s.count())
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_COUNT_OUT_OF_RANGE,
+                              "count is %u, more than the %u live particles (each can be killed once)", count,
+                              s.count());
         // (index, position in `indices`), sorted by index from highest to lowest.
         core::Vector<std::pair<uint32_t, uint32_t>> order(count, &system->context->core.allocator());
         for (uint32_t k = 0; k < count; ++k) {

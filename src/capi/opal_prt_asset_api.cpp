@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+
 using namespace opal;
 namespace asset = opal::prt::asset;
 
@@ -68,8 +70,7 @@ void publish(opal_prt_asset_t* a, opal_prt_asset* out) {
     a->grid_views.resize(a->data.grid_infos.size());
     opal_prt_asset_desc ignored{};
     asset::describe(a->data, &a->glossy_view, a->grid_views.data(), &ignored);
-    capi::register_handle(a, capi::HandleKind::PrtAsset);
-    ++a->context->core.live_prt_assets;
+    capi::register_handle(a, capi::HandleKind::PrtAsset, a->context);
     *out = a;
 }
 
@@ -142,6 +143,53 @@ core::Result encode_cached(opal_prt_asset_t* a, const asset::SaveOptions& option
     return OPAL_OK;
 }
 
+// Reads the file at `path` into *bytes: its fixed header first, refused (CORRUPT_DATA) before
+// anything else is read when it is not an asset's; then exactly the file's size, in one
+// allocation. Directories and unreadable files are IO errors.
+core::Result read_asset_file(opal_context context, const char* path, std::vector<uint8_t>* bytes) {
+    const core::Context* ctx = &context->core;
+    const char* function = "opal_prt_asset_load_file";
+    std::FILE* file = std::fopen(path, "rb");
+    if (!file)
+        return core::fail(ctx, OPAL_ERROR_IO, OPAL_MESSAGE_IO_FAILED, "%s: cannot open \"%s\": %s", function, path,
+                          std::strerror(errno));
+    struct Closer {
+        std::FILE* file;
+        ~Closer() { std::fclose(file); }
+    } closer{file};
+    struct stat info = {};
+    if (fstat(fileno(file), &info) != 0)
+        return core::fail(ctx, OPAL_ERROR_IO, OPAL_MESSAGE_IO_FAILED, "%s: cannot inspect \"%s\": %s", function, path,
+                          std::strerror(errno));
+    if (!S_ISREG(info.st_mode))
+        return core::fail(ctx, OPAL_ERROR_IO, OPAL_MESSAGE_IO_FAILED, "%s: \"%s\" is %s, not a regular file", function,
+                          path, S_ISDIR(info.st_mode) ? "a directory" : "a device, pipe or socket");
+    const uint64_t file_size = uint64_t(info.st_size);
+    uint8_t header[asset::kFileHeaderSize];
+    const size_t header_bytes = std::fread(header, 1, sizeof(header), file);
+    if (header_bytes < sizeof(header) && std::ferror(file))
+        return core::fail(ctx, OPAL_ERROR_IO, OPAL_MESSAGE_IO_FAILED, "%s: cannot read \"%s\": %s", function, path,
+                          std::strerror(errno));
+    asset::Message message;
+    if (asset::check_header(header, header_bytes, &message) != asset::Status::Ok)
+        return core::fail(ctx, OPAL_ERROR_CORRUPT_DATA, OPAL_MESSAGE_INVALID_VALUE, "%s(\"%s\"): %s", function, path,
+                          message.text);
+    if (file_size > uint64_t(SIZE_MAX) || file_size < sizeof(header))
+        return core::fail(ctx, OPAL_ERROR_CORRUPT_DATA, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s(\"%s\"): the file's size of %llu bytes cannot be read into this process", function, path,
+                          (unsigned long long)file_size);
+    bytes->resize(size_t(file_size));
+    std::memcpy(bytes->data(), header, sizeof(header));
+    const size_t rest = size_t(file_size) - sizeof(header);
+    const size_t got = rest ? std::fread(bytes->data() + sizeof(header), 1, rest, file) : 0;
+    if (got != rest) {
+        const bool failed = std::ferror(file) != 0;
+        return core::fail(ctx, OPAL_ERROR_IO, OPAL_MESSAGE_IO_FAILED, "%s: cannot read \"%s\": %s", function, path,
+                          failed ? std::strerror(errno) : "the file shrank while it was read");
+    }
+    return OPAL_OK;
+}
+
 core::Result decode_into(opal_context context, const uint8_t* bytes, size_t size, opal_prt_asset_t* a,
                          const char* what) {
     asset::Message message;
@@ -181,7 +229,6 @@ OPAL_API opal_result opal_prt_asset_destroy(opal_prt_asset a) {
     return capi::guarded("opal_prt_asset_destroy", [&]() -> opal_result {
         OPAL_TRY(check_asset(a, "asset"));
         capi::unregister_handle(a);
-        --a->context->core.live_prt_assets;
         delete_asset(a);
         return OPAL_OK;
     });
@@ -233,21 +280,21 @@ OPAL_API opal_result opal_prt_asset_save_file(opal_prt_asset a, const opal_prt_a
         const std::string temporary = std::string(path) + ".tmp";
         std::FILE* file = std::fopen(temporary.c_str(), "wb");
         if (!file)
-            return core::fail(&a->context->core, OPAL_ERROR_IO, OPAL_MESSAGE_NONE, "cannot create \"%s\": %s",
-                              temporary.c_str(), std::strerror(errno));
+            return core::fail(&a->context->core, OPAL_ERROR_IO, OPAL_MESSAGE_IO_FAILED,
+                              "opal_prt_asset_save_file: cannot create \"%s\": %s", temporary.c_str(), std::strerror(errno));
         const size_t written = std::fwrite(a->encoded.data(), 1, a->encoded.size(), file);
         const int write_errno = errno;
         const bool closed = std::fclose(file) == 0;
         if (written != a->encoded.size() || !closed) {
             std::remove(temporary.c_str());
-            return core::fail(&a->context->core, OPAL_ERROR_IO, OPAL_MESSAGE_NONE, "cannot write \"%s\": %s",
-                              temporary.c_str(), std::strerror(written != a->encoded.size() ? write_errno : errno));
+            return core::fail(&a->context->core, OPAL_ERROR_IO, OPAL_MESSAGE_IO_FAILED,
+                              "opal_prt_asset_save_file: cannot write \"%s\": %s", temporary.c_str(), std::strerror(written != a->encoded.size() ? write_errno : errno));
         }
         if (std::rename(temporary.c_str(), path) != 0) {
             const int rename_errno = errno;
             std::remove(temporary.c_str());
-            return core::fail(&a->context->core, OPAL_ERROR_IO, OPAL_MESSAGE_NONE, "cannot rename \"%s\" to \"%s\": %s",
-                              temporary.c_str(), path, std::strerror(rename_errno));
+            return core::fail(&a->context->core, OPAL_ERROR_IO, OPAL_MESSAGE_IO_FAILED,
+                              "opal_prt_asset_save_file: cannot rename \"%s\" to \"%s\": %s", temporary.c_str(), path, std::strerror(rename_errno));
         }
         return OPAL_OK;
     });
@@ -277,20 +324,8 @@ OPAL_API opal_result opal_prt_asset_load_file(opal_context context, const char* 
         *out = nullptr;
         OPAL_TRY(capi::check_context(context, "context"));
         OPAL_TRY(core::check_not_null(&context->core, path, "path"));
-        std::FILE* file = std::fopen(path, "rb");
-        if (!file)
-            return core::fail(&context->core, OPAL_ERROR_IO, OPAL_MESSAGE_NONE, "cannot open \"%s\": %s", path,
-                              std::strerror(errno));
         std::vector<uint8_t> bytes;
-        uint8_t chunk[65536];
-        size_t got;
-        while ((got = std::fread(chunk, 1, sizeof chunk, file)) > 0) bytes.insert(bytes.end(), chunk, chunk + got);
-        const bool failed = std::ferror(file) != 0;
-        const int read_errno = errno;
-        std::fclose(file);
-        if (failed)
-            return core::fail(&context->core, OPAL_ERROR_IO, OPAL_MESSAGE_NONE, "cannot read \"%s\": %s", path,
-                              std::strerror(read_errno));
+        OPAL_TRY(read_asset_file(context, path, &bytes));
         const std::string what = std::string("opal_prt_asset_load_file(\"") + path + "\")";
         return make_asset(context, out, [&](opal_prt_asset_t* a) -> opal_result {
             return decode_into(context, bytes.data(), bytes.size(), a, what.c_str());

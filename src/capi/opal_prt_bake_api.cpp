@@ -67,7 +67,7 @@ OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float
         const char* embree_error = "";
         switch (bake::bake_diffuse(mesh, settings, &result, &embree_error)) {
             case bake::Status::Cancelled:
-                return core::fail(nullptr, OPAL_ERROR_CANCELLED, OPAL_MESSAGE_NONE,
+                return core::fail(nullptr, OPAL_ERROR_CANCELLED, OPAL_MESSAGE_CANCELLED,
                                   "opal_prt_bake_diffuse: cancelled by the progress callback");
             case bake::Status::EmbreeFailed:
                 return core::fail(nullptr, OPAL_ERROR_BACKEND_ERROR, OPAL_MESSAGE_BACKEND_CALL_FAILED,

@@ -149,7 +149,7 @@ OPAL_API opal_result opal_prt_cpca_compress(const opal_prt_cpca_desc* desc, opal
         st.progress_user_data = d.progress_user_data;
         cpca::Model model;
         if (cpca::compress(d.vectors, st, &model) == cpca::Status::Cancelled)
-            return core::fail(nullptr, OPAL_ERROR_CANCELLED, OPAL_MESSAGE_NONE,
+            return core::fail(nullptr, OPAL_ERROR_CANCELLED, OPAL_MESSAGE_CANCELLED,
                               "opal_prt_cpca_compress: cancelled by the progress callback");
         for (size_t e = 0; e < model.means.size(); ++e) o.means[e] = float(model.means[e]);
         for (size_t e = 0; e < model.ids.size(); ++e) o.cluster_ids[e] = model.ids[e];

@@ -98,7 +98,7 @@ OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc,
         const char* embree_error = "";
         switch (glossy::bake_glossy(mesh, st, &result, &embree_error)) {
             case bake::Status::Cancelled:
-                return core::fail(nullptr, OPAL_ERROR_CANCELLED, OPAL_MESSAGE_NONE,
+                return core::fail(nullptr, OPAL_ERROR_CANCELLED, OPAL_MESSAGE_CANCELLED,
                                   "opal_prt_bake_glossy: cancelled by the progress callback");
             case bake::Status::EmbreeFailed:
                 return core::fail(nullptr, OPAL_ERROR_BACKEND_ERROR, OPAL_MESSAGE_BACKEND_CALL_FAILED,

@@ -123,7 +123,7 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
         const char* embree_error = "";
         switch (probes::bake_probes(scene, grid, settings, &result, &embree_error)) {
             case bake::Status::Cancelled:
-                return core::fail(nullptr, OPAL_ERROR_CANCELLED, OPAL_MESSAGE_NONE,
+                return core::fail(nullptr, OPAL_ERROR_CANCELLED, OPAL_MESSAGE_CANCELLED,
                                   "opal_prt_bake_probes: cancelled by the progress callback");
             case bake::Status::EmbreeFailed:
                 return core::fail(nullptr, OPAL_ERROR_BACKEND_ERROR, OPAL_MESSAGE_BACKEND_CALL_FAILED,

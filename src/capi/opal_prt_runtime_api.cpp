@@ -338,9 +338,8 @@ OPAL_API opal_result opal_prt_lighting_create(opal_backend backend, const opal_p
         mesh.order = int(d.order);
         mesh.channels = int(d.channels);
         OPAL_TRY(lighting->impl->upload(mesh));
-        ++backend->live_objects;
         opal_prt_lighting handle = lighting.release();
-        capi::register_handle(handle, capi::HandleKind::PrtLighting);
+        capi::register_handle(handle, capi::HandleKind::PrtLighting, backend);
         *out = handle;
         return OPAL_OK;
     });

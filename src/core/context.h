@@ -20,12 +20,6 @@ public:
     // Delivers a message to the host's callback if its severity passes the threshold.
     void deliver(opal_log_severity severity, opal_message_id id, const char* text) const;
 
-    // Number of backends created from this context and not yet destroyed.
-    uint32_t live_backends = 0;
-    // Number of opal_prt_asset objects created in this context and not yet destroyed.
-    uint32_t live_prt_assets = 0;
-    // Number of opal_particle_system objects created in this context and not yet destroyed.
-    uint32_t live_particle_systems = 0;
 
 private:
     Allocator allocator_;

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <algorithm>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace {
@@ -125,6 +126,10 @@ TEST_F(ParticleRenderBadInput, CreateRejectsBadArguments) {
     ASSERT_EQ(opal_particle_renderer_create(backend_, &zero, &out), OPAL_OK) << opal_get_last_error_message();
     EXPECT_EQ(opal_backend_destroy(backend_), OPAL_ERROR_INVALID_STATE);
     EXPECT_EQ(opal_get_last_message_id(), OPAL_MESSAGE_OBJECTS_STILL_ALIVE);
+    // The message names what is alive: a particle renderer, not PRT lighting.
+    const std::string message = opal_get_last_error_message();
+    EXPECT_NE(message.find("1 opal_particle_renderer"), std::string::npos) << message;
+    EXPECT_EQ(message.find("opal_prt_lighting"), std::string::npos) << message;
     EXPECT_EQ(opal_particle_renderer_destroy(out), OPAL_OK);
 }
 

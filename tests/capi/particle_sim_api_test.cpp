@@ -458,6 +458,12 @@ TEST_F(ParticleSimBadInput, SpawnWriteKill) {
     const uint32_t twice[3] = {2, 0, 2};
     expect_rejected(opal_particle_system_kill(system_, twice, 3), OPAL_MESSAGE_INVALID_VALUE,
                     "indices[0] and indices[2]");
+    // More indices than live particles: refused before `indices` is read past its 1 element
+    // (AddressSanitizer sees any read) or anything is allocated for the count.
+    const uint32_t one[1] = {0};
+    expect_rejected(opal_particle_system_kill(system_, one, 4), OPAL_MESSAGE_COUNT_OUT_OF_RANGE, "count");
+    expect_rejected(opal_particle_system_kill(system_, one, 0x10000000u), OPAL_MESSAGE_COUNT_OUT_OF_RANGE, "count");
+    expect_rejected(opal_particle_system_kill(system_, one, 0xFFFFFFFFu), OPAL_MESSAGE_COUNT_OUT_OF_RANGE, "count");
     EXPECT_EQ(count(), 3u) << "failed kills remove nothing";
     EXPECT_EQ(opal_particle_system_kill(system_, nullptr, 0), OPAL_OK);
 }

@@ -271,6 +271,11 @@ protected:
         gl_.Enable(GL_PROGRAM_POINT_SIZE);
         gl_.Enable(GL_LINE_SMOOTH);
         gl_.Enable(GL_POLYGON_SMOOTH);
+        // llvmpipe applies the line and point offsets to filled triangles too.
+        gl_.Enable(GL_POLYGON_OFFSET_LINE);
+        gl_.Enable(GL_POLYGON_OFFSET_POINT);
+        gl_.PolygonOffset(4.0f, 4.0f);
+        gl_.ProvokingVertex(GL_FIRST_VERTEX_CONVENTION);  // GL's default is the last vertex
         ASSERT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
     }
 

@@ -58,6 +58,12 @@ protected:
         gl_.PolygonMode(GL_FRONT_AND_BACK, GL_LINE);
         gl_.ClipControl(GL_UPPER_LEFT, GL_ZERO_TO_ONE);
         gl_.Enable(GL_RASTERIZER_DISCARD);
+        // Without Opal setting its own, these changed particle output by one half-float step
+        // (provoking vertex) and moved depth (offsets llvmpipe applies to filled triangles).
+        gl_.ProvokingVertex(GL_FIRST_VERTEX_CONVENTION);
+        gl_.Enable(GL_POLYGON_OFFSET_LINE);
+        gl_.Enable(GL_POLYGON_OFFSET_POINT);
+        gl_.PolygonOffset(4.0f, 4.0f);
         ASSERT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
     }
 

@@ -604,14 +604,79 @@ TEST(PrtAsset, IoErrorsAreNamed) {
     EXPECT_EQ(opal_prt_asset_load_file(c.context, "/nonexistent/dir/x.opalprt", &out), OPAL_ERROR_IO);
     EXPECT_NE(std::string(opal_get_last_error_message()).find("/nonexistent/dir/x.opalprt"), std::string::npos);
     EXPECT_EQ(out, nullptr);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_IO_FAILED));
+    EXPECT_EQ(std::string(opal_get_last_error_message()).rfind("opal_prt_asset_load_file: ", 0), 0u)
+        << opal_get_last_error_message();
     EXPECT_EQ(opal_prt_asset_load_file(c.context, "/", &out), OPAL_ERROR_IO);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_IO_FAILED)) << "a directory";
+    EXPECT_NE(std::string(opal_get_last_error_message()).find("a directory"), std::string::npos);
     const Source s = make_source(3, 3, 2, 1, false, false);
     opal_prt_asset_desc d = desc_of(s, false, 0);
     opal_prt_asset asset = nullptr;
     ASSERT_EQ(opal_prt_asset_create(c.context, &d, &asset), OPAL_OK);
     EXPECT_EQ(opal_prt_asset_save_file(asset, nullptr, "/nonexistent/dir/x.opalprt"), OPAL_ERROR_IO);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_IO_FAILED));
     EXPECT_NE(std::string(opal_get_last_error_message()).find("nonexistent"), std::string::npos);
     EXPECT_EQ(opal_prt_asset_destroy(asset), OPAL_OK);
+}
+
+// A file that is not an asset is refused from its 64-byte header, before the rest is read: a
+// sparse 64 GiB file (no disk used) would otherwise be read, or allocated, whole.
+TEST(PrtAsset, NonAssetFilesAreRefusedFromTheirHeader) {
+    Context c;
+    const std::string path = ::testing::TempDir() + "opal_not_an_asset.bin";
+    std::FILE* file = std::fopen(path.c_str(), "wb");
+    ASSERT_NE(file, nullptr);
+    std::fputs("PK\x03\x04 this is a zip archive, not an .opalprt asset.................................", file);
+    std::fclose(file);
+    ASSERT_EQ(truncate(path.c_str(), off_t(64) << 30), 0) << "sparse files";
+    opal_prt_asset out = nullptr;
+    EXPECT_EQ(opal_prt_asset_load_file(c.context, path.c_str(), &out), OPAL_ERROR_CORRUPT_DATA);
+    EXPECT_NE(std::string(opal_get_last_error_message()).find("magic"), std::string::npos)
+        << opal_get_last_error_message();
+    EXPECT_EQ(out, nullptr);
+    std::remove(path.c_str());
+}
+
+// Vertices no triangle references (more than 3 per triangle) save and load back bit-exact.
+TEST(PrtAsset, UnreferencedVerticesRoundTrip) {
+    Context c;
+    for (const uint32_t vertices : {4u, 7u}) {
+        const uint32_t triangles = vertices == 4 ? 1 : 2;
+        std::vector<float> positions(3 * vertices), normals(3 * vertices), transfer(size_t(vertices) * 4);
+        for (uint32_t v = 0; v < vertices; ++v) {
+            positions[3 * v] = float(v);
+            positions[3 * v + 1] = float(v * v) * 0.25f;
+            positions[3 * v + 2] = -float(v) * 0.5f;
+            normals[3 * v + 2] = 1.0f;
+            for (uint32_t k = 0; k < 4; ++k) transfer[4 * v + k] = 0.1f * float(v) + 0.01f * float(k);
+        }
+        const std::vector<uint32_t> indices = {0, 1, 2, 2, 1, 3};
+        opal_prt_asset_desc d = {};
+        d.header = {OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC, sizeof(d), nullptr};
+        d.mesh = opal_prt_mesh_view{positions.data(), normals.data(), nullptr, indices.data(), vertices, triangles};
+        d.transfer.coefficients = transfer.data();
+        d.transfer.order = 2;
+        d.transfer.channels = 1;
+        d.transfer.mode = OPAL_PRT_BAKE_MODE_UNSHADOWED;
+        d.transfer.sample_layout = OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX;
+        opal_prt_asset asset = nullptr;
+        ASSERT_EQ(opal_prt_asset_create(c.context, &d, &asset), OPAL_OK) << opal_get_last_error_message();
+        uint64_t size = 0;
+        ASSERT_EQ(opal_prt_asset_save_memory(asset, nullptr, nullptr, 0, &size), OPAL_OK) << opal_get_last_error_message();
+        std::vector<uint8_t> bytes(size);
+        ASSERT_EQ(opal_prt_asset_save_memory(asset, nullptr, bytes.data(), size, &size), OPAL_OK);
+        opal_prt_asset loaded = nullptr;
+        ASSERT_EQ(opal_prt_asset_load_memory(c.context, bytes.data(), size, &loaded), OPAL_OK)
+            << vertices << " vertices, " << triangles << " triangle(s): " << opal_get_last_error_message();
+        const opal_prt_asset_desc back = get(loaded);
+        ASSERT_EQ(back.mesh.vertex_count, vertices);
+        EXPECT_EQ(std::memcmp(back.mesh.positions, positions.data(), positions.size() * 4), 0);
+        EXPECT_EQ(std::memcmp(back.transfer.coefficients, transfer.data(), transfer.size() * 4), 0);
+        EXPECT_EQ(std::memcmp(back.mesh.indices, indices.data(), size_t(triangles) * 12), 0);
+        EXPECT_EQ(opal_prt_asset_destroy(loaded), OPAL_OK);
+        EXPECT_EQ(opal_prt_asset_destroy(asset), OPAL_OK);
+    }
 }
 
 TEST(PrtAsset, BadArgumentsAreNamedAndStaleHandlesRejected) {

@@ -5,6 +5,7 @@
 // test asserts exact known answers and that the validation layer said nothing.
 #include "rhi_test_fixture.h"
 
+#include "backends/vulkan/vulkan_device.h"
 #include "backends/vulkan/vulkan_functions.h"
 
 #include <cstdlib>
@@ -178,6 +179,80 @@ TEST_F(VulkanRhiTest, BeginFrameValidatesTheVulkanTargetsAndAbandonedFramesStayV
     ASSERT_TRUE(host().read_color(&rgba));
     EXPECT_EQ(rgba[0], 64.0f / 255.0f);  // 0.25 -> 64
     EXPECT_EQ(rgba[2], 191.0f / 255.0f);
+}
+
+// FRAMES IN FLIGHT (opal_vulkan.h): with frames_in_flight = 3 an object released while frame F
+// is the newest waits until frame F + 3 begins; frame indices are checked against the pacing.
+TEST_F(VulkanRhiTest, ReleasesObjectsOnlyAfterTheirFramesCompleted) {
+    opal_vulkan_backend_desc desc = vulkan_desc();
+    desc.frames_in_flight = 3;
+    Owned<rhi::Device> owned;
+    ASSERT_EQ(backends::create_vulkan_device(context(), desc, &owned), OPAL_OK) << core::last_error_message();
+    auto& device = static_cast<backends::vulkan::VulkanDevice&>(*owned);
+    ASSERT_TRUE(host().create_targets(4, 4, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F));
+
+    // Before any host frame nothing can reference an object: it goes at once.
+    rhi::TextureDesc texture_desc;
+    texture_desc.usage = rhi::kTextureSampled | rhi::kTextureColorTarget;
+    Owned<rhi::Texture> texture;
+    ASSERT_EQ(device.create_texture(texture_desc, nullptr, &texture), OPAL_OK);
+    texture.reset();
+    EXPECT_EQ(device.pending_releases(), 0u);
+
+    // Records one host frame with index `index` (the host waits for it: lavapipe's speed must
+    // not decide anything here, only the indices).
+    auto frame_at = [&](uint64_t index) {
+        auto targets = *static_cast<const opal_vulkan_frame_targets*>(host().begin_frame());
+        targets.frame_index = index;
+        const opal_frame_desc frame = {{OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(opal_frame_desc), &targets}};
+        rhi::Frame recorded;
+        const core::Result result = device.begin_frame(frame, &recorded);
+        if (result == OPAL_OK) {
+            EXPECT_EQ(device.end_frame(), OPAL_OK);
+        }
+        EXPECT_TRUE(host().end_frame()) << host().error();
+        return result;
+    };
+    ASSERT_EQ(frame_at(10), OPAL_OK);
+    ASSERT_EQ(device.create_texture(texture_desc, nullptr, &texture), OPAL_OK);
+    Owned<rhi::Buffer> buffer;
+    ASSERT_EQ(device.create_buffer({256, rhi::kBufferUniform, nullptr}, nullptr, &buffer), OPAL_OK);
+    texture.reset();  // image, memory and two views
+    buffer.reset();   // buffer and memory
+    const size_t released = device.pending_releases();
+    EXPECT_EQ(released, 6u);
+    ASSERT_EQ(frame_at(11), OPAL_OK);
+    ASSERT_EQ(frame_at(12), OPAL_OK);
+    EXPECT_EQ(device.pending_releases(), released) << "frame 10 may still execute while frame 12 is recorded";
+    ASSERT_EQ(frame_at(13), OPAL_OK);
+    EXPECT_EQ(device.pending_releases(), 0u) << "frame 13 is recorded only after frame 10 completed";
+
+    // Pacing errors, each naming the frame index.
+    EXPECT_EQ(frame_at(0), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_FRAME_INDEX));
+    EXPECT_EQ(frame_at(12), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_FRAME_INDEX));
+    EXPECT_EQ(frame_at(13), OPAL_OK) << "the same index again: another call into the same frame";
+
+    // Without pacing, a frame index is refused, and released objects wait for the device's end.
+    Owned<rhi::Device> unpaced_owned;
+    opal_vulkan_backend_desc unpaced_desc = vulkan_desc();
+    unpaced_desc.frames_in_flight = 0;
+    ASSERT_EQ(backends::create_vulkan_device(context(), unpaced_desc, &unpaced_owned), OPAL_OK);
+    auto& unpaced = static_cast<backends::vulkan::VulkanDevice&>(*unpaced_owned);
+    auto targets = *static_cast<const opal_vulkan_frame_targets*>(host().begin_frame());
+    targets.frame_index = 5;
+    opal_frame_desc frame = {{OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(opal_frame_desc), &targets}};
+    rhi::Frame recorded;
+    EXPECT_EQ(unpaced.begin_frame(frame, &recorded), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_FRAME_INDEX));
+    targets.frame_index = 0;
+    ASSERT_EQ(unpaced.begin_frame(frame, &recorded), OPAL_OK);
+    EXPECT_EQ(unpaced.end_frame(), OPAL_OK);
+    ASSERT_TRUE(host().end_frame()) << host().error();
+    ASSERT_EQ(unpaced.create_buffer({256, rhi::kBufferUniform, nullptr}, nullptr, &buffer), OPAL_OK);
+    buffer.reset();
+    EXPECT_EQ(unpaced.pending_releases(), 2u);
 }
 
 }  // namespace

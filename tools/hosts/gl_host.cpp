@@ -39,7 +39,8 @@ namespace {
     X(NamedBufferStorage, PFNGLNAMEDBUFFERSTORAGEPROC)            \
     X(DeleteBuffers, PFNGLDELETEBUFFERSPROC)                      \
     X(PixelStorei, PFNGLPIXELSTOREIPROC)                          \
-    X(Finish, PFNGLFINISHPROC)
+    X(Finish, PFNGLFINISHPROC)                 \
+    X(Flush, PFNGLFLUSHPROC)
 
 struct HostGl {
 #define GL_HOST_DECLARE(name, type) type name = nullptr;
@@ -84,6 +85,30 @@ public:
     bool end_frame() override {
         gl_.Finish();
         return check("end_frame");
+    }
+    // GL orders the context's work itself: a slot is only another pair of targets.
+    bool set_slot_count(uint32_t count) override {
+        if (count == 0 || count > kMaxSlots || count < slot_count()) return fail("set_slot_count: 1..3, only added");
+        slots_[current_slot_] = {color_, depth_, width_, height_, depth_format_};
+        slots_.resize(count);
+        return true;
+    }
+    uint32_t slot_count() const override { return uint32_t(slots_.size()); }
+    bool select_slot(uint32_t slot) override {
+        if (slot >= slot_count()) return fail("select_slot: no such slot");
+        slots_[current_slot_] = {color_, depth_, width_, height_, depth_format_};
+        current_slot_ = slot;
+        const Slot& next = slots_[slot];
+        color_ = next.color;
+        depth_ = next.depth;
+        width_ = next.width;
+        height_ = next.height;
+        depth_format_ = next.depth_format;
+        return true;
+    }
+    bool end_frame_async() override {
+        gl_.Flush();
+        return check("end_frame_async");
     }
     bool read_color(std::vector<float>* rgba) override;
     bool read_depth(std::vector<float>* depth) override;
@@ -160,7 +185,14 @@ private:
     }
     // The context itself goes with context_, after this.
     void destroy() {
-        if (gl_.DeleteTextures) destroy_targets();
+        if (gl_.DeleteTextures) {
+            slots_[current_slot_] = {color_, depth_, width_, height_, depth_format_};
+            for (Slot& slot : slots_) {
+                color_ = slot.color;
+                depth_ = slot.depth;
+                destroy_targets();
+            }
+        }
         if (gl_.DeleteBuffers && !buffers_.empty()) gl_.DeleteBuffers(GLsizei(buffers_.size()), buffers_.data());
         buffers_.clear();
         if (gl_.DeleteTextures && !textures_.empty()) gl_.DeleteTextures(GLsizei(textures_.size()), textures_.data());
@@ -172,6 +204,13 @@ private:
     std::string version_, renderer_;
     GLuint color_ = 0, depth_ = 0;
     DepthFormat depth_format_ = DepthFormat::Depth32F;
+    struct Slot {
+        GLuint color = 0, depth = 0;
+        uint32_t width = 0, height = 0;
+        DepthFormat depth_format = DepthFormat::Depth32F;
+    };
+    std::vector<Slot> slots_ = std::vector<Slot>(1);
+    uint32_t current_slot_ = 0;
     opal_gl_frame_targets targets_ = {};
     std::vector<GLuint> buffers_;  // create_geometry_buffer's
     std::vector<GLuint> textures_;  // create_texture_3d's

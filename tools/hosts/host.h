@@ -67,6 +67,20 @@ public:
     // and waits for the command buffer).
     virtual bool end_frame() = 0;
 
+    // Frames in flight, as an engine runs them. The host has `slot_count()` slots (one by
+    // default), each with its own command buffer, fence and targets; select_slot(i) waits
+    // until slot i's last frame has finished on the GPU and makes it current, so that
+    // create_targets, clear_targets, begin_frame, end_frame and the read-backs act on it.
+    // end_frame_async() ends the current frame without waiting (Vulkan: submits; GL: glFlush),
+    // so the next slot's frame is recorded while it may still execute. Every frame gets the next
+    // frame index (opal_vulkan_frame_targets.frame_index; the Vulkan host creates its backends
+    // with frames_in_flight = kMaxSlots).
+    static constexpr uint32_t kMaxSlots = 3;
+    virtual bool set_slot_count(uint32_t count) = 0;
+    virtual uint32_t slot_count() const = 0;
+    virtual bool select_slot(uint32_t slot) = 0;
+    virtual bool end_frame_async() = 0;
+
     // Reads the targets back as floats, row 0 first (row 0 = NDC y = -1 on both APIs):
     // colour as RGBA, depth as one float per pixel.
     virtual bool read_color(std::vector<float>* rgba) = 0;

@@ -63,6 +63,8 @@ public:
         desc->get_instance_proc_addr = vkGetInstanceProcAddr;
         desc->allocation_callbacks = nullptr;
         desc->pipeline_cache = VK_NULL_HANDLE;
+        // Like an engine: frames are paced, however many slots a test uses.
+        desc->frames_in_flight = kMaxSlots;
     }
 
     bool create_targets(uint32_t width, uint32_t height, ColorFormat color, DepthFormat depth) override;
@@ -70,6 +72,10 @@ public:
     bool write_depth(const std::vector<float>& depth) override;
     const void* begin_frame() override;
     bool end_frame() override;
+    bool set_slot_count(uint32_t count) override;
+    uint32_t slot_count() const override { return uint32_t(slots_.size()); }
+    bool select_slot(uint32_t slot) override;
+    bool end_frame_async() override;
     bool read_color(std::vector<float>* rgba) override;
     bool read_depth(std::vector<float>* depth) override;
 
@@ -161,6 +167,50 @@ private:
     DepthFormat depth_format_ = DepthFormat::Depth32F;
     opal_vulkan_frame_targets targets_ = {};
     bool frame_open_ = false;
+    bool pending_ = false;  // the current slot's command buffer was submitted and not yet waited for
+    uint64_t frame_counter_ = 0;
+
+    // The slots' own state; the current slot's lives in the members above while it is current.
+    struct Slot {
+        VkCommandBuffer commands = VK_NULL_HANDLE;
+        VkFence fence = VK_NULL_HANDLE;
+        bool pending = false;
+        Image color, depth;
+        uint32_t width = 0, height = 0;
+        ColorFormat color_format = ColorFormat::RGBA8;
+        DepthFormat depth_format = DepthFormat::Depth32F;
+    };
+    std::vector<Slot> slots_;
+    uint32_t current_slot_ = 0;
+    void store_slot(Slot& slot) const {
+        slot.commands = commands_;
+        slot.fence = fence_;
+        slot.pending = pending_;
+        slot.color = color_;
+        slot.depth = depth_;
+        slot.width = width_;
+        slot.height = height_;
+        slot.color_format = color_format_;
+        slot.depth_format = depth_format_;
+    }
+    void load_slot(const Slot& slot) {
+        commands_ = slot.commands;
+        fence_ = slot.fence;
+        pending_ = slot.pending;
+        color_ = slot.color;
+        depth_ = slot.depth;
+        width_ = slot.width;
+        height_ = slot.height;
+        color_format_ = slot.color_format;
+        depth_format_ = slot.depth_format;
+    }
+    bool wait_pending() {
+        if (!pending_) return true;
+        pending_ = false;
+        HOST_CHECK(vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX));
+        HOST_CHECK(vkResetFences(device_, 1, &fence_));
+        return true;
+    }
 
 };
 
@@ -246,7 +296,35 @@ bool VulkanHost::initialize() {
     HOST_CHECK(vkAllocateCommandBuffers(device_, &allocate_info, &commands_));
     VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     HOST_CHECK(vkCreateFence(device_, &fence_info, nullptr, &fence_));
+    slots_.resize(1);
+    store_slot(slots_[0]);
     return true;
+}
+
+bool VulkanHost::set_slot_count(uint32_t count) {
+    if (frame_open_ || count == 0 || count > kMaxSlots) return fail("set_slot_count: 1..3 slots, outside a frame");
+    if (count < slot_count()) return fail("set_slot_count: slots are only added");
+    store_slot(slots_[current_slot_]);
+    while (slots_.size() < count) {
+        Slot slot;
+        VkCommandBufferAllocateInfo allocate_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+        allocate_info.commandPool = pool_;
+        allocate_info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+        allocate_info.commandBufferCount = 1;
+        HOST_CHECK(vkAllocateCommandBuffers(device_, &allocate_info, &slot.commands));
+        VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+        HOST_CHECK(vkCreateFence(device_, &fence_info, nullptr, &slot.fence));
+        slots_.push_back(slot);
+    }
+    return true;
+}
+
+bool VulkanHost::select_slot(uint32_t slot) {
+    if (frame_open_ || slot >= slot_count()) return fail("select_slot: no such slot, or a frame is open");
+    store_slot(slots_[current_slot_]);
+    current_slot_ = slot;
+    load_slot(slots_[slot]);
+    return wait_pending();
 }
 
 bool VulkanHost::pick_physical_device() {
@@ -361,6 +439,17 @@ void VulkanHost::destroy_image(Image* image) {
 void VulkanHost::destroy() {
     if (device_) {
         vkDeviceWaitIdle(device_);
+        if (!slots_.empty()) {
+            store_slot(slots_[current_slot_]);
+            for (Slot& slot : slots_) {
+                destroy_image(&slot.color);
+                destroy_image(&slot.depth);
+                if (slot.fence) vkDestroyFence(device_, slot.fence, nullptr);
+            }
+            slots_.clear();
+            color_ = depth_ = Image{};
+            fence_ = VK_NULL_HANDLE;
+        }
         destroy_targets();
         for (GeometryBuffer& buffer : geometry_) {
             vkDestroyBuffer(device_, buffer.buffer, nullptr);
@@ -387,7 +476,7 @@ void VulkanHost::destroy() {
 bool VulkanHost::create_targets(uint32_t width, uint32_t height, ColorFormat color, DepthFormat depth) {
     if (frame_open_) return fail("create_targets during a frame");
     if (width == 0 || height == 0) return fail("create_targets: zero size");
-    vkDeviceWaitIdle(device_);
+    if (!wait_pending()) return false;  // the slot's last frame used its targets
     destroy_targets();
     const VkFormat color_format = color == ColorFormat::RGBA8     ? VK_FORMAT_R8G8B8A8_UNORM
                                   : color == ColorFormat::RGBA16F ? VK_FORMAT_R16G16B16A16_SFLOAT
@@ -404,6 +493,7 @@ bool VulkanHost::create_targets(uint32_t width, uint32_t height, ColorFormat col
 }
 
 bool VulkanHost::begin_commands() {
+    if (!wait_pending()) return false;
     HOST_CHECK(vkResetCommandBuffer(commands_, 0));
     VkCommandBufferBeginInfo begin = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -598,6 +688,7 @@ const void* VulkanHost::begin_frame() {
     targets_.header.type = OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS;
     targets_.header.size = sizeof(targets_);
     targets_.command_buffer = commands_;
+    targets_.frame_index = ++frame_counter_;
     auto describe = [&](const Image& image, VkImageLayout after) {
         opal_vulkan_image out = {};
         out.image = image.image;
@@ -619,6 +710,20 @@ bool VulkanHost::end_frame() {
     if (!frame_open_) return fail("end_frame without begin_frame");
     frame_open_ = false;
     if (!submit_commands()) return false;
+    color_.layout = targets_.color.layout_after;
+    depth_.layout = targets_.depth.layout_after;
+    return true;
+}
+
+bool VulkanHost::end_frame_async() {
+    if (!frame_open_) return fail("end_frame_async without begin_frame");
+    frame_open_ = false;
+    HOST_CHECK(vkEndCommandBuffer(commands_));
+    VkSubmitInfo submit = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    submit.commandBufferCount = 1;
+    submit.pCommandBuffers = &commands_;
+    HOST_CHECK(vkQueueSubmit(queue_, 1, &submit, fence_));
+    pending_ = true;
     color_.layout = targets_.color.layout_after;
     depth_.layout = targets_.depth.layout_after;
     return true;

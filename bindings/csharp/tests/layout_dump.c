@@ -527,6 +527,8 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_vulkan_backend_desc, "get_instance_proc_addr", get_instance_proc_addr);
     OPAL_LAYOUT_FIELD(opal_vulkan_backend_desc, "allocation_callbacks", allocation_callbacks);
     OPAL_LAYOUT_FIELD(opal_vulkan_backend_desc, "pipeline_cache", pipeline_cache);
+    OPAL_LAYOUT_FIELD(opal_vulkan_backend_desc, "frames_in_flight", frames_in_flight);
+    OPAL_LAYOUT_FIELD(opal_vulkan_backend_desc, "reserved", reserved);
     OPAL_LAYOUT_STRUCT(opal_vulkan_image);
     OPAL_LAYOUT_FIELD(opal_vulkan_image, "image", image);
     OPAL_LAYOUT_FIELD(opal_vulkan_image, "view", view);
@@ -540,5 +542,6 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_vulkan_frame_targets, "command_buffer", command_buffer);
     OPAL_LAYOUT_FIELD(opal_vulkan_frame_targets, "color", color);
     OPAL_LAYOUT_FIELD(opal_vulkan_frame_targets, "depth", depth);
+    OPAL_LAYOUT_FIELD(opal_vulkan_frame_targets, "frame_index", frame_index);
     return 0;
 }

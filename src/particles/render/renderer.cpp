@@ -70,8 +70,7 @@ Renderer::Renderer(core::Context& context, rhi::Device& device)
     : context_(context),
       device_(device),
       pipelines_(&context.allocator()),
-      reduced_(&context.allocator()),
-      copies_(&context.allocator()),
+      transients_(context, device),
       staging_(&context.allocator()),
       centers_(&context.allocator()),
       depths_(&context.allocator()),
@@ -252,28 +251,17 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
     return OPAL_OK;
 }
 
-Result Renderer::targets_for(uint32_t width, uint32_t height, ReducedTargets** out) {
-    for (ReducedTargets& targets : reduced_)
-        if (targets.width == width && targets.height == height) {
-            *out = &targets;
-            return OPAL_OK;
-        }
-    ReducedTargets targets;
-    targets.width = width;
-    targets.height = height;
+Result Renderer::targets_for(uint32_t width, uint32_t height, ReducedTargets* out) {
     rhi::TextureDesc desc;
     desc.width = width;
     desc.height = height;
     desc.usage = rhi::kTextureSampled | rhi::kTextureColorTarget;
     desc.format = rhi::Format::R32Float;
     desc.debug_name = "opal.particle_renderer.block_depth";
-    OPAL_TRY(device_.create_texture(desc, nullptr, &targets.nearest));
+    OPAL_TRY(transients_.get(kBlockDepth, desc, &out->nearest));
     desc.format = rhi::Format::RGBA16Float;
     desc.debug_name = "opal.particle_renderer.reduced_color";
-    OPAL_TRY(device_.create_texture(desc, nullptr, &targets.color));
-    reduced_.push_back(std::move(targets));
-    *out = &reduced_.back();
-    return OPAL_OK;
+    return transients_.get(kReducedColor, desc, &out->color);
 }
 
 Result Renderer::heat_target_for(uint32_t width, uint32_t height, uint32_t divisor, const rhi::FrameView& view,
@@ -295,17 +283,17 @@ Result Renderer::heat_target_for(uint32_t width, uint32_t height, uint32_t divis
         *clear = false;
         return OPAL_OK;
     }
-    if (!heat_ || heat_->desc().width != width || heat_->desc().height != height) {
-        rhi::TextureDesc desc;
-        desc.width = width;
-        desc.height = height;
-        desc.format = rhi::Format::RGBA16Float;
-        desc.usage = rhi::kTextureSampled | rhi::kTextureColorTarget;
-        desc.debug_name = "opal.particle_renderer.heat";
-        core::Owned<rhi::Texture> texture;
-        OPAL_TRY(device_.create_texture(desc, nullptr, &texture));
-        heat_ = std::move(texture);
-    }
+    rhi::TextureDesc desc;
+    desc.width = width;
+    desc.height = height;
+    desc.format = rhi::Format::RGBA16Float;
+    desc.usage = rhi::kTextureSampled | rhi::kTextureColorTarget;
+    desc.debug_name = "opal.particle_renderer.heat";
+    if (heat_) transients_.set_pinned(heat_, false);
+    heat_ = nullptr;
+    OPAL_TRY(transients_.get(kHeat, desc, &heat_));
+    // Kept until the shimmer consumes it, whatever other sizes are requested meanwhile.
+    transients_.set_pinned(heat_, true);
     heat_divisor_ = divisor;
     heat_viewport_[0] = view.viewport.x;
     heat_viewport_[1] = view.viewport.y;
@@ -399,7 +387,8 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     rhi::Pipeline* pipeline = nullptr;
     rhi::Pipeline* downsample = nullptr;
     rhi::Pipeline* composite = nullptr;
-    ReducedTargets* low = nullptr;
+    ReducedTargets reduced_targets;
+    ReducedTargets* low = &reduced_targets;
     const bool full = batch.detail || batch.profile == OPAL_PARTICLE_DENSITY_PROFILE_LINEAR;
     const Program program = !color  ? Program::Heat
                             : heat  ? Program::BillboardsHeat
@@ -410,7 +399,7 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     if (reduced) {
         OPAL_TRY(pipeline_for(Program::Downsample, rhi::Format::R32Float, &downsample));
         if (color) OPAL_TRY(pipeline_for(Program::Composite, targets.color->desc().format, &composite));
-        OPAL_TRY(targets_for(pass_width, pass_height, &low));
+        OPAL_TRY(targets_for(pass_width, pass_height, low));
     }
     bool clear_heat = false;
     if (heat) {
@@ -478,7 +467,7 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
             ++pass.color_count;
         }
         if (heat) {
-            pass.colors[pass.color_count].texture = heat_.get();
+            pass.colors[pass.color_count].texture = heat_;
             pass.colors[pass.color_count].load = clear_heat ? rhi::LoadOp::Clear : rhi::LoadOp::Load;
             ++pass.color_count;
         }
@@ -510,7 +499,7 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
         // a. Block min and max depth.
         rhi::RenderPassDesc pass;
         pass.color_count = 1;
-        pass.colors[0].texture = low->nearest.get();
+        pass.colors[0].texture = low->nearest;
         pass.colors[0].load = rhi::LoadOp::DontCare;
         pass.viewport = low_viewport;
         pass.clip_depth = view.clip_depth;
@@ -523,7 +512,7 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
         commands.transition(*low->nearest, rhi::TextureState::Sampled);
 
         // b. The particles over transparent black, clipped at each block's nearest depth.
-        particle_pass(color ? low->color.get() : nullptr, true, *low->nearest);
+        particle_pass(color ? low->color : nullptr, true, *low->nearest);
 
         // c. Depth-aware upsample, "over" into the host's colour target.
         if (color) {
@@ -570,23 +559,15 @@ Result Renderer::apply_shimmer(const rhi::FrameView& view, float strength) {
     rhi::Pipeline* shimmer = nullptr;
     OPAL_TRY(pipeline_for(Program::ShimmerCopy, format, &copy));
     OPAL_TRY(pipeline_for(Program::Shimmer, format, &shimmer));
-    SceneCopy* scene = nullptr;
-    for (SceneCopy& entry : copies_)
-        if (entry.format == format && entry.width == width && entry.height == height) scene = &entry;
-    if (!scene) {
-        SceneCopy entry;
-        entry.format = format;
-        entry.width = width;
-        entry.height = height;
+    rhi::Texture* scene = nullptr;
+    {
         rhi::TextureDesc desc;
         desc.width = width;
         desc.height = height;
         desc.format = format;
         desc.usage = rhi::kTextureSampled | rhi::kTextureColorTarget;
         desc.debug_name = "opal.particle_renderer.shimmer_copy";
-        OPAL_TRY(device_.create_texture(desc, nullptr, &entry.texture));
-        copies_.push_back(std::move(entry));
-        scene = &copies_.back();
+        OPAL_TRY(transients_.get(kSceneCopy, desc, &scene));
     }
 
     RenderUniforms uniforms;
@@ -600,7 +581,7 @@ Result Renderer::apply_shimmer(const rhi::FrameView& view, float strength) {
     // 1. The viewport of the host's colour target into the copy.
     rhi::RenderPassDesc pass;
     pass.color_count = 1;
-    pass.colors[0].texture = scene->texture.get();
+    pass.colors[0].texture = scene;
     pass.colors[0].load = rhi::LoadOp::DontCare;
     pass.viewport.width = float(width);
     pass.viewport.height = float(height);
@@ -611,7 +592,7 @@ Result Renderer::apply_shimmer(const rhi::FrameView& view, float strength) {
     commands.bind_texture(3, color, *sampler_);
     commands.draw(3, 1, 0, 0);
     commands.end_render_pass();
-    commands.transition(*scene->texture, rhi::TextureState::Sampled);
+    commands.transition(*scene, rhi::TextureState::Sampled);
     // 2. Displaced back into the host's target.
     pass = rhi::RenderPassDesc();
     pass.color_count = 1;
@@ -623,11 +604,14 @@ Result Renderer::apply_shimmer(const rhi::FrameView& view, float strength) {
     commands.set_pipeline(*shimmer);
     commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
     commands.bind_texture(4, *heat_, *sampler_);
-    commands.bind_texture(5, *scene->texture, *sampler_);
+    commands.bind_texture(5, *scene, *sampler_);
     commands.draw(3, 1, 0, 0);
     commands.end_render_pass();
     const Result status = commands.status();
-    if (status == OPAL_OK) heat_pending_ = false;
+    if (status == OPAL_OK) {
+        heat_pending_ = false;
+        transients_.set_pinned(heat_, false);
+    }
     return status;
 }
 

@@ -8,6 +8,7 @@
 #include "core/math.h"
 #include "rhi/frame_view.h"
 #include "rhi/rhi.h"
+#include "rhi/texture_pool.h"
 
 #include <opal/opal_particles.h>
 
@@ -111,21 +112,16 @@ private:
         rhi::Format color;
         core::Owned<rhi::Pipeline> pipeline;
     };
-    // The reduced-resolution targets of one size (created on first use, kept).
+    // The reduced-resolution targets of one size (from the transient pool).
     struct ReducedTargets {
-        uint32_t width = 0, height = 0;
-        core::Owned<rhi::Texture> nearest;  // R32F: the nearest linear view depth of the block
-        core::Owned<rhi::Texture> color;      // RGBA16F premultiplied particles over 0
+        rhi::Texture* nearest = nullptr;  // R32F: the nearest linear view depth of the block
+        rhi::Texture* color = nullptr;    // RGBA16F premultiplied particles over 0
     };
-    // A copy of the host's colour viewport for the shimmer.
-    struct SceneCopy {
-        rhi::Format format = rhi::Format::Undefined;
-        uint32_t width = 0, height = 0;
-        core::Owned<rhi::Texture> texture;
-    };
+    // What each pooled texture holds (textures of equal shape with different contents).
+    enum Transient : uint32_t { kBlockDepth, kReducedColor, kHeat, kSceneCopy };
     static bool uses_detail_volume(Program program);  // binding 4 (all but the lean variants)
     Result pipeline_for(Program program, rhi::Format color, rhi::Pipeline** out);
-    Result targets_for(uint32_t width, uint32_t height, ReducedTargets** out);
+    Result targets_for(uint32_t width, uint32_t height, ReducedTargets* out);
     // The heat target for a heat-writing pass of width x height (full resolution: the host
     // colour target's size; reduced: the reduced layer's): (re)made when no heat is pending;
     // INVALID_STATE when pending heat has another size, divisor or viewport. *clear: the pass
@@ -136,7 +132,10 @@ private:
     core::Context& context_;
     rhi::Device& device_;
     core::Vector<PipelineEntry> pipelines_;
-    core::Vector<ReducedTargets> reduced_;
+    // Reduced layers, heat targets and scene copies, recycled by size and format: a host that
+    // changes divisors or target sizes every frame reuses them, and the ones it stops using
+    // are released only when the frames in flight are done with them (rhi/texture_pool.h).
+    rhi::TexturePool transients_;
     core::Owned<rhi::Buffer> particles_;
     core::Owned<rhi::Buffer> table_;
     core::Owned<rhi::Buffer> uniforms_;
@@ -144,11 +143,10 @@ private:
     core::Owned<rhi::Sampler> sampler_;
     core::Owned<rhi::Texture> detail_;          // RGBA16F 3D: v, heat x, heat y, 1 (or the host's)
     core::Owned<rhi::Sampler> detail_sampler_;  // trilinear, REPEAT
-    core::Owned<rhi::Texture> heat_;            // RGBA16F: the heat layer
+    rhi::Texture* heat_ = nullptr;              // RGBA16F: the heat layer (pooled; pinned while pending)
     uint32_t heat_divisor_ = 1;
     float heat_viewport_[4] = {};               // the viewport (x, y, w, h) the pending heat was written for
     bool heat_pending_ = false;
-    core::Vector<SceneCopy> copies_;
     core::Vector<GpuParticle> staging_;
     core::Vector<float> centers_;  // view-space centres of the batch, in array order (3 floats each)
     core::Vector<float> depths_;

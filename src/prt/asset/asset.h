@@ -81,6 +81,12 @@ enum class Status { Ok, CorruptData, EncoderFailed };
 // OPAL_PRT_ASSET_MAX_EXPANSION). EncoderFailed: Draco refused. Throws std::bad_alloc.
 Status encode(const Data& data, const SaveOptions& options, std::vector<uint8_t>* out, Message* message);
 
+// The size of the fixed file header, and its checks (magic, version, header size and CRC, SH
+// convention): a loader reads this much first and refuses a file that is not an asset before
+// reading the rest.
+constexpr uint32_t kFileHeaderSize = 64;
+Status check_header(const uint8_t* bytes, size_t size, Message* message);
+
 // Decodes a .opalprt file into *out (a fresh Data). CorruptData with a message on any problem.
 // Throws std::bad_alloc only when a justified allocation fails.
 Status decode(const uint8_t* bytes, size_t size, Data* out, Message* message);

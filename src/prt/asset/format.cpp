@@ -18,7 +18,7 @@ namespace opal::prt::asset {
 namespace {
 
 constexpr uint8_t kMagic[8] = {'O', 'P', 'A', 'L', 'P', 'R', 'T', 0};
-constexpr uint32_t kHeaderSize = 64;
+constexpr uint32_t kHeaderSize = kFileHeaderSize;
 constexpr uint32_t kBlockHeaderSize = 24;
 
 constexpr uint32_t fourcc(char a, char b, char c, char d) {
@@ -137,6 +137,15 @@ void add_values(draco::PointCloud* cloud, draco::GeometryAttribute::Type type, i
         }
         bits->push_back(quantisation);
     }
+}
+
+// Draco's sequential mesh decoder refuses more points than three per face, so a mesh with
+// vertices no triangle references (vertex_count > 3 triangle_count) is stored with this many
+// faces (0, 0, 0) after its triangles, enough to cover the points; the loader expects exactly
+// them and drops them. For every other mesh it is 0, and the file is unchanged.
+uint32_t padding_faces(uint32_t points, uint32_t triangles) {
+    const uint64_t covered = 3 * uint64_t(triangles);
+    return points > covered ? uint32_t((uint64_t(points) - covered + 2) / 3) : 0;
 }
 
 // The Draco header this library writes: "DRACO", major, minor, encoder type, method, flags.
@@ -368,11 +377,17 @@ Status encode(const Data& d, const SaveOptions& options, std::vector<uint8_t>* o
         if (d.has_albedo)
             add_values(&mesh, draco::GeometryAttribute::GENERIC, 3, n, albedo_bits, &bits,
                        [&](uint32_t v, int k) { return d.albedos[3 * size_t(v) + k]; });
-        mesh.SetNumFaces(d.triangle_count);
+        const uint32_t padding = padding_faces(n, d.triangle_count);
+        mesh.SetNumFaces(d.triangle_count + padding);
         for (uint32_t t = 0; t < d.triangle_count; ++t) {
             draco::Mesh::Face face;
             for (int c = 0; c < 3; ++c) face[c] = draco::PointIndex(d.indices[3 * size_t(t) + c]);
             mesh.SetFace(draco::FaceIndex(t), face);
+        }
+        for (uint32_t t = 0; t < padding; ++t) {
+            draco::Mesh::Face face;
+            for (int c = 0; c < 3; ++c) face[c] = draco::PointIndex(0);
+            mesh.SetFace(draco::FaceIndex(d.triangle_count + t), face);
         }
         if (!encode_cloud(nullptr, &mesh, &payload, m, bits)) return Status::EncoderFailed;
         const uint64_t decoded = uint64_t(n) * (d.has_albedo ? 36 : 24) + uint64_t(d.triangle_count) * 12;
@@ -434,7 +449,7 @@ Status encode(const Data& d, const SaveOptions& options, std::vector<uint8_t>* o
     return Status::Ok;
 }
 
-Status decode(const uint8_t* bytes, size_t size, Data* out, Message* m) {
+Status check_header(const uint8_t* bytes, size_t size, Message* m) {
     if (!bytes || size < kHeaderSize) {
         m->set("corrupt file: %zu bytes is shorter than the %u-byte .opalprt header", size, kHeaderSize);
         return Status::CorruptData;
@@ -463,6 +478,12 @@ Status decode(const uint8_t* bytes, size_t size, Data* out, Message* m) {
                bytes[20], bytes[21], bytes[22], bytes[23]);
         return Status::CorruptData;
     }
+    return Status::Ok;
+}
+
+Status decode(const uint8_t* bytes, size_t size, Data* out, Message* m) {
+    const Status header = check_header(bytes, size, m);
+    if (header != Status::Ok) return header;
     const uint32_t order = get_u32(bytes + 16), channels = get_u32(bytes + 24);
     const uint32_t n = get_u32(bytes + 44), triangles = get_u32(bytes + 48), block_count = get_u32(bytes + 52);
     if (order < OPAL_SH_MIN_ORDER || order > OPAL_SH_MAX_ORDER || (channels != 1 && channels != 3)) {
@@ -552,7 +573,8 @@ Status decode(const uint8_t* bytes, size_t size, Data* out, Message* m) {
                        r.left, n, triangles, OPAL_PRT_ASSET_MAX_EXPANSION);
                 return Status::CorruptData;
             }
-            if (!check_draco_prefix(r.p, r.left, true, n, triangles, "MESH", m)) return Status::CorruptData;
+            const uint32_t stored_faces = triangles + padding_faces(n, triangles);
+            if (!check_draco_prefix(r.p, r.left, true, n, stored_faces, "MESH", m)) return Status::CorruptData;
             draco::DecoderBuffer buffer;
             buffer.Init(reinterpret_cast<const char*>(r.p), r.left);
             draco::Decoder decoder;
@@ -564,10 +586,10 @@ Status decode(const uint8_t* bytes, size_t size, Data* out, Message* m) {
             }
             const draco::Mesh& mesh = *decoded_mesh.value();
             const int attributes = (bits[0] ? 1 : 2) + (bits[1] ? 1 : 2) + (has_albedo ? (bits[2] ? 1 : 2) : 0);
-            if (mesh.num_points() != n || mesh.num_faces() != triangles || mesh.num_attributes() != attributes) {
+            if (mesh.num_points() != n || mesh.num_faces() != stored_faces || mesh.num_attributes() != attributes) {
                 m->set("corrupt file: the MESH block decodes to %u points, %u faces and %d attributes; expected %u, %u "
                        "and %d",
-                       mesh.num_points(), mesh.num_faces(), mesh.num_attributes(), n, triangles, attributes);
+                       mesh.num_points(), mesh.num_faces(), mesh.num_attributes(), n, stored_faces, attributes);
                 return Status::CorruptData;
             }
             d.positions.assign(3 * size_t(n), 0.0f);
