@@ -10,7 +10,7 @@
 namespace opal::backends::vulkan {
 
 VulkanDevice::VulkanDevice(core::Context& context, const opal_vulkan_backend_desc& desc)
-    : context_(context), desc_(desc), retired_(&context.allocator()), frame_list_(*this), standalone_list_(*this) {
+    : context_(context), desc_(desc), frame_list_(*this), standalone_list_(*this), retired_(&context.allocator()) {
     info_.kind = rhi::BackendKind::Vulkan;
 }
 

@@ -262,14 +262,6 @@ private:
     void destroy_object(VkObjectType type, uint64_t handle) const;
     void destroy_released(uint64_t up_to_frame);  // releases tagged <= up_to_frame
 
-    struct Released {
-        uint64_t frame;   // the newest frame index seen when it was released
-        uint64_t handle;
-        VkObjectType type;
-    };
-    core::Vector<Released> retired_;
-    uint64_t newest_frame_ = 0;   // the newest frame_index seen (0: none, or no pacing)
-    bool frames_recorded_ = false;  // begin_frame ever succeeded
 
     core::Context& context_;
     opal_vulkan_backend_desc desc_;
@@ -298,6 +290,15 @@ private:
     VkImageLayout frame_depth_before_ = VK_IMAGE_LAYOUT_UNDEFINED;
     VkImageLayout frame_color_after_ = VK_IMAGE_LAYOUT_UNDEFINED;
     VkImageLayout frame_depth_after_ = VK_IMAGE_LAYOUT_UNDEFINED;
+
+    struct Released {
+        uint64_t frame;   // the newest frame index seen when it was released
+        uint64_t handle;
+        VkObjectType type;
+    };
+    core::Vector<Released> retired_;
+    uint64_t newest_frame_ = 0;   // the newest frame_index seen (0: none, or no pacing)
+    bool frames_recorded_ = false;  // begin_frame ever succeeded
 };
 
 }  // namespace opal::backends::vulkan

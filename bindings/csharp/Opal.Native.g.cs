@@ -2600,9 +2600,9 @@ namespace Opal.Native
         public const string LibraryName = "opal";
 
         public const int OPAL_VERSION_MAJOR = 0;
-        public const int OPAL_VERSION_MINOR = 1;
+        public const int OPAL_VERSION_MINOR = 2;
         public const int OPAL_VERSION_PATCH = 0;
-        public const uint OPAL_HEADER_VERSION = 4096u;
+        public const uint OPAL_HEADER_VERSION = 8192u;
         public const uint OPAL_PARTICLE_OPTICS_MAX_PARTICLES = 0x10000u;
         public const uint OPAL_PARTICLE_OPTICS_MAX_IMAGE_SIZE = 8192u;
         public const uint OPAL_PARTICLE_PHASE_TABLE_MAX_SIZE = 4096u;
@@ -2672,6 +2672,16 @@ namespace Opal.Native
         public static extern opal_result opal_context_desc_defaults(ref opal_context_desc desc);
 
         /// <summary>
+        /// What opal_context_desc_defaults(desc) calls: size is sizeof(opal_context_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_context_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_context_desc_defaults_sized(opal_context_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_context_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_context_desc_defaults_sized(ref opal_context_desc desc, uint size);
+
+        /// <summary>
         /// Creates a context.
         /// desc: required, see opal_context_desc. out: required; receives the handle, NULL on failure.
         /// Errors: INVALID_ARGUMENT (NULL, wrong type/size, bad severity, one allocation callback
@@ -2699,6 +2709,16 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_null_backend_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_null_backend_desc_defaults(ref opal_null_backend_desc desc);
+
+        /// <summary>
+        /// What opal_null_backend_desc_defaults(desc) calls: size is sizeof(opal_null_backend_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_null_backend_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_null_backend_desc_defaults_sized(opal_null_backend_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_null_backend_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_null_backend_desc_defaults_sized(ref opal_null_backend_desc desc, uint size);
 
         /// <summary>
         /// Creates a null backend. Errors: INVALID_ARGUMENT, OUT_OF_MEMORY.
@@ -2744,12 +2764,32 @@ namespace Opal.Native
         [DllImport(LibraryName, EntryPoint = "opal_frame_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_frame_desc_defaults(ref opal_frame_desc desc);
 
+        /// <summary>
+        /// What opal_frame_desc_defaults(desc) calls: size is sizeof(opal_frame_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_frame_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_frame_desc_defaults_sized(opal_frame_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_frame_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_frame_desc_defaults_sized(ref opal_frame_desc desc, uint size);
+
         /// <summary>Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe.</summary>
         [DllImport(LibraryName, EntryPoint = "opal_test_scene_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_test_scene_desc_defaults(opal_test_scene_desc* desc);
 
         [DllImport(LibraryName, EntryPoint = "opal_test_scene_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_test_scene_desc_defaults(ref opal_test_scene_desc desc);
+
+        /// <summary>
+        /// What opal_test_scene_desc_defaults(desc) calls: size is sizeof(opal_test_scene_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_test_scene_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_test_scene_desc_defaults_sized(opal_test_scene_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_test_scene_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_test_scene_desc_defaults_sized(ref opal_test_scene_desc desc, uint size);
 
         /// <summary>
         /// Records the scene into the frame's host targets.
@@ -2780,6 +2820,16 @@ namespace Opal.Native
         public static extern opal_result opal_gl_backend_desc_defaults(ref opal_gl_backend_desc desc);
 
         /// <summary>
+        /// What opal_gl_backend_desc_defaults(desc) calls: size is sizeof(opal_gl_backend_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_gl_backend_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_gl_backend_desc_defaults_sized(opal_gl_backend_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_gl_backend_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_gl_backend_desc_defaults_sized(ref opal_gl_backend_desc desc, uint size);
+
+        /// <summary>
         /// Creates a GL backend on the context current on this thread.
         /// Errors: INVALID_ARGUMENT (NULL, struct type/size), UNSUPPORTED (no current context, version
         /// below 4.5 or not core, missing entry point: the message names it), OUT_OF_MEMORY.
@@ -2800,6 +2850,16 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_particle_optics_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_optics_desc_defaults(ref opal_particle_optics_desc desc);
+
+        /// <summary>
+        /// What opal_particle_optics_desc_defaults(desc) calls: size is sizeof(opal_particle_optics_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_optics_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_optics_desc_defaults_sized(opal_particle_optics_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_optics_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_optics_desc_defaults_sized(ref opal_particle_optics_desc desc, uint size);
 
         /// <summary>
         /// The opacity alpha of one particle along each ray (THE PARTICLE MODEL, RAY MODELS); the
@@ -3013,6 +3073,16 @@ namespace Opal.Native
         public static extern opal_result opal_particle_dynamics_defaults(ref opal_particle_dynamics dynamics);
 
         /// <summary>
+        /// What opal_particle_dynamics_defaults(dynamics) calls: size is sizeof(opal_particle_dynamics) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_dynamics_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_dynamics_defaults_sized(opal_particle_dynamics* dynamics, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_dynamics_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_dynamics_defaults_sized(ref opal_particle_dynamics dynamics, uint size);
+
+        /// <summary>
         /// Writes the header and defaults (capacity 4096, kind SCATTERING, seed 0, thread_count 0,
         /// max_substep 1/60, dynamics NULL). Errors: INVALID_ARGUMENT for NULL. Thread-safe.
         /// </summary>
@@ -3021,6 +3091,16 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_system_desc_defaults(ref opal_particle_system_desc desc);
+
+        /// <summary>
+        /// What opal_particle_system_desc_defaults(desc) calls: size is sizeof(opal_particle_system_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_system_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_system_desc_defaults_sized(opal_particle_system_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_system_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_system_desc_defaults_sized(ref opal_particle_system_desc desc, uint size);
 
         /// <summary>
         /// Creates an empty system (no particles, no emitters, no colliders, time 0).
@@ -3073,6 +3153,16 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_particle_emitter_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_emitter_desc_defaults(ref opal_particle_emitter_desc desc);
+
+        /// <summary>
+        /// What opal_particle_emitter_desc_defaults(desc) calls: size is sizeof(opal_particle_emitter_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_emitter_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_emitter_desc_defaults_sized(opal_particle_emitter_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_emitter_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_emitter_desc_defaults_sized(ref opal_particle_emitter_desc desc, uint size);
 
         /// <summary>
         /// Adds an emitter (copied, mesh included) with a fresh schedule (EMISSION).
@@ -3264,6 +3354,16 @@ namespace Opal.Native
         public static extern opal_result opal_particle_explosion_desc_defaults(ref opal_particle_explosion_desc desc);
 
         /// <summary>
+        /// What opal_particle_explosion_desc_defaults(desc) calls: size is sizeof(opal_particle_explosion_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_explosion_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_explosion_desc_defaults_sized(opal_particle_explosion_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_explosion_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_explosion_desc_defaults_sized(ref opal_particle_explosion_desc desc, uint size);
+
+        /// <summary>
         /// Creates the three systems of the explosion preset at time 0 (nothing emitted yet: the first
         /// step ignites). out: receives OPAL_PARTICLE_EXPLOSION_LAYER_COUNT handles, indexed by
         /// opal_particle_explosion_layer; out_count: its length (&gt;= 3). On failure every out[i] is NULL
@@ -3289,6 +3389,16 @@ namespace Opal.Native
         public static extern opal_result opal_particle_detail_volume_desc_defaults(ref opal_particle_detail_volume_desc desc);
 
         /// <summary>
+        /// What opal_particle_detail_volume_desc_defaults(desc) calls: size is sizeof(opal_particle_detail_volume_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_detail_volume_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_detail_volume_desc_defaults_sized(opal_particle_detail_volume_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_detail_volume_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_detail_volume_desc_defaults_sized(ref opal_particle_detail_volume_desc desc, uint size);
+
+        /// <summary>
         /// Writes the header and the defaults (strength 4 texels) into *desc.
         /// Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed.
         /// </summary>
@@ -3299,6 +3409,16 @@ namespace Opal.Native
         public static extern opal_result opal_particle_heat_shimmer_desc_defaults(ref opal_particle_heat_shimmer_desc desc);
 
         /// <summary>
+        /// What opal_particle_heat_shimmer_desc_defaults(desc) calls: size is sizeof(opal_particle_heat_shimmer_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_heat_shimmer_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_heat_shimmer_desc_defaults_sized(opal_particle_heat_shimmer_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_heat_shimmer_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_heat_shimmer_desc_defaults_sized(ref opal_particle_heat_shimmer_desc desc, uint size);
+
+        /// <summary>
         /// Writes the header and the defaults (all other fields zero) into *desc.
         /// Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed.
         /// </summary>
@@ -3307,6 +3427,16 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_particle_draw_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_draw_desc_defaults(ref opal_particle_draw_desc desc);
+
+        /// <summary>
+        /// What opal_particle_draw_desc_defaults(desc) calls: size is sizeof(opal_particle_draw_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_draw_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_draw_desc_defaults_sized(opal_particle_draw_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_draw_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_draw_desc_defaults_sized(ref opal_particle_draw_desc desc, uint size);
 
         /// <summary>
         /// Creates a renderer on `backend` (its black-body table and particle buffer; BLOCKING on
@@ -3376,6 +3506,16 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_particle_detail_texture_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_detail_texture_desc_defaults(ref opal_particle_detail_texture_desc desc);
+
+        /// <summary>
+        /// What opal_particle_detail_texture_desc_defaults(desc) calls: size is sizeof(opal_particle_detail_texture_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_particle_detail_texture_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_detail_texture_desc_defaults_sized(opal_particle_detail_texture_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_particle_detail_texture_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_particle_detail_texture_desc_defaults_sized(ref opal_particle_detail_texture_desc desc, uint size);
 
         /// <summary>
         /// Makes the renderer sample the host's own 3D texture as its detail volume (DETAIL VOLUME)
@@ -4083,6 +4223,16 @@ namespace Opal.Native
         public static extern opal_result opal_prt_render_desc_defaults(ref opal_prt_render_desc desc);
 
         /// <summary>
+        /// What opal_prt_render_desc_defaults(desc) calls: size is sizeof(opal_prt_render_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_prt_render_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_render_desc_defaults_sized(opal_prt_render_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_prt_render_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_prt_render_desc_defaults_sized(ref opal_prt_render_desc desc, uint size);
+
+        /// <summary>
         /// Draws the lighting object into the frame's host targets (see the section comment): the
         /// lighting rotated into the object's frame on the CPU, then one depth-tested, depth-writing
         /// draw. View, projection, depth conventions and viewport come from frame, as for
@@ -4109,6 +4259,16 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_vulkan_backend_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_vulkan_backend_desc_defaults(ref opal_vulkan_backend_desc desc);
+
+        /// <summary>
+        /// What opal_vulkan_backend_desc_defaults(desc) calls: size is sizeof(opal_vulkan_backend_desc) as the caller compiled it (see STRUCT
+        /// CONVENTIONS in opal.h).
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_vulkan_backend_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_vulkan_backend_desc_defaults_sized(opal_vulkan_backend_desc* desc, uint size);
+
+        [DllImport(LibraryName, EntryPoint = "opal_vulkan_backend_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_vulkan_backend_desc_defaults_sized(ref opal_vulkan_backend_desc desc, uint size);
 
         /// <summary>
         /// Creates a Vulkan backend on the host's device.

@@ -396,7 +396,7 @@ namespace Opal
             if (options == null)
                 throw new ArgumentNullException("options");
             var desc = default(opal_context_desc);
-            OpalException.Check(OpalNative.opal_context_desc_defaults(ref desc), "opal_context_desc_defaults");
+            OpalException.Check(OpalNative.opal_context_desc_defaults_sized(ref desc, (uint)Marshal.SizeOf(typeof(opal_context_desc))), "opal_context_desc_defaults");
             desc.header_version = options.HeaderVersion;
             desc.log_min_severity = (uint)options.MinSeverity;
             var logState = default(GCHandle);
@@ -438,7 +438,7 @@ namespace Opal
         {
             ThrowIfDisposed();
             var desc = default(opal_null_backend_desc);
-            OpalException.Check(OpalNative.opal_null_backend_desc_defaults(ref desc), "opal_null_backend_desc_defaults");
+            OpalException.Check(OpalNative.opal_null_backend_desc_defaults_sized(ref desc, (uint)Marshal.SizeOf(typeof(opal_null_backend_desc))), "opal_null_backend_desc_defaults");
             return new OpalBackend(OpalBackendHandle.Create(_handle, "opal_backend_create_null",
                 (IntPtr context, out IntPtr backend) => OpalNative.opal_backend_create_null(context, ref desc, out backend),
                 default(GCHandle)));
@@ -452,7 +452,7 @@ namespace Opal
             if (resolver == null)
                 throw new ArgumentNullException("resolver");
             var desc = default(opal_gl_backend_desc);
-            OpalException.Check(OpalNative.opal_gl_backend_desc_defaults(ref desc), "opal_gl_backend_desc_defaults");
+            OpalException.Check(OpalNative.opal_gl_backend_desc_defaults_sized(ref desc, (uint)Marshal.SizeOf(typeof(opal_gl_backend_desc))), "opal_gl_backend_desc_defaults");
             var state = GCHandle.Alloc(resolver);
             desc.get_proc_address = GLProcAddress.Pointer;
             desc.user_data = GCHandle.ToIntPtr(state);

@@ -4,6 +4,7 @@
 // here blocks, pins its arrays for the duration of the call only, and keeps nothing.
 
 using System;
+using System.Runtime.InteropServices;
 using Opal.Native;
 
 namespace Opal
@@ -38,7 +39,7 @@ namespace Opal
         public static opal_particle_optics_desc DefaultDesc()
         {
             var desc = opal_particle_optics_desc.Create();
-            OpalException.Check(OpalNative.opal_particle_optics_desc_defaults(&desc), "opal_particle_optics_desc_defaults");
+            OpalException.Check(OpalNative.opal_particle_optics_desc_defaults_sized(&desc, (uint)Marshal.SizeOf(typeof(opal_particle_optics_desc))), "opal_particle_optics_desc_defaults");
             return desc;
         }
 
@@ -224,21 +225,21 @@ namespace Opal
         public static opal_particle_system_desc DefaultDesc()
         {
             var desc = opal_particle_system_desc.Create();
-            OpalException.Check(OpalNative.opal_particle_system_desc_defaults(&desc), "opal_particle_system_desc_defaults");
+            OpalException.Check(OpalNative.opal_particle_system_desc_defaults_sized(&desc, (uint)Marshal.SizeOf(typeof(opal_particle_system_desc))), "opal_particle_system_desc_defaults");
             return desc;
         }
 
         public static opal_particle_dynamics DefaultDynamics()
         {
             var dynamics = opal_particle_dynamics.Create();
-            OpalException.Check(OpalNative.opal_particle_dynamics_defaults(&dynamics), "opal_particle_dynamics_defaults");
+            OpalException.Check(OpalNative.opal_particle_dynamics_defaults_sized(&dynamics, (uint)Marshal.SizeOf(typeof(opal_particle_dynamics))), "opal_particle_dynamics_defaults");
             return dynamics;
         }
 
         public static opal_particle_emitter_desc DefaultEmitter()
         {
             var desc = opal_particle_emitter_desc.Create();
-            OpalException.Check(OpalNative.opal_particle_emitter_desc_defaults(&desc), "opal_particle_emitter_desc_defaults");
+            OpalException.Check(OpalNative.opal_particle_emitter_desc_defaults_sized(&desc, (uint)Marshal.SizeOf(typeof(opal_particle_emitter_desc))), "opal_particle_emitter_desc_defaults");
             return desc;
         }
 
@@ -250,7 +251,7 @@ namespace Opal
             if (context == null)
                 throw new ArgumentNullException("context");
             var desc = opal_particle_explosion_desc.Create();
-            OpalException.Check(OpalNative.opal_particle_explosion_desc_defaults(&desc), "opal_particle_explosion_desc_defaults");
+            OpalException.Check(OpalNative.opal_particle_explosion_desc_defaults_sized(&desc, (uint)Marshal.SizeOf(typeof(opal_particle_explosion_desc))), "opal_particle_explosion_desc_defaults");
             desc.position[0] = x;
             desc.position[1] = y;
             desc.position[2] = z;
@@ -434,7 +435,7 @@ namespace Opal
         public static opal_particle_draw_desc DefaultDraw()
         {
             var desc = opal_particle_draw_desc.Create();
-            OpalException.Check(OpalNative.opal_particle_draw_desc_defaults(&desc), "opal_particle_draw_desc_defaults");
+            OpalException.Check(OpalNative.opal_particle_draw_desc_defaults_sized(&desc, (uint)Marshal.SizeOf(typeof(opal_particle_draw_desc))), "opal_particle_draw_desc_defaults");
             return desc;
         }
 
@@ -479,7 +480,7 @@ namespace Opal
             if (width < 0 || height < 0 || depth < 0 || channels < 0 || framesX < 0)
                 throw new ArgumentOutOfRangeException("width", "sizes must not be negative");
             var desc = opal_particle_detail_volume_desc.Create();
-            OpalException.Check(OpalNative.opal_particle_detail_volume_desc_defaults(&desc),
+            OpalException.Check(OpalNative.opal_particle_detail_volume_desc_defaults_sized(&desc, (uint)Marshal.SizeOf(typeof(opal_particle_detail_volume_desc))),
                                 "opal_particle_detail_volume_desc_defaults");
             desc.width = (uint)width;
             desc.height = (uint)height;
@@ -503,7 +504,7 @@ namespace Opal
             if (width < 0 || height < 0 || depth < 0)
                 throw new ArgumentOutOfRangeException("width", "sizes must not be negative");
             var desc = opal_particle_detail_volume_desc.Create();
-            OpalException.Check(OpalNative.opal_particle_detail_volume_desc_defaults(&desc),
+            OpalException.Check(OpalNative.opal_particle_detail_volume_desc_defaults_sized(&desc, (uint)Marshal.SizeOf(typeof(opal_particle_detail_volume_desc))),
                                 "opal_particle_detail_volume_desc_defaults");
             desc.width = (uint)width;
             desc.height = (uint)height;
@@ -527,7 +528,7 @@ namespace Opal
             if (width < 0 || height < 0 || depth < 0)
                 throw new ArgumentOutOfRangeException("width", "sizes must not be negative");
             var desc = opal_particle_detail_texture_desc.Create();
-            OpalException.Check(OpalNative.opal_particle_detail_texture_desc_defaults(&desc),
+            OpalException.Check(OpalNative.opal_particle_detail_texture_desc_defaults_sized(&desc, (uint)Marshal.SizeOf(typeof(opal_particle_detail_texture_desc))),
                                 "opal_particle_detail_texture_desc_defaults");
             desc.gl_texture = glTexture;
             desc.vk_image = vkImage;
@@ -547,7 +548,7 @@ namespace Opal
         public void ApplyHeatShimmer(ref opal_frame_desc frame, float strength = 4.0f)
         {
             var desc = opal_particle_heat_shimmer_desc.Create();
-            OpalException.Check(OpalNative.opal_particle_heat_shimmer_desc_defaults(&desc),
+            OpalException.Check(OpalNative.opal_particle_heat_shimmer_desc_defaults_sized(&desc, (uint)Marshal.SizeOf(typeof(opal_particle_heat_shimmer_desc))),
                                 "opal_particle_heat_shimmer_desc_defaults");
             desc.strength = strength;
             using (var use = new HandleUse(_handle, "OpalParticleRenderer"))

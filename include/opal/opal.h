@@ -29,8 +29,13 @@
  *   - `next` chains extension structs, each again starting with a header. A chained struct whose
  *     type the receiving function does not accept is REJECTED with OPAL_ERROR_INVALID_ARGUMENT
  *     (message OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT): Opal never silently ignores input.
- *   - A desc that is zero apart from its header means "defaults"; opal_*_desc_defaults() writes
- *     the header and the defaults explicitly.
+ *   - A desc that is zero apart from its header means "defaults"; opal_*_defaults() writes
+ *     the header and the defaults explicitly. Each opal_X_defaults(desc) is a macro that passes
+ *     sizeof(X) as the caller compiled it to opal_X_defaults_sized(desc, size), so Opal writes
+ *     exactly the caller's struct: never past the end of an older, shorter one, and zeros past
+ *     its own end in a newer, longer one. The function opal_X_defaults (reached by taking its
+ *     address, or from binaries built against version 0.1 headers) writes the struct's size in
+ *     its first release.
  *   - Versioned structs have no implicit tail padding (explicit `reserved` fields, which must be
  *     0, fill it), so the padding bytes of an older caller's struct can never be mistaken for a
  *     field a newer Opal added there. The C# layout test enforces this.
@@ -74,7 +79,7 @@ extern "C" {
 /* ---- version ------------------------------------------------------------------------------- */
 
 #define OPAL_VERSION_MAJOR 0
-#define OPAL_VERSION_MINOR 1
+#define OPAL_VERSION_MINOR 2
 #define OPAL_VERSION_PATCH 0
 /** Packs a version as major << 22 | minor << 12 | patch (10 bits minor, 12 bits patch). */
 #define OPAL_MAKE_VERSION(major, minor, patch) \
@@ -274,6 +279,10 @@ typedef struct opal_context_desc {
 /** Writes the header and defaults into *desc (header_version = OPAL_HEADER_VERSION).
  *  Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
 OPAL_API opal_result opal_context_desc_defaults(opal_context_desc* desc);
+/** What opal_context_desc_defaults(desc) calls: size is sizeof(opal_context_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_context_desc_defaults_sized(opal_context_desc* desc, uint32_t size);
+#define opal_context_desc_defaults(desc) opal_context_desc_defaults_sized((desc), (uint32_t)sizeof(opal_context_desc))
 
 /** Creates a context.
  *  desc: required, see opal_context_desc. out: required; receives the handle, NULL on failure.
@@ -305,6 +314,10 @@ typedef struct opal_null_backend_desc {
 
 /** Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
 OPAL_API opal_result opal_null_backend_desc_defaults(opal_null_backend_desc* desc);
+/** What opal_null_backend_desc_defaults(desc) calls: size is sizeof(opal_null_backend_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_null_backend_desc_defaults_sized(opal_null_backend_desc* desc, uint32_t size);
+#define opal_null_backend_desc_defaults(desc) opal_null_backend_desc_defaults_sized((desc), (uint32_t)sizeof(opal_null_backend_desc))
 
 /** Creates a null backend. Errors: INVALID_ARGUMENT, OUT_OF_MEMORY.
  *  Threading: as the context. Lifetime: until opal_backend_destroy, before the context's. */
@@ -384,6 +397,10 @@ typedef struct opal_frame_desc {
 /** Writes the header and defaults (identity matrices, whole target, backend clip depth).
  *  Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
 OPAL_API opal_result opal_frame_desc_defaults(opal_frame_desc* desc);
+/** What opal_frame_desc_defaults(desc) calls: size is sizeof(opal_frame_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_frame_desc_defaults_sized(opal_frame_desc* desc, uint32_t size);
+#define opal_frame_desc_defaults(desc) opal_frame_desc_defaults_sized((desc), (uint32_t)sizeof(opal_frame_desc))
 
 /* ---- integration test scenes ---------------------------------------------------------------- */
 
@@ -416,6 +433,10 @@ typedef struct opal_test_scene_desc {
 
 /** Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
 OPAL_API opal_result opal_test_scene_desc_defaults(opal_test_scene_desc* desc);
+/** What opal_test_scene_desc_defaults(desc) calls: size is sizeof(opal_test_scene_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_test_scene_desc_defaults_sized(opal_test_scene_desc* desc, uint32_t size);
+#define opal_test_scene_desc_defaults(desc) opal_test_scene_desc_defaults_sized((desc), (uint32_t)sizeof(opal_test_scene_desc))
 
 /** Records the scene into the frame's host targets.
  *  The first call on a backend creates the scenes' meshes and uniform buffer: on Vulkan that

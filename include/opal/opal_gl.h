@@ -57,6 +57,10 @@ typedef struct opal_gl_backend_desc {
 
 /** Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
 OPAL_API opal_result opal_gl_backend_desc_defaults(opal_gl_backend_desc* desc);
+/** What opal_gl_backend_desc_defaults(desc) calls: size is sizeof(opal_gl_backend_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_gl_backend_desc_defaults_sized(opal_gl_backend_desc* desc, uint32_t size);
+#define opal_gl_backend_desc_defaults(desc) opal_gl_backend_desc_defaults_sized((desc), (uint32_t)sizeof(opal_gl_backend_desc))
 
 /** Creates a GL backend on the context current on this thread.
  *  Errors: INVALID_ARGUMENT (NULL, struct type/size), UNSUPPORTED (no current context, version

@@ -177,6 +177,10 @@ typedef struct opal_particle_optics_desc {
 /** Writes the header and the defaults (all other fields zero) into *desc.
  *  Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_optics_desc_defaults(opal_particle_optics_desc* desc);
+/** What opal_particle_optics_desc_defaults(desc) calls: size is sizeof(opal_particle_optics_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_particle_optics_desc_defaults_sized(opal_particle_optics_desc* desc, uint32_t size);
+#define opal_particle_optics_desc_defaults(desc) opal_particle_optics_desc_defaults_sized((desc), (uint32_t)sizeof(opal_particle_optics_desc))
 
 /** The opacity alpha of one particle along each ray (THE PARTICLE MODEL, RAY MODELS); the
  *  per-pixel value a spherical-billboard fragment shader computes. Uses desc->ray_model,
@@ -654,6 +658,10 @@ typedef struct opal_particle_dynamics {
 /** Writes the header and the defaults into *dynamics. Errors: INVALID_ARGUMENT for NULL.
  *  Thread-safe. */
 OPAL_API opal_result opal_particle_dynamics_defaults(opal_particle_dynamics* dynamics);
+/** What opal_particle_dynamics_defaults(dynamics) calls: size is sizeof(opal_particle_dynamics) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_particle_dynamics_defaults_sized(opal_particle_dynamics* dynamics, uint32_t size);
+#define opal_particle_dynamics_defaults(dynamics) opal_particle_dynamics_defaults_sized((dynamics), (uint32_t)sizeof(opal_particle_dynamics))
 
 /** A particle system. Zero-initialise (or call opal_particle_system_desc_defaults), then set the
  *  fields. */
@@ -676,6 +684,10 @@ typedef struct opal_particle_system_desc {
 /** Writes the header and defaults (capacity 4096, kind SCATTERING, seed 0, thread_count 0,
  *  max_substep 1/60, dynamics NULL). Errors: INVALID_ARGUMENT for NULL. Thread-safe. */
 OPAL_API opal_result opal_particle_system_desc_defaults(opal_particle_system_desc* desc);
+/** What opal_particle_system_desc_defaults(desc) calls: size is sizeof(opal_particle_system_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_particle_system_desc_defaults_sized(opal_particle_system_desc* desc, uint32_t size);
+#define opal_particle_system_desc_defaults(desc) opal_particle_system_desc_defaults_sized((desc), (uint32_t)sizeof(opal_particle_system_desc))
 
 /** Creates an empty system (no particles, no emitters, no colliders, time 0).
  *  context: a live context. desc: required. out: required; receives the handle, NULL on failure.
@@ -797,6 +809,10 @@ typedef struct opal_particle_emitter_desc {
 
 /** Writes the header and defaults. Errors: INVALID_ARGUMENT for NULL. Thread-safe. */
 OPAL_API opal_result opal_particle_emitter_desc_defaults(opal_particle_emitter_desc* desc);
+/** What opal_particle_emitter_desc_defaults(desc) calls: size is sizeof(opal_particle_emitter_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_particle_emitter_desc_defaults_sized(opal_particle_emitter_desc* desc, uint32_t size);
+#define opal_particle_emitter_desc_defaults(desc) opal_particle_emitter_desc_defaults_sized((desc), (uint32_t)sizeof(opal_particle_emitter_desc))
 
 /** Adds an emitter (copied, mesh included) with a fresh schedule (EMISSION).
  *  index: optional; receives the emitter's index (0, 1, ... in the order added).
@@ -1060,6 +1076,10 @@ typedef struct opal_particle_explosion_desc {
 /** Writes the header and defaults (position 0, scale 1, up +Y, count_scale 1, seed 0,
  *  thread_count 0). Errors: INVALID_ARGUMENT for NULL. Thread-safe. */
 OPAL_API opal_result opal_particle_explosion_desc_defaults(opal_particle_explosion_desc* desc);
+/** What opal_particle_explosion_desc_defaults(desc) calls: size is sizeof(opal_particle_explosion_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_particle_explosion_desc_defaults_sized(opal_particle_explosion_desc* desc, uint32_t size);
+#define opal_particle_explosion_desc_defaults(desc) opal_particle_explosion_desc_defaults_sized((desc), (uint32_t)sizeof(opal_particle_explosion_desc))
 
 /** Creates the three systems of the explosion preset at time 0 (nothing emitted yet: the first
  *  step ignites). out: receives OPAL_PARTICLE_EXPLOSION_LAYER_COUNT handles, indexed by
@@ -1359,6 +1379,10 @@ typedef struct opal_particle_detail_volume_desc {
 /** Writes the header and the defaults (all other fields zero) into *desc.
  *  Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_detail_volume_desc_defaults(opal_particle_detail_volume_desc* desc);
+/** What opal_particle_detail_volume_desc_defaults(desc) calls: size is sizeof(opal_particle_detail_volume_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_particle_detail_volume_desc_defaults_sized(opal_particle_detail_volume_desc* desc, uint32_t size);
+#define opal_particle_detail_volume_desc_defaults(desc) opal_particle_detail_volume_desc_defaults_sized((desc), (uint32_t)sizeof(opal_particle_detail_volume_desc))
 
 /** The shimmer composite (HEAT SHIMMER). */
 typedef struct opal_particle_heat_shimmer_desc {
@@ -1371,10 +1395,18 @@ typedef struct opal_particle_heat_shimmer_desc {
 /** Writes the header and the defaults (strength 4 texels) into *desc.
  *  Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_heat_shimmer_desc_defaults(opal_particle_heat_shimmer_desc* desc);
+/** What opal_particle_heat_shimmer_desc_defaults(desc) calls: size is sizeof(opal_particle_heat_shimmer_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_particle_heat_shimmer_desc_defaults_sized(opal_particle_heat_shimmer_desc* desc, uint32_t size);
+#define opal_particle_heat_shimmer_desc_defaults(desc) opal_particle_heat_shimmer_desc_defaults_sized((desc), (uint32_t)sizeof(opal_particle_heat_shimmer_desc))
 
 /** Writes the header and the defaults (all other fields zero) into *desc.
  *  Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_draw_desc_defaults(opal_particle_draw_desc* desc);
+/** What opal_particle_draw_desc_defaults(desc) calls: size is sizeof(opal_particle_draw_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_particle_draw_desc_defaults_sized(opal_particle_draw_desc* desc, uint32_t size);
+#define opal_particle_draw_desc_defaults(desc) opal_particle_draw_desc_defaults_sized((desc), (uint32_t)sizeof(opal_particle_draw_desc))
 
 /** Creates a renderer on `backend` (its black-body table and particle buffer; BLOCKING on
  *  Vulkan, like every creation with initial data).
@@ -1450,6 +1482,10 @@ typedef struct opal_particle_detail_texture_desc {
 /** Writes the header and the defaults (all other fields zero) into *desc.
  *  Errors: INVALID_ARGUMENT (desc NULL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_detail_texture_desc_defaults(opal_particle_detail_texture_desc* desc);
+/** What opal_particle_detail_texture_desc_defaults(desc) calls: size is sizeof(opal_particle_detail_texture_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_particle_detail_texture_desc_defaults_sized(opal_particle_detail_texture_desc* desc, uint32_t size);
+#define opal_particle_detail_texture_desc_defaults(desc) opal_particle_detail_texture_desc_defaults_sized((desc), (uint32_t)sizeof(opal_particle_detail_texture_desc))
 
 /** Makes the renderer sample the host's own 3D texture as its detail volume (DETAIL VOLUME)
  *  from now on, until opal_particle_renderer_set_detail_volume or another call of this one

@@ -1323,6 +1323,10 @@ typedef struct opal_prt_render_desc {
 /** Writes the header and defaults (identity model, exposure 1). Errors: INVALID_ARGUMENT if
  *  desc is NULL. Thread-safe. */
 OPAL_API opal_result opal_prt_render_desc_defaults(opal_prt_render_desc* desc);
+/** What opal_prt_render_desc_defaults(desc) calls: size is sizeof(opal_prt_render_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_prt_render_desc_defaults_sized(opal_prt_render_desc* desc, uint32_t size);
+#define opal_prt_render_desc_defaults(desc) opal_prt_render_desc_defaults_sized((desc), (uint32_t)sizeof(opal_prt_render_desc))
 
 /** Draws the lighting object into the frame's host targets (see the section comment): the
  *  lighting rotated into the object's frame on the CPU, then one depth-tested, depth-writing

@@ -91,6 +91,10 @@ typedef struct opal_vulkan_backend_desc {
 
 /** Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
 OPAL_API opal_result opal_vulkan_backend_desc_defaults(opal_vulkan_backend_desc* desc);
+/** What opal_vulkan_backend_desc_defaults(desc) calls: size is sizeof(opal_vulkan_backend_desc) as the caller compiled it (see STRUCT
+ *  CONVENTIONS in opal.h). */
+OPAL_API opal_result opal_vulkan_backend_desc_defaults_sized(opal_vulkan_backend_desc* desc, uint32_t size);
+#define opal_vulkan_backend_desc_defaults(desc) opal_vulkan_backend_desc_defaults_sized((desc), (uint32_t)sizeof(opal_vulkan_backend_desc))
 
 /** Creates a Vulkan backend on the host's device.
  *  Errors: INVALID_ARGUMENT (NULL handles, struct type/size, frames_in_flight above 16 or

@@ -1,5 +1,6 @@
 // C ABI: backends, frames and the integration test scenes.
 #include "capi/backend_calls.h"
+#include "capi/defaults.h"
 #include "capi/guard.h"
 #include "capi/handles.h"
 #include "core/structs.h"
@@ -16,15 +17,6 @@
 using namespace opal;
 
 namespace {
-
-template <typename Desc>
-opal_result write_defaults(Desc* desc, opal_structure_type type) {
-    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-    *desc = Desc{};
-    desc->header.type = type;
-    desc->header.size = sizeof(Desc);
-    return OPAL_OK;
-}
 
 // Wraps a freshly created device in a backend handle owned by `context`.
 opal_result adopt_device(opal_context context, core::Owned<rhi::Device> device, opal_backend* out) {
@@ -65,31 +57,22 @@ opal_result create_backend(opal_context context, const Desc* desc, opal_backend*
 
 extern "C" {
 
-OPAL_API opal_result opal_null_backend_desc_defaults(opal_null_backend_desc* desc) {
-    return write_defaults(desc, OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC);
-}
-
-OPAL_API opal_result opal_gl_backend_desc_defaults(opal_gl_backend_desc* desc) {
-    return write_defaults(desc, OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC);
-}
-
-OPAL_API opal_result opal_vulkan_backend_desc_defaults(opal_vulkan_backend_desc* desc) {
-    return write_defaults(desc, OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC);
-}
-
-OPAL_API opal_result opal_frame_desc_defaults(opal_frame_desc* desc) {
-    OPAL_TRY(write_defaults(desc, OPAL_STRUCTURE_TYPE_FRAME_DESC));
-    const core::Mat4 identity = core::mat4_identity();
-    std::memcpy(desc->view, identity.m, sizeof(desc->view));
-    std::memcpy(desc->projection, identity.m, sizeof(desc->projection));
-    return OPAL_OK;
-}
-
-OPAL_API opal_result opal_test_scene_desc_defaults(opal_test_scene_desc* desc) {
-    OPAL_TRY(write_defaults(desc, OPAL_STRUCTURE_TYPE_TEST_SCENE_DESC));
-    diagnostics::fill_scene_defaults(desc);
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_null_backend_desc_defaults, opal_null_backend_desc, OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC,
+                     sizeof(opal_null_backend_desc), capi::NoDefaults())
+OPAL_DEFINE_DEFAULTS(opal_gl_backend_desc_defaults, opal_gl_backend_desc, OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC,
+                     sizeof(opal_gl_backend_desc), capi::NoDefaults())
+// Version 0.1 of the struct ended before frames_in_flight.
+OPAL_DEFINE_DEFAULTS(opal_vulkan_backend_desc_defaults, opal_vulkan_backend_desc,
+                     OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC, offsetof(opal_vulkan_backend_desc, frames_in_flight),
+                     capi::NoDefaults())
+OPAL_DEFINE_DEFAULTS(opal_frame_desc_defaults, opal_frame_desc, OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(opal_frame_desc),
+                     [](opal_frame_desc& d) {
+                         const core::Mat4 identity = core::mat4_identity();
+                         std::memcpy(d.view, identity.m, sizeof(d.view));
+                         std::memcpy(d.projection, identity.m, sizeof(d.projection));
+                     })
+OPAL_DEFINE_DEFAULTS(opal_test_scene_desc_defaults, opal_test_scene_desc, OPAL_STRUCTURE_TYPE_TEST_SCENE_DESC,
+                     sizeof(opal_test_scene_desc), [](opal_test_scene_desc& d) { diagnostics::fill_scene_defaults(&d); })
 
 OPAL_API opal_result opal_backend_create_null(opal_context context, const opal_null_backend_desc* desc,
                                               opal_backend* out) {

@@ -1,4 +1,5 @@
 // C ABI: version, results, last error and contexts.
+#include "capi/defaults.h"
 #include "capi/guard.h"
 #include "capi/handles.h"
 #include "core/structs.h"
@@ -34,15 +35,11 @@ OPAL_API const char* opal_get_last_error_message(void) { return core::last_error
 
 OPAL_API uint32_t opal_get_last_message_id(void) { return core::last_message_id(); }
 
-OPAL_API opal_result opal_context_desc_defaults(opal_context_desc* desc) {
-    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-    *desc = opal_context_desc{};
-    desc->header.type = OPAL_STRUCTURE_TYPE_CONTEXT_DESC;
-    desc->header.size = sizeof(opal_context_desc);
-    desc->header_version = OPAL_HEADER_VERSION;
-    desc->log_min_severity = OPAL_LOG_SEVERITY_DEBUG;
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_context_desc_defaults, opal_context_desc, OPAL_STRUCTURE_TYPE_CONTEXT_DESC,
+                     sizeof(opal_context_desc), [](opal_context_desc& d) {
+                         d.header_version = OPAL_HEADER_VERSION;
+                         d.log_min_severity = OPAL_LOG_SEVERITY_DEBUG;
+                     })
 
 OPAL_API opal_result opal_context_create(const opal_context_desc* desc, opal_context* out) {
     return capi::guarded("opal_context_create", [&]() -> opal_result {

@@ -1,5 +1,6 @@
 // C ABI of the ParticleFX optics (opal_particles.h, OPTICS section): argument checks, float
 // <-> double, and the CPU core in particles/optics.
+#include "capi/defaults.h"
 #include "capi/guard.h"
 #include "core/math.h"
 #include "core/structs.h"
@@ -290,15 +291,8 @@ core::Result check_depth_arrays(const float* in, const char* in_name, uint32_t c
 
 extern "C" {
 
-OPAL_API opal_result opal_particle_optics_desc_defaults(opal_particle_optics_desc* desc) {
-    return capi::guarded("opal_particle_optics_desc_defaults", [&]() -> opal_result {
-        OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-        *desc = opal_particle_optics_desc{};
-        desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC;
-        desc->header.size = sizeof(*desc);
-        return OPAL_OK;
-    });
-}
+OPAL_DEFINE_DEFAULTS(opal_particle_optics_desc_defaults, opal_particle_optics_desc,
+                     OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC, sizeof(opal_particle_optics_desc), capi::NoDefaults())
 
 OPAL_API opal_result opal_particle_opacity(const opal_particle_optics_desc* desc,
                                            const opal_particle_sphere_optics* particle,

@@ -1,6 +1,7 @@
 // C ABI of ParticleFX rendering (opal_particles.h, RENDERING): handle checks, argument
 // validation, then particles/render. Every check runs before anything is created or recorded,
 // so a failing call leaves the renderer, the backend and the host's frame as they were.
+#include "capi/defaults.h"
 #include "capi/backend_calls.h"
 #include "capi/guard.h"
 #include "capi/handles.h"
@@ -175,38 +176,20 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
 
 extern "C" {
 
-OPAL_API opal_result opal_particle_draw_desc_defaults(opal_particle_draw_desc* desc) {
-    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-    *desc = opal_particle_draw_desc{};
-    desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC;
-    desc->header.size = sizeof(opal_particle_draw_desc);
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_particle_draw_desc_defaults, opal_particle_draw_desc, OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC,
+                     sizeof(opal_particle_draw_desc), capi::NoDefaults())
 
-OPAL_API opal_result opal_particle_detail_volume_desc_defaults(opal_particle_detail_volume_desc* desc) {
-    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-    *desc = opal_particle_detail_volume_desc{};
-    desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC;
-    desc->header.size = sizeof(opal_particle_detail_volume_desc);
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_particle_detail_volume_desc_defaults, opal_particle_detail_volume_desc,
+                     OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC, sizeof(opal_particle_detail_volume_desc),
+                     capi::NoDefaults())
 
-OPAL_API opal_result opal_particle_detail_texture_desc_defaults(opal_particle_detail_texture_desc* desc) {
-    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-    *desc = opal_particle_detail_texture_desc{};
-    desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC;
-    desc->header.size = sizeof(opal_particle_detail_texture_desc);
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_particle_detail_texture_desc_defaults, opal_particle_detail_texture_desc,
+                     OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC, sizeof(opal_particle_detail_texture_desc),
+                     capi::NoDefaults())
 
-OPAL_API opal_result opal_particle_heat_shimmer_desc_defaults(opal_particle_heat_shimmer_desc* desc) {
-    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-    *desc = opal_particle_heat_shimmer_desc{};
-    desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC;
-    desc->header.size = sizeof(opal_particle_heat_shimmer_desc);
-    desc->strength = 4.0f;
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_particle_heat_shimmer_desc_defaults, opal_particle_heat_shimmer_desc,
+                     OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC, sizeof(opal_particle_heat_shimmer_desc),
+                     [](opal_particle_heat_shimmer_desc& d) { d.strength = 4.0f; })
 
 OPAL_API opal_result opal_particle_renderer_create(opal_backend backend, const opal_particle_renderer_desc* desc,
                                                    opal_particle_renderer* out) {

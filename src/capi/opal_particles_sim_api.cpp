@@ -1,6 +1,7 @@
 // C ABI of the particle simulation (opal_particles.h, SIMULATION): systems owned by a context,
 // argument checks (capi/particle_sim_checks.*), and the explosion preset; the simulation itself
 // lives in particles/sim.
+#include "capi/defaults.h"
 #include "capi/guard.h"
 #include "capi/particle_sim_checks.h"
 #include "capi/particle_system.h"
@@ -84,44 +85,39 @@ core::Result check_emitter_index(const opal_particle_system_t* s, uint32_t index
 
 extern "C" {
 
-OPAL_API opal_result opal_particle_dynamics_defaults(opal_particle_dynamics* dynamics) {
-    OPAL_TRY(core::check_not_null(nullptr, dynamics, "dynamics"));
-    capi::particle_dynamics_defaults(dynamics);
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_particle_dynamics_defaults, opal_particle_dynamics, OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS,
+                     sizeof(opal_particle_dynamics), [](opal_particle_dynamics& d) {
+                         const opal_struct_header header = d.header;
+                         capi::particle_dynamics_defaults(&d);
+                         d.header = header;
+                     })
 
-OPAL_API opal_result opal_particle_system_desc_defaults(opal_particle_system_desc* desc) {
-    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-    std::memset(desc, 0, sizeof(*desc));
-    desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC;
-    desc->header.size = sizeof(*desc);
-    desc->capacity = 4096;
-    desc->kind = OPAL_PARTICLE_KIND_SCATTERING;
-    desc->max_substep = 1.0f / 60.0f;
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_particle_system_desc_defaults, opal_particle_system_desc,
+                     OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC, sizeof(opal_particle_system_desc),
+                     [](opal_particle_system_desc& d) {
+                         d.capacity = 4096;
+                         d.kind = OPAL_PARTICLE_KIND_SCATTERING;
+                         d.max_substep = 1.0f / 60.0f;
+                     })
 
-OPAL_API opal_result opal_particle_emitter_desc_defaults(opal_particle_emitter_desc* desc) {
-    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-    std::memset(desc, 0, sizeof(*desc));
-    desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC;
-    desc->header.size = sizeof(*desc);
-    desc->shape = OPAL_PARTICLE_EMITTER_SHAPE_POINT;
-    for (int i = 0; i < 4; ++i) desc->transform[5 * i] = 1.0f;
-    desc->sphere_radius = 1.0f;
-    for (float& h : desc->box_half_extents) h = 1.0f;
-    desc->mode = OPAL_PARTICLE_EMISSION_BURST;
-    desc->count = 16;
-    desc->direction_mode = OPAL_PARTICLE_DIRECTION_RADIAL;
-    desc->direction[1] = 1.0f;
-    desc->cone_angle = 0.5f;
-    desc->speed = {1.0f, 1.0f, OPAL_PARTICLE_DISTRIBUTION_UNIFORM, 0};
-    desc->radius = {0.5f, 0.5f, OPAL_PARTICLE_DISTRIBUTION_UNIFORM, 0};
-    desc->extinction = {0.4f, 0.4f, OPAL_PARTICLE_DISTRIBUTION_UNIFORM, 0};
-    desc->albedo = {0.5f, 0.5f, OPAL_PARTICLE_DISTRIBUTION_UNIFORM, 0};
-    desc->lifetime = {2.0f, 2.0f, OPAL_PARTICLE_DISTRIBUTION_UNIFORM, 0};
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_particle_emitter_desc_defaults, opal_particle_emitter_desc,
+                     OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC, sizeof(opal_particle_emitter_desc),
+                     [](opal_particle_emitter_desc& d) {
+                         d.shape = OPAL_PARTICLE_EMITTER_SHAPE_POINT;
+                         for (int i = 0; i < 4; ++i) d.transform[5 * i] = 1.0f;
+                         d.sphere_radius = 1.0f;
+                         for (float& h : d.box_half_extents) h = 1.0f;
+                         d.mode = OPAL_PARTICLE_EMISSION_BURST;
+                         d.count = 16;
+                         d.direction_mode = OPAL_PARTICLE_DIRECTION_RADIAL;
+                         d.direction[1] = 1.0f;
+                         d.cone_angle = 0.5f;
+                         d.speed = {1.0f, 1.0f, OPAL_PARTICLE_DISTRIBUTION_UNIFORM, 0};
+                         d.radius = {0.5f, 0.5f, OPAL_PARTICLE_DISTRIBUTION_UNIFORM, 0};
+                         d.extinction = {0.4f, 0.4f, OPAL_PARTICLE_DISTRIBUTION_UNIFORM, 0};
+                         d.albedo = {0.5f, 0.5f, OPAL_PARTICLE_DISTRIBUTION_UNIFORM, 0};
+                         d.lifetime = {2.0f, 2.0f, OPAL_PARTICLE_DISTRIBUTION_UNIFORM, 0};
+                     })
 
 OPAL_API opal_result opal_particle_system_create(opal_context context, const opal_particle_system_desc* desc,
                                                  opal_particle_system* out) {
@@ -447,16 +443,13 @@ OPAL_API opal_result opal_particle_sort_keys(const float* keys, uint32_t count, 
     });
 }
 
-OPAL_API opal_result opal_particle_explosion_desc_defaults(opal_particle_explosion_desc* desc) {
-    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-    std::memset(desc, 0, sizeof(*desc));
-    desc->header.type = OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC;
-    desc->header.size = sizeof(*desc);
-    desc->scale = 1.0f;
-    desc->up[1] = 1.0f;
-    desc->count_scale = 1.0f;
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_particle_explosion_desc_defaults, opal_particle_explosion_desc,
+                     OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC, sizeof(opal_particle_explosion_desc),
+                     [](opal_particle_explosion_desc& d) {
+                         d.scale = 1.0f;
+                         d.up[1] = 1.0f;
+                         d.count_scale = 1.0f;
+                     })
 
 OPAL_API opal_result opal_particle_explosion_create(opal_context context, const opal_particle_explosion_desc* desc,
                                                     opal_particle_system* out, uint32_t out_count) {

@@ -2,6 +2,7 @@
 // checks, argument validation, then prt/runtime. Every check runs before anything is created
 // or recorded, so a failing call leaves the lighting, the backend and the host's frame as they
 // were.
+#include "capi/defaults.h"
 #include "capi/backend_calls.h"
 #include "capi/guard.h"
 #include "capi/handles.h"
@@ -404,16 +405,12 @@ OPAL_API opal_result opal_prt_lighting_set_cubemap(opal_prt_lighting lighting, c
     });
 }
 
-OPAL_API opal_result opal_prt_render_desc_defaults(opal_prt_render_desc* desc) {
-    OPAL_TRY(core::check_not_null(nullptr, desc, "desc"));
-    *desc = opal_prt_render_desc{};
-    desc->header.type = OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC;
-    desc->header.size = sizeof(opal_prt_render_desc);
-    const core::Mat4 identity = core::mat4_identity();
-    std::memcpy(desc->model, identity.m, sizeof(desc->model));
-    desc->exposure = 1.0f;
-    return OPAL_OK;
-}
+OPAL_DEFINE_DEFAULTS(opal_prt_render_desc_defaults, opal_prt_render_desc, OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC,
+                     sizeof(opal_prt_render_desc), [](opal_prt_render_desc& d) {
+                         const core::Mat4 identity = core::mat4_identity();
+                         std::memcpy(d.model, identity.m, sizeof(d.model));
+                         d.exposure = 1.0f;
+                     })
 
 OPAL_API opal_result opal_prt_lighting_render(opal_prt_lighting lighting, const opal_frame_desc* frame,
                                               const opal_prt_render_desc* desc) {

@@ -77,3 +77,23 @@ if(OPAL_PKG_CONFIG)
 else()
     message(WARNING "pkg-config not found: the packaging_consumer test is not available")
 endif()
+
+# The frozen ABI: a host compiled against the public headers as released (tests/abi/frozen/
+# <version>/, never edited) runs against today's library with canary bytes after every struct;
+# and every released struct keeps its layout (size and field offsets; growth by appending only).
+foreach(version 0.1.0)
+    string(REPLACE "." "_" id ${version})
+    add_executable(opal_frozen_consumer_${id} frozen_consumer.c)
+    target_include_directories(opal_frozen_consumer_${id} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/frozen/${version}
+                               ${OPAL_VULKAN_INCLUDE_DIR})
+    target_link_libraries(opal_frozen_consumer_${id} PRIVATE $<TARGET_LINKER_FILE:opal>)
+    add_dependencies(opal_frozen_consumer_${id} opal)
+    set_target_properties(opal_frozen_consumer_${id} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+                          BUILD_RPATH $<TARGET_FILE_DIR:opal>)
+    target_compile_options(opal_frozen_consumer_${id} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+    add_test(NAME abi_frozen_headers_${id} COMMAND opal_frozen_consumer_${id})
+    add_test(NAME struct_layout_baseline_${id}
+             COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_layout.py
+                     --baseline ${OPAL_ABI_DIR}/layout-${version}.txt --dump $<TARGET_FILE:opal_csharp_layout_dump>)
+    set_tests_properties(abi_frozen_headers_${id} struct_layout_baseline_${id} PROPERTIES LABELS "abi" TIMEOUT 60)
+endforeach()

@@ -103,19 +103,23 @@ def main(argv):
     run([args.cmake, "--build", cmake_build], env=env)
     run_consumer(os.path.join(cmake_build, "consumer"), libdir, installed_lib)
 
-    # Version compatibility: SameMajorVersion accepts 0.0 and 0.1, rejects 1.0 and 0.2.
+    # Version compatibility: SameMajorVersion accepts 0.0 and this version, rejects 1.0 and the
+    # next minor version.
+    major, minor = (int(x) for x in args.version.split(".")[:2])
+    newer = "%d.%d" % (major, minor + 1)
     probe = os.path.join(work, "version-probe")
     os.makedirs(probe)
     with open(os.path.join(probe, "CMakeLists.txt"), "w") as f:
         f.write("cmake_minimum_required(VERSION 3.20)\nproject(opal_version_probe LANGUAGES C)\n"
                 "find_package(Opal 1.0 QUIET)\n"
                 "if(Opal_FOUND)\n  message(FATAL_ERROR \"find_package(Opal 1.0) accepted ${Opal_VERSION}\")\nendif()\n"
-                "find_package(Opal 0.2 QUIET)\n"
-                "if(Opal_FOUND)\n  message(FATAL_ERROR \"find_package(Opal 0.2) accepted ${Opal_VERSION}\")\nendif()\n"
+                "find_package(Opal %s QUIET)\n"
+                "if(Opal_FOUND)\n  message(FATAL_ERROR \"find_package(Opal %s) accepted ${Opal_VERSION}\")\nendif()\n"
                 "find_package(Opal 0.0 REQUIRED)\n"
                 "if(NOT Opal_VERSION STREQUAL \"%s\")\n  message(FATAL_ERROR \"Opal_VERSION is ${Opal_VERSION}\")\nendif()\n"
                 "if(NOT TARGET Opal::opal OR NOT EXISTS \"${Opal_INCLUDE_DIR}/opal/opal.h\")\n"
-                "  message(FATAL_ERROR \"Opal::opal or Opal_INCLUDE_DIR missing\")\nendif()\n" % args.version)
+                "  message(FATAL_ERROR \"Opal::opal or Opal_INCLUDE_DIR missing\")\nendif()\n"
+                % (newer, newer, args.version))
     run([args.cmake, "-S", probe, "-B", os.path.join(probe, "build"), "-DCMAKE_PREFIX_PATH=" + prefix]
         + configure_common, env=env)
 

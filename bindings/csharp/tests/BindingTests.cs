@@ -204,12 +204,12 @@ namespace Opal.Tests
 
         private static void VersionHandshake()
         {
-            Check.Equal(4096u, OpalNative.OPAL_HEADER_VERSION, "OPAL_HEADER_VERSION for 0.1.0");
+            Check.Equal(8192u, OpalNative.OPAL_HEADER_VERSION, "OPAL_HEADER_VERSION for 0.2.0");
             Check.Equal(OpalNative.OPAL_HEADER_VERSION, OpalNative.opal_get_version(), "opal_get_version()");
             Check.Equal(OpalVersion.Make((uint)OpalNative.OPAL_VERSION_MAJOR, (uint)OpalNative.OPAL_VERSION_MINOR,
                                          (uint)OpalNative.OPAL_VERSION_PATCH), OpalVersion.Header, "OpalVersion.Make");
             Check.Equal(0u, OpalVersion.Major(OpalVersion.Runtime), "runtime major");
-            Check.Equal(1u, OpalVersion.Minor(OpalVersion.Runtime), "runtime minor");
+            Check.Equal(2u, OpalVersion.Minor(OpalVersion.Runtime), "runtime minor");
             Check.Equal("1.2.3", OpalVersion.ToString(OpalVersion.Make(1, 2, 3)), "OpalVersion.ToString");
 
             var desc = ContextDesc();

@@ -1,0 +1,432 @@
+/*
+ * opal.h — Opal rendering middleware: the core C ABI.
+ *
+ * WHAT OPAL IS
+ *   Opal renders published real-time light-transport effects (precomputed radiance transfer,
+ *   shallow water, refractive volumes, spherical-billboard particles) inside a host engine.
+ *   The host keeps its own device, meshes, render targets and frame loop. It hands Opal native
+ *   handles (a current OpenGL 4.5 context, or a VkDevice plus a VkCommandBuffer per frame) and
+ *   calls per-frame functions. Opal records GPU work into the host's frame and never owns the
+ *   swapchain, never presents and never submits, except in calls documented as blocking.
+ *
+ * INTEGRATION IN FIVE STEPS
+ *   1. opal_context_desc_defaults(&cd); set cd.log_callback if you want messages;
+ *      opal_context_create(&cd, &ctx);
+ *   2. create a backend on your device: opal_backend_create_gl (opal_gl.h),
+ *      opal_backend_create_vulkan (opal_vulkan.h) or opal_backend_create_null (below);
+ *   3. each frame fill an opal_frame_desc (camera, depth conventions) and chain the backend's
+ *      target struct (opal_gl_frame_targets or opal_vulkan_frame_targets) into its `next`;
+ *   4. call module render functions with that frame (opal_test_scene_render is the built-in
+ *      integration check; modules add their own);
+ *   5. opal_backend_destroy, opal_context_destroy.
+ *
+ * STRUCT CONVENTIONS (every input struct)
+ *   - Starts with opal_struct_header {type, size, next}. `type` is the struct's
+ *     OPAL_STRUCTURE_TYPE_*; `size` is sizeof(the struct) as the caller compiled it. A size
+ *     smaller than the library's struct is accepted if it covers at least the fields of the first
+ *     public release of that struct: the missing trailing fields take their defaults. A size
+ *     larger than the library knows is accepted when the unknown bytes are all zero.
+ *   - `next` chains extension structs, each again starting with a header. A chained struct whose
+ *     type the receiving function does not accept is REJECTED with OPAL_ERROR_INVALID_ARGUMENT
+ *     (message OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT): Opal never silently ignores input.
+ *   - A desc that is zero apart from its header means "defaults"; opal_*_desc_defaults() writes
+ *     the header and the defaults explicitly.
+ *   - Versioned structs have no implicit tail padding (explicit `reserved` fields, which must be
+ *     0, fill it), so the padding bytes of an older caller's struct can never be mistaken for a
+ *     field a newer Opal added there. The C# layout test enforces this.
+ *   - Booleans are uint32_t (0 = false, 1 = true; other values are rejected). Enums are 32-bit;
+ *     an out-of-range value is rejected. Floats that matter must be finite.
+ *
+ * RESULTS AND ERRORS
+ *   Every function returns opal_result. OPAL_OK is 0, errors are negative. The list is open-ended:
+ *   treat any negative code you do not know as an error. On failure, Opal sets a per-thread
+ *   message (opal_get_last_error_message) naming the argument and the reason, a stable id
+ *   (opal_get_last_message_id), and sends the same to the context's log callback. A failing call
+ *   changes nothing the host owns and leaves its output handle NULL.
+ *
+ * THREADING
+ *   One context and everything created from it is externally synchronised: call it from one
+ *   thread at a time. Separate contexts may be used from separate threads at once. Functions
+ *   that take no context (version, result strings, last error) are thread-safe.
+ *
+ * CHANGELOG: docs/CHANGELOG.md. This file follows semantic versioning of the ABI.
+ */
+#ifndef OPAL_H
+#define OPAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#if defined(_WIN32)
+#  if defined(OPAL_BUILDING_LIBRARY)
+#    define OPAL_API __declspec(dllexport)
+#  else
+#    define OPAL_API __declspec(dllimport)
+#  endif
+#else
+#  define OPAL_API __attribute__((visibility("default")))
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- version ------------------------------------------------------------------------------- */
+
+#define OPAL_VERSION_MAJOR 0
+#define OPAL_VERSION_MINOR 1
+#define OPAL_VERSION_PATCH 0
+/** Packs a version as major << 22 | minor << 12 | patch (10 bits minor, 12 bits patch). */
+#define OPAL_MAKE_VERSION(major, minor, patch) \
+    ((((uint32_t)(major)) << 22) | (((uint32_t)(minor)) << 12) | ((uint32_t)(patch)))
+#define OPAL_VERSION_GET_MAJOR(v) (((uint32_t)(v)) >> 22)
+#define OPAL_VERSION_GET_MINOR(v) ((((uint32_t)(v)) >> 12) & 0x3FFu)
+#define OPAL_VERSION_GET_PATCH(v) (((uint32_t)(v)) & 0xFFFu)
+/** The version of the headers the caller compiled against; pass it in opal_context_desc. */
+#define OPAL_HEADER_VERSION OPAL_MAKE_VERSION(OPAL_VERSION_MAJOR, OPAL_VERSION_MINOR, OPAL_VERSION_PATCH)
+
+/** Returns the runtime library's version (OPAL_MAKE_VERSION layout). Thread-safe. */
+OPAL_API uint32_t opal_get_version(void);
+
+/* ---- results ------------------------------------------------------------------------------- */
+
+typedef enum opal_result {
+    OPAL_OK = 0,
+    /** An argument is NULL, out of range, not finite, the wrong struct type or size. */
+    OPAL_ERROR_INVALID_ARGUMENT = -1,
+    /** The request is valid but this backend, device or build cannot do it. */
+    OPAL_ERROR_UNSUPPORTED = -2,
+    /** An allocation (host callback or device memory) failed. */
+    OPAL_ERROR_OUT_OF_MEMORY = -3,
+    /** The caller's OPAL_HEADER_VERSION major differs from the runtime's. */
+    OPAL_ERROR_VERSION_MISMATCH = -4,
+    /** The graphics API reported an error (GL error, VkResult, shader compile failure). */
+    OPAL_ERROR_BACKEND_ERROR = -5,
+    /** The device was lost (VK_ERROR_DEVICE_LOST, GL context reset). */
+    OPAL_ERROR_DEVICE_LOST = -6,
+    /** Input data (a file or memory blob) is truncated, corrupt, oversized or the wrong version. */
+    OPAL_ERROR_CORRUPT_DATA = -7,
+    /** Reading or writing a file failed. */
+    OPAL_ERROR_IO = -8,
+    /** A progress callback asked to stop; nothing was half-written. */
+    OPAL_ERROR_CANCELLED = -9,
+    /** The call is valid but not now: wrong order, or dependent objects are still alive. */
+    OPAL_ERROR_INVALID_STATE = -10,
+    OPAL_RESULT_MAX_ENUM = 0x7FFFFFFF
+} opal_result;
+
+/** Returns a static English name for a result ("OPAL_ERROR_INVALID_ARGUMENT"); unknown codes
+ *  give "OPAL_ERROR_UNKNOWN". Never NULL. Thread-safe. */
+OPAL_API const char* opal_result_string(opal_result result);
+
+/** Stable message ids: tests and hosts match on these, never on message text. */
+typedef enum opal_message_id {
+    OPAL_MESSAGE_NONE = 0,
+    OPAL_MESSAGE_NULL_ARGUMENT = 1,
+    OPAL_MESSAGE_WRONG_STRUCT_TYPE = 2,
+    OPAL_MESSAGE_WRONG_STRUCT_SIZE = 3,
+    OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT = 4,
+    OPAL_MESSAGE_ENUM_OUT_OF_RANGE = 5,
+    OPAL_MESSAGE_NOT_FINITE = 6,
+    OPAL_MESSAGE_ZERO_SIZE = 7,
+    OPAL_MESSAGE_INVALID_HANDLE = 8,
+    OPAL_MESSAGE_WRONG_BACKEND = 9,
+    OPAL_MESSAGE_VERSION_MISMATCH = 10,
+    OPAL_MESSAGE_OUT_OF_MEMORY = 11,
+    OPAL_MESSAGE_BACKEND_CALL_FAILED = 12,
+    OPAL_MESSAGE_MISSING_FUNCTION = 13,
+    OPAL_MESSAGE_UNSUPPORTED_FORMAT = 14,
+    OPAL_MESSAGE_UNSUPPORTED_FEATURE = 15,
+    OPAL_MESSAGE_OBJECTS_STILL_ALIVE = 16,
+    OPAL_MESSAGE_TARGET_MISMATCH = 17,
+    OPAL_MESSAGE_SHADER_FAILED = 18,
+    OPAL_MESSAGE_INVALID_VALUE = 19,
+    OPAL_MESSAGE_DEVICE_LOST = 20,
+    OPAL_MESSAGE_CONTEXT_CREATED = 100,
+    OPAL_MESSAGE_BACKEND_CREATED = 101,
+    OPAL_MESSAGE_MAX_ENUM = 0x7FFFFFFF
+} opal_message_id;
+
+/** The message of the last failing Opal call on this thread, UTF-8; "" if none yet. The pointer
+ *  stays valid until the next failing Opal call on the same thread. Thread-safe (per thread). */
+OPAL_API const char* opal_get_last_error_message(void);
+
+/** The opal_message_id of the last failing Opal call on this thread (OPAL_MESSAGE_NONE if
+ *  none). Thread-safe (per thread). */
+OPAL_API uint32_t opal_get_last_message_id(void);
+
+/* ---- struct header ------------------------------------------------------------------------- */
+
+typedef enum opal_structure_type {
+    OPAL_STRUCTURE_TYPE_UNDEFINED = 0,
+    OPAL_STRUCTURE_TYPE_CONTEXT_DESC = 1,
+    OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC = 2,
+    OPAL_STRUCTURE_TYPE_FRAME_DESC = 3,
+    OPAL_STRUCTURE_TYPE_TEST_SCENE_DESC = 4,
+    OPAL_STRUCTURE_TYPE_BACKEND_INFO = 5,
+    OPAL_STRUCTURE_TYPE_MEMORY_USAGE = 6,
+    OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC = 100,
+    OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS = 101,
+    OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC = 200,
+    OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS = 201,
+    OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300, /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,  /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,    /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC = 303, /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC = 304,       /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,     /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC = 306, /**< opal_prt.h */
+    /* 307..309: opal_prt.h glossy transfer and CPCA; 310..319: opal_prt.h assets;
+     * 320..329: opal_prt.h runtime. */
+    OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC = 310,      /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC = 311, /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320, /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,   /**< opal_prt.h */
+    OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY = 322, /**< opal_prt.h */
+    /* 400..409: opal_particles.h optics toolkit. */
+    OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC = 400,          /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_BILLBOARD = 401,            /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_REFERENCE_IMAGE_DESC = 402, /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_PHASE_TABLE_DESC = 403,     /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_BLACKBODY_TABLE_DESC = 404, /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_DEPTH_DESC = 405,           /**< opal_particles.h */
+
+    /* (keep these separator lines: one section per owner) */
+
+    /* 410..429: opal_particles.h simulation. */
+    OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC = 410,    /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS = 411,       /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC = 412,   /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_DATA = 413,           /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_VIEW = 414,           /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC = 415, /**< opal_particles.h */
+
+    /* (keep these separator lines: one section per owner) */
+
+    /* 430..449: opal_particles.h rendering. */
+    OPAL_STRUCTURE_TYPE_PARTICLE_RENDERER_DESC = 430, /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC = 431,     /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC = 432, /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC = 433,  /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC = 434, /**< opal_particles.h */
+    OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
+} opal_structure_type;
+
+/** First member of every Opal struct. */
+typedef struct opal_struct_header {
+    uint32_t type;    /**< an opal_structure_type */
+    uint32_t size;    /**< sizeof the whole struct as the caller compiled it */
+    const void* next; /**< chained extension struct (starting with a header) or NULL */
+} opal_struct_header;
+
+/* ---- context ------------------------------------------------------------------------------- */
+
+typedef struct opal_context_t* opal_context;
+typedef struct opal_backend_t* opal_backend;
+
+typedef enum opal_log_severity {
+    OPAL_LOG_SEVERITY_DEBUG = 0,
+    OPAL_LOG_SEVERITY_INFO = 1,
+    OPAL_LOG_SEVERITY_WARNING = 2,
+    OPAL_LOG_SEVERITY_ERROR = 3,
+    OPAL_LOG_SEVERITY_MAX_ENUM = 0x7FFFFFFF
+} opal_log_severity;
+
+/** Receives every message at or above the context's minimum severity. `message` is UTF-8 and
+ *  valid only during the call; `message_id` is an opal_message_id. Called on the thread that made
+ *  the Opal call. Must not call back into the same context. */
+typedef void (*opal_log_callback)(uint32_t severity, uint32_t message_id, const char* message,
+                                  void* user_data);
+
+/** Returns memory of at least `size` bytes aligned to `alignment` (a power of two, at most 4096),
+ *  or NULL on failure (Opal then returns OPAL_ERROR_OUT_OF_MEMORY). */
+typedef void* (*opal_allocate_callback)(size_t size, size_t alignment, void* user_data);
+/** Frees memory from the allocate callback; `memory` is never NULL, `size` is the requested size. */
+typedef void (*opal_free_callback)(void* memory, size_t size, void* user_data);
+
+typedef struct opal_context_desc {
+    opal_struct_header header;             /**< OPAL_STRUCTURE_TYPE_CONTEXT_DESC */
+    /** Must be OPAL_HEADER_VERSION. A different major version gives OPAL_ERROR_VERSION_MISMATCH;
+     *  0 gives OPAL_ERROR_INVALID_ARGUMENT (the caller forgot the handshake). */
+    uint32_t header_version;
+    /** Minimum severity delivered to log_callback (opal_log_severity). Default 0 = DEBUG. */
+    uint32_t log_min_severity;
+    opal_log_callback log_callback;        /**< NULL: messages only go to the last-error slot */
+    void* log_user_data;                   /**< passed to log_callback; never dereferenced */
+    /** Allocation callbacks: both set or both NULL (then malloc/free). Used for every object and
+     *  array a context and its backends allocate on the host heap. Not covered: graphics-driver
+     *  allocations (Vulkan hosts give VkAllocationCallbacks in opal_vulkan_backend_desc), and two
+     *  process-wide items shared by all contexts: the live-handle registry and the per-thread
+     *  last-error text. */
+    opal_allocate_callback allocate;
+    opal_free_callback free;
+    void* allocator_user_data;             /**< passed to allocate/free; never dereferenced */
+} opal_context_desc;
+
+/** Writes the header and defaults into *desc (header_version = OPAL_HEADER_VERSION).
+ *  Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
+OPAL_API opal_result opal_context_desc_defaults(opal_context_desc* desc);
+
+/** Creates a context.
+ *  desc: required, see opal_context_desc. out: required; receives the handle, NULL on failure.
+ *  Errors: INVALID_ARGUMENT (NULL, wrong type/size, bad severity, one allocation callback
+ *  without the other), VERSION_MISMATCH, OUT_OF_MEMORY. Thread-safe (creates independent state).
+ *  Lifetime: until opal_context_destroy. Opal copies what it needs from desc. */
+OPAL_API opal_result opal_context_create(const opal_context_desc* desc, opal_context* out);
+
+/** Destroys a context. All its backends, PRT assets (opal_prt.h) and particle systems
+ *  (opal_particles.h) must have been destroyed first (else
+ *  INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE, and nothing is destroyed).
+ *  Errors: INVALID_ARGUMENT for NULL or an already destroyed/unknown handle, INVALID_STATE. */
+OPAL_API opal_result opal_context_destroy(opal_context context);
+
+/* ---- backends ------------------------------------------------------------------------------ */
+
+typedef enum opal_backend_type {
+    OPAL_BACKEND_TYPE_NULL = 0,
+    OPAL_BACKEND_TYPE_GL = 1,
+    OPAL_BACKEND_TYPE_VULKAN = 2,
+    OPAL_BACKEND_TYPE_MAX_ENUM = 0x7FFFFFFF
+} opal_backend_type;
+
+/** The null backend accepts every valid call and renders nothing: for API tests and tools. */
+typedef struct opal_null_backend_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC */
+    uint32_t reserved[2];      /**< must be 0 */
+} opal_null_backend_desc;
+
+/** Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
+OPAL_API opal_result opal_null_backend_desc_defaults(opal_null_backend_desc* desc);
+
+/** Creates a null backend. Errors: INVALID_ARGUMENT, OUT_OF_MEMORY.
+ *  Threading: as the context. Lifetime: until opal_backend_destroy, before the context's. */
+OPAL_API opal_result opal_backend_create_null(opal_context context, const opal_null_backend_desc* desc,
+                                              opal_backend* out);
+
+/** Destroys a backend of any type and every GPU resource it created. For Vulkan the GPU must
+ *  have finished all command buffers Opal recorded into (e.g. after vkDeviceWaitIdle); for GL
+ *  the host's context must be current. Module objects made on the backend (opal_prt_lighting)
+ *  must have been destroyed first (else INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE, and
+ *  nothing is destroyed). Errors: INVALID_ARGUMENT for NULL or stale handles, INVALID_STATE. */
+OPAL_API opal_result opal_backend_destroy(opal_backend backend);
+
+typedef struct opal_backend_info {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_BACKEND_INFO (set by the caller) */
+    uint32_t backend_type;     /**< opal_backend_type */
+    uint32_t api_version;      /**< GL: major*100+minor*10 (450); Vulkan: VK_MAKE_API_VERSION; null: 0 */
+    char device_name[256];     /**< UTF-8, NUL-terminated (renderer string / deviceName) */
+} opal_backend_info;
+
+/** Fills *info (caller sets info->header.type and size). Errors: INVALID_ARGUMENT. */
+OPAL_API opal_result opal_backend_get_info(opal_backend backend, opal_backend_info* info);
+
+typedef struct opal_memory_usage {
+    opal_struct_header header;  /**< OPAL_STRUCTURE_TYPE_MEMORY_USAGE (set by the caller) */
+    uint64_t buffer_bytes;      /**< GPU buffers Opal created and still holds */
+    uint64_t texture_bytes;     /**< GPU textures Opal created and still holds (all mips/layers) */
+    uint64_t buffer_count;
+    uint64_t texture_count;
+} opal_memory_usage;
+
+/** Reports the GPU memory held by this backend's objects. Errors: INVALID_ARGUMENT. */
+OPAL_API opal_result opal_backend_get_memory_usage(opal_backend backend, opal_memory_usage* usage);
+
+/* ---- frames -------------------------------------------------------------------------------- */
+
+typedef enum opal_clip_depth {
+    /** The backend's native range: GL [-1, 1], Vulkan [0, 1]. */
+    OPAL_CLIP_DEPTH_BACKEND_DEFAULT = 0,
+    OPAL_CLIP_DEPTH_NEGATIVE_ONE_TO_ONE = 1, /**< GL default; on Vulkan: UNSUPPORTED */
+    OPAL_CLIP_DEPTH_ZERO_TO_ONE = 2,         /**< Vulkan, D3D; on GL Opal sets glClipControl */
+    OPAL_CLIP_DEPTH_MAX_ENUM = 0x7FFFFFFF
+} opal_clip_depth;
+
+/** One view of one frame: the camera, its depth conventions and, chained into header.next, the
+ *  host's render targets for the active backend (opal_gl_frame_targets or
+ *  opal_vulkan_frame_targets; nothing for the null backend). Chaining the other backend's
+ *  target struct gives INVALID_ARGUMENT with OPAL_MESSAGE_WRONG_BACKEND.
+ *
+ *  Coordinate conventions: world and view space are right-handed; the camera looks down -Z of
+ *  view space with +Y up. Matrices are column-major float[16] (element [col*4 + row]), applied
+ *  to column vectors: clip = projection * view * world. Opal uses the projection exactly as
+ *  given and does not flip Y: a Vulkan host that flips Y in its projection gets the same
+ *  picture it gets for its own draws. Front faces are counter-clockwise in normalised device
+ *  coordinates with +Y up; when the projection mirrors the image (det of its 2x2 x/y block
+ *  negative) Opal mirrors its winding to match. */
+typedef struct opal_frame_desc {
+    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_FRAME_DESC; next = backend targets */
+    float view[16];            /**< world -> view. All zero = identity. */
+    float projection[16];      /**< view -> clip. All zero = identity. */
+    /** Distances to the near and far planes in view units (> 0, far > near). Both 0 = derive
+     *  from the projection. With infinite_far the far value is ignored. */
+    float near_plane;
+    float far_plane;
+    uint32_t clip_depth;       /**< opal_clip_depth of the projection's output */
+    uint32_t reversed_z;       /**< 1: near maps to depth 1, far to 0 (depth test GREATER) */
+    uint32_t infinite_far;     /**< 1: the projection has no far plane */
+    /** Viewport in target pixels, origin at texel (0,0) of the targets. width = height = 0:
+     *  the whole target. Must lie inside the targets. */
+    int32_t viewport_x;
+    int32_t viewport_y;
+    uint32_t viewport_width;
+    uint32_t viewport_height;
+    uint32_t reserved;         /**< must be 0 (no implicit tail padding: see STRUCT CONVENTIONS) */
+} opal_frame_desc;
+
+/** Writes the header and defaults (identity matrices, whole target, backend clip depth).
+ *  Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
+OPAL_API opal_result opal_frame_desc_defaults(opal_frame_desc* desc);
+
+/* ---- integration test scenes ---------------------------------------------------------------- */
+
+/** Built-in scenes that check an integration end to end: if these look right in your engine,
+ *  Opal's modules see your targets, depth and camera correctly. The conformance suite renders
+ *  the same scenes against a CPU reference. */
+typedef enum opal_test_scene {
+    /** A lit, depth-tested mesh (a UV sphere resting on a box) with Lambert shading from a
+     *  directional light plus ambient; writes colour and depth. */
+    OPAL_TEST_SCENE_LIT_MESH = 0,
+    /** A coloured quad at view distance `quad_distance`, depth-tested against the host's depth
+     *  target (not written), so host geometry in front of it hides it. */
+    OPAL_TEST_SCENE_HOST_DEPTH_TEST = 1,
+    OPAL_TEST_SCENE_MAX_ENUM = 0x7FFFFFFF
+} opal_test_scene;
+
+typedef struct opal_test_scene_desc {
+    opal_struct_header header;  /**< OPAL_STRUCTURE_TYPE_TEST_SCENE_DESC */
+    uint32_t scene;             /**< opal_test_scene */
+    /** 1: clear colour to clear_color and depth to the far value before drawing. */
+    uint32_t clear;
+    float clear_color[4];       /**< linear RGBA, finite */
+    float model[16];            /**< object -> world for the scene's geometry; all zero = identity */
+    float light_direction[3];   /**< world direction towards the light; all zero = (0.3, 0.8, 0.5) */
+    float base_color[4];        /**< linear RGBA albedo; all zero = (0.8, 0.8, 0.8, 1) */
+    float ambient;              /**< ambient term added to Lambert, finite and >= 0 (default 0) */
+    float quad_distance;        /**< HOST_DEPTH_TEST: view distance of the quad; 0 = 5 */
+    uint32_t reserved;          /**< must be 0 (no implicit tail padding) */
+} opal_test_scene_desc;
+
+/** Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe. */
+OPAL_API opal_result opal_test_scene_desc_defaults(opal_test_scene_desc* desc);
+
+/** Records the scene into the frame's host targets.
+ *  The first call on a backend creates the scenes' meshes and uniform buffer: on Vulkan that
+ *  call is BLOCKING (it uploads through the backend's queue and waits). Every later call only
+ *  records into the host's frame.
+ *  On the null backend the frame may chain either backend's target struct (validated as a
+ *  struct, then unused), so a host can switch to the null backend without changing its frame
+ *  code; any other chained type is rejected.
+ *  GL: draws on the current context now and restores every GL state it touched.
+ *  Vulkan: records into opal_vulkan_frame_targets.command_buffer (must be recording, outside a
+ *  render pass) and leaves the images in their layout_after; submits nothing.
+ *  Null: validates and returns OPAL_OK.
+ *  Errors: INVALID_ARGUMENT (NULL, struct type/size, enum, NaN/inf, zero-sized or mismatched
+ *  targets, wrong backend's targets), UNSUPPORTED (target format), BACKEND_ERROR. */
+OPAL_API opal_result opal_test_scene_render(opal_backend backend, const opal_frame_desc* frame,
+                                            const opal_test_scene_desc* scene);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* OPAL_H */
