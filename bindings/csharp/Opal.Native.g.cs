@@ -67,6 +67,8 @@ namespace Opal.Native
         OPAL_MESSAGE_IO_FAILED = 23,
         /// <summary>A progress callback asked the call to stop (OPAL_ERROR_CANCELLED).</summary>
         OPAL_MESSAGE_CANCELLED = 24,
+        /// <summary>A frame-scope rule was broken (opal_frame_begin / opal_frame_end).</summary>
+        OPAL_MESSAGE_FRAME_SCOPE = 25,
         OPAL_MESSAGE_CONTEXT_CREATED = 100,
         OPAL_MESSAGE_BACKEND_CREATED = 101,
         OPAL_MESSAGE_MAX_ENUM = 0x7FFFFFFF,
@@ -2733,9 +2735,11 @@ namespace Opal.Native
         /// <summary>
         /// Destroys a backend of any type and every GPU resource it created. For Vulkan the GPU must
         /// have finished all command buffers Opal recorded into (e.g. after vkDeviceWaitIdle); for GL
-        /// the host's context must be current. Module objects made on the backend (opal_prt_lighting)
-        /// must have been destroyed first (else INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE, and
-        /// nothing is destroyed). Errors: INVALID_ARGUMENT for NULL or stale handles, INVALID_STATE.
+        /// the host's context must be current. Module objects made on the backend (opal_prt_lighting,
+        /// opal_particle_renderer) must have been destroyed first (else INVALID_STATE,
+        /// OPAL_MESSAGE_OBJECTS_STILL_ALIVE naming the kinds and counts still alive, and nothing is
+        /// destroyed), and no frame scope may be open (INVALID_STATE, OPAL_MESSAGE_FRAME_SCOPE).
+        /// Errors: INVALID_ARGUMENT for NULL or stale handles, INVALID_STATE.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_backend_destroy", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_backend_destroy(IntPtr backend);
@@ -2773,6 +2777,28 @@ namespace Opal.Native
 
         [DllImport(LibraryName, EntryPoint = "opal_frame_desc_defaults_sized", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_frame_desc_defaults_sized(ref opal_frame_desc desc, uint size);
+
+        /// <summary>
+        /// Opens a frame scope on `backend` with the host targets chained in frame-&gt;header.next (as for
+        /// a render call). Errors: INVALID_ARGUMENT (NULL, stale backend, the frame's checks, the
+        /// targets' checks), UNSUPPORTED (target formats), INVALID_STATE (a scope is already open:
+        /// OPAL_MESSAGE_FRAME_SCOPE). On failure no scope is open and nothing the host owns changed.
+        /// Threading: the backend's. Lifetime: until opal_frame_end on the same backend.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_frame_begin", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_frame_begin(IntPtr backend, opal_frame_desc* frame);
+
+        [DllImport(LibraryName, EntryPoint = "opal_frame_begin", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_frame_begin(IntPtr backend, ref opal_frame_desc frame);
+
+        /// <summary>
+        /// Closes the frame scope of `backend`: Vulkan records the images' transitions to layout_after,
+        /// GL restores the host's state. Errors: INVALID_ARGUMENT (NULL, stale backend), INVALID_STATE
+        /// (no scope open: OPAL_MESSAGE_FRAME_SCOPE), or the first recording failure inside the scope
+        /// (the scope is closed either way). Threading: the backend's.
+        /// </summary>
+        [DllImport(LibraryName, EntryPoint = "opal_frame_end", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        public static extern opal_result opal_frame_end(IntPtr backend);
 
         /// <summary>Writes the header and defaults. Errors: INVALID_ARGUMENT if desc is NULL. Thread-safe.</summary>
         [DllImport(LibraryName, EntryPoint = "opal_test_scene_desc_defaults", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]

@@ -155,6 +155,8 @@ typedef enum opal_message_id {
     OPAL_MESSAGE_IO_FAILED = 23,
     /** A progress callback asked the call to stop (OPAL_ERROR_CANCELLED). */
     OPAL_MESSAGE_CANCELLED = 24,
+    /** A frame-scope rule was broken (opal_frame_begin / opal_frame_end). */
+    OPAL_MESSAGE_FRAME_SCOPE = 25,
     OPAL_MESSAGE_CONTEXT_CREATED = 100,
     OPAL_MESSAGE_BACKEND_CREATED = 101,
     OPAL_MESSAGE_MAX_ENUM = 0x7FFFFFFF
@@ -326,9 +328,11 @@ OPAL_API opal_result opal_backend_create_null(opal_context context, const opal_n
 
 /** Destroys a backend of any type and every GPU resource it created. For Vulkan the GPU must
  *  have finished all command buffers Opal recorded into (e.g. after vkDeviceWaitIdle); for GL
- *  the host's context must be current. Module objects made on the backend (opal_prt_lighting)
- *  must have been destroyed first (else INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE, and
- *  nothing is destroyed). Errors: INVALID_ARGUMENT for NULL or stale handles, INVALID_STATE. */
+ *  the host's context must be current. Module objects made on the backend (opal_prt_lighting,
+ *  opal_particle_renderer) must have been destroyed first (else INVALID_STATE,
+ *  OPAL_MESSAGE_OBJECTS_STILL_ALIVE naming the kinds and counts still alive, and nothing is
+ *  destroyed), and no frame scope may be open (INVALID_STATE, OPAL_MESSAGE_FRAME_SCOPE).
+ *  Errors: INVALID_ARGUMENT for NULL or stale handles, INVALID_STATE. */
 OPAL_API opal_result opal_backend_destroy(opal_backend backend);
 
 typedef struct opal_backend_info {
@@ -401,6 +405,44 @@ OPAL_API opal_result opal_frame_desc_defaults(opal_frame_desc* desc);
  *  CONVENTIONS in opal.h). */
 OPAL_API opal_result opal_frame_desc_defaults_sized(opal_frame_desc* desc, uint32_t size);
 #define opal_frame_desc_defaults(desc) opal_frame_desc_defaults_sized((desc), (uint32_t)sizeof(opal_frame_desc))
+
+/* ---- frame scopes ----------------------------------------------------------------------------
+ *
+ * Every render call (opal_test_scene_render, opal_prt_lighting_render, opal_particle_renderer_*)
+ * works on its own: it is then a frame of one call, which wraps the host's targets, saves and
+ * restores the GL state (GL) or issues the entry and exit barriers of the host's images
+ * (Vulkan). A host that makes several Opal calls into one frame opens a frame scope instead:
+ *
+ *     opal_frame_begin(backend, &frame);        // targets wrapped, GL state saved, once
+ *     opal_prt_lighting_render(lighting, &frame, &prt);
+ *     opal_particle_renderer_render(renderer, &frame, &particles);
+ *     opal_particle_renderer_apply_heat_shimmer(renderer, &frame, &shimmer);
+ *     opal_frame_end(backend);                  // GL state restored, images to layout_after
+ *
+ * Inside a scope each call still takes its own opal_frame_desc (camera, viewport and depth
+ * conventions may differ from call to call), whose header.next must be NULL (the scope's
+ * targets) or point to a target struct byte-identical to the one given to opal_frame_begin.
+ * On Vulkan the images' layouts are tracked across the calls, so the host declares
+ * layout_before and layout_after once, for the scope. On GL the state Opal leaves between calls
+ * is Opal's: the host makes no GL calls of its own inside a scope (or sets what they need).
+ * Calls that fail their argument checks record nothing and leave the scope usable; a call
+ * whose recording failed (BACKEND_ERROR) makes every later render call in the scope fail with
+ * INVALID_STATE (OPAL_MESSAGE_FRAME_SCOPE), and opal_frame_end then returns that error with the
+ * host's images back in layout_before. Non-render calls (creation, destruction, CPU work) may be
+ * made inside a scope; opal_backend_destroy may not. */
+
+/** Opens a frame scope on `backend` with the host targets chained in frame->header.next (as for
+ *  a render call). Errors: INVALID_ARGUMENT (NULL, stale backend, the frame's checks, the
+ *  targets' checks), UNSUPPORTED (target formats), INVALID_STATE (a scope is already open:
+ *  OPAL_MESSAGE_FRAME_SCOPE). On failure no scope is open and nothing the host owns changed.
+ *  Threading: the backend's. Lifetime: until opal_frame_end on the same backend. */
+OPAL_API opal_result opal_frame_begin(opal_backend backend, const opal_frame_desc* frame);
+
+/** Closes the frame scope of `backend`: Vulkan records the images' transitions to layout_after,
+ *  GL restores the host's state. Errors: INVALID_ARGUMENT (NULL, stale backend), INVALID_STATE
+ *  (no scope open: OPAL_MESSAGE_FRAME_SCOPE), or the first recording failure inside the scope
+ *  (the scope is closed either way). Threading: the backend's. */
+OPAL_API opal_result opal_frame_end(opal_backend backend);
 
 /* ---- integration test scenes ---------------------------------------------------------------- */
 

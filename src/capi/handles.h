@@ -14,11 +14,25 @@ struct opal_context_t {
     opal::core::Context core;
 };
 
+// An open opal_frame_begin scope: the device frame stays open (host targets wrapped, GL state
+// saved, Vulkan images in Opal's tracked layouts) until opal_frame_end.
+struct opal_frame_scope {
+    bool open = false;
+    // A recording error inside the scope (the command list refuses later commands): the calls
+    // after it fail, and opal_frame_end abandons the frame and reports it.
+    opal::core::Result failure = OPAL_OK;
+    opal::rhi::Frame frame;
+    // The target struct chained at opal_frame_begin; calls inside chain it unchanged or nothing.
+    unsigned char targets[256] = {};
+    uint32_t targets_size = 0;
+};
+
 struct opal_backend_t {
     opal_context_t* context = nullptr;
     opal::core::Owned<opal::rhi::Device> device;
     opal::core::Owned<opal::diagnostics::TestScenes> test_scenes;  // created on first use
     bool in_frame = false;
+    opal_frame_scope scope;
     ~opal_backend_t();
 };
 

@@ -131,6 +131,9 @@ OPAL_API opal_result opal_backend_create_vulkan(opal_context context, const opal
 OPAL_API opal_result opal_backend_destroy(opal_backend backend) {
     return capi::guarded("opal_backend_destroy", [&]() -> opal_result {
         OPAL_TRY(capi::check_backend(backend, "backend"));
+        if (backend->scope.open)
+            return core::fail(&backend->context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_FRAME_SCOPE,
+                              "opal_backend_destroy: a frame scope is open on this backend; call opal_frame_end first");
         char alive[256];
         if (capi::count_owned(backend, alive, sizeof(alive)) != 0)
             return core::fail(&backend->context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_OBJECTS_STILL_ALIVE,
@@ -205,4 +208,77 @@ OPAL_API opal_result opal_test_scene_render(opal_backend backend, const opal_fra
     });
 }
 
+OPAL_API opal_result opal_frame_begin(opal_backend backend, const opal_frame_desc* frame) {
+    return capi::guarded("opal_frame_begin", [&]() -> opal_result {
+        OPAL_TRY(capi::check_backend(backend, "backend"));
+        core::Context& context = backend->context->core;
+        opal_frame_scope& scope = backend->scope;
+        if (scope.open || backend->in_frame)
+            return core::fail(&context, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_FRAME_SCOPE,
+                              "opal_frame_begin: a frame scope is already open on this backend (opal_frame_end "
+                              "first)");
+        rhi::Device& device = *backend->device;
+        opal_frame_desc frame_copy;
+        rhi::FrameView view;
+        OPAL_TRY(rhi::validate_frame_desc(context, device.kind(), frame, &frame_copy, &view));
+        // The chained struct is kept to compare the calls' with (its own size, at most 256 bytes:
+        // every target struct is far smaller).
+        uint32_t size = 0;
+        if (frame_copy.header.next) {
+            const auto* header = static_cast<const opal_struct_header*>(frame_copy.header.next);
+            size = header->size < sizeof(scope.targets) ? header->size : uint32_t(sizeof(scope.targets));
+        }
+        device.enter_host_call();
+        const core::Result begun = device.begin_frame(frame_copy, &scope.frame);
+        if (begun != OPAL_OK) {
+            device.leave_host_call();
+            return begun;
+        }
+        std::memcpy(scope.targets, frame_copy.header.next, size);
+        scope.targets_size = size;
+        scope.failure = OPAL_OK;
+        scope.open = true;
+        return OPAL_OK;
+    });
+}
+
+OPAL_API opal_result opal_frame_end(opal_backend backend) {
+    return capi::guarded("opal_frame_end", [&]() -> opal_result {
+        OPAL_TRY(capi::check_backend(backend, "backend"));
+        opal_frame_scope& scope = backend->scope;
+        if (!scope.open)
+            return core::fail(&backend->context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_FRAME_SCOPE,
+                              "opal_frame_end: no frame scope is open on this backend (opal_frame_begin first)");
+        rhi::Device& device = *backend->device;
+        const core::Result failure = scope.failure;
+        if (failure != OPAL_OK) device.abandon_frame();
+        const core::Result end = device.end_frame();
+        device.leave_host_call();
+        scope = opal_frame_scope{};
+        if (failure != OPAL_OK)
+            return core::fail(&backend->context->core, failure, OPAL_MESSAGE_FRAME_SCOPE,
+                              "opal_frame_end: a call in this frame scope failed to record (%s); the host's images "
+                              "are back in layout_before",
+                              opal_result_string(failure));
+        return end;
+    });
+}
+
 }  // extern "C"
+
+namespace opal::capi {
+
+core::Result check_scope_targets(const opal_backend_t& backend, const opal_frame_desc& frame, const char* function) {
+    const opal_frame_scope& scope = backend.scope;
+    const void* next = frame.header.next;
+    if (!next) return OPAL_OK;
+    const auto* header = static_cast<const opal_struct_header*>(next);
+    if (header->size == scope.targets_size && std::memcmp(next, scope.targets, scope.targets_size) == 0)
+        return OPAL_OK;
+    return core::fail(&backend.context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+                      "%s: inside a frame scope, frame->header.next must be NULL (the scope's targets) or the "
+                      "target struct given to opal_frame_begin, unchanged",
+                      function);
+}
+
+}  // namespace opal::capi

@@ -8,9 +8,12 @@
 #include "particle_cts_common.h"
 
 #include <opal/opal_particles.h>
+#include <opal/opal_prt.h>
 #include <opal/opal_vulkan.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <string>
 #include <vector>
@@ -154,6 +157,143 @@ OPAL_CTS_TEST(frames_in_flight_two_heat_sizes, "frames_in_flight.two_heat_sizes_
     std::vector<FrameSpec> frames;
     for (uint32_t f = 0; f < 6; ++f) frames.push_back({160, 120, 1, 2u << (f % 2)});
     run_sequence(t, frames, "two_heat_sizes");
+}
+
+// ---- frame scopes (opal.h, frame scopes) --------------------------------------------------------
+
+// A lit sphere-ish fan of PRT transfer: a ring of triangles around a centre vertex at z = -6,
+// facing the camera, with constant-but-distinct order-2 mono transfer per vertex.
+struct PrtFan {
+    std::vector<float> positions, transfer;
+    std::vector<uint32_t> indices;
+};
+
+PrtFan make_fan() {
+    PrtFan fan;
+    const uint32_t ring = 24;
+    fan.positions = {0.0f, 0.0f, -6.0f};
+    for (uint32_t i = 0; i < ring; ++i) {
+        const float a = 6.2831853f * float(i) / float(ring);
+        fan.positions.insert(fan.positions.end(), {1.8f * std::cos(a), 1.4f * std::sin(a), -6.5f});
+    }
+    for (uint32_t i = 0; i < ring; ++i) fan.indices.insert(fan.indices.end(), {0u, 1 + i, 1 + (i + 1) % ring});
+    for (uint32_t v = 0; v <= ring; ++v)
+        fan.transfer.insert(fan.transfer.end(), {0.6f + 0.01f * float(v), 0.1f, 0.2f - 0.005f * float(v), 0.05f});
+    return fan;
+}
+
+opal_prt_lighting create_fan_lighting(TestContext& t, const PrtFan& fan) {
+    opal_prt_lighting_desc desc = {};
+    desc.header = {OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC, sizeof(desc), nullptr};
+    desc.positions = fan.positions.data();
+    desc.indices = fan.indices.data();
+    desc.transfer = fan.transfer.data();
+    desc.transfer_count = fan.transfer.size();
+    desc.vertex_count = uint32_t(fan.positions.size() / 3);
+    desc.triangle_count = uint32_t(fan.indices.size() / 3);
+    desc.order = 2;
+    desc.channels = 1;
+    opal_prt_lighting lighting = nullptr;
+    if (!t.check_ok(opal_prt_lighting_create(t.backend(), &desc, &lighting), "opal_prt_lighting_create")) return nullptr;
+    const float light[12] = {1.0f, 0.9f, 0.8f, 0.2f, 0.1f, 0.0f, 0.3f, 0.3f, 0.2f, 0.1f, 0.2f, 0.4f};
+    t.check_ok(opal_prt_lighting_set_sh(lighting, 2, light, 12), "opal_prt_lighting_set_sh");
+    return lighting;
+}
+
+// PRT, then particles at 1/2 resolution with heat, then the shimmer: as three one-call frames
+// (each chaining the previous call's layout_after on Vulkan) or inside one frame scope.
+tools::Image prt_and_particles(TestContext& t, opal_prt_lighting lighting, opal_particle_renderer renderer,
+                               bool scoped) {
+    hosts::Host& host = t.host();
+    const float clear[4] = {0.1f, 0.12f, 0.15f, 1.0f};
+    t.check(host.clear_targets(clear, 1.0f), "clear_targets: " + host.error());
+    const void* targets = host.begin_frame();
+    if (!t.check(targets != nullptr, "host begin_frame: " + host.error())) return tools::Image();
+    const Camera camera = particle_camera(t, DepthConvention::Standard, 0.5f, 20.0f);
+    const opal_frame_desc frame = make_frame_desc(camera, targets);
+    opal_vulkan_frame_targets chained = {};
+    opal_frame_desc later = frame;
+    if (t.is_vulkan() && !scoped) {
+        chained = *static_cast<const opal_vulkan_frame_targets*>(targets);
+        chained.color.layout_before = chained.color.layout_after;
+        chained.depth.layout_before = chained.depth.layout_after;
+        later.header.next = &chained;
+    }
+    if (scoped) {
+        t.check_ok(opal_frame_begin(t.backend(), &frame), "opal_frame_begin");
+        later.header.next = nullptr;  // the scope's targets
+    }
+    opal_prt_render_desc prt;
+    opal_prt_render_desc_defaults(&prt);
+    t.check_ok(opal_prt_lighting_render(lighting, &frame, &prt), "opal_prt_lighting_render");
+    const Batch batch = hot_batch();
+    Lighting fire = fire_lighting();
+    opal_particle_draw_desc desc = draw_desc(batch, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, fire);
+    desc.heat_weight = 1.0f;
+    desc.resolution_divisor = 2;
+    t.check_ok(opal_particle_renderer_render(renderer, &later, &desc), "opal_particle_renderer_render");
+    opal_particle_heat_shimmer_desc shimmer;
+    opal_particle_heat_shimmer_desc_defaults(&shimmer);
+    shimmer.strength = 0.01f;
+    t.check_ok(opal_particle_renderer_apply_heat_shimmer(renderer, &later, &shimmer),
+               "opal_particle_renderer_apply_heat_shimmer");
+    if (scoped) t.check_ok(opal_frame_end(t.backend()), "opal_frame_end");
+    t.check(host.end_frame(), "host end_frame: " + host.error());
+    return read_color(t);
+}
+
+OPAL_CTS_TEST(frame_scope_prt_and_particles, "frame_scope.prt_and_particles",
+              "PRT lighting, particles at 1/2 resolution with heat and the heat shimmer in one opal_frame_begin / "
+              "opal_frame_end scope equal the same three calls as one-call frames, bit for bit; a scope with a "
+              "refused call stays usable; 0 validation messages") {
+    hosts::Host& host = t.host();
+    if (!t.check(host.create_targets(96, 72, hosts::ColorFormat::RGBA16F, hosts::DepthFormat::Depth32F),
+                 "create_targets: " + host.error()))
+        return;
+    const PrtFan fan = make_fan();
+    opal_prt_lighting lighting = create_fan_lighting(t, fan);
+    opal_particle_renderer renderer = create_renderer(t);
+    if (!lighting || !renderer) return;
+    const tools::Image separate = prt_and_particles(t, lighting, renderer, false);
+    const tools::Image scoped = prt_and_particles(t, lighting, renderer, true);
+    size_t lit = 0;
+    for (size_t i = 0; i < separate.rgba.size(); i += 4) lit += separate.rgba[i] > 0.2f;
+    t.metric_at_least("covered_pixels", double(lit), 500.0);
+    t.metric_at_most("scoped_vs_separate_max_abs", max_difference(scoped, separate), 0.0);
+    t.keep_for_cross_backend("scoped", scoped, 4, 4.0 / 255.0, 0.01);
+
+    // Inside a scope: a refused call records nothing and the scope goes on; other targets are
+    // refused; a second begin is refused; after the end there is no scope.
+    const void* targets = host.begin_frame();
+    const Camera camera = particle_camera(t, DepthConvention::Standard, 0.5f, 20.0f);
+    opal_frame_desc frame = make_frame_desc(camera, targets);
+    t.check_ok(opal_frame_begin(t.backend(), &frame), "opal_frame_begin");
+    t.check(opal_frame_begin(t.backend(), &frame) == OPAL_ERROR_INVALID_STATE &&
+                opal_get_last_message_id() == OPAL_MESSAGE_FRAME_SCOPE,
+            "a second opal_frame_begin is INVALID_STATE (FRAME_SCOPE)");
+    opal_prt_render_desc bad;
+    opal_prt_render_desc_defaults(&bad);
+    bad.exposure = -1.0f;
+    t.check(opal_prt_lighting_render(lighting, &frame, &bad) == OPAL_ERROR_INVALID_ARGUMENT, "a refused render");
+    std::vector<unsigned char> other(static_cast<const opal_struct_header*>(targets)->size);
+    std::memcpy(other.data(), targets, other.size());
+    other[other.size() - 1] ^= 0x01;  // the last byte of the struct (a size or frame field)
+    opal_frame_desc moved = frame;
+    moved.header.next = other.data();
+    opal_prt_render_desc prt;
+    opal_prt_render_desc_defaults(&prt);
+    t.check(opal_prt_lighting_render(lighting, &moved, &prt) == OPAL_ERROR_INVALID_ARGUMENT &&
+                opal_get_last_message_id() == OPAL_MESSAGE_TARGET_MISMATCH,
+            "other targets inside a scope are TARGET_MISMATCH");
+    t.check_ok(opal_prt_lighting_render(lighting, &frame, &prt), "opal_prt_lighting_render after refusals");
+    t.check(opal_backend_destroy(t.backend()) == OPAL_ERROR_INVALID_STATE, "no backend destruction inside a scope");
+    t.check_ok(opal_frame_end(t.backend()), "opal_frame_end");
+    t.check(opal_frame_end(t.backend()) == OPAL_ERROR_INVALID_STATE &&
+                opal_get_last_message_id() == OPAL_MESSAGE_FRAME_SCOPE,
+            "opal_frame_end without a scope is INVALID_STATE (FRAME_SCOPE)");
+    t.check(host.end_frame(), "host end_frame: " + host.error());
+    opal_particle_renderer_destroy(renderer);
+    opal_prt_lighting_destroy(lighting);
 }
 
 }  // namespace
