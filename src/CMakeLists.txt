@@ -9,6 +9,7 @@ target_sources(opal_objects PRIVATE
     rhi/frame_view.cpp
     rhi/shaders.cpp
     rhi/texture_pool.cpp
+    rhi/host_resources.cpp
     capi/handles.cpp
     capi/opal_core_api.cpp
     capi/opal_backend_api.cpp

@@ -83,10 +83,20 @@ namespace Opal.Native
         OPAL_STRUCTURE_TYPE_TEST_SCENE_DESC = 4,
         OPAL_STRUCTURE_TYPE_BACKEND_INFO = 5,
         OPAL_STRUCTURE_TYPE_MEMORY_USAGE = 6,
+        OPAL_STRUCTURE_TYPE_HOST_BUFFER = 7,
+        OPAL_STRUCTURE_TYPE_HOST_TEXTURE = 8,
         OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC = 100,
         OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS = 101,
+        /// <summary>opal_gl.h</summary>
+        OPAL_STRUCTURE_TYPE_GL_BUFFER = 102,
+        /// <summary>opal_gl.h</summary>
+        OPAL_STRUCTURE_TYPE_GL_TEXTURE = 103,
         OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC = 200,
         OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS = 201,
+        /// <summary>opal_vulkan.h</summary>
+        OPAL_STRUCTURE_TYPE_VULKAN_BUFFER = 202,
+        /// <summary>opal_vulkan.h</summary>
+        OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE = 203,
         /// <summary>opal_prt.h</summary>
         OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300,
         /// <summary>opal_prt.h</summary>
@@ -146,6 +156,13 @@ namespace Opal.Native
         /// <summary>opal_particles.h</summary>
         OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC = 434,
         OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
+    }
+
+    public enum opal_host_texture_type : uint
+    {
+        OPAL_HOST_TEXTURE_TYPE_2D = 0,
+        OPAL_HOST_TEXTURE_TYPE_3D = 1,
+        OPAL_HOST_TEXTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
     public enum opal_log_severity : uint
@@ -493,6 +510,64 @@ namespace Opal.Native
     }
 
     [StructLayout(LayoutKind.Sequential)]
+    public struct opal_host_buffer
+    {
+        /// <summary>
+        /// OPAL_STRUCTURE_TYPE_HOST_BUFFER; next: the backend's opal_gl_buffer or opal_vulkan_buffer
+        /// (required)
+        /// </summary>
+        public opal_struct_header header;
+        /// <summary>
+        /// Bytes Opal may read from the buffer's start. GL: 0 = the buffer's current size, else at
+        /// most it. Vulkan: required (&gt; 0; a VkBuffer's size cannot be queried).
+        /// </summary>
+        public ulong size;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_HOST_BUFFER;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_host_buffer Create()
+        {
+            var value = default(opal_host_buffer);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_host_buffer));
+            return value;
+        }
+    }
+
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_host_texture
+    {
+        /// <summary>
+        /// OPAL_STRUCTURE_TYPE_HOST_TEXTURE; next: the backend's opal_gl_texture or
+        /// opal_vulkan_texture (required)
+        /// </summary>
+        public opal_struct_header header;
+        /// <summary>opal_host_texture_type: what the texture is (and is sampled as)</summary>
+        public uint type;
+        /// <summary>
+        /// Level 0's size in texels (depth 1 for 2D). GL: 0 = as GL reports it, else each must
+        /// equal it. Vulkan and null: required, each &gt; 0.
+        /// </summary>
+        public uint width;
+        public uint height;
+        public uint depth;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_HOST_TEXTURE;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_host_texture Create()
+        {
+            var value = default(opal_host_texture);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_host_texture));
+            return value;
+        }
+    }
+
+    [StructLayout(LayoutKind.Sequential)]
     public struct opal_context_desc
     {
         /// <summary>OPAL_STRUCTURE_TYPE_CONTEXT_DESC</summary>
@@ -758,6 +833,62 @@ namespace Opal.Native
             var value = default(opal_gl_frame_targets);
             value.header.type = (uint)StructureType;
             value.header.size = (uint)Marshal.SizeOf(typeof(opal_gl_frame_targets));
+            return value;
+        }
+    }
+
+    /// <summary>
+    /// The GL part of an opal_host_buffer (chained into its header.next): a buffer object of the
+    /// backend's context (or its share group), made by glCreateBuffers or bound once after
+    /// glGenBuffers.
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_gl_buffer
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_GL_BUFFER; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>required: the buffer name</summary>
+        public uint name;
+        /// <summary>must be 0</summary>
+        public uint reserved;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_GL_BUFFER;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_gl_buffer Create()
+        {
+            var value = default(opal_gl_buffer);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_gl_buffer));
+            return value;
+        }
+    }
+
+    /// <summary>
+    /// The GL part of an opal_host_texture: a texture of the host's opal_host_texture.type target
+    /// (GL_TEXTURE_2D or GL_TEXTURE_3D), level 0 of a float or normalised colour format, sampling
+    /// complete (immutable storage, or GL_TEXTURE_MAX_LEVEL 0, or a full mip chain; base level 0).
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_gl_texture
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_GL_TEXTURE; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>required: the texture name</summary>
+        public uint name;
+        /// <summary>must be 0</summary>
+        public uint reserved;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_GL_TEXTURE;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_gl_texture Create()
+        {
+            var value = default(opal_gl_texture);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_gl_texture));
             return value;
         }
     }
@@ -1636,7 +1767,10 @@ namespace Opal.Native
 
     /// <summary>
     /// The host's own GPU 3D texture as the detail volume (opal_particle_renderer_set_detail_texture).
-    /// Fill the fields of the renderer's backend and leave the others 0.
+    /// Give it as `texture`, an opal_host_texture of type OPAL_HOST_TEXTURE_TYPE_3D with the
+    /// backend's opal_gl_texture or opal_vulkan_texture chained (opal.h, host resources), and leave
+    /// every other field 0. The older form, still accepted when `texture` is NULL: fill the fields
+    /// of the renderer's backend below and leave the others 0.
     /// </summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct opal_particle_detail_texture_desc
@@ -1680,6 +1814,8 @@ namespace Opal.Native
         public uint depth;
         /// <summary>must be 0</summary>
         public uint reserved;
+        /// <summary>The host's texture as a host resource, or NULL for the fields above. Added in 0.2.</summary>
+        public IntPtr texture;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC;
@@ -2282,11 +2418,13 @@ namespace Opal.Native
     /// transfer is the position at byte position_offset + v * position_stride, as a float[3]
     /// (x, y, z; object space).
     ///
-    /// Handles: GL: the buffer NAME (GLuint) on the host's context, made by glCreateBuffers or
-    /// bound once after glGenBuffers. Vulkan: the VkBuffer cast to uint64_t, created on the
-    /// backend's VkDevice with VK_BUFFER_USAGE_VERTEX_BUFFER_BIT (position buffer) and
-    /// VK_BUFFER_USAGE_INDEX_BUFFER_BIT (index buffer), bound to memory. Both may be the same
-    /// buffer. Null backend: any non-zero value.
+    /// Buffers: give each as an opal_host_buffer (opal.h, host resources) in position_resource and
+    /// index_resource, with the backend's opal_gl_buffer or opal_vulkan_buffer chained (a Vulkan
+    /// position buffer needs VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, an index buffer
+    /// VK_BUFFER_USAGE_INDEX_BUFFER_BIT); position_buffer, index_buffer and their _size fields are
+    /// then 0. Both may be the same buffer. The older form, still accepted when both resource
+    /// pointers are NULL: position_buffer / index_buffer hold a GL buffer NAME or a VkBuffer cast to
+    /// uint64_t (null backend: any non-zero value), with the sizes in the _size fields.
     ///
     /// What Opal checks at creation: non-zero handles; stride and offsets; that vertex_count
     /// positions and index_count indices fit the buffer sizes; GL: that each name is a buffer of at
@@ -2308,7 +2446,7 @@ namespace Opal.Native
     {
         /// <summary>OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY; next must be NULL</summary>
         public opal_struct_header header;
-        /// <summary>required: GL buffer name or (uint64_t)VkBuffer</summary>
+        /// <summary>GL buffer name or (uint64_t)VkBuffer, or 0 with position_resource</summary>
         public ulong position_buffer;
         /// <summary>
         /// Bytes of position_buffer Opal may read from its start. GL: 0 = the buffer's size, else
@@ -2321,7 +2459,7 @@ namespace Opal.Native
         public uint position_stride;
         /// <summary>an opal_prt_index_type</summary>
         public uint index_type;
-        /// <summary>required: GL buffer name or (uint64_t)VkBuffer</summary>
+        /// <summary>GL buffer name or (uint64_t)VkBuffer, or 0 with index_resource</summary>
         public ulong index_buffer;
         /// <summary>as position_buffer_size, for index_buffer</summary>
         public ulong index_buffer_size;
@@ -2334,6 +2472,13 @@ namespace Opal.Native
         public uint index_count;
         /// <summary>must be 0</summary>
         public uint reserved;
+        /// <summary>
+        /// The position buffer as a host resource (then position_buffer and position_buffer_size
+        /// are 0), or NULL for the older handle fields. Added in 0.2.
+        /// </summary>
+        public IntPtr position_resource;
+        /// <summary>The index buffer likewise; set both resources or neither. Added in 0.2.</summary>
+        public IntPtr index_resource;
 
         /// <summary>The value header.type must hold for this struct.</summary>
         public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY;
@@ -2560,6 +2705,75 @@ namespace Opal.Native
             var value = default(opal_vulkan_frame_targets);
             value.header.type = (uint)StructureType;
             value.header.size = (uint)Marshal.SizeOf(typeof(opal_vulkan_frame_targets));
+            return value;
+        }
+    }
+
+    /// <summary>
+    /// The Vulkan part of an opal_host_buffer (chained into its header.next): a VkBuffer of the
+    /// backend's VkDevice, bound to memory. `usage` repeats the buffer's VkBufferUsageFlags so Opal
+    /// can refuse a binding the buffer was not made for (a vertex buffer needs
+    /// VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, an index buffer VK_BUFFER_USAGE_INDEX_BUFFER_BIT).
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_vulkan_buffer
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_VULKAN_BUFFER; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>required</summary>
+        public ulong buffer;
+        /// <summary>the usage the buffer was created with</summary>
+        public uint usage;
+        /// <summary>must be 0</summary>
+        public uint reserved;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_BUFFER;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_vulkan_buffer Create()
+        {
+            var value = default(opal_vulkan_buffer);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_vulkan_buffer));
+            return value;
+        }
+    }
+
+    /// <summary>
+    /// The Vulkan part of an opal_host_texture: a VkImage of the backend's VkDevice (optimal
+    /// tiling, one sample, VK_IMAGE_USAGE_SAMPLED_BIT), the view Opal samples and the layout the
+    /// image is in whenever Opal's recorded work runs.
+    /// </summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct opal_vulkan_texture
+    {
+        /// <summary>OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE; next must be NULL</summary>
+        public opal_struct_header header;
+        /// <summary>required</summary>
+        public ulong image;
+        /// <summary>
+        /// required: a view of opal_host_texture.type (2D or 3D), colour aspect; its mips and
+        /// swizzle are what is sampled
+        /// </summary>
+        public ulong view;
+        /// <summary>
+        /// the view's format: a single-plane format of Vulkan 1.3 the device samples with linear
+        /// filtering in optimal tiling (no integer, depth, stencil or multi-planar formats)
+        /// </summary>
+        public int format;
+        /// <summary>VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL or VK_IMAGE_LAYOUT_GENERAL</summary>
+        public int layout;
+
+        /// <summary>The value header.type must hold for this struct.</summary>
+        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE;
+
+        /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
+        public static opal_vulkan_texture Create()
+        {
+            var value = default(opal_vulkan_texture);
+            value.header.type = (uint)StructureType;
+            value.header.size = (uint)Marshal.SizeOf(typeof(opal_vulkan_texture));
             return value;
         }
     }

@@ -180,10 +180,16 @@ typedef enum opal_structure_type {
     OPAL_STRUCTURE_TYPE_TEST_SCENE_DESC = 4,
     OPAL_STRUCTURE_TYPE_BACKEND_INFO = 5,
     OPAL_STRUCTURE_TYPE_MEMORY_USAGE = 6,
+    OPAL_STRUCTURE_TYPE_HOST_BUFFER = 7,
+    OPAL_STRUCTURE_TYPE_HOST_TEXTURE = 8,
     OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC = 100,
     OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS = 101,
+    OPAL_STRUCTURE_TYPE_GL_BUFFER = 102,   /**< opal_gl.h */
+    OPAL_STRUCTURE_TYPE_GL_TEXTURE = 103,  /**< opal_gl.h */
     OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC = 200,
     OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS = 201,
+    OPAL_STRUCTURE_TYPE_VULKAN_BUFFER = 202,   /**< opal_vulkan.h */
+    OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE = 203,  /**< opal_vulkan.h */
     OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300, /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,  /**< opal_prt.h */
     OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,    /**< opal_prt.h */
@@ -233,6 +239,46 @@ typedef struct opal_struct_header {
     uint32_t size;    /**< sizeof the whole struct as the caller compiled it */
     const void* next; /**< chained extension struct (starting with a header) or NULL */
 } opal_struct_header;
+
+/* ---- host resources ------------------------------------------------------------------------
+ *
+ * A buffer or texture the host owns and Opal only reads (vertex and index data drawn in place,
+ * volumes sampled): one generic struct, whose backend specifics chain from header.next:
+ * opal_gl_buffer / opal_gl_texture (opal_gl.h) on a GL backend, opal_vulkan_buffer /
+ * opal_vulkan_texture (opal_vulkan.h) on a Vulkan backend. The other backend's struct is
+ * refused (OPAL_MESSAGE_WRONG_BACKEND); the null backend accepts either and reads nothing.
+ * Opal checks the description once, when it imports the resource (the call that takes it), and
+ * GL again at each use (a host may delete or redefine its objects). The resource stays the
+ * host's: Opal never writes, resizes, transitions or frees it; it must outlive every call that
+ * uses it, and the host orders its own writes to it before Opal's work (Vulkan: before the
+ * command buffers Opal records into), as for its own draws. */
+
+typedef struct opal_host_buffer {
+    /** OPAL_STRUCTURE_TYPE_HOST_BUFFER; next: the backend's opal_gl_buffer or opal_vulkan_buffer
+     *  (required) */
+    opal_struct_header header;
+    /** Bytes Opal may read from the buffer's start. GL: 0 = the buffer's current size, else at
+     *  most it. Vulkan: required (> 0; a VkBuffer's size cannot be queried). */
+    uint64_t size;
+} opal_host_buffer;
+
+typedef enum opal_host_texture_type {
+    OPAL_HOST_TEXTURE_TYPE_2D = 0,
+    OPAL_HOST_TEXTURE_TYPE_3D = 1,
+    OPAL_HOST_TEXTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
+} opal_host_texture_type;
+
+typedef struct opal_host_texture {
+    /** OPAL_STRUCTURE_TYPE_HOST_TEXTURE; next: the backend's opal_gl_texture or
+     *  opal_vulkan_texture (required) */
+    opal_struct_header header;
+    uint32_t type;   /**< opal_host_texture_type: what the texture is (and is sampled as) */
+    /** Level 0's size in texels (depth 1 for 2D). GL: 0 = as GL reports it, else each must
+     *  equal it. Vulkan and null: required, each > 0. */
+    uint32_t width;
+    uint32_t height;
+    uint32_t depth;
+} opal_host_texture;
 
 /* ---- context ------------------------------------------------------------------------------- */
 

@@ -1450,7 +1450,10 @@ OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_rend
                                                               const opal_particle_detail_volume_desc* desc);
 
 /** The host's own GPU 3D texture as the detail volume (opal_particle_renderer_set_detail_texture).
- *  Fill the fields of the renderer's backend and leave the others 0. */
+ *  Give it as `texture`, an opal_host_texture of type OPAL_HOST_TEXTURE_TYPE_3D with the
+ *  backend's opal_gl_texture or opal_vulkan_texture chained (opal.h, host resources), and leave
+ *  every other field 0. The older form, still accepted when `texture` is NULL: fill the fields
+ *  of the renderer's backend below and leave the others 0. */
 typedef struct opal_particle_detail_texture_desc {
     opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC; next must be NULL */
     /** GL: the name of a GL_TEXTURE_3D texture of the backend's context (or its share group).
@@ -1477,6 +1480,8 @@ typedef struct opal_particle_detail_texture_desc {
     uint32_t height;
     uint32_t depth;
     uint32_t reserved; /**< must be 0 */
+    /** The host's texture as a host resource, or NULL for the fields above. Added in 0.2. */
+    const opal_host_texture* texture;
 } opal_particle_detail_texture_desc;
 
 /** Writes the header and the defaults (all other fields zero) into *desc.

@@ -1138,11 +1138,13 @@ typedef enum opal_prt_index_type {
  *  transfer is the position at byte position_offset + v * position_stride, as a float[3]
  *  (x, y, z; object space).
  *
- *  Handles: GL: the buffer NAME (GLuint) on the host's context, made by glCreateBuffers or
- *  bound once after glGenBuffers. Vulkan: the VkBuffer cast to uint64_t, created on the
- *  backend's VkDevice with VK_BUFFER_USAGE_VERTEX_BUFFER_BIT (position buffer) and
- *  VK_BUFFER_USAGE_INDEX_BUFFER_BIT (index buffer), bound to memory. Both may be the same
- *  buffer. Null backend: any non-zero value.
+ *  Buffers: give each as an opal_host_buffer (opal.h, host resources) in position_resource and
+ *  index_resource, with the backend's opal_gl_buffer or opal_vulkan_buffer chained (a Vulkan
+ *  position buffer needs VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, an index buffer
+ *  VK_BUFFER_USAGE_INDEX_BUFFER_BIT); position_buffer, index_buffer and their _size fields are
+ *  then 0. Both may be the same buffer. The older form, still accepted when both resource
+ *  pointers are NULL: position_buffer / index_buffer hold a GL buffer NAME or a VkBuffer cast to
+ *  uint64_t (null backend: any non-zero value), with the sizes in the _size fields.
  *
  *  What Opal checks at creation: non-zero handles; stride and offsets; that vertex_count
  *  positions and index_count indices fit the buffer sizes; GL: that each name is a buffer of at
@@ -1160,20 +1162,25 @@ typedef enum opal_prt_index_type {
  *  before the command buffers Opal records into, as for its own draws. */
 typedef struct opal_prt_host_geometry {
     opal_struct_header header;     /**< OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY; next must be NULL */
-    uint64_t position_buffer;      /**< required: GL buffer name or (uint64_t)VkBuffer */
+    uint64_t position_buffer;      /**< GL buffer name or (uint64_t)VkBuffer, or 0 with position_resource */
     /** Bytes of position_buffer Opal may read from its start. GL: 0 = the buffer's size, else
      *  at most it. Vulkan: required (> 0). */
     uint64_t position_buffer_size;
     uint64_t position_offset;      /**< bytes from the buffer's start to vertex 0's position; multiple of 4 */
     uint32_t position_stride;      /**< bytes between vertices: 12..2048, multiple of 4 */
     uint32_t index_type;           /**< an opal_prt_index_type */
-    uint64_t index_buffer;         /**< required: GL buffer name or (uint64_t)VkBuffer */
+    uint64_t index_buffer;         /**< GL buffer name or (uint64_t)VkBuffer, or 0 with index_resource */
     uint64_t index_buffer_size;    /**< as position_buffer_size, for index_buffer */
     uint64_t index_offset;         /**< bytes to the first index; a multiple of the index size */
     /** Indices to draw as a triangle list (counter-clockwise triangles, as desc->indices):
      *  > 0 and a multiple of 3. */
     uint32_t index_count;
     uint32_t reserved;             /**< must be 0 */
+    /** The position buffer as a host resource (then position_buffer and position_buffer_size
+     *  are 0), or NULL for the older handle fields. Added in 0.2. */
+    const opal_host_buffer* position_resource;
+    /** The index buffer likewise; set both resources or neither. Added in 0.2. */
+    const opal_host_buffer* index_resource;
 } opal_prt_host_geometry;
 
 /** An in-memory mesh with diffuse transfer. Zero-initialise, then set the fields. */

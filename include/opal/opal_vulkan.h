@@ -130,6 +130,33 @@ typedef struct opal_vulkan_frame_targets {
     uint64_t frame_index;
 } opal_vulkan_frame_targets;
 
+/** The Vulkan part of an opal_host_buffer (chained into its header.next): a VkBuffer of the
+ *  backend's VkDevice, bound to memory. `usage` repeats the buffer's VkBufferUsageFlags so Opal
+ *  can refuse a binding the buffer was not made for (a vertex buffer needs
+ *  VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, an index buffer VK_BUFFER_USAGE_INDEX_BUFFER_BIT). */
+typedef struct opal_vulkan_buffer {
+    opal_struct_header header;  /**< OPAL_STRUCTURE_TYPE_VULKAN_BUFFER; next must be NULL */
+    VkBuffer buffer;            /**< required */
+    VkBufferUsageFlags usage;   /**< the usage the buffer was created with */
+    uint32_t reserved;          /**< must be 0 */
+} opal_vulkan_buffer;
+
+/** The Vulkan part of an opal_host_texture: a VkImage of the backend's VkDevice (optimal
+ *  tiling, one sample, VK_IMAGE_USAGE_SAMPLED_BIT), the view Opal samples and the layout the
+ *  image is in whenever Opal's recorded work runs. */
+typedef struct opal_vulkan_texture {
+    opal_struct_header header;  /**< OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE; next must be NULL */
+    VkImage image;              /**< required */
+    /** required: a view of opal_host_texture.type (2D or 3D), colour aspect; its mips and
+     *  swizzle are what is sampled */
+    VkImageView view;
+    /** the view's format: a single-plane format of Vulkan 1.3 the device samples with linear
+     *  filtering in optimal tiling (no integer, depth, stencil or multi-planar formats) */
+    VkFormat format;
+    /** VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL or VK_IMAGE_LAYOUT_GENERAL */
+    VkImageLayout layout;
+} opal_vulkan_texture;
+
 #ifdef __cplusplus
 }
 #endif

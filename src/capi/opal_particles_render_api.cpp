@@ -8,6 +8,7 @@
 #include "core/structs.h"
 #include "particles/render/renderer.h"
 #include "rhi/frame_view.h"
+#include "rhi/host_resources.h"
 
 #include <opal/opal_particles.h>
 
@@ -183,8 +184,9 @@ OPAL_DEFINE_DEFAULTS(opal_particle_detail_volume_desc_defaults, opal_particle_de
                      OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC, sizeof(opal_particle_detail_volume_desc),
                      capi::NoDefaults())
 
+// Version 0.1 of the struct ended before `texture`.
 OPAL_DEFINE_DEFAULTS(opal_particle_detail_texture_desc_defaults, opal_particle_detail_texture_desc,
-                     OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC, sizeof(opal_particle_detail_texture_desc),
+                     OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC, offsetof(opal_particle_detail_texture_desc, texture),
                      capi::NoDefaults())
 
 OPAL_DEFINE_DEFAULTS(opal_particle_heat_shimmer_desc_defaults, opal_particle_heat_shimmer_desc,
@@ -330,6 +332,28 @@ OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_rend
     });
 }
 
+}  // extern "C"
+
+namespace {
+
+// Imports the host's texture (the backend checks the rest) and makes it the detail volume.
+core::Result import_detail_texture(opal_particle_renderer renderer, const rhi::HostTextureDesc& host) {
+    opal_backend_t* backend = renderer->backend;
+    if (backend->in_frame)
+        return core::fail(&backend->context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "opal_particle_renderer_set_detail_texture called while this backend is inside a frame");
+    rhi::Device& device = *backend->device;
+    rhi::HostCallScope scope(device);
+    core::Owned<rhi::Texture> texture;
+    OPAL_TRY(device.import_texture(host, &texture));
+    renderer->impl->set_detail_texture(std::move(texture));
+    return OPAL_OK;
+}
+
+}  // namespace
+
+extern "C" {
+
 OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_renderer renderer,
                                                                const opal_particle_detail_texture_desc* desc) {
     return capi::guarded("opal_particle_renderer_set_detail_texture", [&]() -> opal_result {
@@ -338,13 +362,23 @@ OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_ren
         core::Context& context = backend->context->core;
         const core::Context* ctx = &context;
         opal_particle_detail_texture_desc d;
+        // Version 0.1 of the struct ended before `texture`.
         OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC,
-                                   sizeof(opal_particle_detail_texture_desc), "desc", &d));
+                                   offsetof(opal_particle_detail_texture_desc, texture), "desc", &d));
         OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         if (d.reserved != 0) return fail_value(ctx, "desc->reserved must be 0");
         rhi::Device& device = *backend->device;
         const rhi::BackendKind kind = device.kind();
         rhi::HostTextureDesc host;
+        if (d.texture) {
+            if (d.gl_texture || d.vk_image || d.vk_image_view || d.vk_format || d.vk_layout || d.width || d.height ||
+                d.depth)
+                return fail_value(ctx, "desc->texture is given, so desc's other fields (gl_texture, vk_*, width, "
+                                  "height, depth) must be 0");
+            OPAL_TRY(rhi::read_host_texture(context, kind, d.texture, "desc->texture", rhi::TextureType::Texture3D,
+                                            &host));
+            return import_detail_texture(renderer, host);
+        }
         host.type = rhi::TextureType::Texture3D;
         host.width = d.width;
         host.height = d.height;
@@ -396,14 +430,7 @@ OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_ren
                                       "desc->%s is 0; the texture's size must be given on a %s backend", size_names[k],
                                       kind == rhi::BackendKind::Vulkan ? "Vulkan" : "null");
         }
-        if (backend->in_frame)
-            return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
-                              "opal_particle_renderer_set_detail_texture called while this backend is inside a frame");
-        rhi::HostCallScope scope(device);
-        core::Owned<rhi::Texture> texture;
-        OPAL_TRY(device.import_texture(host, &texture));
-        renderer->impl->set_detail_texture(std::move(texture));
-        return OPAL_OK;
+        return import_detail_texture(renderer, host);
     });
 }
 

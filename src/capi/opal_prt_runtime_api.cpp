@@ -10,11 +10,13 @@
 #include "prt/runtime/runtime.h"
 #include "prt/sh/sh.h"
 #include "rhi/frame_view.h"
+#include "rhi/host_resources.h"
 
 #include <opal/opal_prt.h>
 
 #include <cmath>
 #include <cstdarg>
+#include <cstddef>
 #include <cstring>
 
 using namespace opal;
@@ -119,13 +121,32 @@ core::Result check_glossy(const core::Context* ctx, const opal_prt_lighting_desc
 
 // The host's buffers (opal_prt_host_geometry): handles, layout, and ranges that fit the sizes
 // the host stated (GL checks the real sizes and the index values when it wraps the buffers).
-core::Result read_host_geometry(const core::Context* ctx, const void* chained, uint32_t vertex_count,
-                                runtime::HostGeometry* out) {
+core::Result read_host_geometry(const core::Context* ctx, rhi::BackendKind kind, const void* chained,
+                                uint32_t vertex_count, runtime::HostGeometry* out) {
     opal_prt_host_geometry g;
-    OPAL_TRY(core::read_struct(ctx, chained, OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY, sizeof(opal_prt_host_geometry),
-                               "desc's opal_prt_host_geometry", &g));
+    // Version 0.1 of the struct ended before the host resources.
+    OPAL_TRY(core::read_struct(ctx, chained, OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY,
+                               offsetof(opal_prt_host_geometry, position_resource), "desc's opal_prt_host_geometry", &g));
     const char* what = "host_geometry";
     OPAL_TRY(core::walk_chain(ctx, g.header.next, "host_geometry->header.next", nullptr, 0, nullptr));
+    if ((g.position_resource == nullptr) != (g.index_resource == nullptr))
+        return fail_value(ctx, "%s->%s is NULL but %s is not; give both buffers as host resources or neither", what,
+                          g.position_resource ? "index_resource" : "position_resource",
+                          g.position_resource ? "position_resource" : "index_resource");
+    if (g.position_resource) {
+        if (g.position_buffer || g.position_buffer_size || g.index_buffer || g.index_buffer_size)
+            return fail_value(ctx, "%s: with position_resource and index_resource, position_buffer, index_buffer and "
+                              "their sizes must be 0", what);
+        rhi::HostBufferDesc position, index;
+        OPAL_TRY(rhi::read_host_buffer(*ctx, kind, g.position_resource, "host_geometry->position_resource",
+                                       rhi::kBufferVertex, &position));
+        OPAL_TRY(rhi::read_host_buffer(*ctx, kind, g.index_resource, "host_geometry->index_resource", rhi::kBufferIndex,
+                                       &index));
+        g.position_buffer = position.handle;
+        g.position_buffer_size = position.size;
+        g.index_buffer = index.handle;
+        g.index_buffer_size = index.size;
+    }
     if (g.position_buffer == 0)
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
                           "%s->position_buffer is 0; a GL buffer name or VkBuffer is required", what);
@@ -302,7 +323,7 @@ OPAL_API opal_result opal_prt_lighting_create(opal_backend backend, const opal_p
         OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", allowed, 1, chained));
         OPAL_TRY(check_mesh(ctx, d, chained[0] != nullptr));
         runtime::HostGeometry host;
-        if (chained[0]) OPAL_TRY(read_host_geometry(ctx, chained[0], d.vertex_count, &host));
+        if (chained[0]) OPAL_TRY(read_host_geometry(ctx, backend->device->kind(), chained[0], d.vertex_count, &host));
 
         auto lighting = core::make_owned<opal_prt_lighting_t>(context.allocator());
         if (!lighting)

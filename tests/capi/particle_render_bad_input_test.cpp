@@ -6,6 +6,7 @@
 #include "particles/render/renderer.h"
 
 #include <opal/opal.h>
+#include <opal/opal_gl.h>
 #include <opal/opal_particles.h>
 
 #include <gtest/gtest.h>
@@ -487,6 +488,41 @@ TEST_F(ParticleRenderBadInput, SetDetailTextureRejectsBadArguments) {
         (k == 0 ? d.width : k == 1 ? d.height : d.depth) = 0;
         rejected(d, OPAL_MESSAGE_ZERO_SIZE, size_names[k]);
     }
+    // The host-resource form: an opal_host_texture with a backend struct chained.
+    opal_gl_texture gl = {{OPAL_STRUCTURE_TYPE_GL_TEXTURE, sizeof(opal_gl_texture), nullptr}, 7, 0};
+    opal_host_texture host = {{OPAL_STRUCTURE_TYPE_HOST_TEXTURE, sizeof(opal_host_texture), &gl},
+                              OPAL_HOST_TEXTURE_TYPE_3D, 8, 4, 2};
+    opal_particle_detail_texture_desc by_resource;
+    ASSERT_EQ(opal_particle_detail_texture_desc_defaults(&by_resource), OPAL_OK);
+    by_resource.texture = &host;
+    d = by_resource;
+    d.gl_texture = 7;
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->texture is given");
+    opal_host_texture bad = host;
+    bad.type = OPAL_HOST_TEXTURE_TYPE_2D;
+    d = by_resource;
+    d.texture = &bad;
+    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->texture->type");
+    bad = host;
+    bad.type = 7;
+    rejected(d, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->texture->type");
+    bad = host;
+    bad.header.next = nullptr;
+    rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "desc->texture->header.next");
+    bad = host;
+    bad.depth = 0;
+    rejected(d, OPAL_MESSAGE_ZERO_SIZE, "desc->texture");
+    opal_gl_texture unnamed = gl;
+    unnamed.name = 0;
+    bad = host;
+    bad.header.next = &unnamed;
+    rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "opal_gl_texture.name");
+    bad = host;
+    bad.header.next = &frame_;  // a frame desc is no texture struct
+    rejected(d, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->texture->header.next");
+    EXPECT_EQ(opal_particle_renderer_set_detail_texture(renderer_, &by_resource), OPAL_OK)
+        << opal_get_last_error_message();
+
     // A stale renderer.
     opal_particle_renderer stale = reinterpret_cast<opal_particle_renderer>(&d);
     expect_rejected(opal_particle_renderer_set_detail_texture(stale, &desc), OPAL_MESSAGE_INVALID_HANDLE, "renderer");

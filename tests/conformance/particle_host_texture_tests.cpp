@@ -4,7 +4,9 @@
 // a GL texture deleted under the renderer, and the refusals. Every case runs on each backend.
 #include "particle_cts_common.h"
 
+#include <opal/opal_gl.h>
 #include <opal/opal_particles.h>
+#include <opal/opal_vulkan.h>
 
 #include <algorithm>
 #include <cmath>
@@ -70,10 +72,27 @@ hosts::HostTexture make_texture(TestContext& t, uint32_t w, uint32_t h, uint32_t
     return texture;
 }
 
-bool set_texture(TestContext& t, opal_particle_renderer renderer, const hosts::HostTexture& texture) {
-    const opal_particle_detail_texture_desc desc = texture_desc(texture);
+// `as_resource`: through desc.texture (an opal_host_texture with the backend's struct chained)
+// instead of the desc's own handle fields.
+bool set_texture(TestContext& t, opal_particle_renderer renderer, const hosts::HostTexture& texture,
+                 bool as_resource = false) {
+    opal_particle_detail_texture_desc desc = texture_desc(texture);
+    opal_gl_texture gl = {{OPAL_STRUCTURE_TYPE_GL_TEXTURE, sizeof(opal_gl_texture), nullptr}, uint32_t(texture.gl_texture),
+                          0};
+    opal_vulkan_texture vk = {{OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE, sizeof(opal_vulkan_texture), nullptr},
+                              reinterpret_cast<VkImage>(uintptr_t(texture.vk_image)),
+                              reinterpret_cast<VkImageView>(uintptr_t(texture.vk_image_view)), VkFormat(texture.vk_format),
+                              VkImageLayout(texture.vk_layout)};
+    opal_host_texture resource = {{OPAL_STRUCTURE_TYPE_HOST_TEXTURE, sizeof(opal_host_texture),
+                                   texture.gl_texture ? static_cast<const void*>(&gl) : &vk},
+                                  OPAL_HOST_TEXTURE_TYPE_3D, texture.width, texture.height, texture.depth};
+    if (as_resource) {
+        opal_particle_detail_texture_desc_defaults(&desc);
+        desc.texture = &resource;
+    }
     return t.check_ok(opal_particle_renderer_set_detail_texture(renderer, &desc),
-                      "opal_particle_renderer_set_detail_texture");
+                      as_resource ? "opal_particle_renderer_set_detail_texture (host resource)"
+                                  : "opal_particle_renderer_set_detail_texture");
 }
 
 bool set_volume(TestContext& t, opal_particle_renderer renderer, const std::vector<float>& texels, uint32_t channels,
@@ -150,11 +169,19 @@ OPAL_CTS_TEST(particle_host_texture_same_texels, "particle_host_texture.same_tex
     if (!set_volume(t, renderer, texels, 3)) return;
     const std::vector<tools::Image> expected = detail_pictures(t, renderer, camera);
     const std::vector<float> rgba = with_alpha(texels);
-    const hosts::VolumeFormat formats[2] = {hosts::VolumeFormat::RGBA16F, hosts::VolumeFormat::RGBA32F};
-    for (hosts::VolumeFormat format : formats) {
-        const std::string prefix = format == hosts::VolumeFormat::RGBA16F ? "rgba16f_" : "rgba32f_";
+    // RGBA16F through the desc's handle fields and as a host resource; RGBA32F as a resource.
+    const struct {
+        hosts::VolumeFormat format;
+        bool as_resource;
+        const char* prefix;
+    } forms[3] = {{hosts::VolumeFormat::RGBA16F, false, "rgba16f_"},
+                  {hosts::VolumeFormat::RGBA16F, true, "rgba16f_resource_"},
+                  {hosts::VolumeFormat::RGBA32F, true, "rgba32f_"}};
+    for (const auto& form : forms) {
+        const hosts::VolumeFormat format = form.format;
+        const std::string prefix = form.prefix;
         const hosts::HostTexture texture = make_texture(t, kW, kH, kD, format, rgba);
-        if (!texture.valid() || !set_texture(t, renderer, texture)) return;
+        if (!texture.valid() || !set_texture(t, renderer, texture, form.as_resource)) return;
         const std::vector<tools::Image> actual = detail_pictures(t, renderer, camera);
         // RGBA16F holds the very bits Opal's own volume holds, sampled the same way: bit for
         // bit. RGBA32F holds the same values; its filtering may round otherwise on some GPUs.

@@ -950,6 +950,55 @@ OPAL_CTS_TEST(prt_host_geometry, "prt_runtime.host_geometry",
     t.metric_at_least("brightest_red", lit, 0.05);  // the picture is not empty
     t.keep_for_cross_backend("color", actual, 4, 4e-3, kEdgeFraction, 0.5f);
 
+    // The same buffer given as a host resource (opal_host_buffer + the backend's struct).
+    opal_gl_buffer gl_buffer = {{OPAL_STRUCTURE_TYPE_GL_BUFFER, sizeof(opal_gl_buffer), nullptr}, uint32_t(buffer), 0};
+    opal_vulkan_buffer vk_buffer = {{OPAL_STRUCTURE_TYPE_VULKAN_BUFFER, sizeof(opal_vulkan_buffer), nullptr},
+                                    reinterpret_cast<VkBuffer>(uintptr_t(buffer)),
+                                    VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT, 0};
+    const void* backend_buffer = t.is_vulkan() ? static_cast<const void*>(&vk_buffer) : &gl_buffer;
+    opal_host_buffer resource = {{OPAL_STRUCTURE_TYPE_HOST_BUFFER, sizeof(opal_host_buffer), backend_buffer},
+                                 bytes.size()};
+    opal_prt_host_geometry by_resource = geometry;
+    by_resource.position_buffer = by_resource.index_buffer = 0;
+    by_resource.position_buffer_size = by_resource.index_buffer_size = 0;
+    by_resource.position_resource = by_resource.index_resource = &resource;
+    opal_prt_lighting_desc resource_desc = host_desc;
+    resource_desc.header.next = &by_resource;
+    opal_prt_lighting resourced = nullptr;
+    if (t.check_ok(opal_prt_lighting_create(t.backend(), &resource_desc, &resourced),
+                   "opal_prt_lighting_create (host resources)")) {
+        t.check_ok(opal_prt_lighting_set_equirect(resourced, &env), "set_equirect (resources)");
+        draw(t, resourced, camera, model, 1.0f, clear, nullptr);
+        t.metric_at_most("max_abs_diff_host_resource_vs_opal_buffers", max_difference(read_color(t), reference), 0.0);
+        opal_prt_lighting_destroy(resourced);
+    }
+    // The other backend's struct, a missing Vulkan usage bit, and both forms at once are refused.
+    auto refused_resource = [&](const opal_host_buffer& r, const opal_prt_host_geometry& g, uint32_t id,
+                                const char* what) {
+        opal_prt_host_geometry with = g;
+        with.position_resource = &r;
+        opal_prt_lighting_desc d = host_desc;
+        d.header.next = &with;
+        opal_prt_lighting out = nullptr;
+        const opal_result result = opal_prt_lighting_create(t.backend(), &d, &out);
+        t.check(result == OPAL_ERROR_INVALID_ARGUMENT && opal_get_last_message_id() == id && out == nullptr,
+                std::string(what) + ": got " + std::to_string(int(result)) + " (" + opal_get_last_error_message() + ")");
+        if (out) opal_prt_lighting_destroy(out);
+    };
+    opal_host_buffer other = resource;
+    other.header.next = t.is_vulkan() ? static_cast<const void*>(&gl_buffer) : &vk_buffer;
+    refused_resource(other, by_resource, OPAL_MESSAGE_WRONG_BACKEND, "the other backend's buffer struct");
+    if (t.is_vulkan()) {
+        opal_vulkan_buffer no_vertex = vk_buffer;
+        no_vertex.usage = VK_BUFFER_USAGE_INDEX_BUFFER_BIT;
+        opal_host_buffer without = resource;
+        without.header.next = &no_vertex;
+        refused_resource(without, by_resource, OPAL_MESSAGE_INVALID_VALUE, "a Vulkan buffer without VERTEX_BUFFER usage");
+    }
+    opal_prt_host_geometry both = by_resource;
+    both.position_buffer = buffer;
+    refused_resource(resource, both, OPAL_MESSAGE_INVALID_VALUE, "a handle and a host resource at once");
+
     // Refusals, each naming the problem; nothing is created.
     auto refused = [&](const opal_prt_host_geometry& g, opal_result expected, const char* what) {
         opal_prt_lighting_desc d = host_desc;

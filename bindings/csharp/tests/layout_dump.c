@@ -24,6 +24,15 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_struct_header, "type", type);
     OPAL_LAYOUT_FIELD(opal_struct_header, "size", size);
     OPAL_LAYOUT_FIELD(opal_struct_header, "next", next);
+    OPAL_LAYOUT_STRUCT(opal_host_buffer);
+    OPAL_LAYOUT_FIELD(opal_host_buffer, "header", header);
+    OPAL_LAYOUT_FIELD(opal_host_buffer, "size", size);
+    OPAL_LAYOUT_STRUCT(opal_host_texture);
+    OPAL_LAYOUT_FIELD(opal_host_texture, "header", header);
+    OPAL_LAYOUT_FIELD(opal_host_texture, "type", type);
+    OPAL_LAYOUT_FIELD(opal_host_texture, "width", width);
+    OPAL_LAYOUT_FIELD(opal_host_texture, "height", height);
+    OPAL_LAYOUT_FIELD(opal_host_texture, "depth", depth);
     OPAL_LAYOUT_STRUCT(opal_context_desc);
     OPAL_LAYOUT_FIELD(opal_context_desc, "header", header);
     OPAL_LAYOUT_FIELD(opal_context_desc, "header_version", header_version);
@@ -84,6 +93,14 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_gl_frame_targets, "depth_texture", depth_texture);
     OPAL_LAYOUT_FIELD(opal_gl_frame_targets, "width", width);
     OPAL_LAYOUT_FIELD(opal_gl_frame_targets, "height", height);
+    OPAL_LAYOUT_STRUCT(opal_gl_buffer);
+    OPAL_LAYOUT_FIELD(opal_gl_buffer, "header", header);
+    OPAL_LAYOUT_FIELD(opal_gl_buffer, "name", name);
+    OPAL_LAYOUT_FIELD(opal_gl_buffer, "reserved", reserved);
+    OPAL_LAYOUT_STRUCT(opal_gl_texture);
+    OPAL_LAYOUT_FIELD(opal_gl_texture, "header", header);
+    OPAL_LAYOUT_FIELD(opal_gl_texture, "name", name);
+    OPAL_LAYOUT_FIELD(opal_gl_texture, "reserved", reserved);
     OPAL_LAYOUT_STRUCT(opal_particle_sphere_optics);
     OPAL_LAYOUT_FIELD(opal_particle_sphere_optics, "center", center);
     OPAL_LAYOUT_FIELD(opal_particle_sphere_optics, "radius", radius);
@@ -328,6 +345,7 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "height", height);
     OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "depth", depth);
     OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "reserved", reserved);
+    OPAL_LAYOUT_FIELD(opal_particle_detail_texture_desc, "texture", texture);
     OPAL_LAYOUT_STRUCT(opal_sh_equirect_desc);
     OPAL_LAYOUT_FIELD(opal_sh_equirect_desc, "header", header);
     OPAL_LAYOUT_FIELD(opal_sh_equirect_desc, "pixels", pixels);
@@ -494,6 +512,8 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_prt_host_geometry, "index_offset", index_offset);
     OPAL_LAYOUT_FIELD(opal_prt_host_geometry, "index_count", index_count);
     OPAL_LAYOUT_FIELD(opal_prt_host_geometry, "reserved", reserved);
+    OPAL_LAYOUT_FIELD(opal_prt_host_geometry, "position_resource", position_resource);
+    OPAL_LAYOUT_FIELD(opal_prt_host_geometry, "index_resource", index_resource);
     OPAL_LAYOUT_STRUCT(opal_prt_lighting_desc);
     OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "header", header);
     OPAL_LAYOUT_FIELD(opal_prt_lighting_desc, "positions", positions);
@@ -543,5 +563,16 @@ int main(void)
     OPAL_LAYOUT_FIELD(opal_vulkan_frame_targets, "color", color);
     OPAL_LAYOUT_FIELD(opal_vulkan_frame_targets, "depth", depth);
     OPAL_LAYOUT_FIELD(opal_vulkan_frame_targets, "frame_index", frame_index);
+    OPAL_LAYOUT_STRUCT(opal_vulkan_buffer);
+    OPAL_LAYOUT_FIELD(opal_vulkan_buffer, "header", header);
+    OPAL_LAYOUT_FIELD(opal_vulkan_buffer, "buffer", buffer);
+    OPAL_LAYOUT_FIELD(opal_vulkan_buffer, "usage", usage);
+    OPAL_LAYOUT_FIELD(opal_vulkan_buffer, "reserved", reserved);
+    OPAL_LAYOUT_STRUCT(opal_vulkan_texture);
+    OPAL_LAYOUT_FIELD(opal_vulkan_texture, "header", header);
+    OPAL_LAYOUT_FIELD(opal_vulkan_texture, "image", image);
+    OPAL_LAYOUT_FIELD(opal_vulkan_texture, "view", view);
+    OPAL_LAYOUT_FIELD(opal_vulkan_texture, "format", format);
+    OPAL_LAYOUT_FIELD(opal_vulkan_texture, "layout", layout);
     return 0;
 }

@@ -1,0 +1,158 @@
+#include "rhi/host_resources.h"
+
+#include "core/context.h"
+#include "core/structs.h"
+
+#include <opal/opal_gl.h>
+#include <opal/opal_vulkan.h>
+
+#include <cstdio>
+
+namespace opal::rhi {
+
+namespace {
+
+// The backend struct chained to a host resource: exactly one, of this backend's type (either on
+// the null backend). found[0] is the GL struct, found[1] the Vulkan one.
+Result find_backend_struct(const core::Context& context, BackendKind kind, const void* next, const char* argument,
+                           uint32_t gl_type, uint32_t vulkan_type, const void** gl, const void** vulkan) {
+    const uint32_t allowed[2] = {gl_type, vulkan_type};
+    const void* found[2] = {};
+    char chain[160];
+    std::snprintf(chain, sizeof(chain), "%s->header.next", argument);
+    OPAL_TRY(core::walk_chain(&context, next, chain, allowed, 2, found));
+    const char* gl_name = gl_type == OPAL_STRUCTURE_TYPE_GL_BUFFER ? "opal_gl_buffer" : "opal_gl_texture";
+    const char* vulkan_name = vulkan_type == OPAL_STRUCTURE_TYPE_VULKAN_BUFFER ? "opal_vulkan_buffer" : "opal_vulkan_texture";
+    if (found[0] && found[1])
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT,
+                          "%s chains both an %s and an %s; chain the backend's one only", chain, gl_name, vulkan_name);
+    if ((kind == BackendKind::GL && found[1]) || (kind == BackendKind::Vulkan && found[0]))
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_BACKEND,
+                          "%s chains an %s, but this is a %s backend (chain an %s)", chain,
+                          found[0] ? gl_name : vulkan_name, kind == BackendKind::GL ? "GL" : "Vulkan",
+                          kind == BackendKind::GL ? gl_name : vulkan_name);
+    if (!found[0] && !found[1])
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                          "%s must chain the backend's %s", chain, kind == BackendKind::Vulkan ? vulkan_name : gl_name);
+    *gl = found[0];
+    *vulkan = found[1];
+    return OPAL_OK;
+}
+
+}  // namespace
+
+Result read_host_buffer(const core::Context& context, BackendKind kind, const opal_host_buffer* buffer,
+                        const char* argument, uint32_t usage, HostBufferDesc* out) {
+    *out = HostBufferDesc{};
+    opal_host_buffer b;
+    OPAL_TRY(core::read_struct(&context, buffer, OPAL_STRUCTURE_TYPE_HOST_BUFFER, sizeof(opal_host_buffer), argument, &b));
+    const void* gl = nullptr;
+    const void* vulkan = nullptr;
+    OPAL_TRY(find_backend_struct(context, kind, b.header.next, argument, OPAL_STRUCTURE_TYPE_GL_BUFFER,
+                                 OPAL_STRUCTURE_TYPE_VULKAN_BUFFER, &gl, &vulkan));
+    out->size = b.size;
+    out->usage = usage;
+    out->debug_name = argument;
+    if (gl) {
+        opal_gl_buffer g;
+        OPAL_TRY(core::read_struct(&context, gl, OPAL_STRUCTURE_TYPE_GL_BUFFER, sizeof(opal_gl_buffer),
+                                   "the chained opal_gl_buffer", &g));
+        OPAL_TRY(core::walk_chain(&context, g.header.next, "opal_gl_buffer.header.next", nullptr, 0, nullptr));
+        if (g.name == 0)
+            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                              "%s: opal_gl_buffer.name is 0; name the host's buffer", argument);
+        if (g.reserved != 0)
+            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "%s: opal_gl_buffer.reserved must be 0", argument);
+        out->handle = g.name;
+        return OPAL_OK;
+    }
+    opal_vulkan_buffer v;
+    OPAL_TRY(core::read_struct(&context, vulkan, OPAL_STRUCTURE_TYPE_VULKAN_BUFFER, sizeof(opal_vulkan_buffer),
+                               "the chained opal_vulkan_buffer", &v));
+    OPAL_TRY(core::walk_chain(&context, v.header.next, "opal_vulkan_buffer.header.next", nullptr, 0, nullptr));
+    if (!v.buffer)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                          "%s: opal_vulkan_buffer.buffer must not be VK_NULL_HANDLE", argument);
+    if (v.reserved != 0)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s: opal_vulkan_buffer.reserved must be 0", argument);
+    if (kind == BackendKind::Vulkan && b.size == 0)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                          "%s->size is 0; a Vulkan buffer's size cannot be queried, so it must be given", argument);
+    const struct {
+        uint32_t rhi;
+        VkBufferUsageFlags vk;
+        const char* name;
+    } needs[] = {{kBufferVertex, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, "VK_BUFFER_USAGE_VERTEX_BUFFER_BIT"},
+                 {kBufferIndex, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, "VK_BUFFER_USAGE_INDEX_BUFFER_BIT"},
+                 {kBufferStorage, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "VK_BUFFER_USAGE_STORAGE_BUFFER_BIT"}};
+    for (const auto& need : needs)
+        if ((usage & need.rhi) && !(v.usage & need.vk))
+            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "%s: opal_vulkan_buffer.usage is 0x%x, without %s, which this use needs", argument,
+                              unsigned(v.usage), need.name);
+    out->handle = reinterpret_cast<uint64_t>(v.buffer);
+    return OPAL_OK;
+}
+
+Result read_host_texture(const core::Context& context, BackendKind kind, const opal_host_texture* texture,
+                         const char* argument, TextureType type, HostTextureDesc* out) {
+    *out = HostTextureDesc{};
+    opal_host_texture t;
+    OPAL_TRY(core::read_struct(&context, texture, OPAL_STRUCTURE_TYPE_HOST_TEXTURE, sizeof(opal_host_texture), argument,
+                               &t));
+    char field[160];
+    std::snprintf(field, sizeof(field), "%s->type", argument);
+    OPAL_TRY(core::check_enum(&context, t.type, 2, field));
+    const TextureType given = t.type == OPAL_HOST_TEXTURE_TYPE_3D ? TextureType::Texture3D : TextureType::Texture2D;
+    if (given != type)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s->type is %s, but this use samples a %s texture", argument,
+                          given == TextureType::Texture3D ? "OPAL_HOST_TEXTURE_TYPE_3D" : "OPAL_HOST_TEXTURE_TYPE_2D",
+                          type == TextureType::Texture3D ? "3D" : "2D");
+    if (type == TextureType::Texture2D && t.depth > 1)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                          "%s->depth is %u; a 2D texture has depth 1 (or 0)", argument, t.depth);
+    const void* gl = nullptr;
+    const void* vulkan = nullptr;
+    OPAL_TRY(find_backend_struct(context, kind, t.header.next, argument, OPAL_STRUCTURE_TYPE_GL_TEXTURE,
+                                 OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE, &gl, &vulkan));
+    out->type = type;
+    out->width = t.width;
+    out->height = t.height;
+    out->depth = type == TextureType::Texture2D && kind != BackendKind::GL ? 1 : t.depth;
+    out->debug_name = argument;
+    if (kind != BackendKind::GL && (t.width == 0 || t.height == 0 || (type == TextureType::Texture3D && t.depth == 0)))
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+                          "%s is %ux%ux%u texels; the size must be given on a %s backend", argument, t.width, t.height,
+                          t.depth, kind == BackendKind::Vulkan ? "Vulkan" : "null");
+    if (gl) {
+        opal_gl_texture g;
+        OPAL_TRY(core::read_struct(&context, gl, OPAL_STRUCTURE_TYPE_GL_TEXTURE, sizeof(opal_gl_texture),
+                                   "the chained opal_gl_texture", &g));
+        OPAL_TRY(core::walk_chain(&context, g.header.next, "opal_gl_texture.header.next", nullptr, 0, nullptr));
+        if (g.name == 0)
+            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                              "%s: opal_gl_texture.name is 0; name the host's texture", argument);
+        if (g.reserved != 0)
+            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                              "%s: opal_gl_texture.reserved must be 0", argument);
+        out->handle = g.name;
+        return OPAL_OK;
+    }
+    opal_vulkan_texture v;
+    OPAL_TRY(core::read_struct(&context, vulkan, OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE, sizeof(opal_vulkan_texture),
+                               "the chained opal_vulkan_texture", &v));
+    OPAL_TRY(core::walk_chain(&context, v.header.next, "opal_vulkan_texture.header.next", nullptr, 0, nullptr));
+    out->handle = reinterpret_cast<uint64_t>(v.image);
+    out->view = reinterpret_cast<uint64_t>(v.view);
+    out->vk_format = int32_t(v.format);
+    out->vk_layout = int32_t(v.layout);
+    if (kind == BackendKind::Null && !v.image)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                          "%s: opal_vulkan_texture.image must not be VK_NULL_HANDLE", argument);
+    return OPAL_OK;
+}
+
+}  // namespace opal::rhi
