@@ -1,6 +1,6 @@
 /* osmesa_engine.h — the "engine" side shared by the OpenGL examples: an OpenGL 4.5 core context
  * on OSMesa (headless, llvmpipe), the engine's colour and depth textures, its GL loader behind
- * Opal's signature, camera matrices and a PNG dump. Nothing here is Opal's API except the
+ * Opal's signature, the frame description (camera matrices from camera.h) and a PNG dump. Nothing here is Opal's API except the
  * opal_ok() error printer: the examples' .c files show the Opal calls.
  * Header-only (static functions) so each example stays one translation unit. */
 #ifndef OPAL_EXAMPLES_OSMESA_ENGINE_H
@@ -8,6 +8,8 @@
 
 #include <opal/opal.h>
 #include <opal/opal_gl.h>
+
+#include "camera.h" /* look_at, perspective_gl */
 
 #include <GL/osmesa.h> /* also includes GL/gl.h and GL/glext.h (the PFNGL...PROC types) */
 
@@ -141,52 +143,9 @@ static int create_opal_gl(App* app)
     return ok && opal_ok(opal_backend_create_gl(app->context, &backend_desc, &app->backend), "opal_backend_create_gl");
 }
 
-/* Right-handed look-at and a perspective projection for GL's [-1, 1] clip depth, column-major
- * (element [column * 4 + row]) as opal_frame_desc expects. */
-static void look_at(const float eye[3], const float target[3], const float up[3], float m[16])
-{
-    float f[3], s[3], u[3], length;
-    int i;
-    for (i = 0; i < 3; ++i)
-        f[i] = target[i] - eye[i];
-    length = sqrtf(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    for (i = 0; i < 3; ++i)
-        f[i] /= length;
-    s[0] = f[1] * up[2] - f[2] * up[1]; /* s = f x up: the camera's right */
-    s[1] = f[2] * up[0] - f[0] * up[2];
-    s[2] = f[0] * up[1] - f[1] * up[0];
-    length = sqrtf(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-    for (i = 0; i < 3; ++i)
-        s[i] /= length;
-    u[0] = s[1] * f[2] - s[2] * f[1]; /* u = s x f: the camera's up */
-    u[1] = s[2] * f[0] - s[0] * f[2];
-    u[2] = s[0] * f[1] - s[1] * f[0];
-    memset(m, 0, 16 * sizeof(float));
-    for (i = 0; i < 3; ++i) {
-        m[i * 4 + 0] = s[i];
-        m[i * 4 + 1] = u[i];
-        m[i * 4 + 2] = -f[i]; /* the camera looks down -Z */
-    }
-    m[12] = -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]);
-    m[13] = -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]);
-    m[14] = f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2];
-    m[15] = 1.0f;
-}
-
-static void perspective_gl(float fov_y, float aspect, float near_plane, float far_plane, float m[16])
-{
-    const float focal = 1.0f / tanf(fov_y * 0.5f);
-    memset(m, 0, 16 * sizeof(float));
-    m[0] = focal / aspect;
-    m[5] = focal;
-    m[10] = (far_plane + near_plane) / (near_plane - far_plane); /* near -> -1, far -> +1 */
-    m[11] = -1.0f;
-    m[14] = 2.0f * far_plane * near_plane / (near_plane - far_plane);
-}
-
 /* Describes one frame to Opal: the engine's targets (texture names and their mip-0 size) chained
  * into an opal_frame_desc with the camera at `eye` looking at `target`, and how its depth is laid
- * out (GL's [-1, 1] clip range, near 0.1 and far 50). `targets` must outlive the Opal calls
+ * out (GL's [-1, 1] clip range; camera.h's lens). `targets` must outlive the Opal calls
  * that take `frame`. */
 static int describe_frame(const App* app, const float eye[3], const float target[3], opal_gl_frame_targets* targets,
                           opal_frame_desc* frame)
@@ -203,9 +162,9 @@ static int describe_frame(const App* app, const float eye[3], const float target
         return 0;
     frame->header.next = targets;
     look_at(eye, target, up, frame->view);
-    perspective_gl(0.8f, (float)WIDTH / (float)HEIGHT, 0.1f, 50.0f, frame->projection);
-    frame->near_plane = 0.1f;
-    frame->far_plane = 50.0f;
+    perspective_gl(CAMERA_FOV_Y, (float)WIDTH / (float)HEIGHT, CAMERA_NEAR, CAMERA_FAR, frame->projection);
+    frame->near_plane = CAMERA_NEAR;
+    frame->far_plane = CAMERA_FAR;
     frame->clip_depth = OPAL_CLIP_DEPTH_NEGATIVE_ONE_TO_ONE;
     return 1;
 }
