@@ -7,15 +7,14 @@
  *     (step_explosion) and one layer's draw (draw_layer);
  *   - the checks on the frames (known answers; report() prints them and says whether all hold)
  *     and the tone-mapped 2 x 2 contact sheet.
- * Include it after the engine header (osmesa_engine.h or vulkan_engine.h: opal_ok, WIDTH,
- * HEIGHT, EXAMPLE_NAME). Header-only (static functions) so each example stays one translation
- * unit. */
+ * An example defines EXAMPLE_NAME (and may define WIDTH and HEIGHT) before its first include.
+ * Header-only (static functions) so each example stays one translation unit. */
 #ifndef OPAL_EXAMPLES_EXPLOSION_SCENE_H
 #define OPAL_EXAMPLES_EXPLOSION_SCENE_H
 
 #include <opal/opal_particles.h>
 
-#include "camera.h" /* CAMERA_FOV_Y, CAMERA_NEAR, transform_point */
+#include "example_common.h" /* WIDTH, HEIGHT, opal_ok, stb, camera.h */
 
 #include <math.h>
 #include <stdio.h>

@@ -1,7 +1,8 @@
 /* osmesa_engine.h — the "engine" side shared by the OpenGL examples: an OpenGL 4.5 core context
  * on OSMesa (headless, llvmpipe), the engine's colour and depth textures, its GL loader behind
- * Opal's signature, the frame description (camera matrices from camera.h) and a PNG dump. Nothing here is Opal's API except the
- * opal_ok() error printer: the examples' .c files show the Opal calls.
+ * Opal's signature, the frame description and a PNG dump.
+ * Nothing here is Opal's API except create_opal_gl() and describe_frame(): the examples' .c
+ * files show the Opal calls.
  * Header-only (static functions) so each example stays one translation unit. */
 #ifndef OPAL_EXAMPLES_OSMESA_ENGINE_H
 #define OPAL_EXAMPLES_OSMESA_ENGINE_H
@@ -9,7 +10,7 @@
 #include <opal/opal.h>
 #include <opal/opal_gl.h>
 
-#include "camera.h" /* look_at, perspective_gl */
+#include "example_common.h" /* WIDTH, HEIGHT, opal_ok, create_opal_context, describe_camera, stb */
 
 #include <GL/osmesa.h> /* also includes GL/gl.h and GL/glext.h (the PFNGL...PROC types) */
 
@@ -17,19 +18,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#include <stb/stb_image_write.h>
-
-#ifndef WIDTH
-#define WIDTH 320
-#endif
-#ifndef HEIGHT
-#define HEIGHT 240
-#endif
-#ifndef EXAMPLE_NAME
-#define EXAMPLE_NAME "example"
-#endif
 
 /* Everything the "engine" owns. Zero-initialised so cleanup() can run after any failure. */
 typedef struct App {
@@ -44,15 +32,6 @@ typedef struct App {
     opal_context context;
     opal_backend backend;
 } App;
-
-static int opal_ok(opal_result result, const char* call)
-{
-    if (result == OPAL_OK)
-        return 1;
-    fprintf(stderr, EXAMPLE_NAME ": %s failed: %s: %s\n", call, opal_result_string(result),
-            opal_get_last_error_message());
-    return 0;
-}
 
 static int gl_ok(const char* what)
 {
@@ -117,26 +96,12 @@ static void* get_gl_proc_address(const char* name, void* user_data)
     return address;
 }
 
-static void log_message(uint32_t severity, uint32_t message_id, const char* message, void* user_data)
-{
-    static const char* const names[] = {"debug", "info", "warning", "error"};
-    (void)message_id;
-    (void)user_data;
-    fprintf(stderr, "opal %s: %s\n", severity < 4 ? names[severity] : "message", message);
-}
-
 /* Opal's context (warnings and errors logged to stderr) and a GL backend on the engine's
  * current context. */
 static int create_opal_gl(App* app)
 {
-    opal_context_desc context_desc;
     opal_gl_backend_desc backend_desc;
-    int ok = opal_ok(opal_context_desc_defaults(&context_desc), "opal_context_desc_defaults");
-    if (ok) {
-        context_desc.log_callback = log_message;
-        context_desc.log_min_severity = OPAL_LOG_SEVERITY_WARNING;
-    }
-    ok = ok && opal_ok(opal_context_create(&context_desc, &app->context), "opal_context_create");
+    int ok = create_opal_context(&app->context); /* example_common.h */
     ok = ok && opal_ok(opal_gl_backend_desc_defaults(&backend_desc), "opal_gl_backend_desc_defaults");
     if (ok)
         backend_desc.get_proc_address = get_gl_proc_address;
@@ -150,7 +115,6 @@ static int create_opal_gl(App* app)
 static int describe_frame(const App* app, const float eye[3], const float target[3], opal_gl_frame_targets* targets,
                           opal_frame_desc* frame)
 {
-    const float up[3] = {0.0f, 1.0f, 0.0f};
     memset(targets, 0, sizeof(*targets));
     targets->header.type = OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS;
     targets->header.size = sizeof(*targets);
@@ -158,15 +122,7 @@ static int describe_frame(const App* app, const float eye[3], const float target
     targets->depth_texture = app->depth_texture;
     targets->width = WIDTH;
     targets->height = HEIGHT;
-    if (!opal_ok(opal_frame_desc_defaults(frame), "opal_frame_desc_defaults"))
-        return 0;
-    frame->header.next = targets;
-    look_at(eye, target, up, frame->view);
-    perspective_gl(CAMERA_FOV_Y, (float)WIDTH / (float)HEIGHT, CAMERA_NEAR, CAMERA_FAR, frame->projection);
-    frame->near_plane = CAMERA_NEAR;
-    frame->far_plane = CAMERA_FAR;
-    frame->clip_depth = OPAL_CLIP_DEPTH_NEGATIVE_ONE_TO_ONE;
-    return 1;
+    return describe_camera(eye, target, OPAL_CLIP_DEPTH_NEGATIVE_ONE_TO_ONE, targets, frame);
 }
 
 /* Reads the colour texture back and writes it as a PNG. GL's texel row 0 is the bottom of the

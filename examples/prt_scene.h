@@ -9,14 +9,14 @@
  *   5. the lighting: a sky hemisphere plus a sun disc, projected into spherical harmonics;
  * and the check on the picture: the floor is darker in the sphere's contact shadow than in the
  * open (the transfer really carries visibility).
- * Include it after the engine header (osmesa_engine.h or vulkan_engine.h: opal_ok, WIDTH,
- * HEIGHT). Header-only (static functions) so each example stays one translation unit. */
+ * An example defines EXAMPLE_NAME (and may define WIDTH and HEIGHT) before its first include.
+ * Header-only (static functions) so each example stays one translation unit. */
 #ifndef OPAL_EXAMPLES_PRT_SCENE_H
 #define OPAL_EXAMPLES_PRT_SCENE_H
 
 #include <opal/opal_prt.h>
 
-#include "camera.h" /* transform_point */
+#include "example_common.h" /* WIDTH, HEIGHT, opal_ok, stb, camera.h */
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -242,7 +242,8 @@ static int set_sky_and_sun(opal_prt_lighting lighting, int sun)
     if (!opal_ok(opal_sh_project_hemisphere(ORDER, up_axis, sky, ground, light, 3 * N), "opal_sh_project_hemisphere"))
         return 0;
     if (sun) {
-        if (!opal_ok(opal_sh_project_cap(ORDER, sun_direction, 0.25f, sun_radiance, disc, 3 * N), "opal_sh_project_cap"))
+        if (!opal_ok(opal_sh_project_cap(ORDER, sun_direction, 0.25f, sun_radiance, disc, 3 * N),
+                     "opal_sh_project_cap"))
             return 0;
         for (i = 0; i < 3 * N; ++i)
             light[i] += disc[i];
