@@ -1,7 +1,8 @@
 /* osmesa_engine.h — the "engine" side shared by the OpenGL examples: an OpenGL 4.5 core context
  * on OSMesa (headless, llvmpipe), the engine's colour and depth textures, its GL loader behind
- * Opal's signature, camera matrices and a PNG dump. Nothing here is Opal's API except the
- * opal_ok() error printer: the examples' .c files show the Opal calls.
+ * Opal's signature, the frame description and a PNG dump.
+ * Nothing here is Opal's API except create_opal_gl() and describe_frame(): the examples' .c
+ * files show the Opal calls.
  * Header-only (static functions) so each example stays one translation unit. */
 #ifndef OPAL_EXAMPLES_OSMESA_ENGINE_H
 #define OPAL_EXAMPLES_OSMESA_ENGINE_H
@@ -9,25 +10,14 @@
 #include <opal/opal.h>
 #include <opal/opal_gl.h>
 
+#include "example_common.h" /* WIDTH, HEIGHT, opal_ok, create_opal_context, describe_camera, stb */
+
 #include <GL/osmesa.h> /* also includes GL/gl.h and GL/glext.h (the PFNGL...PROC types) */
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#include <stb/stb_image_write.h>
-
-#ifndef WIDTH
-#define WIDTH 320
-#endif
-#ifndef HEIGHT
-#define HEIGHT 240
-#endif
-#ifndef EXAMPLE_NAME
-#define EXAMPLE_NAME "example"
-#endif
 
 /* Everything the "engine" owns. Zero-initialised so cleanup() can run after any failure. */
 typedef struct App {
@@ -42,15 +32,6 @@ typedef struct App {
     opal_context context;
     opal_backend backend;
 } App;
-
-static int opal_ok(opal_result result, const char* call)
-{
-    if (result == OPAL_OK)
-        return 1;
-    fprintf(stderr, EXAMPLE_NAME ": %s failed: %s: %s\n", call, opal_result_string(result),
-            opal_get_last_error_message());
-    return 0;
-}
 
 static int gl_ok(const char* what)
 {
@@ -115,83 +96,25 @@ static void* get_gl_proc_address(const char* name, void* user_data)
     return address;
 }
 
-static void log_message(uint32_t severity, uint32_t message_id, const char* message, void* user_data)
-{
-    static const char* const names[] = {"debug", "info", "warning", "error"};
-    (void)message_id;
-    (void)user_data;
-    fprintf(stderr, "opal %s: %s\n", severity < 4 ? names[severity] : "message", message);
-}
-
 /* Opal's context (warnings and errors logged to stderr) and a GL backend on the engine's
  * current context. */
 static int create_opal_gl(App* app)
 {
-    opal_context_desc context_desc;
     opal_gl_backend_desc backend_desc;
-    int ok = opal_ok(opal_context_desc_defaults(&context_desc), "opal_context_desc_defaults");
-    if (ok) {
-        context_desc.log_callback = log_message;
-        context_desc.log_min_severity = OPAL_LOG_SEVERITY_WARNING;
-    }
-    ok = ok && opal_ok(opal_context_create(&context_desc, &app->context), "opal_context_create");
+    int ok = create_opal_context(&app->context); /* example_common.h */
     ok = ok && opal_ok(opal_gl_backend_desc_defaults(&backend_desc), "opal_gl_backend_desc_defaults");
     if (ok)
         backend_desc.get_proc_address = get_gl_proc_address;
     return ok && opal_ok(opal_backend_create_gl(app->context, &backend_desc, &app->backend), "opal_backend_create_gl");
 }
 
-/* Right-handed look-at and a perspective projection for GL's [-1, 1] clip depth, column-major
- * (element [column * 4 + row]) as opal_frame_desc expects. */
-static void look_at(const float eye[3], const float target[3], const float up[3], float m[16])
-{
-    float f[3], s[3], u[3], length;
-    int i;
-    for (i = 0; i < 3; ++i)
-        f[i] = target[i] - eye[i];
-    length = sqrtf(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    for (i = 0; i < 3; ++i)
-        f[i] /= length;
-    s[0] = f[1] * up[2] - f[2] * up[1]; /* s = f x up: the camera's right */
-    s[1] = f[2] * up[0] - f[0] * up[2];
-    s[2] = f[0] * up[1] - f[1] * up[0];
-    length = sqrtf(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-    for (i = 0; i < 3; ++i)
-        s[i] /= length;
-    u[0] = s[1] * f[2] - s[2] * f[1]; /* u = s x f: the camera's up */
-    u[1] = s[2] * f[0] - s[0] * f[2];
-    u[2] = s[0] * f[1] - s[1] * f[0];
-    memset(m, 0, 16 * sizeof(float));
-    for (i = 0; i < 3; ++i) {
-        m[i * 4 + 0] = s[i];
-        m[i * 4 + 1] = u[i];
-        m[i * 4 + 2] = -f[i]; /* the camera looks down -Z */
-    }
-    m[12] = -(s[0] * eye[0] + s[1] * eye[1] + s[2] * eye[2]);
-    m[13] = -(u[0] * eye[0] + u[1] * eye[1] + u[2] * eye[2]);
-    m[14] = f[0] * eye[0] + f[1] * eye[1] + f[2] * eye[2];
-    m[15] = 1.0f;
-}
-
-static void perspective_gl(float fov_y, float aspect, float near_plane, float far_plane, float m[16])
-{
-    const float focal = 1.0f / tanf(fov_y * 0.5f);
-    memset(m, 0, 16 * sizeof(float));
-    m[0] = focal / aspect;
-    m[5] = focal;
-    m[10] = (far_plane + near_plane) / (near_plane - far_plane); /* near -> -1, far -> +1 */
-    m[11] = -1.0f;
-    m[14] = 2.0f * far_plane * near_plane / (near_plane - far_plane);
-}
-
 /* Describes one frame to Opal: the engine's targets (texture names and their mip-0 size) chained
  * into an opal_frame_desc with the camera at `eye` looking at `target`, and how its depth is laid
- * out (GL's [-1, 1] clip range, near 0.1 and far 50). `targets` must outlive the Opal calls
+ * out (GL's [-1, 1] clip range; camera.h's lens). `targets` must outlive the Opal calls
  * that take `frame`. */
 static int describe_frame(const App* app, const float eye[3], const float target[3], opal_gl_frame_targets* targets,
                           opal_frame_desc* frame)
 {
-    const float up[3] = {0.0f, 1.0f, 0.0f};
     memset(targets, 0, sizeof(*targets));
     targets->header.type = OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS;
     targets->header.size = sizeof(*targets);
@@ -199,15 +122,7 @@ static int describe_frame(const App* app, const float eye[3], const float target
     targets->depth_texture = app->depth_texture;
     targets->width = WIDTH;
     targets->height = HEIGHT;
-    if (!opal_ok(opal_frame_desc_defaults(frame), "opal_frame_desc_defaults"))
-        return 0;
-    frame->header.next = targets;
-    look_at(eye, target, up, frame->view);
-    perspective_gl(0.8f, (float)WIDTH / (float)HEIGHT, 0.1f, 50.0f, frame->projection);
-    frame->near_plane = 0.1f;
-    frame->far_plane = 50.0f;
-    frame->clip_depth = OPAL_CLIP_DEPTH_NEGATIVE_ONE_TO_ONE;
-    return 1;
+    return describe_camera(eye, target, OPAL_CLIP_DEPTH_NEGATIVE_ONE_TO_ONE, targets, frame);
 }
 
 /* Reads the colour texture back and writes it as a PNG. GL's texel row 0 is the bottom of the
