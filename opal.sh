@@ -53,6 +53,20 @@ fetch_data() {
 
 jobs() { nproc 2>/dev/null || echo 2; }
 
+# Runs ctest with the given arguments and reports how many tests were skipped (a skip is never
+# counted as a pass) and which.
+run_ctest() {
+    local output status=0 skipped count
+    output="$(mktemp)"
+    ctest "$@" 2>&1 | tee "$output" || status=$?
+    skipped="$(grep -E '^[[:space:]]*[0-9]+ - .* \(Skipped\)$' "$output" |
+        sed -E 's/^[[:space:]]*[0-9]+ - (.*) \(Skipped\)$/\1/' | paste -sd ' ' - || true)"
+    count="$(printf '%s' "$skipped" | wc -w)"
+    log "skipped: $count test(s)${skipped:+ ($skipped)}"
+    rm -f "$output"
+    return "$status"
+}
+
 build_preset() {
     local preset="$1"; shift
     log "configuring and building ($preset)"
@@ -81,19 +95,19 @@ case "${1:-help}" in
         fetch_data || log "could not fetch the real data: the tests that need it will be skipped"
         build_preset release
         log "running the test suite"
-        ctest --test-dir build/release --output-on-failure -j "$(jobs)"
+        run_ctest --test-dir build/release --output-on-failure -j "$(jobs)"
         build_preset asan --target opal_unit_tests opal_backend_capi_tests opal_gl_tests vulkan_rhi_test opal_tool_tests opalprt_fuzz_replay
         log "running the unit and C API tests under AddressSanitizer + UndefinedBehaviorSanitizer"
         export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
         # Core, C API and null-backend tests: every leak counts.
         ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" \
         LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizers/lsan.supp:print_suppressions=0" \
-            ctest --test-dir build/asan --output-on-failure -L '^sanitize$' -j "$(jobs)"
+            run_ctest --test-dir build/asan --output-on-failure -L '^sanitize$' -j "$(jobs)"
         # Tests on Mesa's GL and Vulkan drivers: memory errors and UB count; leak checking is off
         # because Mesa unloads its driver modules before LeakSanitizer runs, so their leaks have
         # no symbols to suppress by (tests/sanitizers/README.md).
         ASAN_OPTIONS="detect_leaks=0:abort_on_error=1" \
-            ctest --test-dir build/asan --output-on-failure -L '^sanitize_gpu$' -j "$(jobs)"
+            run_ctest --test-dir build/asan --output-on-failure -L '^sanitize_gpu$' -j "$(jobs)"
         ;;
     *)
         echo "usage: $0 demo|test|build" >&2

@@ -9,9 +9,12 @@ function(opal_add_gtest_suites target)
     endif()
     foreach(suite IN LISTS ARG_SUITES)
         add_test(NAME ${suite} COMMAND ${target} --gtest_filter=${suite}.*:${suite}/*)
-        # A suite renamed away from its filter would otherwise pass by running nothing.
+        # A suite renamed away from its filter would otherwise pass by running nothing; a suite
+        # with a test that called GTEST_SKIP shows as skipped, not passed (suites whose tests
+        # depend on fetched data are kept apart, so a skip never hides the others).
         set_tests_properties(${suite} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
-            FAIL_REGULAR_EXPRESSION "\\[==========\\] 0 tests from")
+            FAIL_REGULAR_EXPRESSION "\\[==========\\] 0 tests from"
+            SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
     endforeach()
 endfunction()
 
@@ -63,3 +66,4 @@ target_link_libraries(opal_prt_reference_tests PRIVATE opal_tool_support opal_to
 target_compile_definitions(opal_prt_reference_tests PRIVATE OPAL_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/build/data")
 target_compile_options(opal_prt_reference_tests PRIVATE ${OPAL_WARNINGS})
 opal_add_gtest_suites(opal_prt_reference_tests LABELS unit prt SUITES PrtReference)
+opal_add_gtest_suites(opal_prt_reference_tests LABELS unit prt data SUITES PrtReferenceRealData)

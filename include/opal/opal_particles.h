@@ -1198,8 +1198,9 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *   phase_i = detail_phase[i] (0 when detail_phase is NULL): each particle reads its own
  *   sub-rectangle of the volume, at its own time offset (the paper's randomly placed sub-
  *   rectangle of the video). w is in loops: the depth axis of the volume is one loop, and
- *   detail_time and detail_time + 1 give the same picture bit for bit (fract is taken on the
- *   CPU in double precision).
+ *   detail_time and detail_time + 1 give the same picture bit for bit (the CPU reduces
+ *   detail_time exactly, in double precision, to [0, 8) loops, and the shader takes its fract,
+ *   so a large time loses no precision).
  *   With detail_mode = VOLUME the fragment uses v (the paper leaves the operator open; ours):
  *     every kind  tau' = tau (1 + w (v - 1)), w = detail_opacity in [0, 1], so the rim fade and
  *                 the clipping stay continuous and alpha stays in [0, 1];

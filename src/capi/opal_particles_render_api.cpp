@@ -165,8 +165,10 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
     b.detail = d.detail_mode == OPAL_PARTICLE_DETAIL_MODE_VOLUME;
     b.detail_opacity = d.detail_opacity;
     b.detail_temperature = d.detail_temperature;
-    b.detail_time = float(double(d.detail_time) - std::floor(double(d.detail_time)));
-    if (!(b.detail_time < 1.0f)) b.detail_time = 0.0f;  // a fraction just below 1 that rounds up
+    // Reduced in double to [0, 8) loops, exactly (a float uniform of a large time would lose the
+    // fraction); the shader takes the fraction of what is left.
+    b.detail_time = float(double(d.detail_time) - 8.0 * std::floor(double(d.detail_time) / 8.0));
+    if (!(b.detail_time < 8.0f)) b.detail_time = 0.0f;  // just below 8 loops, rounded up
     b.detail_size = d.detail_size == 0.0f ? 0.5f : d.detail_size;
     b.heat_weight = d.kind == OPAL_PARTICLE_KIND_HEAT && d.heat_weight == 0.0f ? 1.0f : d.heat_weight;
     b.detail_phase = n > 0 ? d.detail_phase : nullptr;

@@ -110,9 +110,10 @@ OPAL_CTS_TEST(particle_detail_neutral, "particle_detail.neutral_volume",
 }
 
 OPAL_CTS_TEST(particle_detail_loop, "particle_detail.loop_period",
-              "property 21: with the procedural volume (w = 1, fire detail_temperature 600 K), detail_time 0.25, "
-              "1.25 and -2.75 (one and three loops apart) give the same picture bit for bit, while 0.25 and 0.5 "
-              "differ by >= 0.005 (the detail animates)") {
+              "the detail loops with period 1: with the procedural volume (w = 1, fire detail_temperature 600 K), "
+              "detail_time 0.25, 1.25, 6.25 and -2.75 (the GPU receives 0.25, 1.25, 6.25 and 5.25 and wraps them "
+              "itself) give the same picture bit for bit, while 0.25 and 0.5 differ by >= 0.005 (the detail "
+              "animates)") {
     if (!make_targets(t, kSize)) return;
     opal_particle_renderer renderer = create_renderer(t);
     if (!renderer) return;
@@ -132,6 +133,8 @@ OPAL_CTS_TEST(particle_detail_loop, "particle_detail.loop_period",
         const tools::Image first = clear_and_render(t, renderer, camera, desc);
         desc.detail_time = 1.25f;
         t.compare_image(name + "_one_loop_later", clear_and_render(t, renderer, camera, desc), first, 4, 0.0, 0.0);
+        desc.detail_time = 6.25f;
+        t.compare_image(name + "_six_loops_later", clear_and_render(t, renderer, camera, desc), first, 4, 0.0, 0.0);
         desc.detail_time = -2.75f;
         t.compare_image(name + "_three_loops_earlier", clear_and_render(t, renderer, camera, desc), first, 4, 0.0, 0.0);
         desc.detail_time = 0.5f;

@@ -125,7 +125,7 @@ TEST(PrtReference, ShadowedInterreflectedSceneFollowsThePathTracer) {
 // a coarse scan, so per-vertex interpolation across its creases and contact shadows costs more
 // than on the sphere: the bound is 4 % (measured 2.2 %), and unshadowed PRT must be at least
 // twice as far off.
-TEST(PrtReference, BunnyUnderAnHdrMapFollowsThePathTracer) {
+TEST(PrtReferenceRealData, BunnyUnderAnHdrMapFollowsThePathTracer) {
     std::filesystem::path data = OPAL_DEFAULT_DATA_DIR;
     if (const char* dir = std::getenv("OPAL_DATA_DIR")) data = dir;
     if (!std::filesystem::exists(data / "models/bunny.glb") || !std::filesystem::exists(data / "hdri/esplanade.exr"))

@@ -159,7 +159,7 @@ void main() {
     if (read_volume) {
         float offset = v_plane.z;  // the particle's detail phase
         vec3 uvw = vec3(fract(37.0 * offset) + u.detail.w * local.x, fract(61.0 * offset) + u.detail.w * local.y,
-                        u.detail2.x + offset);
+                        fract(u.detail2.x) + offset);
         texel = textureLod(detail_volume, uvw, 0.0);
     }
 #else

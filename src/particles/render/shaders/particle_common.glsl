@@ -18,7 +18,7 @@ layout(OPAL_BINDING(0), std140) uniform ParticleUniforms {
     vec4 lowres;            // x: resolution divisor k; yz: host pixel of reduced texel 0; w: 1 = reduced pass
     vec4 clip_scale;        // xy: s, the billboards' clip xy -> s xy + (s - 1) w (1 at full resolution)
     vec4 detail;            // x: detail mode (1 = VOLUME), y: detail_opacity w, z: detail_temperature, w: detail_size
-    vec4 detail2;           // x: fract(detail_time), y: heat weight h, z: shimmer strength, w: 0
+    vec4 detail2;           // x: detail_time in [0, 8) loops, y: heat weight h, z: shimmer strength, w: 0
 } u;
 
 const float kNoGeometry = 3.0e38;
