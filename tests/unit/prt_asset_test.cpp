@@ -598,6 +598,29 @@ TEST(PrtAsset, InconsistentBlocksAreCorruptData) {
     expect_corrupt(c, edit_block(bytes, prob, 40, 0x7FC00000u), "finite", "NaN probe");
 }
 
+// A quantised file whose MESH or XFER settings claim other bits than its Draco streams hold
+// (each edit keeps the attribute count: quantised stays quantised) is CORRUPT_DATA.
+TEST(PrtAsset, QuantisationBitsMustMatchTheDracoStreams) {
+    Context c;
+    const Source s = make_source(6, 5, 3, 3, false, false);
+    opal_prt_asset_desc d = desc_of(s, true, 0);
+    opal_prt_asset asset = nullptr;
+    ASSERT_EQ(opal_prt_asset_create(c.context, &d, &asset), OPAL_OK) << opal_get_last_error_message();
+    const opal_prt_asset_save_desc quantised = save_desc(14, 12, 10, 16);
+    const std::vector<uint8_t> bytes = save(asset, &quantised);
+    EXPECT_EQ(opal_prt_asset_destroy(asset), OPAL_OK);
+    opal_prt_asset loaded = nullptr;
+    ASSERT_EQ(opal_prt_asset_load_memory(c.context, bytes.data(), bytes.size(), &loaded), OPAL_OK)
+        << opal_get_last_error_message();
+    EXPECT_EQ(opal_prt_asset_destroy(loaded), OPAL_OK);
+    const uint32_t mesh = 'M' | 'E' << 8 | 'S' << 16 | uint32_t('H') << 24;
+    const uint32_t xfer = 'X' | 'F' << 8 | 'E' << 16 | uint32_t('R') << 24;
+    expect_corrupt(c, edit_block(bytes, mesh, 0, 12), "positions use 12 quantisation bits", "position bits");
+    expect_corrupt(c, edit_block(bytes, mesh, 4, 14), "normals use 14 quantisation bits", "normal bits");
+    expect_corrupt(c, edit_block(bytes, mesh, 8, 11), "albedos use 11 quantisation bits", "albedo bits");
+    expect_corrupt(c, edit_block(bytes, xfer, 0, 18), "transfer bands use 18 quantisation bits", "transfer bits");
+}
+
 TEST(PrtAsset, IoErrorsAreNamed) {
     Context c;
     opal_prt_asset out = nullptr;

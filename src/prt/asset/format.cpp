@@ -5,6 +5,7 @@
 
 #include <draco/compression/config/compression_shared.h>
 #include <draco/compression/decode.h>
+#include <draco/attributes/attribute_quantization_transform.h>
 #include <draco/compression/expert_encode.h>
 #include <draco/mesh/mesh.h>
 #include <draco/point_cloud/point_cloud.h>
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <vector>
 
 namespace opal::prt::asset {
 namespace {
@@ -206,6 +208,52 @@ bool check_draco_prefix(const uint8_t* p, size_t size, bool mesh, uint32_t point
             return false;
         }
     }
+    return true;
+}
+
+// The quantisation bits Draco stored for each attribute of a stream (0 for one it did not
+// quantise), read by decoding once more with the transforms skipped (Draco keeps a quantised
+// attribute's parameters only then). The block's own settings must agree with them.
+bool stored_quantisation(const uint8_t* p, size_t size, bool mesh, const char* block, std::vector<uint32_t>* out,
+                         Message* m) {
+    draco::DecoderBuffer buffer;
+    buffer.Init(reinterpret_cast<const char*>(p), size);
+    draco::Decoder decoder;
+    decoder.SetSkipAttributeTransform(draco::GeometryAttribute::POSITION);
+    decoder.SetSkipAttributeTransform(draco::GeometryAttribute::GENERIC);
+    std::unique_ptr<draco::PointCloud> cloud;
+    if (mesh) {
+        auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+        if (decoded.ok()) cloud = std::move(decoded).value();
+    } else {
+        auto decoded = decoder.DecodePointCloudFromBuffer(&buffer);
+        if (decoded.ok()) cloud = std::move(decoded).value();
+    }
+    if (!cloud) {
+        m->set("corrupt file: the %s block's Draco stream does not decode without its transforms", block);
+        return false;
+    }
+    out->assign(size_t(cloud->num_attributes()), 0u);
+    for (int i = 0; i < cloud->num_attributes(); ++i) {
+        draco::AttributeQuantizationTransform transform;
+        const draco::PointAttribute& attribute = *cloud->attribute(i);
+        if (attribute.GetAttributeTransformData() && transform.InitFromAttribute(attribute))
+            (*out)[size_t(i)] = uint32_t(transform.quantization_bits());
+    }
+    return true;
+}
+
+// Checks that attributes [first, first + count) were stored with `bits` (0: losslessly, as two
+// unquantised halves) as the block's settings say.
+bool quantisation_matches(const std::vector<uint32_t>& stored, int first, int count, uint32_t bits, const char* block,
+                          const char* name, Message* m) {
+    for (int i = first; i < first + count; ++i)
+        if (size_t(i) >= stored.size() || stored[size_t(i)] != bits) {
+            m->set("corrupt file: the %s block says its %s use %u quantisation bits, but its Draco stream stores "
+                   "attribute %d with %u",
+                   block, name, bits, i, size_t(i) < stored.size() ? stored[size_t(i)] : 0u);
+            return false;
+        }
     return true;
 }
 
@@ -592,6 +640,18 @@ Status decode(const uint8_t* bytes, size_t size, Data* out, Message* m) {
                        mesh.num_points(), mesh.num_faces(), mesh.num_attributes(), n, stored_faces, attributes);
                 return Status::CorruptData;
             }
+            if (bits[0] || bits[1] || bits[2]) {
+                std::vector<uint32_t> stored;
+                if (!stored_quantisation(r.p, r.left, true, "MESH", &stored, m)) return Status::CorruptData;
+                const char* names[3] = {"positions", "normals", "albedos"};
+                int first = 0;
+                for (int k = 0; k < (has_albedo ? 3 : 2); ++k) {
+                    const int count = bits[k] ? 1 : 2;
+                    if (!quantisation_matches(stored, first, count, bits[k], "MESH", names[k], m))
+                        return Status::CorruptData;
+                    first += count;
+                }
+            }
             d.positions.assign(3 * size_t(n), 0.0f);
             d.normals.assign(3 * size_t(n), 0.0f);
             int id = 0;
@@ -646,6 +706,12 @@ Status decode(const uint8_t* bytes, size_t size, Data* out, Message* m) {
                 m->set("corrupt file: the XFER block decodes to %u points and %d attributes; expected %u and %u",
                        cloud.num_points(), cloud.num_attributes(), n, attributes);
                 return Status::CorruptData;
+            }
+            if (bits) {
+                std::vector<uint32_t> stored;
+                if (!stored_quantisation(r.p, r.left, false, "XFER", &stored, m) ||
+                    !quantisation_matches(stored, 0, int(attributes), bits, "XFER", "transfer bands", m))
+                    return Status::CorruptData;
             }
             d.transfer.assign(size_t(n) * channels * n2, 0.0f);
             int id = 0;
