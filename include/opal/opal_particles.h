@@ -10,6 +10,22 @@
  *               explosion preset, and back-to-front sorting;
  *   RENDERING   drawing particle batches into the host's targets on a backend.
  *
+ * WHAT A HOST CALLS, IN ORDER
+ *   At load time: opal_particle_explosion_create (the preset: dust, fire and smoke systems) or
+ *   opal_particle_system_create + opal_particle_system_add_emitter for systems of its own;
+ *   opal_particle_renderer_create(backend, ...) once per backend, and optionally
+ *   opal_particle_renderer_set_detail_volume / _set_detail_texture for animated detail.
+ *   Every frame:
+ *     opal_particle_system_step(system, dt) for each system (CPU; any thread, see SIMULATION);
+ *     opal_particle_system_get_view to read its particles;
+ *     opal_particle_renderer_render(renderer, &frame, &draw) for each batch, after the host's
+ *     opaque geometry and its depth, in back-to-front order of the batches;
+ *     opal_particle_renderer_apply_heat_shimmer(renderer, &frame, &shimmer) when fire wrote
+ *     heat, before the host's later passes;
+ *   inside one opal_frame_begin / opal_frame_end scope when the frame makes several Opal calls
+ *   (opal.h). At shutdown: opal_particle_renderer_destroy and opal_particle_system_destroy,
+ *   before the backend and the context.
+ *
  * Structure types 400..449 belong to this header (opal.h): 400..409 optics, 410..429
  * simulation, 430..449 rendering.
  *
@@ -45,7 +61,7 @@ extern "C" {
  *   "camera-space z". The scene depth Zs of a pixel and the near-plane distance f are depths;
  *   opal_particle_depth_linearize turns a hardware depth buffer into them.
  *
- * THE PARTICLE MODEL (paper section 3; property numbers refer to the digest's section 10)
+ * THE PARTICLE MODEL (paper section 3)
  *   A particle is a sphere (centre P, radius r) of homogeneous medium of density tau
  *   (extinction per view unit). Along a pixel ray the segment inside the sphere is clipped to
  *   the depths [f, Zs]: the part in front of the near plane and the part behind the opaque
@@ -76,7 +92,7 @@ extern "C" {
  *                the disc of an off-axis particle is therefore centred r tan(theta) towards
  *                the screen centre from the projection of P, theta being P's angle off the
  *                view axis (0.577 r at 30 degrees).
- *   PERSPECTIVE  the true pixel ray (the digest's perspective-exact variant): with v the unit
+ *   PERSPECTIVE  the true pixel ray (a perspective-exact variant of the paper's model): with v the unit
  *                ray direction, the ray's closest point to P is at distance t_c, d is the
  *                distance between them, the sphere spans t_c -/+ w along the ray, and the
  *                depth limits f and Zs become distances along the ray. The disc is centred on

@@ -1,13 +1,47 @@
 /*
- * opal_prt.h — Opal PrtLighting module: the spherical-harmonics (SH) toolkit.
+ * opal_prt.h — Opal PrtLighting: precomputed radiance transfer.
  *
  * WHAT IT IS
- *   The light-side maths of precomputed radiance transfer (Sloan, Kautz & Snyder 2002; the
- *   SIGGRAPH 2005 course "Precomputed Radiance Transfer: Theory and Practice"): project
- *   environment maps and analytic lights into SH, rotate SH vectors, convolve them with the
- *   clamped cosine (irradiance, Ramamoorthi & Hanrahan 2001) and window them against ringing.
- *   Every function here is pure CPU maths: it needs no context and no backend, allocates no
- *   memory the host sees, and is THREAD-SAFE (call it from any thread, at any time).
+ *   Precomputed radiance transfer (Sloan, Kautz & Snyder 2002; the SIGGRAPH 2005 course
+ *   "Precomputed Radiance Transfer: Theory and Practice"): a mesh's self-shadowing and
+ *   interreflection under distant lighting, baked per vertex into spherical-harmonic (SH)
+ *   transfer vectors, then relit every frame by one dot product per vertex with the lighting's
+ *   SH coefficients; glossy transfer matrices compressed by clustered PCA (Sloan, Hall, Hart &
+ *   Snyder 2003); and irradiance-volume probes for objects that move through the scene.
+ *
+ * WHAT A HOST CALLS, IN ORDER
+ *   Offline (a build step, or the opal-bake tool):
+ *     opal_prt_bake_diffuse       per-vertex transfer (unshadowed, shadowed, interreflected);
+ *     opal_prt_bake_glossy        per-vertex glossy transfer matrices, then
+ *     opal_prt_cpca_compress      their clustered-PCA compression;
+ *     opal_prt_bake_probes        a grid of transfer probes for dynamic objects;
+ *     opal_prt_asset_create + opal_prt_asset_save_file   all of it as one .opalprt file.
+ *   At load time:
+ *     opal_prt_asset_load_file, then opal_prt_lighting_create_from_asset(backend, asset, ...)
+ *     (or opal_prt_lighting_create from arrays, chaining an opal_prt_host_geometry to draw the
+ *     host's own vertex and index buffers in place).
+ *   When the environment changes:
+ *     opal_prt_lighting_set_equirect / _set_cubemap (projects a radiance map into SH on the CPU)
+ *     or opal_prt_lighting_set_sh (the host's own coefficients).
+ *   Every frame, for each PRT object:
+ *     opal_prt_lighting_render(lighting, &frame, &render) with the object's model matrix
+ *     (inside an opal_frame_begin / opal_frame_end scope when the frame makes several Opal
+ *     calls, opal.h); opal_prt_sample_probes for dynamic objects' lighting; hosts that shade on
+ *     the CPU call opal_prt_relight_vertices instead.
+ *   At shutdown: opal_prt_lighting_destroy and opal_prt_asset_destroy, before the backend and
+ *   the context.
+ *
+ * SECTIONS
+ *   The SH toolkit (projection, rotation, convolution, windowing, products), diffuse transfer
+ *   baking and CPU relighting, glossy transfer and CPCA compression, irradiance-volume probes,
+ *   .opalprt assets, and the runtime (PRT lighting on a backend).
+ *
+ * THE SH TOOLKIT
+ *   The light-side maths: project environment maps and analytic lights into SH, rotate SH
+ *   vectors, convolve them with the clamped cosine (irradiance, Ramamoorthi & Hanrahan 2001)
+ *   and window them against ringing. Every toolkit function is pure CPU maths: it needs no
+ *   context and no backend, allocates no memory the host sees, and is THREAD-SAFE (call it from
+ *   any thread, at any time).
  *
  * SH CONVENTION (pinned; files and shaders exchanging coefficients must agree)
  *   - Real, orthonormal SH: integral over the sphere of y_i y_j = delta_ij.
@@ -544,7 +578,7 @@ OPAL_API opal_result opal_prt_cpca_compress(const opal_prt_cpca_desc* desc, opal
  *  Errors: INVALID_ARGUMENT (as listed, naming the field). Thread-safe, no context needed. */
 OPAL_API opal_result opal_prt_cpca_reconstruct(const opal_prt_cpca_view* view, float* out, uint64_t out_count);
 
-/** The CPU half of CPCA rendering (digest section 7): when every vector of the view is a
+/** The CPU half of CPCA rendering (Sloan et al. 2003, section 4): when every vector of the view is a
  *  stack of `channels` row-major rows x cols matrices (vector element (ch * rows + j) * cols + i
  *  is M[ch][j][i]; dimension must equal channels * rows * cols), multiplies each cluster's mean
  *  and each of its basis matrices by the lighting vector:
@@ -554,7 +588,7 @@ OPAL_API opal_result opal_prt_cpca_reconstruct(const opal_prt_cpca_view* view, f
  *  monochrome transfer is applied to every light channel; a monochrome light to every transfer
  *  channel). Summed in double in i order. A sample s of cluster c then has the exit vector
  *      e_s[ch][j] = out[(c (N+1) + 0) ...][ch][j] + sum_k w_{s,k} out[(c (N+1) + k) ...][ch][j],
- *  which equals (reconstructed M_s) l exactly in exact arithmetic (digest property 23).
+ *  which equals (reconstructed M_s) l exactly in exact arithmetic.
  *  view: as for opal_prt_cpca_reconstruct. channels, light_channels: 1 or 3 (equal when both
  *  are 3). rows, cols: > 0. lighting: light_channels * cols floats, finite (channel-major, e.g.
  *  RGB SH light of order n with cols = n^2). out / out_count: >= K (N + 1) C rows floats.
@@ -565,7 +599,7 @@ OPAL_API opal_result opal_prt_cpca_cluster_products(const opal_prt_cpca_view* vi
                                                     uint32_t cols, uint32_t light_channels, const float* lighting,
                                                     float* out, uint64_t out_count);
 
-/* GLOSSY TRANSFER (opal_prt_bake_glossy; digest section 4)
+/* GLOSSY TRANSFER (opal_prt_bake_glossy; Sloan, Kautz & Snyder 2002, section 7)
  *
  *   Per vertex v a TRANSFER MATRIX T_v maps the lighting l (order n = light_order, n^2
  *   coefficients, this file's convention, in the mesh's own frame) to the SH coefficients
@@ -594,7 +628,7 @@ OPAL_API opal_result opal_prt_cpca_cluster_products(const opal_prt_cpca_view* vi
  *     2 pi / N, in double; per-vertex random streams, so the
  *     output does not depend on thread_count. Ray origins are offset like the diffuse bake's.
  *
- *   PHONG-LIKE OUTGOING RADIANCE (digest section 4.3, [Sloan02, Ramamoorthi01])
+ *   PHONG-LIKE OUTGOING RADIANCE ([Sloan02, Ramamoorthi01])
  *   The glossy BRDF times the cosine is approximated by a lobe circularly symmetric about the
  *   reflected view direction r, normalised to integrate to 1:
  *       lobe(r.s) = ((e + 1) / (2 pi)) max(r.s, 0)^e,   e = the exponent >= 0,
@@ -1073,7 +1107,7 @@ OPAL_API opal_result opal_prt_asset_load_file(opal_context context, const char* 
  *   no face culling (both faces are drawn; the depth test resolves them).
  *
  * GLOSSY (CPCA)
- *   A lighting may also carry glossy transfer (digest section 7): per vertex v a stack of
+ *   A lighting may also carry glossy transfer (Sloan et al. 2003): per vertex v a stack of
  *   glossy_channels row-major matrices M_v[ch][j][i] (rows j < glossy_order^2: exit-radiance
  *   SH coefficients; columns i < order^2: the lighting's coefficients), compressed by CPCA
  *   (opal_prt_cpca_compress; one CPCA sample per vertex, dimension glossy_channels *
@@ -1099,7 +1133,7 @@ OPAL_API opal_result opal_prt_asset_load_file(opal_context context, const char* 
  *   radiance). It is kept at the transfer's order n: coefficients of bands >= n are dropped
  *   (exactly what an order-n projection gives) and missing bands of a lower-order lighting are
  *   0. The transfer lives in the mesh's object frame, so each render rotates the lighting
- *   into it (digest section 3.4: "the light must be in the rigid object's frame"): with R the
+ *   into it (the light must be in the rigid object's frame: Sloan, Kautz & Snyder 2002, section 6): with R the
  *   rotation of the model matrix, l' = R_SH(R^T) l, the opal_sh_rotate of l by R^T (the
  *   Ivanic-Ruedenberg recurrence, in double). R is the upper 3x3 of the model matrix with each
  *   column normalised, so a model matrix rotation * (positive per-axis scale) * translation
