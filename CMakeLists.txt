@@ -41,7 +41,18 @@ target_compile_options(opal_objects PRIVATE ${OPAL_WARNINGS})
 find_package(Threads REQUIRED)
 target_link_libraries(opal_objects PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
 find_package(embree 3 REQUIRED)
-target_link_libraries(opal_objects PRIVATE embree)
+# The bakers, compiled once like the runtime: into libopal_bake and into opal_internal.
+add_library(opal_bake_objects OBJECT)
+set_target_properties(opal_bake_objects PROPERTIES
+    POSITION_INDEPENDENT_CODE ON
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(opal_bake_objects
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${OPAL_VULKAN_INCLUDE_DIR}>
+    PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
+target_compile_definitions(opal_bake_objects PRIVATE OPAL_BUILDING_LIBRARY)
+target_compile_options(opal_bake_objects PRIVATE ${OPAL_WARNINGS})
+target_link_libraries(opal_bake_objects PUBLIC Threads::Threads PRIVATE embree)
 # Draco (libdraco-dev on Debian 12: the shared draco::draco target) compresses .opalprt assets.
 find_package(draco REQUIRED CONFIG)
 if(NOT TARGET draco::draco)
@@ -55,7 +66,7 @@ add_subdirectory(backends)
 add_library(opal SHARED $<TARGET_OBJECTS:opal_objects>)
 add_library(Opal::opal ALIAS opal)
 target_link_libraries(opal PRIVATE Threads::Threads ${CMAKE_DL_LIBS})
-target_link_libraries(opal PRIVATE embree draco::draco)
+target_link_libraries(opal PRIVATE draco::draco)
 target_include_directories(opal PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(opal PROPERTIES
@@ -64,8 +75,33 @@ set_target_properties(opal PROPERTIES
     LINK_DEPENDS ${PROJECT_SOURCE_DIR}/cmake/opal.map)
 target_link_options(opal PRIVATE "-Wl,--version-script=${PROJECT_SOURCE_DIR}/cmake/opal.map" "-Wl,--exclude-libs,ALL" "-Wl,--no-undefined")
 
-add_library(opal_internal STATIC $<TARGET_OBJECTS:opal_objects>)
-target_link_libraries(opal_internal PUBLIC opal_objects)
+# libopal_bake: the bakers (Embree) over their own copy of the core and SH toolkit, whose
+# errors land in libopal's per-thread last error; it exports only the bake functions.
+add_library(opal_bake_core OBJECT ${OPAL_BAKE_CORE_SOURCES})
+set_target_properties(opal_bake_core PROPERTIES
+    POSITION_INDEPENDENT_CODE ON
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(opal_bake_core PRIVATE ${PROJECT_SOURCE_DIR}/include ${OPAL_VULKAN_INCLUDE_DIR}
+                           ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
+target_compile_definitions(opal_bake_core PRIVATE OPAL_BUILDING_LIBRARY OPAL_FORWARD_ERRORS)
+target_compile_options(opal_bake_core PRIVATE ${OPAL_WARNINGS})
+add_library(opal_bake SHARED $<TARGET_OBJECTS:opal_bake_objects> $<TARGET_OBJECTS:opal_bake_core>)
+add_library(Opal::bake ALIAS opal_bake)
+target_link_libraries(opal_bake PUBLIC opal PRIVATE embree Threads::Threads)
+target_include_directories(opal_bake PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(opal_bake PROPERTIES
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+    EXPORT_NAME bake
+    LINK_DEPENDS ${PROJECT_SOURCE_DIR}/cmake/opal_bake.map)
+target_link_options(opal_bake PRIVATE "-Wl,--version-script=${PROJECT_SOURCE_DIR}/cmake/opal_bake.map"
+                    "-Wl,--exclude-libs,ALL" "-Wl,--no-undefined")
+
+# Everything (runtime and bakers) in one static library for the tools and tests that reach the
+# internals.
+add_library(opal_internal STATIC $<TARGET_OBJECTS:opal_objects> $<TARGET_OBJECTS:opal_bake_objects>)
+target_link_libraries(opal_internal PUBLIC opal_objects opal_bake_objects embree)
 target_include_directories(opal_internal PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
 
 include(cmake/OpalInstall.cmake)

@@ -1,11 +1,14 @@
-# Install rules and package files for consumers of libopal.
+# Install rules and package files for consumers of libopal (the runtime a shipped game links)
+# and libopal_bake (the bakers, for tools and build pipelines).
 #
 #   <prefix>/<libdir>/libopal.so.<version>, libopal.so.<major> (the SONAME), libopal.so
+#   <prefix>/<libdir>/libopal_bake.so.<version>, libopal_bake.so.<major>, libopal_bake.so
 #   <prefix>/<includedir>/opal/*.h
 #   <prefix>/<libdir>/cmake/Opal/{OpalConfig,OpalConfigVersion,OpalTargets*}.cmake
-#       find_package(Opal 0.1 REQUIRED) + target_link_libraries(app PRIVATE Opal::opal)
-#   <prefix>/<libdir>/pkgconfig/opal.pc
-#       cc app.c $(pkg-config --cflags --libs opal)
+#       find_package(Opal 0.2 REQUIRED) + target_link_libraries(app PRIVATE Opal::opal)
+#       (a baking tool: Opal::bake, which brings Opal::opal)
+#   <prefix>/<libdir>/pkgconfig/opal.pc, opal-bake.pc
+#       cc app.c $(pkg-config --cflags --libs opal)        (or opal-bake)
 #
 # Both package files are relocatable: they locate the prefix from their own position, so
 # `cmake --install <build> --prefix <anywhere>` and unpacked archives work.
@@ -24,7 +27,7 @@ set(OPAL_INSTALL_PKGCONFIGDIR "${CMAKE_INSTALL_LIBDIR}/pkgconfig"
     CACHE STRING "Where opal.pc is installed, relative to the prefix")
 mark_as_advanced(OPAL_INSTALL_CMAKEDIR OPAL_INSTALL_PKGCONFIGDIR)
 
-install(TARGETS opal
+install(TARGETS opal opal_bake
     EXPORT OpalTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Opal_Runtime NAMELINK_COMPONENT Opal_Development
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Opal_Development
@@ -74,6 +77,7 @@ endif()
 opal_pc_path(OPAL_PC_LIBDIR "${CMAKE_INSTALL_LIBDIR}")
 opal_pc_path(OPAL_PC_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/opal.pc.in ${PROJECT_BINARY_DIR}/cmake/opal.pc @ONLY)
-install(FILES ${PROJECT_BINARY_DIR}/cmake/opal.pc
+configure_file(${PROJECT_SOURCE_DIR}/cmake/opal-bake.pc.in ${PROJECT_BINARY_DIR}/cmake/opal-bake.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/cmake/opal.pc ${PROJECT_BINARY_DIR}/cmake/opal-bake.pc
     DESTINATION ${OPAL_INSTALL_PKGCONFIGDIR}
     COMPONENT Opal_Development)

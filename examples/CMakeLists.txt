@@ -8,7 +8,9 @@ foreach(example host_gl_osmesa host_vulkan_headless prt_host_gl particles_host_g
         target_link_libraries(${example} PRIVATE opal m)
         set(arguments ${CMAKE_CURRENT_BINARY_DIR}/${example}.png)
         if(example MATCHES "^prt_")
-            # The PRT examples save their baked asset to this path and load it back.
+            # The PRT examples bake their transfer (libopal_bake), save the asset to this path
+            # and load it back.
+            target_link_libraries(${example} PRIVATE opal_bake)
             list(APPEND arguments ${CMAKE_CURRENT_BINARY_DIR}/${example}.opalprt)
         endif()
         add_test(NAME example_${example} COMMAND ${example} ${arguments})

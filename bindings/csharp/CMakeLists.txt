@@ -67,6 +67,7 @@ add_custom_command(
 file(GENERATE OUTPUT ${OPAL_CS_OUT}/Opal.dll.config CONTENT
 "<configuration>
   <dllmap dll=\"opal\" target=\"$<TARGET_FILE:opal>\"/>
+  <dllmap dll=\"opal_bake\" target=\"$<TARGET_FILE:opal_bake>\"/>
 </configuration>
 ")
 

@@ -2814,6 +2814,8 @@ namespace Opal.Native
     {
         /// <summary>The native library name given to DllImport (libopal.so, opal.dll, libopal.dylib).</summary>
         public const string LibraryName = "opal";
+        /// <summary>The bakers' native library (libopal_bake.so, opal_bake.dll, libopal_bake.dylib).</summary>
+        public const string BakeLibraryName = "opal_bake";
 
         public const int OPAL_VERSION_MAJOR = 0;
         public const int OPAL_VERSION_MINOR = 2;
@@ -4071,10 +4073,10 @@ namespace Opal.Native
         /// OUT_OF_MEMORY. On any failure transfer_out is left untouched.
         /// Thread-safe (no shared state), no context needed. Blocks until done.
         /// </summary>
-        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_diffuse", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        [DllImport(BakeLibraryName, EntryPoint = "opal_prt_bake_diffuse", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_bake_diffuse(opal_prt_bake_desc* desc, float* transfer_out, ulong transfer_count);
 
-        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_diffuse", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        [DllImport(BakeLibraryName, EntryPoint = "opal_prt_bake_diffuse", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_bake_diffuse(ref opal_prt_bake_desc desc, ref float transfer_out, ulong transfer_count);
 
         /// <summary>
@@ -4118,10 +4120,10 @@ namespace Opal.Native
         /// OUT_OF_MEMORY. On any failure nothing in output is written.
         /// Thread-safe (no shared state), no context needed. Blocks until done.
         /// </summary>
-        [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_compress", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        [DllImport(BakeLibraryName, EntryPoint = "opal_prt_cpca_compress", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_cpca_compress(opal_prt_cpca_desc* desc, opal_prt_cpca_output* output);
 
-        [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_compress", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        [DllImport(BakeLibraryName, EntryPoint = "opal_prt_cpca_compress", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_cpca_compress(ref opal_prt_cpca_desc desc, ref opal_prt_cpca_output output);
 
         /// <summary>
@@ -4140,7 +4142,7 @@ namespace Opal.Native
         public static extern opal_result opal_prt_cpca_reconstruct(ref opal_prt_cpca_view view, ref float @out, ulong out_count);
 
         /// <summary>
-        /// The CPU half of CPCA rendering (digest section 7): when every vector of the view is a
+        /// The CPU half of CPCA rendering (Sloan et al. 2003, section 4): when every vector of the view is a
         /// stack of `channels` row-major rows x cols matrices (vector element (ch * rows + j) * cols + i
         /// is M[ch][j][i]; dimension must equal channels * rows * cols), multiplies each cluster's mean
         /// and each of its basis matrices by the lighting vector:
@@ -4150,7 +4152,7 @@ namespace Opal.Native
         /// monochrome transfer is applied to every light channel; a monochrome light to every transfer
         /// channel). Summed in double in i order. A sample s of cluster c then has the exit vector
         /// e_s[ch][j] = out[(c (N+1) + 0) ...][ch][j] + sum_k w_{s,k} out[(c (N+1) + k) ...][ch][j],
-        /// which equals (reconstructed M_s) l exactly in exact arithmetic (digest property 23).
+        /// which equals (reconstructed M_s) l exactly in exact arithmetic.
         /// view: as for opal_prt_cpca_reconstruct. channels, light_channels: 1 or 3 (equal when both
         /// are 3). rows, cols: &gt; 0. lighting: light_channels * cols floats, finite (channel-major, e.g.
         /// RGB SH light of order n with cols = n^2). out / out_count: &gt;= K (N + 1) C rows floats.
@@ -4176,10 +4178,10 @@ namespace Opal.Native
         /// OUT_OF_MEMORY. On any failure out is left untouched.
         /// Thread-safe (no shared state), no context needed. Blocks until done.
         /// </summary>
-        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_glossy", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        [DllImport(BakeLibraryName, EntryPoint = "opal_prt_bake_glossy", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_bake_glossy(opal_prt_glossy_bake_desc* desc, float* @out, ulong out_count);
 
-        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_glossy", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        [DllImport(BakeLibraryName, EntryPoint = "opal_prt_bake_glossy", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_bake_glossy(ref opal_prt_glossy_bake_desc desc, ref float @out, ulong out_count);
 
         /// <summary>
@@ -4206,10 +4208,10 @@ namespace Opal.Native
         /// out_count too small); CANCELLED; BACKEND_ERROR (Embree failed); OUT_OF_MEMORY. On any
         /// failure out is left untouched. Thread-safe (no shared state), no context needed. Blocks.
         /// </summary>
-        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        [DllImport(BakeLibraryName, EntryPoint = "opal_prt_bake_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_bake_probes(opal_prt_probe_bake_desc* desc, float* @out, ulong out_count);
 
-        [DllImport(LibraryName, EntryPoint = "opal_prt_bake_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
+        [DllImport(BakeLibraryName, EntryPoint = "opal_prt_bake_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_bake_probes(ref opal_prt_probe_bake_desc desc, ref float @out, ulong out_count);
 
         /// <summary>

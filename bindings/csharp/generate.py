@@ -33,6 +33,7 @@ import ctypes
 import difflib
 import glob
 import os
+import re
 import sys
 
 try:
@@ -246,6 +247,15 @@ def xml_escape(text):
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
+def bake_functions(version_script):
+    with open(version_script, encoding="utf-8") as f:
+        text = re.sub(r"/\*.*?\*/", " ", f.read(), flags=re.S)
+    match = re.search(r"global:(.*?)local:", text, flags=re.S)
+    if not match:
+        raise GenerationError("%s has no global: ... local: section" % version_script)
+    return set(re.findall(r"([A-Za-z_][A-Za-z0-9_]*)\s*;", match.group(1)))
+
+
 class Generator:
     def __init__(self, include_dir, extra_includes):
         self.include_dir = os.path.realpath(include_dir)
@@ -264,6 +274,9 @@ class Generator:
         self.vk_dispatchable = set()
         self.vk_non_dispatchable = set()
         self.anon_names = {}           # USR of an anonymous struct/enum -> its typedef name
+        # The functions libopal_bake exports (its version script's global names); the rest are
+        # libopal's.
+        self.bake_functions = bake_functions(os.path.join(os.path.dirname(self.include_dir), "cmake", "opal_bake.map"))
 
     # -- helpers --
 
@@ -672,21 +685,24 @@ class Generator:
         w("    {")
         w("        /// <summary>The native library name given to DllImport (libopal.so, opal.dll, libopal.dylib).</summary>")
         w("        public const string LibraryName = \"opal\";")
+        w("        /// <summary>The bakers' native library (libopal_bake.so, opal_bake.dll, libopal_bake.dylib).</summary>")
+        w("        public const string BakeLibraryName = \"opal_bake\";")
         if self.constants:
             w("")
         for k in self.constants:
             emit_doc(w, k.comment, "        ")
             w("        public const %s %s = %s;" % (k.cs_type, k.name, format_const(k.cs_type, k.value)))
         for fn in self.functions:
+            library = "BakeLibraryName" if fn.name in self.bake_functions else "LibraryName"
             w("")
             emit_doc(w, fn.comment, "        ")
-            w("        [DllImport(LibraryName, EntryPoint = \"%s\", CallingConvention = CallingConvention.Cdecl, "
-              "ExactSpelling = true)]" % fn.name)
+            w("        [DllImport(%s, EntryPoint = \"%s\", CallingConvention = CallingConvention.Cdecl, "
+              "ExactSpelling = true)]" % (library, fn.name))
             w("        public static extern %s %s(%s);" % (fn.ret, fn.name, ", ".join(fn.raw_params)))
             if fn.ref_params is not None:
                 w("")
-                w("        [DllImport(LibraryName, EntryPoint = \"%s\", CallingConvention = CallingConvention.Cdecl, "
-                  "ExactSpelling = true)]" % fn.name)
+                w("        [DllImport(%s, EntryPoint = \"%s\", CallingConvention = CallingConvention.Cdecl, "
+                  "ExactSpelling = true)]" % (library, fn.name))
                 w("        public static extern %s %s(%s);" % (fn.ret, fn.name, ", ".join(fn.ref_params)))
         w("    }")
         w("}")

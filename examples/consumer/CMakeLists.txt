@@ -5,7 +5,8 @@
 cmake_minimum_required(VERSION 3.20)
 project(opal_consumer LANGUAGES C)
 
-find_package(Opal 0.1 REQUIRED)
+# The runtime only (Opal::opal), as a shipped game links it.
+find_package(Opal 0.2 REQUIRED)
 
 add_executable(consumer consumer.c)
 set_target_properties(consumer PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

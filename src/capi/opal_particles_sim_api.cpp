@@ -5,7 +5,7 @@
 #include "capi/guard.h"
 #include "capi/particle_sim_checks.h"
 #include "capi/particle_system.h"
-#include "capi/prt_mesh_checks.h"
+#include "capi/threads.h"
 #include "core/structs.h"
 #include "particles/sim/explosion.h"
 #include "particles/sim/radix_sort.h"

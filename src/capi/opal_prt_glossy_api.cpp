@@ -2,6 +2,7 @@
 // argument checks, then the CPU core in prt/glossy. The result is computed into a private
 // buffer and copied out only on success, so a failed or cancelled bake leaves out untouched.
 #include "capi/guard.h"
+#include "capi/prt_glossy_checks.h"
 #include "capi/prt_mesh_checks.h"
 #include "core/structs.h"
 #include "prt/glossy/glossy.h"
@@ -18,20 +19,6 @@ namespace bake = opal::prt::bake;
 namespace glossy = opal::prt::glossy;
 namespace sh = opal::prt::sh;
 
-namespace {
-
-core::Result check_exponent(float exponent, const char* argument) {
-    if (!std::isfinite(exponent))
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "%s is %g; it must be finite",
-                          argument, double(exponent));
-    if (exponent < 0.0f || exponent > OPAL_PRT_GLOSSY_MAX_EXPONENT)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                          "%s is %g; it must be in [0, %g]", argument, double(exponent),
-                          double(OPAL_PRT_GLOSSY_MAX_EXPONENT));
-    return OPAL_OK;
-}
-
-}  // namespace
 
 extern "C" {
 
@@ -57,7 +44,7 @@ OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc,
                               "desc->flags is 0x%x; only OPAL_PRT_GLOSSY_APPLY_LOBE is defined", d.flags);
         const bool apply_lobe = (d.flags & OPAL_PRT_GLOSSY_APPLY_LOBE) != 0;
         if (apply_lobe) {
-            OPAL_TRY(check_exponent(d.exponent, "desc->exponent"));
+            OPAL_TRY(capi::check_glossy_exponent(d.exponent, "desc->exponent"));
         } else if (d.exponent != 0.0f) {
             return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                               "desc->exponent is %g but OPAL_PRT_GLOSSY_APPLY_LOBE is not set; it must be 0",
@@ -110,21 +97,5 @@ OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc,
     });
 }
 
-OPAL_API opal_result opal_prt_glossy_lobe(uint32_t order, float exponent, float* out, uint32_t out_count) {
-    return capi::guarded("opal_prt_glossy_lobe", [&]() -> opal_result {
-        if (order < uint32_t(sh::kMinOrder) || order > uint32_t(sh::kMaxOrder))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                              "order is %u; it must be %d..%d", order, sh::kMinOrder, sh::kMaxOrder);
-        OPAL_TRY(check_exponent(exponent, "exponent"));
-        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
-        if (out_count < order)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                              "out_count is %u; order %u needs %u floats", out_count, order, order);
-        double g[sh::kMaxOrder];
-        glossy::lobe_factors(int(order), double(exponent), g);
-        for (uint32_t l = 0; l < order; ++l) out[l] = float(g[l]);
-        return OPAL_OK;
-    });
-}
 
 }  // extern "C"

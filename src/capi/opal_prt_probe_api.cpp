@@ -3,6 +3,7 @@
 // copied out only on success, so a failed or cancelled bake leaves out untouched.
 #include "capi/guard.h"
 #include "capi/prt_mesh_checks.h"
+#include "capi/prt_probe_checks.h"
 #include "core/structs.h"
 #include "prt/probes/probes.h"
 #include "prt/sh/sh.h"
@@ -26,41 +27,6 @@ static_assert(offsetof(opal_prt_probe_bake_desc, grid) == 40, "opal_prt_probe_ba
 static_assert(offsetof(opal_prt_probe_bake_desc, seed) == 96, "opal_prt_probe_bake_desc layout");
 static_assert(sizeof(void*) != 8 || sizeof(opal_prt_probe_bake_desc) == 120, "opal_prt_probe_bake_desc layout");
 
-namespace {
-
-// Checks a grid info (`name` prefixes the field names in messages) and converts it.
-core::Result check_grid(const opal_prt_probe_grid_info& info, const char* name, probes::Grid* grid) {
-    static const char axes[3] = {'x', 'y', 'z'};
-    if (info.order < uint32_t(sh::kMinOrder) || info.order > uint32_t(sh::kMaxOrder))
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s.order is %u; it must be %d..%d", name, info.order,
-                       sh::kMinOrder, sh::kMaxOrder);
-    for (int a = 0; a < 3; ++a) {
-        if (!std::isfinite(info.origin[a]))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "%s.origin[%d] (%c) is %g; it must be finite", name, a, axes[a],
-                           double(info.origin[a]));
-        if (!std::isfinite(info.cell_size[a]))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "%s.cell_size[%d] (%c) is %g; it must be finite", name, a,
-                           axes[a], double(info.cell_size[a]));
-        if (!(info.cell_size[a] > 0.0f))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s.cell_size[%d] (%c) is %g; it must be > 0", name, a, axes[a],
-                           double(info.cell_size[a]));
-        if (info.count[a] == 0)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "%s.count[%d] (%c) is 0; it must be >= 1", name, a, axes[a]);
-    }
-    const uint64_t nodes = uint64_t(info.count[0]) * info.count[1];  // each factor < 2^32: no overflow
-    if (nodes > OPAL_PRT_PROBE_MAX_NODES || nodes * info.count[2] > OPAL_PRT_PROBE_MAX_NODES)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s.count is %u x %u x %u; at most %d nodes are allowed", name,
-                       info.count[0], info.count[1], info.count[2], OPAL_PRT_PROBE_MAX_NODES);
-    for (int a = 0; a < 3; ++a) {
-        grid->origin[a] = info.origin[a];
-        grid->cell_size[a] = info.cell_size[a];
-        grid->count[a] = info.count[a];
-    }
-    grid->order = int(info.order);
-    return OPAL_OK;
-}
-
-}  // namespace
 
 extern "C" {
 
@@ -79,7 +45,7 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
                                d.triangle_count);
         }
         probes::Grid grid;
-        OPAL_TRY(check_grid(d.grid, "desc->grid", &grid));
+        OPAL_TRY(capi::check_probe_grid(d.grid, "desc->grid", &grid));
         if (d.rays_per_probe == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->rays_per_probe is 0; it must be > 0");
         if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
         if (d.triangle_count > 0) {
@@ -135,30 +101,5 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
     });
 }
 
-OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_probe_grid_info* info,
-                                            const float* position, float* out, uint32_t out_count) {
-    return capi::guarded("opal_prt_sample_probes", [&]() -> opal_result {
-        OPAL_TRY(core::check_not_null(nullptr, grid, "grid"));
-        OPAL_TRY(core::check_not_null(nullptr, info, "info"));
-        OPAL_TRY(core::check_not_null(nullptr, position, "position"));
-        OPAL_TRY(core::check_not_null(nullptr, out, "out"));
-        probes::Grid g;
-        OPAL_TRY(check_grid(*info, "info", &g));
-        double p[3];
-        for (int a = 0; a < 3; ++a) {
-            if (!std::isfinite(position[a]))
-                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "position[%d] is %g; it must be finite", a, double(position[a]));
-            p[a] = position[a];
-        }
-        const uint32_t need = info->order * info->order;
-        if (out_count < need)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "out_count is %u but order %u needs %u floats", out_count,
-                           info->order, need);
-        double result[sh::kMaxCoefficients];
-        probes::sample(grid, g, p, result);
-        for (uint32_t i = 0; i < need; ++i) out[i] = float(result[i]);
-        return OPAL_OK;
-    });
-}
 
 }  // extern "C"

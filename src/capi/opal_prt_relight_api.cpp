@@ -1,7 +1,7 @@
 // C ABI of CPU relighting (opal_prt.h, opal_prt_relight_vertices): argument checks, then the
 // core in prt/relight. The output is written only once every argument has passed.
 #include "capi/guard.h"
-#include "capi/prt_mesh_checks.h"
+#include "capi/threads.h"
 #include "core/structs.h"
 #include "prt/relight/relight.h"
 #include "prt/sh/sh.h"

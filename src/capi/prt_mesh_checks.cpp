@@ -90,10 +90,5 @@ prt::bake::Mesh to_bake_mesh(const BakeMeshArgs& a) {
     return mesh;
 }
 
-uint32_t resolve_thread_count(uint32_t requested) {
-    if (requested != 0) return requested;
-    const unsigned hardware = std::thread::hardware_concurrency();
-    return hardware != 0 ? hardware : 1;
-}
 
 }  // namespace opal::capi

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "core/result.h"
+#include "capi/threads.h"
 #include "prt/bake/bake.h"
 
 #include <cstdint>
@@ -30,7 +31,5 @@ core::Result check_bake_mesh_data(const BakeMeshArgs& a);
 // The checked mesh as the bakers' core takes it.
 prt::bake::Mesh to_bake_mesh(const BakeMeshArgs& a);
 
-// A C API thread_count: 0 = the hardware concurrency (1 when unknown), else as given.
-uint32_t resolve_thread_count(uint32_t requested);
 
 }  // namespace opal::capi

@@ -20,9 +20,7 @@ LastError& last_error() {
 
 }  // namespace
 
-Result fail_v(const Context* context, Result result, opal_message_id id, const char* format, va_list args) {
-    char text[1024];
-    std::vsnprintf(text, sizeof(text), format, args);
+void store_last_error(uint32_t id, const char* text) {
     LastError& error = last_error();
     try {
         error.message = text;
@@ -30,6 +28,16 @@ Result fail_v(const Context* context, Result result, opal_message_id id, const c
         error.message.clear();
     }
     error.id = id;
+}
+
+Result fail_v(const Context* context, Result result, opal_message_id id, const char* format, va_list args) {
+    char text[1024];
+    std::vsnprintf(text, sizeof(text), format, args);
+#if defined(OPAL_FORWARD_ERRORS)
+    opal_internal_set_last_error(id, text);
+#else
+    store_last_error(id, text);
+#endif
     if (context) context->deliver(OPAL_LOG_SEVERITY_ERROR, id, text);
     return result;
 }
@@ -56,3 +64,9 @@ const char* last_error_message() { return last_error().message.c_str(); }
 uint32_t last_message_id() { return last_error().id; }
 
 }  // namespace opal::core
+
+#if !defined(OPAL_FORWARD_ERRORS)
+extern "C" OPAL_API void opal_internal_set_last_error(uint32_t message_id, const char* message) {
+    opal::core::store_last_error(message_id, message ? message : "");
+}
+#endif

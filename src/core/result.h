@@ -35,6 +35,12 @@ uint32_t last_message_id();
 
 }  // namespace opal::core
 
+// libopal's per-thread last error, written by Opal's other libraries (libopal_bake keeps its own
+// copy of the core, compiled with OPAL_FORWARD_ERRORS, whose failures land here so that the
+// host's opal_get_last_error_message sees them). Exported by libopal for them; not part of the
+// public ABI (no public header declares it).
+extern "C" OPAL_API void opal_internal_set_last_error(uint32_t message_id, const char* message);
+
 // Propagates a failing Result to the caller.
 #define OPAL_TRY(expr)                                   \
     do {                                                 \

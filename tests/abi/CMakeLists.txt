@@ -13,12 +13,20 @@ set(OPAL_ABI_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_test(NAME exported_symbols
          COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_exports.py
-                 --library $<TARGET_FILE:opal>
+                 --library $<TARGET_FILE:opal> --other-library $<TARGET_FILE:opal_bake>
                  --include-dir ${PROJECT_SOURCE_DIR}/include
                  --soname $<TARGET_SONAME_FILE_NAME:opal>
+                 --forbid-needed "embree|tbb"
                  --nm ${OPAL_NM} --readelf ${OPAL_READELF}
                  --version-script ${PROJECT_SOURCE_DIR}/cmake/opal.map)
-set_tests_properties(exported_symbols PROPERTIES LABELS "abi" TIMEOUT 60)
+add_test(NAME exported_symbols_bake
+         COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_exports.py
+                 --library $<TARGET_FILE:opal_bake> --other-library $<TARGET_FILE:opal>
+                 --include-dir ${PROJECT_SOURCE_DIR}/include
+                 --soname $<TARGET_SONAME_FILE_NAME:opal_bake>
+                 --nm ${OPAL_NM} --readelf ${OPAL_READELF}
+                 --version-script ${PROJECT_SOURCE_DIR}/cmake/opal_bake.map)
+set_tests_properties(exported_symbols exported_symbols_bake PROPERTIES LABELS "abi" TIMEOUT 60)
 
 # The headers are checked with the project's compilers and, when installed, with the other of
 # GCC/Clang as well: consumers use both.

@@ -1,16 +1,22 @@
 #!/usr/bin/env python3
-"""exported_symbols: libopal exports exactly the C ABI and links no graphics library.
+"""exported_symbols / exported_symbols_bake: Opal's libraries export exactly the C ABI
+between them and link no graphics library.
 
 usage: check_exports.py --library libopal.so --include-dir include --soname libopal.so.0
+                        [--other-library libopal_bake.so] [--forbid-needed REGEX]
                         [--nm nm] [--readelf readelf] [--version-script cmake/opal.map]
 
-Fails when
+The C ABI is split between libopal (the runtime) and libopal_bake (the bakers): --other-library
+names the other one, and every function declared OPAL_API in include/opal/*.h must be exported
+by exactly one of the two. Fails when
   - the dynamic symbol table defines no symbol, or one that does not start with opal_
     (version-node symbols that a named node in the version script creates are ignored);
-  - an exported opal_ symbol is not a function, or is not declared OPAL_API in a public header;
-  - a function declared OPAL_API in include/opal/*.h is not exported;
+  - an exported opal_ symbol is not a function, or is not declared OPAL_API in a public header
+    (opal_internal_* symbols, which Opal's libraries use among themselves, excepted);
+  - a declared function is exported by neither library, or by both;
   - NEEDED names libGL, libGLX, libEGL, libOpenGL, libOSMesa or libvulkan (Opal loads them
-    through the host's get_proc_address / vkGetInstanceProcAddr);
+    through the host's get_proc_address / vkGetInstanceProcAddr), or matches --forbid-needed
+    (libopal: no Embree or TBB, whose bakers live in libopal_bake);
   - the SONAME is not the expected one.
 """
 import argparse
@@ -63,19 +69,27 @@ def main(argv):
     ap.add_argument("--nm", default="nm")
     ap.add_argument("--readelf", default="readelf")
     ap.add_argument("--version-script")
+    ap.add_argument("--other-library")
+    ap.add_argument("--forbid-needed")
     args = ap.parse_args(argv)
 
     problems = []
     nodes = version_nodes(args.version_script)
-    exported = {}
-    for line in run([args.nm, "-D", "--defined-only", args.library]).splitlines():
-        fields = line.split()
-        if len(fields) < 2:
-            continue
-        kind, name = fields[-2], fields[-1].split("@")[0]
-        if kind == "A" and name in nodes:
-            continue
-        exported[name] = kind
+
+    def exports_of(library):
+        out = {}
+        for line in run([args.nm, "-D", "--defined-only", library]).splitlines():
+            fields = line.split()
+            if len(fields) < 2:
+                continue
+            kind, name = fields[-2], fields[-1].split("@")[0]
+            if kind == "A":
+                continue  # version-node symbols
+            out[name] = kind
+        return out
+
+    exported = exports_of(args.library)
+    other = exports_of(args.other_library) if args.other_library else {}
     if not exported:
         problems.append("the library exports no symbols at all")
     for name, kind in sorted(exported.items()):
@@ -87,9 +101,12 @@ def main(argv):
     declared = declared_functions(args.include_dir)
     if not declared:
         problems.append("no OPAL_API functions found in the headers")
-    for name in sorted(declared - set(exported)):
-        problems.append("%s is declared OPAL_API in the headers but not exported" % name)
-    for name in sorted(n for n in exported if n.startswith("opal_") and n not in declared):
+    for name in sorted(declared - set(exported) - set(other)):
+        problems.append("%s is declared OPAL_API in the headers but exported by no library" % name)
+    for name in sorted(set(exported) & set(other)):
+        problems.append("%s is exported by both %s and %s" % (name, args.library, args.other_library))
+    for name in sorted(n for n in exported
+                       if n.startswith("opal_") and n not in declared and not n.startswith("opal_internal_")):
         problems.append("%s is exported but not declared in any public header" % name)
 
     needed, sonames = [], []
@@ -100,6 +117,8 @@ def main(argv):
     for lib in needed:
         if FORBIDDEN_NEEDED.match(lib):
             problems.append("links %s: GL and Vulkan must be loaded through the host's loader" % lib)
+        if args.forbid_needed and re.search(args.forbid_needed, lib):
+            problems.append("links %s, which this library must not need" % lib)
     if sonames != [args.soname]:
         problems.append("SONAME is %s, expected %s" % (sonames or "missing", args.soname))
 

@@ -83,8 +83,15 @@ def main(argv):
                  os.path.join(libdir, "cmake", "Opal", "OpalConfig.cmake"),
                  os.path.join(libdir, "cmake", "Opal", "OpalConfigVersion.cmake"),
                  os.path.join(libdir, "cmake", "Opal", "OpalTargets.cmake"),
-                 os.path.join(libdir, "pkgconfig", "opal.pc")):
+                 os.path.join(libdir, "pkgconfig", "opal.pc"),
+                 os.path.join(libdir, "libopal_bake.so"),
+                 os.path.join(libdir, "pkgconfig", "opal-bake.pc")):
         expect_file(path)
+    # The runtime a game ships carries no baker: no Embree, no TBB.
+    runtime_needed = run(["readelf", "-d", "-W", installed_lib])
+    for forbidden in ("embree", "tbb"):
+        if forbidden in runtime_needed:
+            raise Failure("the installed %s needs %s; the bakers belong in libopal_bake" % (args.soname, forbidden))
     if not os.path.islink(installed_lib) or not os.path.islink(os.path.join(libdir, "libopal.so")):
         raise Failure("libopal.so and %s must be symlinks to the versioned library" % args.soname)
 
@@ -117,8 +124,8 @@ def main(argv):
                 "if(Opal_FOUND)\n  message(FATAL_ERROR \"find_package(Opal %s) accepted ${Opal_VERSION}\")\nendif()\n"
                 "find_package(Opal 0.0 REQUIRED)\n"
                 "if(NOT Opal_VERSION STREQUAL \"%s\")\n  message(FATAL_ERROR \"Opal_VERSION is ${Opal_VERSION}\")\nendif()\n"
-                "if(NOT TARGET Opal::opal OR NOT EXISTS \"${Opal_INCLUDE_DIR}/opal/opal.h\")\n"
-                "  message(FATAL_ERROR \"Opal::opal or Opal_INCLUDE_DIR missing\")\nendif()\n"
+                "if(NOT TARGET Opal::opal OR NOT TARGET Opal::bake OR NOT EXISTS \"${Opal_INCLUDE_DIR}/opal/opal.h\")\n"
+                "  message(FATAL_ERROR \"Opal::opal, Opal::bake or Opal_INCLUDE_DIR missing\")\nendif()\n"
                 % (newer, newer, args.version))
     run([args.cmake, "-S", probe, "-B", os.path.join(probe, "build"), "-DCMAKE_PREFIX_PATH=" + prefix]
         + configure_common, env=env)
@@ -129,6 +136,9 @@ def main(argv):
     modversion = run(["pkg-config", "--modversion", "opal"], env=pc_env).strip()
     if modversion != args.version:
         raise Failure("pkg-config --modversion opal gives %s, expected %s" % (modversion, args.version))
+    bake_libs = run(["pkg-config", "--libs", "opal-bake"], env=pc_env)
+    if "-lopal_bake" not in bake_libs or "-lopal" not in bake_libs.replace("-lopal_bake", ""):
+        raise Failure("pkg-config --libs opal-bake gives %s; expected -lopal_bake and -lopal" % bake_libs.strip())
     if args.c_compiler:
         pc_env["CC"] = args.c_compiler
     pc_build = os.path.join(work, "pkgconfig-build")

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "prt/bake/bake.h"
+#include "prt/glossy/lobe.h"
 
 #include <cstdint>
 #include <vector>
@@ -24,9 +25,6 @@ struct Settings {
     bake::ProgressFn progress = nullptr;
     void* progress_user_data = nullptr;
 };
-
-// G_l = (e + 1) integral_0^1 t^e P_l(t) dt for l < order, from P_l's monomial coefficients.
-void lobe_factors(int order, double exponent, double* out);
 
 // Writes vertex_count * channels * m^2 * n^2 values to *out, [((v*channels + c)*m^2 + j)*n^2 + i].
 bake::Status bake_glossy(const bake::Mesh& mesh, const Settings& settings, std::vector<double>* out,
