@@ -50,14 +50,10 @@ foreach(list IN LISTS backend_test_lists)
     include(${list})
 endforeach()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/abi/CMakeLists.txt)
-    add_subdirectory(abi)
-endif()
+add_subdirectory(abi)
 add_subdirectory(conformance)
 add_subdirectory(fuzz)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
-    add_subdirectory(bench)
-endif()
+add_subdirectory(bench)
 add_subdirectory(tools)
 
 # PRT images against the CPU path tracer (CPU only; heavy on rays, so not under the sanitizers).

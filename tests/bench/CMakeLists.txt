@@ -24,7 +24,7 @@ add_test(NAME bench_prt_runtime_smoke COMMAND opal_prt_runtime_bench --benchmark
     --benchmark_filter=TestScene|Diffuse)
 set_tests_properties(bench_prt_runtime_smoke PROPERTIES LABELS "bench;gpu"
     PASS_REGULAR_EXPRESSION "ratio BM_VulkanPrtDiffuseRgbFrame")
-include(particles_sim.cmake OPTIONAL)
+include(particles_sim.cmake)
 
 # ParticleFX rendering at 1280x720, >= 20x overdraw: full vs 1/2 and 1/4 resolution, spherical
 # vs planar. No ctest: seconds a frame on llvmpipe/lavapipe.

@@ -1,0 +1,5 @@
+# ParticleFX (opal_particles.h): run time only (no bakers). Each part of src/particles/ lists
+# its sources in its own fragment, so the parts grow independently.
+foreach(part optics render sim)
+    include(${CMAKE_CURRENT_LIST_DIR}/${part}.cmake)
+endforeach()
