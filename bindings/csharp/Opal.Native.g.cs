@@ -69,6 +69,8 @@ namespace Opal.Native
         OPAL_MESSAGE_CANCELLED = 24,
         /// <summary>A frame-scope rule was broken (opal_frame_begin / opal_frame_end).</summary>
         OPAL_MESSAGE_FRAME_SCOPE = 25,
+        /// <summary>A `reserved` field is not 0.</summary>
+        OPAL_MESSAGE_RESERVED_NOT_ZERO = 26,
         OPAL_MESSAGE_CONTEXT_CREATED = 100,
         OPAL_MESSAGE_BACKEND_CREATED = 101,
         OPAL_MESSAGE_MAX_ENUM = 0x7FFFFFFF,

@@ -157,6 +157,8 @@ typedef enum opal_message_id {
     OPAL_MESSAGE_CANCELLED = 24,
     /** A frame-scope rule was broken (opal_frame_begin / opal_frame_end). */
     OPAL_MESSAGE_FRAME_SCOPE = 25,
+    /** A `reserved` field is not 0. */
+    OPAL_MESSAGE_RESERVED_NOT_ZERO = 26,
     OPAL_MESSAGE_CONTEXT_CREATED = 100,
     OPAL_MESSAGE_BACKEND_CREATED = 101,
     OPAL_MESSAGE_MAX_ENUM = 0x7FFFFFFF

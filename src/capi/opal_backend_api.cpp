@@ -80,7 +80,7 @@ OPAL_API opal_result opal_backend_create_null(opal_context context, const opal_n
         return create_backend(context, desc, out, OPAL_STRUCTURE_TYPE_NULL_BACKEND_DESC,
                               [](core::Context& ctx, const opal_null_backend_desc& copy, core::Owned<rhi::Device>* device) {
                                   if (copy.reserved[0] != 0 || copy.reserved[1] != 0)
-                                      return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                      return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
                                                         "desc->reserved must be 0");
                                   return backends::create_null_device(ctx, device);
                               });
@@ -95,7 +95,7 @@ OPAL_API opal_result opal_backend_create_gl(opal_context context, const opal_gl_
                                                                 "desc->get_proc_address"));
                                   OPAL_TRY(core::check_bool(&ctx, copy.skip_state_restore, "desc->skip_state_restore"));
                                   if (copy.reserved != 0)
-                                      return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                                      return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
                                                         "desc->reserved must be 0");
                                   return backends::create_gl_device(ctx, copy, device);
                               });
@@ -119,7 +119,7 @@ OPAL_API opal_result opal_backend_create_vulkan(opal_context context, const opal
                                       "desc->frames_in_flight is %u; it must be 0 (no pacing) to 16",
                                       copy.frames_in_flight);
                 if (copy.reserved != 0)
-                    return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                    return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
                                       "desc->reserved must be 0");
                 return backends::create_vulkan_device(ctx, copy, device);
             },

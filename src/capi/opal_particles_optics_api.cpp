@@ -69,7 +69,7 @@ core::Result check_capacity(uint64_t have, uint64_t need, const char* argument) 
 
 core::Result check_reserved(uint32_t reserved, const char* argument) {
     if (reserved == 0) return OPAL_OK;
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s is %u; it must be 0",
+    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "%s is %u; it must be 0",
                       argument, reserved);
 }
 

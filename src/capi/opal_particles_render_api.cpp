@@ -107,12 +107,12 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
                           "desc->light_direction is zero but desc->light_irradiance is not");
     OPAL_TRY(check_nonnegative(ctx, &d.emission_scale, 1, "desc->emission_scale"));
     OPAL_TRY(check_nonnegative(ctx, &d.soft_distance, 1, "desc->soft_distance"));
-    if (d.reserved != 0) return fail_value(ctx, "desc->reserved must be 0");
+    if (d.reserved != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved must be 0");
     if (d.resolution_divisor != 0 && d.resolution_divisor != 1 && d.resolution_divisor != 2 &&
         d.resolution_divisor != 4)
         return fail_value(ctx, "desc->resolution_divisor is %u; it must be 0 or 1 (full resolution), 2 or 4",
                           d.resolution_divisor);
-    if (d.reserved2 != 0) return fail_value(ctx, "desc->reserved2 must be 0");
+    if (d.reserved2 != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved2 must be 0");
     // Detail and heat (appended after reserved2; zero for an older desc).
     OPAL_TRY(core::check_enum(ctx, d.detail_mode, 2, "desc->detail_mode"));
     const float detail_values[5] = {d.detail_opacity, d.detail_temperature, d.detail_time, d.detail_size, d.heat_weight};
@@ -210,7 +210,7 @@ OPAL_API opal_result opal_particle_renderer_create(opal_backend backend, const o
         if (d.max_particles > OPAL_PARTICLE_RENDER_MAX_PARTICLES)
             return fail_value(ctx, "desc->max_particles is %u; it must be at most %u (0 = the maximum)",
                               d.max_particles, OPAL_PARTICLE_RENDER_MAX_PARTICLES);
-        if (d.reserved != 0) return fail_value(ctx, "desc->reserved must be 0");
+        if (d.reserved != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved must be 0");
         // The fire table: opal_particle_blackbody_table checks the range, the scale and the
         // reference temperature with its own rules (its messages name its desc's fields).
         opal_particle_blackbody_table_desc table = {};
@@ -368,7 +368,7 @@ OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_ren
         OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC,
                                    offsetof(opal_particle_detail_texture_desc, texture), "desc", &d));
         OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
-        if (d.reserved != 0) return fail_value(ctx, "desc->reserved must be 0");
+        if (d.reserved != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved must be 0");
         rhi::Device& device = *backend->device;
         const rhi::BackendKind kind = device.kind();
         rhi::HostTextureDesc host;
@@ -449,7 +449,7 @@ OPAL_API opal_result opal_particle_renderer_apply_heat_shimmer(opal_particle_ren
                                    sizeof(opal_particle_heat_shimmer_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         OPAL_TRY(check_nonnegative(ctx, &d.strength, 1, "desc->strength"));
-        if (d.reserved != 0) return fail_value(ctx, "desc->reserved must be 0");
+        if (d.reserved != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved must be 0");
         rhi::Device& device = *backend->device;
         opal_frame_desc frame_copy;
         rhi::FrameView view;

@@ -474,7 +474,9 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
         if (d.scale < 0.0f) return invalid(ctx, "desc->scale is negative; it must be >= 0 (0 = 1)");
         if (d.count_scale < 0.0f || d.count_scale > 10000.0f)
             return invalid(ctx, "desc->count_scale is outside [0, 10000] (0 = 1)");
-        if (d.reserved != 0) return invalid(ctx, "desc->reserved is not 0");
+        if (d.reserved != 0)
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
+                              "desc->reserved is %u; it must be 0", d.reserved);
         sim::ExplosionSettings e;
         for (int a = 0; a < 3; ++a) e.position[a] = d.position[a];
         e.scale = d.scale > 0.0f ? d.scale : 1.0f;

@@ -190,7 +190,7 @@ OPAL_API opal_result opal_sh_project_cubemap(const opal_sh_cubemap_desc* desc, f
         if (d.order < uint32_t(sh::kMinOrder) || d.order > uint32_t(sh::kMaxOrder))
             return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
                            sh::kMaxOrder);
-        if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
+        if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved is %u; it must be 0", d.reserved);
         OPAL_TRY(core::check_not_null(nullptr, out, "out"));
         OPAL_TRY(check_capacity(out_count, 3 * d.order * d.order, "out_count", d.order, 3));
         for (int f = 0; f < 6; ++f) OPAL_TRY(check_texels(d.faces[f], d.size, d.size, stride, face_names[f]));

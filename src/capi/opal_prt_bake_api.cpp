@@ -40,7 +40,7 @@ OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float
                            d.flags);
         if (d.channels != 1 && d.channels != 3)
             return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->channels is %u; it must be 1 or 3", d.channels);
-        if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
+        if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved is %u; it must be 0", d.reserved);
         OPAL_TRY(capi::check_bake_mesh_data(args));
         OPAL_TRY(core::check_not_null(nullptr, transfer_out, "transfer_out"));
         const uint64_t need = uint64_t(d.vertex_count) * d.channels * d.order * d.order;

@@ -62,7 +62,7 @@ OPAL_API opal_result opal_prt_cpca_compress(const opal_prt_cpca_desc* desc, opal
         const opal_prt_cpca_output& o = *output;
         OPAL_TRY(core::walk_chain(nullptr, o.header.next, "output->header.next", nullptr, 0, nullptr));
         if (o.reserved != 0)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
                               "output->reserved is %u; it must be 0", o.reserved);
         OPAL_TRY(core::check_not_null(nullptr, o.means, "output->means"));
         OPAL_TRY(capi::check_capacity(o.means_count, K * D, "output->means_count", "cluster_count x dimension"));

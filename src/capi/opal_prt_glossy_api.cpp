@@ -54,7 +54,7 @@ OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc,
             return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                               "desc->channels is %u; it must be 1 or 3", d.channels);
         if (d.reserved != 0)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
                               "desc->reserved is %u; it must be 0", d.reserved);
         OPAL_TRY(capi::check_bake_mesh_data(args));
         OPAL_TRY(core::check_not_null(nullptr, out, "out"));

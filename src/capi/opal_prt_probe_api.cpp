@@ -47,7 +47,7 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
         probes::Grid grid;
         OPAL_TRY(capi::check_probe_grid(d.grid, "desc->grid", &grid));
         if (d.rays_per_probe == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->rays_per_probe is 0; it must be > 0");
-        if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved is %u; it must be 0", d.reserved);
+        if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved is %u; it must be 0", d.reserved);
         if (d.triangle_count > 0) {
             for (uint32_t v = 0; v < d.vertex_count; ++v)
                 for (int a = 0; a < 3; ++a) {

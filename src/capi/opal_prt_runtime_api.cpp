@@ -170,7 +170,7 @@ core::Result read_host_geometry(const core::Context* ctx, rhi::BackendKind kind,
     if (g.index_type == OPAL_PRT_INDEX_TYPE_UINT16 && vertex_count > 65536)
         return fail_value(ctx, "%s->index_type is UINT16 but desc->vertex_count %u needs 32-bit indices", what,
                           vertex_count);
-    if (g.reserved != 0) return fail_value(ctx, "%s->reserved is %u; it must be 0", what, g.reserved);
+    if (g.reserved != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "%s->reserved is %u; it must be 0", what, g.reserved);
     // Ranges against the stated sizes (64-bit sums: offsets up to 2^63 cannot wrap here).
     const uint64_t kLimit = uint64_t(1) << 62;
     if (g.position_offset > kLimit || g.index_offset > kLimit)
@@ -244,7 +244,7 @@ core::Result check_mesh(const core::Context* ctx, const opal_prt_lighting_desc& 
                 return fail_value(ctx, "desc->indices: triangle %llu corner %d is %u; it must be < desc->vertex_count %u",
                                   (unsigned long long)t, c, index, d.vertex_count);
         }
-    if (d.reserved != 0) return fail_value(ctx, "desc->reserved is %u; it must be 0", d.reserved);
+    if (d.reserved != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved is %u; it must be 0", d.reserved);
     if (d.glossy) return check_glossy(ctx, d);
     bool glossy_fields = d.glossy_order != 0 || d.glossy_channels != 0;
     for (float x : d.specular_color) glossy_fields = glossy_fields || x != 0.0f;
@@ -452,7 +452,7 @@ OPAL_API opal_result opal_prt_lighting_render(opal_prt_lighting lighting, const 
             return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                               "desc->exposure is %g; it must be >= 0 (0 = the default 1)", double(d.exposure));
         if (d.reserved != 0)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved must be 0");
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved must be 0");
         const float exposure = d.exposure == 0.0f ? 1.0f : d.exposure;
 
         rhi::Device& device = *backend->device;

@@ -57,7 +57,8 @@ Result within(const Context* context, float value, float low, float high, const 
 
 Result reserved_zero(const Context* context, uint32_t value, const char* name) {
     if (value == 0) return OPAL_OK;
-    return invalid(context, "%s is %u; it must be 0", name, value);
+    return core::fail(context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "%s is %u; it must be 0",
+                      name, value);
 }
 
 bool is_zero(const float* v, int n) {

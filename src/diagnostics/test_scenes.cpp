@@ -40,7 +40,7 @@ Result read_scene_parameters(const core::Context& context, const opal_test_scene
     OPAL_TRY(core::check_finite(ctx, &desc.ambient, 1, "scene->ambient"));
     OPAL_TRY(core::check_finite(ctx, &desc.quad_distance, 1, "scene->quad_distance"));
     if (desc.reserved != 0)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "scene->reserved must be 0");
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "scene->reserved must be 0");
     if (desc.ambient < 0.0f)
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                           "scene->ambient is %g; it must be >= 0", double(desc.ambient));

@@ -19,7 +19,7 @@ Result validate_frame_desc(const core::Context& context, BackendKind kind, const
     OPAL_TRY(core::check_bool(ctx, copy->reversed_z, "frame->reversed_z"));
     OPAL_TRY(core::check_bool(ctx, copy->infinite_far, "frame->infinite_far"));
     if (copy->reserved != 0)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "frame->reserved must be 0");
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "frame->reserved must be 0");
 
     view->view = core::mat4_from(copy->view);
     view->projection = core::mat4_from(copy->projection);

@@ -62,7 +62,7 @@ Result read_host_buffer(const core::Context& context, BackendKind kind, const op
             return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
                               "%s: opal_gl_buffer.name is 0; name the host's buffer", argument);
         if (g.reserved != 0)
-            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
                               "%s: opal_gl_buffer.reserved must be 0", argument);
         out->handle = g.name;
         return OPAL_OK;
@@ -75,7 +75,7 @@ Result read_host_buffer(const core::Context& context, BackendKind kind, const op
         return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
                           "%s: opal_vulkan_buffer.buffer must not be VK_NULL_HANDLE", argument);
     if (v.reserved != 0)
-        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
                           "%s: opal_vulkan_buffer.reserved must be 0", argument);
     if (kind == BackendKind::Vulkan && b.size == 0)
         return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
@@ -136,7 +136,7 @@ Result read_host_texture(const core::Context& context, BackendKind kind, const o
             return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
                               "%s: opal_gl_texture.name is 0; name the host's texture", argument);
         if (g.reserved != 0)
-            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
                               "%s: opal_gl_texture.reserved must be 0", argument);
         out->handle = g.name;
         return OPAL_OK;

@@ -105,14 +105,14 @@ TEST_F(BadInput, BackendCreation) {
     expect_rejected(opal_backend_create_null(context_, nullptr, &out), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
     expect_rejected(opal_backend_create_null(context_, &null_desc, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "out");
     null_desc.reserved[1] = 1;
-    expect_rejected(opal_backend_create_null(context_, &null_desc, &out), OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    expect_rejected(opal_backend_create_null(context_, &null_desc, &out), OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
 
     opal_gl_backend_desc gl;
     opal_gl_backend_desc_defaults(&gl);
     expect_rejected(opal_backend_create_gl(context_, &gl, &out), OPAL_MESSAGE_NULL_ARGUMENT, "desc->get_proc_address");
     gl.get_proc_address = [](const char*, void*) -> void* { return nullptr; };
     gl.reserved = 1;
-    expect_rejected(opal_backend_create_gl(context_, &gl, &out), OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    expect_rejected(opal_backend_create_gl(context_, &gl, &out), OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
     gl.reserved = 0;
     gl.header.type = OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC;
     expect_rejected(opal_backend_create_gl(context_, &gl, &out), OPAL_MESSAGE_WRONG_STRUCT_TYPE, "desc->header.type");
@@ -150,7 +150,7 @@ TEST_F(BadInput, FrameDesc) {
     expect_rejected(render(), OPAL_MESSAGE_ZERO_SIZE, "frame->viewport");
     opal_frame_desc_defaults(&frame_);
     frame_.reserved = 1;
-    expect_rejected(render(), OPAL_MESSAGE_INVALID_VALUE, "frame->reserved");
+    expect_rejected(render(), OPAL_MESSAGE_RESERVED_NOT_ZERO, "frame->reserved");
     opal_frame_desc_defaults(&frame_);
     opal_struct_header unknown = {12345, sizeof(opal_struct_header), nullptr};
     frame_.header.next = &unknown;
@@ -176,7 +176,7 @@ TEST_F(BadInput, SceneDesc) {
     expect_rejected(render(), OPAL_MESSAGE_NOT_FINITE, "scene->quad_distance");
     opal_test_scene_desc_defaults(&scene_);
     scene_.reserved = 2;
-    expect_rejected(render(), OPAL_MESSAGE_INVALID_VALUE, "scene->reserved");
+    expect_rejected(render(), OPAL_MESSAGE_RESERVED_NOT_ZERO, "scene->reserved");
     opal_test_scene_desc_defaults(&scene_);
     scene_.header.size = sizeof(scene_) + 4;  // claims fields this library does not know...
     struct Bigger {

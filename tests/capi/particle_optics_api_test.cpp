@@ -616,7 +616,7 @@ TEST(ParticleOpticsApi, BadInput) {
     expect_rejected(opal_particle_render_reference(&good, &bad_image, &p, 1, out, 64), OPAL_MESSAGE_INVALID_VALUE, "image->projection");
     bad_image = image;
     bad_image.reserved = 1;
-    expect_rejected(opal_particle_render_reference(&good, &bad_image, &p, 1, out, 64), OPAL_MESSAGE_INVALID_VALUE, "image->reserved");
+    expect_rejected(opal_particle_render_reference(&good, &bad_image, &p, 1, out, 64), OPAL_MESSAGE_RESERVED_NOT_ZERO, "image->reserved");
     float depth[20];
     std::fill(depth, depth + 20, 5.0f);
     bad_image = image;
@@ -689,7 +689,7 @@ TEST(ParticleOpticsApi, BadInput) {
     expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->phase_function");
     bad_table = table;
     bad_table.reserved = 3;
-    expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
     bad_table = table;
     bad_table.header.type = OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC;
     expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_WRONG_STRUCT_TYPE, "desc");
@@ -727,7 +727,7 @@ TEST(ParticleOpticsApi, BadInput) {
     expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_NOT_FINITE, "desc->reference_temperature");
     bad_bb = bb;
     bad_bb.reserved = 1;
-    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
     bad_bb = bb;
     bad_bb.header.next = &chained;
     expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");

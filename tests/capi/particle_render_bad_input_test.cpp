@@ -106,7 +106,7 @@ TEST_F(ParticleRenderBadInput, CreateRejectsBadArguments) {
     expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->max_particles");
     d = renderer_desc_;
     d.reserved = 1;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    expect_create_rejected(d, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
     d = renderer_desc_;
     d.blackbody_scale = 7;
     expect_create_rejected(d, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "black-body table");
@@ -217,7 +217,7 @@ TEST_F(ParticleRenderBadInput, RenderRejectsBadArguments) {
     expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->soft_distance");
     d = draw_;
     d.reserved = 1;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    expect_render_rejected(d, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
 
     // Array elements, named with their index.
     float bad[2] = {1.0f, NAN};
@@ -339,7 +339,7 @@ TEST_F(ParticleRenderBadInput, ShimmerRejectsBadArguments) {
                     "desc->strength");
     d = desc;
     d.reserved = 3;
-    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &d), OPAL_MESSAGE_INVALID_VALUE,
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &d), OPAL_MESSAGE_RESERVED_NOT_ZERO,
                     "desc->reserved");
     opal_frame_desc bad_frame = frame_;
     bad_frame.projection[0] = INFINITY;
@@ -430,7 +430,7 @@ TEST_F(ParticleRenderBadInput, ResolutionDivisor) {
     opal_particle_draw_desc d = draw_;
     d.resolution_divisor = 2;
     d.reserved2 = 1;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved2");
+    expect_render_rejected(d, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved2");
 
     // A desc from before the fields were appended (header.size ends at `reserved`) is valid and
     // draws at full resolution; the bytes beyond its size are not read.
@@ -478,7 +478,7 @@ TEST_F(ParticleRenderBadInput, SetDetailTextureRejectsBadArguments) {
     rejected(d, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
     d = desc;
     d.reserved = 1;
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    rejected(d, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
     d = desc;
     d.gl_texture = 0;
     rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "desc->gl_texture");

@@ -139,7 +139,7 @@ TEST_F(ParticleSimBadInput, Dynamics) {
          "dynamics->turbulence_frequency"},
         {[](opal_particle_dynamics* d) { d->turbulence_octaves = OPAL_PARTICLE_MAX_OCTAVES + 1; },
          OPAL_MESSAGE_INVALID_VALUE, "dynamics->turbulence_octaves"},
-        {[](opal_particle_dynamics* d) { d->reserved = 1; }, OPAL_MESSAGE_INVALID_VALUE, "dynamics->reserved"},
+        {[](opal_particle_dynamics* d) { d->reserved = 1; }, OPAL_MESSAGE_RESERVED_NOT_ZERO, "dynamics->reserved"},
     };
     opal_struct_header unknown = {999, sizeof(opal_struct_header), nullptr};
     for (const Case& c : cases) {
@@ -289,7 +289,7 @@ TEST_F(ParticleSimBadInput, Emitters) {
         {[](opal_particle_emitter_desc* e) { e->speed.max = -2.0f; }, OPAL_MESSAGE_INVALID_VALUE, "desc->speed.max"},
         {[](opal_particle_emitter_desc* e) { e->speed.distribution = 3; }, OPAL_MESSAGE_ENUM_OUT_OF_RANGE,
          "desc->speed.distribution"},
-        {[](opal_particle_emitter_desc* e) { e->speed.reserved = 1; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_emitter_desc* e) { e->speed.reserved = 1; }, OPAL_MESSAGE_RESERVED_NOT_ZERO,
          "desc->speed.reserved"},
         {[](opal_particle_emitter_desc* e) { e->radius.min = -0.5f; }, OPAL_MESSAGE_INVALID_VALUE,
          "desc->radius.min"},
@@ -305,7 +305,7 @@ TEST_F(ParticleSimBadInput, Emitters) {
          "desc->temperature.min"},
         {[](opal_particle_emitter_desc* e) { e->lifetime.max = kInf; }, OPAL_MESSAGE_NOT_FINITE,
          "desc->lifetime.max"},
-        {[](opal_particle_emitter_desc* e) { e->reserved = 1; }, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved"},
+        {[](opal_particle_emitter_desc* e) { e->reserved = 1; }, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved"},
     };
     opal_struct_header unknown = {999, sizeof(opal_struct_header), nullptr};
     ASSERT_EQ(add(), OPAL_OK);
@@ -373,7 +373,7 @@ TEST_F(ParticleSimBadInput, Colliders) {
              c->axis_y[0] = 1.0f;
          },
          OPAL_MESSAGE_INVALID_VALUE, "colliders[1].axis_x and axis_y are not orthonormal"},
-        {[](opal_particle_collider* c) { c->reserved[1] = 2; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_collider* c) { c->reserved[1] = 2; }, OPAL_MESSAGE_RESERVED_NOT_ZERO,
          "colliders[1].reserved[1]"},
     };
     for (const Case& c : cases) {
@@ -534,7 +534,7 @@ TEST_F(ParticleSimBadInput, Explosion) {
          "desc->count_scale"},
         {[](opal_particle_explosion_desc* d) { d->count_scale = 1e5f; }, OPAL_MESSAGE_INVALID_VALUE,
          "desc->count_scale"},
-        {[](opal_particle_explosion_desc* d) { d->reserved = 3; }, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved"},
+        {[](opal_particle_explosion_desc* d) { d->reserved = 3; }, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved"},
     };
     for (const Case& c : cases) {
         opal_particle_explosion_desc_defaults(&desc);

@@ -267,7 +267,7 @@ TEST_F(PrtRuntimeBadInput, HostGeometryReplacesPositionsAndRejectsBadLayouts) {
     rejected(bad, OPAL_MESSAGE_INVALID_VALUE, "beyond any buffer");
     bad = g;
     bad.reserved = 1;
-    rejected(bad, OPAL_MESSAGE_INVALID_VALUE, "host_geometry->reserved");
+    rejected(bad, OPAL_MESSAGE_RESERVED_NOT_ZERO, "host_geometry->reserved");
     // 16-bit indices cannot reach a mesh of more than 65536 vertices.
     std::vector<float> many(size_t(70000) * 9, 0.1f);
     opal_prt_lighting_desc big = d;
@@ -439,7 +439,7 @@ TEST_F(PrtRuntimeBadInput, RenderRejectsBadArgumentsAndWrongOrder) {
     expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_NOT_FINITE, "desc->exposure");
     r = render_;
     r.reserved = 1;
-    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
     opal_frame_desc f = frame_;
     f.projection[0] = NAN;
     expect_rejected(opal_prt_lighting_render(lighting_, &f, &render_), OPAL_MESSAGE_NOT_FINITE, "frame->projection");
@@ -541,7 +541,7 @@ TEST_F(PrtRuntimeBadInput, CreateRejectsBadGlossyTransfer) {
     expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy_band_factors[3]");
     d = glossy;
     d.reserved = 1;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    expect_create_rejected(d, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
     d = desc_;
     d.specular_color[0] = 1.0f;
     expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "specular_color");

@@ -307,7 +307,7 @@ TEST(PrtShApi, BadInput) {
     expect_rejected(opal_sh_project_cubemap(&cb, out, 12), OPAL_MESSAGE_NULL_ARGUMENT, "desc->faces[3]");
     cb = c;
     cb.reserved = 1;
-    expect_rejected(opal_sh_project_cubemap(&cb, out, 12), OPAL_MESSAGE_INVALID_VALUE, "desc->reserved");
+    expect_rejected(opal_sh_project_cubemap(&cb, out, 12), OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
     cb = c;
     cb.size = 0;
     expect_rejected(opal_sh_project_cubemap(&cb, out, 12), OPAL_MESSAGE_ZERO_SIZE, "desc->size");
