@@ -10,7 +10,8 @@ cd "$ROOT"
 # ccache hashes paths relative to the checkout, so clones and worktrees share their objects.
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
 
-# Every package the build, the tests and the demo need (DESIGN §9). Installed only when missing.
+# Every package the build, the tests and the demo need (Debian 12 packages). Installed only when
+# missing.
 PACKAGES=(
     build-essential cmake ninja-build ccache pkg-config python3 python3-clang binutils file
     libglm-dev glslang-tools libcli11-dev libstb-dev libgtest-dev libgmock-dev libbenchmark-dev

@@ -1,7 +1,7 @@
-// The ParticleFX optics through the C ABI (opal_particles.h, OPTICS section): the digest's
-// section-10 properties (numbers in the test names) in float precision, the reference image
-// against rays the test builds itself, and bad input on every function (each error names the
-// argument).
+// The ParticleFX optics through the C ABI (opal_particles.h, OPTICS section): known answers of
+// spherical billboards (Umenhoffer et al. 2006; each test names the property it checks) in
+// float precision, the reference image against rays the test builds itself, and bad input on
+// every function (each error names the argument).
 #include <opal/opal_particles.h>
 
 #include <gtest/gtest.h>
@@ -68,7 +68,7 @@ std::vector<float> over(std::vector<float> layer, float background) {
 // Density giving alpha on the centre ray of a radius-1 sphere: 1 - exp(-2 tau) = alpha.
 float density_for(double alpha) { return float(-std::log(1.0 - alpha) / 2.0); }
 
-TEST(ParticleOpticsApi, Property1And5OpacityThroughTheAbi) {
+TEST(ParticleOpticsApi, CentreRayAndOpaquePlaneThroughTheAbi) {
     opal_particle_optics_desc desc = optics_desc();
     const opal_particle_sphere_optics p = particle(10, 1, 1);
     const opal_particle_ray rays[3] = {axis_ray(), axis_ray(0, 0, 10.0f), axis_ray(0.5f, 0, 10.0f)};
@@ -82,7 +82,7 @@ TEST(ParticleOpticsApi, Property1And5OpacityThroughTheAbi) {
     }
 }
 
-TEST(ParticleOpticsApi, Property3MissedParticleLeavesThePixelBitForBit) {
+TEST(ParticleOpticsApi, MissedParticleLeavesThePixelBitForBit) {
     const opal_particle_optics_desc desc = optics_desc();
     const std::vector<opal_particle_sphere_optics> particles = {particle(10, 1, 5, 1, 1, 1)};
     const std::vector<float> layer = shade(desc, particles, axis_ray(1.0f, 0));
@@ -93,7 +93,7 @@ TEST(ParticleOpticsApi, Property3MissedParticleLeavesThePixelBitForBit) {
     EXPECT_EQ(std::memcmp(before, destination, sizeof(before)), 0);
 }
 
-TEST(ParticleOpticsApi, Property14SortingMatters) {
+TEST(ParticleOpticsApi, SortingMatters) {
     opal_particle_optics_desc desc = optics_desc();
     const opal_particle_sphere_optics near_red = particle(5, 1, density_for(0.5), 1, 0, 0);
     const opal_particle_sphere_optics far_blue = particle(10, 1, density_for(0.5), 0, 0, 1);
@@ -117,7 +117,7 @@ TEST(ParticleOpticsApi, Property14SortingMatters) {
     EXPECT_NEAR(black[2], 0.25, 1e-7);
 }
 
-TEST(ParticleOpticsApi, Property15AbsorbersCommute) {
+TEST(ParticleOpticsApi, AbsorbersCommute) {
     opal_particle_optics_desc desc = optics_desc();
     const struct {
         int count;
@@ -143,7 +143,7 @@ TEST(ParticleOpticsApi, Property15AbsorbersCommute) {
     } while (std::next_permutation(order.begin(), order.end()));
 }
 
-TEST(ParticleOpticsApi, Property16FireIsEmissionOnly) {
+TEST(ParticleOpticsApi, FireIsEmissionOnly) {
     opal_particle_optics_desc desc = optics_desc();
     const std::vector<opal_particle_sphere_optics> fire = {particle(10, 1, density_for(0.5), 1.0f, 0.380f, 0.068f)};
     const double expected[3] = {0.600, 0.290, 0.134};
@@ -157,7 +157,7 @@ TEST(ParticleOpticsApi, Property16FireIsEmissionOnly) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(pixel[c], expected[c], 1e-6) << c;
 }
 
-TEST(ParticleOpticsApi, Property17DustAndSmokeScatterOnlyLight) {
+TEST(ParticleOpticsApi, DustAndSmokeScatterOnlyLight) {
     opal_particle_optics_desc desc = optics_desc();
     opal_particle_sphere_optics smoke = particle(10, 1, 0.4f);
     smoke.albedo = 0.2f;
@@ -205,7 +205,7 @@ double sample_table(const std::vector<float>& table, uint32_t columns, uint32_t 
     return (1 - fv) * ((1 - fu) * at(i, j) + fu * at(i + 1, j)) + fv * ((1 - fu) * at(i, j + 1) + fu * at(i + 1, j + 1));
 }
 
-TEST(ParticleOpticsApi, Property18PhaseFunctionsAndTable) {
+TEST(ParticleOpticsApi, PhaseFunctionsAndTable) {
     const float mu[3] = {1.0f, -1.0f, 0.0f};
     float out[3];
     ASSERT_EQ(opal_particle_phase_evaluate(OPAL_PARTICLE_PHASE_FUNCTION_CORNETTE_SHANKS, 0.5f, mu, 1, out), OPAL_OK);
@@ -284,7 +284,7 @@ opal_particle_blackbody_table_desc blackbody_desc(uint32_t scale, uint32_t texel
 
 double luminance(const float* rgb) { return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]; }
 
-TEST(ParticleOpticsApi, Property19BlackbodyTable) {
+TEST(ParticleOpticsApi, BlackbodyTable) {
     float xy[2], xyz[3];
     ASSERT_EQ(opal_particle_blackbody_xyz(2500, nullptr, xy), OPAL_OK);
     EXPECT_NEAR(xy[0], 0.476, 0.005);
@@ -340,7 +340,7 @@ void sample_rgb(const std::vector<float>& table, uint32_t n, double u, double ou
     for (int c = 0; c < 3; ++c) out[c] = (1 - f) * table[i * 3 + c] + f * table[(i + 1) * 3 + c];
 }
 
-TEST(ParticleOpticsApi, Property20TemperatureMapping) {
+TEST(ParticleOpticsApi, TemperatureMapping) {
     const struct {
         uint32_t texels;
         float min_t, max_t, v, temperature;
@@ -377,7 +377,7 @@ opal_particle_depth_desc depth_desc(uint32_t clip, uint32_t reversed, uint32_t i
     return desc;
 }
 
-TEST(ParticleOpticsApi, Property24DepthLinearisation) {
+TEST(ParticleOpticsApi, DepthLinearisation) {
     const struct {
         opal_particle_depth_desc desc;
         float stored;
@@ -463,7 +463,7 @@ TEST(ParticleOpticsApi, ReferenceImageMatchesItsPixelRaysWithRowZeroAtTheBottom)
     }
 }
 
-TEST(ParticleOpticsApi, Property25BillboardBounds) {
+TEST(ParticleOpticsApi, BillboardBounds) {
     opal_particle_optics_desc desc = optics_desc();
     const opal_particle_sphere_optics p = particle(10, 1, 1);
     opal_particle_billboard quad{};

@@ -1,5 +1,6 @@
-// The SH toolkit through the C ABI (opal_prt.h): digest section 12 values (property numbers in
-// the test names) in float precision, and bad input on every function.
+// The SH toolkit through the C ABI (opal_prt.h): closed-form values of real spherical harmonics
+// (the SIGGRAPH 2005 course "Precomputed Radiance Transfer: Theory and Practice"; each test names
+// the identity it checks) in float precision, and bad input on every function.
 #include <opal/opal_prt.h>
 
 #include <gtest/gtest.h>
@@ -31,8 +32,8 @@ double exit_radiance(uint32_t order, const float* light, const float normal[3]) 
     return sum / kPi;
 }
 
-// Property 2.
-TEST(PrtShApi, Property2CoefficientCount) {
+// Order n has n^2 coefficients.
+TEST(PrtShApi, CoefficientCount) {
     for (uint32_t order = 2; order <= 6; ++order) {
         uint32_t count = 0;
         ASSERT_EQ(opal_sh_coefficient_count(order, &count), OPAL_OK);
@@ -52,8 +53,9 @@ TEST(PrtShApi, EvaluateUsesPositiveConstantsAndNormalises) {
     EXPECT_NEAR(y[3], 0.488603 * 0.6, 1e-6);
 }
 
-// Property 3 through equirect and cube maps, and property 24 through the solid-angle query.
-TEST(PrtShApi, Property3And24ConstantMaps) {
+// A constant map of radiance 1 projects to l_00 = 2 sqrt(pi) through equirect and cube maps, and
+// the exact cube texel solid angles sum to 4 pi through the solid-angle query.
+TEST(PrtShApi, ConstantMaps) {
     const uint32_t w = 64, h = 32, stride = w * 3 + 5;
     std::vector<float> pixels(size_t(stride) * h, kNan);  // padding stays NaN: never read
     for (uint32_t r = 0; r < h; ++r)
@@ -94,8 +96,8 @@ TEST(PrtShApi, Property3And24ConstantMaps) {
     }
 }
 
-// Property 7: sky hemisphere through the API; ground radiance fills the other half.
-TEST(PrtShApi, Property7SkyHemisphere) {
+// Sky hemisphere through the API; ground radiance fills the other half.
+TEST(PrtShApi, SkyHemisphere) {
     const float up[3] = {0, 0, 1}, down[3] = {0, 0, -1}, side[3] = {1, 0, 0};
     const float sky[3] = {1, 0.5f, 0}, ground[3] = {0, 0, 0};
     float l[3 * 36];
@@ -109,12 +111,12 @@ TEST(PrtShApi, Property7SkyHemisphere) {
     }
     const float white[3] = {1, 1, 1};
     ASSERT_EQ(opal_sh_project_hemisphere(4, up, white, white, l, 48), OPAL_OK);
-    EXPECT_NEAR(l[0], 2.0 * std::sqrt(kPi), 1e-6);  // property 3: sky + ground = constant
+    EXPECT_NEAR(l[0], 2.0 * std::sqrt(kPi), 1e-6);  // sky + ground = constant
     for (int i = 1; i < 16; ++i) EXPECT_NEAR(l[i], 0.0, 1e-6);
 }
 
-// Property 8: directional light, order 3 and 5.
-TEST(PrtShApi, Property8DirectionalLight) {
+// Directional light (the ringing values), order 3 and 5.
+TEST(PrtShApi, DirectionalLight) {
     const float psi[3] = {0.6f, 0.0f, 0.8f}, minus[3] = {-0.6f, 0.0f, -0.8f}, side[3] = {0, 1, 0};
     const float white[3] = {1, 1, 1};
     float l[3 * 25];
@@ -126,8 +128,8 @@ TEST(PrtShApi, Property8DirectionalLight) {
     EXPECT_NEAR(exit_radiance(5, l, psi), 31.0 / 32.0 / kPi, 1e-6);
 }
 
-// Properties 9 and 11: an axis-aligned cap and a sphere light (r = 1, d = 3).
-TEST(PrtShApi, Property9And11CapAndSphere) {
+// Cap closed forms: an axis-aligned cap, and a sphere light (r = 1, d = 3) as a cap.
+TEST(PrtShApi, CapAndSphere) {
     const float z[3] = {0, 0, 1}, white[3] = {1, 1, 1};
     float l[3 * 25];
     const float tau = 0.9f;
@@ -149,8 +151,8 @@ TEST(PrtShApi, Property9And11CapAndSphere) {
     EXPECT_NEAR(l[2], 0.0, 1e-7);
 }
 
-// Properties 12 and 13 through the API: band 1 is the permuted matrix, zonal rotation agrees.
-TEST(PrtShApi, Property12And13Rotation) {
+// Rotation through the API: band 1 is the permuted matrix, zonal rotation agrees.
+TEST(PrtShApi, Rotation) {
     // 90 degrees about +Z: x -> y, y -> -x. Column-major.
     const float r[9] = {0, 1, 0, -1, 0, 0, 0, 0, 1};
     const float d[3] = {1, 0, 0}, rd[3] = {0, 1, 0};
@@ -176,8 +178,8 @@ TEST(PrtShApi, Property12And13Rotation) {
     for (int i = 0; i < 16; ++i) EXPECT_NEAR(moved[i], rotated[i], 1e-6) << i;
 }
 
-// Property 14 through the API: constant env 1 gives E = pi at any normal.
-TEST(PrtShApi, Property14ConstantIrradiance) {
+// Irradiance convolution through the API: constant env 1 gives E = pi at any normal.
+TEST(PrtShApi, ConstantIrradiance) {
     float l[36] = {float(2.0 * std::sqrt(kPi))};
     const float normals[3][3] = {{0, 0, 1}, {0.6f, -0.8f, 0}, {-0.48f, 0.6f, -0.64f}};
     for (const auto& n : normals) EXPECT_NEAR(exit_radiance(6, l, n) * kPi, kPi, 1e-5);
@@ -323,9 +325,9 @@ TEST(PrtShApi, BadInput) {
 }
 
 
-// Property 20 through the C ABI: the constant 1 is the identity, the product commutes, the
+// SH products through the C ABI: the constant 1 is the identity, the product commutes, the
 // known Gaunt value integral y_10^2 y_20 = 1/sqrt(5 pi), and bad input names the argument.
-TEST(PrtShApi, Property20Product) {
+TEST(PrtShApi, Product) {
     const float one[27] = {float(2.0 * std::sqrt(kPi)), 0, 0, 0, 0, 0, 0, 0, 0,
                            float(2.0 * std::sqrt(kPi)), 0, 0, 0, 0, 0, 0, 0, 0,
                            float(2.0 * std::sqrt(kPi)), 0, 0, 0, 0, 0, 0, 0, 0};

@@ -1,5 +1,5 @@
-// Foundation conformance tests (issue: foundation): the host-target, host-depth, HDR and
-// compute paths every module builds on, each against a CPU reference and across backends.
+// Foundation conformance tests: the host-target, host-depth, HDR and compute paths every module
+// builds on, each against a CPU reference and across backends.
 #include "capi/handles.h"
 #include "cts.h"
 #include "rhi/rhi.h"

@@ -1,6 +1,7 @@
 // ParticleFX detail volume and heat shimmer conformance tests (opal_particles.h, DETAIL VOLUME
-// and HEAT SHIMMER; the digest's properties 20, 21 and 22 in the names), and the LINEAR density
-// profile against the CPU reference. Every case runs on each backend, and GL against Vulkan.
+// and HEAT SHIMMER: the temperature mapping, the neutral detail volume and the heat-distortion
+// identity), and the LINEAR density profile against the CPU reference. Every case runs on each
+// backend, and GL against Vulkan.
 #include "particle_cts_common.h"
 
 #include <opal/opal_particles.h>
@@ -54,7 +55,7 @@ tools::Image translated(const tools::Image& scene, int du, int dv) {
 }  // namespace
 
 OPAL_CTS_TEST(particle_detail_neutral, "particle_detail.neutral_volume",
-              "property 21: a detail volume of constant v = 1 gives smoke (w = 0.7) and fire (w = 0.7, "
+              "neutral detail: a detail volume of constant v = 1 gives smoke (w = 0.7) and fire (w = 0.7, "
               "detail_temperature 500 K) the unperturbed billboards (<= 1e-6: another shader variant; and bit for "
               "bit the same as w = 0, T1 = 0 in that variant), which match the CPU reference <= 1e-3; the "
               "procedural volume with w = 0 too; with w = 0.6 it changes the picture by >= 0.01") {
@@ -147,7 +148,7 @@ OPAL_CTS_TEST(particle_detail_loop, "particle_detail.loop_period",
 
 OPAL_CTS_TEST(particle_detail_scaling, "particle_detail.opacity_and_temperature",
               "the detail operators: constant v = 0.5 at w = 1 renders smoke exactly as tau / 2 (<= 1e-6, and the "
-              "CPU reference of tau / 2 <= 1e-3); property 20: fire at T_i = 3200 K with detail_temperature 700 K "
+              "CPU reference of tau / 2 <= 1e-3); temperature mapping: fire at T_i = 3200 K with detail_temperature 700 K "
               "renders v = 0 as 2500 K and v = 1 as 3200 K (<= 1e-6)") {
     if (!make_targets(t, kSize)) return;
     opal_particle_renderer renderer = create_renderer(t);
@@ -182,14 +183,14 @@ OPAL_CTS_TEST(particle_detail_scaling, "particle_detail.opacity_and_temperature"
         const Batch expected_batch = fire_batch(v == 0 ? 2500.0f : 3200.0f);
         const tools::Image expected = clear_and_render(
             t, renderer, camera, draw_desc(expected_batch, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, fire_light));
-        t.compare_image(v == 0 ? "property20_v0_is_2500K" : "property20_v1_is_3200K", mapped, expected, 4, 1e-6, 0.0);
+        t.compare_image(v == 0 ? "temperature_v0_is_2500K" : "temperature_v1_is_3200K", mapped, expected, 4, 1e-6, 0.0);
         t.keep_for_cross_backend(v == 0 ? "fire_v0" : "fire_v1", mapped, 4, kCrossBackendTolerance, 0.0);
     }
     t.check_ok(opal_particle_renderer_destroy(renderer), "opal_particle_renderer_destroy");
 }
 
 OPAL_CTS_TEST(particle_heat_identity, "particle_heat.zero_heat_identity",
-              "property 22: heat written with zero offsets (volume heat channels 0) then a shimmer of strength 5 "
+              "heat-distortion identity: heat written with zero offsets (volume heat channels 0) then a shimmer of strength 5 "
               "leaves the host scene bit for bit; so does strength 0 over the procedural heat; strength 5 over the "
               "procedural heat changes it by >= 0.01; the same at resolution divisor 2") {
     if (!make_targets(t, kSize)) return;
@@ -222,7 +223,7 @@ OPAL_CTS_TEST(particle_heat_identity, "particle_heat.zero_heat_identity",
 }
 
 OPAL_CTS_TEST(particle_heat_translation, "particle_heat.constant_translation",
-              "property 22: a constant heat offset (3, -2) at strength 1 moves the host scene by exactly 3 texels in "
+              "heat distortion: a constant heat offset (3, -2) at strength 1 moves the host scene by exactly 3 texels in "
               "x and -2 in y (texel (x, y) becomes (x + 3, y - 2), clamped at the edges; max diff 0); strength "
               "0.5 gives the mean of the two texels around (x + 1.5, y - 1) (<= 1e-6)") {
     if (!make_targets(t, kSize)) return;

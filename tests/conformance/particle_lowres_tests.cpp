@@ -172,8 +172,8 @@ double tilted_plane(uint32_t x, uint32_t) {
 
 OPAL_CTS_TEST(particle_lowres_smooth_field, "particle_render.lowres_smooth_field",
               "500 overlapping smoke particles (>= 20x mean overdraw) over a tilted host depth plane at 126x126: "
-              "divisor 1 equals the direct path bit for bit; the 1/2 composite vs full resolution PSNR >= 38 dB "
-              "(issue target), 1/4 >= 50 dB; a Y-mirrored projection alike; the reduced targets add exactly their texels to the memory usage") {
+              "divisor 1 equals the direct path bit for bit; the 1/2 composite vs full resolution PSNR >= 38 dB, "
+              "1/4 >= 50 dB; a Y-mirrored projection alike; the reduced targets add exactly their texels to the memory usage") {
     if (!make_targets(t)) return;
     opal_particle_renderer renderer = create_renderer(t);
     if (!renderer) return;

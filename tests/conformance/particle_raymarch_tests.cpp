@@ -1,6 +1,7 @@
-// ParticleFX against an independent CPU ray marcher (issue 4 acceptance point: "a ray-marched
-// CPU reference of the same particle set (>= 100 particles, mixed sizes, intersecting
-// geometry) matches the rendered image with RMSE <= 3 %"; the digest's property 13).
+// ParticleFX against an independent CPU ray marcher: a ray-marched CPU reference of the same
+// particle set (>= 100 particles, mixed sizes, intersecting geometry) matches the rendered image
+// with RMSE <= 3 %, and the marcher converges to the closed-form opacity of a spherical
+// billboard (Umenhoffer et al. 2006, eq. 3).
 //
 // The scene: 160 lit smoke and dust particles (radii 0.15..0.9, 6:1) in and around a rotated
 // box standing on a ground plane, seen by a perspective look-at camera at 256 x 192. The host
@@ -16,7 +17,7 @@
 // the far plane), accumulating transmittance T and in-scattered radiance. The medium of a
 // particle along a ray is its model's extinction: RIM_FADE tau (1 - d/r), constant along the
 // ray inside the sphere (d the ray's distance to the centre: the paper's eq. 3 read as a
-// per-ray density, property 13); CONSTANT tau. Overlapping media add; scattering is
+// per-ray density); CONSTANT tau. Overlapping media add; scattering is
 // albedo x extinction; the in-scattered radiance of a scattering event is
 // C = E p_HG(mu, g) + L_ambient (one directional light, mu = cos(light, ray direction)),
 // which is the same for every point of a ray. So
@@ -472,14 +473,14 @@ void marcher_known_answers(TestContext& t) {
     scene.particles = {{{0.0, 0.0, -5.0}, 1.0, 1.0, 0.5}};
     std::vector<Chord> chords;
     std::vector<double> breaks;
-    // Property 13: d = 0.3, Zs = z_p + 0.2, tau = r = 1, rim fade: alpha = 0.554143.
+    // Ray-marcher agreement: d = 0.3, Zs = z_p + 0.2, tau = r = 1, rim fade: alpha = 0.554143.
     const Vec3 origin{0.3, 0.0, 0.0}, down{0.0, 0.0, -1.0};
     ray_chords(scene, Profile::RimFade, origin, down, down, 0.0, 5.2, &chords);
     const RayResult rim = march(chords, kStep, &breaks);
-    t.metric_at_most("marcher_property13_alpha_error_vs_0.554143", std::fabs((1 - rim.transmittance) - 0.554143), 2e-6);
+    t.metric_at_most("marcher_rim_fade_alpha_error_vs_0.554143", std::fabs((1 - rim.transmittance) - 0.554143), 2e-6);
     // Lit (albedo 0.5, S = a alpha for one particle): S = 0.277072.
-    t.metric_at_most("marcher_property13_scattered_error_vs_0.277072", std::fabs(rim.scattered - 0.2770715), 2e-6);
-    // Constant density, centre ray, nothing clipped: alpha = 1 - e^-2 = 0.864665 (property 1's chord).
+    t.metric_at_most("marcher_rim_fade_scattered_error_vs_0.277072", std::fabs(rim.scattered - 0.2770715), 2e-6);
+    // Constant density, centre ray, nothing clipped: alpha = 1 - e^-2 = 0.864665 (the full chord).
     ray_chords(scene, Profile::Constant, Vec3{}, down, down, 0.0, 100.0, &chords);
     t.metric_at_most("marcher_constant_center_alpha_error_vs_0.864665",
                      std::fabs((1 - march(chords, kStep, &breaks).transmittance) - 0.864665), 2e-6);
@@ -561,7 +562,7 @@ void raymarch_case(TestContext& t) {
     const double cut_rmse_no_geometry = relative_rmse(no_geometry, rim.marched, &rim.cut);
     const double coverage_rmse = alpha_rmse(rendered, rim.marched);
 
-    // The acceptance point (measured on llvmpipe, GL and Vulkan alike: RIM_FADE 1.09 %,
+    // The acceptance bound (measured on llvmpipe, GL and Vulkan alike: RIM_FADE 1.09 %,
     // CONSTANT 2.23 %; all of it is the over-versus-mixing difference, see below).
     t.metric_at_most("rim_fade_vs_raymarch_relative_rmse", rmse, kTolerance);
     t.metric_at_most("constant_vs_raymarch_relative_rmse", rmse_constant, kTolerance);

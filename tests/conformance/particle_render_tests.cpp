@@ -1,7 +1,7 @@
-// ParticleFX rendering conformance tests (issue 4 section 2): spherical billboards
+// ParticleFX rendering conformance tests: spherical billboards (Umenhoffer et al. 2006)
 // drawn by opal_particle_renderer_render on every backend against the CPU reference of the
-// OPTICS section (opal_particle_render_reference, read back from RGBA32F targets), the
-// digest's section-10 properties (numbers in the names), and GL against Vulkan (<= 2/255).
+// OPTICS section (opal_particle_render_reference, read back from RGBA32F targets), known answers
+// of the spherical-billboard model, and GL against Vulkan (<= 2/255).
 #include "particle_cts_common.h"
 
 #include <opal/opal_particles.h>
@@ -19,8 +19,8 @@ using namespace particle_cts;
 
 
 // Two overlapping smoke particles, the near one first in the array so that only the
-// renderer's sort draws them back to front (property 14: the order matters where they
-// overlap); the near one on the view axis at depth 5, tau = r = 1.
+// renderer's sort draws them back to front (the order matters where they overlap); the near
+// one on the view axis at depth 5, tau = r = 1.
 Batch two_particles() {
     Batch batch;
     batch.add(0.0f, 0.0f, -5.0f, 1.0f, 1.0f, 0.6f);
@@ -47,7 +47,7 @@ void single_sphere(TestContext& t, uint32_t mode, const char* name) {
         const tools::Image expected = as_image(reference(t, camera, batch, mode, lighting, nullptr));
         t.compare_image(image_name, actual, expected, 4, kFloatTolerance, 0.0);
         t.keep_for_cross_backend(image_name, actual, 4, kCrossBackendTolerance, 0.0);
-        // Properties 1 and 25: the centre ray of tau = r = 1 gives 1 - e^-2 in both ray models.
+        // The centre ray of tau = r = 1 gives 1 - e^-2 in both ray models.
         t.metric_at_most(image_name + "_center_alpha_error_vs_0.864665", std::fabs(center_alpha(actual) - 0.864665),
                          kFloatTolerance);
     }
@@ -66,13 +66,13 @@ void single_sphere(TestContext& t, uint32_t mode, const char* name) {
 
 OPAL_CTS_TEST(particle_single_sphere_spherical, "particle_render.single_sphere_spherical",
               "two lit smoke particles in SPHERICAL mode (paper rays) into RGBA32F: rendered colour and alpha vs "
-              "opal_particle_render_reference <= 1e-3 per pixel; centre alpha 0.864665 (property 1)") {
+              "opal_particle_render_reference <= 1e-3 per pixel; centre alpha 0.864665 = 1 - e^-2") {
     single_sphere(t, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, "spherical");
 }
 
 OPAL_CTS_TEST(particle_single_sphere_perspective, "particle_render.single_sphere_perspective",
               "two lit smoke particles in SPHERICAL_PERSPECTIVE mode (true pixel rays) into RGBA32F: vs "
-              "opal_particle_render_reference <= 1e-3 per pixel; centre alpha 0.864665 (properties 1, 25)") {
+              "opal_particle_render_reference <= 1e-3 per pixel; centre alpha 0.864665 = 1 - e^-2, as in paper mode") {
     single_sphere(t, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL_PERSPECTIVE, "perspective");
 }
 
@@ -191,7 +191,7 @@ std::vector<float> plane_depth(TestContext& t, const Camera& camera, double base
 OPAL_CTS_TEST(particle_depth_plane, "particle_render.depth_plane_intersection",
               "a host depth plane (depth 5 + 0.5 x) through a particle, standard and reversed-infinite depth: "
               "SPHERICAL and SPHERICAL_PERSPECTIVE match the reference <= 1e-3 and stay continuous across the "
-              "intersection (max neighbour |d alpha| <= 0.1, property 8) while PLANAR jumps (>= 0.5)") {
+              "intersection (max neighbour |d alpha| <= 0.1) while PLANAR jumps (>= 0.5)") {
     if (!make_targets(t, kSize)) return;
     opal_particle_renderer renderer = create_renderer(t);
     if (!renderer) return;
@@ -255,7 +255,7 @@ OPAL_CTS_TEST(particle_far_plane, "particle_render.far_plane_straddle",
 OPAL_CTS_TEST(particle_fully_occluded, "particle_render.fully_occluded",
               "host geometry at depth 3 in front of a particle at depth 5 (r = 1, tau = 0.4, where the paper's "
               "unclamped code gives alpha -0.4918): the target keeps its clear colour bit for bit in every mode "
-              "(property 9)") {
+              "(alpha 0, never negative)") {
     if (!make_targets(t, kSize)) return;
     opal_particle_renderer renderer = create_renderer(t);
     if (!renderer) return;
@@ -281,7 +281,7 @@ OPAL_CTS_TEST(particle_fully_occluded, "particle_render.fully_occluded",
 OPAL_CTS_TEST(particle_near_plane_sweep, "particle_render.near_plane_sweep",
               "the camera flies through a particle (z_p 5.1 -> 2.9 past near plane 4, r = 1, tau = 0.4) in "
               "0.004 steps: per-pixel |d alpha| <= 1/255 between frames in both spherical modes, with alpha "
-              "0.550671 before and 0 after (property 7), while PLANAR pops (>= 0.5)") {
+              "0.550671 before and 0 after, while PLANAR pops (>= 0.5)") {
     constexpr uint32_t kSweepSize = 31;
     if (!t.check(t.host().create_targets(kSweepSize, kSweepSize, hosts::ColorFormat::RGBA32F, hosts::DepthFormat::Depth32F),
                  "create_targets: " + t.host().error()))

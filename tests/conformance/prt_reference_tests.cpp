@@ -1,5 +1,5 @@
 // The GPU runtime's PRT image against an independent CPU path tracer of the same diffuse scene
-// (issue 3's image acceptance on each backend): a convex sphere, order-6 RGB transfer
+// (the image acceptance test on each backend): a convex sphere, order-6 RGB transfer
 // (interreflected, 2 bounces) lit by the band-limited analytic sky, drawn by
 // opal_prt_lighting_render into an RGBA32F target, must match the path-traced image within 2 %
 // RMSE of the mean; GL and Vulkan must agree within 2/255. The CPU side of the same chain is

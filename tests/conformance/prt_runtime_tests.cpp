@@ -1,8 +1,8 @@
-// PrtLighting runtime conformance tests (issue 3 section 4): diffuse PRT drawn by
-// opal_prt_lighting_render on every backend, against a CPU reference that shades each vertex
-// with the same transfer (digest section 3.4: L_out = T . l per channel, the light rotated into
-// the object's frame) and rasterises the per-vertex colours with the double-precision
-// reference rasteriser; images are also compared GL against Vulkan (<= 2/255).
+// PrtLighting runtime conformance tests: diffuse PRT drawn by opal_prt_lighting_render on every
+// backend, against a CPU reference that shades each vertex with the same transfer (Sloan, Kautz
+// & Snyder 2002: L_out = T . l per channel, the light rotated into the object's frame) and
+// rasterises the per-vertex colours with the double-precision reference rasteriser; images are
+// also compared GL against Vulkan (<= 2/255).
 #include "common/reference_raster.h"
 #include "core/math.h"
 #include "cts.h"
@@ -415,7 +415,7 @@ OPAL_CTS_TEST(prt_diffuse_shadowed_rgb, "prt_runtime.diffuse_shadowed_rgb_cubema
 
 OPAL_CTS_TEST(prt_rotation_invariance, "prt_runtime.rotation_invariance",
               "rotating the object by R and the light by R (camera with them) gives the image of neither "
-              "(digest 3.4/7: the light is rotated into the object's frame); the light alone unrotated differs") {
+              "(the light is rotated into the object's frame); the light alone unrotated differs") {
     hosts::Host& host = t.host();
     if (!t.check(host.create_targets(kSize, kSize, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F),
                  "create_targets: " + host.error()))
@@ -685,7 +685,7 @@ void add_glossy_reference(TestContext& t, const Mesh& mesh, const GlossyData& g,
 
 OPAL_CTS_TEST(prt_glossy_cpca, "prt_runtime.glossy_cpca_two_views",
               "CPCA-compressed glossy matrices plus diffuse transfer, per-cluster products on the CPU and the "
-              "weighted sum evaluated in the reflected view direction on the GPU (digest 7, property 23), from "
+              "weighted sum evaluated in the reflected view direction on the GPU (the CPCA rendering identity), from "
               "two cameras: each vs a CPU reference from the reconstructed matrices; the picture is view dependent") {
     hosts::Host& host = t.host();
     if (!t.check(host.create_targets(kSize, kSize, hosts::ColorFormat::RGBA16F, hosts::DepthFormat::Depth32F),

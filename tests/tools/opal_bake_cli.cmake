@@ -3,7 +3,7 @@
 # usage:       bad options exit with 2 and a message, --help exits 0, an unreadable mesh exits 1
 #              and nothing is written.
 # determinism: the same input and seed baked with --threads 1 and --threads 2 (and once more with
-#              --threads 2) give byte-identical .opalprt files (issue 3 §2 and §5), in each of
+#              --threads 2) give byte-identical .opalprt files, in each of
 #              the lossless and the quantised encodings and a --glossy bake with CPCA; the
 #              summary reports the counts and the read-back check.
 file(REMOVE_RECURSE "${WORK}")

@@ -1,7 +1,8 @@
-// The ParticleFX optics core against the spherical-billboard digest (particle-fx.md): each test
-// names the section-10 property it checks, with the digest's values. Reference quantities
-// (finite-difference slopes, ray marchers, quadratures, planar-billboard models) are the
-// tests' own, independent of the code under test.
+// The ParticleFX optics core against known answers of spherical billboards (Umenhoffer,
+// Szirmay-Kalos & Szijarto, "Spherical Billboards and their Application to Rendering
+// Explosions", Graphics Interface 2006): each test names the property it checks. Reference
+// quantities (finite-difference slopes, ray marchers, quadratures, planar-billboard models) are
+// the tests' own, independent of the code under test.
 #include "particles/optics/blackbody.h"
 #include "particles/optics/depth.h"
 #include "particles/optics/opacity.h"
@@ -42,7 +43,7 @@ double radial(double d, DensityProfile profile = DensityProfile::RimFade) {
     return alpha(on_axis(10, 1, 1), parallel_ray(d, 0), 0.0, profile);
 }
 
-TEST(ParticleOptics, Property1CentreRayNoGeometry) {
+TEST(ParticleOptics, CentreRayNoGeometry) {
     const struct {
         double density, radius, expected;
     } cases[] = {{1, 1, 0.864665}, {0.4, 1, 0.550671}, {0.4, 2.5, 0.864665}, {0.4, 0.5, 0.329680}};
@@ -54,7 +55,7 @@ TEST(ParticleOptics, Property1CentreRayNoGeometry) {
     }
 }
 
-TEST(ParticleOptics, Property2RadialProfile) {
+TEST(ParticleOptics, RadialProfile) {
     const double d[] = {0.25, 0.5, 0.75, 0.9, 0.99};
     const double rim_fade[] = {0.765985, 0.579380, 0.281593, 0.083486, 0.002817};
     const double constant[] = {0.855791, 0.823079, 0.733632, 0.581793, 0.245828};
@@ -64,7 +65,7 @@ TEST(ParticleOptics, Property2RadialProfile) {
     }
 }
 
-TEST(ParticleOptics, Property3OutsideSilhouetteIsExactlyZero) {
+TEST(ParticleOptics, OutsideSilhouetteIsExactlyZero) {
     for (double d : {1.0, 1.0000001, 1.5, 100.0})
         for (DensityProfile profile : {DensityProfile::RimFade, DensityProfile::Constant, DensityProfile::Linear}) {
             const optics::Segment segment =
@@ -74,7 +75,7 @@ TEST(ParticleOptics, Property3OutsideSilhouetteIsExactlyZero) {
         }
 }
 
-TEST(ParticleOptics, Property4SoftRim) {
+TEST(ParticleOptics, SoftRim) {
     const double h = 1e-5;
     auto slope = [&](double d, DensityProfile profile) { return (radial(d + h, profile) - radial(d - h, profile)) / (2 * h); };
     EXPECT_NEAR(slope(0.99, DensityProfile::RimFade), -0.421, 1e-3);
@@ -85,13 +86,13 @@ TEST(ParticleOptics, Property4SoftRim) {
     EXPECT_GT(std::fabs(slope(0.99, DensityProfile::Constant)), 0.5);
 }
 
-TEST(ParticleOptics, Property5OpaquePlaneThroughCentre) {
+TEST(ParticleOptics, OpaquePlaneThroughCentre) {
     EXPECT_NEAR(alpha(on_axis(10, 1, 1), parallel_ray(0, 0, 10.0)), 0.632121, 1e-6);
     EXPECT_NEAR(alpha(on_axis(10, 1, 0.4), parallel_ray(0, 0, 10.0)), 0.329680, 1e-6);
     EXPECT_NEAR(alpha(on_axis(10, 1, 1), parallel_ray(0.5, 0, 10.0)), 0.351448, 1e-6);
 }
 
-TEST(ParticleOptics, Property6NearPlaneThroughCentre) {
+TEST(ParticleOptics, NearPlaneThroughCentre) {
     EXPECT_NEAR(alpha(on_axis(10, 1, 1), parallel_ray(0, 0), 10.0), 0.632121, 1e-6);
     EXPECT_NEAR(alpha(on_axis(10, 1, 0.4), parallel_ray(0, 0), 10.0), 0.329680, 1e-6);
     EXPECT_NEAR(alpha(on_axis(10, 1, 1), parallel_ray(0.5, 0), 10.0), 0.351448, 1e-6);
@@ -104,7 +105,7 @@ double largest_step(const std::vector<double>& values) {
     return step;
 }
 
-TEST(ParticleOptics, Property7FlyThroughContinuity) {
+TEST(ParticleOptics, FlyThroughContinuity) {
     const optics::Sphere s = on_axis(5, 1, 0.4);
     for (double f : {0.0, 2.0, 4.0}) EXPECT_NEAR(alpha(s, parallel_ray(0, 0), f), 0.550671, 1e-6);
     EXPECT_NEAR(alpha(s, parallel_ray(0, 0), 4.5), 0.451188, 1e-6);
@@ -126,7 +127,7 @@ TEST(ParticleOptics, Property7FlyThroughContinuity) {
     EXPECT_GT(largest_step(planar), 100 * lipschitz);  // popping is detected
 }
 
-TEST(ParticleOptics, Property8NoHardEdgeAtIntersectingPlane) {
+TEST(ParticleOptics, NoHardEdgeAtIntersectingPlane) {
     const optics::Sphere s = on_axis(10, 1, 1);
     auto largest_jump = [&](int intervals, bool planar) {
         std::vector<double> values;
@@ -145,7 +146,7 @@ TEST(ParticleOptics, Property8NoHardEdgeAtIntersectingPlane) {
     for (int intervals : {100, 1000, 10000}) EXPECT_NEAR(largest_jump(intervals, true), 0.8647, 1e-4);
 }
 
-TEST(ParticleOptics, Property9FullyOccludedIsZeroNotNegative) {
+TEST(ParticleOptics, FullyOccludedIsZeroNotNegative) {
     const optics::Sphere s = on_axis(5, 1, 0.4);
     // The paper's unclamped code: s = min(Zs, B) - max(f, F) = 3 - 4 = -1.
     EXPECT_NEAR(1.0 - std::exp(-0.4 * (3.0 - 4.0)), -0.4918, 1e-4);
@@ -156,7 +157,7 @@ TEST(ParticleOptics, Property9FullyOccludedIsZeroNotNegative) {
         }
 }
 
-TEST(ParticleOptics, Property10FullyBehindNearPlane) {
+TEST(ParticleOptics, FullyBehindNearPlane) {
     const optics::Sphere s = on_axis(5, 1, 0.4);
     EXPECT_EQ(alpha(s, parallel_ray(0, 0), 6.0 + 1e-9), 0.0);
     EXPECT_EQ(alpha(s, parallel_ray(0.6, 0), 5.8 + 1e-9), 0.0);  // f > z_p + w at d = 0.6
@@ -166,7 +167,7 @@ TEST(ParticleOptics, Property10FullyBehindNearPlane) {
     EXPECT_NEAR(alpha(s, parallel_ray(0, 0), 5.999), 0.4 * 0.001, 1e-6);
 }
 
-TEST(ParticleOptics, Property11ChordSplittingIsConsistent) {
+TEST(ParticleOptics, ChordSplittingIsConsistent) {
     const optics::Sphere s = on_axis(5, 1, 0.4);
     const double split = 4.0 + 0.7;
     const double front = alpha(s, parallel_ray(0, 0, split)), back = alpha(s, parallel_ray(0, 0), split);
@@ -185,7 +186,7 @@ TEST(ParticleOptics, Property11ChordSplittingIsConsistent) {
         }
 }
 
-TEST(ParticleOptics, Property12MonotonicityAndRange) {
+TEST(ParticleOptics, MonotonicityAndRange) {
     std::mt19937 rng(12);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     for (int trial = 0; trial < 2000; ++trial) {
@@ -231,7 +232,7 @@ double marched(double d, double scene, double dz, bool physical) {
     return 1.0 - std::exp(-optical);
 }
 
-TEST(ParticleOptics, Property13RayMarcherAgreement) {
+TEST(ParticleOptics, RayMarcherAgreement) {
     const double exact = alpha(on_axis(10, 1, 1), parallel_ray(0.3, 0, 10.2));
     EXPECT_NEAR(exact, 0.554143, 1e-6);
     double previous = 1.0;
@@ -244,7 +245,7 @@ TEST(ParticleOptics, Property13RayMarcherAgreement) {
     // The physical linear density does not match eq. 3 (its centre value is tau r, not 2 tau r)...
     EXPECT_NEAR(marched(0.0, kInf, 1e-4, true), 1.0 - std::exp(-1.0), 1e-4);
     EXPECT_GT(std::fabs(marched(0.3, 10.2, 1e-4, true) - exact), 0.05);
-    // ...but it is the LINEAR profile, whose unclipped accumulated density is A(d) (section 3.1).
+    // ...but it is the LINEAR profile, whose unclipped accumulated density is the paper's A(d).
     const double accumulated[][2] = {{0.0, 1.0}, {0.25, 0.839281}, {0.5, 0.536786}, {0.75, 0.214045}};
     for (const auto& a : accumulated)
         EXPECT_NEAR(-std::log(1.0 - radial(a[0], DensityProfile::Linear)), a[1], 1e-6) << "d = " << a[0];
@@ -253,7 +254,7 @@ TEST(ParticleOptics, Property13RayMarcherAgreement) {
 }
 
 // An off-axis particle at angle theta: the paper's disc is displaced from the projection of P.
-TEST(ParticleOptics, Property25PerspectiveAgainstPaperMode) {
+TEST(ParticleOptics, PerspectiveAgainstPaperMode) {
     // On the axis the centre ray is the same in both models.
     const optics::Sphere axis = on_axis(10, 1, 0.7);
     const optics::Ray centre{{0, 0, 0}, {0, 0, -1}, kInf};
@@ -318,7 +319,7 @@ double simpson(F f, int n) {
     return sum * h / 3.0;
 }
 
-TEST(ParticleOptics, Property18PhaseNormalisationAndMeanCosine) {
+TEST(ParticleOptics, PhaseNormalisationAndMeanCosine) {
     for (double g = -0.9; g <= 0.9001; g += 0.1)
         for (auto function : {optics::PhaseFunction::HenyeyGreenstein, optics::PhaseFunction::CornetteShanks}) {
             const double total = 2 * kPi * simpson([&](double mu) { return optics::phase(function, mu, g); }, 200000);
@@ -338,7 +339,7 @@ TEST(ParticleOptics, Property18PhaseNormalisationAndMeanCosine) {
     EXPECT_NEAR(3 * 0.5 * (4 + 0.25) / (5 * (2 + 0.25)), 0.5667, 1e-4);
 }
 
-TEST(ParticleOptics, Property19BlackbodyChromaticityAndLuminance) {
+TEST(ParticleOptics, BlackbodyChromaticityAndLuminance) {
     auto xy = [](double temperature, double* x, double* y) {
         double xyz[3];
         optics::blackbody_xyz(temperature, xyz);
@@ -350,7 +351,7 @@ TEST(ParticleOptics, Property19BlackbodyChromaticityAndLuminance) {
     const double y2500 = xy(2500, &x, &y);
     EXPECT_NEAR(x, 0.476, 0.005);
     EXPECT_NEAR(y, 0.414, 0.005);
-    EXPECT_NEAR(x, 0.4755, 1e-4);  // the digest's Wyman-Sloan-Shirley values
+    EXPECT_NEAR(x, 0.4755, 1e-4);  // with the Wyman, Sloan & Shirley 2013 colour-matching fits
     EXPECT_NEAR(y, 0.4151, 1e-4);
     const double y3200 = xy(3200, &x, &y);
     EXPECT_NEAR(x, 0.423, 0.005);
@@ -363,8 +364,8 @@ TEST(ParticleOptics, Property19BlackbodyChromaticityAndLuminance) {
     optics::blackbody_xyz(2042, xyz);
     EXPECT_NEAR(xyz[1] / 1e4, 60.0, 0.6);
 
-    const double digest_rgb[][4] = {{2500, 1, 0.380, 0.068}, {3000, 1, 0.484, 0.155}, {3200, 1, 0.522, 0.195}};
-    for (const auto& row : digest_rgb) {
+    const double reference_rgb[][4] = {{2500, 1, 0.380, 0.068}, {3000, 1, 0.484, 0.155}, {3200, 1, 0.522, 0.195}};
+    for (const auto& row : reference_rgb) {
         double rgb[3];
         optics::blackbody_rgb(row[0], optics::BlackbodyScale::MaxChannel, 0.0, rgb);
         for (int c = 0; c < 3; ++c) EXPECT_NEAR(rgb[c], row[1 + c], 1.5e-3) << row[0] << " K channel " << c;
@@ -377,7 +378,7 @@ TEST(ParticleOptics, Property19BlackbodyChromaticityAndLuminance) {
     EXPECT_NEAR(optics::linear_srgb_luminance(rgb), 1.0, 1e-12);
 }
 
-TEST(ParticleOptics, Property24DepthLinearisation) {
+TEST(ParticleOptics, DepthLinearisation) {
     optics::DepthConvention d3d;
     d3d.near_plane = 0.1;
     d3d.far_plane = 100;

@@ -1,6 +1,6 @@
-# ParticleFX optics (included by tests/CMakeLists.txt): the CPU core against the digest's
-# known answers (ParticleOptics) and the C ABI with its argument checks (ParticleOpticsApi),
-# both in the unit-test binary.
+# ParticleFX optics (included by tests/CMakeLists.txt): the CPU core against known answers of
+# spherical billboards (ParticleOptics) and the C ABI with its argument checks
+# (ParticleOpticsApi), both in the unit-test binary.
 target_sources(opal_unit_tests PRIVATE
     ${CMAKE_CURRENT_LIST_DIR}/particle_optics_test.cpp
     ${CMAKE_CURRENT_LIST_DIR}/../capi/particle_optics_api_test.cpp)

@@ -1,5 +1,6 @@
-// opal_prt_bake_diffuse against the closed forms of the PRT course digest
-// (/work/shared/seeds/prt-lighting.md, section 12; each test names the property it checks).
+// opal_prt_bake_diffuse against closed forms of diffuse PRT (Sloan, Kautz & Snyder 2002; the
+// SIGGRAPH 2005 course "Precomputed Radiance Transfer: Theory and Practice"); each test states
+// the identity it checks.
 // Monte-Carlo tolerances are derived in each test from the estimator's variance (documented in
 // opal_prt.h: N uniform hemisphere directions, jittered-stratified, whose variance is at most
 // that of plain uniform sampling).
@@ -21,7 +22,7 @@
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-const double kConstantEnvL00 = 2.0 * std::sqrt(kPi);  // constant radiance 1 (property 3)
+const double kConstantEnvL00 = 2.0 * std::sqrt(kPi);  // constant radiance 1
 
 struct Mesh {
     std::vector<float> positions, normals, albedos;
@@ -75,12 +76,12 @@ Mesh icosphere(int subdivisions) {
     return m;
 }
 
-// Property 16's corner: a floor (z = 0, normal +z) and a wall (x = 0, normal +x) crossing along
-// the y axis, each reaching 1024 units out. Vertex rows are graded geometrically
-// (0.25, 0.5, 1, ..., 1024) so the transfer is resolved near the corner line; each plane also
-// has one row 0.125 beyond the crossing so no vertex lies on the other plane (a "+" cross
-// section: the quadrant x > 0, z > 0 sees exactly the L-corner, and by symmetry every vertex
-// sees an L-corner). Per-vertex albedo rho.
+// The corner of the corner-furnace test: a floor (z = 0, normal +z) and a wall (x = 0, normal +x)
+// crossing along the y axis, each reaching 1024 units out. Vertex rows are graded geometrically
+// (0.25, 0.5, 1, ..., 1024) so the transfer is resolved near the corner line; each plane also has
+// one row 0.125 beyond the crossing so no vertex lies on the other plane (a "+" cross section: the
+// quadrant x > 0, z > 0 sees exactly the L-corner, and by symmetry every vertex sees an L-corner).
+// Per-vertex albedo rho.
 struct Corner {
     Mesh mesh;
     std::vector<uint32_t> probes;  // vertices at distance 1 and 2 from the corner line, |y| <= 2
@@ -133,7 +134,7 @@ std::vector<float> sh_at(uint32_t order, const float dir[3]) {
     return y;
 }
 
-// Clamped-cosine factors A_l / pi (property 4/5): the unshadowed transfer is (rho/pi) A_l y_lm(n).
+// Clamped-cosine factors A_l / pi: the unshadowed transfer is (rho/pi) A_l y_lm(n).
 const double kCosineOverPi[6] = {1.0, 2.0 / 3.0, 0.25, 0.0, -1.0 / 24.0, 0.0};
 
 // Standard deviation, for N = 1 sample, of the estimator X_i = 2 rho z y_i(s) with s uniform on
@@ -159,7 +160,7 @@ std::vector<double> per_sample_sigma(uint32_t order, double rho, const std::vect
     return sigma;
 }
 
-// Property 5: unshadowed transfer at normal +z is rho {0.282095, 0.325735, 0.157696, 0, -0.035262}
+// Unshadowed transfer at normal +z is rho {0.282095, 0.325735, 0.157696, 0, -0.035262}
 // on the zonal coefficients and 0 elsewhere, within 5 sigma / sqrt(N).
 TEST(PrtBake, UnshadowedTransferAtPlusZMatchesClosedForm) {
     const Mesh m = [] {
@@ -181,10 +182,10 @@ TEST(PrtBake, UnshadowedTransferAtPlusZMatchesClosedForm) {
             const double tolerance = 5.0 * sigma[i] / std::sqrt(double(rays)) + 1e-6;  // + the table's rounding
             EXPECT_NEAR(t[v * order * order + i], expected[i], tolerance) << "vertex " << v << " coefficient " << i;
         }
-    EXPECT_LT(t[20], 0.0f);  // T_40 < 0: negative lobes are kept, nothing is clamped (property 18)
+    EXPECT_LT(t[20], 0.0f);  // T_40 < 0: negative lobes are kept, nothing is clamped
 }
 
-// Property 6: white furnace. L = l_00 T_00 = 2 rho mean(z): rho within 5 sigma, sigma = 2 rho sqrt(1/12 / N),
+// White furnace: L = l_00 T_00 = 2 rho mean(z): rho within 5 sigma, sigma = 2 rho sqrt(1/12 / N),
 // at every order 2..6.
 TEST(PrtBake, WhiteFurnaceGivesAlbedoAtEveryOrder) {
     Mesh m = flat_triangle();
@@ -199,7 +200,7 @@ TEST(PrtBake, WhiteFurnaceGivesAlbedoAtEveryOrder) {
     }
 }
 
-// Property 15: on a convex mesh nothing is occluded, so shadowed = unshadowed and
+// On a convex mesh nothing is occluded, so shadowed = unshadowed and
 // interreflected = shadowed (the same directions are drawn in every mode).
 TEST(PrtBake, ConvexMeshShadowedEqualsUnshadowedEqualsInterreflected) {
     const Mesh m = icosphere(2);
@@ -216,10 +217,10 @@ TEST(PrtBake, ConvexMeshShadowedEqualsUnshadowedEqualsInterreflected) {
     }
 }
 
-// Property 15: the error against the analytic (rho/pi) A_l y_lm(n) falls at least as fast as
-// 1/sqrt(N): 16x the rays cut the RMS error (over all 642 vertices and 9 coefficients) by >= 3
-// (1/sqrt(N) alone gives 4; stratification only makes it faster). The 16-ray error must also be
-// of the size MC predicts (not already zero).
+// Monte-Carlo convergence: the error against the analytic (rho/pi) A_l y_lm(n) falls at least as
+// fast as 1/sqrt(N): 16x the rays cut the RMS error (over all 642 vertices and 9 coefficients) by
+// >= 3 (1/sqrt(N) alone gives 4; stratification only makes it faster). The 16-ray error must also
+// be of the size MC predicts (not already zero).
 TEST(PrtBake, MonteCarloErrorShrinksAtLeastAsInverseSqrtN) {
     const Mesh m = icosphere(3);
     const uint32_t order = 3;
@@ -261,7 +262,7 @@ const CornerBakes& corner_bakes() {
     return bakes;
 }
 
-// Property 16: floor + perpendicular wall, constant env 1, rho = 0.5: after B bounces
+// Corner furnace: floor + perpendicular wall, constant env 1, rho = 0.5: after B bounces
 // L = sum_{b<=B} (rho/2)^(b+1) = 0.25, 0.3125, 0.328125, within 1 % (mean over the 36 probe
 // vertices at distance 1 and 2 from the corner; the finite 1024-unit planes miss < 0.2 %).
 TEST(PrtBake, CornerFurnaceFollowsTheBounceSeries) {
@@ -277,9 +278,9 @@ TEST(PrtBake, CornerFurnaceFollowsTheBounceSeries) {
     ASSERT_EQ(c.scene.probes.size(), 36u);  // 2 planes x 2 distances x 9 rows with |y| <= 2
 }
 
-// Property 17: under constant env 1, shadowed <= interreflected <= unshadowed (= rho), the sum is
-// monotone in B, and each bounce term is >= 0 and <= rho * the previous term's maximum (within
-// the MC allowance 2 mean(z) <= 1 + 5 sigma, sigma = 2 sqrt(1/12 / N)).
+// Bounce bounds: under constant env 1, shadowed <= interreflected <= unshadowed (= rho), the sum is
+// monotone in B, and each bounce term is >= 0 and <= rho * the previous term's maximum (within the
+// MC allowance 2 mean(z) <= 1 + 5 sigma, sigma = 2 sqrt(1/12 / N)).
 TEST(PrtBake, BounceTermsAreBoundedAndMonotone) {
     const CornerBakes& c = corner_bakes();
     const uint32_t n = c.scene.mesh.vertices();
@@ -307,7 +308,7 @@ TEST(PrtBake, BounceTermsAreBoundedAndMonotone) {
     for (uint32_t v = 0; v < n; ++v) EXPECT_NEAR(furnace(unshadowed, v, 2), 0.5, 0.5 * (slack - 1.0));
 }
 
-// Property 18: exit radiance is linear in the light, negative radiance included: projecting
+// Exit radiance is linear in the light, negative radiance included: projecting
 // M1 + a M2 (an equirect map with negative texels) and dotting with the baked transfer equals
 // the same combination of the two separate results.
 TEST(PrtBake, ExitRadianceIsLinearInTheLight) {
@@ -357,7 +358,7 @@ TEST(PrtBake, ExitRadianceIsLinearInTheLight) {
     EXPECT_TRUE(saw_negative);
 }
 
-// Property 21: the factored transfer times the vertex's rho equals the transfer baked with rho
+// Albedo factoring: the factored transfer times the vertex's rho equals the transfer baked with rho
 // (0 bounces: exact, and independent of the albedos given; with bounces the gather-time albedo
 // makes one multiply by the local rho correct, also with per-channel albedo).
 TEST(PrtBake, FactoredAlbedoTimesRhoEqualsBakedAlbedo) {

@@ -1,7 +1,8 @@
-// opal_prt_cpca_* against the identities of the PRT course digest
-// (/work/shared/seeds/prt-lighting.md, section 12, properties 22 and 23). The eigenvalues the
-// error identities are checked against come from this file's own cyclic Jacobi solver in double,
-// independent of the library's Householder + QL solver.
+// opal_prt_cpca_* against the identities of clustered principal component analysis (Sloan, Hall,
+// Hart & Snyder 2003, "Clustered Principal Components for Precomputed Radiance Transfer"): the
+// error of a fixed clustering, its PCA and VQ limits, and the rendering identity. The
+// eigenvalues the error identities are checked against come from this file's own cyclic Jacobi
+// solver in double, independent of the library's Householder + QL solver.
 #include <opal/opal_prt.h>
 
 #include <gtest/gtest.h>
@@ -177,10 +178,10 @@ Result compress(const opal_prt_cpca_desc& d) {
     return r;
 }
 
-// Property 22: with a fixed clustering (iterations = 0, initial ids given) the error is exactly
+// With a fixed clustering (iterations = 0, initial ids given) the error is exactly
 // the sum over clusters of the discarded eigenvalues of each cluster's scatter matrix, is
 // non-increasing in N and is 0 at N = D.
-TEST(PrtCpca, Property22FixedClusteringErrorIsDiscardedEigenvalues) {
+TEST(PrtCpca, FixedClusteringErrorIsDiscardedEigenvalues) {
     const uint32_t D = 6;
     const std::vector<float> x = mixture(90, D, 3, 3, 11);
     std::vector<uint32_t> ids(90);
@@ -211,9 +212,9 @@ TEST(PrtCpca, Property22FixedClusteringErrorIsDiscardedEigenvalues) {
     EXPECT_NEAR(previous, 0.0, 1e-9 * trace);  // N = D reconstructs exactly
 }
 
-// Property 22: one cluster is global PCA (the error is the discarded eigenvalues of the global
+// One cluster is global PCA (the error is the discarded eigenvalues of the global
 // scatter, the basis spans the leading eigenvectors) and N = D reconstructs exactly.
-TEST(PrtCpca, Property22OneClusterIsGlobalPca) {
+TEST(PrtCpca, OneClusterIsGlobalPca) {
     const uint32_t D = 8;
     const std::vector<float> x = mixture(120, D, 1, 4, 5);
     const std::vector<double> values = jacobi_eigenvalues(scatter(x, D, {}, -1), int(D));
@@ -242,10 +243,10 @@ TEST(PrtCpca, Property22OneClusterIsGlobalPca) {
     EXPECT_NEAR(r.total_error, discarded(values, 2), 1e-9 * trace);
 }
 
-// Property 22: N = 0 is vector quantisation: the error is the k-means objective
+// N = 0 is vector quantisation: the error is the k-means objective
 // sum |x - centroid|^2, and iterating converges to a Lloyd fixed point (every sample nearest to
 // its own cluster mean).
-TEST(PrtCpca, Property22ZeroPcaIsVectorQuantisation) {
+TEST(PrtCpca, ZeroPcaIsVectorQuantisation) {
     const uint32_t D = 5, S = 150, K = 4;
     const std::vector<float> x = mixture(S, D, 6, 2, 3);
     const Result r = compress(make_desc(x, D, K, 0, 200));
@@ -278,9 +279,9 @@ TEST(PrtCpca, Property22ZeroPcaIsVectorQuantisation) {
     EXPECT_NEAR(r.total_error, objective, 1e-9 * objective);
 }
 
-// Property 22: refining a clustering (every new cluster inside one old cluster) never increases
+// Refining a clustering (every new cluster inside one old cluster) never increases
 // the error, for every N.
-TEST(PrtCpca, Property22NestedRefinementNeverIncreasesError) {
+TEST(PrtCpca, NestedRefinementNeverIncreasesError) {
     const uint32_t D = 6, S = 120;
     const std::vector<float> x = mixture(S, D, 5, 3, 21);
     std::vector<uint32_t> coarse(S), fine(S), finer(S);
@@ -302,10 +303,10 @@ TEST(PrtCpca, Property22NestedRefinementNeverIncreasesError) {
     }
 }
 
-// Property 22: iterative CPCA never increases its objective from one iteration to the next
+// Iterative CPCA never increases its objective from one iteration to the next
 // (each run with `iterations` = t is a prefix of the run with t + 1), and beats static PCA of
 // its own initial clustering.
-TEST(PrtCpca, Property22IterationsNeverIncreaseObjective) {
+TEST(PrtCpca, IterationsNeverIncreaseObjective) {
     const uint32_t D = 6, S = 200;
     const std::vector<float> x = mixture(S, D, 8, 2, 99);
     for (uint32_t N : {0u, 1u, 2u}) {
@@ -396,10 +397,11 @@ TEST(PrtCpca, MoreClustersThanSamplesAndDuplicates) {
     EXPECT_NEAR(full.total_error, 0.0, 1e-9);
 }
 
-// Property 23: y(v)^T (M_C^0 + sum w^i M_C^i) l = y(v)^T [(M_C^0 l) + sum w^i (M_C^i l)], with
-// the per-cluster products from opal_prt_cpca_cluster_products and the reconstructed matrices
-// from opal_prt_cpca_reconstruct, for RGB transfer and for monochrome transfer under RGB light.
-TEST(PrtCpca, Property23ClusterProductsRenderingIdentity) {
+// The CPCA rendering identity: y(v)^T (M_C^0 + sum w^i M_C^i) l = y(v)^T [(M_C^0 l) + sum w^i
+// (M_C^i l)], with the per-cluster products from opal_prt_cpca_cluster_products and the
+// reconstructed matrices from opal_prt_cpca_reconstruct, for RGB transfer and for monochrome
+// transfer under RGB light.
+TEST(PrtCpca, ClusterProductsRenderingIdentity) {
     const uint32_t rows = 4, cols = 9;
     for (uint32_t channels : {1u, 3u}) {
         const uint32_t D = channels * rows * cols;

@@ -1,8 +1,9 @@
 // opal_prt_bake_glossy and opal_prt_glossy_lobe against closed forms and independent quadrature
-// (the PRT course digest, /work/shared/seeds/prt-lighting.md: sections 4 and 7, section 12's
-// properties 1, 4, 15, 18, 22). Reference matrices are integrals of y_j y_i over regions of the
-// sphere, computed here by a fine midpoint rule in (z, phi) with this file's own SH evaluation
-// through opal_sh_evaluate (exact to ~1e-6, far below the Monte-Carlo tolerances).
+// (transfer matrices: Sloan, Kautz & Snyder 2002 and the SIGGRAPH 2005 course "Precomputed
+// Radiance Transfer: Theory and Practice"; CPCA: Sloan, Hall, Hart & Snyder 2003). Reference
+// matrices are integrals of y_j y_i over regions of the sphere, computed here by a fine midpoint
+// rule in (z, phi) with this file's own SH evaluation through opal_sh_evaluate (exact to ~1e-6,
+// far below the Monte-Carlo tolerances).
 #include "common/test_meshes.h"
 
 #include <opal/opal_prt.h>
@@ -113,11 +114,11 @@ double rms_difference(const float* baked, const std::vector<double>& reference) 
     return std::sqrt(sum / double(reference.size()));
 }
 
-// Property 4 (normalised clamped cosine) and the closed forms of the lobe's factors:
+// The normalised clamped cosine and the closed forms of the lobe's factors:
 // G_0 = 1, G_1 = (e+1)/(e+2), G_2 = e/(e+3); e = 1 gives A_l / pi = 1, 2/3, 1/4, 0, -1/24, 0;
 // e = 0 (uniform hemisphere) gives 1, 1/2, 0, -1/8, 0, 1/16; a non-integer exponent matches
 // quadrature of (e+1) t^e P_l(t).
-TEST(PrtGlossy, Property4LobeFactorsClosedForms) {
+TEST(PrtGlossy, LobeFactorsClosedForms) {
     float g[6];
     ASSERT_EQ(opal_prt_glossy_lobe(6, 1.0f, g, 6), OPAL_OK);
     const double cosine[6] = {1.0, 2.0 / 3.0, 0.25, 0.0, -1.0 / 24.0, 0.0};
@@ -150,10 +151,10 @@ TEST(PrtGlossy, Property4LobeFactorsClosedForms) {
     }
 }
 
-// Property 1 (orthonormality): an unoccluded vertex's direct matrix is the hemisphere matrix
+// Orthonormality: an unoccluded vertex's direct matrix is the hemisphere matrix
 // H(n) = integral_{n.s > 0} y_j y_i, and H(+z) + H(-z) is the identity restricted to the first
-// m^2 rows; the Monte-Carlo error shrinks like O(1/sqrt N) (property 15's convergence).
-TEST(PrtGlossy, Property1UnoccludedIsHemisphereMatrixAndConverges) {
+// m^2 rows; the Monte-Carlo error shrinks like O(1/sqrt N).
+TEST(PrtGlossy, UnoccludedIsHemisphereMatrixAndConverges) {
     Mesh up = flat_triangle();
     Mesh down = up;
     for (size_t v = 0; v < 3; ++v) down.normals[3 * v + 2] = -1.0f;
@@ -184,7 +185,7 @@ TEST(PrtGlossy, Property1UnoccludedIsHemisphereMatrixAndConverges) {
 
 // Constant environment over an unoccluded vertex viewed along its normal (r = n): the
 // transferred radiance is the sky hemisphere and L_out = sum_l G_l z_l sqrt((2l+1)/(4 pi)),
-// exactly 1 for e = 1 at every order (property 7's white sky through the normalised cosine),
+// exactly 1 for e = 1 at every order (a white sky hemisphere through the normalised cosine),
 // and the SH-truncated lobe constant for e = 8.
 TEST(PrtGlossy, ConstantLightLobeConstant) {
     const Mesh mesh = flat_triangle();
@@ -212,9 +213,9 @@ TEST(PrtGlossy, ConstantLightLobeConstant) {
     }
 }
 
-// Property 15: on a convex mesh nothing is occluded above the tangent plane, so SHADOWED equals
+// On a convex mesh nothing is occluded above the tangent plane, so SHADOWED equals
 // UNSHADOWED and INTERREFLECTED equals SHADOWED, bit for bit (the same directions).
-TEST(PrtGlossy, Property15ConvexShadowedEqualsUnshadowed) {
+TEST(PrtGlossy, ConvexShadowedEqualsUnshadowed) {
     const Mesh sphere = icosphere(2);
     const auto unshadowed = bake(make_desc(sphere, 3, 3, OPAL_PRT_BAKE_MODE_UNSHADOWED, 256));
     const auto shadowed = bake(make_desc(sphere, 3, 3, OPAL_PRT_BAKE_MODE_SHADOWED, 256));
@@ -266,9 +267,9 @@ TEST(PrtGlossy, OccludedByFloorMatchesQuarterSphere) {
     }
 }
 
-// Property 18: light linearity with negative lights: y(r)^T M (l1 + a l2) =
+// Light linearity with negative lights: y(r)^T M (l1 + a l2) =
 // y(r)^T M l1 + a y(r)^T M l2 (no clamping anywhere in the transfer).
-TEST(PrtGlossy, Property18LightLinearity) {
+TEST(PrtGlossy, LightLinearity) {
     const Mesh mesh = wall_over_floor(0.8f);
     opal_prt_glossy_bake_desc d = make_desc(mesh, 4, 3, OPAL_PRT_BAKE_MODE_INTERREFLECTED, 1024);
     d.bounces = 1;
@@ -449,11 +450,11 @@ TEST(PrtGlossy, BadInputIsRejected) {
     for (float x : g) EXPECT_EQ(x, -5.0f);
 }
 
-// Property 22 on real baked data: glossy matrices of a sphere above a floor (order 3 -> 3,
-// mono, 81 floats per vertex) compressed by CPCA. With the clustering fixed (that of the
-// N = 0 run) the error is non-increasing in N and 0 at N = 81; the numbers are printed for the
-// record (relative error = E / sum |x - global mean|^2).
-TEST(PrtGlossy, Property22CpcaOfBakedGlossyMesh) {
+// CPCA error identities on real baked data: glossy matrices of a sphere above a floor
+// (order 3 -> 3, mono, 81 floats per vertex) compressed by CPCA. With the clustering fixed (that
+// of the N = 0 run) the error is non-increasing in N and 0 at N = 81; the numbers are printed
+// for the record (relative error = E / sum |x - global mean|^2).
+TEST(PrtGlossy, CpcaOfBakedGlossyMesh) {
     Mesh mesh = icosphere(2);
     for (size_t v = 0; v < mesh.vertices(); ++v) mesh.positions[3 * v + 2] += 1.25f;
     const uint32_t base = mesh.vertices();

@@ -1,7 +1,8 @@
-// opal_prt_bake_probes / opal_prt_sample_probes against the closed forms of the PRT course
-// digest (/work/shared/seeds/prt-lighting.md; property 25 for the interpolation, the cap
-// values of property 8 for the floor). The baked quantity is the SH projection of the
-// visibility over the whole sphere, T_i = integral V y_i (see opal_prt.h).
+// opal_prt_bake_probes / opal_prt_sample_probes against closed forms: trilinear interpolation
+// reproduces node vectors exactly and fields linear in position, and a probe above a floor sees
+// the upper hemisphere (the zonal coefficients of the cap of half-angle pi/2). The baked
+// quantity is the SH projection of the visibility over the whole sphere, T_i = integral V y_i
+// (see opal_prt.h).
 //
 // Monte-Carlo tolerance: the estimator is (4 pi / N) sum_j V(s_j) y_i(s_j) over N directions,
 // each uniform on the sphere (jittered-stratified, which never has more variance than plain
@@ -87,7 +88,7 @@ std::vector<float> bake(const opal_prt_probe_bake_desc& d) {
     return out;
 }
 
-// ---- property 25: trilinear interpolation --------------------------------------------------
+// ---- trilinear interpolation --------------------------------------------------------------
 
 // A synthetic grid (power-of-two spacing so node coordinates are exact) whose node vectors are
 // an affine function of position per coefficient: v_i(p) = a_i + b_i . p.
@@ -125,7 +126,7 @@ LinearField linear_field() {
     return f;
 }
 
-TEST(PrtProbe, Property25InterpolationReproducesNodesExactly) {
+TEST(PrtProbe, InterpolationReproducesNodesExactly) {
     const LinearField f = linear_field();
     // Perturb the values so the node check does not rely on linearity.
     std::vector<float> values = f.values;
@@ -143,7 +144,7 @@ TEST(PrtProbe, Property25InterpolationReproducesNodesExactly) {
             }
 }
 
-TEST(PrtProbe, Property25InterpolationReproducesLinearFields) {
+TEST(PrtProbe, InterpolationReproducesLinearFields) {
     const LinearField f = linear_field();
     float out[16];
     int checked = 0;

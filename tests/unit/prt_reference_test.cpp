@@ -1,5 +1,5 @@
 // PRT images against an independent Monte-Carlo path tracer (tools/common/path_tracer.h) of
-// the same diffuse scene: issue 3's image acceptance on the CPU side. The PRT image is the bake
+// the same diffuse scene: the image acceptance test on the CPU side. The PRT image is the bake
 // (opal_prt_bake_diffuse) relit on the CPU (opal_prt_relight_vertices) and rasterised with
 // per-vertex colours, exactly what the GPU runtime draws; the conformance suite compares the
 // GPU runtime's images with the same path-traced references (prt_reference_tests.cpp).
@@ -75,7 +75,7 @@ void save_if_asked(bool failed, const char* name, const opal::tools::Image& imag
     opal::tools::write_png(std::string("prt_reference_") + name + ".png", image, 0.8f, &error);
 }
 
-// Issue 3's image acceptance: a convex object (a sphere, 2,562 vertices; albedo varying over the
+// Image acceptance: a convex object (a sphere, 2,562 vertices; albedo varying over the
 // surface) rendered by PRT (interreflected, 2 bounces, order 6) matches the path-traced
 // reference with RMSE <= 2 % of the mean. Measured: 0.46 %.
 TEST(PrtReference, ConvexObjectMatchesThePathTracerWithin2Percent) {

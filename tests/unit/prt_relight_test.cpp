@@ -1,5 +1,5 @@
 // opal_prt_relight_vertices: the CPU half of diffuse PRT (exit radiance = transfer . light),
-// checked against the digest's closed forms (/work/shared/seeds/prt-lighting.md §12) and against
+// checked against closed forms of diffuse PRT (Sloan, Kautz & Snyder 2002) and against
 // a double-precision sum of the same data.
 #include "prt/bake/bake.h"
 
@@ -22,12 +22,12 @@ std::vector<float> random_floats(size_t count, uint64_t seed) {
     return v;
 }
 
-// Property 5 + 6 (white furnace): the closed-form unshadowed transfer of a point with normal +z,
+// White furnace: the closed-form unshadowed transfer of a point with normal +z,
 // T_l0 = rho * (0.282095, 0.325735, 0.157696, 0, -0.035262, 0) (exact values from the clamped
 // cosine's zonal coefficients A_l / pi, times y_l0's normalisation), lit by a constant
 // environment (l_00 = 2 sqrt(pi), everything else 0) gives exactly rho.
 TEST(PrtRelight, WhiteFurnaceOfTheClosedFormTransferGivesTheAlbedo) {
-    const double zonal[6] = {0.886227, 1.023327, 0.495416, 0.0, -0.110778, 0.0};  // property 4
+    const double zonal[6] = {0.886227, 1.023327, 0.495416, 0.0, -0.110778, 0.0};  // clamped cosine, normal +z
     for (uint32_t order = 2; order <= 6; ++order) {
         const uint32_t n = order * order;
         std::vector<float> transfer(n, 0.0f), light(3 * n, 0.0f);

@@ -1,6 +1,7 @@
-// The SH toolkit's CPU core against the closed forms of the PRT course digest, section 12
-// (each test names the property it checks). Quadratures here are the tests' own Gauss-Legendre
-// rules, independent of the code under test.
+// The SH toolkit's CPU core against closed forms of real spherical harmonics (the SIGGRAPH 2005
+// course "Precomputed Radiance Transfer: Theory and Practice"; Ramamoorthi & Hanrahan 2001 for
+// the clamped-cosine convolution). Each test states the identity it checks. Quadratures here
+// are the tests' own Gauss-Legendre rules, independent of the code under test.
 #include "prt/sh/sh.h"
 
 #include <gtest/gtest.h>
@@ -87,8 +88,8 @@ std::vector<double> sh_matrix(int order, const std::vector<double>& r) {
     return m;
 }
 
-// Property 2: counts and indexing.
-TEST(PrtShCore, Property2CountAndIndex) {
+// Counts and indexing: order n has n^2 coefficients, index(l, m) = l^2 + l + m.
+TEST(PrtShCore, CountAndIndex) {
     const int expected[] = {4, 9, 16, 25, 36};
     for (int order = 2; order <= 6; ++order) EXPECT_EQ(sh::coefficient_count(order), expected[order - 2]);
     EXPECT_EQ(sh::index(0, 0), 0);
@@ -98,8 +99,8 @@ TEST(PrtShCore, Property2CountAndIndex) {
     EXPECT_EQ(sh::index(5, 5), 35);
 }
 
-// Property 1: orthonormality of all 36 functions, Gauss-Legendre 40 x 80.
-TEST(PrtShCore, Property1Orthonormality) {
+// Orthonormality of all 36 functions, Gauss-Legendre 40 x 80.
+TEST(PrtShCore, Orthonormality) {
     std::vector<double> gram(36 * 36, 0.0);
     integrate(-1.0, 1.0, 40, 80, [&](const double* d, double w) {
         const auto y = eval(6, d);
@@ -110,7 +111,7 @@ TEST(PrtShCore, Property1Orthonormality) {
         for (int j = 0; j < 36; ++j) EXPECT_NEAR(gram[i * 36 + j], i == j ? 1.0 : 0.0, 1e-10) << i << "," << j;
 }
 
-// Section 2.1 (the convention of property 1): the course's positive Cartesian constants.
+// The orthonormal convention (no Condon-Shortley phase): the course's positive Cartesian constants.
 TEST(PrtShCore, EvaluateMatchesCourseConstantsWithoutCondonShortley) {
     const double dirs[3][3] = {{0.48, -0.6, 0.64}, {-0.8, 0.36, 0.48}, {0.0, 0.6, -0.8}};
     for (const auto& d : dirs) {
@@ -131,8 +132,8 @@ TEST(PrtShCore, EvaluateMatchesCourseConstantsWithoutCondonShortley) {
     }
 }
 
-// Property 3: a constant environment of radiance 1 (the cap of half-angle pi).
-TEST(PrtShCore, Property3ConstantEnvironment) {
+// A constant environment of radiance 1 (the cap of half-angle pi): l_00 = 2 sqrt(pi), the rest 0.
+TEST(PrtShCore, ConstantEnvironment) {
     double z[6];
     sh::cap_zonal(6, -1.0, z);
     EXPECT_NEAR(z[0], 3.544908, 1e-6);
@@ -140,8 +141,8 @@ TEST(PrtShCore, Property3ConstantEnvironment) {
     for (int l = 1; l < 6; ++l) EXPECT_NEAR(z[l], 0.0, 1e-14) << l;
 }
 
-// Property 4: the clamped cosine's ZH coefficients, by quadrature, and A_l = sqrt(4pi/(2l+1)) h_l.
-TEST(PrtShCore, Property4ClampedCosineZonal) {
+// The clamped cosine's ZH coefficients, by quadrature, and A_l = sqrt(4pi/(2l+1)) h_l.
+TEST(PrtShCore, ClampedCosineZonal) {
     std::vector<double> h(36, 0.0);
     integrate(0.0, 1.0, 30, 64, [&](const double* d, double w) {
         const auto y = eval(6, d);
@@ -160,8 +161,8 @@ TEST(PrtShCore, Property4ClampedCosineZonal) {
     for (int l = 0; l < 6; ++l) EXPECT_NEAR(sh::clamped_cosine_factor(l), factors[l], 1e-15) << l;
 }
 
-// Property 5: unshadowed diffuse transfer T_l0 = (rho/pi) h_l for the normal +Z.
-TEST(PrtShCore, Property5UnshadowedTransfer) {
+// Unshadowed diffuse transfer T_l0 = (rho/pi) h_l for the normal +Z.
+TEST(PrtShCore, UnshadowedTransfer) {
     const double rho = 0.7;
     const double expected[5] = {0.282095, 0.325735, 0.157696, 0.0, -0.035262};
     for (int l = 0; l < 5; ++l) {
@@ -171,8 +172,8 @@ TEST(PrtShCore, Property5UnshadowedTransfer) {
     }
 }
 
-// Property 6: white furnace, constant env 1 and unshadowed transfer: L_out = rho exactly.
-TEST(PrtShCore, Property6WhiteFurnace) {
+// White furnace: under constant env 1 the unshadowed transfer gives L_out = rho exactly.
+TEST(PrtShCore, WhiteFurnace) {
     const double rho = 0.55;
     for (int order = 2; order <= 6; ++order) {
         double env[6], transfer[36];
@@ -199,8 +200,8 @@ double diffuse_exit(int order, const double* light, const double n[3], double rh
     return rho / kPi * e;
 }
 
-// Property 7: sky hemisphere (cap pi/2 about +Z).
-TEST(PrtShCore, Property7SkyHemisphere) {
+// Sky hemisphere (cap pi/2 about +Z).
+TEST(PrtShCore, SkyHemisphere) {
     double z[6];
     sh::cap_zonal(6, 0.0, z);
     const double expected[5] = {std::sqrt(kPi), 1.534990, 0.0, -0.586184, 0.0};
@@ -216,8 +217,8 @@ TEST(PrtShCore, Property7SkyHemisphere) {
     }
 }
 
-// Property 8: a unit directional light, unshadowed unit albedo: ringing values.
-TEST(PrtShCore, Property8DirectionalLightRinging) {
+// A unit directional light, unshadowed unit albedo: ringing values.
+TEST(PrtShCore, DirectionalLightRinging) {
     const double psi[3] = {0.0, 0.6, 0.8};
     double light[36];
     sh::evaluate(6, psi[0], psi[1], psi[2], light);
@@ -229,8 +230,8 @@ TEST(PrtShCore, Property8DirectionalLightRinging) {
     EXPECT_NEAR(diffuse_exit(5, light, psi, 1.0), 31.0 / 32.0 / kPi, 1e-14);
 }
 
-// Property 9: cap closed forms against numeric projection (1e-8) and the course's polynomials.
-TEST(PrtShCore, Property9CapClosedForms) {
+// Cap closed forms against numeric projection (1e-8) and the course's polynomials.
+TEST(PrtShCore, CapClosedForms) {
     for (double tau : {0.2, 0.9, 1.5707963267948966, 2.4}) {
         const double c = std::cos(tau), s = std::sin(tau);
         std::vector<double> numeric(36, 0.0);
@@ -258,8 +259,8 @@ TEST(PrtShCore, Property9CapClosedForms) {
     }
 }
 
-// Property 10: small caps tend to y_l0(+Z) times their solid angle.
-TEST(PrtShCore, Property10SmallCapLimit) {
+// Small caps tend to y_l0(+Z) times their solid angle.
+TEST(PrtShCore, SmallCapLimit) {
     const double c = std::cos(1e-3);
     double z[5];
     sh::cap_zonal(5, c, z);
@@ -267,16 +268,16 @@ TEST(PrtShCore, Property10SmallCapLimit) {
     for (int l = 0; l < 5; ++l) EXPECT_NEAR(z[l] / (2 * kPi * (1 - c)), expected[l], 2e-6) << l;
 }
 
-// Property 11: a sphere light (r = 1, d = 3) is the cap with sin(tau) = r/d.
-TEST(PrtShCore, Property11SphereLightIsCap) {
+// A sphere light (r = 1, d = 3) is the cap with sin(tau) = r/d.
+TEST(PrtShCore, SphereLightIsCap) {
     double z[2];
     sh::cap_zonal(2, std::sqrt(1.0 - 1.0 / 9.0), z);
     EXPECT_NEAR(z[0], 0.101368, 1e-6);
     EXPECT_NEAR(z[1], 0.170554, 1e-6);
 }
 
-// Property 12: rotation matrices are block diagonal, orthogonal, compose, and band 1 = P R P^T.
-TEST(PrtShCore, Property12RotationMatrix) {
+// Rotation matrices are block diagonal, orthogonal, compose, and band 1 = P R P^T.
+TEST(PrtShCore, RotationMatrix) {
     const auto r1 = rotation(0.3, -0.5, 0.8, 1.1), r2 = rotation(-0.7, 0.2, 0.4, 2.5);
     std::vector<double> r12(9);
     for (int row = 0; row < 3; ++row)
@@ -321,8 +322,8 @@ TEST(PrtShCore, Property12RotationMatrix) {
     }
 }
 
-// Property 13: rotating coefficients equals projecting the rotated function, g(s) = f(R^T s).
-TEST(PrtShCore, Property13RotationIsReprojection) {
+// Rotating coefficients equals projecting the rotated function, g(s) = f(R^T s).
+TEST(PrtShCore, RotationIsReprojection) {
     const auto r = rotation(0.9, 0.1, -0.4, 0.8);
     std::vector<double> rt(9);
     for (int row = 0; row < 3; ++row)
@@ -354,8 +355,8 @@ TEST(PrtShCore, Property13RotationIsReprojection) {
     for (int i = 0; i < 36; ++i) EXPECT_NEAR(moved[i], expected[i], 1e-12) << i;
 }
 
-// Property 14: convolution with the clamped cosine gives irradiance.
-TEST(PrtShCore, Property14IrradianceConvolution) {
+// Convolution with the clamped cosine gives irradiance (Ramamoorthi & Hanrahan 2001).
+TEST(PrtShCore, IrradianceConvolution) {
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     std::vector<double> env(36);
@@ -376,8 +377,8 @@ TEST(PrtShCore, Property14IrradianceConvolution) {
         EXPECT_NEAR(diffuse_exit(6, constant, n.data(), kPi), kPi, 1e-14);
 }
 
-// Property 24: exact cube texel solid angles sum to 4 pi at any resolution.
-TEST(PrtShCore, Property24CubeSolidAngles) {
+// Exact cube texel solid angles sum to 4 pi at any resolution.
+TEST(PrtShCore, CubeSolidAngles) {
     for (uint32_t size : {1u, 2u, 3u, 4u, 17u, 64u, 256u}) {
         double sum = 0.0;
         const double step = 2.0 / size;
@@ -408,8 +409,8 @@ TEST(PrtShCore, CubeFaceOrientation) {
     EXPECT_NEAR(d[2], std::sqrt(0.5), 1e-15);
 }
 
-// Properties 3 and 24 on images: constant maps project to 2 sqrt(pi).
-TEST(PrtShCore, Property3ConstantMapsProject) {
+// Constant maps (equirect and cube, exact texel solid angles) project to 2 sqrt(pi).
+TEST(PrtShCore, ConstantMapsProject) {
     const uint32_t w = 32, h = 16;
     std::vector<float> equirect(w * h * 3, 1.0f);
     double out[3 * 36];
@@ -510,7 +511,7 @@ TEST(PrtShCore, CubemapReproducesLowOrderFunction) {
     for (int i : {0, 1, 2, 4, 5, 6, 7, 8}) EXPECT_NEAR(out[i], 0.0, 1e-3) << i;
 }
 
-// Section 2.1's sign note: Condon-Shortley negates odd |m|: Y_1,-1 = -0.488603 y, Y_11 = -0.488603 x.
+// With the Condon-Shortley phase, odd |m| are negated: Y_1,-1 = -0.488603 y, Y_11 = -0.488603 x.
 TEST(PrtShCore, CondonShortleyConversion) {
     const double d[3] = {0.48, -0.6, 0.64};
     const auto y = eval(3, d);
@@ -567,9 +568,9 @@ TEST(PrtShCore, WindowsAndDeringing) {
 }
 
 
-// Property 20: the triple-product tensor C_ijk = integral y_i y_j y_k against the tests' own
+// The triple-product tensor C_ijk = integral y_i y_j y_k against the tests' own
 // finer quadrature (exact too: the integrands have degree <= 15), symmetry, selection rules.
-TEST(PrtShCore, Property20TripleProductTensor) {
+TEST(PrtShCore, TripleProductTensor) {
     constexpr int n = 36;
     auto band = [](int i) { return int(std::floor(std::sqrt(double(i)) + 1e-9)); };
     std::vector<double> reference(size_t(n) * n * n, 0.0);

@@ -81,8 +81,9 @@ bool load_scene(const std::string& data_dir, Baked* b, std::string* error) {
         opal_sh_rotate(kOrder, z_to_y, 3, projected.data(), b->light.data(), 3 * kN) != OPAL_OK)
         return *error = opal_get_last_error_message(), false;
     // Expose so that an unoccluded white surface facing up shows about 1.1 (the 0.6 ground: 0.66): its
-    // exit radiance is the unshadowed transfer of normal +Y (digest property 5's zonal
-    // values rotated to +Y) dotted with the light, averaged over the channels.
+    // exit radiance is the unshadowed transfer of normal +Y (the zonal transfer of normal +Z,
+    // rho/pi times the clamped cosine's zonal coefficients, rotated to +Y) dotted with the
+    // light, averaged over the channels.
     const float zonal[kOrder] = {0.282095f, 0.325735f, 0.157696f, 0.0f, -0.035262f};
     const float up[3] = {0.0f, 1.0f, 0.0f};
     float transfer[kN];

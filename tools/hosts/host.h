@@ -1,6 +1,6 @@
 // Headless test hosts: a stand-in for a game engine that owns its own graphics context or
 // device and its own render targets, and drives Opal only through the C ABI. opal-cts,
-// opal-demo and the tests use them; they are not part of libopal (DESIGN §3).
+// opal-demo and the tests use them; they are not part of libopal (docs/ARCHITECTURE.md, section 6).
 #pragma once
 
 #include <opal/opal.h>

@@ -40,7 +40,7 @@ namespace Opal.Tests
             }
         }
 
-        // Digest property 11: a sphere light r = 1 at d = 3 is the cap with sin(tau) = 1/3.
+        // A sphere light r = 1 at d = 3 is the cap with sin(tau) = 1/3.
         private static void ShSphereLightValues()
         {
             float[] center = { 0.0f, 0.0f, 3.0f };

@@ -1,5 +1,5 @@
 // ParticleTests.cs — the ParticleFX wrapper (OpalParticles.cs) against known answers of the
-// ParticleFX digest (../shared/seeds/particle-fx.md, section 10; property numbers in the names).
+// spherical-billboard model (Umenhoffer, Szirmay-Kalos & Szijarto, Graphics Interface 2006).
 using System;
 using Opal.Native;
 
@@ -12,8 +12,8 @@ namespace Opal.Tests
             return new ParticleRay { OriginX = x, OriginY = y, DirectionZ = -1.0f, SceneDepth = sceneDepth };
         }
 
-        // Property 1 (centre ray: 1 - e^(-2 tau r)), 2 (the radial profile), 3 (outside: 0) and 9
-        // (fully occluded: 0, never negative) through the wrapper.
+        // The centre ray (1 - e^(-2 tau r)), the radial profile, outside the silhouette (0) and
+        // fully occluded (0, never negative) through the wrapper.
         private static void OpacityProperties()
         {
             var desc = ParticleOptics.DefaultDesc();
@@ -21,15 +21,15 @@ namespace Opal.Tests
             float inf = float.PositiveInfinity;
             float[] alpha = ParticleOptics.Opacity(desc, unit, new[] { AlongZ(0, 0, inf), AlongZ(0.5f, 0, inf),
                                                                         AlongZ(1.2f, 0, inf) });
-            Check.Near(0.864665, alpha[0], 1e-5, "property 1: centre, tau = r = 1");
-            Check.Near(0.579380, alpha[1], 1e-5, "property 2: d = 0.5");
-            Check.Equal(0.0f, alpha[2], "property 3: outside the silhouette");
+            Check.Near(0.864665, alpha[0], 1e-5, "centre, tau = r = 1");
+            Check.Near(0.579380, alpha[1], 1e-5, "radial profile: d = 0.5");
+            Check.Equal(0.0f, alpha[2], "outside the silhouette");
             var smoke = new ParticleSphere { Z = -5.0f, Radius = 1.0f, Density = 0.4f };
             float[] occluded = ParticleOptics.Opacity(desc, smoke, new[] { AlongZ(0, 0, 3.0f) });
-            Check.Equal(0.0f, occluded[0], "property 9: fully occluded is 0, not -0.4918");
+            Check.Equal(0.0f, occluded[0], "fully occluded is 0, not -0.4918");
         }
 
-        // Property 14: red A (near, alpha 0.5) over blue B (far, alpha 0.5) on black gives
+        // Sorting matters: red A (near, alpha 0.5) over blue B (far, alpha 0.5) on black gives
         // (0.5, 0, 0.25), whatever order the array holds them in.
         private static void SortingMatters()
         {
@@ -44,21 +44,21 @@ namespace Opal.Tests
             Check.Near(0.75, rgba[3], 1e-5, "alpha");
         }
 
-        // Property 18 (phase values), 19 (black-body chromaticity) and 24 (depth linearisation).
+        // Phase values, black-body chromaticity and depth linearisation.
         private static void PhaseBlackbodyAndDepth()
         {
             float[] cs = ParticleOptics.Phase(opal_particle_phase_function.OPAL_PARTICLE_PHASE_FUNCTION_CORNETTE_SHANKS,
                                               0.5f, new[] { 1.0f });
-            Check.Near(0.636620, cs[0], 1e-5, "property 18: CS(1, 0.5) = 2/pi");
+            Check.Near(0.636620, cs[0], 1e-5, "phase: CS(1, 0.5) = 2/pi");
             float[] hg = ParticleOptics.Phase(opal_particle_phase_function.OPAL_PARTICLE_PHASE_FUNCTION_HENYEY_GREENSTEIN,
                                               0.0f, new[] { 0.3f });
-            Check.Near(0.079577, hg[0], 1e-5, "property 18: HG(., 0) = 1/(4 pi)");
+            Check.Near(0.079577, hg[0], 1e-5, "phase: HG(., 0) = 1/(4 pi)");
             float[] xy2500 = ParticleOptics.BlackbodyChromaticity(2500.0f);
             float[] xy3200 = ParticleOptics.BlackbodyChromaticity(3200.0f);
-            Check.Near(0.476, xy2500[0], 0.005, "property 19: x(2500 K)");
-            Check.Near(0.414, xy2500[1], 0.005, "property 19: y(2500 K)");
-            Check.Near(0.423, xy3200[0], 0.005, "property 19: x(3200 K)");
-            Check.Near(0.399, xy3200[1], 0.005, "property 19: y(3200 K)");
+            Check.Near(0.476, xy2500[0], 0.005, "black body: x(2500 K)");
+            Check.Near(0.414, xy2500[1], 0.005, "black body: y(2500 K)");
+            Check.Near(0.423, xy3200[0], 0.005, "black body: x(3200 K)");
+            Check.Near(0.399, xy3200[1], 0.005, "black body: y(3200 K)");
             float[] table = ParticleOptics.BlackbodyTable(opal_particle_blackbody_scale.OPAL_PARTICLE_BLACKBODY_SCALE_MAX_CHANNEL,
                                                           8, 2500.0f, 3200.0f);
             for (int i = 0; i < 8; ++i)
@@ -68,7 +68,7 @@ namespace Opal.Tests
             depth.far_plane = 100.0f;
             depth.clip_depth = (uint)opal_clip_depth.OPAL_CLIP_DEPTH_ZERO_TO_ONE;
             float[] view = ParticleOptics.LinearizeDepth(depth, new[] { 0.986701f });
-            Check.Near(7.0, view[0], 2e-3, "property 24: D3D [0, 1] depth 0.986701 is 7");
+            Check.Near(7.0, view[0], 2e-3, "depth: D3D [0, 1] depth 0.986701 is 7");
             var bad = Check.Throws<OpalException>(() => ParticleOptics.BlackbodyChromaticity(float.NaN), "NaN kelvin");
             Check.Equal(opal_result.OPAL_ERROR_INVALID_ARGUMENT, bad.Result, "NaN result");
         }
@@ -240,9 +240,9 @@ namespace Opal.Tests
             Harness.Test("particle_detail_volume_and_heat_shimmer", DetailAndHeat);
             Harness.Test("particle_system_ballistic", BallisticSystem);
             Harness.Test("particle_explosion_preset_and_renderer", ExplosionPreset);
-            Harness.Test("particle_opacity_properties_1_2_3_9", OpacityProperties);
-            Harness.Test("particle_sorting_property_14", SortingMatters);
-            Harness.Test("particle_phase_blackbody_depth_18_19_24", PhaseBlackbodyAndDepth);
+            Harness.Test("particle_opacity_centre_profile_outside_occluded", OpacityProperties);
+            Harness.Test("particle_sorting_matters", SortingMatters);
+            Harness.Test("particle_phase_blackbody_depth", PhaseBlackbodyAndDepth);
         }
     }
 }

@@ -1,5 +1,6 @@
-// PrtTests.cs — the PrtLighting wrapper (OpalPrt.cs) against known answers from the PRT digest
-// (/work/shared/seeds/prt-lighting.md section 12; each test names its property).
+// PrtTests.cs — the PrtLighting wrapper (OpalPrt.cs) against known answers of precomputed
+// radiance transfer (Sloan, Kautz & Snyder 2002; the SIGGRAPH 2005 course "Precomputed Radiance
+// Transfer: Theory and Practice"; each test states the identity it checks).
 
 using System;
 using Opal.Native;
@@ -23,8 +24,8 @@ namespace Opal.Tests
                                new uint[] { 0, 1, 2 }, albedos);
         }
 
-        // Property 3: a constant map of radiance 1 projects to l_00 = 2 sqrt(pi), the rest 0;
-        // property 12: rotating by R then by R^T gives the vector back.
+        // A constant map of radiance 1 projects to l_00 = 2 sqrt(pi), the rest 0; rotation is
+        // orthogonal: rotating by R then by R^T gives the vector back.
         private static void ShWrapperProjectionAndRotation()
         {
             const int w = 64, h = 32;
@@ -52,7 +53,7 @@ namespace Opal.Tests
                 Near(v[i], back[i], 1e-5, "coefficient " + i + " after R then R^T");
         }
 
-        // Property 5: unshadowed transfer of a point with normal +z is rho (0.282095, _, 0.325735,
+        // Unshadowed transfer of a point with normal +z is rho (0.282095, _, 0.325735,
         // ...) at l = 0 and l = 1 (m = 0); m != 0 coefficients vanish. Monte Carlo with 4096
         // stratified rays: well within 5e-3.
         private static void PrtBakeUnshadowedClosedForm()
@@ -75,7 +76,7 @@ namespace Opal.Tests
             }
         }
 
-        // Property 6 (white furnace): the closed-form transfer under constant light 1 relights to
+        // White furnace: the closed-form transfer under constant light 1 relights to
         // exactly the albedo.
         private static void PrtRelightWhiteFurnace()
         {
@@ -129,7 +130,7 @@ namespace Opal.Tests
         }
 
         // Probe visibility of an empty scene is the projection of a constant 1 (2 sqrt(pi), 0, ...)
-        // at every node, and trilinear sampling reproduces it anywhere (property 25).
+        // at every node, and trilinear sampling reproduces it anywhere.
         private static unsafe void PrtProbesUnoccluded()
         {
             var grid = new opal_prt_probe_grid_info();
@@ -147,8 +148,9 @@ namespace Opal.Tests
             Near(2.0 * SqrtPi, sample[0], 1e-5, "sampled l_00");
         }
 
-        // Property 22: with N = D the squared reconstruction error is 0 and the reconstruction
-        // equals the input; with N = 0 (VQ) and one cluster it is the scatter about the mean.
+        // CPCA (Sloan, Hall, Hart & Snyder 2003): with N = D the squared reconstruction error is
+        // 0 and the reconstruction equals the input; with N = 0 (VQ) and one cluster it is the
+        // scatter about the mean.
         private static void CpcaFullRankIsExact()
         {
             const int samples = 60, dim = 6;
@@ -189,7 +191,7 @@ namespace Opal.Tests
         }
 
         // The lobe factors G_l = (e+1) integral_0^1 t^e P_l(t) dt: for e = 1 they are the
-        // normalised clamped cosine A_l / A_0 = 1, 2/3, 1/4, 0 (digest property 4).
+        // normalised clamped cosine A_l / A_0 = 1, 2/3, 1/4, 0.
         private static void GlossyLobeOfExponentOne()
         {
             float[] g = Prt.GlossyLobe(4, 1.0f);
@@ -202,7 +204,7 @@ namespace Opal.Tests
 
         // Glossy transfer of an unoccluded point facing +z is the hemisphere matrix H(+z):
         // H_00 = integral over the upper hemisphere of y_00^2 = 1/2, H_10,00 = integral of
-        // y_10 y_00 = sqrt(3)/4 (property 1 restricted to a hemisphere).
+        // y_10 y_00 = sqrt(3)/4 (orthonormality restricted to a hemisphere).
         private static void GlossyBakeHemisphereMatrix()
         {
             var settings = new PrtGlossyBakeSettings

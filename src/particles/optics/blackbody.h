@@ -1,6 +1,6 @@
-// Black-body colour for fire (digest section 5.2): Planck's law weighted by the CIE 1931
-// 2-degree colour-matching functions, to absolute XYZ and to linear sRGB (Rec. 709 primaries,
-// D65), and the paper's 1D colour table BBRad.
+// Black-body colour for fire (Umenhoffer et al. 2006, section 5.2): Planck's law weighted by the
+// CIE 1931 2-degree colour-matching functions, to absolute XYZ and to linear sRGB (Rec. 709
+// primaries, D65), and the paper's 1D colour table BBRad.
 #pragma once
 
 #include <cstdint>

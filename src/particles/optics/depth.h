@@ -1,4 +1,4 @@
-// Hardware depth <-> view-space depth for perspective projections (digest property 24), with
+// Hardware depth <-> view-space depth for perspective projections, with
 // opal_frame_desc's conventions: GL [-1, 1] or Vulkan / D3D [0, 1] clip depth, reversed Z,
 // infinite far plane, and stored values either as window depth ([0, 1]) or NDC z.
 #pragma once

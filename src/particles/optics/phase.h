@@ -1,4 +1,4 @@
-// Phase functions of the particle media (digest section 5.1): Henyey-Greenstein and the
+// Phase functions of the dust and smoke media (Umenhoffer et al. 2006): Henyey-Greenstein and the
 // Cornette-Shanks form the paper prints, and the 2D lookup table over (cos theta, g) a shader
 // samples. mu = cos theta is the cosine of the scattering angle (1 = no deflection); |g| < 1.
 #pragma once

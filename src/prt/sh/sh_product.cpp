@@ -1,5 +1,6 @@
 // SH products: the triple-product (Gaunt) tensor C_ijk = integral y_i y_j y_k and the
-// projection of the product of two SH functions (Lehtinen, PRT course 2005; digest section 2.5).
+// projection of the product of two SH functions (Lehtinen, in the SIGGRAPH 2005 course
+// "Precomputed Radiance Transfer: Theory and Practice").
 #include "prt/sh/sh.h"
 
 #include <algorithm>

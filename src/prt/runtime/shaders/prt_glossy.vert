@@ -4,7 +4,7 @@
 #include "prt_uniforms.glsl"
 #include "prt_diffuse.glsl"
 
-// Glossy PRT from CPCA-compressed transfer matrices (Sloan et al. 2003, digest section 7):
+// Glossy PRT from CPCA-compressed transfer matrices (Sloan, Hall, Hart & Snyder 2003):
 // the CPU multiplies every cluster's mean and basis matrices by the object-space light (the
 // per-cluster products P_k = M_C^k l); here each vertex forms its exit-radiance coefficients
 // e = P_0 + sum_k w_k P_k and evaluates them in the reflected view direction
