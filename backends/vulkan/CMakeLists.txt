@@ -4,6 +4,8 @@ set(opal_vulkan_sources
     ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_functions.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_formats.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_device.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_memory.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_sync.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_resources.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_pipelines.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_commands.cpp

@@ -4,39 +4,23 @@
 
 #include "core/context.h"
 
+#include <algorithm>
 #include <cstdarg>
 #include <cstdio>
 
 namespace opal::backends::vulkan {
 
-// Conservative synchronisation (all commands, all memory) keeps every hazard covered with the
-// fewest rules; the barriers are placed per pass and dispatch, not per draw, so they stay few.
-void transition_image(const Functions& vk, VkCommandBuffer command_buffer, VulkanTexture& texture, VkImageLayout next) {
-    if (next == VK_IMAGE_LAYOUT_UNDEFINED) {
-        texture.layout = next;  // "contents may be discarded": the next transition starts from UNDEFINED
-        return;
-    }
-    VkImageMemoryBarrier barrier = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-    barrier.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
-    barrier.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
-    barrier.oldLayout = texture.layout;
-    barrier.newLayout = next;
-    barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    barrier.image = texture.image;
-    barrier.subresourceRange = {full_aspects(texture.desc().format), 0, VK_REMAINING_MIP_LEVELS, 0,
-                                VK_REMAINING_ARRAY_LAYERS};
-    vk.vkCmdPipelineBarrier(command_buffer, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0,
-                            nullptr, 0, nullptr, 1, &barrier);
-    texture.layout = next;
+void use_texture(BarrierBatch& batch, VulkanTexture& texture, const Access& next) {
+    batch.image(texture.image, full_aspects(texture.desc().format), texture.layout, texture.sync, next);
 }
 
-void full_memory_barrier(const Functions& vk, VkCommandBuffer command_buffer) {
-    VkMemoryBarrier barrier = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-    barrier.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
-    barrier.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
-    vk.vkCmdPipelineBarrier(command_buffer, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 1,
-                            &barrier, 0, nullptr, 0, nullptr);
+VulkanCommandList::VulkanCommandList(VulkanDevice& device) : device_(device), barriers_(device.vk()) {}
+
+void VulkanCommandList::use_image(VulkanTexture& texture, const Access& next) { use_texture(barriers_, texture, next); }
+
+void VulkanCommandList::flush_barriers() {
+    barriers_.record();
+    batch_id_ = device_.new_batch_id();
 }
 
 void VulkanCommandList::reset(VkCommandBuffer command_buffer, bool frame) {
@@ -48,6 +32,9 @@ void VulkanCommandList::reset(VkCommandBuffer command_buffer, bool frame) {
     bindings_dirty_ = true;
     vertex_bytes_ = index_bytes_ = 0;
     index_size_ = 0;
+    vertex_buffer_ = index_buffer_ = nullptr;
+    barriers_.reset(command_buffer);
+    batch_id_ = device_.new_batch_id();
     for (BoundResource& resource : bound_) resource = BoundResource{};
     depth_attachment_ = nullptr;
     depth_read_only_ = false;
@@ -79,8 +66,6 @@ bool VulkanCommandList::usable(const char* command) {
     return true;
 }
 
-void VulkanCommandList::memory_barrier() { full_memory_barrier(device_.vk(), command_buffer_); }
-
 void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next) {
     if (!usable("transition")) return;
     if (in_render_pass_) {
@@ -105,7 +90,14 @@ void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next
                      static_cast<unsigned>(next));
         return;
     }
-    transition_image(device_.vk(), command_buffer_, target, layout_for_state(target.desc().format, next));
+    if (next == rhi::TextureState::Undefined) {
+        // "Contents may be discarded": the next barrier starts from UNDEFINED, still waiting for
+        // the earlier uses.
+        target.layout = VK_IMAGE_LAYOUT_UNDEFINED;
+    } else {
+        // Recorded with the next command, together with whatever else it needs.
+        use_image(target, texture_access(target.desc().format, next));
+    }
     bindings_dirty_ = true;  // descriptors carry the layout, so bound textures must be re-pushed
 }
 
@@ -146,8 +138,9 @@ void VulkanCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
             return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                                 "begin_render_pass: colors[%u] is missing or not a colour target", i);
         if (!check_extent(*texture, "a colour attachment")) return;
-        if (texture->layout != VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
-            transition_image(vk, command_buffer_, *texture, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+        const Access use = texture_access(texture->desc().format, rhi::TextureState::ColorTarget);
+        use_image(*texture, use);
+        record_use(texture->sync, use);
         colors[i].sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO;
         colors[i].imageView = texture->attachment_view;
         colors[i].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
@@ -165,13 +158,15 @@ void VulkanCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
             return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                                 "begin_render_pass: a read-only depth attachment cannot be cleared");
         if (!check_extent(*depth_texture, "the depth attachment")) return;
-        // Read-only depth can be sampled in the same pass; the layout covers stencil too, which
-        // Opal leaves untouched.
-        const VkImageLayout layout = desc.depth.read_only ? VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL
-                                                          : VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL;
-        if (depth_texture->layout != layout) transition_image(vk, command_buffer_, *depth_texture, layout);
+        // Read-only depth can be sampled in the same pass (its use covers that); the layout
+        // covers stencil too, which Opal leaves untouched.
+        const Access use = texture_access(depth_texture->desc().format, desc.depth.read_only
+                                                                            ? rhi::TextureState::DepthReadOnly
+                                                                            : rhi::TextureState::DepthTarget);
+        use_image(*depth_texture, use);
+        record_use(depth_texture->sync, use);
         depth.imageView = depth_texture->attachment_view;
-        depth.imageLayout = layout;
+        depth.imageLayout = use.layout;
         depth.loadOp = load_op(desc.depth.load);
         depth.storeOp = desc.depth.read_only ? VK_ATTACHMENT_STORE_OP_NONE : VK_ATTACHMENT_STORE_OP_STORE;
         depth.clearValue.depthStencil.depth = desc.depth.clear_depth;
@@ -183,6 +178,8 @@ void VulkanCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
                             "begin_render_pass: viewport %gx%g depth [%g, %g] is invalid", double(v.width),
                             double(v.height), double(v.min_depth), double(v.max_depth));
 
+    // The attachments' barriers, with those of earlier transitions and buffer writes.
+    flush_barriers();
     VkRenderingInfo rendering = {VK_STRUCTURE_TYPE_RENDERING_INFO};
     rendering.renderArea = {{0, 0}, {width, height}};
     rendering.layerCount = 1;
@@ -221,7 +218,8 @@ void VulkanCommandList::end_render_pass() {
     device_.vk().vkCmdEndRendering(command_buffer_);
     in_render_pass_ = false;
     depth_attachment_ = nullptr;
-    memory_barrier();  // attachment writes become visible to whatever reads them next
+    // The attachments' writes were recorded as their last use at begin_render_pass: whatever
+    // uses them next waits for them.
 }
 
 void VulkanCommandList::set_pipeline(rhi::Pipeline& pipeline) {
@@ -345,6 +343,7 @@ void VulkanCommandList::bind_vertex_buffer(rhi::Buffer& buffer, uint64_t offset)
                             "bind_vertex_buffer: not a vertex buffer, or offset %llu outside it",
                             static_cast<unsigned long long>(offset));
     vertex_bytes_ = buffer.desc().size - offset;
+    vertex_buffer_ = static_cast<VulkanBuffer*>(&buffer);
     VkBuffer handle = static_cast<VulkanBuffer&>(buffer).buffer;
     VkDeviceSize vk_offset = offset;
     device_.vk().vkCmdBindVertexBuffers(command_buffer_, 0, 1, &handle, &vk_offset);
@@ -359,9 +358,50 @@ void VulkanCommandList::bind_index_buffer(rhi::Buffer& buffer, uint64_t offset, 
                             static_cast<unsigned long long>(offset));
     index_bytes_ = buffer.desc().size - offset;
     index_size_ = uint32_t(index_bytes);
+    index_buffer_ = static_cast<VulkanBuffer*>(&buffer);
     device_.vk().vkCmdBindIndexBuffer(command_buffer_, static_cast<VulkanBuffer&>(buffer).buffer, offset,
                                       type == rhi::IndexType::Uint16 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32);
 }
+
+namespace {
+
+VkPipelineStageFlags shader_stages(uint32_t stage_bits) {
+    VkPipelineStageFlags stages = 0;
+    if (stage_bits & rhi::kStageVertex) stages |= VK_PIPELINE_STAGE_VERTEX_SHADER_BIT;
+    if (stage_bits & rhi::kStageFragment) stages |= VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
+    if (stage_bits & rhi::kStageCompute) stages |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+    return stages;
+}
+
+// The use a draw or dispatch makes of what is bound at `slot`. Storage buffers are only read by
+// graphics shaders (Opal's declare them readonly); compute shaders may write them.
+Access binding_access(const rhi::BindingSlot& slot, const BoundResource& resource, bool compute) {
+    Access use;
+    use.stages = compute ? VkPipelineStageFlags(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT) : shader_stages(slot.stages);
+    switch (slot.type) {
+        case rhi::BindingType::UniformBuffer: use.access = VK_ACCESS_UNIFORM_READ_BIT; break;
+        case rhi::BindingType::StorageBuffer:
+            use.access = VK_ACCESS_SHADER_READ_BIT | (compute ? VK_ACCESS_SHADER_WRITE_BIT : 0);
+            break;
+        case rhi::BindingType::SampledTexture:
+            use.access = VK_ACCESS_SHADER_READ_BIT;
+            use.layout = texture_access(resource.texture->desc().format, rhi::TextureState::Sampled).layout;
+            break;
+        case rhi::BindingType::StorageTexture:
+            use.access = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+            use.layout = VK_IMAGE_LAYOUT_GENERAL;
+            break;
+    }
+    return use;
+}
+
+// The state Opal tracks for a bound resource; nullptr for the host's, which it synchronises.
+SyncState* tracked_state(const BoundResource& resource) {
+    if (resource.buffer) return resource.buffer->is_host_buffer() ? nullptr : &resource.buffer->sync;
+    return resource.texture->is_host_texture() ? nullptr : &resource.texture->sync;
+}
+
+}  // namespace
 
 bool VulkanCommandList::flush_bindings(const char* command) {
     if (!bindings_dirty_) return true;
@@ -384,6 +424,20 @@ bool VulkanCommandList::flush_bindings(const char* command) {
         write.dstBinding = slot.binding;
         write.descriptorCount = 1;
         write.descriptorType = to_vk_descriptor_type(slot.type);
+        // Inside a render pass no barrier can be recorded: what a draw reads must be covered
+        // already (buffers always are, by the barrier after each write; textures by a
+        // transition before the pass). Dispatches record their uses after the dispatch.
+        if (SyncState* state = in_render_pass_ ? tracked_state(resource) : nullptr) {
+            const Access use = binding_access(slot, resource, false);
+            if (needs_barrier(*state, use, false)) {
+                record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                             "%s: the %s at binding %u was written since its last barrier to this use; transition "
+                             "it to Sampled before the render pass",
+                             command, resource.buffer ? "buffer" : "texture", slot.binding);
+                return false;
+            }
+            record_use(*state, use);
+        }
         if (resource.buffer) {
             buffers[i] = {resource.buffer->buffer, resource.offset, resource.size};
             write.pBufferInfo = &buffers[i];
@@ -410,6 +464,11 @@ bool VulkanCommandList::flush_bindings(const char* command) {
     return true;
 }
 
+void VulkanCommandList::record_vertex_reads() {
+    if (pipeline_->vertex_stride > 0 && vertex_buffer_ && !vertex_buffer_->is_host_buffer())
+        record_use(vertex_buffer_->sync, {VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT});
+}
+
 void VulkanCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex,
                              uint32_t first_instance) {
     if (!usable("draw")) return;
@@ -424,6 +483,7 @@ void VulkanCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uin
                                 first_vertex, vertex_count, static_cast<unsigned long long>(vertex_bytes_));
     }
     if (!flush_bindings("draw")) return;
+    record_vertex_reads();
     device_.vk().vkCmdDraw(command_buffer_, vertex_count, instance_count, first_vertex, first_instance);
 }
 
@@ -438,6 +498,9 @@ void VulkanCommandList::draw_indexed(uint32_t index_count, uint32_t instance_cou
                             "draw_indexed: indices [%u, +%u) read past the %llu bytes of the bound index buffer",
                             first_index, index_count, static_cast<unsigned long long>(index_bytes_));
     if (!flush_bindings("draw_indexed")) return;
+    record_vertex_reads();
+    if (!index_buffer_->is_host_buffer())
+        record_use(index_buffer_->sync, {VK_PIPELINE_STAGE_VERTEX_INPUT_BIT, VK_ACCESS_INDEX_READ_BIT});
     device_.vk().vkCmdDrawIndexed(command_buffer_, index_count, instance_count, first_index, vertex_offset, first_instance);
 }
 
@@ -446,28 +509,50 @@ void VulkanCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t 
     if (in_render_pass_ || !pipeline_ || !pipeline_->is_compute())
         return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                             "dispatch: needs a compute pipeline and no open render pass");
-    // Outside render passes barriers are allowed, so textures move to the layout their binding
-    // needs here instead of asking modules for a transition before every dispatch.
+    // Outside render passes barriers are allowed, so every binding gets the barrier from its
+    // last use here (textures move to the layout their binding needs), instead of asking
+    // modules for a transition before every dispatch.
     const rhi::BindingLayout& layout = pipeline_->bindings;
-    for (uint32_t i = 0; i < layout.slot_count; ++i) {
-        const BoundResource& resource = bound_[layout.slots[i].binding];
-        if (!resource.bound || !resource.texture || resource.type != layout.slots[i].type) continue;
+    auto for_each_tracked = [&](auto&& visit) {
+        for (uint32_t i = 0; i < layout.slot_count; ++i) {
+            const BoundResource& resource = bound_[layout.slots[i].binding];
+            if (!resource.bound || resource.type != layout.slots[i].type) continue;  // flush_bindings reports it
+            if (SyncState* state = tracked_state(resource))
+                if (!visit(layout.slots[i], resource, *state, binding_access(layout.slots[i], resource, true)))
+                    return false;
+        }
+        return true;
+    };
+    const bool ready = for_each_tracked([&](const rhi::BindingSlot& slot, const BoundResource& resource, SyncState& state,
+                                            const Access& use) {
+        if (resource.buffer) {
+            barriers_.buffer(state, use);
+            return true;
+        }
         VulkanTexture& texture = *resource.texture;
-        if (texture.is_host_texture()) continue;  // in the host's sampled layout, never moved
-        const VkImageLayout wanted = resource.type == rhi::BindingType::StorageTexture
-                                         ? VK_IMAGE_LAYOUT_GENERAL
-                                         : layout_for_state(texture.desc().format, rhi::TextureState::Sampled);
-        if (texture.layout == wanted) continue;
-        if (texture.layout == VK_IMAGE_LAYOUT_UNDEFINED && resource.type == rhi::BindingType::SampledTexture)
-            return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
-                                "dispatch: the texture sampled at binding %u has no contents yet",
-                                layout.slots[i].binding);
-        transition_image(device_.vk(), command_buffer_, texture, wanted);
-        bindings_dirty_ = true;
-    }
+        if (texture.layout == VK_IMAGE_LAYOUT_UNDEFINED && slot.type == rhi::BindingType::SampledTexture) {
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                         "dispatch: the texture sampled at binding %u has no contents yet", slot.binding);
+            return false;
+        }
+        if (texture.layout != use.layout) bindings_dirty_ = true;  // descriptors carry the layout
+        use_image(texture, use);
+        return true;
+    });
+    if (!ready) return;
+    flush_barriers();
     if (!flush_bindings("dispatch")) return;
     device_.vk().vkCmdDispatch(command_buffer_, groups_x, groups_y, groups_z);
-    memory_barrier();  // shader writes become visible to later passes, dispatches and copies
+    // Storage buffers' writes get their barrier to later reads now (draws cannot record one);
+    // textures wait for their next use.
+    for_each_tracked([&](const rhi::BindingSlot& slot, const BoundResource& resource, SyncState& state,
+                         const Access& use) {
+        if (slot.type == rhi::BindingType::StorageBuffer)
+            barriers_.buffer_written(state, use, buffer_reads(resource.buffer->desc().usage));
+        else
+            record_use(state, use);
+        return true;
+    });
 }
 
 void VulkanCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint32_t size) {
@@ -479,10 +564,30 @@ void VulkanCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, cons
                             "buffer, outside render passes)",
                             size, static_cast<unsigned long long>(offset),
                             static_cast<unsigned long long>(buffer.desc().size));
-    // Earlier commands may still read the old contents; later ones must see the new.
-    memory_barrier();
-    device_.vk().vkCmdUpdateBuffer(command_buffer_, static_cast<VulkanBuffer&>(buffer).buffer, offset, size, data);
-    memory_barrier();
+    auto& target = static_cast<VulkanBuffer&>(buffer);
+    const Access write = {VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT};
+    const uint64_t end = offset + size;
+    // Earlier commands may still read or write these bytes: wait for them. Updates of other
+    // bytes of the buffer since the last recorded barrier are not among them (uploads in chunks
+    // need no barrier between chunks).
+    const bool same_batch = target.dirty_batch == batch_id_;
+    const bool disjoint = same_batch && (offset >= target.dirty_end || end <= target.dirty_begin);
+    if (!disjoint && needs_barrier(target.sync, write, false)) {
+        barriers_.buffer(target.sync, write);
+        flush_barriers();
+    }
+    device_.vk().vkCmdUpdateBuffer(command_buffer_, target.buffer, offset, size, data);
+    // Later commands see the new bytes: the barrier to every read is queued for the next command
+    // that could read them.
+    barriers_.buffer_written(target.sync, write, buffer_reads(target.desc().usage));
+    if (target.dirty_batch == batch_id_) {
+        target.dirty_begin = std::min(target.dirty_begin, offset);
+        target.dirty_end = std::max(target.dirty_end, end);
+    } else {
+        target.dirty_batch = batch_id_;
+        target.dirty_begin = offset;
+        target.dirty_end = end;
+    }
 }
 
 }  // namespace opal::backends::vulkan

@@ -10,7 +10,13 @@
 namespace opal::backends::vulkan {
 
 VulkanDevice::VulkanDevice(core::Context& context, const opal_vulkan_backend_desc& desc)
-    : context_(context), desc_(desc), frame_list_(*this), standalone_list_(*this), retired_(&context.allocator()) {
+    : context_(context),
+      desc_(desc),
+      memory_(context),
+      blocking_barriers_(vk_),
+      frame_list_(*this),
+      standalone_list_(*this),
+      retired_(&context.allocator()) {
     info_.kind = rhi::BackendKind::Vulkan;
 }
 
@@ -21,10 +27,12 @@ VulkanDevice::~VulkanDevice() {
     if (!vk_.vkDestroyCommandPool) return;  // initialisation failed before loading functions
     // The host has waited for its frames (opal_backend_destroy's contract): everything goes.
     destroy_released(UINT64_MAX);
+    memory_.destroy();
     VkDevice device = desc_.device;
     if (fence_) vk_.vkDestroyFence(device, fence_, desc_.allocation_callbacks);
-    // Destroying the pool frees its command buffers.
-    if (command_pool_) vk_.vkDestroyCommandPool(device, command_pool_, desc_.allocation_callbacks);
+    // Destroying a pool frees its command buffers.
+    for (VkCommandPool pool : {blocking_pool_, standalone_pool_})
+        if (pool) vk_.vkDestroyCommandPool(device, pool, desc_.allocation_callbacks);
 }
 
 core::Result VulkanDevice::initialize() {
@@ -49,22 +57,31 @@ core::Result VulkanDevice::initialize() {
     info_.api_version = properties_.apiVersion;
     std::snprintf(info_.device_name, sizeof(info_.device_name), "%s", properties_.deviceName);
 
-    VkCommandPoolCreateInfo pool_info = {VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pool_info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pool_info.queueFamilyIndex = desc_.queue_family_index;
-    OPAL_TRY(vk_check(context, vk_.vkCreateCommandPool(desc_.device, &pool_info, desc_.allocation_callbacks, &command_pool_),
-                      "vkCreateCommandPool"));
-    set_name(VK_OBJECT_TYPE_COMMAND_POOL, reinterpret_cast<uint64_t>(command_pool_), "opal.command_pool");
+    memory_.initialize(vk_, desc_.device, desc_.allocation_callbacks, memory_properties_);
 
-    VkCommandBuffer buffers[2] = {};
-    VkCommandBufferAllocateInfo allocate_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    allocate_info.commandPool = command_pool_;
-    allocate_info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    allocate_info.commandBufferCount = 2;
-    OPAL_TRY(vk_check(context, vk_.vkAllocateCommandBuffers(desc_.device, &allocate_info, buffers),
-                      "vkAllocateCommandBuffers"));
-    blocking_commands_ = buffers[0];
-    standalone_commands_ = buffers[1];
+    // The blocking and standalone command buffers may record at the same time, so each has its
+    // own pool, reset whole (vkResetCommandPool) before it records again.
+    struct Commands {
+        VkCommandPool* pool;
+        VkCommandBuffer* buffer;
+        const char* name;
+    };
+    for (const Commands& commands : {Commands{&blocking_pool_, &blocking_commands_, "opal.blocking_commands"},
+                                     Commands{&standalone_pool_, &standalone_commands_, "opal.standalone_commands"}}) {
+        VkCommandPoolCreateInfo pool_info = {VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+        pool_info.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
+        pool_info.queueFamilyIndex = desc_.queue_family_index;
+        OPAL_TRY(vk_check(context,
+                          vk_.vkCreateCommandPool(desc_.device, &pool_info, desc_.allocation_callbacks, commands.pool),
+                          "vkCreateCommandPool"));
+        set_name(VK_OBJECT_TYPE_COMMAND_POOL, reinterpret_cast<uint64_t>(*commands.pool), commands.name);
+        VkCommandBufferAllocateInfo allocate_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+        allocate_info.commandPool = *commands.pool;
+        allocate_info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+        allocate_info.commandBufferCount = 1;
+        OPAL_TRY(vk_check(context, vk_.vkAllocateCommandBuffers(desc_.device, &allocate_info, commands.buffer),
+                          "vkAllocateCommandBuffers"));
+    }
 
     VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     OPAL_TRY(vk_check(context, vk_.vkCreateFence(desc_.device, &fence_info, desc_.allocation_callbacks, &fence_),
@@ -72,18 +89,17 @@ core::Result VulkanDevice::initialize() {
     return OPAL_OK;
 }
 
-void VulkanDevice::destroy_object(VkObjectType type, uint64_t handle) const {
+void VulkanDevice::destroy_object(const Released& released) {
     VkDevice device = desc_.device;
     const VkAllocationCallbacks* callbacks = desc_.allocation_callbacks;
-    switch (type) {
+    const uint64_t handle = released.handle;
+    switch (released.type) {
         case VK_OBJECT_TYPE_IMAGE: vk_.vkDestroyImage(device, reinterpret_cast<VkImage>(handle), callbacks); break;
         case VK_OBJECT_TYPE_IMAGE_VIEW:
             vk_.vkDestroyImageView(device, reinterpret_cast<VkImageView>(handle), callbacks);
             break;
         case VK_OBJECT_TYPE_BUFFER: vk_.vkDestroyBuffer(device, reinterpret_cast<VkBuffer>(handle), callbacks); break;
-        case VK_OBJECT_TYPE_DEVICE_MEMORY:
-            vk_.vkFreeMemory(device, reinterpret_cast<VkDeviceMemory>(handle), callbacks);
-            break;
+        case VK_OBJECT_TYPE_DEVICE_MEMORY: memory_.free(released.memory); break;
         case VK_OBJECT_TYPE_SAMPLER: vk_.vkDestroySampler(device, reinterpret_cast<VkSampler>(handle), callbacks); break;
         case VK_OBJECT_TYPE_PIPELINE: vk_.vkDestroyPipeline(device, reinterpret_cast<VkPipeline>(handle), callbacks); break;
         case VK_OBJECT_TYPE_PIPELINE_LAYOUT:
@@ -97,15 +113,27 @@ void VulkanDevice::destroy_object(VkObjectType type, uint64_t handle) const {
 }
 
 void VulkanDevice::release(VkObjectType type, uint64_t handle) {
-    if (!handle || !vk_.vkDestroyImage) return;
+    if (!handle || type == VK_OBJECT_TYPE_DEVICE_MEMORY) return;  // memory: release(MemoryAllocation)
+    enqueue(Released{0, handle, type, {}});
+}
+
+void VulkanDevice::release(const MemoryAllocation& memory) {
+    if (!memory.memory) return;
+    enqueue(Released{0, 0, VK_OBJECT_TYPE_DEVICE_MEMORY, memory});
+}
+
+void VulkanDevice::enqueue(const Released& released) {
+    if (!vk_.vkDestroyImage) return;
     // Before the first host frame only Opal's own blocking submissions, all waited for, can
     // have used the object.
     if (!frames_recorded_) {
-        destroy_object(type, handle);
+        destroy_object(released);
         return;
     }
     try {
-        retired_.push_back(Released{newest_frame_, handle, type});
+        Released tagged = released;
+        tagged.frame = newest_frame_;
+        retired_.push_back(tagged);
     } catch (...) {
         // Out of host memory for the queue entry: waiting for the device is the one safe way
         // left (a recorded but unsubmitted host command buffer is the host's to not submit).
@@ -113,14 +141,14 @@ void VulkanDevice::release(VkObjectType type, uint64_t handle) {
                   "out of host memory for the Vulkan release queue: waiting for the device to go idle before "
                   "destroying an object");
         vk_.vkDeviceWaitIdle(desc_.device);
-        destroy_object(type, handle);
+        destroy_object(released);
     }
 }
 
 void VulkanDevice::destroy_released(uint64_t up_to_frame) {
     size_t kept = 0;
     for (size_t i = 0; i < retired_.size(); ++i) {
-        if (retired_[i].frame <= up_to_frame) destroy_object(retired_[i].type, retired_[i].handle);
+        if (retired_[i].frame <= up_to_frame) destroy_object(retired_[i]);
         else retired_[kept++] = retired_[i];
     }
     retired_.resize(kept);
@@ -161,36 +189,50 @@ void VulkanDevice::track_texture(int64_t sign, uint64_t bytes) {
     usage_.texture_count += static_cast<uint64_t>(sign);
 }
 
-core::Result VulkanDevice::allocate_memory(const VkMemoryRequirements& requirements, VkMemoryPropertyFlags required,
-                                           VkMemoryPropertyFlags preferred, const char* what, VkDeviceMemory* out,
-                                           VkMemoryPropertyFlags* properties) {
-    // Memory types are listed by the driver in its preference order, so the first that fits wins.
-    uint32_t chosen = UINT32_MAX;
-    for (int pass = 0; pass < 2 && chosen == UINT32_MAX; ++pass) {
-        const VkMemoryPropertyFlags wanted = pass == 0 ? (required | preferred) : required;
-        for (uint32_t i = 0; i < memory_properties_.memoryTypeCount; ++i) {
-            if (!(requirements.memoryTypeBits & (1u << i))) continue;
-            if ((memory_properties_.memoryTypes[i].propertyFlags & wanted) != wanted) continue;
-            chosen = i;
-            break;
-        }
+core::Result VulkanDevice::bind_memory(const MemoryRequest& base, const VkMemoryRequirements2& requirements,
+                                       const VkMemoryDedicatedRequirements& dedicated, MemoryAllocation* out) {
+    MemoryRequest request = base;
+    request.requirements = requirements.memoryRequirements;
+    request.dedicated = dedicated.requiresDedicatedAllocation || dedicated.prefersDedicatedAllocation;
+    OPAL_TRY(memory_.allocate(request, out));
+    const VkResult bound =
+        request.image ? vk_.vkBindImageMemory(desc_.device, request.dedicated_image, out->memory, out->offset)
+                      : vk_.vkBindBufferMemory(desc_.device, request.dedicated_buffer, out->memory, out->offset);
+    if (bound != VK_SUCCESS) {
+        memory_.free(*out);  // never bound to anything
+        *out = MemoryAllocation{};
+        return vk_fail(context_, bound, request.image ? "vkBindImageMemory" : "vkBindBufferMemory");
     }
-    if (chosen == UINT32_MAX)
-        return core::fail(&context_, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
-                          "no Vulkan memory type fits %s (type bits 0x%x, required property flags 0x%x)", what,
-                          requirements.memoryTypeBits, required);
-    VkMemoryAllocateInfo allocate_info = {VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    allocate_info.allocationSize = requirements.size;
-    allocate_info.memoryTypeIndex = chosen;
-    VkResult result = vk_.vkAllocateMemory(desc_.device, &allocate_info, desc_.allocation_callbacks, out);
-    if (result != VK_SUCCESS) {
-        char call[128];
-        std::snprintf(call, sizeof(call), "vkAllocateMemory of %llu bytes for %s",
-                      static_cast<unsigned long long>(requirements.size), what);
-        return vk_fail(context_, result, call);
-    }
-    *properties = memory_properties_.memoryTypes[chosen].propertyFlags;
     return OPAL_OK;
+}
+
+core::Result VulkanDevice::bind_buffer_memory(VkBuffer buffer, VkMemoryPropertyFlags required,
+                                              VkMemoryPropertyFlags preferred, const char* what, MemoryAllocation* out) {
+    VkBufferMemoryRequirementsInfo2 info = {VK_STRUCTURE_TYPE_BUFFER_MEMORY_REQUIREMENTS_INFO_2};
+    info.buffer = buffer;
+    VkMemoryDedicatedRequirements dedicated = {VK_STRUCTURE_TYPE_MEMORY_DEDICATED_REQUIREMENTS};
+    VkMemoryRequirements2 requirements = {VK_STRUCTURE_TYPE_MEMORY_REQUIREMENTS_2, &dedicated};
+    vk_.vkGetBufferMemoryRequirements2(desc_.device, &info, &requirements);
+    MemoryRequest request;
+    request.required = required;
+    request.preferred = preferred;
+    request.dedicated_buffer = buffer;
+    request.what = what;
+    return bind_memory(request, requirements, dedicated, out);
+}
+
+core::Result VulkanDevice::bind_image_memory(VkImage image, const char* what, MemoryAllocation* out) {
+    VkImageMemoryRequirementsInfo2 info = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_REQUIREMENTS_INFO_2};
+    info.image = image;
+    VkMemoryDedicatedRequirements dedicated = {VK_STRUCTURE_TYPE_MEMORY_DEDICATED_REQUIREMENTS};
+    VkMemoryRequirements2 requirements = {VK_STRUCTURE_TYPE_MEMORY_REQUIREMENTS_2, &dedicated};
+    vk_.vkGetImageMemoryRequirements2(desc_.device, &info, &requirements);
+    MemoryRequest request;
+    request.preferred = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+    request.image = true;
+    request.dedicated_image = image;
+    request.what = what;
+    return bind_memory(request, requirements, dedicated, out);
 }
 
 void VulkanDevice::set_name(VkObjectType type, uint64_t handle, const char* name) const {
@@ -207,10 +249,11 @@ core::Result VulkanDevice::begin_blocking(VkCommandBuffer* out) {
     if (blocking_open_)
         return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                           "a blocking Vulkan transfer is already being recorded");
-    OPAL_TRY(vk_check(context_, vk_.vkResetCommandBuffer(blocking_commands_, 0), "vkResetCommandBuffer"));
+    OPAL_TRY(vk_check(context_, vk_.vkResetCommandPool(desc_.device, blocking_pool_, 0), "vkResetCommandPool"));
     VkCommandBufferBeginInfo begin_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin_info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     OPAL_TRY(vk_check(context_, vk_.vkBeginCommandBuffer(blocking_commands_, &begin_info), "vkBeginCommandBuffer"));
+    blocking_barriers_.reset(blocking_commands_);
     blocking_open_ = true;
     *out = blocking_commands_;
     return OPAL_OK;
@@ -233,6 +276,8 @@ static core::Result submit_and_wait_on_fence(const core::Context& context, const
 
 core::Result VulkanDevice::finish_blocking() {
     blocking_open_ = false;
+    blocking_barriers_.record();  // the writes' barriers to their later reads
+    blocking_barriers_.reset(VK_NULL_HANDLE);
     return submit_and_wait_on_fence(context_, vk_, desc_.device, desc_.queue, fence_, blocking_commands_);
 }
 
@@ -246,7 +291,7 @@ core::Result VulkanDevice::begin_standalone(rhi::CommandList** out) {
     if (standalone_open_)
         return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                           "begin_standalone called while a standalone command list is already recording");
-    OPAL_TRY(vk_check(context_, vk_.vkResetCommandBuffer(standalone_commands_, 0), "vkResetCommandBuffer"));
+    OPAL_TRY(vk_check(context_, vk_.vkResetCommandPool(desc_.device, standalone_pool_, 0), "vkResetCommandPool"));
     VkCommandBufferBeginInfo begin_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin_info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     OPAL_TRY(vk_check(context_, vk_.vkBeginCommandBuffer(standalone_commands_, &begin_info), "vkBeginCommandBuffer"));
@@ -269,6 +314,7 @@ core::Result VulkanDevice::submit_and_wait() {
                               "submit_and_wait: a render pass is still open; nothing was submitted");
         }
     }
+    standalone_list_.flush_barriers();
     if (standalone_list_.status() != OPAL_OK) {
         // Nothing recorded after the first error is trustworthy: drop the commands.
         (void)vk_.vkEndCommandBuffer(standalone_commands_);

@@ -5,12 +5,15 @@
 // pool for its blocking work). Resources keep a pointer to their VulkanDevice, which outlives
 // them (the C ABI destroys a backend's objects before the backend).
 //
-// Layouts are tracked per texture at record time (one layout for all its mips and layers). This
-// is correct because Opal's command buffers execute in the order they were recorded (the host
-// promises that for frames; standalone and blocking work is submitted and waited on at once).
+// Layouts and last uses are tracked per resource at record time (one layout for all of a
+// texture's mips and layers; vulkan_sync.h derives every barrier from them). This is correct
+// because Opal's command buffers execute in the order they were recorded (the host promises that
+// for frames; standalone and blocking work is submitted and waited on at once).
 #pragma once
 
 #include "vulkan_functions.h"
+#include "vulkan_memory.h"
+#include "vulkan_sync.h"
 
 #include "core/allocator.h"
 #include "rhi/rhi.h"
@@ -36,9 +39,15 @@ public:
 
     VulkanDevice* device_;
     VkBuffer buffer = VK_NULL_HANDLE;
-    VkDeviceMemory memory = VK_NULL_HANDLE;
+    MemoryAllocation memory;  // none for host buffers
     void* mapped = nullptr;  // persistently mapped when the memory is host-visible and coherent
     bool counted = false;    // included in memory_usage()
+    SyncState sync;          // at the end of what has been recorded (not tracked for host buffers)
+    // update_buffer's bytes [dirty_begin, dirty_end) written in command-list batch `dirty_batch`
+    // with no barrier recorded since: a later update of other bytes needs none either.
+    uint64_t dirty_batch = 0;
+    uint64_t dirty_begin = 0;
+    uint64_t dirty_end = 0;
 };
 
 class VulkanTexture final : public rhi::Texture {
@@ -51,16 +60,20 @@ public:
 
     VulkanDevice* device_;
     VkImage image = VK_NULL_HANDLE;
-    VkDeviceMemory memory = VK_NULL_HANDLE;  // null for host targets
+    MemoryAllocation memory;  // none for host targets
     VkFormat format = VK_FORMAT_UNDEFINED;
     VkImageView sampled_view = VK_NULL_HANDLE;     // every mip; 2D, 3D or cube; depth aspect for depth
     VkImageView attachment_view = VK_NULL_HANDLE;  // mip 0, layer 0 (2D colour/depth targets)
     VkImageView storage_views[kMaxMipLevels] = {};  // one mip each (storage textures)
     VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;  // at the end of what has been recorded
+    SyncState sync;  // likewise (host textures: not tracked, the host keeps them readable)
     uint32_t layers = 1;
     uint64_t counted_bytes = 0;  // included in memory_usage() when non-zero
     VkFormatFeatureFlags host_features = 0;  // host textures: the optimal-tiling features of `format`
 };
+
+// Queues in `batch` the barrier (and layout change) `texture` needs before `next`.
+void use_texture(BarrierBatch& batch, VulkanTexture& texture, const Access& next);
 
 class VulkanSampler final : public rhi::Sampler {
 public:
@@ -100,7 +113,7 @@ struct BoundResource {
 
 class VulkanCommandList final : public rhi::CommandList {
 public:
-    explicit VulkanCommandList(VulkanDevice& device) : device_(device) {}
+    explicit VulkanCommandList(VulkanDevice& device);
 
     // Starts recording into `command_buffer` (already in the recording state).
     void reset(VkCommandBuffer command_buffer, bool frame);
@@ -111,6 +124,12 @@ public:
     // The first recording error's message (status() holds its code).
     const char* error_message() const { return error_message_; }
     opal_message_id error_id() const { return error_id_; }
+    // Queues the barrier `texture` needs before `next` (vulkan_sync.h); recorded by the next
+    // command, or by flush_barriers().
+    void use_image(VulkanTexture& texture, const Access& next);
+    // Records the queued barriers (before the command that needs them, and before the command
+    // buffer ends).
+    void flush_barriers();
 
     void transition(rhi::Texture& texture, rhi::TextureState next) override;
     void begin_render_pass(const rhi::RenderPassDesc& desc) override;
@@ -142,7 +161,8 @@ private:
     // Pushes the current pipeline's descriptors; false (with the error recorded) when one is
     // missing, of the wrong type or in a layout it cannot be read in.
     bool flush_bindings(const char* command);
-    void memory_barrier();
+    // Records the reads of the bound vertex and index buffers (at each draw).
+    void record_vertex_reads();
 
     VulkanDevice& device_;
     VkCommandBuffer command_buffer_ = VK_NULL_HANDLE;
@@ -156,6 +176,10 @@ private:
     uint64_t vertex_bytes_ = 0;  // from the bound offset to the buffer's end; 0: none bound
     uint64_t index_bytes_ = 0;
     uint32_t index_size_ = 0;
+    VulkanBuffer* vertex_buffer_ = nullptr;
+    VulkanBuffer* index_buffer_ = nullptr;
+    BarrierBatch barriers_;
+    uint64_t batch_id_ = 0;  // VulkanDevice::new_batch_id(), renewed at each flush_barriers
     BoundResource bound_[rhi::kMaxBindings] = {};
     VulkanTexture* depth_attachment_ = nullptr;  // of the open render pass
     bool depth_read_only_ = false;
@@ -163,12 +187,6 @@ private:
     char error_message_[256] = {};
     opal_message_id error_id_ = OPAL_MESSAGE_NONE;
 };
-
-// Records a layout change of every mip and layer of `texture` with a conservative full
-// barrier (all commands, all memory), then tracks the new layout.
-void transition_image(const Functions& vk, VkCommandBuffer command_buffer, VulkanTexture& texture, VkImageLayout next);
-// Makes every earlier write visible to every later access.
-void full_memory_barrier(const Functions& vk, VkCommandBuffer command_buffer);
 
 class VulkanDevice final : public rhi::Device {
 public:
@@ -216,18 +234,25 @@ public:
     void track_buffer(int64_t sign, uint64_t bytes);
     void track_texture(int64_t sign, uint64_t bytes);
 
-    // Allocates and binds memory for `requirements`: `required` flags must all be present;
-    // `preferred` ones are used when some type offers them.
-    core::Result allocate_memory(const VkMemoryRequirements& requirements, VkMemoryPropertyFlags required,
-                                 VkMemoryPropertyFlags preferred, const char* what, VkDeviceMemory* out,
-                                 VkMemoryPropertyFlags* properties);
+    // Allocates memory for a buffer or image (vulkan_memory.h) and binds it: `required` flags
+    // must all be present; `preferred` ones are used when some type offers them.
+    core::Result bind_buffer_memory(VkBuffer buffer, VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
+                                    const char* what, MemoryAllocation* out);
+    core::Result bind_image_memory(VkImage image, const char* what, MemoryAllocation* out);
+    // Returns memory at once (for staging buffers, whose blocking use has completed).
+    void free_memory(const MemoryAllocation& allocation) { memory_.free(allocation); }
+    // A fresh id for a command list's barrier batch (VulkanBuffer::dirty_batch).
+    uint64_t new_batch_id() { return ++batch_ids_; }
     // Names a Vulkan object for the validation layer and captures (no-op without debug utils).
     void set_name(VkObjectType type, uint64_t handle, const char* name) const;
 
     // Blocking one-shot work on the backend's own command buffer: begin records, finish submits
     // on the host's queue and waits on a fence. Both fail cleanly (nothing left recording).
+    // `barriers` (blocking_barriers()) records into the blocking command buffer; finish records
+    // what it holds first.
     core::Result begin_blocking(VkCommandBuffer* out);
     core::Result finish_blocking();
+    BarrierBatch& blocking_barriers() { return blocking_barriers_; }
     // Waits until the queue has finished everything submitted to it (for blocking transfers of
     // resources the GPU may still use).
     core::Result wait_queue_idle();
@@ -244,14 +269,19 @@ public:
     void release(VkObjectType type, Handle handle) {
         release(type, reinterpret_cast<uint64_t>(handle));
     }
+    // Likewise for memory: a block's sub-range returns to its block, dedicated memory is freed.
+    void release(const MemoryAllocation& memory);
     // Objects waiting in the release queue (for tests).
     size_t pending_releases() const { return retired_.size(); }
+    // Memory blocks held by the sub-allocator (for tests).
+    size_t memory_blocks() const { return memory_.block_count(); }
 
 private:
     core::Result create_texture_views(VulkanTexture& texture);
     core::Result upload_texture(VulkanTexture& texture, const rhi::TextureData& data);
-    core::Result copy_buffer_blocking(VkBuffer source, uint64_t source_offset, VkBuffer destination,
-                                      uint64_t destination_offset, uint64_t size);
+    // Copies `size` bytes between `staging` (at 0) and `buffer` (at `offset`): into the buffer
+    // when `upload`, else out of it.
+    core::Result copy_buffer_blocking(VkBuffer staging, VulkanBuffer& buffer, uint64_t offset, uint64_t size, bool upload);
     core::Result create_pipeline_layout(const rhi::BindingLayout& bindings, const char* name, VulkanPipeline& pipeline);
     core::Result create_shader_module(const char* name, rhi::ShaderStage stage, VkShaderModule* out);
     core::Result wrap_host_image(const opal_vulkan_image& image, rhi::Format format, bool depth,
@@ -259,8 +289,12 @@ private:
     // Checks a frame's frame_index against the backend's pacing and destroys what the frames
     // completed since allow.
     core::Result advance_frame(uint64_t frame_index);
-    void destroy_object(VkObjectType type, uint64_t handle) const;
+    struct Released;
+    void destroy_object(const Released& released);
     void destroy_released(uint64_t up_to_frame);  // releases tagged <= up_to_frame
+    void enqueue(const Released& released);
+    core::Result bind_memory(const MemoryRequest& request, const VkMemoryRequirements2& requirements,
+                             const VkMemoryDedicatedRequirements& dedicated, MemoryAllocation* out);
 
 
     core::Context& context_;
@@ -273,9 +307,14 @@ private:
     rhi::DeviceInfo info_;
     rhi::MemoryUsage usage_;
 
-    VkCommandPool command_pool_ = VK_NULL_HANDLE;
+    MemoryAllocator memory_;
+    // One pool per command buffer, each reset whole before it records again.
+    VkCommandPool blocking_pool_ = VK_NULL_HANDLE;
+    VkCommandPool standalone_pool_ = VK_NULL_HANDLE;
     VkCommandBuffer blocking_commands_ = VK_NULL_HANDLE;
     VkCommandBuffer standalone_commands_ = VK_NULL_HANDLE;
+    BarrierBatch blocking_barriers_;
+    uint64_t batch_ids_ = 0;
     VkFence fence_ = VK_NULL_HANDLE;
     bool blocking_open_ = false;
 
@@ -293,8 +332,9 @@ private:
 
     struct Released {
         uint64_t frame;   // the newest frame index seen when it was released
-        uint64_t handle;
+        uint64_t handle;  // VK_OBJECT_TYPE_DEVICE_MEMORY: unused, `memory` says what to free
         VkObjectType type;
+        MemoryAllocation memory;
     };
     core::Vector<Released> retired_;
     uint64_t newest_frame_ = 0;   // the newest frame_index seen (0: none, or no pacing)

@@ -23,6 +23,27 @@ const char* layout_rule(VkImageLayout before, VkImageLayout after) {
     return nullptr;
 }
 
+// A host image's state on entry to a frame: the host's earlier use is unknown, layout_before
+// stands for it (opal_vulkan.h, PER FRAME), and Opal's first barrier waits for it.
+SyncState host_entry_state(VkImageLayout layout_before, bool depth) {
+    const Access host_use = host_image_access(layout_before, depth);
+    SyncState state;
+    state.src_stages = host_use.stages;
+    state.src_access = host_use.access & kWriteAccess;
+    state.used = true;
+    // A read-only layout promises that the host's writes are visible to the reads it stands for.
+    if (!state.src_access) {
+        state.covered_stages = host_use.stages;
+        state.covered_access = host_use.access;
+    }
+    return state;
+}
+
+bool same_state(const SyncState& a, const SyncState& b) {
+    return a.src_stages == b.src_stages && a.src_access == b.src_access && a.covered_stages == b.covered_stages &&
+           a.covered_access == b.covered_access && a.used == b.used;
+}
+
 }  // namespace
 
 core::Result VulkanDevice::wrap_host_image(const opal_vulkan_image& image, rhi::Format format, bool depth,
@@ -47,6 +68,7 @@ core::Result VulkanDevice::wrap_host_image(const opal_vulkan_image& image, rhi::
     // Vulkan samples one aspect at a time).
     texture->sampled_view = image.view;
     texture->layout = image.layout_before;
+    texture->sync = host_entry_state(image.layout_before, depth);
     *out = std::move(texture);
     return OPAL_OK;
 }
@@ -142,23 +164,31 @@ core::Result VulkanDevice::end_frame() {
     // The host's command buffer must come back valid whatever happened: an open pass is closed.
     const bool pass_left_open = frame_list_.in_render_pass();
     if (pass_left_open) frame_list_.end_render_pass();
-    VkCommandBuffer commands = frame_list_.command_buffer();
     const core::Result status = frame_list_.status();
+    // The barriers from Opal's last use of each host image to the host's next one, which the
+    // final layout stands for, recorded with what the frame's last commands left queued.
+    // An image Opal never touched in its layout needs none.
+    auto hand_back = [&](VulkanTexture& texture, VkImageLayout before, VkImageLayout after) {
+        const bool depth = rhi::is_depth_format(texture.desc().format);
+        if (after == before && texture.layout == before && same_state(texture.sync, host_entry_state(before, depth)))
+            return;
+        frame_list_.use_image(texture, host_image_access(after, depth));
+    };
     if (status == OPAL_OK && !pass_left_open && !frame_abandoned_) {
-        transition_image(vk_, commands, *frame_color_, frame_color_after_);
-        transition_image(vk_, commands, *frame_depth_, frame_depth_after_);
+        hand_back(*frame_color_, frame_color_before_, frame_color_after_);
+        hand_back(*frame_depth_, frame_depth_before_, frame_depth_after_);
     } else {
         // A failing Opal call changes nothing the host owns, so its images go back to
         // layout_before (the C ABI ends every frame it began, and abandons it when a check
         // after begin_frame failed). UNDEFINED needs no transition: the host may assume any
         // layout.
         auto restore = [&](VulkanTexture& texture, VkImageLayout before) {
-            if (texture.layout != before && before != VK_IMAGE_LAYOUT_UNDEFINED)
-                transition_image(vk_, commands, texture, before);
+            if (before != VK_IMAGE_LAYOUT_UNDEFINED) hand_back(texture, before, before);
         };
         restore(*frame_color_, frame_color_before_);
         restore(*frame_depth_, frame_depth_before_);
     }
+    frame_list_.flush_barriers();
     char message[256] = {};
     std::snprintf(message, sizeof(message), "%s", frame_list_.error_message());
     const opal_message_id id = frame_list_.error_id();

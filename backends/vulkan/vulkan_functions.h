@@ -30,11 +30,11 @@ namespace opal::backends::vulkan {
     X(vkUnmapMemory)                \
     X(vkCreateBuffer)               \
     X(vkDestroyBuffer)              \
-    X(vkGetBufferMemoryRequirements) \
+    X(vkGetBufferMemoryRequirements2) \
     X(vkBindBufferMemory)           \
     X(vkCreateImage)                \
     X(vkDestroyImage)               \
-    X(vkGetImageMemoryRequirements) \
+    X(vkGetImageMemoryRequirements2) \
     X(vkBindImageMemory)            \
     X(vkCreateImageView)            \
     X(vkDestroyImageView)           \
@@ -51,11 +51,11 @@ namespace opal::backends::vulkan {
     X(vkDestroyPipeline)            \
     X(vkCreateCommandPool)          \
     X(vkDestroyCommandPool)         \
+    X(vkResetCommandPool)           \
     X(vkAllocateCommandBuffers)     \
     X(vkFreeCommandBuffers)         \
     X(vkBeginCommandBuffer)         \
     X(vkEndCommandBuffer)           \
-    X(vkResetCommandBuffer)         \
     X(vkCreateFence)                \
     X(vkDestroyFence)               \
     X(vkWaitForFences)              \

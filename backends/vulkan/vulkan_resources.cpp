@@ -11,18 +11,17 @@ namespace opal::backends::vulkan {
 
 namespace {
 
-// A host-visible buffer that lives for one blocking transfer.
+// A host-visible buffer that lives for one blocking transfer (completed when it is destroyed).
 struct Staging {
     VulkanDevice* device = nullptr;
     VkBuffer buffer = VK_NULL_HANDLE;
-    VkDeviceMemory memory = VK_NULL_HANDLE;
+    MemoryAllocation memory;
     void* mapped = nullptr;
 
     ~Staging() {
         if (!device) return;
-        const Functions& vk = device->vk();
-        if (buffer) vk.vkDestroyBuffer(device->device(), buffer, device->allocator());
-        if (memory) vk.vkFreeMemory(device->device(), memory, device->allocator());
+        if (buffer) device->vk().vkDestroyBuffer(device->device(), buffer, device->allocator());
+        device->free_memory(memory);
     }
 };
 
@@ -35,16 +34,19 @@ core::Result create_staging(VulkanDevice& device, uint64_t size, Staging* out) {
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     OPAL_TRY(vk_check(device.context(), vk.vkCreateBuffer(device.device(), &info, device.allocator(), &out->buffer),
                       "vkCreateBuffer (staging)"));
-    VkMemoryRequirements requirements;
-    vk.vkGetBufferMemoryRequirements(device.device(), out->buffer, &requirements);
-    VkMemoryPropertyFlags properties = 0;
     // Cached memory makes read-back faster where the driver offers it coherent.
-    OPAL_TRY(device.allocate_memory(requirements, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
-                                    VK_MEMORY_PROPERTY_HOST_CACHED_BIT, "a staging buffer", &out->memory, &properties));
-    OPAL_TRY(vk_check(device.context(), vk.vkBindBufferMemory(device.device(), out->buffer, out->memory, 0),
-                      "vkBindBufferMemory (staging)"));
-    return vk_check(device.context(), vk.vkMapMemory(device.device(), out->memory, 0, VK_WHOLE_SIZE, 0, &out->mapped),
-                    "vkMapMemory (staging)");
+    OPAL_TRY(device.bind_buffer_memory(out->buffer, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                                       VK_MEMORY_PROPERTY_HOST_CACHED_BIT, "a staging buffer", &out->memory));
+    out->mapped = out->memory.mapped;  // host-visible, coherent memory is always mapped
+    return OPAL_OK;
+}
+
+// The barrier that makes a copy into staging memory visible to the host's reads after the
+// fence wait (a fence orders execution but makes nothing visible to the host).
+void staging_to_host(BarrierBatch& barriers) {
+    SyncState staging;
+    barriers.buffer_written(staging, {VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT},
+                            {VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT});
 }
 
 uint32_t mip_extent(uint32_t extent, uint32_t level) {
@@ -87,7 +89,7 @@ core::Result check_range(const core::Context& context, const rhi::Buffer& buffer
 VulkanBuffer::~VulkanBuffer() {
     if (host_buffer_) return;  // the host's VkBuffer and memory
     device_->release(VK_OBJECT_TYPE_BUFFER, buffer);
-    device_->release(VK_OBJECT_TYPE_DEVICE_MEMORY, memory);  // freeing also unmaps
+    device_->release(memory);  // its block stays mapped; dedicated memory is unmapped by freeing
     if (counted) device_->track_buffer(-1, desc_.size);
 }
 
@@ -97,20 +99,27 @@ VulkanTexture::~VulkanTexture() {
     device_->release(VK_OBJECT_TYPE_IMAGE_VIEW, sampled_view);
     device_->release(VK_OBJECT_TYPE_IMAGE_VIEW, attachment_view);
     device_->release(VK_OBJECT_TYPE_IMAGE, image);
-    device_->release(VK_OBJECT_TYPE_DEVICE_MEMORY, memory);
+    device_->release(memory);
     if (counted_bytes) device_->track_texture(-1, counted_bytes);
 }
 
 VulkanSampler::~VulkanSampler() { device_->release(VK_OBJECT_TYPE_SAMPLER, sampler); }
 
-core::Result VulkanDevice::copy_buffer_blocking(VkBuffer source, uint64_t source_offset, VkBuffer destination,
-                                                uint64_t destination_offset, uint64_t size) {
+core::Result VulkanDevice::copy_buffer_blocking(VkBuffer staging, VulkanBuffer& buffer, uint64_t offset, uint64_t size,
+                                                bool upload) {
     VkCommandBuffer commands;
     OPAL_TRY(begin_blocking(&commands));
-    VkBufferCopy region = {source_offset, destination_offset, size};
-    full_memory_barrier(vk_, commands);
-    vk_.vkCmdCopyBuffer(commands, source, destination, 1, &region);
-    full_memory_barrier(vk_, commands);
+    const Access copy = {VK_PIPELINE_STAGE_TRANSFER_BIT, upload ? VK_ACCESS_TRANSFER_WRITE_BIT : VK_ACCESS_TRANSFER_READ_BIT};
+    blocking_barriers_.buffer(buffer.sync, copy);
+    blocking_barriers_.record();
+    const VkBufferCopy region = {upload ? 0 : offset, upload ? offset : 0, size};
+    vk_.vkCmdCopyBuffer(commands, upload ? staging : buffer.buffer, upload ? buffer.buffer : staging, 1, &region);
+    if (upload) {
+        blocking_barriers_.buffer_written(buffer.sync, copy, buffer_reads(buffer.desc().usage));
+    } else {
+        record_use(buffer.sync, copy);
+        staging_to_host(blocking_barriers_);
+    }
     return finish_blocking();
 }
 
@@ -143,31 +152,25 @@ core::Result VulkanDevice::create_buffer(const rhi::BufferDesc& desc, const void
                       "vkCreateBuffer"));
     set_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(buffer->buffer), desc.debug_name);
 
-    VkMemoryRequirements requirements;
-    vk_.vkGetBufferMemoryRequirements(desc_.device, buffer->buffer, &requirements);
     // Staging buffers must be mappable; everything else prefers device-local memory (on unified
     // memory and software devices that memory is mappable too, and transfers become memcpy).
+    // Host-visible, coherent memory is mapped for as long as its block lives.
     const bool staging = (desc.usage & rhi::kBufferTransferSource) != 0;
     const VkMemoryPropertyFlags required =
         staging ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT : 0;
     const VkMemoryPropertyFlags preferred = staging ? 0 : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
-    VkMemoryPropertyFlags properties = 0;
-    OPAL_TRY(allocate_memory(requirements, required, preferred, name, &buffer->memory, &properties));
-    OPAL_TRY(vk_check(context_, vk_.vkBindBufferMemory(desc_.device, buffer->buffer, buffer->memory, 0),
-                      "vkBindBufferMemory"));
-    const VkMemoryPropertyFlags mappable = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-    if ((properties & mappable) == mappable)
-        OPAL_TRY(vk_check(context_, vk_.vkMapMemory(desc_.device, buffer->memory, 0, VK_WHOLE_SIZE, 0, &buffer->mapped),
-                          "vkMapMemory"));
+    OPAL_TRY(bind_buffer_memory(buffer->buffer, required, preferred, name, &buffer->memory));
+    buffer->mapped = buffer->memory.mapped;
 
     if (initial_data) {
         if (buffer->mapped) {
-            std::memcpy(buffer->mapped, initial_data, desc.size);  // a new buffer: the GPU cannot be using it
+            // A new buffer: the GPU cannot be using it, and the next submission sees host writes.
+            std::memcpy(buffer->mapped, initial_data, desc.size);
         } else {
             Staging staging_buffer;
             OPAL_TRY(create_staging(*this, desc.size, &staging_buffer));
             std::memcpy(staging_buffer.mapped, initial_data, desc.size);
-            OPAL_TRY(copy_buffer_blocking(staging_buffer.buffer, 0, buffer->buffer, 0, desc.size));
+            OPAL_TRY(copy_buffer_blocking(staging_buffer.buffer, *buffer, 0, desc.size, true));
         }
     }
     buffer->counted = true;
@@ -292,7 +295,7 @@ core::Result VulkanDevice::write_buffer(rhi::Buffer& buffer, uint64_t offset, co
     Staging staging;
     OPAL_TRY(create_staging(*this, size, &staging));
     std::memcpy(staging.mapped, data, size);
-    return copy_buffer_blocking(staging.buffer, 0, target.buffer, offset, size);
+    return copy_buffer_blocking(staging.buffer, target, offset, size, true);
 }
 
 core::Result VulkanDevice::read_buffer(rhi::Buffer& buffer, uint64_t offset, void* data, uint64_t size) {
@@ -306,7 +309,7 @@ core::Result VulkanDevice::read_buffer(rhi::Buffer& buffer, uint64_t offset, voi
     }
     Staging staging;
     OPAL_TRY(create_staging(*this, size, &staging));
-    OPAL_TRY(copy_buffer_blocking(source.buffer, offset, staging.buffer, 0, size));
+    OPAL_TRY(copy_buffer_blocking(staging.buffer, source, offset, size, false));
     std::memcpy(data, staging.mapped, size);
     return OPAL_OK;
 }
@@ -409,12 +412,7 @@ core::Result VulkanDevice::create_texture(const rhi::TextureDesc& desc, const rh
     OPAL_TRY(vk_check(context_, created, "vkCreateImage"));
     set_name(VK_OBJECT_TYPE_IMAGE, reinterpret_cast<uint64_t>(texture->image), desc.debug_name);
 
-    VkMemoryRequirements requirements;
-    vk_.vkGetImageMemoryRequirements(desc_.device, texture->image, &requirements);
-    VkMemoryPropertyFlags properties = 0;
-    OPAL_TRY(allocate_memory(requirements, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name, &texture->memory, &properties));
-    OPAL_TRY(vk_check(context_, vk_.vkBindImageMemory(desc_.device, texture->image, texture->memory, 0),
-                      "vkBindImageMemory"));
+    OPAL_TRY(bind_image_memory(texture->image, name, &texture->memory));
     OPAL_TRY(create_texture_views(*texture));
     if (initial_data) OPAL_TRY(upload_texture(*texture, *initial_data));
 
@@ -467,16 +465,21 @@ core::Result VulkanDevice::upload_texture(VulkanTexture& texture, const rhi::Tex
     std::memcpy(staging.mapped, data.data, data.size);
     VkCommandBuffer commands;
     OPAL_TRY(begin_blocking(&commands));
-    transition_image(vk_, commands, texture, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    const Access copy = texture_access(desc.format, rhi::TextureState::TransferDestination);
+    use_texture(blocking_barriers_, texture, copy);
+    blocking_barriers_.record();
     // Rows, slices and cube faces are tightly packed in the order Vulkan copies them.
     VkBufferImageCopy region = {};
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, texture.layers};
     region.imageExtent = {desc.width, desc.height, desc.depth};
     vk_.vkCmdCopyBufferToImage(commands, staging.buffer, texture.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    record_use(texture.sync, copy);
+    // Ready for its first use: sampled (in any shader stage) without a transition, like a
+    // texture created with data on GL.
     const rhi::TextureState ready = (desc.usage & rhi::kTextureSampled)   ? rhi::TextureState::Sampled
                                     : (desc.usage & rhi::kTextureStorage) ? rhi::TextureState::Storage
                                                                           : rhi::TextureState::ColorTarget;
-    transition_image(vk_, commands, texture, layout_for_state(desc.format, ready));
+    use_texture(blocking_barriers_, texture, texture_access(desc.format, ready));
     return finish_blocking();
 }
 
@@ -519,13 +522,17 @@ core::Result VulkanDevice::read_texture(rhi::Texture& texture, uint32_t mip_leve
     VkCommandBuffer commands;
     OPAL_TRY(begin_blocking(&commands));
     const VkImageLayout previous = source.layout;
-    transition_image(vk_, commands, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    const Access copy = texture_access(desc.format, rhi::TextureState::TransferSource);
+    use_texture(blocking_barriers_, source, copy);
+    blocking_barriers_.record();
     VkBufferImageCopy region = {};
     region.imageSubresource = {view_aspect(desc.format), mip_level, desc.type == rhi::TextureType::Texture3D ? 0 : layer, 1};
     region.imageExtent = {width, height, depth};
     vk_.vkCmdCopyImageToBuffer(commands, source.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.buffer, 1, &region);
-    // Back to where later recorded work expects it.
-    transition_image(vk_, commands, source, previous);
+    record_use(source.sync, copy);
+    staging_to_host(blocking_barriers_);
+    // Back to where later recorded work expects it, ready for the use that layout stands for.
+    use_texture(blocking_barriers_, source, texture_access_in(desc.format, previous));
     OPAL_TRY(finish_blocking());
 
     if (desc.format == rhi::Format::Depth16 || desc.format == rhi::Format::Depth24Stencil8) {

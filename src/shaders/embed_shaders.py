@@ -47,6 +47,28 @@ def c_string(lines):
     return "\n".join(f'    "{line}\\n"' for line in escaped.split("\n")[:-1])
 
 
+def strip_workgroup_size(words):
+    """Drops `OpDecorate %id BuiltIn WorkgroupSize` from a SPIR-V module.
+
+    glslang decorates the constant holding a compute shader's local_size with that built-in
+    whether or not the shader reads gl_WorkGroupSize. SPIR-V 1.6 deprecates it (best-practices
+    validation warns at pipeline creation), and the LocalSize execution mode already gives the
+    size, so without the decoration it is an ordinary constant and the module means the same."""
+    OP_DECORATE, BUILT_IN, WORKGROUP_SIZE = 71, 11, 25
+    kept = words[:5]  # the header
+    i = 5
+    while i < len(words):
+        count = words[i] >> 16
+        if count == 0 or i + count > len(words):
+            sys.exit("not a SPIR-V module (bad instruction length)")
+        instruction = words[i:i + count]
+        if not (count == 4 and instruction[0] & 0xFFFF == OP_DECORATE and instruction[2] == BUILT_IN
+                and instruction[3] == WORKGROUP_SIZE):
+            kept += instruction
+        i += count
+    return kept
+
+
 def main():
     if sys.argv[1] == "resolve":
         source, output, include_dir = sys.argv[2:5]
@@ -65,7 +87,7 @@ def main():
             spirv = f.read()
         if len(spirv) % 4 != 0 or len(spirv) == 0:
             sys.exit(f"{spv_path}: not a SPIR-V module")
-        words = [int.from_bytes(spirv[i:i + 4], "little") for i in range(0, len(spirv), 4)]
+        words = strip_workgroup_size([int.from_bytes(spirv[i:i + 4], "little") for i in range(0, len(spirv), 4)])
         entries.append((name, stage, glsl, words))
 
     with open(output + ".tmp", "w", encoding="utf-8") as out:

@@ -6,6 +6,7 @@
 
 #include <opal/opal_vulkan.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -24,6 +25,55 @@ namespace {
         VkResult host_result_ = (call);                                                      \
         if (host_result_ != VK_SUCCESS) return fail(#call " failed", host_result_);          \
     } while (0)
+
+// Best-practices warnings about the test host's OWN Vulkan calls that it accepts, each with the
+// reason. They are ignored only while the host itself is calling Vulkan (OwnCalls below), never
+// during an Opal call: whatever Opal's code causes is counted and fails the test.
+struct AcceptedWarning {
+    const char* id;  // the message id without the "UNASSIGNED-" older layers put in front
+    const char* reason;
+};
+constexpr AcceptedWarning kAcceptedHostWarnings[] = {
+    {"BestPractices-vkCreateInstance-specialuse-extension-debugging",
+     "VK_EXT_debug_utils is a debugging extension, and enabling it is the point of a host whose tests must "
+     "see every validation message"},
+    {"BestPractices-vkAllocateMemory-small-allocation",
+     "each of the host's small targets, textures and staging buffers has its own allocation, so every test "
+     "frees exactly what it made; an engine would sub-allocate them (as Opal does)"},
+    {"BestPractices-vkBindMemory-small-dedicated-allocation", "the same allocations, bound whole"},
+};
+
+bool accepted_host_warning(const char* id) {
+    if (!id) return false;
+    if (std::strncmp(id, "UNASSIGNED-", 11) == 0) id += 11;
+    for (const AcceptedWarning& accepted : kAcceptedHostWarnings)
+        if (std::strcmp(id, accepted.id) == 0) return true;
+    return false;
+}
+
+// The stages and accesses of the host's own use of an image in `layout` (the host only ever
+// clears, copies, samples or attaches its images); for its barriers.
+struct Scope {
+    VkPipelineStageFlags stages;
+    VkAccessFlags access;
+};
+Scope host_scope(VkImageLayout layout) {
+    switch (layout) {
+        case VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL: return {VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT};
+        case VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL: return {VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT};
+        case VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL:
+            return {VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                    VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT};
+        case VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL:
+            return {VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                    VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT};
+        case VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL:
+            return {VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT |
+                        VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                    VK_ACCESS_SHADER_READ_BIT};
+        default: return {VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0};  // UNDEFINED: nothing to wait for
+    }
+}
 
 struct Image {
     VkImage image = VK_NULL_HANDLE;
@@ -117,11 +167,20 @@ private:
                                                      VkDebugUtilsMessageTypeFlagsEXT,
                                                      const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
         auto* host = static_cast<VulkanHost*>(user);
+        if (host->own_calls_ > 0 && data && accepted_host_warning(data->pMessageIdName)) return VK_FALSE;
         const char* text = data && data->pMessage ? data->pMessage : "(no message)";
         host->record_debug_message(severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT ? "[error] " : "[warning] ",
                                    text, std::strlen(text));
         return VK_FALSE;
     }
+
+    // Marks the host's own Vulkan work (not Opal's) for the accepted warnings above.
+    struct OwnCalls {
+        explicit OwnCalls(VulkanHost& host) : host_(host) { ++host_.own_calls_; }
+        ~OwnCalls() { --host_.own_calls_; }
+        VulkanHost& host_;
+    };
+    std::atomic<int> own_calls_{0};
 
     bool fail(const std::string& what, VkResult result = VK_SUCCESS) {
         error_ = what;
@@ -139,6 +198,7 @@ private:
     // One-shot host work on the host's own command buffer, submitted and waited on.
     bool begin_commands();
     bool submit_commands();
+    bool create_commands(VkCommandPool* pool, VkCommandBuffer* commands);
     void transition(Image& image, VkImageLayout next);
     bool create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, VkBuffer* buffer, VkDeviceMemory* memory,
                        void** mapped);
@@ -159,7 +219,7 @@ private:
     VkDevice device_ = VK_NULL_HANDLE;
     uint32_t queue_family_ = 0;
     VkQueue queue_ = VK_NULL_HANDLE;
-    VkCommandPool pool_ = VK_NULL_HANDLE;
+    VkCommandPool pool_ = VK_NULL_HANDLE;  // the current slot's, holding only commands_
     VkCommandBuffer commands_ = VK_NULL_HANDLE;
     VkFence fence_ = VK_NULL_HANDLE;
     Image color_, depth_;
@@ -172,6 +232,7 @@ private:
 
     // The slots' own state; the current slot's lives in the members above while it is current.
     struct Slot {
+        VkCommandPool pool = VK_NULL_HANDLE;
         VkCommandBuffer commands = VK_NULL_HANDLE;
         VkFence fence = VK_NULL_HANDLE;
         bool pending = false;
@@ -183,6 +244,7 @@ private:
     std::vector<Slot> slots_;
     uint32_t current_slot_ = 0;
     void store_slot(Slot& slot) const {
+        slot.pool = pool_;
         slot.commands = commands_;
         slot.fence = fence_;
         slot.pending = pending_;
@@ -194,6 +256,7 @@ private:
         slot.depth_format = depth_format_;
     }
     void load_slot(const Slot& slot) {
+        pool_ = slot.pool;
         commands_ = slot.commands;
         fence_ = slot.fence;
         pending_ = slot.pending;
@@ -215,6 +278,7 @@ private:
 };
 
 bool VulkanHost::initialize() {
+    OwnCalls own(*this);
     uint32_t layer_count = 0;
     HOST_CHECK(vkEnumerateInstanceLayerProperties(&layer_count, nullptr));
     std::vector<VkLayerProperties> layers(layer_count);
@@ -244,10 +308,13 @@ bool VulkanHost::initialize() {
     const char* extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
     // Synchronisation validation on top of the default checks: missing or wrong barriers are
     // the Vulkan bugs that pass on one driver and corrupt images on another.
-    const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+    // Best practices too: Opal's calls must raise no warning of any kind (the few the host's own
+    // calls raise by design are listed in kAcceptedHostWarnings).
+    const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT,
+                                                    VK_VALIDATION_FEATURE_ENABLE_BEST_PRACTICES_EXT};
     VkValidationFeaturesEXT validation_features = {VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
     validation_features.pNext = &messenger_info;  // the messenger also catches vkCreateInstance's messages
-    validation_features.enabledValidationFeatureCount = 1;
+    validation_features.enabledValidationFeatureCount = uint32_t(sizeof(enables) / sizeof(enables[0]));
     validation_features.pEnabledValidationFeatures = enables;
     VkInstanceCreateInfo instance_info = {VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
     instance_info.pNext = &validation_features;
@@ -285,15 +352,7 @@ bool VulkanHost::initialize() {
     HOST_CHECK(vkCreateDevice(physical_device_, &device_info, nullptr, &device_));
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 
-    VkCommandPoolCreateInfo pool_info = {VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pool_info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pool_info.queueFamilyIndex = queue_family_;
-    HOST_CHECK(vkCreateCommandPool(device_, &pool_info, nullptr, &pool_));
-    VkCommandBufferAllocateInfo allocate_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    allocate_info.commandPool = pool_;
-    allocate_info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    allocate_info.commandBufferCount = 1;
-    HOST_CHECK(vkAllocateCommandBuffers(device_, &allocate_info, &commands_));
+    if (!create_commands(&pool_, &commands_)) return false;
     VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     HOST_CHECK(vkCreateFence(device_, &fence_info, nullptr, &fence_));
     slots_.resize(1);
@@ -307,15 +366,24 @@ bool VulkanHost::set_slot_count(uint32_t count) {
     store_slot(slots_[current_slot_]);
     while (slots_.size() < count) {
         Slot slot;
-        VkCommandBufferAllocateInfo allocate_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-        allocate_info.commandPool = pool_;
-        allocate_info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-        allocate_info.commandBufferCount = 1;
-        HOST_CHECK(vkAllocateCommandBuffers(device_, &allocate_info, &slot.commands));
+        if (!create_commands(&slot.pool, &slot.commands)) return false;
         VkFenceCreateInfo fence_info = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
         HOST_CHECK(vkCreateFence(device_, &fence_info, nullptr, &slot.fence));
         slots_.push_back(slot);
     }
+    return true;
+}
+
+bool VulkanHost::create_commands(VkCommandPool* pool, VkCommandBuffer* commands) {
+    // One pool per command buffer, reset whole before each recording (as engines do per frame).
+    VkCommandPoolCreateInfo pool_info = {VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pool_info.queueFamilyIndex = queue_family_;
+    HOST_CHECK(vkCreateCommandPool(device_, &pool_info, nullptr, pool));
+    VkCommandBufferAllocateInfo allocate_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    allocate_info.commandPool = *pool;
+    allocate_info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    allocate_info.commandBufferCount = 1;
+    HOST_CHECK(vkAllocateCommandBuffers(device_, &allocate_info, commands));
     return true;
 }
 
@@ -393,6 +461,7 @@ uint32_t VulkanHost::memory_type(uint32_t bits, VkMemoryPropertyFlags flags) con
 }
 
 bool VulkanHost::create_image(uint32_t width, uint32_t height, VkFormat format, bool depth, Image* out) {
+    OwnCalls own(*this);
     out->format = format;
     out->layout = VK_IMAGE_LAYOUT_UNDEFINED;
     out->aspects = !depth ? VK_IMAGE_ASPECT_COLOR_BIT
@@ -445,10 +514,12 @@ void VulkanHost::destroy() {
                 destroy_image(&slot.color);
                 destroy_image(&slot.depth);
                 if (slot.fence) vkDestroyFence(device_, slot.fence, nullptr);
+                if (slot.pool) vkDestroyCommandPool(device_, slot.pool, nullptr);  // frees its command buffer
             }
             slots_.clear();
             color_ = depth_ = Image{};
             fence_ = VK_NULL_HANDLE;
+            pool_ = VK_NULL_HANDLE;
         }
         destroy_targets();
         for (GeometryBuffer& buffer : geometry_) {
@@ -494,7 +565,7 @@ bool VulkanHost::create_targets(uint32_t width, uint32_t height, ColorFormat col
 
 bool VulkanHost::begin_commands() {
     if (!wait_pending()) return false;
-    HOST_CHECK(vkResetCommandBuffer(commands_, 0));
+    HOST_CHECK(vkResetCommandPool(device_, pool_, 0));
     VkCommandBufferBeginInfo begin = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     HOST_CHECK(vkBeginCommandBuffer(commands_, &begin));
@@ -513,17 +584,23 @@ bool VulkanHost::submit_commands() {
 }
 
 void VulkanHost::transition(Image& image, VkImageLayout next) {
+    // Same layout: the host's next use is the kind of its last (a copy after Opal left the image
+    // in TRANSFER_SRC_OPTIMAL with a barrier to transfer reads, or a second read-back).
+    if (image.layout == next) return;
+    // From the host's last use of the image (which its layout stands for) to the next.
+    const Scope last = host_scope(image.layout), following = host_scope(next);
+    constexpr VkAccessFlags kWrites =
+        VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
     VkImageMemoryBarrier barrier = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-    barrier.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
-    barrier.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+    barrier.srcAccessMask = last.access & kWrites;
+    barrier.dstAccessMask = following.access;
     barrier.oldLayout = image.layout;
     barrier.newLayout = next;
     barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     barrier.image = image.image;
     barrier.subresourceRange = {image.aspects, 0, 1, 0, 1};
-    vkCmdPipelineBarrier(commands_, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr,
-                         0, nullptr, 1, &barrier);
+    vkCmdPipelineBarrier(commands_, last.stages, following.stages, 0, 0, nullptr, 0, nullptr, 1, &barrier);
     image.layout = next;
 }
 
@@ -549,6 +626,7 @@ constexpr VkBufferUsageFlags kStagingUsage = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | 
 
 bool VulkanHost::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, VkBuffer* buffer, VkDeviceMemory* memory,
                                void** mapped) {
+    OwnCalls own(*this);
     VkBufferCreateInfo info = {VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     info.size = size;
     info.usage = usage;
@@ -567,6 +645,7 @@ bool VulkanHost::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, VkBu
 
 HostTexture VulkanHost::create_texture_3d(uint32_t width, uint32_t height, uint32_t depth, VolumeFormat format,
                                           const float* texels, bool flat) {
+    OwnCalls own(*this);
     HostTexture result;
     if (width == 0 || height == 0 || depth == 0 || (flat && depth != 1) || !texels || frame_open_) {
         fail("create_texture_3d: zero size, a flat texture with depth > 1, no texels, or an open frame");
@@ -745,6 +824,12 @@ bool VulkanHost::read_image(Image& image, VkImageAspectFlags aspect, uint32_t te
         region.imageSubresource = {aspect, 0, 0, 1};
         region.imageExtent = {width_, height_, 1};
         vkCmdCopyImageToBuffer(commands_, image.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer, 1, &region);
+        // A fence makes nothing visible to the host: the copy's writes need a barrier to host reads.
+        VkMemoryBarrier to_host = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+        to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+        vkCmdPipelineBarrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &to_host, 0,
+                             nullptr, 0, nullptr);
         if (previous != VK_IMAGE_LAYOUT_UNDEFINED) transition(image, previous);
         ok = submit_commands();
     }
