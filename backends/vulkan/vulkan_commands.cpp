@@ -548,7 +548,7 @@ void VulkanCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t 
     for_each_tracked([&](const rhi::BindingSlot& slot, const BoundResource& resource, SyncState& state,
                          const Access& use) {
         if (slot.type == rhi::BindingType::StorageBuffer)
-            barriers_.buffer_written(state, use, buffer_reads(resource.buffer->desc().usage));
+            barriers_.buffer_written(state, use, buffer_read_scope(*resource.buffer));
         else
             record_use(state, use);
         return true;
@@ -579,7 +579,7 @@ void VulkanCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, cons
     device_.vk().vkCmdUpdateBuffer(command_buffer_, target.buffer, offset, size, data);
     // Later commands see the new bytes: the barrier to every read is queued for the next command
     // that could read them.
-    barriers_.buffer_written(target.sync, write, buffer_reads(target.desc().usage));
+    barriers_.buffer_written(target.sync, write, buffer_read_scope(target));
     if (target.dirty_batch == batch_id_) {
         target.dirty_begin = std::min(target.dirty_begin, offset);
         target.dirty_end = std::max(target.dirty_end, end);

@@ -50,6 +50,17 @@ public:
     uint64_t dirty_end = 0;
 };
 
+// Every later read of `buffer` a barrier after a write must reach: its usage's, and the CPU's
+// when it is mapped (read_buffer copies mapped memory directly).
+inline Access buffer_read_scope(const VulkanBuffer& buffer) {
+    Access reads = buffer_reads(buffer.desc().usage);
+    if (buffer.mapped) {
+        reads.stages |= VK_PIPELINE_STAGE_HOST_BIT;
+        reads.access |= VK_ACCESS_HOST_READ_BIT;
+    }
+    return reads;
+}
+
 class VulkanTexture final : public rhi::Texture {
 public:
     // `host_texture`: a host image and view (import_texture), neither destroyed nor counted,

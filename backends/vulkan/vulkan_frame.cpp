@@ -23,22 +23,6 @@ const char* layout_rule(VkImageLayout before, VkImageLayout after) {
     return nullptr;
 }
 
-// A host image's state on entry to a frame: the host's earlier use is unknown, layout_before
-// stands for it (opal_vulkan.h, PER FRAME), and Opal's first barrier waits for it.
-SyncState host_entry_state(VkImageLayout layout_before, bool depth) {
-    const Access host_use = host_image_access(layout_before, depth);
-    SyncState state;
-    state.src_stages = host_use.stages;
-    state.src_access = host_use.access & kWriteAccess;
-    state.used = true;
-    // A read-only layout promises that the host's writes are visible to the reads it stands for.
-    if (!state.src_access) {
-        state.covered_stages = host_use.stages;
-        state.covered_access = host_use.access;
-    }
-    return state;
-}
-
 bool same_state(const SyncState& a, const SyncState& b) {
     return a.src_stages == b.src_stages && a.src_access == b.src_access && a.covered_stages == b.covered_stages &&
            a.covered_access == b.covered_access && a.used == b.used;

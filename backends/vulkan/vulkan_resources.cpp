@@ -115,7 +115,7 @@ core::Result VulkanDevice::copy_buffer_blocking(VkBuffer staging, VulkanBuffer& 
     const VkBufferCopy region = {upload ? 0 : offset, upload ? offset : 0, size};
     vk_.vkCmdCopyBuffer(commands, upload ? staging : buffer.buffer, upload ? buffer.buffer : staging, 1, &region);
     if (upload) {
-        blocking_barriers_.buffer_written(buffer.sync, copy, buffer_reads(buffer.desc().usage));
+        blocking_barriers_.buffer_written(buffer.sync, copy, buffer_read_scope(buffer));
     } else {
         record_use(buffer.sync, copy);
         staging_to_host(blocking_barriers_);

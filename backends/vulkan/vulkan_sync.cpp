@@ -98,6 +98,19 @@ Access host_image_access(VkImageLayout layout, bool depth) {
     }
 }
 
+SyncState host_entry_state(VkImageLayout layout_before, bool depth) {
+    const Access host_use = host_image_access(layout_before, depth);
+    SyncState state;
+    state.src_stages = host_use.stages;
+    state.src_access = host_use.access & kWriteAccess;
+    state.used = true;
+    if (!state.src_access) {
+        state.covered_stages = host_use.stages;
+        state.covered_access = host_use.access;
+    }
+    return state;
+}
+
 Access buffer_reads(uint32_t usage) {
     Access reads;
     if (usage & rhi::kBufferVertex) {

@@ -61,6 +61,10 @@ Access texture_access_in(rhi::Format format, VkImageLayout layout);
 // The host's use of an image in `layout` before a frame (its source scope) or after it (the
 // destination scope): the table in opal_vulkan.h, PER FRAME.
 Access host_image_access(VkImageLayout layout, bool depth);
+// A host image's state on entry to a frame: the host's earlier use is unknown, layout_before
+// stands for it (host_image_access), and Opal's first barrier waits for it. A read-only layout
+// also promises that the host's writes are visible to the reads it stands for.
+SyncState host_entry_state(VkImageLayout layout_before, bool depth);
 // Every read a buffer's usage (rhi::BufferUsage bits) allows; the destination of the barrier
 // after each write. No stages when the buffer is only copied.
 Access buffer_reads(uint32_t usage);

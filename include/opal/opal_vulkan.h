@@ -16,11 +16,43 @@
  * PER FRAME
  *   The host passes an opal_vulkan_frame_targets with its command buffer in the recording state,
  *   outside any render pass. Opal records into it and never submits, presents or waits. The
- *   host's images arrive in layout_before and are left in layout_after. Opal's first barrier on
- *   a host image waits for all prior commands (the host's earlier use is unknown to Opal) and its
- *   last makes Opal's writes available to all later commands. Command buffers that Opal recorded
- *   into must be submitted to one queue in the order they were recorded (Opal tracks the layouts
- *   of its own images at record time).
+ *   host's images arrive in layout_before and are left in layout_after. Command buffers that Opal
+ *   recorded into must be submitted to one queue in the order they were recorded (Opal tracks the
+ *   layout and last use of each of its own buffers and images at record time, and derives every
+ *   barrier from that last use to the next).
+ *   What the host does with its images before and after the frame is unknown to Opal, so the
+ *   layouts stand for it:
+ *   - Opal's first barrier on a host image waits for the stages, and makes available the
+ *     writes, of the use layout_before stands for (list below). The host's earlier work on the
+ *     image must be ordered before that use, as the host's own barrier into layout_before for
+ *     that use orders it. In a read-only layout the host's writes must also be visible to the
+ *     listed reads already: Opal then reads the image in that layout without a barrier.
+ *   - Opal's last barrier on the image makes its writes visible to the use layout_after stands
+ *     for. The host's next use must lie within it, or the host records its own barrier after
+ *     Opal's (Opal's last barrier waits for all of Opal's work on the image).
+ *   The use each layout stands for (stages; accesses):
+ *   - COLOR_ATTACHMENT_OPTIMAL: colour attachment output; colour attachment read and write.
+ *   - DEPTH_STENCIL_ATTACHMENT_OPTIMAL, DEPTH_ATTACHMENT_OPTIMAL, STENCIL_ATTACHMENT_OPTIMAL and
+ *     the two mixed depth/stencil attachment layouts: early and late fragment tests;
+ *     depth/stencil attachment read and write.
+ *   - DEPTH_STENCIL_READ_ONLY_OPTIMAL, DEPTH_READ_ONLY_OPTIMAL, STENCIL_READ_ONLY_OPTIMAL: early
+ *     and late fragment tests, vertex, fragment and compute shaders; depth/stencil attachment
+ *     read and shader read.
+ *   - SHADER_READ_ONLY_OPTIMAL: vertex, fragment and compute shaders; shader read.
+ *   - ATTACHMENT_OPTIMAL, READ_ONLY_OPTIMAL: as the colour or depth entries above, by the
+ *     image's format.
+ *   - TRANSFER_SRC_OPTIMAL: transfer; transfer read. TRANSFER_DST_OPTIMAL: transfer; transfer
+ *     write.
+ *   - PRESENT_SRC_KHR, SHARED_PRESENT_KHR: colour attachment output; no access. On entry the
+ *     barrier chains with an acquire semaphore the host's submission waits for at that stage; on
+ *     exit the host's semaphore signal orders the presentation after Opal's commands.
+ *   - PREINITIALIZED (layout_before only): host; host write.
+ *   - GENERAL and UNDEFINED name no use, so Opal takes every stage in which a host renders to,
+ *     samples or copies an image: colour attachment output, early and late fragment tests,
+ *     vertex, fragment and compute shaders and transfer, with all their reads and writes (never
+ *     VK_PIPELINE_STAGE_ALL_COMMANDS_BIT or the MEMORY access bits). A host that uses its images
+ *     in other stages (ray tracing, say) records its own barrier; a layout that names the use is
+ *     both precise and cheaper.
  *
  * REQUIRED IMAGE USAGE
  *   colour: VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, plus VK_IMAGE_USAGE_SAMPLED_BIT for calls that
@@ -52,12 +84,22 @@
  *   - opal_backend_destroy destroys everything at once: the host must first wait until every
  *     command buffer Opal recorded into has completed (for example vkDeviceWaitIdle).
  *   opal_memory_usage counts live objects only; memory waiting in the release queue returns to
- *   the driver as the frames complete.
+ *   Opal's memory blocks (MEMORY) as the frames complete.
+ *
+ * MEMORY
+ *   Opal sub-allocates its buffers and images: each memory type it uses gets 16 MiB blocks (one
+ *   vkAllocateMemory each, buffers and images in separate blocks, so bufferImageGranularity never
+ *   applies), and small resources take aligned ranges of them. A resource larger than 4 MiB, or
+ *   one the driver requires or prefers a dedicated allocation for (VkMemoryDedicatedRequirements),
+ *   gets its own allocation. Host-visible, coherent blocks are mapped once and stay mapped. An
+ *   empty block goes back to the driver while another of its kind remains; the last of each kind
+ *   stays until opal_backend_destroy.
  *
  * DEVICE FEATURES
  *   Opal's shaders are SPIR-V 1.5 for Vulkan 1.2, so VkPhysicalDeviceVulkan13Features::
  *   maintenance4 is NOT required (compute workgroup sizes are literals, not LocalSizeId); a host
- *   may enable it or not.
+ *   may enable it or not. Opal's barriers are synchronization 1 (vkCmdPipelineBarrier), so the
+ *   synchronization2 feature is not required either.
  *
  * THREADING: as the context; the host's VkDevice may be used by other threads meanwhile.
  */

@@ -8,8 +8,11 @@
 //   src/shaders/opal_bindings.glsl): uniform buffers, storage buffers, sampled textures and
 //   storage images share the numbers 0..kMaxBindings-1. Per-draw constants (<= 128 bytes, vec4
 //   aligned members only) go through push_constants().
-// - Hazards: command lists insert the barriers they need between passes and dispatches; modules
-//   declare a texture's next use with transition() before a render pass that samples it.
+// - Hazards: command lists insert the barriers each use needs (Vulkan derives each from the
+//   resource's previous use); modules declare a texture's next use with transition() before a
+//   render pass that samples it, and a draw may not sample a texture written since. Storage
+//   buffers are written by compute shaders only (graphics shaders read them); storage textures
+//   likewise.
 // - Lifetime: objects are destroyed by dropping their Owned<> handle; on Vulkan the GPU must be
 //   done with them (the C ABI documents this for hosts).
 #pragma once

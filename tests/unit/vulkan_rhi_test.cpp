@@ -22,6 +22,33 @@ INSTANTIATE_TEST_SUITE_P(Vulkan, RhiTest, ::testing::Values(rhi::BackendKind::Vu
 class VulkanRhiTest : public RhiFixture {
 protected:
     VulkanRhiTest() : RhiFixture(rhi::BackendKind::Vulkan) {}
+
+    // A backend of its own on the host's device with `frames_in_flight`, and 4x4 host targets;
+    // nullptr (with the failure reported) when either cannot be made.
+    backends::vulkan::VulkanDevice* paced_device(uint32_t frames_in_flight, Owned<rhi::Device>* owned) {
+        opal_vulkan_backend_desc desc = vulkan_desc();
+        desc.frames_in_flight = frames_in_flight;
+        const bool created = backends::create_vulkan_device(context(), desc, owned) == OPAL_OK;
+        EXPECT_TRUE(created) << core::last_error_message();
+        const bool targets = host().create_targets(4, 4, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F);
+        EXPECT_TRUE(targets) << host().error();
+        return created && targets ? static_cast<backends::vulkan::VulkanDevice*>(owned->get()) : nullptr;
+    }
+
+    // Records one empty host frame with index `index` on `device` (the host waits for it:
+    // lavapipe's speed must not decide anything, only the indices).
+    core::Result frame_at(rhi::Device& device, uint64_t index) {
+        auto targets = *static_cast<const opal_vulkan_frame_targets*>(host().begin_frame());
+        targets.frame_index = index;
+        const opal_frame_desc frame = {{OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(opal_frame_desc), &targets}};
+        rhi::Frame recorded;
+        const core::Result result = device.begin_frame(frame, &recorded);
+        if (result == OPAL_OK) {
+            EXPECT_EQ(device.end_frame(), OPAL_OK);
+        }
+        EXPECT_TRUE(host().end_frame()) << host().error();
+        return result;
+    }
 };
 
 TEST_F(VulkanRhiTest, RejectsNullHandlesMissingFunctionsAndOldDevices) {
@@ -184,12 +211,10 @@ TEST_F(VulkanRhiTest, BeginFrameValidatesTheVulkanTargetsAndAbandonedFramesStayV
 // FRAMES IN FLIGHT (opal_vulkan.h): with frames_in_flight = 3 an object released while frame F
 // is the newest waits until frame F + 3 begins; frame indices are checked against the pacing.
 TEST_F(VulkanRhiTest, ReleasesObjectsOnlyAfterTheirFramesCompleted) {
-    opal_vulkan_backend_desc desc = vulkan_desc();
-    desc.frames_in_flight = 3;
     Owned<rhi::Device> owned;
-    ASSERT_EQ(backends::create_vulkan_device(context(), desc, &owned), OPAL_OK) << core::last_error_message();
-    auto& device = static_cast<backends::vulkan::VulkanDevice&>(*owned);
-    ASSERT_TRUE(host().create_targets(4, 4, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F));
+    backends::vulkan::VulkanDevice* paced = paced_device(3, &owned);
+    ASSERT_NE(paced, nullptr);
+    auto& device = *paced;
 
     // Before any host frame nothing can reference an object: it goes at once.
     rhi::TextureDesc texture_desc;
@@ -199,21 +224,7 @@ TEST_F(VulkanRhiTest, ReleasesObjectsOnlyAfterTheirFramesCompleted) {
     texture.reset();
     EXPECT_EQ(device.pending_releases(), 0u);
 
-    // Records one host frame with index `index` (the host waits for it: lavapipe's speed must
-    // not decide anything here, only the indices).
-    auto frame_at = [&](uint64_t index) {
-        auto targets = *static_cast<const opal_vulkan_frame_targets*>(host().begin_frame());
-        targets.frame_index = index;
-        const opal_frame_desc frame = {{OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(opal_frame_desc), &targets}};
-        rhi::Frame recorded;
-        const core::Result result = device.begin_frame(frame, &recorded);
-        if (result == OPAL_OK) {
-            EXPECT_EQ(device.end_frame(), OPAL_OK);
-        }
-        EXPECT_TRUE(host().end_frame()) << host().error();
-        return result;
-    };
-    ASSERT_EQ(frame_at(10), OPAL_OK);
+    ASSERT_EQ(frame_at(device, 10), OPAL_OK);
     ASSERT_EQ(device.create_texture(texture_desc, nullptr, &texture), OPAL_OK);
     Owned<rhi::Buffer> buffer;
     ASSERT_EQ(device.create_buffer({256, rhi::kBufferUniform, nullptr}, nullptr, &buffer), OPAL_OK);
@@ -221,18 +232,18 @@ TEST_F(VulkanRhiTest, ReleasesObjectsOnlyAfterTheirFramesCompleted) {
     buffer.reset();   // buffer and memory
     const size_t released = device.pending_releases();
     EXPECT_EQ(released, 6u);
-    ASSERT_EQ(frame_at(11), OPAL_OK);
-    ASSERT_EQ(frame_at(12), OPAL_OK);
+    ASSERT_EQ(frame_at(device, 11), OPAL_OK);
+    ASSERT_EQ(frame_at(device, 12), OPAL_OK);
     EXPECT_EQ(device.pending_releases(), released) << "frame 10 may still execute while frame 12 is recorded";
-    ASSERT_EQ(frame_at(13), OPAL_OK);
+    ASSERT_EQ(frame_at(device, 13), OPAL_OK);
     EXPECT_EQ(device.pending_releases(), 0u) << "frame 13 is recorded only after frame 10 completed";
 
     // Pacing errors, each naming the frame index.
-    EXPECT_EQ(frame_at(0), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(frame_at(device, 0), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_FRAME_INDEX));
-    EXPECT_EQ(frame_at(12), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(frame_at(device, 12), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_FRAME_INDEX));
-    EXPECT_EQ(frame_at(13), OPAL_OK) << "the same index again: another call into the same frame";
+    EXPECT_EQ(frame_at(device, 13), OPAL_OK) << "the same index again: another call into the same frame";
 
     // Without pacing, a frame index is refused, and released objects wait for the device's end.
     Owned<rhi::Device> unpaced_owned;
@@ -253,6 +264,84 @@ TEST_F(VulkanRhiTest, ReleasesObjectsOnlyAfterTheirFramesCompleted) {
     ASSERT_EQ(unpaced.create_buffer({256, rhi::kBufferUniform, nullptr}, nullptr, &buffer), OPAL_OK);
     buffer.reset();
     EXPECT_EQ(unpaced.pending_releases(), 2u);
+}
+
+// Small buffers and textures share memory blocks (vulkan_memory.h): each keeps its own bytes,
+// memory_usage counts the resources as before, a resource above a quarter block gets its own
+// allocation, and sub-ranges return to their blocks only through the release queue.
+TEST_F(VulkanRhiTest, SubAllocatesSmallResourcesAndReturnsRangesThroughTheReleaseQueue) {
+    Owned<rhi::Device> owned;
+    backends::vulkan::VulkanDevice* paced = paced_device(2, &owned);
+    ASSERT_NE(paced, nullptr);
+    auto& device = *paced;
+    const rhi::MemoryUsage before = device.memory_usage();
+
+    constexpr uint32_t kBuffers = 32, kTextures = 16;
+    auto pattern = [](uint32_t buffer, uint32_t word) { return buffer * 0x01000193u ^ word; };
+    auto make_buffers = [&](std::vector<Owned<rhi::Buffer>>* out) {
+        out->resize(kBuffers);
+        for (uint32_t i = 0; i < kBuffers; ++i) {
+            std::vector<uint32_t> words(1024 + 64 * i);
+            for (uint32_t w = 0; w < words.size(); ++w) words[w] = pattern(i, w);
+            const rhi::BufferDesc buffer_desc = {words.size() * 4, rhi::kBufferStorage | rhi::kBufferUniform, nullptr};
+            ASSERT_EQ(device.create_buffer(buffer_desc, words.data(), &(*out)[i]), OPAL_OK) << core::last_error_message();
+        }
+    };
+    std::vector<Owned<rhi::Buffer>> buffers;
+    make_buffers(&buffers);
+    if (HasFatalFailure()) return;
+    std::vector<Owned<rhi::Texture>> textures(kTextures);
+    rhi::TextureDesc texture_desc;
+    texture_desc.width = texture_desc.height = 16;
+    for (uint32_t i = 0; i < kTextures; ++i) {
+        std::vector<uint32_t> texels(256, 0x01010101u * i);
+        rhi::TextureData data{texels.data(), texels.size() * 4};
+        ASSERT_EQ(device.create_texture(texture_desc, &data, &textures[i]), OPAL_OK) << core::last_error_message();
+    }
+    // A block for buffers and one for images, and at most one more for the staging buffers'
+    // memory type, instead of one allocation per resource.
+    const size_t blocks = device.memory_blocks();
+    EXPECT_GE(blocks, 2u);
+    EXPECT_LE(blocks, 3u);
+    uint64_t buffer_bytes = 0;
+    for (const auto& buffer : buffers) buffer_bytes += buffer->desc().size;
+    EXPECT_EQ(device.memory_usage().buffer_bytes, before.buffer_bytes + buffer_bytes);
+    EXPECT_EQ(device.memory_usage().buffer_count, before.buffer_count + kBuffers);
+    EXPECT_EQ(device.memory_usage().texture_bytes, before.texture_bytes + kTextures * 16 * 16 * 4);
+    // Every resource kept its own bytes (no two ranges overlap).
+    for (uint32_t i = 0; i < kBuffers; ++i) {
+        std::vector<uint32_t> words(buffers[i]->desc().size / 4);
+        ASSERT_EQ(device.read_buffer(*buffers[i], 0, words.data(), words.size() * 4), OPAL_OK);
+        for (uint32_t w = 0; w < words.size(); ++w) ASSERT_EQ(words[w], pattern(i, w)) << "buffer " << i;
+    }
+    for (uint32_t i = 0; i < kTextures; ++i) {
+        std::vector<uint32_t> texels(256);
+        ASSERT_EQ(device.read_texture(*textures[i], 0, 0, texels.data(), texels.size() * 4), OPAL_OK);
+        ASSERT_EQ(texels[255], 0x01010101u * i) << "texture " << i;
+    }
+    // Above a quarter block: an allocation of its own, no new block.
+    Owned<rhi::Buffer> large;
+    ASSERT_EQ(device.create_buffer({8u << 20, rhi::kBufferStorage, nullptr}, nullptr, &large), OPAL_OK);
+    EXPECT_EQ(device.memory_blocks(), blocks);
+
+    ASSERT_EQ(frame_at(device, 1), OPAL_OK);
+    buffers.clear();  // each: the buffer and its range
+    large.reset();
+    EXPECT_EQ(device.pending_releases(), 2u * kBuffers + 2u) << "frame 1 may still use them";
+    EXPECT_EQ(device.memory_usage().buffer_bytes, before.buffer_bytes);  // live objects only
+    ASSERT_EQ(frame_at(device, 2), OPAL_OK);
+    EXPECT_EQ(device.pending_releases(), 2u * kBuffers + 2u);
+    ASSERT_EQ(frame_at(device, 3), OPAL_OK);
+    EXPECT_EQ(device.pending_releases(), 0u);
+    // The ranges are back in their blocks: the same buffers fit again without a new block.
+    make_buffers(&buffers);
+    if (HasFatalFailure()) return;
+    EXPECT_EQ(device.memory_blocks(), blocks);
+    for (uint32_t i = 0; i < kBuffers; i += 7) {
+        std::vector<uint32_t> words(buffers[i]->desc().size / 4);
+        ASSERT_EQ(device.read_buffer(*buffers[i], 0, words.data(), words.size() * 4), OPAL_OK);
+        for (uint32_t w = 0; w < words.size(); ++w) ASSERT_EQ(words[w], pattern(i, w)) << "buffer " << i;
+    }
 }
 
 }  // namespace
