@@ -365,19 +365,11 @@ void VulkanCommandList::bind_index_buffer(rhi::Buffer& buffer, uint64_t offset, 
 
 namespace {
 
-VkPipelineStageFlags shader_stages(uint32_t stage_bits) {
-    VkPipelineStageFlags stages = 0;
-    if (stage_bits & rhi::kStageVertex) stages |= VK_PIPELINE_STAGE_VERTEX_SHADER_BIT;
-    if (stage_bits & rhi::kStageFragment) stages |= VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
-    if (stage_bits & rhi::kStageCompute) stages |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-    return stages;
-}
-
 // The use a draw or dispatch makes of what is bound at `slot`. Storage buffers are only read by
 // graphics shaders (Opal's declare them readonly); compute shaders may write them.
 Access binding_access(const rhi::BindingSlot& slot, const BoundResource& resource, bool compute) {
     Access use;
-    use.stages = compute ? VkPipelineStageFlags(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT) : shader_stages(slot.stages);
+    use.stages = compute ? VkPipelineStageFlags(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT) : to_vk_pipeline_stages(slot.stages);
     switch (slot.type) {
         case rhi::BindingType::UniformBuffer: use.access = VK_ACCESS_UNIFORM_READ_BIT; break;
         case rhi::BindingType::StorageBuffer:

@@ -189,9 +189,26 @@ void VulkanDevice::track_texture(int64_t sign, uint64_t bytes) {
     usage_.texture_count += static_cast<uint64_t>(sign);
 }
 
-core::Result VulkanDevice::bind_memory(const MemoryRequest& base, const VkMemoryRequirements2& requirements,
-                                       const VkMemoryDedicatedRequirements& dedicated, MemoryAllocation* out) {
-    MemoryRequest request = base;
+core::Result VulkanDevice::bind_memory(VkBuffer buffer, VkImage image, VkMemoryPropertyFlags required,
+                                       VkMemoryPropertyFlags preferred, const char* what, MemoryAllocation* out) {
+    MemoryRequest request;
+    request.required = required;
+    request.preferred = preferred;
+    request.image = image != VK_NULL_HANDLE;
+    request.dedicated_buffer = buffer;
+    request.dedicated_image = image;
+    request.what = what;
+    VkMemoryDedicatedRequirements dedicated = {VK_STRUCTURE_TYPE_MEMORY_DEDICATED_REQUIREMENTS};
+    VkMemoryRequirements2 requirements = {VK_STRUCTURE_TYPE_MEMORY_REQUIREMENTS_2, &dedicated};
+    if (request.image) {
+        VkImageMemoryRequirementsInfo2 info = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_REQUIREMENTS_INFO_2};
+        info.image = request.dedicated_image;
+        vk_.vkGetImageMemoryRequirements2(desc_.device, &info, &requirements);
+    } else {
+        VkBufferMemoryRequirementsInfo2 info = {VK_STRUCTURE_TYPE_BUFFER_MEMORY_REQUIREMENTS_INFO_2};
+        info.buffer = request.dedicated_buffer;
+        vk_.vkGetBufferMemoryRequirements2(desc_.device, &info, &requirements);
+    }
     request.requirements = requirements.memoryRequirements;
     request.dedicated = dedicated.requiresDedicatedAllocation || dedicated.prefersDedicatedAllocation;
     OPAL_TRY(memory_.allocate(request, out));
@@ -204,35 +221,6 @@ core::Result VulkanDevice::bind_memory(const MemoryRequest& base, const VkMemory
         return vk_fail(context_, bound, request.image ? "vkBindImageMemory" : "vkBindBufferMemory");
     }
     return OPAL_OK;
-}
-
-core::Result VulkanDevice::bind_buffer_memory(VkBuffer buffer, VkMemoryPropertyFlags required,
-                                              VkMemoryPropertyFlags preferred, const char* what, MemoryAllocation* out) {
-    VkBufferMemoryRequirementsInfo2 info = {VK_STRUCTURE_TYPE_BUFFER_MEMORY_REQUIREMENTS_INFO_2};
-    info.buffer = buffer;
-    VkMemoryDedicatedRequirements dedicated = {VK_STRUCTURE_TYPE_MEMORY_DEDICATED_REQUIREMENTS};
-    VkMemoryRequirements2 requirements = {VK_STRUCTURE_TYPE_MEMORY_REQUIREMENTS_2, &dedicated};
-    vk_.vkGetBufferMemoryRequirements2(desc_.device, &info, &requirements);
-    MemoryRequest request;
-    request.required = required;
-    request.preferred = preferred;
-    request.dedicated_buffer = buffer;
-    request.what = what;
-    return bind_memory(request, requirements, dedicated, out);
-}
-
-core::Result VulkanDevice::bind_image_memory(VkImage image, const char* what, MemoryAllocation* out) {
-    VkImageMemoryRequirementsInfo2 info = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_REQUIREMENTS_INFO_2};
-    info.image = image;
-    VkMemoryDedicatedRequirements dedicated = {VK_STRUCTURE_TYPE_MEMORY_DEDICATED_REQUIREMENTS};
-    VkMemoryRequirements2 requirements = {VK_STRUCTURE_TYPE_MEMORY_REQUIREMENTS_2, &dedicated};
-    vk_.vkGetImageMemoryRequirements2(desc_.device, &info, &requirements);
-    MemoryRequest request;
-    request.preferred = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
-    request.image = true;
-    request.dedicated_image = image;
-    request.what = what;
-    return bind_memory(request, requirements, dedicated, out);
 }
 
 void VulkanDevice::set_name(VkObjectType type, uint64_t handle, const char* name) const {

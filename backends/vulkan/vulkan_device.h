@@ -245,11 +245,11 @@ public:
     void track_buffer(int64_t sign, uint64_t bytes);
     void track_texture(int64_t sign, uint64_t bytes);
 
-    // Allocates memory for a buffer or image (vulkan_memory.h) and binds it: `required` flags
-    // must all be present; `preferred` ones are used when some type offers them.
-    core::Result bind_buffer_memory(VkBuffer buffer, VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred,
-                                    const char* what, MemoryAllocation* out);
-    core::Result bind_image_memory(VkImage image, const char* what, MemoryAllocation* out);
+    // Allocates memory for a buffer or (with `buffer` VK_NULL_HANDLE) an optimal-tiling image
+    // (vulkan_memory.h) and binds it: `required` flags must all be present; `preferred` ones are
+    // used when some type offers them.
+    core::Result bind_memory(VkBuffer buffer, VkImage image, VkMemoryPropertyFlags required,
+                             VkMemoryPropertyFlags preferred, const char* what, MemoryAllocation* out);
     // Returns memory at once (for staging buffers, whose blocking use has completed).
     void free_memory(const MemoryAllocation& allocation) { memory_.free(allocation); }
     // A fresh id for a command list's barrier batch (VulkanBuffer::dirty_batch).
@@ -304,8 +304,6 @@ private:
     void destroy_object(const Released& released);
     void destroy_released(uint64_t up_to_frame);  // releases tagged <= up_to_frame
     void enqueue(const Released& released);
-    core::Result bind_memory(const MemoryRequest& request, const VkMemoryRequirements2& requirements,
-                             const VkMemoryDedicatedRequirements& dedicated, MemoryAllocation* out);
 
 
     core::Context& context_;

@@ -197,11 +197,30 @@ VkDescriptorType to_vk_descriptor_type(rhi::BindingType type) {
     return VK_DESCRIPTOR_TYPE_MAX_ENUM;
 }
 
+namespace {
+struct StageBit {
+    uint32_t rhi;
+    VkShaderStageFlagBits shader;
+    VkPipelineStageFlagBits pipeline;
+};
+constexpr StageBit kStageBits[] = {
+    {rhi::kStageVertex, VK_SHADER_STAGE_VERTEX_BIT, VK_PIPELINE_STAGE_VERTEX_SHADER_BIT},
+    {rhi::kStageFragment, VK_SHADER_STAGE_FRAGMENT_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT},
+    {rhi::kStageCompute, VK_SHADER_STAGE_COMPUTE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT},
+};
+}  // namespace
+
 VkShaderStageFlags to_vk_stages(uint32_t stage_bits) {
     VkShaderStageFlags flags = 0;
-    if (stage_bits & rhi::kStageVertex) flags |= VK_SHADER_STAGE_VERTEX_BIT;
-    if (stage_bits & rhi::kStageFragment) flags |= VK_SHADER_STAGE_FRAGMENT_BIT;
-    if (stage_bits & rhi::kStageCompute) flags |= VK_SHADER_STAGE_COMPUTE_BIT;
+    for (const StageBit& bit : kStageBits)
+        if (stage_bits & bit.rhi) flags |= bit.shader;
+    return flags;
+}
+
+VkPipelineStageFlags to_vk_pipeline_stages(uint32_t stage_bits) {
+    VkPipelineStageFlags flags = 0;
+    for (const StageBit& bit : kStageBits)
+        if (stage_bits & bit.rhi) flags |= bit.pipeline;
     return flags;
 }
 

@@ -39,5 +39,7 @@ VkSamplerMipmapMode to_vk_mip_filter(rhi::Filter filter);
 VkSamplerAddressMode to_vk_address(rhi::AddressMode mode);
 VkDescriptorType to_vk_descriptor_type(rhi::BindingType type);
 VkShaderStageFlags to_vk_stages(uint32_t stage_bits);
+// The pipeline stages of those shader stages (for barriers).
+VkPipelineStageFlags to_vk_pipeline_stages(uint32_t stage_bits);
 
 }  // namespace opal::backends::vulkan

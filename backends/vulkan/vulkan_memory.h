@@ -39,7 +39,7 @@ struct MemoryRequest {
     VkMemoryPropertyFlags preferred = 0;  // used when some type offers them too
     bool image = false;                   // optimal-tiling image (else a buffer)
     bool dedicated = false;               // the driver requires or prefers its own allocation
-    VkBuffer dedicated_buffer = VK_NULL_HANDLE;  // the resource, for VkMemoryDedicatedAllocateInfo
+    VkBuffer dedicated_buffer = VK_NULL_HANDLE;  // the resource (for VkMemoryDedicatedAllocateInfo)
     VkImage dedicated_image = VK_NULL_HANDLE;
     const char* what = "a resource";  // for messages
 };

@@ -35,8 +35,9 @@ core::Result create_staging(VulkanDevice& device, uint64_t size, Staging* out) {
     OPAL_TRY(vk_check(device.context(), vk.vkCreateBuffer(device.device(), &info, device.allocator(), &out->buffer),
                       "vkCreateBuffer (staging)"));
     // Cached memory makes read-back faster where the driver offers it coherent.
-    OPAL_TRY(device.bind_buffer_memory(out->buffer, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
-                                       VK_MEMORY_PROPERTY_HOST_CACHED_BIT, "a staging buffer", &out->memory));
+    OPAL_TRY(device.bind_memory(out->buffer, VK_NULL_HANDLE,
+                                VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                                VK_MEMORY_PROPERTY_HOST_CACHED_BIT, "a staging buffer", &out->memory));
     out->mapped = out->memory.mapped;  // host-visible, coherent memory is always mapped
     return OPAL_OK;
 }
@@ -159,7 +160,7 @@ core::Result VulkanDevice::create_buffer(const rhi::BufferDesc& desc, const void
     const VkMemoryPropertyFlags required =
         staging ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT : 0;
     const VkMemoryPropertyFlags preferred = staging ? 0 : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
-    OPAL_TRY(bind_buffer_memory(buffer->buffer, required, preferred, name, &buffer->memory));
+    OPAL_TRY(bind_memory(buffer->buffer, VK_NULL_HANDLE, required, preferred, name, &buffer->memory));
     buffer->mapped = buffer->memory.mapped;
 
     if (initial_data) {
@@ -412,7 +413,8 @@ core::Result VulkanDevice::create_texture(const rhi::TextureDesc& desc, const rh
     OPAL_TRY(vk_check(context_, created, "vkCreateImage"));
     set_name(VK_OBJECT_TYPE_IMAGE, reinterpret_cast<uint64_t>(texture->image), desc.debug_name);
 
-    OPAL_TRY(bind_image_memory(texture->image, name, &texture->memory));
+    OPAL_TRY(bind_memory(VK_NULL_HANDLE, texture->image, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, name,
+                         &texture->memory));
     OPAL_TRY(create_texture_views(*texture));
     if (initial_data) OPAL_TRY(upload_texture(*texture, *initial_data));
 
