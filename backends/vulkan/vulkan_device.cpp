@@ -210,7 +210,9 @@ core::Result VulkanDevice::bind_memory(VkBuffer buffer, VkImage image, VkMemoryP
         vk_.vkGetBufferMemoryRequirements2(desc_.device, &info, &requirements);
     }
     request.requirements = requirements.memoryRequirements;
-    request.dedicated = dedicated.requiresDedicatedAllocation || dedicated.prefersDedicatedAllocation;
+    request.dedicated = dedicated.requiresDedicatedAllocation ||
+                        (dedicated.prefersDedicatedAllocation &&
+                         request.requirements.size >= MemoryAllocator::kPreferredDedicatedFrom);
     OPAL_TRY(memory_.allocate(request, out));
     const VkResult bound =
         request.image ? vk_.vkBindImageMemory(desc_.device, request.dedicated_image, out->memory, out->offset)

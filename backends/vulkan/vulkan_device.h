@@ -1,8 +1,8 @@
 // The Vulkan 1.3 backend: an rhi::Device over the host's VkDevice (opal_vulkan.h).
 //
 // Ownership: the host owns the instance, device, queue and its frame command buffers; the
-// backend owns what it creates (memory, buffers, images, views, samplers, pipelines, one command
-// pool for its blocking work). Resources keep a pointer to their VulkanDevice, which outlives
+// backend owns what it creates (memory blocks, buffers, images, views, samplers, pipelines, the
+// command pools of its blocking and standalone work). Resources keep a pointer to their VulkanDevice, which outlives
 // them (the C ABI destroys a backend's objects before the backend).
 //
 // Layouts and last uses are tracked per resource at record time (one layout for all of a
@@ -258,12 +258,10 @@ public:
     void set_name(VkObjectType type, uint64_t handle, const char* name) const;
 
     // Blocking one-shot work on the backend's own command buffer: begin records, finish submits
-    // on the host's queue and waits on a fence. Both fail cleanly (nothing left recording).
-    // `barriers` (blocking_barriers()) records into the blocking command buffer; finish records
-    // what it holds first.
+    // on the host's queue and waits on a fence. Both fail cleanly (nothing left recording). The
+    // barriers of that work are queued in blocking_barriers_, which finish records first.
     core::Result begin_blocking(VkCommandBuffer* out);
     core::Result finish_blocking();
-    BarrierBatch& blocking_barriers() { return blocking_barriers_; }
     // Waits until the queue has finished everything submitted to it (for blocking transfers of
     // resources the GPU may still use).
     core::Result wait_queue_idle();

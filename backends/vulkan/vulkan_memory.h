@@ -4,8 +4,10 @@
 // into sub-ranges by a first-fit free list that honours each resource's alignment. Buffers and
 // optimal-tiling images never share a block, so bufferImageGranularity needs no padding.
 // A resource gets its own VkDeviceMemory (with VkMemoryDedicatedAllocateInfo) when it is larger
-// than a quarter block, when the driver requires or prefers that
-// (VkMemoryDedicatedRequirements), or when no new block can be allocated. Host-visible,
+// than a quarter block, when the driver requires that (VkMemoryDedicatedRequirements), when the
+// driver prefers it for a resource of at least kPreferredDedicatedFrom (below that a sub-range
+// serves better: the preference is a hint, and a whole allocation for a small resource is what
+// best-practices validation warns about), or when no new block can be allocated. Host-visible,
 // coherent blocks are mapped once, when allocated, and stay mapped; a sub-range's `mapped`
 // points into that mapping.
 //
@@ -38,7 +40,7 @@ struct MemoryRequest {
     VkMemoryPropertyFlags required = 0;   // every flag must be present
     VkMemoryPropertyFlags preferred = 0;  // used when some type offers them too
     bool image = false;                   // optimal-tiling image (else a buffer)
-    bool dedicated = false;               // the driver requires or prefers its own allocation
+    bool dedicated = false;               // its own allocation (the driver requires or prefers one)
     VkBuffer dedicated_buffer = VK_NULL_HANDLE;  // the resource (for VkMemoryDedicatedAllocateInfo)
     VkImage dedicated_image = VK_NULL_HANDLE;
     const char* what = "a resource";  // for messages
@@ -48,6 +50,7 @@ class MemoryAllocator {
 public:
     static constexpr VkDeviceSize kBlockSize = VkDeviceSize(16) << 20;
     static constexpr VkDeviceSize kDedicatedAbove = kBlockSize / 4;
+    static constexpr VkDeviceSize kPreferredDedicatedFrom = VkDeviceSize(1) << 20;
 
     explicit MemoryAllocator(core::Context& context);
     ~MemoryAllocator();

@@ -89,9 +89,10 @@
  * MEMORY
  *   Opal sub-allocates its buffers and images: each memory type it uses gets 16 MiB blocks (one
  *   vkAllocateMemory each, buffers and images in separate blocks, so bufferImageGranularity never
- *   applies), and small resources take aligned ranges of them. A resource larger than 4 MiB, or
- *   one the driver requires or prefers a dedicated allocation for (VkMemoryDedicatedRequirements),
- *   gets its own allocation. Host-visible, coherent blocks are mapped once and stay mapped. An
+ *   applies), and small resources take aligned ranges of them. A resource gets its own
+ *   allocation when it is larger than 4 MiB, when the driver requires a dedicated allocation for
+ *   it (VkMemoryDedicatedRequirements), or when the driver prefers one and the resource has at
+ *   least 1 MiB (a smaller one still takes a range: the preference is a hint). Host-visible, coherent blocks are mapped once and stay mapped. An
  *   empty block goes back to the driver while another of its kind remains; the last of each kind
  *   stays until opal_backend_destroy.
  *
