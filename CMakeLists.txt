@@ -95,8 +95,10 @@ set_target_properties(opal_bake PROPERTIES
     VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
     EXPORT_NAME bake
     LINK_DEPENDS ${PROJECT_SOURCE_DIR}/cmake/opal_bake.map)
+# -z nodelete: Embree's task threads (TBB) outlive a bake; a host that dlcloses libopal_bake
+# (Mono does at exit) must not unmap the code they run.
 target_link_options(opal_bake PRIVATE "-Wl,--version-script=${PROJECT_SOURCE_DIR}/cmake/opal_bake.map"
-                    "-Wl,--exclude-libs,ALL" "-Wl,--no-undefined")
+                    "-Wl,--exclude-libs,ALL" "-Wl,--no-undefined" "-Wl,-z,nodelete")
 
 # Everything (runtime and bakers) in one static library for the tools and tests that reach the
 # internals.
