@@ -159,6 +159,87 @@ OPAL_CTS_TEST(frames_in_flight_two_heat_sizes, "frames_in_flight.two_heat_sizes_
     run_sequence(t, frames, "two_heat_sizes");
 }
 
+// Heat + shimmer into the host targets `targets` (the frame's own or another slot's): the
+// render at `divisor`, then the shimmer starting where the render left the images.
+bool heat_and_shimmer(TestContext& t, opal_particle_renderer renderer, const Batch& batch, const void* targets,
+                      uint32_t divisor) {
+    const Camera camera = particle_camera(t, DepthConvention::Standard, 0.5f, 20.0f);
+    const opal_frame_desc frame = make_frame_desc(camera, targets);
+    opal_vulkan_frame_targets chained = {};
+    opal_frame_desc later = frame;
+    if (t.is_vulkan()) {
+        chained = *static_cast<const opal_vulkan_frame_targets*>(targets);
+        chained.color.layout_before = chained.color.layout_after;
+        chained.depth.layout_before = chained.depth.layout_after;
+        later.header.next = &chained;
+    }
+    opal_particle_draw_desc desc = draw_desc(batch, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, fire_lighting());
+    desc.heat_weight = 1.0f;
+    desc.resolution_divisor = divisor;
+    opal_particle_heat_shimmer_desc shimmer;
+    opal_particle_heat_shimmer_desc_defaults(&shimmer);
+    shimmer.strength = 0.01f;
+    return t.check_ok(opal_particle_renderer_render(renderer, &frame, &desc), "opal_particle_renderer_render") &&
+           t.check_ok(opal_particle_renderer_apply_heat_shimmer(renderer, &later, &shimmer),
+                      "opal_particle_renderer_apply_heat_shimmer");
+}
+
+OPAL_CTS_TEST(frames_in_flight_two_target_sizes, "frames_in_flight.heat_into_two_target_sizes",
+              "heat + shimmer into a 160x120 target, then into a 97x61 target, in one command buffer (the first "
+              "heat target is still recorded when the second size is needed), at full and 1/2 resolution: both "
+              "pictures equal the same work done in separate frames, bit for bit; 0 validation messages") {
+    hosts::Host& host = t.host();
+    if (!t.check(host.set_slot_count(2), "set_slot_count: " + host.error())) return;
+    const Batch batch = hot_batch();
+    const float clear[4] = {0.2f, 0.25f, 0.3f, 1.0f};
+    auto prepare = [&](uint32_t slot, uint32_t width, uint32_t height) {
+        return t.check(host.select_slot(slot) &&
+                           host.create_targets(width, height, hosts::ColorFormat::RGBA16F, hosts::DepthFormat::Depth32F) &&
+                           host.clear_targets(clear, 1.0f),
+                       "slot targets: " + host.error());
+    };
+    for (const uint32_t divisor : {1u, 2u}) {
+        const std::string suffix = divisor == 1 ? "_full" : "_half";
+        opal_particle_renderer renderer = create_renderer(t);
+        if (!renderer || !prepare(1, 97, 61) || !prepare(0, 160, 120)) return;
+        // Together: one frame of slot 0 that also draws into slot 1's targets.
+        const void* own = host.begin_frame();
+        if (!t.check(own != nullptr, "host begin_frame: " + host.error())) return;
+        bool ok = heat_and_shimmer(t, renderer, batch, own, divisor);
+        const void* other = host.other_slot_targets(1);
+        ok = t.check(other != nullptr, "other_slot_targets: " + host.error()) && ok &&
+             heat_and_shimmer(t, renderer, batch, other, divisor);
+        if (!t.check(host.end_frame(), "host end_frame: " + host.error()) || !ok) return;
+        const tools::Image together_large = read_color(t);
+        host.select_slot(1);
+        const tools::Image together_small = read_color(t);
+        // Apart: each target in its own frame.
+        opal_particle_renderer single = create_renderer(t);
+        if (!single || !prepare(0, 160, 120)) return;
+        const void* targets = host.begin_frame();
+        ok = targets && heat_and_shimmer(t, single, batch, targets, divisor);
+        if (!t.check(host.end_frame(), "host end_frame: " + host.error()) || !ok) return;
+        const tools::Image apart_large = read_color(t);
+        if (!prepare(1, 97, 61)) return;
+        targets = host.begin_frame();
+        ok = targets && heat_and_shimmer(t, single, batch, targets, divisor);
+        if (!t.check(host.end_frame(), "host end_frame: " + host.error()) || !ok) return;
+        const tools::Image apart_small = read_color(t);
+        host.select_slot(0);
+        t.metric_at_most("large" + suffix + "_together_vs_apart_max_abs", max_difference(together_large, apart_large), 0.0);
+        t.metric_at_most("small" + suffix + "_together_vs_apart_max_abs", max_difference(together_small, apart_small), 0.0);
+        t.metric_at_least("small" + suffix + "_differs_from_clear", max_difference(together_small, [&] {
+                              tools::Image cleared(97, 61);
+                              for (size_t i = 0; i < cleared.rgba.size(); ++i) cleared.rgba[i] = clear[i % 4];
+                              return cleared;
+                          }()),
+                          0.05);
+        t.keep_for_cross_backend("small" + suffix, together_small, 4, 4.0 / 255.0, 0.01);
+        opal_particle_renderer_destroy(single);
+        opal_particle_renderer_destroy(renderer);
+    }
+}
+
 // ---- frame scopes (opal.h, frame scopes) --------------------------------------------------------
 
 // A lit sphere-ish fan of PRT transfer: a ring of triangles around a centre vertex at z = -6,

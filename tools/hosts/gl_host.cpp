@@ -110,6 +110,21 @@ public:
         gl_.Flush();
         return check("end_frame_async");
     }
+    const void* other_slot_targets(uint32_t slot) override {
+        if (slot >= slot_count() || slot == current_slot_ || !slots_[slot].color) {
+            fail("other_slot_targets: another slot with targets is needed");
+            return nullptr;
+        }
+        const Slot& other = slots_[slot];
+        other_targets_ = {};
+        other_targets_.header.type = OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS;
+        other_targets_.header.size = sizeof(other_targets_);
+        other_targets_.color_texture = other.color;
+        other_targets_.depth_texture = other.depth;
+        other_targets_.width = other.width;
+        other_targets_.height = other.height;
+        return &other_targets_;
+    }
     bool read_color(std::vector<float>* rgba) override;
     bool read_depth(std::vector<float>* depth) override;
 
@@ -212,6 +227,8 @@ private:
     std::vector<Slot> slots_ = std::vector<Slot>(1);
     uint32_t current_slot_ = 0;
     opal_gl_frame_targets targets_ = {};
+    opal_gl_frame_targets other_targets_ = {};  // other_slot_targets'
+
     std::vector<GLuint> buffers_;  // create_geometry_buffer's
     std::vector<GLuint> textures_;  // create_texture_3d's
 

@@ -80,6 +80,12 @@ public:
     virtual uint32_t slot_count() const = 0;
     virtual bool select_slot(uint32_t slot) = 0;
     virtual bool end_frame_async() = 0;
+    // Inside an open frame, the target struct of ANOTHER slot's targets, recorded into this
+    // frame (Vulkan: the same command buffer and frame index; layout_before and layout_after
+    // are both the slot's current layout, so its tracking stays valid). For frames that draw
+    // into two target sets of different sizes. nullptr (see error()) when the slot is the
+    // current one, has no targets or is still executing.
+    virtual const void* other_slot_targets(uint32_t slot) = 0;
 
     // Reads the targets back as floats, row 0 first (row 0 = NDC y = -1 on both APIs):
     // colour as RGBA, depth as one float per pixel.

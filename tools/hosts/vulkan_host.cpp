@@ -126,6 +126,7 @@ public:
     uint32_t slot_count() const override { return uint32_t(slots_.size()); }
     bool select_slot(uint32_t slot) override;
     bool end_frame_async() override;
+    const void* other_slot_targets(uint32_t slot) override;
     bool read_color(std::vector<float>* rgba) override;
     bool read_depth(std::vector<float>* depth) override;
 
@@ -226,6 +227,7 @@ private:
     ColorFormat color_format_ = ColorFormat::RGBA8;
     DepthFormat depth_format_ = DepthFormat::Depth32F;
     opal_vulkan_frame_targets targets_ = {};
+    opal_vulkan_frame_targets other_targets_ = {};  // other_slot_targets'
     bool frame_open_ = false;
     bool pending_ = false;  // the current slot's command buffer was submitted and not yet waited for
     uint64_t frame_counter_ = 0;
@@ -783,6 +785,38 @@ const void* VulkanHost::begin_frame() {
     targets_.color = describe(color_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
     targets_.depth = describe(depth_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
     return &targets_;
+}
+
+const void* VulkanHost::other_slot_targets(uint32_t slot) {
+    if (!frame_open_ || slot >= slot_count() || slot == current_slot_) {
+        fail("other_slot_targets: needs an open frame and another slot");
+        return nullptr;
+    }
+    const Slot& other = slots_[slot];
+    if (!other.color.image || other.pending || other.color.layout == VK_IMAGE_LAYOUT_UNDEFINED ||
+        other.depth.layout == VK_IMAGE_LAYOUT_UNDEFINED) {
+        fail("other_slot_targets: the slot has no cleared targets, or its frame is still executing");
+        return nullptr;
+    }
+    other_targets_ = {};
+    other_targets_.header.type = OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS;
+    other_targets_.header.size = sizeof(other_targets_);
+    other_targets_.command_buffer = commands_;
+    other_targets_.frame_index = targets_.frame_index;
+    auto describe = [&](const Image& image) {
+        opal_vulkan_image out = {};
+        out.image = image.image;
+        out.view = image.view;
+        out.format = image.format;
+        out.layout_before = image.layout;
+        out.layout_after = image.layout;
+        out.width = other.width;
+        out.height = other.height;
+        return out;
+    };
+    other_targets_.color = describe(other.color);
+    other_targets_.depth = describe(other.depth);
+    return &other_targets_;
 }
 
 bool VulkanHost::end_frame() {
