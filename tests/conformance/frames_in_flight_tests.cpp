@@ -11,6 +11,7 @@
 #include <opal/opal_prt.h>
 #include <opal/opal_vulkan.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -189,7 +190,7 @@ OPAL_CTS_TEST(frames_in_flight_two_target_sizes, "frames_in_flight.heat_into_two
               "heat target is still recorded when the second size is needed), at full and 1/2 resolution: both "
               "pictures equal the same work done in separate frames, bit for bit; 0 validation messages") {
     hosts::Host& host = t.host();
-    if (!t.check(host.set_slot_count(2), "set_slot_count: " + host.error())) return;
+    if (!t.check(host.set_slot_count(std::max(2u, host.slot_count())), "set_slot_count: " + host.error())) return;
     const Batch batch = hot_batch();
     const float clear[4] = {0.2f, 0.25f, 0.3f, 1.0f};
     auto prepare = [&](uint32_t slot, uint32_t width, uint32_t height) {
