@@ -89,13 +89,16 @@ void GlCommandList::transition(rhi::Texture& texture, rhi::TextureState next) {
                      static_cast<unsigned>(next));
         return;
     }
+    flush_storage_writes("glMemoryBarrier (transition)");
+}
+
+void GlCommandList::flush_storage_writes(const char* call) {
     // Dispatches end with a full barrier. Storage writes from draws are the remaining hazard:
     // GL orders everything else (render-target writes before sampling, uploads) implicitly.
-    if (storage_writes_pending_) {
-        device_.gl().MemoryBarrier(GL_ALL_BARRIER_BITS);
-        storage_writes_pending_ = false;
-        record_gl_errors("glMemoryBarrier (transition)");
-    }
+    if (!storage_writes_pending_) return;
+    device_.gl().MemoryBarrier(GL_ALL_BARRIER_BITS);
+    storage_writes_pending_ = false;
+    record_gl_errors(call);
 }
 
 void GlCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
@@ -576,6 +579,26 @@ void GlCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, const vo
     }
     device_.gl().NamedBufferSubData(static_cast<GlBuffer&>(buffer).name(), static_cast<GLintptr>(offset), size, data);
     record_gl_errors("glNamedBufferSubData (update_buffer)");
+}
+
+void GlCommandList::copy_texture(rhi::Texture& source, rhi::Texture& destination, const rhi::TextureCopy& region) {
+    // Like draws, a copy after a failed command is skipped: it may copy what that one left unwritten.
+    if (status_ != OPAL_OK)
+        return fail_command(status_, OPAL_MESSAGE_INVALID_VALUE,
+                            "copy_texture skipped: an earlier command of this list failed");
+    rhi::TextureCopy copy;
+    char why[320];
+    const Result result = rhi::check_texture_copy(source, destination, region, in_pass_, &copy, why, sizeof(why));
+    if (result != OPAL_OK) return fail_command(result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+    if (!host_texture_intact(source, "copy_texture")) return;
+    flush_storage_writes("glMemoryBarrier (copy_texture)");
+    // Names and levels only: no binding or other context state changes.
+    auto& from = static_cast<GlTexture&>(source);
+    auto& to = static_cast<GlTexture&>(destination);
+    device_.gl().CopyImageSubData(from.name(), from.target(), GLint(copy.src_mip), GLint(copy.src_x), GLint(copy.src_y),
+                                  0, to.name(), to.target(), GLint(copy.dst_mip), GLint(copy.dst_x), GLint(copy.dst_y),
+                                  0, GLsizei(copy.width), GLsizei(copy.height), 1);
+    record_gl_errors("glCopyImageSubData (copy_texture)");
 }
 
 }  // namespace opal::backends::gl

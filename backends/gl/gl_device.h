@@ -119,6 +119,7 @@ public:
                       uint32_t first_instance) override;
     void dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) override;
     void update_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint32_t size) override;
+    void copy_texture(rhi::Texture& source, rhi::Texture& destination, const rhi::TextureCopy& region) override;
 
     // Starts a new recording: clears the status and every binding the list remembers.
     void reset();
@@ -142,6 +143,8 @@ private:
     bool host_buffer_intact(rhi::Buffer& buffer, const char* command);
     // False (and the command list failed) when a host texture is gone or changed since import.
     bool host_texture_intact(rhi::Texture& texture, const char* command);
+    // Makes storage writes of earlier draws visible to what follows (`call` names it in errors).
+    void flush_storage_writes(const char* call);
     bool bind_buffer_range(GLenum target, uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size,
                            const char* command);
 

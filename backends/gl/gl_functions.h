@@ -55,6 +55,7 @@ namespace opal::backends::gl {
     X(TextureSubImage3D, PFNGLTEXTURESUBIMAGE3DPROC)                                       \
     X(GetTextureImage, PFNGLGETTEXTUREIMAGEPROC)                                           \
     X(GetTextureSubImage, PFNGLGETTEXTURESUBIMAGEPROC)                                     \
+    X(CopyImageSubData, PFNGLCOPYIMAGESUBDATAPROC)                                         \
     X(GetTextureParameteriv, PFNGLGETTEXTUREPARAMETERIVPROC)                               \
     X(GetTextureLevelParameteriv, PFNGLGETTEXTURELEVELPARAMETERIVPROC)                     \
     X(BindTextureUnit, PFNGLBINDTEXTUREUNITPROC)                                           \

@@ -69,9 +69,14 @@ public:
 
 class NullCommandList final : public CommandList {
 public:
+    explicit NullCommandList(core::Context& context) : context_(context) {}
+    void reset() {
+        status_ = OPAL_OK;
+        in_pass_ = false;
+    }
     void transition(Texture&, TextureState) override {}
-    void begin_render_pass(const RenderPassDesc&) override {}
-    void end_render_pass() override {}
+    void begin_render_pass(const RenderPassDesc&) override { in_pass_ = true; }
+    void end_render_pass() override { in_pass_ = false; }
     void set_pipeline(Pipeline&) override {}
     void set_scissor(int32_t, int32_t, uint32_t, uint32_t) override {}
     void bind_uniform_buffer(uint32_t, Buffer&, uint64_t, uint64_t) override {}
@@ -88,6 +93,18 @@ public:
         auto& null_buffer = static_cast<NullBuffer&>(buffer);
         if (offset + size <= null_buffer.bytes.size()) std::memcpy(null_buffer.bytes.data() + offset, data, size);
     }
+    // Validated like the real backends; the texels are zeros either way.
+    void copy_texture(Texture& source, Texture& destination, const TextureCopy& region) override {
+        if (status_ != OPAL_OK) return;  // the first error is kept, later commands skipped
+        TextureCopy resolved;
+        char why[320];
+        const Result result = check_texture_copy(source, destination, region, in_pass_, &resolved, why, sizeof(why));
+        if (result != OPAL_OK) status_ = core::fail(&context_, result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+    }
+
+private:
+    core::Context& context_;
+    bool in_pass_ = false;
 };
 
 uint64_t texture_bytes(const TextureDesc& desc) {
@@ -107,6 +124,7 @@ class NullDevice final : public Device {
 public:
     explicit NullDevice(core::Context& context)
         : context_(context),
+          commands_(context),
           color_(TextureDesc{TextureType::Texture2D, Format::RGBA8Unorm, 1, 1, 1, 1, kTextureColorTarget, "null.color"}, true, nullptr),
           depth_(TextureDesc{TextureType::Texture2D, Format::Depth32Float, 1, 1, 1, 1, kTextureDepthTarget, "null.depth"}, true, nullptr) {
         info_.kind = BackendKind::Null;
@@ -220,19 +238,21 @@ public:
         const uint32_t allowed[2] = {OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS};
         const void* found[2];
         OPAL_TRY(core::walk_chain(&context_, frame.header.next, "frame->header.next", allowed, 2, found));
+        commands_.reset();
         out->commands = &commands_;
         out->targets = FrameTargets{&color_, &depth_, 1, 1};
         return OPAL_OK;
     }
 
-    Result end_frame() override { return OPAL_OK; }
+    Result end_frame() override { return commands_.status(); }
 
     Result begin_standalone(CommandList** out) override {
+        commands_.reset();
         *out = &commands_;
         return OPAL_OK;
     }
 
-    Result submit_and_wait() override { return OPAL_OK; }
+    Result submit_and_wait() override { return commands_.status(); }
 
 private:
     Result out_of_memory() {

@@ -582,4 +582,42 @@ void VulkanCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, cons
     }
 }
 
+void VulkanCommandList::copy_texture(rhi::Texture& source, rhi::Texture& destination, const rhi::TextureCopy& region) {
+    if (!usable("copy_texture")) return;
+    rhi::TextureCopy copy;
+    char why[320];
+    const core::Result result =
+        rhi::check_texture_copy(source, destination, region, in_render_pass_, &copy, why, sizeof(why));
+    if (result != OPAL_OK) return record_error(result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+    if (source.is_host_texture())
+        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_INVALID_VALUE,
+                            "copy_texture: the source is a host texture (import_texture), which Vulkan only samples "
+                            "(its image need not allow transfers)");
+    auto& from = static_cast<VulkanTexture&>(source);
+    auto& to = static_cast<VulkanTexture&>(destination);
+    if (from.layout == VK_IMAGE_LAYOUT_UNDEFINED)
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                            "copy_texture: the source has no contents yet (never uploaded, rendered or written)");
+    // Both get the barrier from their earlier uses, recorded together; later uses start from
+    // the copy's (TransferSource, TransferDestination).
+    const rhi::Format format = from.desc().format;
+    const Access read = texture_access(format, rhi::TextureState::TransferSource);
+    const Access write = texture_access(format, rhi::TextureState::TransferDestination);
+    use_image(from, read);
+    use_image(to, write);
+    flush_barriers();
+    const VkImageAspectFlags aspect = view_aspect(format);  // depth formats: the depth aspect only
+    VkImageCopy vk_region = {};
+    vk_region.srcSubresource = {aspect, copy.src_mip, 0, 1};
+    vk_region.srcOffset = {int32_t(copy.src_x), int32_t(copy.src_y), 0};
+    vk_region.dstSubresource = {aspect, copy.dst_mip, 0, 1};
+    vk_region.dstOffset = {int32_t(copy.dst_x), int32_t(copy.dst_y), 0};
+    vk_region.extent = {copy.width, copy.height, 1};
+    device_.vk().vkCmdCopyImage(command_buffer_, from.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, to.image,
+                                VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &vk_region);
+    record_use(from.sync, read);
+    record_use(to.sync, write);
+    bindings_dirty_ = true;  // descriptors carry the layout, so bound textures must be re-pushed
+}
+
 }  // namespace opal::backends::vulkan

@@ -159,6 +159,7 @@ public:
                       uint32_t first_instance) override;
     void dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) override;
     void update_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint32_t size) override;
+    void copy_texture(rhi::Texture& source, rhi::Texture& destination, const rhi::TextureCopy& region) override;
 
 private:
     // Records the first error (reported through core::fail) and ignores later commands.

@@ -67,6 +67,7 @@ namespace opal::backends::vulkan {
     X(vkCmdCopyBuffer)              \
     X(vkCmdCopyBufferToImage)       \
     X(vkCmdCopyImageToBuffer)       \
+    X(vkCmdCopyImage)               \
     X(vkCmdUpdateBuffer)            \
     X(vkCmdBeginRendering)          \
     X(vkCmdEndRendering)            \

@@ -348,6 +348,20 @@ struct RenderPassDesc {
 
 enum class IndexType : uint32_t { Uint16, Uint32 };
 
+// A rectangle of one mip copied by CommandList::copy_texture. Width/height 0: the rest of the
+// source mip from (src_x, src_y).
+struct TextureCopy {
+    uint32_t src_x = 0, src_y = 0, dst_x = 0, dst_y = 0, width = 0, height = 0;
+    uint32_t src_mip = 0, dst_mip = 0;
+};
+
+// Checks a copy_texture against its rules (CommandList::copy_texture) and resolves width and
+// height 0; every backend's command list starts here. On failure returns the error to record
+// (OPAL_ERROR_INVALID_STATE inside a render pass, else OPAL_ERROR_INVALID_ARGUMENT) with the
+// rule it breaks in `why`.
+Result check_texture_copy(const Texture& source, const Texture& destination, const TextureCopy& region,
+                          bool in_render_pass, TextureCopy* resolved, char* why, size_t why_size);
+
 // Records GPU work. Frame command lists record into the host's frame (GL: execute immediately
 // on the host context; Vulkan: the host's VkCommandBuffer); standalone command lists are
 // submitted by Device::submit_and_wait (blocking).
@@ -374,6 +388,15 @@ public:
     // Writes `size` bytes (multiple of 4, <= 65536) into `buffer` in command order; outside
     // render passes only.
     virtual void update_buffer(Buffer& buffer, uint64_t offset, const void* data, uint32_t size) = 0;
+    // Copies a rectangle of mip `region.src_mip` of `source` to mip `region.dst_mip` of
+    // `destination` at (dst_x, dst_y), texel for texel, in command order; outside render passes
+    // only. Both are 2D textures (host frame targets included: modules copy the host's colour to
+    // get a scene-colour copy) of the same format (depth: the same depth format, depth only), the
+    // rectangle lies inside both mips, and they are not the same texture. A host texture
+    // (import_texture) may be the source only, on GL (Vulkan refuses: the host's image need not
+    // allow transfers). Vulkan moves the source to TransferSource and the destination to
+    // TransferDestination, with the barriers from their earlier uses; GL changes no host state.
+    virtual void copy_texture(Texture& source, Texture& destination, const TextureCopy& region) = 0;
 
     // The first error recorded (recording functions cannot return one); OPAL_OK when clean.
     Result status() const { return status_; }

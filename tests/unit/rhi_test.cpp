@@ -3,6 +3,7 @@
 // vulkan_rhi_test.cpp. Every test asserts exact known answers, and the fixture that the host's
 // debug layer reported nothing.
 #include "rhi_test_fixture.h"
+#include "texture_copy_refusals.h"
 
 #include "common/reference_math.h"
 
@@ -461,6 +462,130 @@ TEST_P(RhiTest, BeginFrameChecksTheChainAndReportsRecordingErrorsAtEndFrame) {
     ASSERT_TRUE(host().read_color(&rgba)) << host().error();
     EXPECT_EQ(rgba[0], 64.0f / 255.0f);  // the clear ran: 0.25 -> 64
     EXPECT_EQ(rgba[2], 191.0f / 255.0f);
+}
+
+// Texels of a w x h texture of `format` (bytes as read_texture returns them), finite for floats.
+std::vector<unsigned char> hashed_texels(rhi::Format format, uint32_t width, uint32_t height, uint32_t seed) {
+    std::vector<unsigned char> data(size_t(width) * height * rhi::readback_texel_bytes(format));
+    for (size_t i = 0; i < data.size(); i += 4) {
+        uint32_t word = integer_hash(uint32_t(i) + seed);
+        if (format == rhi::Format::RGBA16Float) word &= 0xBBFFBBFFu;
+        std::memcpy(&data[i], &word, 4);
+    }
+    return data;
+}
+
+// `expected` with the rectangle of `source` (row length source_width) at (sx, sy) put at (dx, dy).
+void paste(std::vector<unsigned char>& expected, uint32_t width, const std::vector<unsigned char>& source,
+           uint32_t source_width, uint32_t texel, const rhi::TextureCopy& r) {
+    for (uint32_t y = 0; y < r.height; ++y)
+        std::memcpy(&expected[(size_t(r.dst_y + y) * width + r.dst_x) * texel],
+                    &source[(size_t(r.src_y + y) * source_width + r.src_x) * texel], size_t(r.width) * texel);
+}
+
+TEST_P(RhiTest, CopiesTextureRectanglesExactly) {
+    for (rhi::Format format : {rhi::Format::RGBA8Unorm, rhi::Format::RGBA16Float}) {
+        SCOPED_TRACE(rhi::format_name(format));
+        const uint32_t texel = rhi::readback_texel_bytes(format);
+        const std::vector<unsigned char> src_data = hashed_texels(format, 7, 5, 3), dst_data = hashed_texels(format, 9, 6, 101);
+        rhi::TextureDesc desc;
+        desc.format = format;
+        desc.width = 7;
+        desc.height = 5;
+        Owned<rhi::Texture> source = texture(desc, src_data.data(), src_data.size());
+        desc.width = 9;
+        desc.height = 6;
+        Owned<rhi::Texture> destination = texture(desc, dst_data.data(), dst_data.size());
+        ASSERT_TRUE(source && destination);
+        const rhi::TextureCopy region = {2, 1, 4, 2, 5, 4};  // (2, 1) 5x4 to (4, 2), mip 0
+        rhi::CommandList* commands = nullptr;
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        commands->copy_texture(*source, *destination, region);
+        commands->transition(*destination, rhi::TextureState::Sampled);
+        ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+        std::vector<unsigned char> expected = dst_data, read(dst_data.size());
+        paste(expected, 9, src_data, 7, texel, region);
+        ASSERT_EQ(device().read_texture(*destination, 0, 0, read.data(), read.size()), OPAL_OK) << core::last_error_message();
+        for (size_t i = 0; i < read.size(); i += texel)
+            ASSERT_EQ(0, std::memcmp(&read[i], &expected[i], texel)) << "texel " << (i / texel) % 9 << "," << (i / texel) / 9;
+        std::vector<unsigned char> unchanged(src_data.size());
+        ASSERT_EQ(device().read_texture(*source, 0, 0, unchanged.data(), unchanged.size()), OPAL_OK);
+        EXPECT_EQ(unchanged, src_data);
+    }
+}
+
+// Initial data fills mip 0 only: mip 0 goes into mip 1 of a 2-mip texture, and that mip 1 into
+// mip 0 of a smaller texture.
+TEST_P(RhiTest, CopiesBetweenMips) {
+    const rhi::Format format = rhi::Format::RGBA8Unorm;
+    const std::vector<unsigned char> small_data = hashed_texels(format, 4, 3, 7), big_data = hashed_texels(format, 8, 6, 55);
+    rhi::TextureDesc desc;
+    desc.width = 4;
+    desc.height = 3;
+    Owned<rhi::Texture> small = texture(desc, small_data.data(), small_data.size());
+    Owned<rhi::Texture> last = texture(desc);
+    desc.width = 8;
+    desc.height = 6;
+    desc.mip_levels = 2;
+    Owned<rhi::Texture> big = texture(desc, big_data.data(), big_data.size());
+    ASSERT_TRUE(small && last && big);
+    rhi::CommandList* commands = nullptr;
+    ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+    rhi::TextureCopy to_mip1;
+    to_mip1.dst_mip = 1;
+    commands->copy_texture(*small, *big, to_mip1);
+    rhi::TextureCopy from_mip1;
+    from_mip1.src_mip = 1;
+    commands->copy_texture(*big, *last, from_mip1);
+    commands->transition(*big, rhi::TextureState::Sampled);
+    commands->transition(*last, rhi::TextureState::Sampled);
+    ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+    std::vector<unsigned char> read(small_data.size()), read_big(big_data.size());
+    ASSERT_EQ(device().read_texture(*big, 1, 0, read.data(), read.size()), OPAL_OK) << core::last_error_message();
+    EXPECT_EQ(read, small_data);
+    ASSERT_EQ(device().read_texture(*last, 0, 0, read.data(), read.size()), OPAL_OK) << core::last_error_message();
+    EXPECT_EQ(read, small_data);
+    ASSERT_EQ(device().read_texture(*big, 0, 0, read_big.data(), read_big.size()), OPAL_OK);
+    EXPECT_EQ(read_big, big_data);
+}
+
+TEST_P(RhiTest, CopyTextureRefusesWhatBreaksItsRules) { expect_copy_refusals(device()); }
+
+// A scene-colour copy: Opal renders into the host's colour target, copies it into its own
+// texture in the same frame, and the copy equals what the host reads back.
+TEST_P(RhiTest, CopiesTheHostColourTargetInAHostFrame) {
+    const uint32_t width = 16, height = 8;
+    const rhi::Format format = rhi::Format::RGBA32Float;
+    ASSERT_TRUE(host().create_targets(width, height, hosts::ColorFormat::RGBA32F, hosts::DepthFormat::Depth32F))
+        << host().error();
+    Owned<rhi::Texture> copy = texture(target_desc(format, width, height));
+    Owned<rhi::Pipeline> pipeline = gradient_pipeline(format);
+    ASSERT_TRUE(copy && pipeline);
+    opal_frame_desc frame_desc = {};
+    frame_desc.header = {OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), host().begin_frame()};
+    ASSERT_NE(frame_desc.header.next, nullptr) << host().error();
+    rhi::Frame frame;
+    ASSERT_EQ(device().begin_frame(frame_desc, &frame), OPAL_OK) << core::last_error_message();
+    rhi::RenderPassDesc pass;
+    pass.color_count = 1;
+    pass.colors[0] = {frame.targets.color, rhi::LoadOp::Clear, {9, 9, 9, 9}};
+    frame.commands->begin_render_pass(pass);
+    frame.commands->set_pipeline(*pipeline);
+    float constants[8];
+    std::memcpy(constants, kBase, 16);
+    std::memcpy(constants + 4, kOffset, 16);
+    frame.commands->push_constants(constants, sizeof(constants));
+    frame.commands->draw(3, 1, 0, 0);
+    frame.commands->end_render_pass();
+    frame.commands->copy_texture(*frame.targets.color, *copy, {});
+    frame.commands->transition(*copy, rhi::TextureState::Sampled);
+    ASSERT_EQ(device().end_frame(), OPAL_OK) << core::last_error_message();
+    ASSERT_TRUE(host().end_frame()) << host().error();
+    std::vector<float> host_rgba, copied(width * height * 4);
+    ASSERT_TRUE(host().read_color(&host_rgba)) << host().error();
+    ASSERT_EQ(device().read_texture(*copy, 0, 0, copied.data(), copied.size() * 4), OPAL_OK) << core::last_error_message();
+    EXPECT_EQ(copied, host_rgba);
+    EXPECT_EQ(copied[0], gradient(0, 0, 0, width, height));
 }
 
 TEST_P(RhiTest, RecordingErrorsAreReportedAndNothingIsSubmitted) {
