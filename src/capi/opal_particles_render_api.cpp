@@ -175,6 +175,20 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
     return OPAL_OK;
 }
 
+// Imports the host's texture (the backend checks the rest) and makes it the detail volume.
+core::Result import_detail_texture(opal_particle_renderer renderer, const rhi::HostTextureDesc& host) {
+    opal_backend_t* backend = renderer->backend;
+    if (backend->in_frame)
+        return core::fail(&backend->context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                          "opal_particle_renderer_set_detail_texture called while this backend is inside a frame");
+    rhi::Device& device = *backend->device;
+    rhi::HostCallScope scope(device);
+    core::Owned<rhi::Texture> texture;
+    OPAL_TRY(device.import_texture(host, &texture));
+    renderer->impl->set_detail_texture(std::move(texture));
+    return OPAL_OK;
+}
+
 }  // namespace
 
 extern "C" {
@@ -333,28 +347,6 @@ OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_rend
         return renderer->impl->set_detail_volume(d.width, d.height, d.depth, d.seed, d.texels, channels, d.frames_x);
     });
 }
-
-}  // extern "C"
-
-namespace {
-
-// Imports the host's texture (the backend checks the rest) and makes it the detail volume.
-core::Result import_detail_texture(opal_particle_renderer renderer, const rhi::HostTextureDesc& host) {
-    opal_backend_t* backend = renderer->backend;
-    if (backend->in_frame)
-        return core::fail(&backend->context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
-                          "opal_particle_renderer_set_detail_texture called while this backend is inside a frame");
-    rhi::Device& device = *backend->device;
-    rhi::HostCallScope scope(device);
-    core::Owned<rhi::Texture> texture;
-    OPAL_TRY(device.import_texture(host, &texture));
-    renderer->impl->set_detail_texture(std::move(texture));
-    return OPAL_OK;
-}
-
-}  // namespace
-
-extern "C" {
 
 OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_renderer renderer,
                                                                const opal_particle_detail_texture_desc* desc) {

@@ -39,6 +39,33 @@ Result find_backend_struct(const core::Context& context, BackendKind kind, const
     return OPAL_OK;
 }
 
+// Reads the backend struct chained to a host resource; its own `next` must be NULL.
+template <typename T>
+Result read_chained(const core::Context& context, const void* pointer, opal_structure_type type, const char* name,
+                    T* out) {
+    char argument[96], chain[96];
+    std::snprintf(argument, sizeof(argument), "the chained %s", name);
+    std::snprintf(chain, sizeof(chain), "%s.header.next", name);
+    OPAL_TRY(core::read_struct(&context, pointer, type, sizeof(T), argument, out));
+    return core::walk_chain(&context, out->header.next, chain, nullptr, 0, nullptr);
+}
+
+// The GL part of a host resource (opal_gl_buffer, opal_gl_texture): a non-zero name, reserved 0.
+template <typename T>
+Result read_gl_name(const core::Context& context, const void* pointer, opal_structure_type type, const char* name,
+                    const char* what, const char* argument, uint64_t* handle) {
+    T g;
+    OPAL_TRY(read_chained(context, pointer, type, name, &g));
+    if (g.name == 0)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
+                          "%s: %s.name is 0; name the host's %s", argument, name, what);
+    if (g.reserved != 0)
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
+                          "%s: %s.reserved must be 0", argument, name);
+    *handle = g.name;
+    return OPAL_OK;
+}
+
 }  // namespace
 
 Result read_host_buffer(const core::Context& context, BackendKind kind, const opal_host_buffer* buffer,
@@ -53,24 +80,11 @@ Result read_host_buffer(const core::Context& context, BackendKind kind, const op
     out->size = b.size;
     out->usage = usage;
     out->debug_name = argument;
-    if (gl) {
-        opal_gl_buffer g;
-        OPAL_TRY(core::read_struct(&context, gl, OPAL_STRUCTURE_TYPE_GL_BUFFER, sizeof(opal_gl_buffer),
-                                   "the chained opal_gl_buffer", &g));
-        OPAL_TRY(core::walk_chain(&context, g.header.next, "opal_gl_buffer.header.next", nullptr, 0, nullptr));
-        if (g.name == 0)
-            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
-                              "%s: opal_gl_buffer.name is 0; name the host's buffer", argument);
-        if (g.reserved != 0)
-            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
-                              "%s: opal_gl_buffer.reserved must be 0", argument);
-        out->handle = g.name;
-        return OPAL_OK;
-    }
+    if (gl)
+        return read_gl_name<opal_gl_buffer>(context, gl, OPAL_STRUCTURE_TYPE_GL_BUFFER, "opal_gl_buffer", "buffer",
+                                            argument, &out->handle);
     opal_vulkan_buffer v;
-    OPAL_TRY(core::read_struct(&context, vulkan, OPAL_STRUCTURE_TYPE_VULKAN_BUFFER, sizeof(opal_vulkan_buffer),
-                               "the chained opal_vulkan_buffer", &v));
-    OPAL_TRY(core::walk_chain(&context, v.header.next, "opal_vulkan_buffer.header.next", nullptr, 0, nullptr));
+    OPAL_TRY(read_chained(context, vulkan, OPAL_STRUCTURE_TYPE_VULKAN_BUFFER, "opal_vulkan_buffer", &v));
     if (!v.buffer)
         return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
                           "%s: opal_vulkan_buffer.buffer must not be VK_NULL_HANDLE", argument);
@@ -127,24 +141,11 @@ Result read_host_texture(const core::Context& context, BackendKind kind, const o
         return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
                           "%s is %ux%ux%u texels; the size must be given on a %s backend", argument, t.width, t.height,
                           t.depth, kind == BackendKind::Vulkan ? "Vulkan" : "null");
-    if (gl) {
-        opal_gl_texture g;
-        OPAL_TRY(core::read_struct(&context, gl, OPAL_STRUCTURE_TYPE_GL_TEXTURE, sizeof(opal_gl_texture),
-                                   "the chained opal_gl_texture", &g));
-        OPAL_TRY(core::walk_chain(&context, g.header.next, "opal_gl_texture.header.next", nullptr, 0, nullptr));
-        if (g.name == 0)
-            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
-                              "%s: opal_gl_texture.name is 0; name the host's texture", argument);
-        if (g.reserved != 0)
-            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
-                              "%s: opal_gl_texture.reserved must be 0", argument);
-        out->handle = g.name;
-        return OPAL_OK;
-    }
+    if (gl)
+        return read_gl_name<opal_gl_texture>(context, gl, OPAL_STRUCTURE_TYPE_GL_TEXTURE, "opal_gl_texture", "texture",
+                                             argument, &out->handle);
     opal_vulkan_texture v;
-    OPAL_TRY(core::read_struct(&context, vulkan, OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE, sizeof(opal_vulkan_texture),
-                               "the chained opal_vulkan_texture", &v));
-    OPAL_TRY(core::walk_chain(&context, v.header.next, "opal_vulkan_texture.header.next", nullptr, 0, nullptr));
+    OPAL_TRY(read_chained(context, vulkan, OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE, "opal_vulkan_texture", &v));
     out->handle = reinterpret_cast<uint64_t>(v.image);
     out->view = reinterpret_cast<uint64_t>(v.view);
     out->vk_format = int32_t(v.format);

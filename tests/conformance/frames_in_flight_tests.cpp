@@ -40,6 +40,41 @@ Batch hot_batch() {
     return batch;
 }
 
+// The frame descs of one host frame's Opal calls: the first call's, and the later calls' (on
+// Vulkan each later call finds the images where the previous one left them: layout_before =
+// layout_after). Not copyable: `later` points into it.
+struct FrameCalls {
+    FrameCalls(TestContext& t, const void* targets)
+        : first(make_frame_desc(particle_camera(t, DepthConvention::Standard, 0.5f, 20.0f), targets)), later(first) {
+        if (!t.is_vulkan()) return;
+        chained = *static_cast<const opal_vulkan_frame_targets*>(targets);
+        chained.color.layout_before = chained.color.layout_after;
+        chained.depth.layout_before = chained.depth.layout_after;
+        later.header.next = &chained;
+    }
+    FrameCalls(const FrameCalls&) = delete;
+    FrameCalls& operator=(const FrameCalls&) = delete;
+    opal_frame_desc first;
+    opal_frame_desc later;
+    opal_vulkan_frame_targets chained = {};
+};
+
+// Heat + shimmer into the targets of `calls` (the frame's own or another slot's): the render at
+// `divisor` (the frame's first call when `first`), then the shimmer.
+bool heat_and_shimmer(TestContext& t, opal_particle_renderer renderer, const Batch& batch, const FrameCalls& calls,
+                      uint32_t divisor, bool first) {
+    opal_particle_draw_desc desc = draw_desc(batch, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, fire_lighting());
+    desc.heat_weight = 1.0f;
+    desc.resolution_divisor = divisor;
+    opal_particle_heat_shimmer_desc shimmer;
+    opal_particle_heat_shimmer_desc_defaults(&shimmer);
+    shimmer.strength = 0.01f;
+    return t.check_ok(opal_particle_renderer_render(renderer, first ? &calls.first : &calls.later, &desc),
+                      "opal_particle_renderer_render") &&
+           t.check_ok(opal_particle_renderer_apply_heat_shimmer(renderer, &calls.later, &shimmer),
+                      "opal_particle_renderer_apply_heat_shimmer");
+}
+
 bool record_frame(TestContext& t, opal_particle_renderer renderer, const Batch& batch, const FrameSpec& spec) {
     hosts::Host& host = t.host();
     const float clear[4] = {0.2f, 0.25f, 0.3f, 1.0f};
@@ -52,33 +87,9 @@ bool record_frame(TestContext& t, opal_particle_renderer renderer, const Batch& 
     if (!t.check(host.clear_targets(clear, 1.0f), "clear_targets: " + host.error())) return false;
     const void* targets = host.begin_frame();
     if (!t.check(targets != nullptr, "host begin_frame: " + host.error())) return false;
-    const Camera camera = particle_camera(t, DepthConvention::Standard, 0.5f, 20.0f);
-    const opal_frame_desc frame = make_frame_desc(camera, targets);
-    // Every call into the same Vulkan frame after the first finds the images where the previous
-    // one left them.
-    opal_vulkan_frame_targets chained = {};
-    opal_frame_desc later = frame;
-    if (t.is_vulkan()) {
-        chained = *static_cast<const opal_vulkan_frame_targets*>(targets);
-        chained.color.layout_before = chained.color.layout_after;
-        chained.depth.layout_before = chained.depth.layout_after;
-        later.header.next = &chained;
-    }
-    Lighting lighting = fire_lighting();
-    opal_particle_draw_desc desc = draw_desc(batch, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, lighting);
-    desc.heat_weight = 1.0f;
-    opal_particle_heat_shimmer_desc shimmer;
-    opal_particle_heat_shimmer_desc_defaults(&shimmer);
-    shimmer.strength = 0.01f;
-    bool ok = true;
-    const uint32_t divisors[2] = {spec.divisor, spec.second_divisor};
-    for (uint32_t pass = 0; pass < 2 && ok && divisors[pass]; ++pass) {
-        desc.resolution_divisor = divisors[pass];
-        ok = t.check_ok(opal_particle_renderer_render(renderer, pass == 0 ? &frame : &later, &desc),
-                        "opal_particle_renderer_render");
-        ok = ok && t.check_ok(opal_particle_renderer_apply_heat_shimmer(renderer, &later, &shimmer),
-                              "opal_particle_renderer_apply_heat_shimmer");
-    }
+    const FrameCalls calls(t, targets);
+    bool ok = heat_and_shimmer(t, renderer, batch, calls, spec.divisor, true);
+    if (spec.second_divisor) ok = ok && heat_and_shimmer(t, renderer, batch, calls, spec.second_divisor, false);
     return ok;
 }
 
@@ -92,13 +103,7 @@ void run_sequence(TestContext& t, const std::vector<FrameSpec>& frames, const ch
     std::vector<tools::Image> pipelined(frames.size());
     opal_particle_renderer renderer = create_renderer(t);
     if (!renderer) return;
-    auto read_slot = [&](size_t frame) {
-        std::vector<float> rgba;
-        if (!t.check(host.read_color(&rgba), "read_color: " + host.error())) return;
-        tools::Image image(host.width(), host.height());
-        if (rgba.size() == image.rgba.size()) image.rgba = rgba;
-        pipelined[frame] = image;
-    };
+    auto read_slot = [&](size_t frame) { pipelined[frame] = read_color(t); };
     bool ok = true;
     for (size_t f = 0; f < frames.size() && ok; ++f) {
         const uint32_t slot = uint32_t(f % slots);
@@ -160,31 +165,6 @@ OPAL_CTS_TEST(frames_in_flight_two_heat_sizes, "frames_in_flight.two_heat_sizes_
     run_sequence(t, frames, "two_heat_sizes");
 }
 
-// Heat + shimmer into the host targets `targets` (the frame's own or another slot's): the
-// render at `divisor`, then the shimmer starting where the render left the images.
-bool heat_and_shimmer(TestContext& t, opal_particle_renderer renderer, const Batch& batch, const void* targets,
-                      uint32_t divisor) {
-    const Camera camera = particle_camera(t, DepthConvention::Standard, 0.5f, 20.0f);
-    const opal_frame_desc frame = make_frame_desc(camera, targets);
-    opal_vulkan_frame_targets chained = {};
-    opal_frame_desc later = frame;
-    if (t.is_vulkan()) {
-        chained = *static_cast<const opal_vulkan_frame_targets*>(targets);
-        chained.color.layout_before = chained.color.layout_after;
-        chained.depth.layout_before = chained.depth.layout_after;
-        later.header.next = &chained;
-    }
-    opal_particle_draw_desc desc = draw_desc(batch, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, fire_lighting());
-    desc.heat_weight = 1.0f;
-    desc.resolution_divisor = divisor;
-    opal_particle_heat_shimmer_desc shimmer;
-    opal_particle_heat_shimmer_desc_defaults(&shimmer);
-    shimmer.strength = 0.01f;
-    return t.check_ok(opal_particle_renderer_render(renderer, &frame, &desc), "opal_particle_renderer_render") &&
-           t.check_ok(opal_particle_renderer_apply_heat_shimmer(renderer, &later, &shimmer),
-                      "opal_particle_renderer_apply_heat_shimmer");
-}
-
 OPAL_CTS_TEST(frames_in_flight_two_target_sizes, "frames_in_flight.heat_into_two_target_sizes",
               "heat + shimmer into a 160x120 target, then into a 97x61 target, in one command buffer (the first "
               "heat target is still recorded when the second size is needed), at full and 1/2 resolution: both "
@@ -206,10 +186,10 @@ OPAL_CTS_TEST(frames_in_flight_two_target_sizes, "frames_in_flight.heat_into_two
         // Together: one frame of slot 0 that also draws into slot 1's targets.
         const void* own = host.begin_frame();
         if (!t.check(own != nullptr, "host begin_frame: " + host.error())) return;
-        bool ok = heat_and_shimmer(t, renderer, batch, own, divisor);
+        bool ok = heat_and_shimmer(t, renderer, batch, FrameCalls(t, own), divisor, true);
         const void* other = host.other_slot_targets(1);
         ok = t.check(other != nullptr, "other_slot_targets: " + host.error()) && ok &&
-             heat_and_shimmer(t, renderer, batch, other, divisor);
+             heat_and_shimmer(t, renderer, batch, FrameCalls(t, other), divisor, true);
         if (!t.check(host.end_frame(), "host end_frame: " + host.error()) || !ok) return;
         const tools::Image together_large = read_color(t);
         host.select_slot(1);
@@ -218,12 +198,12 @@ OPAL_CTS_TEST(frames_in_flight_two_target_sizes, "frames_in_flight.heat_into_two
         opal_particle_renderer single = create_renderer(t);
         if (!single || !prepare(0, 160, 120)) return;
         const void* targets = host.begin_frame();
-        ok = targets && heat_and_shimmer(t, single, batch, targets, divisor);
+        ok = targets && heat_and_shimmer(t, single, batch, FrameCalls(t, targets), divisor, true);
         if (!t.check(host.end_frame(), "host end_frame: " + host.error()) || !ok) return;
         const tools::Image apart_large = read_color(t);
         if (!prepare(1, 97, 61)) return;
         targets = host.begin_frame();
-        ok = targets && heat_and_shimmer(t, single, batch, targets, divisor);
+        ok = targets && heat_and_shimmer(t, single, batch, FrameCalls(t, targets), divisor, true);
         if (!t.check(host.end_frame(), "host end_frame: " + host.error()) || !ok) return;
         const tools::Image apart_small = read_color(t);
         host.select_slot(0);
@@ -291,34 +271,16 @@ tools::Image prt_and_particles(TestContext& t, opal_prt_lighting lighting, opal_
     t.check(host.clear_targets(clear, 1.0f), "clear_targets: " + host.error());
     const void* targets = host.begin_frame();
     if (!t.check(targets != nullptr, "host begin_frame: " + host.error())) return tools::Image();
-    const Camera camera = particle_camera(t, DepthConvention::Standard, 0.5f, 20.0f);
-    const opal_frame_desc frame = make_frame_desc(camera, targets);
-    opal_vulkan_frame_targets chained = {};
-    opal_frame_desc later = frame;
-    if (t.is_vulkan() && !scoped) {
-        chained = *static_cast<const opal_vulkan_frame_targets*>(targets);
-        chained.color.layout_before = chained.color.layout_after;
-        chained.depth.layout_before = chained.depth.layout_after;
-        later.header.next = &chained;
-    }
+    FrameCalls calls(t, targets);
+    const opal_frame_desc& frame = calls.first;
     if (scoped) {
         t.check_ok(opal_frame_begin(t.backend(), &frame), "opal_frame_begin");
-        later.header.next = nullptr;  // the scope's targets
+        calls.later.header.next = nullptr;  // the scope's targets
     }
     opal_prt_render_desc prt;
     opal_prt_render_desc_defaults(&prt);
     t.check_ok(opal_prt_lighting_render(lighting, &frame, &prt), "opal_prt_lighting_render");
-    const Batch batch = hot_batch();
-    Lighting fire = fire_lighting();
-    opal_particle_draw_desc desc = draw_desc(batch, OPAL_PARTICLE_BILLBOARD_MODE_SPHERICAL, fire);
-    desc.heat_weight = 1.0f;
-    desc.resolution_divisor = 2;
-    t.check_ok(opal_particle_renderer_render(renderer, &later, &desc), "opal_particle_renderer_render");
-    opal_particle_heat_shimmer_desc shimmer;
-    opal_particle_heat_shimmer_desc_defaults(&shimmer);
-    shimmer.strength = 0.01f;
-    t.check_ok(opal_particle_renderer_apply_heat_shimmer(renderer, &later, &shimmer),
-               "opal_particle_renderer_apply_heat_shimmer");
+    heat_and_shimmer(t, renderer, hot_batch(), calls, 2, false);
     if (scoped) t.check_ok(opal_frame_end(t.backend()), "opal_frame_end");
     t.check(host.end_frame(), "host end_frame: " + host.error());
     return read_color(t);

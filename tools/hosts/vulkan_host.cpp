@@ -84,6 +84,19 @@ struct Image {
     VkImageAspectFlags aspects = 0;                    // every aspect, for layout transitions
 };
 
+// One host image as Opal takes it: from the layout it is in now to `after`.
+opal_vulkan_image describe_image(const Image& image, VkImageLayout after, uint32_t width, uint32_t height) {
+    opal_vulkan_image out = {};
+    out.image = image.image;
+    out.view = image.view;
+    out.format = image.format;
+    out.layout_before = image.layout;
+    out.layout_after = after;
+    out.width = width;
+    out.height = height;
+    return out;
+}
+
 class VulkanHost final : public Host {
 public:
     ~VulkanHost() override { destroy(); }
@@ -770,20 +783,9 @@ const void* VulkanHost::begin_frame() {
     targets_.header.size = sizeof(targets_);
     targets_.command_buffer = commands_;
     targets_.frame_index = ++frame_counter_;
-    auto describe = [&](const Image& image, VkImageLayout after) {
-        opal_vulkan_image out = {};
-        out.image = image.image;
-        out.view = image.view;
-        out.format = image.format;
-        out.layout_before = image.layout;
-        out.layout_after = after;
-        out.width = width_;
-        out.height = height_;
-        return out;
-    };
     // The host reads both targets back next, so it asks for transfer-source layouts.
-    targets_.color = describe(color_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-    targets_.depth = describe(depth_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    targets_.color = describe_image(color_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, width_, height_);
+    targets_.depth = describe_image(depth_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, width_, height_);
     return &targets_;
 }
 
@@ -803,19 +805,8 @@ const void* VulkanHost::other_slot_targets(uint32_t slot) {
     other_targets_.header.size = sizeof(other_targets_);
     other_targets_.command_buffer = commands_;
     other_targets_.frame_index = targets_.frame_index;
-    auto describe = [&](const Image& image) {
-        opal_vulkan_image out = {};
-        out.image = image.image;
-        out.view = image.view;
-        out.format = image.format;
-        out.layout_before = image.layout;
-        out.layout_after = image.layout;
-        out.width = other.width;
-        out.height = other.height;
-        return out;
-    };
-    other_targets_.color = describe(other.color);
-    other_targets_.depth = describe(other.depth);
+    other_targets_.color = describe_image(other.color, other.color.layout, other.width, other.height);
+    other_targets_.depth = describe_image(other.depth, other.depth.layout, other.width, other.height);
     return &other_targets_;
 }
 
