@@ -52,7 +52,7 @@ bool has_storage_bindings(const rhi::BindingLayout& layout) {
 
 }  // namespace
 
-void GlCommandList::fail_command(Result result, opal_message_id id, const char* format, ...) {
+void GlCommandList::fail_command(Result result, uint32_t id, const char* format, ...) {
     char text[768];
     va_list args;
     va_start(args, format);
@@ -354,7 +354,7 @@ bool GlCommandList::host_texture_intact(rhi::Texture& texture, const char* comma
     auto& host = static_cast<GlTexture&>(texture);
     const rhi::TextureDesc& desc = texture.desc();
     GlDevice::HostTextureLevel level;
-    opal_message_id id = OPAL_MESSAGE_NONE;
+    uint32_t id = OPAL_MESSAGE_NONE;
     char why[320];
     if (!device_.inspect_host_texture(host.name(), host.target(), &level, &id, why, sizeof(why))) {
         fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_HANDLE, "%s: the host's GL texture %u %s", command,

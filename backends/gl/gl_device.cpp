@@ -21,7 +21,7 @@ Result result_for(GLenum error) {
     }
 }
 
-opal_message_id message_for(GLenum error) {
+uint32_t message_for(GLenum error) {
     switch (error) {
         case GL_OUT_OF_MEMORY: return OPAL_MESSAGE_OUT_OF_MEMORY;
         case GL_CONTEXT_LOST: return OPAL_MESSAGE_DEVICE_LOST;

@@ -127,7 +127,7 @@ public:
 private:
     // Records a failure: the first one becomes status() and the thread's last error, later ones
     // are only logged so the message a caller reads names the cause, not a consequence.
-    void fail_command(Result result, opal_message_id id, const char* format, ...)
+    void fail_command(Result result, uint32_t id, const char* format, ...)
 #if defined(__GNUC__)
         __attribute__((format(printf, 4, 5)))
 #endif
@@ -214,7 +214,7 @@ public:
     // in `why`. Queries only what cannot raise GL errors; changes no binding.
     // *id classifies the reason: INVALID_HANDLE (no texture), TARGET_MISMATCH (another
     // target), UNSUPPORTED_FORMAT, ZERO_SIZE, INVALID_VALUE (base level, mip completeness).
-    bool inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, opal_message_id* id, char* why,
+    bool inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, uint32_t* id, char* why,
                               size_t why_size);
     Result create_texture(const rhi::TextureDesc& desc, const rhi::TextureData* initial_data,
                           Owned<rhi::Texture>* out) override;

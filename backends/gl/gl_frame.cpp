@@ -2,6 +2,7 @@
 #include "backends/gl/gl_device.h"
 
 #include "core/structs.h"
+#include "rhi/host_resources.h"
 
 #include <cstring>
 #include <new>
@@ -102,18 +103,11 @@ Result GlDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame* out) {
     if (in_frame_)
         return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                           "begin_frame called while a frame is open; call end_frame first");
-    const uint32_t allowed[] = {OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS};
-    const void* found[2] = {nullptr, nullptr};
-    OPAL_TRY(core::walk_chain(ctx, frame.header.next, "frame->header.next", allowed, 2, found));
-    if (found[1])
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_BACKEND,
-                          "frame->header.next holds opal_vulkan_frame_targets, but this backend is OpenGL; chain an "
-                          "opal_gl_frame_targets");
-    if (!found[0])
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
-                          "%s is missing: a GL frame needs the host's colour and depth textures", kTargetsArgument);
+    const void* chained = nullptr;
+    OPAL_TRY(rhi::find_backend_struct(*ctx, rhi::BackendKind::GL, frame.header.next, "frame->header.next",
+                                      rhi::BackendStruct::FrameTargets, true, &chained));
     opal_gl_frame_targets targets;
-    OPAL_TRY(core::read_struct(ctx, found[0], OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, kTargetsMinSize, kTargetsArgument,
+    OPAL_TRY(core::read_struct(ctx, chained, OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, kTargetsMinSize, kTargetsArgument,
                                &targets));
     if (targets.width == 0 || targets.height == 0)
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "%s: width x height is %ux%u; both must be > 0",

@@ -271,7 +271,7 @@ Result GlDevice::import_buffer(const rhi::HostBufferDesc& desc, Owned<rhi::Buffe
     return OPAL_OK;
 }
 
-bool GlDevice::inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, opal_message_id* id, char* why,
+bool GlDevice::inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, uint32_t* id, char* why,
                                     size_t why_size) {
     *level = HostTextureLevel{};
     *id = OPAL_MESSAGE_INVALID_HANDLE;
@@ -363,7 +363,7 @@ Result GlDevice::import_texture(const rhi::HostTextureDesc& desc, Owned<rhi::Tex
     const GLuint name = static_cast<GLuint>(desc.handle);
     drain_host_errors();
     HostTextureLevel level;
-    opal_message_id id = OPAL_MESSAGE_NONE;
+    uint32_t id = OPAL_MESSAGE_NONE;
     char why[320];
     if (!inspect_host_texture(name, texture_target(desc.type), &level, &id, why, sizeof(why))) {
         OPAL_TRY(check_errors("import_texture"));

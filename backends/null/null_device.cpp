@@ -2,6 +2,7 @@
 // their bytes on the CPU so transfers round-trip; textures read back as zeros.
 #include "core/context.h"
 #include "core/structs.h"
+#include "rhi/host_resources.h"
 #include "rhi/rhi.h"
 
 #include <opal/opal.h>
@@ -235,9 +236,9 @@ public:
 
     Result begin_frame(const opal_frame_desc& frame, Frame* out) override {
         // The null backend takes no targets, but still refuses anything it cannot identify.
-        const uint32_t allowed[2] = {OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS};
-        const void* found[2];
-        OPAL_TRY(core::walk_chain(&context_, frame.header.next, "frame->header.next", allowed, 2, found));
+        const void* chained = nullptr;
+        OPAL_TRY(rhi::find_backend_struct(context_, BackendKind::Null, frame.header.next, "frame->header.next",
+                                          rhi::BackendStruct::FrameTargets, false, &chained));
         commands_.reset();
         out->commands = &commands_;
         out->targets = FrameTargets{&color_, &depth_, 1, 1};

@@ -44,7 +44,7 @@ void VulkanCommandList::reset(VkCommandBuffer command_buffer, bool frame) {
     error_id_ = OPAL_MESSAGE_NONE;
 }
 
-void VulkanCommandList::record_error(core::Result result, opal_message_id id, const char* format, ...) {
+void VulkanCommandList::record_error(core::Result result, uint32_t id, const char* format, ...) {
     if (status_ != OPAL_OK) return;  // keep the first: later ones are usually its consequences
     va_list args;
     va_start(args, format);

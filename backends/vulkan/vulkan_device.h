@@ -134,7 +134,7 @@ public:
     bool recorded() const { return recorded_; }
     // The first recording error's message (status() holds its code).
     const char* error_message() const { return error_message_; }
-    opal_message_id error_id() const { return error_id_; }
+    uint32_t error_id() const { return error_id_; }
     // Queues the barrier `texture` needs before `next` (vulkan_sync.h); recorded by the next
     // command, or by flush_barriers().
     void use_image(VulkanTexture& texture, const Access& next);
@@ -163,7 +163,7 @@ public:
 
 private:
     // Records the first error (reported through core::fail) and ignores later commands.
-    void record_error(core::Result result, opal_message_id id, const char* format, ...)
+    void record_error(core::Result result, uint32_t id, const char* format, ...)
 #if defined(__GNUC__)
         __attribute__((format(printf, 4, 5)))
 #endif
@@ -197,7 +197,7 @@ private:
     bool depth_read_only_ = false;
     bool mirror_winding_ = false;
     char error_message_[256] = {};
-    opal_message_id error_id_ = OPAL_MESSAGE_NONE;
+    uint32_t error_id_ = OPAL_MESSAGE_NONE;
 };
 
 class VulkanDevice final : public rhi::Device {

@@ -5,8 +5,7 @@
 
 #include "core/context.h"
 #include "core/structs.h"
-
-#include <opal/opal_gl.h>
+#include "rhi/host_resources.h"
 
 #include <cstddef>
 #include <cstdio>
@@ -62,20 +61,12 @@ core::Result VulkanDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame*
     if (frame_open_)
         return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                           "begin_frame called while a frame is open (end_frame first)");
-    const uint32_t allowed[2] = {OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS, OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS};
-    const void* found[2] = {};
-    OPAL_TRY(core::walk_chain(&context_, frame.header.next, "frame->header.next", allowed, 2, found));
-    if (found[1])
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_BACKEND,
-                          "frame->header.next chains opal_gl_frame_targets, but this is a Vulkan backend (chain "
-                          "opal_vulkan_frame_targets)");
-    if (!found[0])
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
-                          "frame->header.next (opal_vulkan_frame_targets) must not be NULL: a Vulkan frame needs the "
-                          "host's command buffer and targets");
+    const void* chained = nullptr;
+    OPAL_TRY(rhi::find_backend_struct(context_, rhi::BackendKind::Vulkan, frame.header.next, "frame->header.next",
+                                      rhi::BackendStruct::FrameTargets, true, &chained));
     opal_vulkan_frame_targets targets;
     // Version 0.1 ended before frame_index; an older caller's struct means frame_index 0.
-    OPAL_TRY(core::read_struct(&context_, found[0], OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS,
+    OPAL_TRY(core::read_struct(&context_, chained, OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS,
                                offsetof(opal_vulkan_frame_targets, frame_index),
                                "frame->header.next (opal_vulkan_frame_targets)", &targets));
     if (targets.header.next)
@@ -175,7 +166,7 @@ core::Result VulkanDevice::end_frame() {
     frame_list_.flush_barriers();
     char message[256] = {};
     std::snprintf(message, sizeof(message), "%s", frame_list_.error_message());
-    const opal_message_id id = frame_list_.error_id();
+    const uint32_t id = frame_list_.error_id();
     frame_list_.reset(VK_NULL_HANDLE, false);
     frame_color_.reset();
     frame_depth_.reset();

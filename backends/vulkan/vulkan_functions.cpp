@@ -85,7 +85,7 @@ const char* vk_result_name(VkResult result) {
 
 core::Result vk_fail(const core::Context& context, VkResult result, const char* call) {
     core::Result code = OPAL_ERROR_BACKEND_ERROR;
-    opal_message_id id = OPAL_MESSAGE_BACKEND_CALL_FAILED;
+    uint32_t id = OPAL_MESSAGE_BACKEND_CALL_FAILED;
     if (result == VK_ERROR_DEVICE_LOST) {
         code = OPAL_ERROR_DEVICE_LOST;
         id = OPAL_MESSAGE_DEVICE_LOST;

@@ -35,7 +35,10 @@ namespace Opal.Native
         OPAL_RESULT_MAX_ENUM = 0x7FFFFFFF,
     }
 
-    /// <summary>Stable message ids: tests and hosts match on these, never on message text.</summary>
+    /// <summary>
+    /// Stable message ids common to every module (a module header adds its own range): tests and
+    /// hosts match on these, never on message text.
+    /// </summary>
     public enum opal_message_id : uint
     {
         OPAL_MESSAGE_NONE = 0,
@@ -87,76 +90,6 @@ namespace Opal.Native
         OPAL_STRUCTURE_TYPE_MEMORY_USAGE = 6,
         OPAL_STRUCTURE_TYPE_HOST_BUFFER = 7,
         OPAL_STRUCTURE_TYPE_HOST_TEXTURE = 8,
-        OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC = 100,
-        OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS = 101,
-        /// <summary>opal_gl.h</summary>
-        OPAL_STRUCTURE_TYPE_GL_BUFFER = 102,
-        /// <summary>opal_gl.h</summary>
-        OPAL_STRUCTURE_TYPE_GL_TEXTURE = 103,
-        OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC = 200,
-        OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS = 201,
-        /// <summary>opal_vulkan.h</summary>
-        OPAL_STRUCTURE_TYPE_VULKAN_BUFFER = 202,
-        /// <summary>opal_vulkan.h</summary>
-        OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE = 203,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC = 303,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC = 304,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC = 306,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC = 310,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC = 311,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,
-        /// <summary>opal_prt.h</summary>
-        OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY = 322,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC = 400,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_BILLBOARD = 401,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_REFERENCE_IMAGE_DESC = 402,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_PHASE_TABLE_DESC = 403,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_BLACKBODY_TABLE_DESC = 404,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_DEPTH_DESC = 405,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC = 410,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS = 411,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC = 412,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_DATA = 413,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_VIEW = 414,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC = 415,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_RENDERER_DESC = 430,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC = 431,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC = 432,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC = 433,
-        /// <summary>opal_particles.h</summary>
-        OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC = 434,
         OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
@@ -213,6 +146,39 @@ namespace Opal.Native
         /// </summary>
         OPAL_TEST_SCENE_HOST_DEPTH_TEST = 1,
         OPAL_TEST_SCENE_MAX_ENUM = 0x7FFFFFFF,
+    }
+
+    /// <summary>The structure types of the GL backend (opal_struct_header.type).</summary>
+    public enum opal_gl_structure_type : uint
+    {
+        OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC = 100,
+        OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS = 101,
+        OPAL_STRUCTURE_TYPE_GL_BUFFER = 102,
+        OPAL_STRUCTURE_TYPE_GL_TEXTURE = 103,
+        OPAL_GL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
+    }
+
+    /// <summary>The structure types of ParticleFX (opal_struct_header.type).</summary>
+    public enum opal_particle_structure_type : uint
+    {
+        OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC = 400,
+        OPAL_STRUCTURE_TYPE_PARTICLE_BILLBOARD = 401,
+        OPAL_STRUCTURE_TYPE_PARTICLE_REFERENCE_IMAGE_DESC = 402,
+        OPAL_STRUCTURE_TYPE_PARTICLE_PHASE_TABLE_DESC = 403,
+        OPAL_STRUCTURE_TYPE_PARTICLE_BLACKBODY_TABLE_DESC = 404,
+        OPAL_STRUCTURE_TYPE_PARTICLE_DEPTH_DESC = 405,
+        OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC = 410,
+        OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS = 411,
+        OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC = 412,
+        OPAL_STRUCTURE_TYPE_PARTICLE_DATA = 413,
+        OPAL_STRUCTURE_TYPE_PARTICLE_VIEW = 414,
+        OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC = 415,
+        OPAL_STRUCTURE_TYPE_PARTICLE_RENDERER_DESC = 430,
+        OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC = 431,
+        OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC = 432,
+        OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC = 433,
+        OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC = 434,
+        OPAL_PARTICLE_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
     public enum opal_particle_ray_model : uint
@@ -418,6 +384,24 @@ namespace Opal.Native
         OPAL_PARTICLE_DETAIL_MODE_MAX_ENUM = 0x7FFFFFFF,
     }
 
+    /// <summary>The structure types of PrtLighting (opal_struct_header.type).</summary>
+    public enum opal_prt_structure_type : uint
+    {
+        OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300,
+        OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,
+        OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,
+        OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC = 303,
+        OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC = 304,
+        OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,
+        OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC = 306,
+        OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC = 310,
+        OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC = 311,
+        OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320,
+        OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,
+        OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY = 322,
+        OPAL_PRT_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
+    }
+
     /// <summary>Windows against ringing (Gibbs overshoot of truncated SH). Band l is multiplied by w_l.</summary>
     public enum opal_sh_window : uint
     {
@@ -497,6 +481,16 @@ namespace Opal.Native
         OPAL_PRT_INDEX_TYPE_UINT32 = 0,
         OPAL_PRT_INDEX_TYPE_UINT16 = 1,
         OPAL_PRT_INDEX_TYPE_MAX_ENUM = 0x7FFFFFFF,
+    }
+
+    /// <summary>The structure types of the Vulkan backend (opal_struct_header.type).</summary>
+    public enum opal_vulkan_structure_type : uint
+    {
+        OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC = 200,
+        OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS = 201,
+        OPAL_STRUCTURE_TYPE_VULKAN_BUFFER = 202,
+        OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE = 203,
+        OPAL_VULKAN_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
     /// <summary>First member of every Opal struct.</summary>
@@ -793,7 +787,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC;
+        public const opal_gl_structure_type StructureType = opal_gl_structure_type.OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_gl_backend_desc Create()
@@ -827,7 +821,7 @@ namespace Opal.Native
         public uint height;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS;
+        public const opal_gl_structure_type StructureType = opal_gl_structure_type.OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_gl_frame_targets Create()
@@ -855,7 +849,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_GL_BUFFER;
+        public const opal_gl_structure_type StructureType = opal_gl_structure_type.OPAL_STRUCTURE_TYPE_GL_BUFFER;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_gl_buffer Create()
@@ -883,7 +877,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_GL_TEXTURE;
+        public const opal_gl_structure_type StructureType = opal_gl_structure_type.OPAL_STRUCTURE_TYPE_GL_TEXTURE;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_gl_texture Create()
@@ -970,7 +964,7 @@ namespace Opal.Native
         public fixed float ambient_radiance[3];
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_optics_desc Create()
@@ -999,7 +993,7 @@ namespace Opal.Native
         public float y_max;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_BILLBOARD;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_BILLBOARD;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_billboard Create()
@@ -1043,7 +1037,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_REFERENCE_IMAGE_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_REFERENCE_IMAGE_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_reference_image_desc Create()
@@ -1083,7 +1077,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_PHASE_TABLE_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_PHASE_TABLE_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_phase_table_desc Create()
@@ -1126,7 +1120,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_BLACKBODY_TABLE_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_BLACKBODY_TABLE_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_blackbody_table_desc Create()
@@ -1168,7 +1162,7 @@ namespace Opal.Native
         public uint encoding;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DEPTH_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DEPTH_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_depth_desc Create()
@@ -1223,7 +1217,7 @@ namespace Opal.Native
         public uint reserved2;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_dynamics Create()
@@ -1264,7 +1258,7 @@ namespace Opal.Native
         public IntPtr dynamics;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_system_desc Create()
@@ -1362,7 +1356,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_emitter_desc Create()
@@ -1450,7 +1444,7 @@ namespace Opal.Native
         public IntPtr detail_phase;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DATA;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DATA;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_data Create()
@@ -1504,7 +1498,7 @@ namespace Opal.Native
         public IntPtr emitter;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_VIEW;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_VIEW;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_view Create()
@@ -1537,7 +1531,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_explosion_desc Create()
@@ -1577,7 +1571,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_RENDERER_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_RENDERER_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_renderer_desc Create()
@@ -1676,7 +1670,7 @@ namespace Opal.Native
         public IntPtr detail_phase;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_draw_desc Create()
@@ -1731,7 +1725,7 @@ namespace Opal.Native
         public ulong seed;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_detail_volume_desc Create()
@@ -1755,7 +1749,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_heat_shimmer_desc Create()
@@ -1820,7 +1814,7 @@ namespace Opal.Native
         public IntPtr texture;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC;
+        public const opal_particle_structure_type StructureType = opal_particle_structure_type.OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_particle_detail_texture_desc Create()
@@ -1861,7 +1855,7 @@ namespace Opal.Native
         public uint order;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_sh_equirect_desc Create()
@@ -1909,7 +1903,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_sh_cubemap_desc Create()
@@ -1963,7 +1957,7 @@ namespace Opal.Native
         public IntPtr progress_user_data;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_prt_bake_desc Create()
@@ -2047,7 +2041,7 @@ namespace Opal.Native
         public IntPtr progress_user_data;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_prt_cpca_desc Create()
@@ -2106,7 +2100,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_prt_cpca_output Create()
@@ -2173,7 +2167,7 @@ namespace Opal.Native
         public IntPtr progress_user_data;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_prt_glossy_bake_desc Create()
@@ -2235,7 +2229,7 @@ namespace Opal.Native
         public IntPtr progress_user_data;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_prt_probe_bake_desc Create()
@@ -2366,7 +2360,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_prt_asset_desc Create()
@@ -2398,7 +2392,7 @@ namespace Opal.Native
         public uint transfer_bits;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_prt_asset_save_desc Create()
@@ -2483,7 +2477,7 @@ namespace Opal.Native
         public IntPtr index_resource;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_prt_host_geometry Create()
@@ -2568,7 +2562,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_prt_lighting_desc Create()
@@ -2602,7 +2596,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC;
+        public const opal_prt_structure_type StructureType = opal_prt_structure_type.OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_prt_render_desc Create()
@@ -2644,7 +2638,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC;
+        public const opal_vulkan_structure_type StructureType = opal_vulkan_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_vulkan_backend_desc Create()
@@ -2699,7 +2693,7 @@ namespace Opal.Native
         public ulong frame_index;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS;
+        public const opal_vulkan_structure_type StructureType = opal_vulkan_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_vulkan_frame_targets Create()
@@ -2730,7 +2724,7 @@ namespace Opal.Native
         public uint reserved;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_BUFFER;
+        public const opal_vulkan_structure_type StructureType = opal_vulkan_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_BUFFER;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_vulkan_buffer Create()
@@ -2768,7 +2762,7 @@ namespace Opal.Native
         public int layout;
 
         /// <summary>The value header.type must hold for this struct.</summary>
-        public const opal_structure_type StructureType = opal_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE;
+        public const opal_vulkan_structure_type StructureType = opal_vulkan_structure_type.OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE;
 
         /// <summary>A zeroed struct ("defaults") with header.type and header.size set.</summary>
         public static opal_vulkan_texture Create()
@@ -2823,6 +2817,11 @@ namespace Opal.Native
         public const int OPAL_VERSION_MINOR = 2;
         public const int OPAL_VERSION_PATCH = 0;
         public const uint OPAL_HEADER_VERSION = 8192u;
+        public const int OPAL_ID_OWNER = 0;
+        public const int OPAL_STRUCTURE_TYPE_RANGE_SIZE = 100;
+        public const int OPAL_MESSAGE_ID_RANGE_SIZE = 1000;
+        public const int OPAL_GL_ID_OWNER = 1;
+        public const int OPAL_PARTICLE_ID_OWNER = 4;
         public const uint OPAL_PARTICLE_OPTICS_MAX_PARTICLES = 0x10000u;
         public const uint OPAL_PARTICLE_OPTICS_MAX_IMAGE_SIZE = 8192u;
         public const uint OPAL_PARTICLE_PHASE_TABLE_MAX_SIZE = 4096u;
@@ -2842,6 +2841,7 @@ namespace Opal.Native
         public const uint OPAL_PARTICLE_DETAIL_PROCEDURAL_HEIGHT = 64u;
         public const uint OPAL_PARTICLE_DETAIL_PROCEDURAL_DEPTH = 32u;
         public const uint OPAL_PARTICLE_DETAIL_MAX_SIZE = 256u;
+        public const int OPAL_PRT_ID_OWNER = 3;
         public const int OPAL_SH_MIN_ORDER = 2;
         public const int OPAL_SH_MAX_ORDER = 6;
         public const int OPAL_SH_MAX_COEFFICIENTS = 36;
@@ -2855,6 +2855,7 @@ namespace Opal.Native
         public const int OPAL_PRT_ASSET_MAX_ELEMENTS = 0x4000000;
         public const int OPAL_PRT_ASSET_MAX_EXPANSION = 4096;
         public const int OPAL_PRT_ASSET_MAX_PROBE_GRIDS = 64;
+        public const int OPAL_VULKAN_ID_OWNER = 2;
 
         /// <summary>Returns the runtime library's version (OPAL_MAKE_VERSION layout). Thread-safe.</summary>
         [DllImport(LibraryName, EntryPoint = "opal_get_version", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]

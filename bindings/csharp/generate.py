@@ -651,7 +651,10 @@ class Generator:
                 w("        %s = %s," % (vname, format_int(value)))
             w("    }")
             w("")
-        structure_types = set(self.enums_by_name("opal_structure_type"))
+        # Each public header declares its structure types in its own enum (opal.h, "identifier
+        # ranges"): opal_structure_type, opal_prt_structure_type, ...
+        structure_types = {value: e.name for e in self.enums if e.name.endswith("structure_type")
+                           for value in (v[0] for v in e.values)}
         for s in self.structs:
             emit_doc(w, s.comment, "    ")
             w("    [StructLayout(LayoutKind.Sequential)]")
@@ -663,8 +666,8 @@ class Generator:
             if s.structure_type in structure_types:
                 w("")
                 w("        /// <summary>The value header.type must hold for this struct.</summary>")
-                w("        public const opal_structure_type StructureType = opal_structure_type.%s;"
-                  % s.structure_type)
+                w("        public const %s StructureType = %s.%s;"
+                  % (structure_types[s.structure_type], structure_types[s.structure_type], s.structure_type))
                 w("")
                 w("        /// <summary>A zeroed struct (\"defaults\") with header.type and header.size set.</summary>")
                 w("        public static %s Create()" % s.name)

@@ -124,7 +124,24 @@ typedef enum opal_result {
  *  give "OPAL_ERROR_UNKNOWN". Never NULL. Thread-safe. */
 OPAL_API const char* opal_result_string(opal_result result);
 
-/** Stable message ids: tests and hosts match on these, never on message text. */
+/* ---- identifier ranges -----------------------------------------------------------------------
+ *
+ * Structure types (opal_struct_header.type) and message ids (opal_get_last_message_id) are
+ * 32-bit numbers shared out among the public headers that declare them, so that each module
+ * declares its own without touching this header. A header with owner number k (its
+ * OPAL_<NAME>_ID_OWNER macro; this header is owner 0) declares its structure types, as the
+ * enum opal_<name>_structure_type, in [k * OPAL_STRUCTURE_TYPE_RANGE_SIZE,
+ * (k + 1) * OPAL_STRUCTURE_TYPE_RANGE_SIZE), and its message ids, as the enum
+ * opal_<name>_message_id, in [k * OPAL_MESSAGE_ID_RANGE_SIZE, (k + 1) * OPAL_MESSAGE_ID_RANGE_SIZE).
+ * A released number never changes meaning. The ids of this header are the failures common to
+ * every module (a NULL argument, a wrong struct header, a non-finite float, ...); a module's
+ * own ids name its specific failures. */
+#define OPAL_ID_OWNER 0
+#define OPAL_STRUCTURE_TYPE_RANGE_SIZE 100
+#define OPAL_MESSAGE_ID_RANGE_SIZE 1000
+
+/** Stable message ids common to every module (a module header adds its own range): tests and
+ *  hosts match on these, never on message text. */
 typedef enum opal_message_id {
     OPAL_MESSAGE_NONE = 0,
     OPAL_MESSAGE_NULL_ARGUMENT = 1,
@@ -184,54 +201,6 @@ typedef enum opal_structure_type {
     OPAL_STRUCTURE_TYPE_MEMORY_USAGE = 6,
     OPAL_STRUCTURE_TYPE_HOST_BUFFER = 7,
     OPAL_STRUCTURE_TYPE_HOST_TEXTURE = 8,
-    OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC = 100,
-    OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS = 101,
-    OPAL_STRUCTURE_TYPE_GL_BUFFER = 102,   /**< opal_gl.h */
-    OPAL_STRUCTURE_TYPE_GL_TEXTURE = 103,  /**< opal_gl.h */
-    OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC = 200,
-    OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS = 201,
-    OPAL_STRUCTURE_TYPE_VULKAN_BUFFER = 202,   /**< opal_vulkan.h */
-    OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE = 203,  /**< opal_vulkan.h */
-    OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300, /**< opal_prt.h */
-    OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,  /**< opal_prt.h */
-    OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,    /**< opal_prt.h */
-    OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC = 303, /**< opal_prt.h */
-    OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC = 304,       /**< opal_prt.h */
-    OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,     /**< opal_prt.h */
-    OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC = 306, /**< opal_prt.h */
-    /* 307..309: opal_prt.h glossy transfer and CPCA; 310..319: opal_prt.h assets;
-     * 320..329: opal_prt.h runtime. */
-    OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC = 310,      /**< opal_prt.h */
-    OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC = 311, /**< opal_prt.h */
-    OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320, /**< opal_prt.h */
-    OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,   /**< opal_prt.h */
-    OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY = 322, /**< opal_prt.h */
-    /* 400..409: opal_particles.h optics toolkit. */
-    OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC = 400,          /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_BILLBOARD = 401,            /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_REFERENCE_IMAGE_DESC = 402, /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_PHASE_TABLE_DESC = 403,     /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_BLACKBODY_TABLE_DESC = 404, /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_DEPTH_DESC = 405,           /**< opal_particles.h */
-
-    /* (keep these separator lines: one section per owner) */
-
-    /* 410..429: opal_particles.h simulation. */
-    OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC = 410,    /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS = 411,       /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC = 412,   /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_DATA = 413,           /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_VIEW = 414,           /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC = 415, /**< opal_particles.h */
-
-    /* (keep these separator lines: one section per owner) */
-
-    /* 430..449: opal_particles.h rendering. */
-    OPAL_STRUCTURE_TYPE_PARTICLE_RENDERER_DESC = 430, /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC = 431,     /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC = 432, /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC = 433,  /**< opal_particles.h */
-    OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC = 434, /**< opal_particles.h */
     OPAL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } opal_structure_type;
 

@@ -43,6 +43,20 @@
 extern "C" {
 #endif
 
+/* ---- identifiers -----------------------------------------------------------------------------
+ * This header's owner number (opal.h, "identifier ranges"): its structure types lie in
+ * 100..199 and its message ids in 1000..1999. */
+#define OPAL_GL_ID_OWNER 1
+
+/** The structure types of the GL backend (opal_struct_header.type). */
+typedef enum opal_gl_structure_type {
+    OPAL_STRUCTURE_TYPE_GL_BACKEND_DESC = 100,
+    OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS = 101,
+    OPAL_STRUCTURE_TYPE_GL_BUFFER = 102,
+    OPAL_STRUCTURE_TYPE_GL_TEXTURE = 103,
+    OPAL_GL_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
+} opal_gl_structure_type;
+
 /** Returns the address of a GL entry point by name, or NULL. `user_data` is the desc's. */
 typedef void* (*opal_gl_get_proc_address)(const char* name, void* user_data);
 

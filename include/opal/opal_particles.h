@@ -40,6 +40,36 @@
 extern "C" {
 #endif
 
+/* ---- identifiers -----------------------------------------------------------------------------
+ * This header's owner number (opal.h, "identifier ranges"): its structure types lie in
+ * 400..499 and its message ids in 4000..4999. */
+#define OPAL_PARTICLE_ID_OWNER 4
+
+/** The structure types of ParticleFX (opal_struct_header.type). */
+typedef enum opal_particle_structure_type {
+    /* 400..409: optics toolkit. */
+    OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC = 400,
+    OPAL_STRUCTURE_TYPE_PARTICLE_BILLBOARD = 401,
+    OPAL_STRUCTURE_TYPE_PARTICLE_REFERENCE_IMAGE_DESC = 402,
+    OPAL_STRUCTURE_TYPE_PARTICLE_PHASE_TABLE_DESC = 403,
+    OPAL_STRUCTURE_TYPE_PARTICLE_BLACKBODY_TABLE_DESC = 404,
+    OPAL_STRUCTURE_TYPE_PARTICLE_DEPTH_DESC = 405,
+    /* 410..429: simulation. */
+    OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC = 410,
+    OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS = 411,
+    OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC = 412,
+    OPAL_STRUCTURE_TYPE_PARTICLE_DATA = 413,
+    OPAL_STRUCTURE_TYPE_PARTICLE_VIEW = 414,
+    OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC = 415,
+    /* 430..449: rendering. */
+    OPAL_STRUCTURE_TYPE_PARTICLE_RENDERER_DESC = 430,
+    OPAL_STRUCTURE_TYPE_PARTICLE_DRAW_DESC = 431,
+    OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_VOLUME_DESC = 432,
+    OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC = 433,
+    OPAL_STRUCTURE_TYPE_PARTICLE_DETAIL_TEXTURE_DESC = 434,
+    OPAL_PARTICLE_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
+} opal_particle_structure_type;
+
 /* ==== OPTICS ================================================================================ */
 
 /*

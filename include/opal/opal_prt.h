@@ -92,6 +92,29 @@
 extern "C" {
 #endif
 
+/* ---- identifiers -----------------------------------------------------------------------------
+ * This header's owner number (opal.h, "identifier ranges"): its structure types lie in
+ * 300..399 and its message ids in 3000..3999. */
+#define OPAL_PRT_ID_OWNER 3
+
+/** The structure types of PrtLighting (opal_struct_header.type). */
+typedef enum opal_prt_structure_type {
+    OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC = 300,
+    OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC = 301,
+    OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC = 302,
+    OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC = 303,
+    OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC = 304,
+    OPAL_STRUCTURE_TYPE_PRT_CPCA_OUTPUT = 305,
+    OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC = 306,
+    /* 307..309: glossy transfer and CPCA; 310..319: assets; 320..329: runtime. */
+    OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC = 310,
+    OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC = 311,
+    OPAL_STRUCTURE_TYPE_PRT_LIGHTING_DESC = 320,
+    OPAL_STRUCTURE_TYPE_PRT_RENDER_DESC = 321,
+    OPAL_STRUCTURE_TYPE_PRT_HOST_GEOMETRY = 322,
+    OPAL_PRT_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
+} opal_prt_structure_type;
+
 /** Smallest and largest SH order these functions accept. */
 #define OPAL_SH_MIN_ORDER 2
 #define OPAL_SH_MAX_ORDER 6

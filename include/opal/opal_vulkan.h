@@ -114,6 +114,20 @@
 extern "C" {
 #endif
 
+/* ---- identifiers -----------------------------------------------------------------------------
+ * This header's owner number (opal.h, "identifier ranges"): its structure types lie in
+ * 200..299 and its message ids in 2000..2999. */
+#define OPAL_VULKAN_ID_OWNER 2
+
+/** The structure types of the Vulkan backend (opal_struct_header.type). */
+typedef enum opal_vulkan_structure_type {
+    OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC = 200,
+    OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS = 201,
+    OPAL_STRUCTURE_TYPE_VULKAN_BUFFER = 202,
+    OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE = 203,
+    OPAL_VULKAN_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
+} opal_vulkan_structure_type;
+
 typedef struct opal_vulkan_backend_desc {
     opal_struct_header header;                    /**< OPAL_STRUCTURE_TYPE_VULKAN_BACKEND_DESC */
     VkInstance instance;                          /**< required */

@@ -20,7 +20,7 @@ namespace opal::capi {
 constexpr uint32_t kMaxDefaultsSize = 1u << 20;
 
 template <typename T, typename Fill>
-opal_result write_defaults(T* desc, uint32_t size, size_t first_release_size, opal_structure_type type,
+opal_result write_defaults(T* desc, uint32_t size, size_t first_release_size, uint32_t type,
                            const char* function, Fill&& fill) {
     if (!desc)
         return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,

@@ -21,24 +21,19 @@ namespace {
 // Wraps a freshly created device in a backend handle owned by `context`.
 opal_result adopt_device(opal_context context, core::Owned<rhi::Device> device, opal_backend* out) {
     core::Context& core_context = context->core;
-    auto backend = core::make_owned<opal_backend_t>(core_context.allocator());
-    if (!backend)
-        return core::fail(&core_context, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
-                          "out of host memory for the backend object");
-    backend->context = context;
-    backend->device = std::move(device);
-    const rhi::DeviceInfo& info = backend->device->info();
-    core::log(&core_context, OPAL_LOG_SEVERITY_INFO, OPAL_MESSAGE_BACKEND_CREATED, "backend created: %s",
-              info.device_name);
-    opal_backend handle = backend.release();
-    capi::register_handle(handle, capi::HandleKind::Backend, context);
-    *out = handle;
-    return OPAL_OK;
+    return capi::create_handle(core_context.allocator(), &core_context, capi::kBackendHandle, context, out,
+                               [&](opal_backend_t& backend) -> core::Result {
+        backend.context = context;
+        backend.device = std::move(device);
+        core::log(&core_context, OPAL_LOG_SEVERITY_INFO, OPAL_MESSAGE_BACKEND_CREATED, "backend created: %s",
+                  backend.device->info().device_name);
+        return OPAL_OK;
+    });
 }
 
 // Shared shape of every backend factory: checks, desc copy, device creation, adoption.
 template <typename Desc, typename Create>
-opal_result create_backend(opal_context context, const Desc* desc, opal_backend* out, opal_structure_type type,
+opal_result create_backend(opal_context context, const Desc* desc, opal_backend* out, uint32_t type,
                            Create&& create, size_t min_size = sizeof(Desc)) {
     OPAL_TRY(core::check_not_null(nullptr, out, "out"));
     *out = nullptr;

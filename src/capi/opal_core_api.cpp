@@ -72,7 +72,7 @@ OPAL_API opal_result opal_context_create(const opal_context_desc* desc, opal_con
                               "opal_context_create: the allocate callback returned NULL for %zu bytes",
                               sizeof(opal_context_t));
         auto* context = new (memory) opal_context_t(copy);
-        capi::register_handle(context, capi::HandleKind::Context, nullptr);
+        capi::register_handle(context, capi::kContextHandle, nullptr);
         core::log(&context->core, OPAL_LOG_SEVERITY_INFO, OPAL_MESSAGE_CONTEXT_CREATED, "Opal %u.%u.%u context created",
                   OPAL_VERSION_MAJOR, OPAL_VERSION_MINOR, OPAL_VERSION_PATCH);
         *out = context;

@@ -23,7 +23,7 @@ namespace optics = opal::particles::optics;
 
 namespace {
 
-core::Result invalid(opal_message_id id, const char* format, const char* argument, double value) {
+core::Result invalid(uint32_t id, const char* format, const char* argument, double value) {
     return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, id, format, argument, value);
 }
 
@@ -76,7 +76,7 @@ core::Result check_reserved(uint32_t reserved, const char* argument) {
 // A desc every function here reads alike: header, no chain.
 template <typename T>
 core::Result read_desc(const T* desc, uint32_t type, const char* argument, T* out) {
-    OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(type), sizeof(T), argument, out));
+    OPAL_TRY(core::read_struct(nullptr, desc, type, sizeof(T), argument, out));
     char chain[64];
     std::snprintf(chain, sizeof(chain), "%s->header.next", argument);
     return core::walk_chain(nullptr, out->header.next, chain, nullptr, 0, nullptr);

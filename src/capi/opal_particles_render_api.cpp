@@ -30,16 +30,10 @@ namespace {
 constexpr float kDefaultMinTemperature = 1000.0f;
 constexpr float kDefaultMaxTemperature = 3500.0f;
 
+const capi::HandleKind kRendererHandle = {"opal_particle_renderer", "opal_particle_renderer_create"};
+
 core::Result check_renderer(opal_particle_renderer renderer, const char* argument) {
-    if (!renderer)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s must not be NULL",
-                          argument);
-    if (!capi::is_live(renderer, capi::HandleKind::ParticleRenderer))
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
-                          "%s (%p) is not a live opal_particle_renderer: destroyed, or not made by "
-                          "opal_particle_renderer_create",
-                          argument, static_cast<const void*>(renderer));
-    return OPAL_OK;
+    return capi::check_handle(renderer, kRendererHandle, argument);
 }
 
 core::Result fail_value(const core::Context* ctx, const char* format, ...) {
@@ -238,29 +232,24 @@ OPAL_API opal_result opal_particle_renderer_create(opal_backend backend, const o
         core::Vector<float> texels(&context.allocator());
         texels.resize(size_t(OPAL_PARTICLE_RENDER_BLACKBODY_TEXELS) * 3);
         if (opal_particle_blackbody_table(&table, texels.data(), uint32_t(texels.size())) != OPAL_OK)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, opal_message_id(opal_get_last_message_id()),
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, uint32_t(opal_get_last_message_id()),
                               "desc: the black-body table (blackbody_scale, min/max/reference_temperature) is "
                               "invalid: %s",
                               opal_get_last_error_message());
 
-        auto renderer = core::make_owned<opal_particle_renderer_t>(context.allocator());
-        if (!renderer)
-            return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
-                              "out of host memory for the particle renderer");
-        renderer->backend = backend;
-        renderer->max_particles = d.max_particles == 0 ? OPAL_PARTICLE_RENDER_MAX_PARTICLES : d.max_particles;
         rhi::Device& device = *backend->device;
         rhi::HostCallScope scope(device);
-        renderer->impl = core::make_owned<render::Renderer>(context.allocator(), context, device);
-        if (!renderer->impl)
-            return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
-                              "out of host memory for the particle renderer");
-        OPAL_TRY(renderer->impl->create(renderer->max_particles, texels.data(), OPAL_PARTICLE_RENDER_BLACKBODY_TEXELS,
-                                        table.min_temperature, table.max_temperature));
-        opal_particle_renderer handle = renderer.release();
-        capi::register_handle(handle, capi::HandleKind::ParticleRenderer, backend);
-        *out = handle;
-        return OPAL_OK;
+        return capi::create_handle(context.allocator(), ctx, kRendererHandle, backend, out,
+                                   [&](opal_particle_renderer_t& renderer) -> core::Result {
+            renderer.backend = backend;
+            renderer.max_particles = d.max_particles == 0 ? OPAL_PARTICLE_RENDER_MAX_PARTICLES : d.max_particles;
+            renderer.impl = core::make_owned<render::Renderer>(context.allocator(), context, device);
+            if (!renderer.impl)
+                return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                                  "out of host memory for the particle renderer");
+            return renderer.impl->create(renderer.max_particles, texels.data(), OPAL_PARTICLE_RENDER_BLACKBODY_TEXELS,
+                                         table.min_temperature, table.max_temperature);
+        });
     });
 }
 

@@ -24,16 +24,11 @@ namespace sim = opal::particles::sim;
 
 namespace opal::capi {
 
+const HandleKind kParticleSystemHandle = {"opal_particle_system",
+                                          "opal_particle_system_create or opal_particle_explosion_create"};
+
 core::Result check_particle_system(opal_particle_system system, const char* argument) {
-    if (!system)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s must not be NULL",
-                          argument);
-    if (!is_live(system, HandleKind::ParticleSystem))
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
-                          "%s (%p) is not a live opal_particle_system: destroyed, or not made by "
-                          "opal_particle_system_create or opal_particle_explosion_create",
-                          argument, static_cast<const void*>(system));
-    return OPAL_OK;
+    return check_handle(system, kParticleSystemHandle, argument);
 }
 
 }  // namespace opal::capi
@@ -46,32 +41,13 @@ core::Result invalid(const core::Context* context, const char* text) {
 
 // Allocates and constructs a system in the context's allocator; not yet registered.
 core::Result new_system(opal_context context, const sim::SystemSettings& settings, uint32_t kind,
-                        opal_particle_system_t** out) {
-    core::Allocator& allocator = context->core.allocator();
-    void* memory = allocator.allocate_bytes(sizeof(opal_particle_system_t), alignof(opal_particle_system_t));
-    if (!memory)
-        return core::fail(&context->core, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
-                          "the allocate callback returned NULL for the particle system (%zu bytes)",
-                          sizeof(opal_particle_system_t));
-    try {
-        *out = new (memory) opal_particle_system_t(context, settings, kind);
-    } catch (const std::bad_alloc&) {
-        allocator.free_bytes(memory, sizeof(opal_particle_system_t));
-        return core::fail(&context->core, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
-                          "out of memory for the arrays of %u particles (%zu bytes)", settings.capacity,
-                          size_t(settings.capacity) * 72);
-    }
-    return OPAL_OK;
+                        core::Owned<opal_particle_system_t>* out) {
+    return capi::new_handle_object(context->core.allocator(), &context->core, capi::kParticleSystemHandle, out,
+                                   context, settings, kind);
 }
 
 void delete_system(opal_particle_system_t* s) {
-    core::Allocator& allocator = s->context->core.allocator();
-    s->~opal_particle_system_t();
-    allocator.free_bytes(s, sizeof(opal_particle_system_t));
-}
-
-void publish(opal_particle_system_t* s) {
-    capi::register_handle(s, capi::HandleKind::ParticleSystem, s->context);
+    core::OwnedDeleter{&s->context->core.allocator(), sizeof(opal_particle_system_t)}(s);
 }
 
 core::Result check_emitter_index(const opal_particle_system_t* s, uint32_t index) {
@@ -127,7 +103,7 @@ OPAL_API opal_result opal_particle_system_create(opal_context context, const opa
         OPAL_TRY(capi::check_context(context, "context"));
         const core::Context* ctx = &context->core;
         opal_particle_system_desc d;
-        OPAL_TRY(core::read_struct(ctx, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC),
+        OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PARTICLE_SYSTEM_DESC,
                                    sizeof(opal_particle_system_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         if (d.capacity == 0 || d.capacity > OPAL_PARTICLE_MAX_CAPACITY)
@@ -152,10 +128,9 @@ OPAL_API opal_result opal_particle_system_create(opal_context context, const opa
         settings.seed = d.seed;
         settings.threads = capi::resolve_thread_count(d.thread_count);
         settings.max_substep = d.max_substep;
-        opal_particle_system_t* s = nullptr;
+        core::Owned<opal_particle_system_t> s;
         OPAL_TRY(new_system(context, settings, d.kind, &s));
-        publish(s);
-        *out = s;
+        *out = capi::publish_handle(std::move(s), capi::kParticleSystemHandle, context);
         return OPAL_OK;
     });
 }
@@ -464,7 +439,7 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
         OPAL_TRY(capi::check_context(context, "context"));
         const core::Context* ctx = &context->core;
         opal_particle_explosion_desc d;
-        OPAL_TRY(core::read_struct(ctx, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC),
+        OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PARTICLE_EXPLOSION_DESC,
                                    sizeof(opal_particle_explosion_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         OPAL_TRY(core::check_finite(ctx, d.position, 3, "desc->position"));
@@ -492,30 +467,16 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
 
         static const uint32_t kinds[OPAL_PARTICLE_EXPLOSION_LAYER_COUNT] = {
             OPAL_PARTICLE_KIND_SCATTERING, OPAL_PARTICLE_KIND_FIRE, OPAL_PARTICLE_KIND_SCATTERING};
-        opal_particle_system_t* made[OPAL_PARTICLE_EXPLOSION_LAYER_COUNT] = {};
-        auto discard = [&]() {
-            for (auto*& s : made)
-                if (s) delete_system(s), s = nullptr;
-        };
-        try {
-            for (uint32_t layer = 0; layer < OPAL_PARTICLE_EXPLOSION_LAYER_COUNT; ++layer) {
-                const sim::ExplosionLayerSettings settings = sim::explosion_layer(e, sim::ExplosionLayer(layer));
-                const core::Result result = new_system(context, settings.system, kinds[layer], &made[layer]);
-                if (result != OPAL_OK) {
-                    discard();
-                    return result;
-                }
-                made[layer]->system.add_emitter(settings.emitter, nullptr, 0, nullptr, 0);
-                made[layer]->system.set_colliders(&settings.ground, 1);
-            }
-        } catch (...) {
-            discard();
-            throw;
-        }
+        // All three or none: the systems are registered only once every layer is made.
+        core::Owned<opal_particle_system_t> made[OPAL_PARTICLE_EXPLOSION_LAYER_COUNT];
         for (uint32_t layer = 0; layer < OPAL_PARTICLE_EXPLOSION_LAYER_COUNT; ++layer) {
-            publish(made[layer]);
-            out[layer] = made[layer];
+            const sim::ExplosionLayerSettings settings = sim::explosion_layer(e, sim::ExplosionLayer(layer));
+            OPAL_TRY(new_system(context, settings.system, kinds[layer], &made[layer]));
+            made[layer]->system.add_emitter(settings.emitter, nullptr, 0, nullptr, 0);
+            made[layer]->system.set_colliders(&settings.ground, 1);
         }
+        for (uint32_t layer = 0; layer < OPAL_PARTICLE_EXPLOSION_LAYER_COUNT; ++layer)
+            out[layer] = capi::publish_handle(std::move(made[layer]), capi::kParticleSystemHandle, context);
         return OPAL_OK;
     });
 }

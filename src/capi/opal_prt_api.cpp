@@ -149,7 +149,7 @@ OPAL_API opal_result opal_sh_evaluate(uint32_t order, const float* direction, fl
 OPAL_API opal_result opal_sh_project_equirect(const opal_sh_equirect_desc* desc, float* out, uint32_t out_count) {
     return capi::guarded("opal_sh_project_equirect", [&]() -> opal_result {
         opal_sh_equirect_desc d;
-        OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC),
+        OPAL_TRY(core::read_struct(nullptr, desc, OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC,
                                    sizeof(opal_sh_equirect_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         OPAL_TRY(core::check_not_null(nullptr, d.pixels, "desc->pixels"));
@@ -176,7 +176,7 @@ OPAL_API opal_result opal_sh_project_equirect(const opal_sh_equirect_desc* desc,
 OPAL_API opal_result opal_sh_project_cubemap(const opal_sh_cubemap_desc* desc, float* out, uint32_t out_count) {
     return capi::guarded("opal_sh_project_cubemap", [&]() -> opal_result {
         opal_sh_cubemap_desc d;
-        OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC),
+        OPAL_TRY(core::read_struct(nullptr, desc, OPAL_STRUCTURE_TYPE_SH_CUBEMAP_DESC,
                                    sizeof(opal_sh_cubemap_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         static const char* const face_names[6] = {"desc->faces[0]", "desc->faces[1]", "desc->faces[2]",

@@ -36,70 +36,35 @@ struct opal_prt_asset_t {
 
 namespace {
 
-core::Result check_asset(opal_prt_asset a, const char* argument) {
-    if (!a)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s must not be NULL",
-                          argument);
-    if (!capi::is_live(a, capi::HandleKind::PrtAsset))
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
-                          "%s (%p) is not a live opal_prt_asset: destroyed, or not made by opal_prt_asset_create or "
-                          "opal_prt_asset_load_*",
-                          argument, static_cast<const void*>(a));
-    return OPAL_OK;
-}
+const capi::HandleKind kAssetHandle = {"opal_prt_asset", "opal_prt_asset_create or opal_prt_asset_load_*"};
 
-// Allocates an empty asset in the context's allocator (not yet registered).
-core::Result new_asset(opal_context context, opal_prt_asset_t** out) {
-    core::Allocator& allocator = context->core.allocator();
-    void* memory = allocator.allocate_bytes(sizeof(opal_prt_asset_t), alignof(opal_prt_asset_t));
-    if (!memory)
-        return core::fail(&context->core, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
-                          "the allocate callback returned NULL for the asset (%zu bytes)", sizeof(opal_prt_asset_t));
-    *out = new (memory) opal_prt_asset_t(context);
-    return OPAL_OK;
+core::Result check_asset(opal_prt_asset a, const char* argument) {
+    return capi::check_handle(a, kAssetHandle, argument);
 }
 
 void delete_asset(opal_prt_asset_t* a) {
-    core::Allocator& allocator = a->context->core.allocator();
-    a->~opal_prt_asset_t();
-    allocator.free_bytes(a, sizeof(opal_prt_asset_t));
+    core::OwnedDeleter{&a->context->core.allocator(), sizeof(opal_prt_asset_t)}(a);
 }
 
-// Builds the views and registers the handle.
-void publish(opal_prt_asset_t* a, opal_prt_asset* out) {
-    a->grid_views.resize(a->data.grid_infos.size());
-    opal_prt_asset_desc ignored{};
-    asset::describe(a->data, &a->glossy_view, a->grid_views.data(), &ignored);
-    capi::register_handle(a, capi::HandleKind::PrtAsset, a->context);
-    *out = a;
-}
-
-// Fills `run` with an asset fresh from `fill`, which returns OPAL_OK or an error; on error
-// (including exceptions, rethrown after cleanup) nothing is left allocated.
+// A new asset filled by `fill(opal_prt_asset_t*)` (OPAL_OK or an error), with its views built,
+// registered in *out; on error or exception nothing is left allocated.
 template <typename Fill>
 opal_result make_asset(opal_context context, opal_prt_asset* out, Fill&& fill) {
-    opal_prt_asset_t* a = nullptr;
-    OPAL_TRY(new_asset(context, &a));
-    opal_result result;
-    try {
-        result = fill(a);
-    } catch (...) {
-        delete_asset(a);
-        throw;
-    }
-    if (result != OPAL_OK) {
-        delete_asset(a);
-        return result;
-    }
-    publish(a, out);
-    return OPAL_OK;
+    return capi::create_handle(context->core.allocator(), &context->core, kAssetHandle, context, out,
+                               [&](opal_prt_asset_t& a) -> core::Result {
+        OPAL_TRY(fill(&a));
+        a.grid_views.resize(a.data.grid_infos.size());
+        opal_prt_asset_desc ignored{};
+        asset::describe(a.data, &a.glossy_view, a.grid_views.data(), &ignored);
+        return OPAL_OK;
+    }, context);
 }
 
 core::Result read_save_options(const opal_prt_asset_save_desc* desc, asset::SaveOptions* options) {
     *options = asset::SaveOptions{};
     if (!desc) return OPAL_OK;
     opal_prt_asset_save_desc d;
-    OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC),
+    OPAL_TRY(core::read_struct(nullptr, desc, OPAL_STRUCTURE_TYPE_PRT_ASSET_SAVE_DESC,
                                sizeof(opal_prt_asset_save_desc), "desc", &d));
     OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
     const struct {
@@ -210,7 +175,7 @@ OPAL_API opal_result opal_prt_asset_create(opal_context context, const opal_prt_
         *out = nullptr;
         OPAL_TRY(capi::check_context(context, "context"));
         opal_prt_asset_desc d;
-        OPAL_TRY(core::read_struct(&context->core, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC),
+        OPAL_TRY(core::read_struct(&context->core, desc, OPAL_STRUCTURE_TYPE_PRT_ASSET_DESC,
                                    sizeof(opal_prt_asset_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(&context->core, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         asset::Message message;

@@ -25,7 +25,7 @@ OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float
                                            uint64_t transfer_count) {
     return capi::guarded("opal_prt_bake_diffuse", [&]() -> opal_result {
         opal_prt_bake_desc d;
-        OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC),
+        OPAL_TRY(core::read_struct(nullptr, desc, OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC,
                                    sizeof(opal_prt_bake_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         const capi::BakeMeshArgs args{d.positions,    d.normals, d.albedos,          d.indices, d.vertex_count,

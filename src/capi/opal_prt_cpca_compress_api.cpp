@@ -21,7 +21,7 @@ extern "C" {
 OPAL_API opal_result opal_prt_cpca_compress(const opal_prt_cpca_desc* desc, opal_prt_cpca_output* output) {
     return capi::guarded("opal_prt_cpca_compress", [&]() -> opal_result {
         opal_prt_cpca_desc d;
-        OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC),
+        OPAL_TRY(core::read_struct(nullptr, desc, OPAL_STRUCTURE_TYPE_PRT_CPCA_DESC,
                                    sizeof(opal_prt_cpca_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         OPAL_TRY(core::check_not_null(nullptr, d.vectors, "desc->vectors"));

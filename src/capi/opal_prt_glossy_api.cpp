@@ -25,7 +25,7 @@ extern "C" {
 OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc, float* out, uint64_t out_count) {
     return capi::guarded("opal_prt_bake_glossy", [&]() -> opal_result {
         opal_prt_glossy_bake_desc d;
-        OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC),
+        OPAL_TRY(core::read_struct(nullptr, desc, OPAL_STRUCTURE_TYPE_PRT_GLOSSY_BAKE_DESC,
                                    sizeof(opal_prt_glossy_bake_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         const capi::BakeMeshArgs args{d.positions,    d.normals, d.albedos,          d.indices, d.vertex_count,

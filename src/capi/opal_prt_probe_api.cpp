@@ -33,7 +33,7 @@ extern "C" {
 OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, float* out, uint64_t out_count) {
     return capi::guarded("opal_prt_bake_probes", [&]() -> opal_result {
         opal_prt_probe_bake_desc d;
-        OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC),
+        OPAL_TRY(core::read_struct(nullptr, desc, OPAL_STRUCTURE_TYPE_PRT_PROBE_BAKE_DESC,
                                    sizeof(opal_prt_probe_bake_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(nullptr, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         if (d.triangle_count > 0) {

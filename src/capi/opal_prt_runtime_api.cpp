@@ -30,15 +30,11 @@ struct opal_prt_lighting_t {
 
 namespace {
 
+const capi::HandleKind kLightingHandle = {"opal_prt_lighting",
+                                          "opal_prt_lighting_create or opal_prt_lighting_create_from_asset"};
+
 core::Result check_lighting(opal_prt_lighting lighting, const char* argument) {
-    if (!lighting)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s must not be NULL",
-                          argument);
-    if (!capi::is_live(lighting, capi::HandleKind::PrtLighting))
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
-                          "%s (%p) is not a live opal_prt_lighting: destroyed, or not made by opal_prt_lighting_create",
-                          argument, static_cast<const void*>(lighting));
-    return OPAL_OK;
+    return capi::check_handle(lighting, kLightingHandle, argument);
 }
 
 core::Result check_order(const core::Context* ctx, uint32_t order, const char* argument) {
@@ -325,45 +321,40 @@ OPAL_API opal_result opal_prt_lighting_create(opal_backend backend, const opal_p
         runtime::HostGeometry host;
         if (chained[0]) OPAL_TRY(read_host_geometry(ctx, backend->device->kind(), chained[0], d.vertex_count, &host));
 
-        auto lighting = core::make_owned<opal_prt_lighting_t>(context.allocator());
-        if (!lighting)
-            return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
-                              "out of host memory for the PRT lighting object");
-        lighting->backend = backend;
         rhi::Device& device = *backend->device;
         rhi::HostCallScope scope(device);
-        lighting->impl = core::make_owned<runtime::Lighting>(context.allocator(), context, device);
-        if (!lighting->impl)
-            return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
-                              "out of host memory for the PRT lighting object");
-        runtime::LightingMesh mesh;
-        mesh.positions = d.positions;
-        mesh.normals = d.normals;
-        mesh.glossy = d.glossy;
-        mesh.glossy_order = int(d.glossy_order);
-        mesh.glossy_channels = int(d.glossy_channels);
-        bool default_color = true, default_bands = true;
-        for (float x : d.specular_color) default_color = default_color && x == 0.0f;
-        for (float x : d.glossy_band_factors) default_bands = default_bands && x == 0.0f;
-        for (int c = 0; c < 3; ++c) mesh.specular_color[c] = default_color ? 1.0f : d.specular_color[c];
-        for (int l = 0; l < OPAL_SH_MAX_ORDER; ++l) mesh.band_factors[l] = default_bands ? 1.0f : d.glossy_band_factors[l];
-        mesh.indices = d.indices;
-        if (chained[0]) {
-            mesh.positions = nullptr;
-            mesh.indices = nullptr;
-            mesh.host = &host;
-        }
-        mesh.transfer = d.transfer;
-        mesh.albedos = d.albedos;
-        mesh.vertex_count = d.vertex_count;
-        mesh.triangle_count = d.triangle_count;
-        mesh.order = int(d.order);
-        mesh.channels = int(d.channels);
-        OPAL_TRY(lighting->impl->upload(mesh));
-        opal_prt_lighting handle = lighting.release();
-        capi::register_handle(handle, capi::HandleKind::PrtLighting, backend);
-        *out = handle;
-        return OPAL_OK;
+        return capi::create_handle(context.allocator(), ctx, kLightingHandle, backend, out,
+                                   [&](opal_prt_lighting_t& lighting) -> core::Result {
+            lighting.backend = backend;
+            lighting.impl = core::make_owned<runtime::Lighting>(context.allocator(), context, device);
+            if (!lighting.impl)
+                return core::fail(ctx, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                                  "out of host memory for the PRT lighting object");
+            runtime::LightingMesh mesh;
+            mesh.positions = d.positions;
+            mesh.normals = d.normals;
+            mesh.glossy = d.glossy;
+            mesh.glossy_order = int(d.glossy_order);
+            mesh.glossy_channels = int(d.glossy_channels);
+            bool default_color = true, default_bands = true;
+            for (float x : d.specular_color) default_color = default_color && x == 0.0f;
+            for (float x : d.glossy_band_factors) default_bands = default_bands && x == 0.0f;
+            for (int c = 0; c < 3; ++c) mesh.specular_color[c] = default_color ? 1.0f : d.specular_color[c];
+            for (int l = 0; l < OPAL_SH_MAX_ORDER; ++l) mesh.band_factors[l] = default_bands ? 1.0f : d.glossy_band_factors[l];
+            mesh.indices = d.indices;
+            if (chained[0]) {
+                mesh.positions = nullptr;
+                mesh.indices = nullptr;
+                mesh.host = &host;
+            }
+            mesh.transfer = d.transfer;
+            mesh.albedos = d.albedos;
+            mesh.vertex_count = d.vertex_count;
+            mesh.triangle_count = d.triangle_count;
+            mesh.order = int(d.order);
+            mesh.channels = int(d.channels);
+            return lighting.impl->upload(mesh);
+        });
     });
 }
 

@@ -178,7 +178,7 @@ Result read_particle_dynamics(const Context* context, const opal_particle_dynami
                               sim::Dynamics* out) {
     opal_particle_dynamics d;
     // extinction_time and reserved2 were appended: a struct ending before them is valid (zeroed).
-    OPAL_TRY(core::read_struct(context, dynamics, opal_structure_type(OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS),
+    OPAL_TRY(core::read_struct(context, dynamics, OPAL_STRUCTURE_TYPE_PARTICLE_DYNAMICS,
                                offsetof(opal_particle_dynamics, extinction_time), argument, &d));
     char name[96];
     auto field = [&](const char* f) {
@@ -246,7 +246,7 @@ Result read_particle_transform(const Context* context, const float* transform, c
 
 Result read_particle_emitter(const Context* context, const opal_particle_emitter_desc* desc, EmitterInput* out) {
     opal_particle_emitter_desc d;
-    OPAL_TRY(core::read_struct(context, desc, opal_structure_type(OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC),
+    OPAL_TRY(core::read_struct(context, desc, OPAL_STRUCTURE_TYPE_PARTICLE_EMITTER_DESC,
                                sizeof(opal_particle_emitter_desc), "desc", &d));
     OPAL_TRY(core::walk_chain(context, d.header.next, "desc->header.next", nullptr, 0, nullptr));
     EmitterInput input;
@@ -387,7 +387,7 @@ Result read_particle_data(const Context* context, const opal_particle_data* data
     *out = sim::HostValues{};
     if (!data && optional) return OPAL_OK;
     opal_particle_data d;
-    OPAL_TRY(core::read_struct(context, data, opal_structure_type(OPAL_STRUCTURE_TYPE_PARTICLE_DATA),
+    OPAL_TRY(core::read_struct(context, data, OPAL_STRUCTURE_TYPE_PARTICLE_DATA,
                                sizeof(opal_particle_data), "data", &d));
     OPAL_TRY(core::walk_chain(context, d.header.next, "data->header.next", nullptr, 0, nullptr));
     struct Rule {

@@ -18,7 +18,7 @@ public:
     const Allocator& allocator() const { return allocator_; }
 
     // Delivers a message to the host's callback if its severity passes the threshold.
-    void deliver(opal_log_severity severity, opal_message_id id, const char* text) const;
+    void deliver(opal_log_severity severity, uint32_t id, const char* text) const;
 
 
 private:

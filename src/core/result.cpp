@@ -30,7 +30,7 @@ void store_last_error(uint32_t id, const char* text) {
     error.id = id;
 }
 
-Result fail_v(const Context* context, Result result, opal_message_id id, const char* format, va_list args) {
+Result fail_v(const Context* context, Result result, uint32_t id, const char* format, va_list args) {
     char text[1024];
     std::vsnprintf(text, sizeof(text), format, args);
 #if defined(OPAL_FORWARD_ERRORS)
@@ -42,7 +42,7 @@ Result fail_v(const Context* context, Result result, opal_message_id id, const c
     return result;
 }
 
-Result fail(const Context* context, Result result, opal_message_id id, const char* format, ...) {
+Result fail(const Context* context, Result result, uint32_t id, const char* format, ...) {
     va_list args;
     va_start(args, format);
     fail_v(context, result, id, format, args);
@@ -50,7 +50,7 @@ Result fail(const Context* context, Result result, opal_message_id id, const cha
     return result;
 }
 
-void log(const Context* context, opal_log_severity severity, opal_message_id id, const char* format, ...) {
+void log(const Context* context, opal_log_severity severity, uint32_t id, const char* format, ...) {
     if (!context) return;
     char text[1024];
     va_list args;

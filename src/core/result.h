@@ -14,17 +14,17 @@ class Context;
 // Records a failure: formats the message (printf-style), stores it in the calling thread's
 // last-error slot and sends it to the context's log callback (when a context is known).
 // Returns `result` so call sites can write `return fail(...)`.
-Result fail(const Context* context, Result result, opal_message_id id, const char* format, ...)
+Result fail(const Context* context, Result result, uint32_t id, const char* format, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 4, 5)))
 #endif
     ;
 
 // Same, from a va_list.
-Result fail_v(const Context* context, Result result, opal_message_id id, const char* format, va_list args);
+Result fail_v(const Context* context, Result result, uint32_t id, const char* format, va_list args);
 
 // Logs a non-error message to the context's callback (no last-error change).
-void log(const Context* context, opal_log_severity severity, opal_message_id id, const char* format, ...)
+void log(const Context* context, opal_log_severity severity, uint32_t id, const char* format, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 4, 5)))
 #endif

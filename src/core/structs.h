@@ -22,7 +22,7 @@ Result read_struct_bytes(const Context* context, const void* pointer, uint32_t t
                          const char* argument, void* out);
 
 template <typename T>
-Result read_struct(const Context* context, const void* pointer, opal_structure_type type, size_t min_size,
+Result read_struct(const Context* context, const void* pointer, uint32_t type, size_t min_size,
                    const char* argument, T* out) {
     *out = T{};
     return read_struct_bytes(context, pointer, type, min_size, sizeof(T), argument, out);

@@ -12,28 +12,46 @@ namespace opal::rhi {
 
 namespace {
 
-// The backend struct chained to a host resource: exactly one, of this backend's type (either on
-// the null backend). found[0] is the GL struct, found[1] the Vulkan one.
-Result find_backend_struct(const core::Context& context, BackendKind kind, const void* next, const char* argument,
-                           uint32_t gl_type, uint32_t vulkan_type, const void** gl, const void** vulkan) {
-    const uint32_t allowed[2] = {gl_type, vulkan_type};
+struct RoleStructs {
+    uint32_t gl_type;
+    const char* gl_name;
+    uint32_t vulkan_type;
+    const char* vulkan_name;
+};
+
+RoleStructs role_structs(BackendStruct role) {
+    switch (role) {
+    case BackendStruct::FrameTargets:
+        return {OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, "opal_gl_frame_targets", OPAL_STRUCTURE_TYPE_VULKAN_FRAME_TARGETS,
+                "opal_vulkan_frame_targets"};
+    case BackendStruct::HostBuffer:
+        return {OPAL_STRUCTURE_TYPE_GL_BUFFER, "opal_gl_buffer", OPAL_STRUCTURE_TYPE_VULKAN_BUFFER, "opal_vulkan_buffer"};
+    case BackendStruct::HostTexture:
+        break;
+    }
+    return {OPAL_STRUCTURE_TYPE_GL_TEXTURE, "opal_gl_texture", OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE, "opal_vulkan_texture"};
+}
+
+// find_backend_struct, returning the GL and the Vulkan struct found (at most one is set).
+Result find_either(const core::Context& context, BackendKind kind, const void* next, const char* chain,
+                   BackendStruct role, bool required_on_null, const void** gl, const void** vulkan) {
+    const RoleStructs names = role_structs(role);
+    const uint32_t allowed[2] = {names.gl_type, names.vulkan_type};
     const void* found[2] = {};
-    char chain[160];
-    std::snprintf(chain, sizeof(chain), "%s->header.next", argument);
     OPAL_TRY(core::walk_chain(&context, next, chain, allowed, 2, found));
-    const char* gl_name = gl_type == OPAL_STRUCTURE_TYPE_GL_BUFFER ? "opal_gl_buffer" : "opal_gl_texture";
-    const char* vulkan_name = vulkan_type == OPAL_STRUCTURE_TYPE_VULKAN_BUFFER ? "opal_vulkan_buffer" : "opal_vulkan_texture";
     if (found[0] && found[1])
         return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT,
-                          "%s chains both an %s and an %s; chain the backend's one only", chain, gl_name, vulkan_name);
+                          "%s chains both an %s and an %s; chain the backend's one only", chain, names.gl_name,
+                          names.vulkan_name);
     if ((kind == BackendKind::GL && found[1]) || (kind == BackendKind::Vulkan && found[0]))
         return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_BACKEND,
                           "%s chains an %s, but this is a %s backend (chain an %s)", chain,
-                          found[0] ? gl_name : vulkan_name, kind == BackendKind::GL ? "GL" : "Vulkan",
-                          kind == BackendKind::GL ? gl_name : vulkan_name);
-    if (!found[0] && !found[1])
+                          found[0] ? names.gl_name : names.vulkan_name, kind == BackendKind::GL ? "GL" : "Vulkan",
+                          kind == BackendKind::GL ? names.gl_name : names.vulkan_name);
+    if (!found[0] && !found[1] && (kind != BackendKind::Null || required_on_null))
         return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
-                          "%s must chain the backend's %s", chain, kind == BackendKind::Vulkan ? vulkan_name : gl_name);
+                          "%s must chain the backend's %s", chain,
+                          kind == BackendKind::Vulkan ? names.vulkan_name : names.gl_name);
     *gl = found[0];
     *vulkan = found[1];
     return OPAL_OK;
@@ -41,7 +59,7 @@ Result find_backend_struct(const core::Context& context, BackendKind kind, const
 
 // Reads the backend struct chained to a host resource; its own `next` must be NULL.
 template <typename T>
-Result read_chained(const core::Context& context, const void* pointer, opal_structure_type type, const char* name,
+Result read_chained(const core::Context& context, const void* pointer, uint32_t type, const char* name,
                     T* out) {
     char argument[96], chain[96];
     std::snprintf(argument, sizeof(argument), "the chained %s", name);
@@ -52,7 +70,7 @@ Result read_chained(const core::Context& context, const void* pointer, opal_stru
 
 // The GL part of a host resource (opal_gl_buffer, opal_gl_texture): a non-zero name, reserved 0.
 template <typename T>
-Result read_gl_name(const core::Context& context, const void* pointer, opal_structure_type type, const char* name,
+Result read_gl_name(const core::Context& context, const void* pointer, uint32_t type, const char* name,
                     const char* what, const char* argument, uint64_t* handle) {
     T g;
     OPAL_TRY(read_chained(context, pointer, type, name, &g));
@@ -75,8 +93,9 @@ Result read_host_buffer(const core::Context& context, BackendKind kind, const op
     OPAL_TRY(core::read_struct(&context, buffer, OPAL_STRUCTURE_TYPE_HOST_BUFFER, sizeof(opal_host_buffer), argument, &b));
     const void* gl = nullptr;
     const void* vulkan = nullptr;
-    OPAL_TRY(find_backend_struct(context, kind, b.header.next, argument, OPAL_STRUCTURE_TYPE_GL_BUFFER,
-                                 OPAL_STRUCTURE_TYPE_VULKAN_BUFFER, &gl, &vulkan));
+    char chain[160];
+    std::snprintf(chain, sizeof(chain), "%s->header.next", argument);
+    OPAL_TRY(find_either(context, kind, b.header.next, chain, BackendStruct::HostBuffer, true, &gl, &vulkan));
     out->size = b.size;
     out->usage = usage;
     out->debug_name = argument;
@@ -130,8 +149,9 @@ Result read_host_texture(const core::Context& context, BackendKind kind, const o
                           "%s->depth is %u; a 2D texture has depth 1 (or 0)", argument, t.depth);
     const void* gl = nullptr;
     const void* vulkan = nullptr;
-    OPAL_TRY(find_backend_struct(context, kind, t.header.next, argument, OPAL_STRUCTURE_TYPE_GL_TEXTURE,
-                                 OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE, &gl, &vulkan));
+    char chain[160];
+    std::snprintf(chain, sizeof(chain), "%s->header.next", argument);
+    OPAL_TRY(find_either(context, kind, t.header.next, chain, BackendStruct::HostTexture, true, &gl, &vulkan));
     out->type = type;
     out->width = t.width;
     out->height = t.height;
@@ -153,6 +173,16 @@ Result read_host_texture(const core::Context& context, BackendKind kind, const o
     if (kind == BackendKind::Null && !v.image)
         return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
                           "%s: opal_vulkan_texture.image must not be VK_NULL_HANDLE", argument);
+    return OPAL_OK;
+}
+
+Result find_backend_struct(const core::Context& context, BackendKind kind, const void* next, const char* chain,
+                           BackendStruct role, bool required_on_null, const void** out) {
+    const void* gl = nullptr;
+    const void* vulkan = nullptr;
+    *out = nullptr;
+    OPAL_TRY(find_either(context, kind, next, chain, role, required_on_null, &gl, &vulkan));
+    *out = gl ? gl : vulkan;
     return OPAL_OK;
 }
 

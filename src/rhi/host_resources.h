@@ -8,6 +8,21 @@
 
 namespace opal::rhi {
 
+// The backend-specific structs of the C ABI, one per backend for each role.
+enum class BackendStruct : uint32_t {
+    FrameTargets,  // opal_gl_frame_targets / opal_vulkan_frame_targets (opal_frame_desc.header.next)
+    HostBuffer,    // opal_gl_buffer / opal_vulkan_buffer (opal_host_buffer.header.next)
+    HostTexture,   // opal_gl_texture / opal_vulkan_texture (opal_host_texture.header.next)
+};
+
+// Finds the struct of `role` for a backend of `kind` in the chain `next` (named `chain` in
+// messages): exactly one, this backend's; the other backend's struct is WRONG_BACKEND, both
+// at once or anything else UNKNOWN_CHAINED_STRUCT, none NULL_ARGUMENT. The null backend takes
+// either (and none unless `required_on_null`). `*out` receives the struct found or NULL. The
+// one place that knows every backend's struct, so that backends know only their own.
+Result find_backend_struct(const core::Context& context, BackendKind kind, const void* next, const char* chain,
+                           BackendStruct role, bool required_on_null, const void** out);
+
 // `argument` names the struct in messages ("desc->texture"). `usage`: the kBufferVertex /
 // kBufferIndex / kBufferStorage bits the module binds the buffer with (a Vulkan buffer's
 // declared usage must include them). The desc's debug_name points into `argument`'s storage,

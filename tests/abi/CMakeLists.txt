@@ -54,7 +54,9 @@ add_test(NAME headers_cxx17
          COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_headers.py --lang c++ ${opal_header_cxx_compilers}
                  --include-dir ${PROJECT_SOURCE_DIR}/include -I ${OPAL_VULKAN_INCLUDE_DIR}
                  --work-dir ${CMAKE_CURRENT_BINARY_DIR}/headers_cxx17)
-set_tests_properties(headers_c99 headers_cxx17 PROPERTIES LABELS "abi" TIMEOUT 120)
+add_test(NAME id_ranges
+         COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_ranges.py --include-dir ${PROJECT_SOURCE_DIR}/include)
+set_tests_properties(headers_c99 headers_cxx17 id_ranges PROPERTIES LABELS "abi" TIMEOUT 120)
 
 if(OPAL_PKG_CONFIG)
     set(opal_packaging_args

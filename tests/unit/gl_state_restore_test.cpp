@@ -470,7 +470,7 @@ TEST_F(GlStateRestoreTest, BadHostTargetsAreRejectedAndLeaveTheStateAlone) {
         const char* what;
         void (*change)(opal_gl_frame_targets*, GLuint volume_name, GLuint rgb_name);
         opal_result result;
-        opal_message_id id;
+        uint32_t id;
         const char* names;  // a word the message must contain
     } cases[] = {
         {"zero width", [](opal_gl_frame_targets* t, GLuint, GLuint) { t->width = 0; }, OPAL_ERROR_INVALID_ARGUMENT,

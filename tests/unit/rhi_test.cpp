@@ -434,7 +434,7 @@ TEST_P(RhiTest, BeginFrameChecksTheChainAndReportsRecordingErrorsAtEndFrame) {
     ASSERT_NE(host_targets, nullptr) << host().error();
     const bool gl = kind() == rhi::BackendKind::GL;
     expect_begin_frame_fails(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "no targets");
-    const std::string own = gl ? "frame->header.next (opal_gl_frame_targets)" : "frame->header.next (opal_vulkan_frame_targets)";
+    const std::string own = gl ? "opal_gl_frame_targets" : "opal_vulkan_frame_targets";
     EXPECT_NE(std::string(core::last_error_message()).find(own), std::string::npos) << core::last_error_message();
     opal_gl_frame_targets gl_targets = {{OPAL_STRUCTURE_TYPE_GL_FRAME_TARGETS, sizeof(gl_targets), nullptr}, 1, 2, 4, 4};
     opal_vulkan_frame_targets vulkan_targets = {};

@@ -84,7 +84,7 @@ rhi::GraphicsPipelineDesc RhiFixture::linearize_pipeline_desc(rhi::Format depth)
     return desc;
 }
 
-void RhiFixture::expect_begin_frame_fails(const void* next, core::Result result, opal_message_id id, const char* text) {
+void RhiFixture::expect_begin_frame_fails(const void* next, core::Result result, uint32_t id, const char* text) {
     opal_frame_desc frame_desc = {};
     frame_desc.header = {OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), next};
     rhi::Frame frame;

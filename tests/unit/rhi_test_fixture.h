@@ -60,7 +60,7 @@ protected:
 
     // begin_frame with `next` chained into the frame desc must fail with `result` and message `id`
     // and return no command list.
-    void expect_begin_frame_fails(const void* next, core::Result result, opal_message_id id, const char* text);
+    void expect_begin_frame_fails(const void* next, core::Result result, uint32_t id, const char* text);
     // A frame in `host_targets` (the host's, from its begin_frame) whose recording fails: a second
     // begin_frame is refused, the colour target is cleared to (0.25, 0.5, 0.75, 1), a draw without
     // a pipeline fails, the pass is ended or (`end_pass` false) left open, and end_frame reports

@@ -32,7 +32,7 @@ constexpr uint32_t kType = 4242;
 TEST(Structs, OlderSmallerStructGetsDefaultsForNewFields) {
     Version1 old{{kType, sizeof(Version1), nullptr}, 7, 0};
     Version2 out;
-    ASSERT_EQ(read_struct(nullptr, &old, opal_structure_type(kType), sizeof(Version1), "desc", &out), OPAL_OK);
+    ASSERT_EQ(read_struct(nullptr, &old, kType, sizeof(Version1), "desc", &out), OPAL_OK);
     EXPECT_EQ(out.a, 7u);
     EXPECT_EQ(out.b, 0u);
 }
@@ -43,11 +43,11 @@ TEST(Structs, NewerLargerStructIsAcceptedOnlyWhenUnknownBytesAreZero) {
         uint32_t a, reserved, b, c, d, e;
     } newer{{kType, sizeof(Version3), nullptr}, 1, 0, 2, 3, 0, 0};
     Version2 out;
-    EXPECT_EQ(read_struct(nullptr, &newer, opal_structure_type(kType), sizeof(Version1), "desc", &out), OPAL_OK);
+    EXPECT_EQ(read_struct(nullptr, &newer, kType, sizeof(Version1), "desc", &out), OPAL_OK);
     EXPECT_EQ(out.b, 2u);
     EXPECT_EQ(out.c, 3u);
     newer.e = 5;
-    EXPECT_EQ(read_struct(nullptr, &newer, opal_structure_type(kType), sizeof(Version1), "desc", &out),
+    EXPECT_EQ(read_struct(nullptr, &newer, kType, sizeof(Version1), "desc", &out),
               OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(last_message_id(), OPAL_MESSAGE_WRONG_STRUCT_SIZE);
     EXPECT_NE(std::strstr(last_error_message(), "desc->header.size"), nullptr);
@@ -56,13 +56,13 @@ TEST(Structs, NewerLargerStructIsAcceptedOnlyWhenUnknownBytesAreZero) {
 TEST(Structs, WrongTypeTooSmallAndNullAreRejectedWithTheirIds) {
     Version2 in{{kType + 1, sizeof(Version2), nullptr}, 1, 0, 2, 0};
     Version2 out;
-    EXPECT_EQ(read_struct(nullptr, &in, opal_structure_type(kType), sizeof(Version1), "desc", &out), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(read_struct(nullptr, &in, kType, sizeof(Version1), "desc", &out), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(last_message_id(), OPAL_MESSAGE_WRONG_STRUCT_TYPE);
     in.header.type = kType;
     in.header.size = 8;
-    EXPECT_EQ(read_struct(nullptr, &in, opal_structure_type(kType), sizeof(Version1), "desc", &out), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(read_struct(nullptr, &in, kType, sizeof(Version1), "desc", &out), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(last_message_id(), OPAL_MESSAGE_WRONG_STRUCT_SIZE);
-    EXPECT_EQ(read_struct(nullptr, static_cast<const Version2*>(nullptr), opal_structure_type(kType), sizeof(Version1), "desc", &out),
+    EXPECT_EQ(read_struct(nullptr, static_cast<const Version2*>(nullptr), kType, sizeof(Version1), "desc", &out),
               OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(last_message_id(), OPAL_MESSAGE_NULL_ARGUMENT);
     EXPECT_STREQ(last_error_message(), "desc must not be NULL");
