@@ -1,6 +1,6 @@
 add_subdirectory(shaders)
-# The runtime's core (libopal): context, errors, structs, the RHI, the C ABI's core and the
-# integration test scenes.
+# The runtime's core (libopal): context, errors, structs, the RHI, the screen-space building
+# blocks modules share (screen/), the C ABI's core and the integration test scenes.
 target_sources(opal_objects PRIVATE
     core/allocator.cpp
     core/context.cpp
@@ -13,6 +13,7 @@ target_sources(opal_objects PRIVATE
     rhi/texture_pool.cpp
     rhi/host_resources.cpp
     rhi/texture_copy.cpp
+    screen/passes.cpp
     capi/handles.cpp
     capi/opal_core_api.cpp
     capi/opal_backend_api.cpp

@@ -4,7 +4,8 @@
 # vulkan_rhi_test.cmake (Vulkan/RhiTest).
 add_library(opal_rhi_test_common OBJECT
     ${CMAKE_CURRENT_LIST_DIR}/rhi_test_fixture.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/rhi_test.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/rhi_test.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/screen_passes_test.cpp)
 # The hosts call the C ABI, which opal_internal provides, so they link first.
 target_link_libraries(opal_rhi_test_common PUBLIC opal_test_hosts opal_tool_support opal_internal GTest::gtest)
 target_include_directories(opal_rhi_test_common PUBLIC ${CMAKE_CURRENT_LIST_DIR})

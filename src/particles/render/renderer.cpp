@@ -71,6 +71,7 @@ Renderer::Renderer(core::Context& context, rhi::Device& device)
       device_(device),
       pipelines_(&context.allocator()),
       transients_(context, device),
+      screen_(context, device),
       staging_(&context.allocator()),
       centers_(&context.allocator()),
       depths_(&context.allocator()),
@@ -199,17 +200,8 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
                 desc.debug_name = "opal.particle_renderer.heat";
             }
             break;
-        case Program::Downsample:
-            // The nearest depth of each block (R32F).
-            desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
-            desc.fragment_shader = "particles/render/shaders/particle_depth_downsample.frag";
-            desc.bindings.slot_count = 2;
-            desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-            desc.debug_name = "opal.particle_renderer.depth_downsample";
-            blend = false;
-            break;
         case Program::Composite:
-            desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
+            desc.vertex_shader = screen::kFullscreenVertexShader;
             desc.fragment_shader = "particles/render/shaders/particle_composite.frag";
             desc.bindings.slot_count = 4;
             desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
@@ -217,16 +209,8 @@ Result Renderer::pipeline_for(Program program, rhi::Format color, rhi::Pipeline*
             desc.bindings.slots[3] = {6, rhi::BindingType::SampledTexture, rhi::kStageFragment};
             desc.debug_name = "opal.particle_renderer.composite";
             break;
-        case Program::ShimmerCopy:
-            desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
-            desc.fragment_shader = "particles/render/shaders/particle_shimmer_copy.frag";
-            desc.bindings.slot_count = 2;
-            desc.bindings.slots[1] = {3, rhi::BindingType::SampledTexture, rhi::kStageFragment};
-            desc.debug_name = "opal.particle_renderer.shimmer_copy";
-            blend = false;
-            break;
         case Program::Shimmer:
-            desc.vertex_shader = "particles/render/shaders/particle_fullscreen.vert";
+            desc.vertex_shader = screen::kFullscreenVertexShader;
             desc.fragment_shader = "particles/render/shaders/particle_shimmer.frag";
             desc.bindings.slot_count = 3;
             desc.bindings.slots[1] = {4, rhi::BindingType::SampledTexture, rhi::kStageFragment};
@@ -385,7 +369,6 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     const uint32_t pass_width = reduced ? reduced_extent(view.viewport.width, divisor) : 0;
     const uint32_t pass_height = reduced ? reduced_extent(view.viewport.height, divisor) : 0;
     rhi::Pipeline* pipeline = nullptr;
-    rhi::Pipeline* downsample = nullptr;
     rhi::Pipeline* composite = nullptr;
     ReducedTargets reduced_targets;
     ReducedTargets* low = &reduced_targets;
@@ -397,7 +380,6 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     const rhi::Format pass_format = (reduced || !color) ? rhi::Format::RGBA16Float : targets.color->desc().format;
     OPAL_TRY(pipeline_for(program, pass_format, &pipeline));
     if (reduced) {
-        OPAL_TRY(pipeline_for(Program::Downsample, rhi::Format::R32Float, &downsample));
         if (color) OPAL_TRY(pipeline_for(Program::Composite, targets.color->desc().format, &composite));
         OPAL_TRY(targets_for(pass_width, pass_height, low));
     }
@@ -493,23 +475,8 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
     if (!reduced) {
         particle_pass(color ? targets.color : nullptr, false, depth);
     } else {
-        rhi::Viewport low_viewport;
-        low_viewport.width = float(pass_width);
-        low_viewport.height = float(pass_height);
-        // a. Block min and max depth.
-        rhi::RenderPassDesc pass;
-        pass.color_count = 1;
-        pass.colors[0].texture = low->nearest;
-        pass.colors[0].load = rhi::LoadOp::DontCare;
-        pass.viewport = low_viewport;
-        pass.clip_depth = view.clip_depth;
-        commands.begin_render_pass(pass);
-        commands.set_pipeline(*downsample);
-        commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
-        commands.bind_texture(3, depth, *sampler_);
-        commands.draw(3, 1, 0, 0);
-        commands.end_render_pass();
-        commands.transition(*low->nearest, rhi::TextureState::Sampled);
+        // a. The nearest linear depth of each block.
+        OPAL_TRY(screen_.downsample_depth(commands, view, depth, targets.depth != nullptr, divisor, *low->nearest));
 
         // b. The particles over transparent black, clipped at each block's nearest depth.
         particle_pass(color ? low->color : nullptr, true, *low->nearest);
@@ -517,7 +484,7 @@ Result Renderer::render(const rhi::FrameView& view, const Batch& batch) {
         // c. Depth-aware upsample, "over" into the host's colour target.
         if (color) {
             commands.transition(*low->color, rhi::TextureState::Sampled);
-            pass = rhi::RenderPassDesc();
+            rhi::RenderPassDesc pass;
             pass.color_count = 1;
             pass.colors[0].texture = targets.color;
             pass.colors[0].load = rhi::LoadOp::Load;
@@ -553,22 +520,8 @@ Result Renderer::apply_shimmer(const rhi::FrameView& view, float strength) {
                           double(viewport[3]));
     rhi::Texture& color = *view.frame.targets.color;
     const rhi::Format format = color.desc().format;
-    const uint32_t width = uint32_t(std::ceil(view.viewport.width));
-    const uint32_t height = uint32_t(std::ceil(view.viewport.height));
-    rhi::Pipeline* copy = nullptr;
     rhi::Pipeline* shimmer = nullptr;
-    OPAL_TRY(pipeline_for(Program::ShimmerCopy, format, &copy));
     OPAL_TRY(pipeline_for(Program::Shimmer, format, &shimmer));
-    rhi::Texture* scene = nullptr;
-    {
-        rhi::TextureDesc desc;
-        desc.width = width;
-        desc.height = height;
-        desc.format = format;
-        desc.usage = rhi::kTextureSampled | rhi::kTextureColorTarget;
-        desc.debug_name = "opal.particle_renderer.shimmer_copy";
-        OPAL_TRY(transients_.get(kSceneCopy, desc, &scene));
-    }
 
     RenderUniforms uniforms;
     frame_uniforms(view, false, &uniforms);
@@ -576,25 +529,12 @@ Result Renderer::apply_shimmer(const rhi::FrameView& view, float strength) {
     uniforms.detail2[2] = strength;
     rhi::CommandList& commands = *view.frame.commands;
     commands.update_buffer(*uniforms_, 0, &uniforms, sizeof(uniforms));
-    commands.transition(color, rhi::TextureState::Sampled);
     commands.transition(*heat_, rhi::TextureState::Sampled);
-    // 1. The viewport of the host's colour target into the copy.
-    rhi::RenderPassDesc pass;
-    pass.color_count = 1;
-    pass.colors[0].texture = scene;
-    pass.colors[0].load = rhi::LoadOp::DontCare;
-    pass.viewport.width = float(width);
-    pass.viewport.height = float(height);
-    pass.clip_depth = view.clip_depth;
-    commands.begin_render_pass(pass);
-    commands.set_pipeline(*copy);
-    commands.bind_uniform_buffer(0, *uniforms_, 0, sizeof(RenderUniforms));
-    commands.bind_texture(3, color, *sampler_);
-    commands.draw(3, 1, 0, 0);
-    commands.end_render_pass();
-    commands.transition(*scene, rhi::TextureState::Sampled);
+    // 1. The viewport of the host's colour target into the scene copy.
+    rhi::Texture* scene = nullptr;
+    OPAL_TRY(screen_.copy_scene_color(view, transients_, kSceneCopy, &scene));
     // 2. Displaced back into the host's target.
-    pass = rhi::RenderPassDesc();
+    rhi::RenderPassDesc pass;
     pass.color_count = 1;
     pass.colors[0].texture = &color;
     pass.colors[0].load = rhi::LoadOp::Load;

@@ -9,6 +9,7 @@
 #include "rhi/frame_view.h"
 #include "rhi/rhi.h"
 #include "rhi/texture_pool.h"
+#include "screen/passes.h"
 
 #include <opal/opal_particles.h>
 
@@ -106,7 +107,7 @@ public:
     Result apply_shimmer(const rhi::FrameView& view, float strength);
 
 private:
-    enum class Program : uint32_t { Billboards, BillboardsReduced, BillboardsFull, BillboardsFullReduced, BillboardsHeat, Heat, Downsample, Composite, ShimmerCopy, Shimmer };
+    enum class Program : uint32_t { Billboards, BillboardsReduced, BillboardsFull, BillboardsFullReduced, BillboardsHeat, Heat, Composite, Shimmer };
     struct PipelineEntry {
         Program program;
         rhi::Format color;
@@ -136,6 +137,7 @@ private:
     // changes divisors or target sizes every frame reuses them, and the ones it stops using
     // are released only when the frames in flight are done with them (rhi/texture_pool.h).
     rhi::TexturePool transients_;
+    screen::Passes screen_;  // the depth downsample and the scene-colour copy
     core::Owned<rhi::Buffer> particles_;
     core::Owned<rhi::Buffer> table_;
     core::Owned<rhi::Buffer> uniforms_;

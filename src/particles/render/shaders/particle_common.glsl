@@ -4,6 +4,7 @@
 #define PARTICLE_COMMON_GLSL
 
 #include "opal_bindings.glsl"
+#include "opal_screen.glsl"
 
 layout(OPAL_BINDING(0), std140) uniform ParticleUniforms {
     mat4 projection;
@@ -21,23 +22,17 @@ layout(OPAL_BINDING(0), std140) uniform ParticleUniforms {
     vec4 detail2;           // x: detail_time in [0, 8) loops, y: heat weight h, z: shimmer strength, w: 0
 } u;
 
-const float kNoGeometry = 3.0e38;
+const float kNoGeometry = kOpalNoGeometry;
 
 // Zs of the host pixel whose centre is `pixel` (window coordinates): the host's depth buffer
-// linearised through the inverse projection (every clip range, reversed Z and infinite far
-// alike; the far end of an infinite projection is no geometry).
+// linearised through the inverse projection (opal_linear_depth; the far end of an infinite
+// projection is no geometry).
 float host_linear_depth(sampler2D depth_texture, vec2 pixel) {
     if (u.depth_params.z < 0.5) return kNoGeometry;
     float window = texelFetch(depth_texture, ivec2(pixel), 0).r;
-    vec2 ndc = 2.0 * (pixel - u.viewport.xy) / u.viewport.zw - 1.0;
-    vec4 p = vec4(ndc, window * u.depth_params.x + u.depth_params.y, 1.0);
-    // Only z and w of the unprojected point matter (rows 2 and 3 of the inverse projection).
     mat4 m = u.inverse_projection;
-    float qz = dot(vec4(m[0].z, m[1].z, m[2].z, m[3].z), p);
-    float qw = dot(vec4(m[0].w, m[1].w, m[2].w, m[3].w), p);
-    if (abs(qw) < 1.0e-30) return kNoGeometry;
-    float depth = -qz / qw;
-    return depth >= 0.0 ? min(depth, kNoGeometry) : kNoGeometry;
+    return opal_linear_depth(window, pixel, u.viewport, u.depth_params.xy, vec4(m[0].z, m[1].z, m[2].z, m[3].z),
+                             vec4(m[0].w, m[1].w, m[2].w, m[3].w));
 }
 
 #endif
