@@ -53,15 +53,16 @@ function(opal_shared_library name export_name version_script)
                         "-Wl,--no-undefined" ${ARGN})
 endfunction()
 
-# The runtime (opal_objects: libopal) and the bakers (opal_bake_objects: libopal_bake), each
-# compiled once; opal_internal (static, for the tools and tests that reach the internals) holds
-# both.
+# The runtime (opal_objects: libopal), the bakers (opal_bake_objects: libopal_bake) and the CPU
+# reference renderers (opal_reference_objects: libopal_reference), each compiled once;
+# opal_internal (static, for the tools and tests that reach the internals) holds the first two.
 opal_object_library(opal_objects)
 find_package(Threads REQUIRED)
 target_link_libraries(opal_objects PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
 find_package(embree 3 REQUIRED)
 opal_object_library(opal_bake_objects)
 target_link_libraries(opal_bake_objects PUBLIC Threads::Threads PRIVATE embree)
+opal_object_library(opal_reference_objects)
 # Draco (libdraco-dev on Debian 12: the shared draco::draco target) compresses .opalprt assets.
 find_package(draco REQUIRED CONFIG)
 if(NOT TARGET draco::draco)
@@ -88,11 +89,31 @@ target_link_libraries(opal_bake PUBLIC opal PRIVATE embree Threads::Threads)
 # (Mono does at exit) must not unmap the code they run.
 opal_shared_library(opal_bake bake ${PROJECT_SOURCE_DIR}/cmake/opal_bake.map "-Wl,-z,nodelete")
 
+# libopal_reference: the CPU reference renderers (opal_particles_reference.h), test oracles that
+# Opal's tests and opal-cts link and a shipped game does not, over their own copy of the core
+# and the optical model, whose errors land in libopal's per-thread last error as the bakers' do;
+# it exports only the reference functions.
+opal_object_library(opal_reference_core ${OPAL_REFERENCE_CORE_SOURCES})
+target_compile_definitions(opal_reference_core PRIVATE OPAL_FORWARD_ERRORS)
+add_library(opal_reference SHARED $<TARGET_OBJECTS:opal_reference_objects> $<TARGET_OBJECTS:opal_reference_core>)
+add_library(Opal::reference ALIAS opal_reference)
+target_link_libraries(opal_reference PUBLIC opal PRIVATE Threads::Threads)
+opal_shared_library(opal_reference reference ${PROJECT_SOURCE_DIR}/cmake/opal_reference.map)
+
 # Everything (runtime and bakers) in one static library for the tools and tests that reach the
 # internals.
 add_library(opal_internal STATIC $<TARGET_OBJECTS:opal_objects> $<TARGET_OBJECTS:opal_bake_objects>)
 target_link_libraries(opal_internal PUBLIC opal_objects opal_bake_objects embree)
 target_include_directories(opal_internal PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
+# libopal_reference for the binaries that link opal_internal: the shared library alone on their
+# link line, without libopal, so that their calls into the runtime keep resolving to their own
+# static copy. libopal_reference still loads libopal (its NEEDED) at run time, unused; its
+# errors reach the binary's own last error, because the binary defines
+# opal_internal_set_last_error (opal_internal's core) and the linker exports it for the library
+# that references it.
+add_library(opal_reference_for_internal INTERFACE)
+target_link_libraries(opal_reference_for_internal INTERFACE $<TARGET_LINKER_FILE:opal_reference>)
+add_dependencies(opal_reference_for_internal opal_reference)
 
 include(cmake/OpalInstall.cmake)
 

@@ -1,16 +1,19 @@
-# Install rules and package files for consumers of libopal (the runtime a shipped game links)
-# and libopal_bake (the bakers, for tools and build pipelines).
+# Install rules and package files for consumers of libopal (the runtime a shipped game links),
+# libopal_bake (the bakers, for tools and build pipelines) and libopal_reference (the CPU
+# reference renderers, for conformance tools and tests: opal-cts needs it).
 #
 #   <prefix>/<libdir>/libopal.so.<version>, libopal.so.<major> (the SONAME), libopal.so
 #   <prefix>/<libdir>/libopal_bake.so.<version>, libopal_bake.so.<major>, libopal_bake.so
+#   <prefix>/<libdir>/libopal_reference.so.<version>, libopal_reference.so.<major>, libopal_reference.so
 #   <prefix>/<includedir>/opal/*.h
 #   <prefix>/<libdir>/cmake/Opal/{OpalConfig,OpalConfigVersion,OpalTargets*}.cmake
 #       find_package(Opal 0.2 REQUIRED) + target_link_libraries(app PRIVATE Opal::opal)
-#       (a baking tool: Opal::bake, which brings Opal::opal)
-#   <prefix>/<libdir>/pkgconfig/opal.pc, opal-bake.pc
-#       cc app.c $(pkg-config --cflags --libs opal)        (or opal-bake)
+#       (a baking tool: Opal::bake; a test against the CPU references: Opal::reference; each
+#       brings Opal::opal)
+#   <prefix>/<libdir>/pkgconfig/opal.pc, opal-bake.pc, opal-reference.pc
+#       cc app.c $(pkg-config --cflags --libs opal)        (or opal-bake, opal-reference)
 #
-# Both package files are relocatable: they locate the prefix from their own position, so
+# The package files are relocatable: they locate the prefix from their own position, so
 # `cmake --install <build> --prefix <anywhere>` and unpacked archives work.
 # opal_vulkan.h includes <vulkan/vulkan_core.h>: consumers that include it provide the Vulkan
 # headers themselves (see OpalConfig.cmake.in); libopal itself needs neither GL nor Vulkan.
@@ -27,7 +30,7 @@ set(OPAL_INSTALL_PKGCONFIGDIR "${CMAKE_INSTALL_LIBDIR}/pkgconfig"
     CACHE STRING "Where opal.pc is installed, relative to the prefix")
 mark_as_advanced(OPAL_INSTALL_CMAKEDIR OPAL_INSTALL_PKGCONFIGDIR)
 
-install(TARGETS opal opal_bake
+install(TARGETS opal opal_bake opal_reference
     EXPORT OpalTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Opal_Runtime NAMELINK_COMPONENT Opal_Development
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Opal_Development
@@ -78,6 +81,8 @@ opal_pc_path(OPAL_PC_LIBDIR "${CMAKE_INSTALL_LIBDIR}")
 opal_pc_path(OPAL_PC_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/opal.pc.in ${PROJECT_BINARY_DIR}/cmake/opal.pc @ONLY)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/opal-bake.pc.in ${PROJECT_BINARY_DIR}/cmake/opal-bake.pc @ONLY)
+configure_file(${PROJECT_SOURCE_DIR}/cmake/opal-reference.pc.in ${PROJECT_BINARY_DIR}/cmake/opal-reference.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/cmake/opal.pc ${PROJECT_BINARY_DIR}/cmake/opal-bake.pc
+              ${PROJECT_BINARY_DIR}/cmake/opal-reference.pc
     DESTINATION ${OPAL_INSTALL_PKGCONFIGDIR}
     COMPONENT Opal_Development)

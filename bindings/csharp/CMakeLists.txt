@@ -68,6 +68,7 @@ file(GENERATE OUTPUT ${OPAL_CS_OUT}/Opal.dll.config CONTENT
 "<configuration>
   <dllmap dll=\"opal\" target=\"$<TARGET_FILE:opal>\"/>
   <dllmap dll=\"opal_bake\" target=\"$<TARGET_FILE:opal_bake>\"/>
+  <dllmap dll=\"opal_reference\" target=\"$<TARGET_FILE:opal_reference>\"/>
 </configuration>
 ")
 

@@ -247,7 +247,7 @@ def xml_escape(text):
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
-def bake_functions(version_script):
+def version_script_functions(version_script):
     with open(version_script, encoding="utf-8") as f:
         text = re.sub(r"/\*.*?\*/", " ", f.read(), flags=re.S)
     match = re.search(r"global:(.*?)local:", text, flags=re.S)
@@ -274,9 +274,13 @@ class Generator:
         self.vk_dispatchable = set()
         self.vk_non_dispatchable = set()
         self.anon_names = {}           # USR of an anonymous struct/enum -> its typedef name
-        # The functions libopal_bake exports (its version script's global names); the rest are
-        # libopal's.
-        self.bake_functions = bake_functions(os.path.join(os.path.dirname(self.include_dir), "cmake", "opal_bake.map"))
+        # The functions libopal_bake and libopal_reference export (their version scripts'
+        # global names), each with the name of its library constant; the rest are libopal's.
+        cmake_dir = os.path.join(os.path.dirname(self.include_dir), "cmake")
+        self.function_libraries = {}
+        for script, constant in (("opal_bake.map", "BakeLibraryName"), ("opal_reference.map", "ReferenceLibraryName")):
+            for name in version_script_functions(os.path.join(cmake_dir, script)):
+                self.function_libraries[name] = constant
 
     # -- helpers --
 
@@ -687,13 +691,16 @@ class Generator:
         w("        public const string LibraryName = \"opal\";")
         w("        /// <summary>The bakers' native library (libopal_bake.so, opal_bake.dll, libopal_bake.dylib).</summary>")
         w("        public const string BakeLibraryName = \"opal_bake\";")
+        w("        /// <summary>The CPU reference renderers' native library (libopal_reference.so, opal_reference.dll,")
+        w("        /// libopal_reference.dylib): test oracles, which a game need not ship.</summary>")
+        w("        public const string ReferenceLibraryName = \"opal_reference\";")
         if self.constants:
             w("")
         for k in self.constants:
             emit_doc(w, k.comment, "        ")
             w("        public const %s %s = %s;" % (k.cs_type, k.name, format_const(k.cs_type, k.value)))
         for fn in self.functions:
-            library = "BakeLibraryName" if fn.name in self.bake_functions else "LibraryName"
+            library = self.function_libraries.get(fn.name, "LibraryName")
             w("")
             emit_doc(w, fn.comment, "        ")
             w("        [DllImport(%s, EntryPoint = \"%s\", CallingConvention = CallingConvention.Cdecl, "

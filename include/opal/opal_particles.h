@@ -5,7 +5,8 @@
  * The module has three parts, each a section below:
  *   OPTICS      the per-particle optical model on the CPU: opacity of a sphere along a ray
  *               (paper and perspective-exact), phase functions, the black-body colour table,
- *               and depth linearisation; the CPU reference the renderers are tested against;
+ *               and depth linearisation (the CPU reference images the renderers are tested
+ *               against are opal_particles_reference.h's, in libopal_reference);
  *   SIMULATION  deterministic CPU particle systems: emitters, forces, collisions, the
  *               explosion preset, and back-to-front sorting;
  *   RENDERING   drawing particle batches into the host's targets on a backend.
@@ -43,7 +44,9 @@ extern "C" {
 /* ==== OPTICS ================================================================================ */
 
 /*
- * The optical model of one particle and the CPU references built on it. Every function in
+ * The optical model of one particle. (The CPU reference renderers built on it,
+ * opal_particle_shade_rays and opal_particle_render_reference, are test oracles in
+ * opal_particles_reference.h and libopal_reference, not in libopal.) Every function in
  * this section is pure CPU arithmetic in double precision (inputs and outputs are float): it
  * needs no context and no backend, keeps no state, allocates no memory the host sees and is
  * THREAD-SAFE. Errors are OPAL_ERROR_INVALID_ARGUMENT with a per-thread message naming the
@@ -52,8 +55,7 @@ extern "C" {
  * UNKNOWN_CHAINED_STRUCT (every `next` here must be NULL), ENUM_OUT_OF_RANGE (enums and
  * booleans), NOT_FINITE (NaN or infinity where a finite value is required), ZERO_SIZE (a zero
  * count, size or direction) or INVALID_VALUE (anything else out of range, an output too
- * small). The reference renderers can also return OPAL_ERROR_OUT_OF_MEMORY (their sort
- * buffer). A failing call writes nothing to its outputs.
+ * small). A failing call writes nothing to its outputs.
  *
  * SPACES AND DEPTHS
  *   Particles and rays live in view space (opal.h: right-handed, the camera looks down -Z).
@@ -113,11 +115,6 @@ extern "C" {
  *   (opal_particle_blend_over).
  */
 
-/** Largest particle_count of the functions below. */
-#define OPAL_PARTICLE_OPTICS_MAX_PARTICLES 65536u
-/** Largest width and height of opal_particle_reference_image_desc. */
-#define OPAL_PARTICLE_OPTICS_MAX_IMAGE_SIZE 8192u
-
 typedef enum opal_particle_ray_model {
     OPAL_PARTICLE_RAY_MODEL_PAPER = 0,       /**< rays parallel to view z (see RAY MODELS) */
     OPAL_PARTICLE_RAY_MODEL_PERSPECTIVE = 1, /**< the true pixel ray */
@@ -175,9 +172,10 @@ typedef struct opal_particle_optics_desc {
     uint32_t ray_model;        /**< opal_particle_ray_model */
     uint32_t density_profile;  /**< opal_particle_density_profile */
     uint32_t phase_function;   /**< opal_particle_phase_function */
-    /** Boolean. 0: the shading functions draw particles back to front by the depth of their
-     *  centres (-center[2], largest first; equal depths keep array order). 1: they draw them in
-     *  array order (element 0 first, i.e. farthest), as a renderer fed pre-sorted particles. */
+    /** Boolean. 0: the CPU reference renderers (opal_particles_reference.h) draw particles
+     *  back to front by the depth of their centres (-center[2], largest first; equal depths
+     *  keep array order). 1: they draw them in array order (element 0 first, i.e. farthest),
+     *  as a renderer fed pre-sorted particles. */
     uint32_t keep_order;
     /** f: depth of the near plane, finite, >= 0 (0: only the eye plane clips). */
     float near_plane;
@@ -250,54 +248,6 @@ typedef struct opal_particle_billboard {
 OPAL_API opal_result opal_particle_billboard_bounds(const opal_particle_optics_desc* desc,
                                                     const opal_particle_sphere_optics* particle,
                                                     opal_particle_billboard* out);
-
-/** The CPU reference of a particle system along rays (SHADING): for each ray, every particle's
- *  alpha (as opal_particle_opacity) and source term composited back to front (or in array
- *  order with keep_order) into a premultiplied RGBA layer over transparent black.
- *  desc: required. particles: particle_count particles, 0..OPAL_PARTICLE_OPTICS_MAX_PARTICLES
- *  (NULL allowed when 0: every layer is (0, 0, 0, 0)). rays: ray_count rays, ray_count > 0.
- *  out_rgba: receives 4 floats per ray (r, g, b, a).
- *  Errors: INVALID_ARGUMENT (NULL, headers, enums, any non-finite or out-of-range field named
- *  with its index, zero ray_count, too many particles, a non-zero irradiance with a zero light
- *  direction), OUT_OF_MEMORY. Thread-safe, no context needed. Cost: ray_count x particle_count. */
-OPAL_API opal_result opal_particle_shade_rays(const opal_particle_optics_desc* desc,
-                                              const opal_particle_sphere_optics* particles, uint32_t particle_count,
-                                              const opal_particle_ray* rays, uint32_t ray_count, float* out_rgba);
-
-/** An image of pixel rays through a projection, for opal_particle_render_reference. */
-typedef struct opal_particle_reference_image_desc {
-    opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_PARTICLE_REFERENCE_IMAGE_DESC; next must be NULL */
-    /** View -> clip, column-major (opal_frame_desc's convention), finite and invertible; all
-     *  zero = identity (an orthographic view of the unit cube). Pixel
-     *  (column x, row y) is the ray of view-space points that project to the NDC point
-     *  (2 (x + 0.5) / width - 1, 2 (y + 0.5) / height - 1): ROW 0 IS NDC y = -1, as texel
-     *  row 0 of Opal's targets. Any perspective or orthographic projection works; the clip
-     *  depth convention does not matter (the ray is the line through two unprojected points,
-     *  oriented down -Z). A projection under which a pixel's line does not enter the view
-     *  (parallel to the eye plane) is rejected. */
-    float projection[16];
-    /** Scene depths (see opal_particle_ray.scene_depth), pixel (x, y) at
-     *  scene_depth[y * depth_row_stride + x]; NULL = no geometry anywhere. */
-    const float* scene_depth;
-    uint32_t width;            /**< pixels per row, 1..OPAL_PARTICLE_OPTICS_MAX_IMAGE_SIZE */
-    uint32_t height;           /**< rows, 1..OPAL_PARTICLE_OPTICS_MAX_IMAGE_SIZE */
-    uint32_t depth_row_stride; /**< floats between rows of scene_depth, >= width; 0 = width */
-    uint32_t reserved;         /**< must be 0 */
-} opal_particle_reference_image_desc;
-
-/** The CPU reference image of a particle system: opal_particle_shade_rays on the pixel rays of
- *  `image` (the premultiplied layer a renderer writes into its particle target), row 0 first.
- *  optics: required. image: required. particles / particle_count: as opal_particle_shade_rays.
- *  out_rgba: receives width * height * 4 floats, pixel (x, y) at 4 (y * width + x);
- *  out_count: its capacity in floats.
- *  Errors: INVALID_ARGUMENT (as opal_particle_shade_rays; a non-invertible or non-finite
- *  projection, a size out of range, depth_row_stride < width, reserved != 0, a NaN or negative
- *  scene depth (named by row and column), out_count too small), OUT_OF_MEMORY. Thread-safe,
- *  no context needed. Cost: width x height x particle_count. */
-OPAL_API opal_result opal_particle_render_reference(const opal_particle_optics_desc* optics,
-                                                    const opal_particle_reference_image_desc* image,
-                                                    const opal_particle_sphere_optics* particles,
-                                                    uint32_t particle_count, float* out_rgba, uint64_t out_count);
 
 /** Premultiplied "over" of layers onto a destination, in the order given (layer 0 first, i.e.
  *  farthest): for each layer, dst.rgb = src.rgb + (1 - src.a) dst.rgb and
@@ -1136,9 +1086,10 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
  *   4. Draws one quad per particle with the depth test OFF and blends into the host's colour
  *      target at full resolution (resolution_divisor 0 or 1; see REDUCED RESOLUTION for 2
  *      and 4) with premultiplied "over": dst.rgb = src.rgb + (1 - a) dst.rgb,
- *      dst.a = a + (1 - a) dst.a. The result equals opal_particle_render_reference composited
- *      over the target (the OPTICS section's model, PAPER or PERSPECTIVE rays, near plane f =
- *      the frame's near plane, Zs = the host's linearised depth).
+ *      dst.a = a + (1 - a) dst.a. The result equals opal_particle_render_reference
+ *      (opal_particles_reference.h) composited over the target (the OPTICS section's model,
+ *      PAPER or PERSPECTIVE rays, near plane f = the frame's near plane, Zs = the host's
+ *      linearised depth).
  *
  * BILLBOARD MODES (opal_particle_billboard_mode)
  *   SPHERICAL              the paper's fragment algorithm: the chord of the ray inside the

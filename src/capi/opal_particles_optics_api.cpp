@@ -1,9 +1,9 @@
 // C ABI of the ParticleFX optics (opal_particles.h, OPTICS section): argument checks, float
-// <-> double, and the CPU core in particles/optics.
+// <-> double, and the CPU core in particles/optics. The CPU reference renderers built on them
+// are libopal_reference's (opal_particles_reference_api.cpp).
 #include "capi/defaults.h"
 #include "capi/guard.h"
-#include "core/math.h"
-#include "core/structs.h"
+#include "capi/particle_optics_checks.h"
 #include "particles/optics/blackbody.h"
 #include "particles/optics/depth.h"
 #include "particles/optics/opacity.h"
@@ -12,192 +12,12 @@
 
 #include <opal/opal_particles.h>
 
-#include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <numeric>
-#include <vector>
 
 using namespace opal;
-namespace optics = opal::particles::optics;
+using namespace opal::capi::particle_optics;
 
 namespace {
-
-core::Result invalid(opal_message_id id, const char* format, const char* argument, double value) {
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, id, format, argument, value);
-}
-
-core::Result check_value_finite(double value, const char* argument) {
-    if (std::isfinite(value)) return OPAL_OK;
-    return invalid(OPAL_MESSAGE_NOT_FINITE, "%s is not finite (%g)", argument, value);
-}
-
-// A finite value in [0, inf).
-core::Result check_non_negative(double value, const char* argument) {
-    OPAL_TRY(check_value_finite(value, argument));
-    if (value >= 0.0) return OPAL_OK;
-    return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be >= 0", argument, value);
-}
-
-core::Result check_non_negative_rgb(const float* rgb, const char* argument) {
-    OPAL_TRY(core::check_finite(nullptr, rgb, 3, argument));
-    for (int c = 0; c < 3; ++c)
-        if (rgb[c] < 0.0f)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                              "%s[%d] is %g; it must be >= 0", argument, c, double(rgb[c]));
-    return OPAL_OK;
-}
-
-// g of a phase function: finite and strictly inside (-1, 1).
-core::Result check_phase_g(double g, const char* argument) {
-    OPAL_TRY(check_value_finite(g, argument));
-    if (g > -1.0 && g < 1.0) return OPAL_OK;
-    return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be in (-1, 1)", argument, g);
-}
-
-core::Result check_count(uint64_t count, const char* argument) {
-    if (count > 0) return OPAL_OK;
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "%s is 0; it must be > 0", argument);
-}
-
-core::Result check_capacity(uint64_t have, uint64_t need, const char* argument) {
-    if (have >= need) return OPAL_OK;
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                      "%s is %llu but the result needs %llu floats", argument, (unsigned long long)have,
-                      (unsigned long long)need);
-}
-
-core::Result check_reserved(uint32_t reserved, const char* argument) {
-    if (reserved == 0) return OPAL_OK;
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "%s is %u; it must be 0",
-                      argument, reserved);
-}
-
-// A desc every function here reads alike: header, no chain.
-template <typename T>
-core::Result read_desc(const T* desc, uint32_t type, const char* argument, T* out) {
-    OPAL_TRY(core::read_struct(nullptr, desc, opal_structure_type(type), sizeof(T), argument, out));
-    char chain[64];
-    std::snprintf(chain, sizeof(chain), "%s->header.next", argument);
-    return core::walk_chain(nullptr, out->header.next, chain, nullptr, 0, nullptr);
-}
-
-// Builds "base->field" (a pointer argument's field) or "base[index].field" (an array
-// element's) for messages.
-struct Name {
-    char text[96];
-    Name(const char* base, const char* field) { std::snprintf(text, sizeof(text), "%s->%s", base, field); }
-    Name(const char* base, uint32_t index, const char* field) {
-        std::snprintf(text, sizeof(text), "%s[%u].%s", base, index, field);
-    }
-    operator const char*() const { return text; }
-};
-
-optics::Vec3 vec3(const float* v) { return {v[0], v[1], v[2]}; }
-
-// ---- particles, rays, the optics desc -------------------------------------------------------
-
-core::Result read_particle(const opal_particle_sphere_optics& p, const char* base, uint32_t index, bool indexed,
-                           optics::ParticleOptics* out) {
-    auto name = [&](const char* field) { return indexed ? Name(base, index, field) : Name(base, field); };
-    OPAL_TRY(core::check_finite(nullptr, p.center, 3, name("center")));
-    OPAL_TRY(check_value_finite(p.radius, name("radius")));
-    if (!(p.radius > 0.0f))
-        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be > 0", name("radius"), p.radius);
-    OPAL_TRY(check_non_negative(p.density, name("density")));
-    OPAL_TRY(check_value_finite(p.albedo, name("albedo")));
-    if (!(p.albedo >= 0.0f && p.albedo <= 1.0f))
-        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be in [0, 1]", name("albedo"), p.albedo);
-    OPAL_TRY(check_phase_g(p.phase_g, name("phase_g")));
-    OPAL_TRY(check_non_negative_rgb(p.emission, name("emission")));
-    out->sphere = {vec3(p.center), p.radius, p.density};
-    out->albedo = p.albedo;
-    out->phase_g = p.phase_g;
-    for (int c = 0; c < 3; ++c) out->emission[c] = p.emission[c];
-    return OPAL_OK;
-}
-
-core::Result read_particles(const opal_particle_sphere_optics* particles, uint32_t count,
-                            std::vector<optics::ParticleOptics>* out) {
-    if (count > OPAL_PARTICLE_OPTICS_MAX_PARTICLES)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                          "particle_count is %u; at most %u are accepted", count, OPAL_PARTICLE_OPTICS_MAX_PARTICLES);
-    if (count > 0) OPAL_TRY(core::check_not_null(nullptr, particles, "particles"));
-    out->resize(count);
-    for (uint32_t i = 0; i < count; ++i) OPAL_TRY(read_particle(particles[i], "particles", i, true, &(*out)[i]));
-    return OPAL_OK;
-}
-
-// Scene depth: >= 0 or +infinity; NaN is rejected.
-core::Result check_scene_depth(float depth, const char* argument) {
-    if (std::isnan(depth)) return invalid(OPAL_MESSAGE_NOT_FINITE, "%s is not a number (%g)", argument, depth);
-    if (depth >= 0.0f) return OPAL_OK;
-    return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; a scene depth must be >= 0 (+infinity: no geometry)",
-                   argument, depth);
-}
-
-core::Result check_rays(const opal_particle_ray* rays, uint32_t count) {
-    OPAL_TRY(core::check_not_null(nullptr, rays, "rays"));
-    OPAL_TRY(check_count(count, "ray_count"));
-    for (uint32_t i = 0; i < count; ++i) {
-        const opal_particle_ray& ray = rays[i];
-        OPAL_TRY(core::check_finite(nullptr, ray.origin, 3, Name("rays", i, "origin")));
-        OPAL_TRY(core::check_finite(nullptr, ray.direction, 3, Name("rays", i, "direction")));
-        if (!(ray.direction[2] < 0.0f))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                              "rays[%u].direction[2] is %g; it must be < 0 (rays point into the view, down -Z)", i,
-                              double(ray.direction[2]));
-        OPAL_TRY(check_scene_depth(ray.scene_depth, Name("rays", i, "scene_depth")));
-    }
-    return OPAL_OK;
-}
-
-optics::Ray to_ray(const opal_particle_ray& ray) {
-    return {vec3(ray.origin), vec3(ray.direction), ray.scene_depth};
-}
-
-// Reads and checks an opal_particle_optics_desc; `keep_order` receives its flag.
-core::Result read_optics(const opal_particle_optics_desc* desc, const char* argument, optics::Lighting* out,
-                         bool* keep_order) {
-    opal_particle_optics_desc d;
-    OPAL_TRY(read_desc(desc, OPAL_STRUCTURE_TYPE_PARTICLE_OPTICS_DESC, argument, &d));
-    OPAL_TRY(core::check_enum(nullptr, d.ray_model, 2, Name(argument, "ray_model")));
-    OPAL_TRY(core::check_enum(nullptr, d.density_profile, 3, Name(argument, "density_profile")));
-    OPAL_TRY(core::check_enum(nullptr, d.phase_function, 2, Name(argument, "phase_function")));
-    OPAL_TRY(core::check_bool(nullptr, d.keep_order, Name(argument, "keep_order")));
-    OPAL_TRY(check_non_negative(d.near_plane, Name(argument, "near_plane")));
-    OPAL_TRY(core::check_finite(nullptr, d.light_direction, 3, Name(argument, "light_direction")));
-    OPAL_TRY(check_non_negative_rgb(d.light_irradiance, Name(argument, "light_irradiance")));
-    OPAL_TRY(check_non_negative_rgb(d.ambient_radiance, Name(argument, "ambient_radiance")));
-    const optics::Vec3 direction = vec3(d.light_direction);
-    const double length = std::sqrt(optics::dot(direction, direction));
-    const bool lit = d.light_irradiance[0] > 0.0f || d.light_irradiance[1] > 0.0f || d.light_irradiance[2] > 0.0f;
-    if (lit && !(length > 0.0 && std::isfinite(length)))
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
-                          "%s->light_direction is zero but light_irradiance is not", argument);
-    out->ray_model = optics::RayModel(d.ray_model);
-    out->profile = optics::DensityProfile(d.density_profile);
-    out->phase = optics::PhaseFunction(d.phase_function);
-    out->near_plane = d.near_plane;
-    out->light_direction = length > 0.0 ? direction * (1.0 / length) : optics::Vec3{};
-    for (int c = 0; c < 3; ++c) {
-        out->light_irradiance[c] = d.light_irradiance[c];
-        out->ambient_radiance[c] = d.ambient_radiance[c];
-    }
-    *keep_order = d.keep_order != 0;
-    return OPAL_OK;
-}
-
-std::vector<uint32_t> drawing_order(const std::vector<optics::ParticleOptics>& particles, bool keep_order) {
-    if (!keep_order) return optics::back_to_front(particles);
-    std::vector<uint32_t> order(particles.size());
-    std::iota(order.begin(), order.end(), 0u);
-    return order;
-}
-
-void store_rgba(const double rgba[4], float* out) {
-    for (int c = 0; c < 4; ++c) out[c] = float(rgba[c]);
-}
 
 // ---- black body -------------------------------------------------------------------------------
 
@@ -332,90 +152,6 @@ OPAL_API opal_result opal_particle_billboard_bounds(const opal_particle_optics_d
         out->y_min = float(b.y_min);
         out->x_max = float(b.x_max);
         out->y_max = float(b.y_max);
-        return OPAL_OK;
-    });
-}
-
-OPAL_API opal_result opal_particle_shade_rays(const opal_particle_optics_desc* desc,
-                                              const opal_particle_sphere_optics* particles, uint32_t particle_count,
-                                              const opal_particle_ray* rays, uint32_t ray_count, float* out_rgba) {
-    return capi::guarded("opal_particle_shade_rays", [&]() -> opal_result {
-        optics::Lighting lighting;
-        bool keep_order;
-        OPAL_TRY(read_optics(desc, "desc", &lighting, &keep_order));
-        std::vector<optics::ParticleOptics> checked_particles;
-        OPAL_TRY(read_particles(particles, particle_count, &checked_particles));
-        OPAL_TRY(check_rays(rays, ray_count));
-        OPAL_TRY(core::check_not_null(nullptr, out_rgba, "out_rgba"));
-        const std::vector<uint32_t> order = drawing_order(checked_particles, keep_order);
-        for (uint32_t i = 0; i < ray_count; ++i) {
-            double rgba[4];
-            optics::shade_ray(lighting, checked_particles, order, to_ray(rays[i]), rgba);
-            store_rgba(rgba, out_rgba + size_t(i) * 4);
-        }
-        return OPAL_OK;
-    });
-}
-
-OPAL_API opal_result opal_particle_render_reference(const opal_particle_optics_desc* optics_desc,
-                                                    const opal_particle_reference_image_desc* image,
-                                                    const opal_particle_sphere_optics* particles,
-                                                    uint32_t particle_count, float* out_rgba, uint64_t out_count) {
-    return capi::guarded("opal_particle_render_reference", [&]() -> opal_result {
-        optics::Lighting lighting;
-        bool keep_order;
-        OPAL_TRY(read_optics(optics_desc, "optics", &lighting, &keep_order));
-        opal_particle_reference_image_desc d;
-        OPAL_TRY(read_desc(image, OPAL_STRUCTURE_TYPE_PARTICLE_REFERENCE_IMAGE_DESC, "image", &d));
-        OPAL_TRY(core::check_finite(nullptr, d.projection, 16, "image->projection"));
-        core::Mat4 inverse_projection;
-        if (!core::mat4_invert(core::mat4_from(d.projection), &inverse_projection))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                              "image->projection is not invertible");
-        const uint32_t limit = OPAL_PARTICLE_OPTICS_MAX_IMAGE_SIZE;
-        if (d.width == 0 || d.height == 0)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
-                              "image->width x image->height is %u x %u; both must be > 0", d.width, d.height);
-        if (d.width > limit || d.height > limit)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                              "image->width x image->height is %u x %u; each must be <= %u", d.width, d.height, limit);
-        const uint32_t stride = d.depth_row_stride == 0 ? d.width : d.depth_row_stride;
-        if (stride < d.width)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                              "image->depth_row_stride is %u but image->width is %u", d.depth_row_stride, d.width);
-        OPAL_TRY(check_reserved(d.reserved, "image->reserved"));
-        if (d.scene_depth) {
-            for (uint32_t y = 0; y < d.height; ++y)
-                for (uint32_t x = 0; x < d.width; ++x) {
-                    const float depth = d.scene_depth[size_t(y) * stride + x];
-                    if (!(depth >= 0.0f))
-                        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT,
-                                          std::isnan(depth) ? OPAL_MESSAGE_NOT_FINITE : OPAL_MESSAGE_INVALID_VALUE,
-                                          "image->scene_depth at row %u, column %u is %g; it must be >= 0 or +infinity",
-                                          y, x, double(depth));
-                }
-        }
-        std::vector<optics::ParticleOptics> checked_particles;
-        OPAL_TRY(read_particles(particles, particle_count, &checked_particles));
-        OPAL_TRY(core::check_not_null(nullptr, out_rgba, "out_rgba"));
-        const uint64_t pixels = uint64_t(d.width) * d.height;
-        OPAL_TRY(check_capacity(out_count, pixels * 4, "out_count"));
-
-        std::vector<optics::Ray> rays(pixels);
-        for (uint32_t y = 0; y < d.height; ++y)
-            for (uint32_t x = 0; x < d.width; ++x) {
-                optics::Ray& ray = rays[size_t(y) * d.width + x];
-                if (!optics::pixel_ray(inverse_projection, x, y, d.width, d.height, &ray))
-                    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                                      "image->projection gives pixel (%u, %u) no ray into the view", x, y);
-                ray.scene_depth = d.scene_depth ? double(d.scene_depth[size_t(y) * stride + x]) : INFINITY;
-            }
-        const std::vector<uint32_t> order = drawing_order(checked_particles, keep_order);
-        for (size_t i = 0; i < rays.size(); ++i) {
-            double rgba[4];
-            optics::shade_ray(lighting, checked_particles, order, rays[i], rgba);
-            store_rgba(rgba, out_rgba + i * 4);
-        }
         return OPAL_OK;
     });
 }

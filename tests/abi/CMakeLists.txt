@@ -1,9 +1,13 @@
 # ABI and packaging tests:
-#   exported_symbols     libopal exports exactly the OPAL_API functions, links no GL/Vulkan, SONAME
-#   headers_c99          every public header compiles alone and together as C99, -Werror
+#   exported_symbols     libopal, libopal_bake and libopal_reference (exported_symbols_bake,
+#                        _reference) export the OPAL_API functions between them, each exactly
+#                        its own; none links GL/Vulkan; SONAMEs
+#   headers_c99          every public header compiles alone and together as C99, -Werror; no
+#                        public header includes opal_particles_reference.h
 #   headers_cxx17        the same as C++17
-#   packaging_consumer   cmake --install into a temporary prefix, then examples/consumer built out
-#                        of tree with find_package(Opal) and with pkg-config, both run
+#   packaging_consumer   cmake --install into a temporary prefix, then examples/consumer (the
+#                        runtime-only consumer and the reference consumer) built out of tree with
+#                        find_package(Opal) and with pkg-config, all run
 
 find_program(OPAL_NM NAMES ${CMAKE_NM} nm REQUIRED)
 find_program(OPAL_READELF NAMES ${CMAKE_READELF} readelf REQUIRED)
@@ -11,22 +15,40 @@ find_program(OPAL_PKG_CONFIG NAMES pkg-config pkgconf)
 
 set(OPAL_ABI_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
+# Each library against the other two: every declared function is exported by exactly one.
+# libopal exports none of the CPU references, libopal_reference exactly those of their header;
+# neither needs Embree or TBB.
 add_test(NAME exported_symbols
          COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_exports.py
-                 --library $<TARGET_FILE:opal> --other-library $<TARGET_FILE:opal_bake>
+                 --library $<TARGET_FILE:opal>
+                 --other-library $<TARGET_FILE:opal_bake> --other-library $<TARGET_FILE:opal_reference>
                  --include-dir ${PROJECT_SOURCE_DIR}/include
+                 --foreign-header opal_particles_reference.h
                  --soname $<TARGET_SONAME_FILE_NAME:opal>
                  --forbid-needed "embree|tbb"
                  --nm ${OPAL_NM} --readelf ${OPAL_READELF}
                  --version-script ${PROJECT_SOURCE_DIR}/cmake/opal.map)
 add_test(NAME exported_symbols_bake
          COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_exports.py
-                 --library $<TARGET_FILE:opal_bake> --other-library $<TARGET_FILE:opal>
+                 --library $<TARGET_FILE:opal_bake>
+                 --other-library $<TARGET_FILE:opal> --other-library $<TARGET_FILE:opal_reference>
                  --include-dir ${PROJECT_SOURCE_DIR}/include
+                 --foreign-header opal_particles_reference.h
                  --soname $<TARGET_SONAME_FILE_NAME:opal_bake>
                  --nm ${OPAL_NM} --readelf ${OPAL_READELF}
                  --version-script ${PROJECT_SOURCE_DIR}/cmake/opal_bake.map)
-set_tests_properties(exported_symbols exported_symbols_bake PROPERTIES LABELS "abi" TIMEOUT 60)
+add_test(NAME exported_symbols_reference
+         COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_exports.py
+                 --library $<TARGET_FILE:opal_reference>
+                 --other-library $<TARGET_FILE:opal> --other-library $<TARGET_FILE:opal_bake>
+                 --include-dir ${PROJECT_SOURCE_DIR}/include
+                 --header opal_particles_reference.h
+                 --soname $<TARGET_SONAME_FILE_NAME:opal_reference>
+                 --forbid-needed "embree|tbb"
+                 --nm ${OPAL_NM} --readelf ${OPAL_READELF}
+                 --version-script ${PROJECT_SOURCE_DIR}/cmake/opal_reference.map)
+set_tests_properties(exported_symbols exported_symbols_bake exported_symbols_reference PROPERTIES
+                     LABELS "abi" TIMEOUT 60)
 
 # The headers are checked with the project's compilers and, when installed, with the other of
 # GCC/Clang as well: consumers use both.
@@ -49,11 +71,13 @@ endif()
 add_test(NAME headers_c99
          COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_headers.py --lang c ${opal_header_c_compilers}
                  --include-dir ${PROJECT_SOURCE_DIR}/include -I ${OPAL_VULKAN_INCLUDE_DIR}
-                 --work-dir ${CMAKE_CURRENT_BINARY_DIR}/headers_c99)
+                 --work-dir ${CMAKE_CURRENT_BINARY_DIR}/headers_c99
+                 --included-by-none opal_particles_reference.h)
 add_test(NAME headers_cxx17
          COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_headers.py --lang c++ ${opal_header_cxx_compilers}
                  --include-dir ${PROJECT_SOURCE_DIR}/include -I ${OPAL_VULKAN_INCLUDE_DIR}
-                 --work-dir ${CMAKE_CURRENT_BINARY_DIR}/headers_cxx17)
+                 --work-dir ${CMAKE_CURRENT_BINARY_DIR}/headers_cxx17
+                 --included-by-none opal_particles_reference.h)
 set_tests_properties(headers_c99 headers_cxx17 PROPERTIES LABELS "abi" TIMEOUT 120)
 
 if(OPAL_PKG_CONFIG)
@@ -64,6 +88,7 @@ if(OPAL_PKG_CONFIG)
         --libdir ${CMAKE_INSTALL_LIBDIR}
         --version ${PROJECT_VERSION}
         --soname $<TARGET_SONAME_FILE_NAME:opal>
+        --reference-soname $<TARGET_SONAME_FILE_NAME:opal_reference>
         --generator ${CMAKE_GENERATOR}
         --c-compiler ${CMAKE_C_COMPILER}
         --cmake ${CMAKE_COMMAND})

@@ -1,19 +1,25 @@
 #!/usr/bin/env python3
-"""exported_symbols / exported_symbols_bake: Opal's libraries export exactly the C ABI
-between them and link no graphics library.
+"""exported_symbols / exported_symbols_bake / exported_symbols_reference: Opal's libraries
+export exactly the C ABI between them and link no graphics library.
 
 usage: check_exports.py --library libopal.so --include-dir include --soname libopal.so.0
-                        [--other-library libopal_bake.so] [--forbid-needed REGEX]
+                        [--other-library libopal_bake.so]... [--forbid-needed REGEX]
+                        [--header H]... [--foreign-header H]...
                         [--nm nm] [--readelf readelf] [--version-script cmake/opal.map]
 
-The C ABI is split between libopal (the runtime) and libopal_bake (the bakers): --other-library
-names the other one, and every function declared OPAL_API in include/opal/*.h must be exported
-by exactly one of the two. Fails when
+The C ABI is split between libopal (the runtime), libopal_bake (the bakers) and
+libopal_reference (the CPU reference renderers): --other-library names each of the others, and
+every function declared OPAL_API in include/opal/*.h must be exported by exactly one of them.
+--header H (a file of include/opal/) says that the library exports every function H declares
+and nothing else; --foreign-header H that it exports none of them. Fails when
   - the dynamic symbol table defines no symbol, or one that does not start with opal_
     (version-node symbols that a named node in the version script creates are ignored);
   - an exported opal_ symbol is not a function, or is not declared OPAL_API in a public header
     (opal_internal_* symbols, which Opal's libraries use among themselves, excepted);
-  - a declared function is exported by neither library, or by both;
+  - a declared function is exported by no library, or by more than one;
+  - a function of a --header is not exported, or a function of no --header is (when --header
+    is given); a function of a --foreign-header is exported;
+  - a name the version script lists literally (no wildcard) is not exported;
   - NEEDED names libGL, libGLX, libEGL, libOpenGL, libOSMesa or libvulkan (Opal loads them
     through the host's get_proc_address / vkGetInstanceProcAddr), or matches --forbid-needed
     (libopal: no Embree or TBB, whose bakers live in libopal_bake);
@@ -37,20 +43,23 @@ def run(cmd):
     return proc.stdout
 
 
-def declared_functions(include_dir):
+def header_functions(header):
     names = set()
+    with open(header, encoding="utf-8") as f:
+        text = f.read()
+    text = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
+    text = re.sub(r"//[^\n]*", " ", text)
+    text = re.sub(r"^\s*#\s*define[^\n]*(\\\n[^\n]*)*", " ", text, flags=re.M)
+    for match in re.finditer(r"\bOPAL_API\b([^;{}()]*?)\b([A-Za-z_][A-Za-z0-9_]*)\s*\(", text):
+        names.add(match.group(2))
+    return names
+
+
+def declared_functions(include_dir):
     headers = sorted(glob.glob(os.path.join(include_dir, "opal", "*.h")))
     if not headers:
         sys.exit("no public headers in %s" % os.path.join(include_dir, "opal"))
-    for header in headers:
-        with open(header, encoding="utf-8") as f:
-            text = f.read()
-        text = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
-        text = re.sub(r"//[^\n]*", " ", text)
-        text = re.sub(r"^\s*#\s*define[^\n]*(\\\n[^\n]*)*", " ", text, flags=re.M)
-        for match in re.finditer(r"\bOPAL_API\b([^;{}()]*?)\b([A-Za-z_][A-Za-z0-9_]*)\s*\(", text):
-            names.add(match.group(2))
-    return names
+    return {header: header_functions(header) for header in headers}
 
 
 def version_nodes(version_script):
@@ -61,6 +70,18 @@ def version_nodes(version_script):
     return set(re.findall(r"([A-Za-z_][A-Za-z0-9_.]*)\s*\{", text))
 
 
+def literal_globals(version_script):
+    """The names a version script's global: section lists without a wildcard."""
+    if not version_script:
+        return set()
+    with open(version_script, encoding="utf-8") as f:
+        text = re.sub(r"/\*.*?\*/", " ", f.read(), flags=re.S)
+    names = set()
+    for section in re.findall(r"global:(.*?)(?:local:|\})", text, flags=re.S):
+        names.update(re.findall(r"([A-Za-z_][A-Za-z0-9_]*)\s*;", section))
+    return names
+
+
 def main(argv):
     ap = argparse.ArgumentParser()
     ap.add_argument("--library", required=True)
@@ -69,7 +90,9 @@ def main(argv):
     ap.add_argument("--nm", default="nm")
     ap.add_argument("--readelf", default="readelf")
     ap.add_argument("--version-script")
-    ap.add_argument("--other-library")
+    ap.add_argument("--other-library", action="append", default=[])
+    ap.add_argument("--header", action="append", default=[])
+    ap.add_argument("--foreign-header", action="append", default=[])
     ap.add_argument("--forbid-needed")
     args = ap.parse_args(argv)
 
@@ -89,7 +112,8 @@ def main(argv):
         return out
 
     exported = exports_of(args.library)
-    other = exports_of(args.other_library) if args.other_library else {}
+    others = {library: exports_of(library) for library in args.other_library}
+    other = set().union(*others.values())
     if not exported:
         problems.append("the library exports no symbols at all")
     for name, kind in sorted(exported.items()):
@@ -98,16 +122,36 @@ def main(argv):
         elif kind not in FUNCTION_TYPES:
             problems.append("exports %s as a non-function symbol (%s)" % (name, kind))
 
-    declared = declared_functions(args.include_dir)
+    by_header = declared_functions(args.include_dir)
+    declared = set().union(*by_header.values())
     if not declared:
         problems.append("no OPAL_API functions found in the headers")
-    for name in sorted(declared - set(exported) - set(other)):
+    for name in sorted(declared - set(exported) - other):
         problems.append("%s is declared OPAL_API in the headers but exported by no library" % name)
-    for name in sorted(set(exported) & set(other)):
-        problems.append("%s is exported by both %s and %s" % (name, args.library, args.other_library))
+    for library, names in sorted(others.items()):
+        for name in sorted(set(exported) & set(names)):
+            problems.append("%s is exported by both %s and %s" % (name, args.library, library))
     for name in sorted(n for n in exported
                        if n.startswith("opal_") and n not in declared and not n.startswith("opal_internal_")):
         problems.append("%s is exported but not declared in any public header" % name)
+
+    def functions_of(header):
+        path = os.path.join(args.include_dir, "opal", header)
+        if path not in by_header:
+            sys.exit("%s is not a public header (%s)" % (header, os.path.join(args.include_dir, "opal")))
+        return by_header[path]
+
+    if args.header:
+        own = set().union(*(functions_of(h) for h in args.header))
+        for name in sorted(own - set(exported)):
+            problems.append("%s is declared in %s but not exported" % (name, ", ".join(args.header)))
+        for name in sorted(n for n in set(exported) - own if n in declared):
+            problems.append("exports %s, which %s does not declare" % (name, ", ".join(args.header)))
+    for header in args.foreign_header:
+        for name in sorted(functions_of(header) & set(exported)):
+            problems.append("exports %s, a function of %s, which belongs to another library" % (name, header))
+    for name in sorted(literal_globals(args.version_script) - set(exported)):
+        problems.append("the version script lists %s, which the library does not export" % name)
 
     needed, sonames = [], []
     for line in run([args.readelf, "-d", "-W", args.library]).splitlines():

@@ -2,15 +2,18 @@
 """headers_c99 / headers_cxx17: every public header compiles warning-free as C99 and C++17.
 
 usage: check_headers.py --lang c|c++ --compiler CC [--compiler CC2] --include-dir include
-                        [-I dir]... --work-dir DIR [--flags "..."]
+                        [-I dir]... --work-dir DIR [--flags "..."] [--included-by-none H]...
 
 For each compiler it compiles (with -Werror) one translation unit per header in
 include/opal/*.h, that includes only that header (headers must be self-contained), and one that
-includes them all and uses the version macros. Any diagnostic fails the test.
+includes them all and uses the version macros. Any diagnostic fails the test. A header named by
+--included-by-none (one of another library than libopal's, e.g. opal_particles_reference.h)
+must not be included by any other public header.
 """
 import argparse
 import glob
 import os
+import re
 import shlex
 import shutil
 import subprocess
@@ -30,12 +33,24 @@ def main(argv):
     ap.add_argument("-I", dest="includes", action="append", default=[])
     ap.add_argument("--work-dir", required=True)
     ap.add_argument("--flags", default="", help="extra flags, shell-quoted")
+    ap.add_argument("--included-by-none", action="append", default=[])
     args = ap.parse_args(argv)
 
     headers = sorted(os.path.basename(h) for h in glob.glob(os.path.join(args.include_dir, "opal", "*.h")))
     if not headers:
         print("FAIL: no headers in %s" % os.path.join(args.include_dir, "opal"))
         return 1
+    failures = 0
+    for alone in args.included_by_none:
+        if alone not in headers:
+            print("FAIL: --included-by-none %s is not a public header" % alone)
+            failures += 1
+        include = re.compile(r'^\s*#\s*include\s*[<"](?:opal/)?%s[>"]' % re.escape(alone), re.M)
+        for header in headers:
+            with open(os.path.join(args.include_dir, "opal", header), encoding="utf-8") as f:
+                if header != alone and include.search(f.read()):
+                    print("FAIL: %s includes %s, which no other public header may include" % (header, alone))
+                    failures += 1
     ext = "c" if args.lang == "c" else "cpp"
     if os.path.isdir(args.work_dir):
         shutil.rmtree(args.work_dir)
@@ -62,7 +77,6 @@ def main(argv):
 
     flags = BASE_FLAGS[args.lang] + ["-I" + args.include_dir] + ["-I" + i for i in args.includes]
     flags += shlex.split(args.flags)
-    failures = 0
     for compiler in args.compiler:
         for unit in units:
             cmd = shlex.split(compiler) + flags + ["-c", unit, "-o", unit + ".o"]

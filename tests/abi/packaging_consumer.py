@@ -1,10 +1,14 @@
 #!/usr/bin/env python3
 """packaging_consumer: install the build tree into a temporary prefix and build
-examples/consumer against it out of tree, once with find_package(Opal) and once with pkg-config;
-both binaries must print exactly "OK" and load libopal from the prefix.
+examples/consumer against it out of tree, once with find_package(Opal) and once with pkg-config.
+Two programs each time: consumer (the runtime only, Opal::opal / opal) must print exactly "OK"
+and load libopal, and no other Opal library, from the prefix; reference_consumer
+(Opal::reference / opal-reference) must print "OK" and load libopal_reference and libopal from
+the prefix.
 
 usage: packaging_consumer.py --build-dir B --source-dir S --work-dir W --libdir lib
-                             --version 0.1.0 --soname libopal.so.0 --generator G
+                             --version 0.1.0 --soname libopal.so.0
+                             --reference-soname libopal_reference.so.0 --generator G
                              [--make-program M] [--c-compiler CC] [--config CFG] [--cmake cmake]
 """
 import argparse
@@ -33,7 +37,9 @@ def expect_file(path):
         raise Failure("not installed: %s" % path)
 
 
-def run_consumer(binary, prefix_libdir, expected_lib):
+def run_consumer(binary, prefix_libdir, expected_libs):
+    """Runs binary, which must print "OK" and load exactly expected_libs (paths in the prefix)
+    of Opal's libraries."""
     env = dict(os.environ)
     env["LD_LIBRARY_PATH"] = prefix_libdir
     out = run([binary], env=env)
@@ -41,16 +47,18 @@ def run_consumer(binary, prefix_libdir, expected_lib):
         raise Failure("%s printed %r, expected 'OK\\n'" % (binary, out))
     if shutil.which("ldd"):
         trace = run(["ldd", binary], env=env)
-        lines = [l for l in trace.splitlines() if "libopal" in l]
-        if len(lines) != 1 or os.path.realpath(lines[0].split("=>")[1].split("(")[0].strip()) != \
-                os.path.realpath(expected_lib):
-            raise Failure("%s does not load libopal from the prefix:\n%s" % (binary, trace))
+        loaded = sorted(os.path.realpath(l.split("=>")[1].split("(")[0].strip())
+                        for l in trace.splitlines() if "libopal" in l and "=>" in l)
+        if loaded != sorted(os.path.realpath(lib) for lib in expected_libs):
+            raise Failure("%s does not load exactly %s from the prefix:\n%s"
+                          % (binary, ", ".join(os.path.basename(lib) for lib in expected_libs), trace))
     print("%s: OK" % binary)
 
 
 def main(argv):
     ap = argparse.ArgumentParser()
-    for name in ("build-dir", "source-dir", "work-dir", "libdir", "version", "soname", "generator"):
+    for name in ("build-dir", "source-dir", "work-dir", "libdir", "version", "soname", "reference-soname",
+                 "generator"):
         ap.add_argument("--" + name, required=True)
     ap.add_argument("--make-program")
     ap.add_argument("--c-compiler")
@@ -75,9 +83,11 @@ def main(argv):
         run(install)
 
     installed_lib = os.path.join(libdir, args.soname)
+    installed_reference = os.path.join(libdir, args.reference_soname)
     for path in (os.path.join(prefix, "include", "opal", "opal.h"),
                  os.path.join(prefix, "include", "opal", "opal_gl.h"),
                  os.path.join(prefix, "include", "opal", "opal_vulkan.h"),
+                 os.path.join(prefix, "include", "opal", "opal_particles_reference.h"),
                  installed_lib,
                  os.path.join(libdir, "libopal.so"),
                  os.path.join(libdir, "cmake", "Opal", "OpalConfig.cmake"),
@@ -85,15 +95,23 @@ def main(argv):
                  os.path.join(libdir, "cmake", "Opal", "OpalTargets.cmake"),
                  os.path.join(libdir, "pkgconfig", "opal.pc"),
                  os.path.join(libdir, "libopal_bake.so"),
-                 os.path.join(libdir, "pkgconfig", "opal-bake.pc")):
+                 os.path.join(libdir, "pkgconfig", "opal-bake.pc"),
+                 installed_reference,
+                 os.path.join(libdir, "libopal_reference.so"),
+                 os.path.join(libdir, "pkgconfig", "opal-reference.pc")):
         expect_file(path)
-    # The runtime a game ships carries no baker: no Embree, no TBB.
-    runtime_needed = run(["readelf", "-d", "-W", installed_lib])
-    for forbidden in ("embree", "tbb"):
-        if forbidden in runtime_needed:
-            raise Failure("the installed %s needs %s; the bakers belong in libopal_bake" % (args.soname, forbidden))
-    if not os.path.islink(installed_lib) or not os.path.islink(os.path.join(libdir, "libopal.so")):
-        raise Failure("libopal.so and %s must be symlinks to the versioned library" % args.soname)
+    # The runtime a game ships carries no baker: no Embree, no TBB; nor does libopal_reference.
+    for lib, home in ((installed_lib, "the bakers belong in libopal_bake"),
+                      (installed_reference, "only the bakers (libopal_bake) may")):
+        needed = run(["readelf", "-d", "-W", lib])
+        for forbidden in ("embree", "tbb"):
+            if forbidden in needed:
+                raise Failure("the installed %s needs %s; %s" % (os.path.basename(lib), forbidden, home))
+    for lib, link in ((installed_lib, "libopal.so"), (installed_reference, "libopal_reference.so")):
+        if not os.path.islink(lib) or not os.path.islink(os.path.join(libdir, link)):
+            raise Failure("%s and %s must be symlinks to the versioned library" % (link, os.path.basename(lib)))
+    runtime_libs = [installed_lib]
+    reference_libs = [installed_lib, installed_reference]
 
     configure_common = ["-G", args.generator, "-DCMAKE_BUILD_TYPE=Release"]
     if args.make_program:
@@ -108,7 +126,8 @@ def main(argv):
     run([args.cmake, "-S", consumer_src, "-B", cmake_build, "-DCMAKE_PREFIX_PATH=" + prefix] + configure_common,
         env=env)
     run([args.cmake, "--build", cmake_build], env=env)
-    run_consumer(os.path.join(cmake_build, "consumer"), libdir, installed_lib)
+    run_consumer(os.path.join(cmake_build, "consumer"), libdir, runtime_libs)
+    run_consumer(os.path.join(cmake_build, "reference_consumer"), libdir, reference_libs)
 
     # Version compatibility: SameMajorVersion accepts 0.0 and this version, rejects 1.0 and the
     # next minor version.
@@ -124,8 +143,10 @@ def main(argv):
                 "if(Opal_FOUND)\n  message(FATAL_ERROR \"find_package(Opal %s) accepted ${Opal_VERSION}\")\nendif()\n"
                 "find_package(Opal 0.0 REQUIRED)\n"
                 "if(NOT Opal_VERSION STREQUAL \"%s\")\n  message(FATAL_ERROR \"Opal_VERSION is ${Opal_VERSION}\")\nendif()\n"
-                "if(NOT TARGET Opal::opal OR NOT TARGET Opal::bake OR NOT EXISTS \"${Opal_INCLUDE_DIR}/opal/opal.h\")\n"
-                "  message(FATAL_ERROR \"Opal::opal, Opal::bake or Opal_INCLUDE_DIR missing\")\nendif()\n"
+                "if(NOT TARGET Opal::opal OR NOT TARGET Opal::bake OR NOT TARGET Opal::reference\n"
+                "   OR NOT EXISTS \"${Opal_INCLUDE_DIR}/opal/opal.h\")\n"
+                "  message(FATAL_ERROR \"Opal::opal, Opal::bake, Opal::reference or Opal_INCLUDE_DIR missing\")\n"
+                "endif()\n"
                 % (newer, newer, args.version))
     run([args.cmake, "-S", probe, "-B", os.path.join(probe, "build"), "-DCMAKE_PREFIX_PATH=" + prefix]
         + configure_common, env=env)
@@ -139,13 +160,19 @@ def main(argv):
     bake_libs = run(["pkg-config", "--libs", "opal-bake"], env=pc_env)
     if "-lopal_bake" not in bake_libs or "-lopal" not in bake_libs.replace("-lopal_bake", ""):
         raise Failure("pkg-config --libs opal-bake gives %s; expected -lopal_bake and -lopal" % bake_libs.strip())
+    reference_libs_flags = run(["pkg-config", "--libs", "opal-reference"], env=pc_env)
+    if "-lopal_reference" not in reference_libs_flags or \
+            "-lopal" not in reference_libs_flags.replace("-lopal_reference", "").split():
+        raise Failure("pkg-config --libs opal-reference gives %s; expected -lopal_reference and -lopal"
+                      % reference_libs_flags.strip())
     if args.c_compiler:
         pc_env["CC"] = args.c_compiler
     pc_build = os.path.join(work, "pkgconfig-build")
     os.makedirs(pc_build)
-    pc_binary = os.path.join(pc_build, "consumer")
-    run(["sh", os.path.join(consumer_src, "build_with_pkgconfig.sh"), pc_binary], env=pc_env)
-    run_consumer(pc_binary, libdir, installed_lib)
+    for program, expected in (("consumer", runtime_libs), ("reference_consumer", reference_libs)):
+        pc_binary = os.path.join(pc_build, program)
+        run(["sh", os.path.join(consumer_src, "build_with_pkgconfig.sh"), pc_binary, program], env=pc_env)
+        run_consumer(pc_binary, libdir, expected)
     print("packaging_consumer: OK")
     return 0
 

@@ -1,8 +1,10 @@
-// The ParticleFX optics through the C ABI (opal_particles.h, OPTICS section): known answers of
+// The ParticleFX optics through the C ABI (opal_particles.h, OPTICS section, and the CPU
+// reference renderers of opal_particles_reference.h, from libopal_reference): known answers of
 // spherical billboards (Umenhoffer et al. 2006; each test names the property it checks) in
 // float precision, the reference image against rays the test builds itself, and bad input on
 // every function (each error names the argument).
 #include <opal/opal_particles.h>
+#include <opal/opal_particles_reference.h>
 
 #include <gtest/gtest.h>
 

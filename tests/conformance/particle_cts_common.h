@@ -1,6 +1,6 @@
 // Shared by the ParticleFX conformance tests (particle_*_tests.cpp): the test camera, batches
-// as structure-of-arrays, draw descs, the CPU reference layer (opal_particle_render_reference),
-// one host frame and the read-backs.
+// as structure-of-arrays, draw descs, the CPU reference layer (opal_particle_render_reference,
+// from libopal_reference), one host frame and the read-backs.
 #pragma once
 
 #include "core/math.h"
@@ -8,6 +8,7 @@
 #include "scene_reference.h"
 
 #include <opal/opal_particles.h>
+#include <opal/opal_particles_reference.h>
 
 #include <algorithm>
 #include <cmath>
