@@ -95,7 +95,8 @@ namespace Opal
         }
 
         /// <summary>opal_particle_shade_rays: the back-to-front composite of `particles` along
-        /// each ray, as premultiplied RGBA (4 floats per ray).</summary>
+        /// each ray, as premultiplied RGBA (4 floats per ray). A CPU reference renderer, loaded
+        /// from libopal_reference (OpalNative.ReferenceLibraryName), which a game does not ship.</summary>
         public static float[] ShadeRays(opal_particle_optics_desc desc, ParticleSphere[] particles, ParticleRay[] rays)
         {
             if (particles == null)

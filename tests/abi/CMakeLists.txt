@@ -114,6 +114,8 @@ endif()
 # The frozen ABI: a host compiled against the public headers as released (tests/abi/frozen/
 # <version>/, never edited) runs against today's library with canary bytes after every struct;
 # and every released struct keeps its layout (size and field offsets; growth by appending only).
+# The host is a game: it calls libopal's functions only (none of the bakers or of the CPU
+# reference renderers, which 0.1 declared in opal_particles.h), so it links libopal alone.
 foreach(version 0.1.0)
     string(REPLACE "." "_" id ${version})
     add_executable(opal_frozen_consumer_${id} frozen_consumer.c)
