@@ -12,7 +12,7 @@ target_sources(opal_objects PRIVATE
     rhi/shaders.cpp
     rhi/texture_pool.cpp
     rhi/host_resources.cpp
-    rhi/texture_copy.cpp
+    rhi/command_rules.cpp
     capi/handles.cpp
     capi/opal_core_api.cpp
     capi/opal_backend_api.cpp

@@ -103,50 +103,17 @@ void GlCommandList::flush_storage_writes(const char* call) {
 
 void GlCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
     const GlFunctions& gl = device_.gl();
-    if (in_pass_) {
-        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "begin_render_pass inside a render pass");
-        return;
-    }
+    rhi::RenderPassExtent extent;
+    opal_message_id id = OPAL_MESSAGE_NONE;
+    char why[320];
+    const Result checked = rhi::check_render_pass(desc, in_pass_, &extent, &id, why, sizeof(why));
+    if (checked != OPAL_OK) fail_command(checked, id, "%s", why);
+    if (in_pass_) return;  // an open pass stays as it was
+    // A refused pass is open too (end_render_pass closes it), but nothing draws in it.
     in_pass_ = true;
     pass_valid_ = false;
-    if (desc.color_count > rhi::kMaxColorTargets || (desc.color_count == 0 && !desc.depth.texture)) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                     "begin_render_pass: %u colour attachments%s; 1..%u colours or a depth attachment are needed",
-                     desc.color_count, desc.depth.texture ? "" : " and no depth", rhi::kMaxColorTargets);
-        return;
-    }
-    uint32_t width = 0, height = 0;
-    auto check_attachment = [&](const rhi::Texture* texture, bool depth, uint32_t index) {
-        if (!texture) {
-            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
-                         "begin_render_pass: colors[%u].texture is NULL", index);
-            return false;
-        }
-        const rhi::TextureDesc& t = texture->desc();
-        if (t.type != rhi::TextureType::Texture2D || rhi::is_depth_format(t.format) != depth) {
-            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
-                         "begin_render_pass: %s attachment %u is a %s texture of format %s", depth ? "depth" : "colour",
-                         index, t.type == rhi::TextureType::Texture2D ? "2D" : "non-2D", rhi::format_name(t.format));
-            return false;
-        }
-        if (width == 0) {
-            width = t.width;
-            height = t.height;
-        } else if (t.width != width || t.height != height) {
-            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
-                         "begin_render_pass: attachments differ in size (%ux%u and %ux%u)", width, height, t.width, t.height);
-            return false;
-        }
-        return true;
-    };
-    for (uint32_t i = 0; i < desc.color_count; ++i)
-        if (!check_attachment(desc.colors[i].texture, false, i)) return;
-    if (desc.depth.texture && !check_attachment(desc.depth.texture, true, 0)) return;
-    if (static_cast<uint32_t>(desc.clip_depth) > OPAL_CLIP_DEPTH_ZERO_TO_ONE) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "begin_render_pass: clip_depth %u",
-                     static_cast<uint32_t>(desc.clip_depth));
-        return;
-    }
+    if (checked != OPAL_OK) return;
+    const uint32_t width = extent.width, height = extent.height;
 
     GLuint framebuffer = 0;
     if (Result result = device_.framebuffer_for(desc, &framebuffer); result != OPAL_OK) {
@@ -599,6 +566,20 @@ void GlCommandList::copy_texture(rhi::Texture& source, rhi::Texture& destination
                                   0, to.name(), to.target(), GLint(copy.dst_mip), GLint(copy.dst_x), GLint(copy.dst_y),
                                   0, GLsizei(copy.width), GLsizei(copy.height), 1);
     record_gl_errors("glCopyImageSubData (copy_texture)");
+}
+
+void GlCommandList::generate_mips(rhi::Texture& texture) {
+    if (status_ != OPAL_OK)
+        return fail_command(status_, OPAL_MESSAGE_INVALID_VALUE,
+                            "generate_mips skipped: an earlier command of this list failed");
+    char why[320];
+    const Result result = rhi::check_generate_mips(texture, in_pass_, why, sizeof(why));
+    if (result != OPAL_OK) return fail_command(result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+    flush_storage_writes("glMemoryBarrier (generate_mips)");
+    // By name: no binding changes. Every format Opal creates as colour is colour-renderable and
+    // filterable, as glGenerateMipmap requires.
+    device_.gl().GenerateTextureMipmap(static_cast<GlTexture&>(texture).name());
+    record_gl_errors("glGenerateTextureMipmap (generate_mips)");
 }
 
 }  // namespace opal::backends::gl

@@ -120,6 +120,7 @@ public:
     void dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) override;
     void update_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint32_t size) override;
     void copy_texture(rhi::Texture& source, rhi::Texture& destination, const rhi::TextureCopy& region) override;
+    void generate_mips(rhi::Texture& texture) override;
 
     // Starts a new recording: clears the status and every binding the list remembers.
     void reset();
@@ -246,7 +247,8 @@ public:
     void drain_host_errors();
     // Pack/unpack state for Opal's transfers: no pixel buffers, tightly packed rows.
     void prepare_pixel_transfer();
-    // The framebuffer for an attachment set, created on first use.
+    // The framebuffer for an attachment set (textures with their selected mips and layers),
+    // created on first use.
     Result framebuffer_for(const rhi::RenderPassDesc& desc, GLuint* out);
     // Drops cached framebuffers that reference `texture` (it is being destroyed or unwrapped).
     void forget_texture(GLuint texture);
@@ -268,10 +270,17 @@ private:
         const rhi::EmbeddedShader* second;  // nullptr for compute
         GLuint program;
     };
+    // One attachment of a cached framebuffer: a texture's mip and layer (0 for 2D textures,
+    // which are attached whole at that mip; 0 names: none).
+    struct FramebufferAttachment {
+        GLuint texture;
+        uint32_t mip;
+        uint32_t layer;
+    };
     struct FramebufferEntry {
-        GLuint colors[rhi::kMaxColorTargets];
+        FramebufferAttachment colors[rhi::kMaxColorTargets];
         uint32_t color_count;
-        GLuint depth;
+        FramebufferAttachment depth;
         GLuint framebuffer;
     };
 

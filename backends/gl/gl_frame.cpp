@@ -152,24 +152,34 @@ Result GlDevice::end_frame() {
 Result GlDevice::framebuffer_for(const rhi::RenderPassDesc& desc, GLuint* out) {
     FramebufferEntry key{};
     key.color_count = desc.color_count;
-    for (uint32_t i = 0; i < desc.color_count; ++i) key.colors[i] = static_cast<GlTexture*>(desc.colors[i].texture)->name();
-    key.depth = desc.depth.texture ? static_cast<GlTexture*>(desc.depth.texture)->name() : 0;
+    for (uint32_t i = 0; i < desc.color_count; ++i)
+        key.colors[i] = {static_cast<GlTexture*>(desc.colors[i].texture)->name(), desc.colors[i].mip, desc.colors[i].layer};
+    if (desc.depth.texture) key.depth = {static_cast<GlTexture*>(desc.depth.texture)->name(), desc.depth.mip, desc.depth.layer};
     for (const FramebufferEntry& entry : framebuffers_)
-        if (entry.color_count == key.color_count && entry.depth == key.depth &&
+        if (entry.color_count == key.color_count && std::memcmp(&entry.depth, &key.depth, sizeof(key.depth)) == 0 &&
             std::memcmp(entry.colors, key.colors, sizeof(key.colors)) == 0) {
             *out = entry.framebuffer;
             return OPAL_OK;
         }
     GLuint framebuffer = 0;
     gl_.CreateFramebuffers(1, &framebuffer);
+    // A 2D texture is attached at its mip; one face of a cube or one slice of a 3D texture as a
+    // layer (GL 4.5 takes cube faces as layers 0..5 in +X, -X, +Y, -Y, +Z, -Z order).
+    auto attach = [&](GLenum attachment, const rhi::Texture& texture, const FramebufferAttachment& selected) {
+        if (texture.desc().type == rhi::TextureType::Texture2D)
+            gl_.NamedFramebufferTexture(framebuffer, attachment, selected.texture, GLint(selected.mip));
+        else
+            gl_.NamedFramebufferTextureLayer(framebuffer, attachment, selected.texture, GLint(selected.mip),
+                                             GLint(selected.layer));
+    };
     GLenum draw_buffers[rhi::kMaxColorTargets];
     for (uint32_t i = 0; i < desc.color_count; ++i) {
-        gl_.NamedFramebufferTexture(framebuffer, GL_COLOR_ATTACHMENT0 + i, key.colors[i], 0);
+        attach(GL_COLOR_ATTACHMENT0 + i, *desc.colors[i].texture, key.colors[i]);
         draw_buffers[i] = GL_COLOR_ATTACHMENT0 + i;
     }
     // Depth only, also for depth-stencil textures: Opal never reads or writes stencil, and a
     // depth-only attachment guarantees the host's stencil bits survive.
-    if (key.depth) gl_.NamedFramebufferTexture(framebuffer, GL_DEPTH_ATTACHMENT, key.depth, 0);
+    if (desc.depth.texture) attach(GL_DEPTH_ATTACHMENT, *desc.depth.texture, key.depth);
     if (desc.color_count > 0) {
         gl_.NamedFramebufferDrawBuffers(framebuffer, static_cast<GLsizei>(desc.color_count), draw_buffers);
         gl_.NamedFramebufferReadBuffer(framebuffer, GL_COLOR_ATTACHMENT0);
@@ -204,8 +214,8 @@ Result GlDevice::framebuffer_for(const rhi::RenderPassDesc& desc, GLuint* out) {
 void GlDevice::forget_texture(GLuint texture) {
     for (size_t i = 0; i < framebuffers_.size();) {
         FramebufferEntry& entry = framebuffers_[i];
-        bool uses = entry.depth == texture;
-        for (uint32_t c = 0; c < entry.color_count; ++c) uses = uses || entry.colors[c] == texture;
+        bool uses = entry.depth.texture == texture;
+        for (uint32_t c = 0; c < entry.color_count; ++c) uses = uses || entry.colors[c].texture == texture;
         if (!uses) {
             ++i;
             continue;

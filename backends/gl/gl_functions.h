@@ -56,6 +56,7 @@ namespace opal::backends::gl {
     X(GetTextureImage, PFNGLGETTEXTUREIMAGEPROC)                                           \
     X(GetTextureSubImage, PFNGLGETTEXTURESUBIMAGEPROC)                                     \
     X(CopyImageSubData, PFNGLCOPYIMAGESUBDATAPROC)                                         \
+    X(GenerateTextureMipmap, PFNGLGENERATETEXTUREMIPMAPPROC)                               \
     X(GetTextureParameteriv, PFNGLGETTEXTUREPARAMETERIVPROC)                               \
     X(GetTextureLevelParameteriv, PFNGLGETTEXTURELEVELPARAMETERIVPROC)                     \
     X(BindTextureUnit, PFNGLBINDTEXTUREUNITPROC)                                           \
@@ -96,6 +97,7 @@ namespace opal::backends::gl {
     X(DeleteFramebuffers, PFNGLDELETEFRAMEBUFFERSPROC)                                     \
     X(BindFramebuffer, PFNGLBINDFRAMEBUFFERPROC)                                           \
     X(NamedFramebufferTexture, PFNGLNAMEDFRAMEBUFFERTEXTUREPROC)                           \
+    X(NamedFramebufferTextureLayer, PFNGLNAMEDFRAMEBUFFERTEXTURELAYERPROC)                 \
     X(NamedFramebufferDrawBuffers, PFNGLNAMEDFRAMEBUFFERDRAWBUFFERSPROC)                   \
     X(NamedFramebufferReadBuffer, PFNGLNAMEDFRAMEBUFFERREADBUFFERPROC)                     \
     X(CheckNamedFramebufferStatus, PFNGLCHECKNAMEDFRAMEBUFFERSTATUSPROC)                   \

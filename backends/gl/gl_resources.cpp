@@ -438,6 +438,10 @@ Result GlDevice::create_texture(const rhi::TextureDesc& desc, const rhi::Texture
     if (depth && (desc.usage & rhi::kTextureColorTarget))
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
                           "create_texture '%s': %s cannot be a colour target", what, rhi::format_name(desc.format));
+    if (depth && (desc.usage & rhi::kTextureGenerateMips))
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                          "create_texture '%s': %s cannot have generated mips (colour formats only)", what,
+                          rhi::format_name(desc.format));
     if (!depth && (desc.usage & rhi::kTextureDepthTarget))
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
                           "create_texture '%s': %s cannot be a depth target", what, rhi::format_name(desc.format));

@@ -75,7 +75,15 @@ public:
         in_pass_ = false;
     }
     void transition(Texture&, TextureState) override {}
-    void begin_render_pass(const RenderPassDesc&) override { in_pass_ = true; }
+    // Validated like the real backends: a refused pass opens too (end_render_pass closes it).
+    void begin_render_pass(const RenderPassDesc& desc) override {
+        RenderPassExtent extent;
+        opal_message_id id = OPAL_MESSAGE_NONE;
+        char why[320];
+        const Result result = check_render_pass(desc, in_pass_, &extent, &id, why, sizeof(why));
+        if (result != OPAL_OK) fail(result, id, why);
+        in_pass_ = true;
+    }
     void end_render_pass() override { in_pass_ = false; }
     void set_pipeline(Pipeline&) override {}
     void set_scissor(int32_t, int32_t, uint32_t, uint32_t) override {}
@@ -95,14 +103,23 @@ public:
     }
     // Validated like the real backends; the texels are zeros either way.
     void copy_texture(Texture& source, Texture& destination, const TextureCopy& region) override {
-        if (status_ != OPAL_OK) return;  // the first error is kept, later commands skipped
         TextureCopy resolved;
         char why[320];
         const Result result = check_texture_copy(source, destination, region, in_pass_, &resolved, why, sizeof(why));
-        if (result != OPAL_OK) status_ = core::fail(&context_, result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+        if (result != OPAL_OK) fail(result, OPAL_MESSAGE_INVALID_VALUE, why);
+    }
+    void generate_mips(Texture& texture) override {
+        char why[320];
+        const Result result = check_generate_mips(texture, in_pass_, why, sizeof(why));
+        if (result != OPAL_OK) fail(result, OPAL_MESSAGE_INVALID_VALUE, why);
     }
 
 private:
+    // The first error is kept as the status and the thread's last error; later ones change nothing.
+    void fail(Result result, opal_message_id id, const char* why) {
+        if (status_ == OPAL_OK) status_ = core::fail(&context_, result, id, "%s", why);
+    }
+
     core::Context& context_;
     bool in_pass_ = false;
 };

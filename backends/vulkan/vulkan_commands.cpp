@@ -10,13 +10,58 @@
 
 namespace opal::backends::vulkan {
 
-void use_texture(BarrierBatch& batch, VulkanTexture& texture, const Access& next) {
-    batch.image(texture.image, full_aspects(texture.desc().format), texture.layout, texture.sync, next);
+namespace {
+
+bool same_subresource(const VulkanTexture::Subresource& a, const VulkanTexture::Subresource& b) {
+    return a.layout == b.layout && same_state(a.sync, b.sync);
+}
+
+}  // namespace
+
+void use_texture(BarrierBatch& batch, VulkanTexture& texture, const Access& next, const ImageRange& wanted) {
+    const ImageRange range = texture.resolve(wanted);
+    const VkImageAspectFlags aspects = full_aspects(texture.desc().format);
+    const uint32_t end_mip = range.mip + range.mips, end_layer = range.layer + range.layers;
+    // True when the range's layers of `mip` are all in the state of `first`.
+    auto uniform = [&](uint32_t mip, const VulkanTexture::Subresource& first) {
+        for (uint32_t layer = range.layer; layer < end_layer; ++layer)
+            if (!same_subresource(texture.at(mip, layer), first)) return false;
+        return true;
+    };
+    for (uint32_t mip = range.mip; mip < end_mip;) {
+        VulkanTexture::Subresource state = texture.at(mip, range.layer);
+        if (!uniform(mip, state)) {
+            for (uint32_t layer = range.layer; layer < end_layer; ++layer) {
+                VulkanTexture::Subresource& single = texture.at(mip, layer);
+                batch.image(texture.image, aspects, single.layout, single.sync, next, {mip, 1, layer, 1});
+            }
+            ++mip;
+            continue;
+        }
+        uint32_t run_end = mip + 1;
+        while (run_end < end_mip && uniform(run_end, state)) ++run_end;
+        // The whole texture keeps the range of every mip and layer (the usual barrier).
+        const bool whole = mip == 0 && run_end == texture.desc().mip_levels && range.layer == 0 &&
+                           range.layers == texture.layers;
+        batch.image(texture.image, aspects, state.layout, state.sync, next,
+                    whole ? ImageRange{} : ImageRange{mip, run_end - mip, range.layer, range.layers});
+        for (; mip < run_end; ++mip)
+            for (uint32_t layer = range.layer; layer < end_layer; ++layer) texture.at(mip, layer) = state;
+    }
+}
+
+void record_texture_use(VulkanTexture& texture, const Access& use, const ImageRange& wanted) {
+    const ImageRange range = texture.resolve(wanted);
+    for (uint32_t mip = range.mip; mip < range.mip + range.mips; ++mip)
+        for (uint32_t layer = range.layer; layer < range.layer + range.layers; ++layer)
+            record_use(texture.at(mip, layer).sync, use);
 }
 
 VulkanCommandList::VulkanCommandList(VulkanDevice& device) : device_(device), barriers_(device.vk()) {}
 
-void VulkanCommandList::use_image(VulkanTexture& texture, const Access& next) { use_texture(barriers_, texture, next); }
+void VulkanCommandList::use_image(VulkanTexture& texture, const Access& next, const ImageRange& range) {
+    use_texture(barriers_, texture, next, range);
+}
 
 void VulkanCommandList::flush_barriers() {
     barriers_.record();
@@ -93,7 +138,9 @@ void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next
     if (next == rhi::TextureState::Undefined) {
         // "Contents may be discarded": the next barrier starts from UNDEFINED, still waiting for
         // the earlier uses.
-        target.layout = VK_IMAGE_LAYOUT_UNDEFINED;
+        const ImageRange all = target.resolve({});
+        for (uint32_t mip = 0; mip < all.mips; ++mip)
+            for (uint32_t layer = 0; layer < all.layers; ++layer) target.at(mip, layer).layout = VK_IMAGE_LAYOUT_UNDEFINED;
     } else {
         // Recorded with the next command, together with whatever else it needs.
         use_image(target, texture_access(target.desc().format, next));
@@ -104,79 +151,57 @@ void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next
 void VulkanCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
     if (!usable("begin_render_pass")) return;
     const Functions& vk = device_.vk();
-    if (in_render_pass_)
-        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
-                            "begin_render_pass: a render pass is already open");
-    if (desc.color_count > rhi::kMaxColorTargets || (desc.color_count == 0 && !desc.depth.texture))
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                            "begin_render_pass: %u colour attachments (at most %u) and %s depth", desc.color_count,
-                            rhi::kMaxColorTargets, desc.depth.texture ? "a" : "no");
-    uint32_t width = 0, height = 0;
-    auto check_extent = [&](const VulkanTexture& texture, const char* what) {
-        if (width == 0) {
-            width = texture.desc().width;
-            height = texture.desc().height;
-        }
-        if (texture.desc().width != width || texture.desc().height != height) {
-            record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
-                         "begin_render_pass: %s is %ux%u, the other attachments %ux%u", what, texture.desc().width,
-                         texture.desc().height, width, height);
-            return false;
-        }
-        return true;
-    };
+    rhi::RenderPassExtent extent;
+    opal_message_id id = OPAL_MESSAGE_NONE;
+    char why[320];
+    const core::Result checked = rhi::check_render_pass(desc, in_render_pass_, &extent, &id, why, sizeof(why));
+    if (checked != OPAL_OK) return record_error(checked, id, "%s", why);
+    const uint32_t width = extent.width, height = extent.height;
     auto load_op = [](rhi::LoadOp op) {
         return op == rhi::LoadOp::Clear  ? VK_ATTACHMENT_LOAD_OP_CLEAR
                : op == rhi::LoadOp::Load ? VK_ATTACHMENT_LOAD_OP_LOAD
                                          : VK_ATTACHMENT_LOAD_OP_DONT_CARE;
     };
-
+    // Every view first, so that a failure leaves the textures' tracked uses as they were.
     VkRenderingAttachmentInfo colors[rhi::kMaxColorTargets] = {};
-    for (uint32_t i = 0; i < desc.color_count; ++i) {
-        auto* texture = static_cast<VulkanTexture*>(desc.colors[i].texture);
-        if (!texture || !texture->attachment_view || rhi::is_depth_format(texture->desc().format))
-            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                                "begin_render_pass: colors[%u] is missing or not a colour target", i);
-        if (!check_extent(*texture, "a colour attachment")) return;
-        const Access use = texture_access(texture->desc().format, rhi::TextureState::ColorTarget);
-        use_image(*texture, use);
-        record_use(texture->sync, use);
-        colors[i].sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO;
-        colors[i].imageView = texture->attachment_view;
-        colors[i].imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-        colors[i].loadOp = load_op(desc.colors[i].load);
-        colors[i].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-        for (int c = 0; c < 4; ++c) colors[i].clearValue.color.float32[c] = desc.colors[i].clear_color[c];
-    }
     VkRenderingAttachmentInfo depth = {VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     auto* depth_texture = static_cast<VulkanTexture*>(desc.depth.texture);
+    for (uint32_t i = 0; i < desc.color_count; ++i) {
+        colors[i].sType = VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO;
+        colors[i].imageView =
+            attachment_view(static_cast<VulkanTexture&>(*desc.colors[i].texture), desc.colors[i].mip, desc.colors[i].layer);
+        if (!colors[i].imageView) return;
+    }
+    if (depth_texture && !(depth.imageView = attachment_view(*depth_texture, desc.depth.mip, desc.depth.layer))) return;
+    // Exactly the selected subresource moves to the attachment layout (a 3D slice is its mip's).
+    auto attach = [&](VulkanTexture& texture, uint32_t mip, uint32_t layer, const Access& use,
+                      VkRenderingAttachmentInfo& info) {
+        const ImageRange range = {mip, 1, texture.desc().type == rhi::TextureType::Texture3D ? 0 : layer, 1};
+        use_image(texture, use, range);
+        record_texture_use(texture, use, range);
+        info.imageLayout = use.layout;
+    };
+    for (uint32_t i = 0; i < desc.color_count; ++i) {
+        const rhi::ColorAttachment& color = desc.colors[i];
+        auto& texture = static_cast<VulkanTexture&>(*color.texture);
+        attach(texture, color.mip, color.layer, texture_access(texture.desc().format, rhi::TextureState::ColorTarget),
+               colors[i]);
+        colors[i].loadOp = load_op(color.load);
+        colors[i].storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+        for (int c = 0; c < 4; ++c) colors[i].clearValue.color.float32[c] = color.clear_color[c];
+    }
     if (depth_texture) {
-        if (!depth_texture->attachment_view || !rhi::is_depth_format(depth_texture->desc().format))
-            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                                "begin_render_pass: the depth attachment is not a depth target");
-        if (desc.depth.read_only && desc.depth.load == rhi::LoadOp::Clear)
-            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                                "begin_render_pass: a read-only depth attachment cannot be cleared");
-        if (!check_extent(*depth_texture, "the depth attachment")) return;
         // Read-only depth can be sampled in the same pass (its use covers that); the layout
         // covers stencil too, which Opal leaves untouched.
         const Access use = texture_access(depth_texture->desc().format, desc.depth.read_only
                                                                             ? rhi::TextureState::DepthReadOnly
                                                                             : rhi::TextureState::DepthTarget);
-        use_image(*depth_texture, use);
-        record_use(depth_texture->sync, use);
-        depth.imageView = depth_texture->attachment_view;
-        depth.imageLayout = use.layout;
+        attach(*depth_texture, desc.depth.mip, desc.depth.layer, use, depth);
         depth.loadOp = load_op(desc.depth.load);
         depth.storeOp = desc.depth.read_only ? VK_ATTACHMENT_STORE_OP_NONE : VK_ATTACHMENT_STORE_OP_STORE;
         depth.clearValue.depthStencil.depth = desc.depth.clear_depth;
     }
-
     const rhi::Viewport& v = desc.viewport;
-    if (v.width < 0 || v.height < 0 || (v.width == 0) != (v.height == 0) || v.min_depth < 0 || v.max_depth > 1)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                            "begin_render_pass: viewport %gx%g depth [%g, %g] is invalid", double(v.width),
-                            double(v.height), double(v.min_depth), double(v.max_depth));
 
     // The attachments' barriers, with those of earlier transitions and buffer writes.
     flush_barriers();
@@ -220,6 +245,20 @@ void VulkanCommandList::end_render_pass() {
     depth_attachment_ = nullptr;
     // The attachments' writes were recorded as their last use at begin_render_pass: whatever
     // uses them next waits for them.
+}
+
+VkImageView VulkanCommandList::attachment_view(VulkanTexture& texture, uint32_t mip, uint32_t layer) {
+    if (mip == 0 && layer == 0 && texture.attachment_view) return texture.attachment_view;
+    for (const VulkanTexture::AttachmentView& made : texture.attachment_views)
+        if (made.mip == mip && made.layer == layer) return made.view;
+    VkImageView view = VK_NULL_HANDLE;
+    if (const core::Result result = device_.create_attachment_view(texture, mip, layer, &view); result != OPAL_OK) {
+        record_error(result, OPAL_MESSAGE_BACKEND_CALL_FAILED,
+                     "begin_render_pass: no view of mip %u, layer %u could be made (%s)", mip, layer,
+                     core::last_error_message());
+        return VK_NULL_HANDLE;
+    }
+    return view;
 }
 
 void VulkanCommandList::set_pipeline(rhi::Pipeline& pipeline) {
@@ -387,10 +426,26 @@ Access binding_access(const rhi::BindingSlot& slot, const BoundResource& resourc
     return use;
 }
 
-// The state Opal tracks for a bound resource; nullptr for the host's, which it synchronises.
-SyncState* tracked_state(const BoundResource& resource) {
-    if (resource.buffer) return resource.buffer->is_host_buffer() ? nullptr : &resource.buffer->sync;
-    return resource.texture->is_host_texture() ? nullptr : &resource.texture->sync;
+// False for the host's resources, which the host synchronises.
+bool tracked(const BoundResource& resource) {
+    return resource.buffer ? !resource.buffer->is_host_buffer() : !resource.texture->is_host_texture();
+}
+
+// True when `use` of a tracked bound resource (any subresource of a texture) needs a barrier.
+bool binding_needs_barrier(const BoundResource& resource, const Access& use) {
+    if (resource.buffer) return needs_barrier(resource.buffer->sync, use, false);
+    const VulkanTexture& texture = *resource.texture;
+    for (uint32_t mip = 0; mip < texture.desc().mip_levels; ++mip)
+        for (uint32_t layer = 0; layer < texture.layers; ++layer)
+            if (needs_barrier(texture.at(mip, layer).sync, use, false)) return true;
+    return false;
+}
+
+void record_binding_use(const BoundResource& resource, const Access& use) {
+    if (resource.buffer)
+        record_use(resource.buffer->sync, use);
+    else
+        record_texture_use(*resource.texture, use);
 }
 
 }  // namespace
@@ -419,16 +474,16 @@ bool VulkanCommandList::flush_bindings(const char* command) {
         // Inside a render pass no barrier can be recorded: what a draw reads must be covered
         // already (buffers always are, by the barrier after each write; textures by a
         // transition before the pass). Dispatches record their uses after the dispatch.
-        if (SyncState* state = in_render_pass_ ? tracked_state(resource) : nullptr) {
+        if (in_render_pass_ && tracked(resource)) {
             const Access use = binding_access(slot, resource, false);
-            if (needs_barrier(*state, use, false)) {
+            if (binding_needs_barrier(resource, use)) {
                 record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                              "%s: the %s at binding %u was written since its last barrier to this use; transition "
                              "it to Sampled before the render pass",
                              command, resource.buffer ? "buffer" : "texture", slot.binding);
                 return false;
             }
-            record_use(*state, use);
+            record_binding_use(resource, use);
         }
         if (resource.buffer) {
             buffers[i] = {resource.buffer->buffer, resource.offset, resource.size};
@@ -437,14 +492,18 @@ bool VulkanCommandList::flush_bindings(const char* command) {
         }
         const VulkanTexture& texture = *resource.texture;
         const bool storage = slot.type == rhi::BindingType::StorageTexture;
-        if (storage ? texture.layout != VK_IMAGE_LAYOUT_GENERAL : !is_sampled_layout(texture.layout)) {
+        // The descriptor names one layout for every mip and layer of its view.
+        VkImageLayout image_layout = VK_IMAGE_LAYOUT_UNDEFINED;
+        const bool one = texture.one_layout(&image_layout);
+        if (!one || (storage ? image_layout != VK_IMAGE_LAYOUT_GENERAL : !is_sampled_layout(image_layout))) {
             record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
-                         "%s: the texture at binding %u is in layout %d; transition it to %s before the render pass",
-                         command, slot.binding, static_cast<int>(texture.layout), storage ? "Storage" : "Sampled");
+                         "%s: the texture at binding %u is %s %d; transition it to %s before the render pass", command,
+                         slot.binding, one ? "in layout" : "in several layouts (mips or layers apart), one of them",
+                         static_cast<int>(image_layout), storage ? "Storage" : "Sampled");
             return false;
         }
         images[i].imageView = storage ? texture.storage_views[resource.mip_level] : texture.sampled_view;
-        images[i].imageLayout = texture.layout;
+        images[i].imageLayout = image_layout;
         images[i].sampler = storage ? VK_NULL_HANDLE : resource.sampler->sampler;
         write.pImageInfo = &images[i];
     }
@@ -509,25 +568,24 @@ void VulkanCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t 
         for (uint32_t i = 0; i < layout.slot_count; ++i) {
             const BoundResource& resource = bound_[layout.slots[i].binding];
             if (!resource.bound || resource.type != layout.slots[i].type) continue;  // flush_bindings reports it
-            if (SyncState* state = tracked_state(resource))
-                if (!visit(layout.slots[i], resource, *state, binding_access(layout.slots[i], resource, true)))
-                    return false;
+            if (tracked(resource) && !visit(layout.slots[i], resource, binding_access(layout.slots[i], resource, true)))
+                return false;
         }
         return true;
     };
-    const bool ready = for_each_tracked([&](const rhi::BindingSlot& slot, const BoundResource& resource, SyncState& state,
-                                            const Access& use) {
+    const bool ready = for_each_tracked([&](const rhi::BindingSlot& slot, const BoundResource& resource, const Access& use) {
         if (resource.buffer) {
-            barriers_.buffer(state, use);
+            barriers_.buffer(resource.buffer->sync, use);
             return true;
         }
         VulkanTexture& texture = *resource.texture;
-        if (texture.layout == VK_IMAGE_LAYOUT_UNDEFINED && slot.type == rhi::BindingType::SampledTexture) {
+        if (!texture.has_contents() && slot.type == rhi::BindingType::SampledTexture) {
             record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
                          "dispatch: the texture sampled at binding %u has no contents yet", slot.binding);
             return false;
         }
-        if (texture.layout != use.layout) bindings_dirty_ = true;  // descriptors carry the layout
+        VkImageLayout current = VK_IMAGE_LAYOUT_UNDEFINED;
+        if (!texture.one_layout(&current) || current != use.layout) bindings_dirty_ = true;  // descriptors carry it
         use_image(texture, use);
         return true;
     });
@@ -537,12 +595,11 @@ void VulkanCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t 
     device_.vk().vkCmdDispatch(command_buffer_, groups_x, groups_y, groups_z);
     // Storage buffers' writes get their barrier to later reads now (draws cannot record one);
     // textures wait for their next use.
-    for_each_tracked([&](const rhi::BindingSlot& slot, const BoundResource& resource, SyncState& state,
-                         const Access& use) {
+    for_each_tracked([&](const rhi::BindingSlot& slot, const BoundResource& resource, const Access& use) {
         if (slot.type == rhi::BindingType::StorageBuffer)
-            barriers_.buffer_written(state, use, buffer_read_scope(*resource.buffer));
+            barriers_.buffer_written(resource.buffer->sync, use, buffer_read_scope(*resource.buffer));
         else
-            record_use(state, use);
+            record_binding_use(resource, use);
         return true;
     });
 }
@@ -595,16 +652,18 @@ void VulkanCommandList::copy_texture(rhi::Texture& source, rhi::Texture& destina
                             "(its image need not allow transfers)");
     auto& from = static_cast<VulkanTexture&>(source);
     auto& to = static_cast<VulkanTexture&>(destination);
-    if (from.layout == VK_IMAGE_LAYOUT_UNDEFINED)
+    if (from.at(copy.src_mip, 0).layout == VK_IMAGE_LAYOUT_UNDEFINED)
         return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
-                            "copy_texture: the source has no contents yet (never uploaded, rendered or written)");
-    // Both get the barrier from their earlier uses, recorded together; later uses start from
-    // the copy's (TransferSource, TransferDestination).
+                            "copy_texture: source mip %u has no contents yet (never uploaded, rendered or written)",
+                            copy.src_mip);
+    // Both mips get the barrier from their earlier uses, recorded together; later uses start
+    // from the copy's (TransferSource, TransferDestination).
     const rhi::Format format = from.desc().format;
     const Access read = texture_access(format, rhi::TextureState::TransferSource);
     const Access write = texture_access(format, rhi::TextureState::TransferDestination);
-    use_image(from, read);
-    use_image(to, write);
+    const ImageRange src_range = {copy.src_mip, 1, 0, 1}, dst_range = {copy.dst_mip, 1, 0, 1};
+    use_image(from, read, src_range);
+    use_image(to, write, dst_range);
     flush_barriers();
     const VkImageAspectFlags aspect = view_aspect(format);  // depth formats: the depth aspect only
     VkImageCopy vk_region = {};
@@ -615,8 +674,52 @@ void VulkanCommandList::copy_texture(rhi::Texture& source, rhi::Texture& destina
     vk_region.extent = {copy.width, copy.height, 1};
     device_.vk().vkCmdCopyImage(command_buffer_, from.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, to.image,
                                 VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &vk_region);
-    record_use(from.sync, read);
-    record_use(to.sync, write);
+    record_texture_use(from, read, src_range);
+    record_texture_use(to, write, dst_range);
+    bindings_dirty_ = true;  // descriptors carry the layout, so bound textures must be re-pushed
+}
+
+void VulkanCommandList::generate_mips(rhi::Texture& texture) {
+    if (!usable("generate_mips")) return;
+    char why[320];
+    const core::Result result = rhi::check_generate_mips(texture, in_render_pass_, why, sizeof(why));
+    if (result != OPAL_OK) return record_error(result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+    auto& target = static_cast<VulkanTexture&>(texture);
+    const rhi::TextureDesc& desc = target.desc();
+    const VkFormatFeatureFlags features = device_.format_features(desc.format);
+    if ((features & kMipGenerationFeatures) != kMipGenerationFeatures)
+        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
+                            "generate_mips: this device cannot blit %s with linear filtering (optimal-tiling features "
+                            "0x%x lack some of 0x%x)",
+                            rhi::format_name(desc.format), features, kMipGenerationFeatures);
+    for (uint32_t layer = 0; layer < target.layers; ++layer)
+        if (target.at(0, layer).layout == VK_IMAGE_LAYOUT_UNDEFINED)
+            return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                                "generate_mips: mip 0 of layer %u has no contents yet (never uploaded, rendered or "
+                                "written)", layer);
+    // Each mip is blitted from the one above, every layer at once: the mip above is read
+    // (TransferSource), this one written (TransferDestination), each after its own last use.
+    const Access read = texture_access(desc.format, rhi::TextureState::TransferSource);
+    const Access write = texture_access(desc.format, rhi::TextureState::TransferDestination);
+    auto extent = [&](uint32_t mip) {
+        return VkOffset3D{int32_t(rhi::mip_extent(desc.width, mip)), int32_t(rhi::mip_extent(desc.height, mip)),
+                          int32_t(rhi::mip_extent(desc.depth, mip))};
+    };
+    for (uint32_t mip = 1; mip < desc.mip_levels; ++mip) {
+        const ImageRange above = {mip - 1, 1, 0, target.layers}, below = {mip, 1, 0, target.layers};
+        use_image(target, read, above);
+        use_image(target, write, below);
+        flush_barriers();
+        VkImageBlit blit = {};
+        blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, mip - 1, 0, target.layers};
+        blit.srcOffsets[1] = extent(mip - 1);
+        blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, mip, 0, target.layers};
+        blit.dstOffsets[1] = extent(mip);
+        device_.vk().vkCmdBlitImage(command_buffer_, target.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target.image,
+                                    VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_LINEAR);
+        record_texture_use(target, read, above);
+        record_texture_use(target, write, below);
+    }
     bindings_dirty_ = true;  // descriptors carry the layout, so bound textures must be re-pushed
 }
 

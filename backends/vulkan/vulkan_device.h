@@ -5,8 +5,8 @@
 // command pools of its blocking and standalone work). Resources keep a pointer to their VulkanDevice, which outlives
 // them (the C ABI destroys a backend's objects before the backend).
 //
-// Layouts and last uses are tracked per resource at record time (one layout for all of a
-// texture's mips and layers; vulkan_sync.h derives every barrier from them). This is correct
+// Layouts and last uses are tracked per buffer and per texture subresource (mip and layer) at
+// record time; vulkan_sync.h derives every barrier from them. This is correct
 // because Opal's command buffers execute in the order they were recorded (the host promises that
 // for frames; standalone and blocking work is submitted and waited on at once).
 #pragma once
@@ -29,6 +29,9 @@ using core::Owned;
 
 // The most mip levels any texture may have (a 32768^2 texture has 16).
 constexpr uint32_t kMaxMipLevels = 16;
+// What generate_mips needs of a format: a linear blit from one mip of the image to another.
+constexpr VkFormatFeatureFlags kMipGenerationFeatures =
+    VK_FORMAT_FEATURE_BLIT_SRC_BIT | VK_FORMAT_FEATURE_BLIT_DST_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
 
 class VulkanBuffer final : public rhi::Buffer {
 public:
@@ -65,26 +68,55 @@ class VulkanTexture final : public rhi::Texture {
 public:
     // `host_texture`: a host image and view (import_texture), neither destroyed nor counted,
     // whose layout is the host's and never changes.
-    VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc, bool host_target, bool host_texture = false)
-        : rhi::Texture(desc, host_target, host_texture), device_(&device) {}
+    VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc, bool host_target, bool host_texture = false);
     ~VulkanTexture() override;
+
+    // The layout and last use of one subresource at the end of what has been recorded.
+    struct Subresource {
+        VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
+        SyncState sync;
+    };
+    // Mip `mip` of array layer `layer` (a cube face; 0 for 2D and 3D textures: a 3D mip is one
+    // subresource, whose barriers cover all its slices).
+    Subresource& at(uint32_t mip, uint32_t layer) { return subresources_[mip * layers + layer]; }
+    const Subresource& at(uint32_t mip, uint32_t layer) const { return subresources_[mip * layers + layer]; }
+    // True, with the layout in *out, when every subresource is in one layout.
+    bool one_layout(VkImageLayout* out) const;
+    // True when some subresource was uploaded, rendered or written (is not UNDEFINED).
+    bool has_contents() const;
+    // The range of `range` with VK_REMAINING_* resolved against this texture.
+    ImageRange resolve(const ImageRange& range) const;
 
     VulkanDevice* device_;
     VkImage image = VK_NULL_HANDLE;
     MemoryAllocation memory;  // none for host targets
     VkFormat format = VK_FORMAT_UNDEFINED;
     VkImageView sampled_view = VK_NULL_HANDLE;     // every mip; 2D, 3D or cube; depth aspect for depth
-    VkImageView attachment_view = VK_NULL_HANDLE;  // mip 0, layer 0 (2D colour/depth targets)
+    VkImageView attachment_view = VK_NULL_HANDLE;  // mip 0, layer 0 (colour/depth targets)
+    // Attachment views of other mips and layers (a 3D slice is a layer here), each made at the
+    // first render pass that selects it.
+    struct AttachmentView {
+        uint32_t mip;
+        uint32_t layer;
+        VkImageView view;
+    };
+    core::Vector<AttachmentView> attachment_views;
     VkImageView storage_views[kMaxMipLevels] = {};  // one mip each (storage textures)
-    VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;  // at the end of what has been recorded
-    SyncState sync;  // likewise (host textures: not tracked, the host keeps them readable)
-    uint32_t layers = 1;
+    uint32_t layers = 1;  // array layers: 6 for cubes, else 1
     uint64_t counted_bytes = 0;  // included in memory_usage() when non-zero
     VkFormatFeatureFlags host_features = 0;  // host textures: the optimal-tiling features of `format`
+
+private:
+    // Host textures: subresource 0 holds the host's layout and is not tracked.
+    Subresource subresources_[kMaxMipLevels * 6];
 };
 
-// Queues in `batch` the barrier (and layout change) `texture` needs before `next`.
-void use_texture(BarrierBatch& batch, VulkanTexture& texture, const Access& next);
+// Queues in `batch` the barriers (and layout changes) the subresources of `range` need before
+// `next`: one for each run of consecutive mips whose subresources share a layout and last use
+// (the whole texture when all do), else one per subresource.
+void use_texture(BarrierBatch& batch, VulkanTexture& texture, const Access& next, const ImageRange& range = {});
+// Records that `use` of the subresources of `range` happened (after the barriers it needed).
+void record_texture_use(VulkanTexture& texture, const Access& use, const ImageRange& range = {});
 
 class VulkanSampler final : public rhi::Sampler {
 public:
@@ -135,9 +167,9 @@ public:
     // The first recording error's message (status() holds its code).
     const char* error_message() const { return error_message_; }
     opal_message_id error_id() const { return error_id_; }
-    // Queues the barrier `texture` needs before `next` (vulkan_sync.h); recorded by the next
-    // command, or by flush_barriers().
-    void use_image(VulkanTexture& texture, const Access& next);
+    // Queues the barriers the subresources of `range` need before `next` (vulkan_sync.h);
+    // recorded by the next command, or by flush_barriers().
+    void use_image(VulkanTexture& texture, const Access& next, const ImageRange& range = {});
     // Records the queued barriers (before the command that needs them, and before the command
     // buffer ends).
     void flush_barriers();
@@ -160,6 +192,7 @@ public:
     void dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) override;
     void update_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint32_t size) override;
     void copy_texture(rhi::Texture& source, rhi::Texture& destination, const rhi::TextureCopy& region) override;
+    void generate_mips(rhi::Texture& texture) override;
 
 private:
     // Records the first error (reported through core::fail) and ignores later commands.
@@ -175,6 +208,9 @@ private:
     bool flush_bindings(const char* command);
     // Records the reads of the bound vertex and index buffers (at each draw).
     void record_vertex_reads();
+    // The view of mip `mip`, layer `layer` of a colour or depth target (made on first use);
+    // VK_NULL_HANDLE, with the error recorded, when it cannot be made.
+    VkImageView attachment_view(VulkanTexture& texture, uint32_t mip, uint32_t layer);
 
     VulkanDevice& device_;
     VkCommandBuffer command_buffer_ = VK_NULL_HANDLE;
@@ -236,6 +272,8 @@ public:
     const VkAllocationCallbacks* allocator() const { return desc_.allocation_callbacks; }
     VkPipelineCache pipeline_cache() const { return desc_.pipeline_cache; }
     const VkPhysicalDeviceLimits& limits() const { return properties_.limits; }
+    // Makes a view of one mip and layer of a colour or depth target, for rendering.
+    core::Result create_attachment_view(VulkanTexture& texture, uint32_t mip, uint32_t layer, VkImageView* out);
     // Optimal-tiling features of an RHI format on this device (queried once at creation).
     VkFormatFeatureFlags format_features(rhi::Format format) const {
         const uint32_t index = static_cast<uint32_t>(format);

@@ -23,11 +23,6 @@ const char* layout_rule(VkImageLayout before, VkImageLayout after) {
     return nullptr;
 }
 
-bool same_state(const SyncState& a, const SyncState& b) {
-    return a.src_stages == b.src_stages && a.src_access == b.src_access && a.covered_stages == b.covered_stages &&
-           a.covered_access == b.covered_access && a.used == b.used;
-}
-
 }  // namespace
 
 core::Result VulkanDevice::wrap_host_image(const opal_vulkan_image& image, rhi::Format format, bool depth,
@@ -51,8 +46,7 @@ core::Result VulkanDevice::wrap_host_image(const opal_vulkan_image& image, rhi::
     // Modules sample host targets through the host's view (for depth a single-aspect view:
     // Vulkan samples one aspect at a time).
     texture->sampled_view = image.view;
-    texture->layout = image.layout_before;
-    texture->sync = host_entry_state(image.layout_before, depth);
+    texture->at(0, 0) = {image.layout_before, host_entry_state(image.layout_before, depth)};
     *out = std::move(texture);
     return OPAL_OK;
 }
@@ -154,7 +148,8 @@ core::Result VulkanDevice::end_frame() {
     // An image Opal never touched in its layout needs none.
     auto hand_back = [&](VulkanTexture& texture, VkImageLayout before, VkImageLayout after) {
         const bool depth = rhi::is_depth_format(texture.desc().format);
-        if (after == before && texture.layout == before && same_state(texture.sync, host_entry_state(before, depth)))
+        const VulkanTexture::Subresource& state = texture.at(0, 0);
+        if (after == before && state.layout == before && same_state(state.sync, host_entry_state(before, depth)))
             return;
         frame_list_.use_image(texture, host_image_access(after, depth));
     };

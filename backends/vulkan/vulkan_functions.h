@@ -68,6 +68,7 @@ namespace opal::backends::vulkan {
     X(vkCmdCopyBufferToImage)       \
     X(vkCmdCopyImageToBuffer)       \
     X(vkCmdCopyImage)               \
+    X(vkCmdBlitImage)               \
     X(vkCmdUpdateBuffer)            \
     X(vkCmdBeginRendering)          \
     X(vkCmdEndRendering)            \

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <new>
 
 namespace opal::backends::vulkan {
 
@@ -94,14 +95,40 @@ VulkanBuffer::~VulkanBuffer() {
     if (counted) device_->track_buffer(-1, desc_.size);
 }
 
+VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc, bool host_target, bool host_texture)
+    : rhi::Texture(desc, host_target, host_texture),
+      device_(&device),
+      attachment_views(&device.context().allocator()) {}
+
 VulkanTexture::~VulkanTexture() {
     if (host_target_) return;  // the host's image and view
     for (VkImageView view : storage_views) device_->release(VK_OBJECT_TYPE_IMAGE_VIEW, view);
+    for (const AttachmentView& made : attachment_views) device_->release(VK_OBJECT_TYPE_IMAGE_VIEW, made.view);
     device_->release(VK_OBJECT_TYPE_IMAGE_VIEW, sampled_view);
     device_->release(VK_OBJECT_TYPE_IMAGE_VIEW, attachment_view);
     device_->release(VK_OBJECT_TYPE_IMAGE, image);
     device_->release(memory);
     if (counted_bytes) device_->track_texture(-1, counted_bytes);
+}
+
+ImageRange VulkanTexture::resolve(const ImageRange& range) const {
+    ImageRange resolved = range;
+    if (range.mips == VK_REMAINING_MIP_LEVELS) resolved.mips = desc_.mip_levels - range.mip;
+    if (range.layers == VK_REMAINING_ARRAY_LAYERS) resolved.layers = layers - range.layer;
+    return resolved;
+}
+
+bool VulkanTexture::one_layout(VkImageLayout* out) const {
+    *out = subresources_[0].layout;
+    for (uint32_t i = 1; i < desc_.mip_levels * layers; ++i)
+        if (subresources_[i].layout != *out) return false;
+    return true;
+}
+
+bool VulkanTexture::has_contents() const {
+    for (uint32_t i = 0; i < desc_.mip_levels * layers; ++i)
+        if (subresources_[i].layout != VK_IMAGE_LAYOUT_UNDEFINED) return true;
+    return false;
 }
 
 VulkanSampler::~VulkanSampler() { device_->release(VK_OBJECT_TYPE_SAMPLER, sampler); }
@@ -277,7 +304,7 @@ core::Result VulkanDevice::import_texture(const rhi::HostTextureDesc& desc, Owne
     texture->image = reinterpret_cast<VkImage>(desc.handle);
     texture->sampled_view = reinterpret_cast<VkImageView>(desc.view);
     texture->format = format;
-    texture->layout = layout;
+    texture->at(0, 0).layout = layout;
     texture->host_features = properties.optimalTilingFeatures;
     *out = core::owned_cast<rhi::Texture>(std::move(texture));
     return OPAL_OK;
@@ -331,13 +358,13 @@ static core::Result check_texture_desc(const core::Context& context, const rhi::
     if (desc.type == rhi::TextureType::Cube && desc.width != desc.height) return invalid("cube faces must be square");
     if (desc.mip_levels > max_mip_levels(desc) || desc.mip_levels > kMaxMipLevels)
         return invalid("mip_levels exceeds the full mip chain of its size");
-    const uint32_t known = rhi::kTextureSampled | rhi::kTextureColorTarget | rhi::kTextureDepthTarget | rhi::kTextureStorage;
+    const uint32_t known = rhi::kTextureSampled | rhi::kTextureColorTarget | rhi::kTextureDepthTarget |
+                           rhi::kTextureStorage | rhi::kTextureGenerateMips;
     if (desc.usage == 0 || (desc.usage & ~known)) return invalid("usage is empty or holds unknown bits");
     if ((desc.usage & rhi::kTextureColorTarget) && depth) return invalid("a depth format cannot be a colour target");
     if ((desc.usage & rhi::kTextureDepthTarget) && !depth) return invalid("a colour format cannot be a depth target");
     if ((desc.usage & rhi::kTextureStorage) && depth) return invalid("a depth format cannot be a storage texture");
-    if ((desc.usage & (rhi::kTextureColorTarget | rhi::kTextureDepthTarget)) && desc.type != rhi::TextureType::Texture2D)
-        return invalid("only 2D textures can be render targets");
+    if ((desc.usage & rhi::kTextureGenerateMips) && depth) return invalid("a depth format cannot have generated mips");
     if (depth && desc.type == rhi::TextureType::Texture3D) return invalid("3D textures cannot have a depth format");
     return OPAL_OK;
 }
@@ -382,6 +409,7 @@ core::Result VulkanDevice::create_texture(const rhi::TextureDesc& desc, const rh
         usage |= VK_IMAGE_USAGE_STORAGE_BIT;
         features |= VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
     }
+    if (desc.usage & rhi::kTextureGenerateMips) features |= kMipGenerationFeatures;  // transfers suffice as usage
     if ((format_features(desc.format) & features) != features)
         return core::fail(&context_, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
                           "%s: the device does not support %s with usage 0x%x (optimal-tiling features 0x%x of 0x%x)",
@@ -395,6 +423,9 @@ core::Result VulkanDevice::create_texture(const rhi::TextureDesc& desc, const rh
 
     VkImageCreateInfo info = {VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     info.flags = desc.type == rhi::TextureType::Cube ? VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT : 0;
+    // A slice of a 3D colour target is attached through a 2D view of it.
+    if (desc.type == rhi::TextureType::Texture3D && (desc.usage & rhi::kTextureColorTarget))
+        info.flags |= VK_IMAGE_CREATE_2D_ARRAY_COMPATIBLE_BIT;
     info.imageType = desc.type == rhi::TextureType::Texture3D ? VK_IMAGE_TYPE_3D : VK_IMAGE_TYPE_2D;
     info.format = format;
     info.extent = {desc.width, desc.height, desc.depth};
@@ -450,13 +481,43 @@ core::Result VulkanDevice::create_texture_views(VulkanTexture& texture) {
     if (desc.usage & rhi::kTextureSampled)
         OPAL_TRY(make(whole, 0, desc.mip_levels, texture.layers, &texture.sampled_view));
     if (desc.usage & (rhi::kTextureColorTarget | rhi::kTextureDepthTarget))
-        OPAL_TRY(make(VK_IMAGE_VIEW_TYPE_2D, 0, 1, 1, &texture.attachment_view));
+        OPAL_TRY(create_attachment_view(texture, 0, 0, &texture.attachment_view));
     if (desc.usage & rhi::kTextureStorage) {
         // Storage images are bound one mip at a time; cube faces as a 2D array (image2DArray).
         const VkImageViewType storage_type = desc.type == rhi::TextureType::Cube ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : whole;
         for (uint32_t level = 0; level < desc.mip_levels; ++level)
             OPAL_TRY(make(storage_type, level, 1, texture.layers, &texture.storage_views[level]));
     }
+    return OPAL_OK;
+}
+
+core::Result VulkanDevice::create_attachment_view(VulkanTexture& texture, uint32_t mip, uint32_t layer, VkImageView* out) {
+    const rhi::TextureDesc& desc = texture.desc();
+    // Only rendered through: a 2D view of a 3D image may not be sampled without
+    // image2DViewOf3D, and the view says so.
+    VkImageViewUsageCreateInfo usage = {VK_STRUCTURE_TYPE_IMAGE_VIEW_USAGE_CREATE_INFO};
+    usage.usage = rhi::is_depth_format(desc.format) ? VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT
+                                                    : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT;
+    VkImageViewCreateInfo info = {VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO, &usage};
+    info.image = texture.image;
+    info.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    info.format = texture.format;
+    info.subresourceRange = {view_aspect(desc.format), mip, 1, layer, 1};
+    VkImageView view = VK_NULL_HANDLE;
+    OPAL_TRY(vk_check(context_, vk_.vkCreateImageView(desc_.device, &info, desc_.allocation_callbacks, &view),
+                      "vkCreateImageView (attachment)"));
+    if (mip == 0 && layer == 0) {
+        *out = view;
+        return OPAL_OK;
+    }
+    try {
+        texture.attachment_views.push_back({mip, layer, view});
+    } catch (const std::bad_alloc&) {
+        vk_.vkDestroyImageView(desc_.device, view, desc_.allocation_callbacks);
+        return core::fail(&context_, OPAL_ERROR_OUT_OF_MEMORY, OPAL_MESSAGE_OUT_OF_MEMORY,
+                          "out of host memory for an attachment view");
+    }
+    *out = view;
     return OPAL_OK;
 }
 
@@ -475,7 +536,7 @@ core::Result VulkanDevice::upload_texture(VulkanTexture& texture, const rhi::Tex
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, texture.layers};
     region.imageExtent = {desc.width, desc.height, desc.depth};
     vk_.vkCmdCopyBufferToImage(commands, staging.buffer, texture.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-    record_use(texture.sync, copy);
+    record_texture_use(texture, copy);
     // Ready for its first use: sampled (in any shader stage) without a transition, like a
     // texture created with data on GL.
     const rhi::TextureState ready = (desc.usage & rhi::kTextureSampled)   ? rhi::TextureState::Sampled
@@ -511,9 +572,13 @@ core::Result VulkanDevice::read_texture(rhi::Texture& texture, uint32_t mip_leve
         return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
                           "read_texture: size is %zu; mip %u of %s needs exactly %llu bytes", size, mip_level, name,
                           static_cast<unsigned long long>(expected));
-    if (source.layout == VK_IMAGE_LAYOUT_UNDEFINED)
+    // One mip of one layer (a 3D mip is one subresource).
+    const ImageRange range = {mip_level, 1, desc.type == rhi::TextureType::Texture3D ? 0 : layer, 1};
+    const VkImageLayout previous = source.at(range.mip, range.layer).layout;
+    if (previous == VK_IMAGE_LAYOUT_UNDEFINED)
         return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
-                          "read_texture: %s has no contents yet (never uploaded, rendered or written)", name);
+                          "read_texture: mip %u, layer %u of %s has no contents yet (never uploaded, rendered or "
+                          "written)", mip_level, layer, name);
 
     // The copy of a depth aspect is packed: D16 as 16 bits, D24 in the low 24 bits of 32, D32F
     // (with or without stencil) as 32-bit floats.
@@ -523,18 +588,17 @@ core::Result VulkanDevice::read_texture(rhi::Texture& texture, uint32_t mip_leve
     OPAL_TRY(wait_queue_idle());  // host frames that wrote the texture may still run
     VkCommandBuffer commands;
     OPAL_TRY(begin_blocking(&commands));
-    const VkImageLayout previous = source.layout;
     const Access copy = texture_access(desc.format, rhi::TextureState::TransferSource);
-    use_texture(blocking_barriers_, source, copy);
+    use_texture(blocking_barriers_, source, copy, range);
     blocking_barriers_.record();
     VkBufferImageCopy region = {};
-    region.imageSubresource = {view_aspect(desc.format), mip_level, desc.type == rhi::TextureType::Texture3D ? 0 : layer, 1};
+    region.imageSubresource = {view_aspect(desc.format), range.mip, range.layer, 1};
     region.imageExtent = {width, height, depth};
     vk_.vkCmdCopyImageToBuffer(commands, source.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.buffer, 1, &region);
-    record_use(source.sync, copy);
+    record_texture_use(source, copy, range);
     staging_to_host(blocking_barriers_);
     // Back to where later recorded work expects it, ready for the use that layout stands for.
-    use_texture(blocking_barriers_, source, texture_access_in(desc.format, previous));
+    use_texture(blocking_barriers_, source, texture_access_in(desc.format, previous), range);
     OPAL_TRY(finish_blocking());
 
     if (desc.format == rhi::Format::Depth16 || desc.format == rhi::Format::Depth24Stencil8) {

@@ -26,6 +26,16 @@ constexpr Access kTransferRead = {VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRAN
 constexpr Access kTransferWrite = {VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
                                    VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL};
 
+// [first, end) of a count that may be VK_REMAINING_MIP_LEVELS / VK_REMAINING_ARRAY_LAYERS.
+uint64_t range_end(uint32_t first, uint32_t count) {
+    return count == VK_REMAINING_MIP_LEVELS ? UINT64_MAX : uint64_t(first) + count;
+}
+
+bool overlaps(const VkImageSubresourceRange& a, const ImageRange& b) {
+    return a.baseMipLevel < range_end(b.mip, b.mips) && b.mip < range_end(a.baseMipLevel, a.levelCount) &&
+           a.baseArrayLayer < range_end(b.layer, b.layers) && b.layer < range_end(a.baseArrayLayer, a.layerCount);
+}
+
 Access with_layout(Access access, VkImageLayout layout) {
     access.layout = layout;
     return access;
@@ -133,6 +143,11 @@ Access buffer_reads(uint32_t usage) {
     return reads;
 }
 
+bool same_state(const SyncState& a, const SyncState& b) {
+    return a.src_stages == b.src_stages && a.src_access == b.src_access && a.covered_stages == b.covered_stages &&
+           a.covered_access == b.covered_access && a.used == b.used;
+}
+
 bool needs_barrier(const SyncState& state, const Access& next, bool layout_change) {
     if (layout_change) return true;
     if (state.src_stages == 0) return false;
@@ -210,12 +225,13 @@ void BarrierBatch::buffer_written(SyncState& state, const Access& write, const A
 }
 
 void BarrierBatch::image(VkImage image, VkImageAspectFlags aspects, VkImageLayout& layout, SyncState& state,
-                         const Access& next) {
+                         const Access& next, const ImageRange& range) {
     const bool layout_change = next.layout != layout;
     if (!needs_barrier(state, next, layout_change)) return;
-    // One barrier per image per batch: two layout changes of one image are recorded in order.
+    // One barrier per subresource per batch: two layout changes of one are recorded in order.
     bool again = image_count_ == kMaxImages;
-    for (uint32_t i = 0; i < image_count_ && !again; ++i) again = images_[i].image == image;
+    for (uint32_t i = 0; i < image_count_ && !again; ++i)
+        again = images_[i].image == image && overlaps(images_[i].subresourceRange, range);
     if (again) record();
     const Access destination = after_barrier(state, next, layout_change);
     add_stages(state, destination.stages);
@@ -228,7 +244,7 @@ void BarrierBatch::image(VkImage image, VkImageAspectFlags aspects, VkImageLayou
     barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     barrier.image = image;
-    barrier.subresourceRange = {aspects, 0, VK_REMAINING_MIP_LEVELS, 0, VK_REMAINING_ARRAY_LAYERS};
+    barrier.subresourceRange = {aspects, range.mip, range.mips, range.layer, range.layers};
     layout = next.layout;
     enter(state, destination);
 }

@@ -53,6 +53,18 @@ struct SyncState {
     bool used = false;
 };
 
+// True when two states would give every later use the same barrier.
+bool same_state(const SyncState& a, const SyncState& b);
+
+// Mips [mip, mip + mips) of array layers [layer, layer + layers) of an image; the default is
+// every mip and layer.
+struct ImageRange {
+    uint32_t mip = 0;
+    uint32_t mips = VK_REMAINING_MIP_LEVELS;
+    uint32_t layer = 0;
+    uint32_t layers = VK_REMAINING_ARRAY_LAYERS;
+};
+
 // Opal's own use of a texture in `state` (TextureState::Undefined gives no access).
 Access texture_access(rhi::Format format, rhi::TextureState state);
 // The use texture_access gives for the state whose layout is `layout` (what a texture in that
@@ -88,10 +100,12 @@ public:
     void buffer(SyncState& state, const Access& next);
     // Records `write` on a buffer and queues the barrier from it to every read in `reads`.
     void buffer_written(SyncState& state, const Access& write, const Access& reads);
-    // Adds the barrier (and layout change) of every mip and layer of an image before `next`, if
-    // any, and updates its state and layout. `next.layout` UNDEFINED is not a use (see
-    // VulkanCommandList::transition).
-    void image(VkImage image, VkImageAspectFlags aspects, VkImageLayout& layout, SyncState& state, const Access& next);
+    // Adds the barrier (and layout change) of `range` of an image before `next`, if any, and
+    // updates the state and layout, which all of that range shares. `next.layout` UNDEFINED is
+    // not a use (see VulkanCommandList::transition). A range that overlaps one already in the
+    // batch is recorded after it (the batch is recorded first).
+    void image(VkImage image, VkImageAspectFlags aspects, VkImageLayout& layout, SyncState& state, const Access& next,
+               const ImageRange& range = {});
     bool empty() const { return !memory_used_ && image_count_ == 0; }
     // Records what was collected (nothing when empty) and starts a new batch.
     void record();

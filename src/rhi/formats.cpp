@@ -7,6 +7,8 @@ bool is_depth_format(Format format) {
            format == Format::Depth32FloatStencil8;
 }
 
+uint32_t mip_extent(uint32_t extent, uint32_t mip) { return mip < 32 && extent >> mip > 0 ? extent >> mip : 1; }
+
 bool has_stencil(Format format) { return format == Format::Depth24Stencil8 || format == Format::Depth32FloatStencil8; }
 
 uint32_t readback_texel_bytes(Format format) {

@@ -61,6 +61,8 @@ uint32_t readback_texel_bytes(Format format);
 // Bytes of one texel in GPU memory (for memory accounting).
 uint32_t storage_texel_bytes(Format format);
 const char* format_name(Format format);
+// The extent of mip `mip` of a side of `extent` texels: extent >> mip, at least 1.
+uint32_t mip_extent(uint32_t extent, uint32_t mip);
 
 // ---- buffers ----------------------------------------------------------------------------------
 
@@ -111,11 +113,16 @@ struct HostBufferDesc {
 
 enum class TextureType : uint32_t { Texture2D, Texture3D, Cube };
 
+// Colour targets may be 2D, cube or 3D textures and depth targets 2D or cube ones, with any
+// number of mips: a render pass attaches one mip of one layer (ColorAttachment::mip, ::layer).
 enum TextureUsage : uint32_t {
     kTextureSampled = 1u << 0,
     kTextureColorTarget = 1u << 1,
     kTextureDepthTarget = 1u << 2,
     kTextureStorage = 1u << 3,
+    // CommandList::generate_mips may fill its mips (colour formats only; on Vulkan the format
+    // must support linear filtering and blits, else create_texture refuses it as unsupported).
+    kTextureGenerateMips = 1u << 4,
 };
 
 struct TextureDesc {
@@ -317,10 +324,16 @@ protected:
 
 enum class LoadOp : uint32_t { Load, Clear, DontCare };
 
+// An attachment is one 2D image: mip `mip` of layer `layer` of its texture. The layer is the
+// cube face (0..5, +X, -X, +Y, -Y, +Z, -Z) of a cube texture, the z slice (below the selected
+// mip's depth) of a 3D colour target, and 0 for a 2D texture; a host frame target has only mip 0,
+// layer 0. A clear or load covers that image only: other mips, faces and slices keep their texels.
 struct ColorAttachment {
     Texture* texture = nullptr;
     LoadOp load = LoadOp::Load;
     float clear_color[4] = {0, 0, 0, 0};
+    uint32_t mip = 0;
+    uint32_t layer = 0;
 };
 
 struct DepthAttachment {
@@ -328,13 +341,20 @@ struct DepthAttachment {
     LoadOp load = LoadOp::Load;
     float clear_depth = 1.0f;
     bool read_only = false;      // depth test without writes; the texture may be sampled meanwhile
+    uint32_t mip = 0;
+    uint32_t layer = 0;          // cube face of a cube depth target, else 0
 };
 
 struct Viewport {
-    float x = 0, y = 0, width = 0, height = 0;  // width 0: the whole attachment
+    float x = 0, y = 0, width = 0, height = 0;  // width 0: the whole attachment (its selected mip)
     float min_depth = 0, max_depth = 1;
 };
 
+// Rules (rhi::check_render_pass, applied by every backend): 1..kMaxColorTargets colour
+// attachments or none with a depth attachment; each texture non-NULL, created with the target
+// usage of its kind (colour formats as colour, depth formats as depth) and with the selected mip
+// and layer; all selected mips of one extent; a read-only depth attachment is not cleared; the
+// viewport is 0x0 or positive with depths in [0, 1]. Not inside another render pass.
 struct RenderPassDesc {
     ColorAttachment colors[kMaxColorTargets];
     uint32_t color_count = 0;
@@ -362,6 +382,24 @@ struct TextureCopy {
 Result check_texture_copy(const Texture& source, const Texture& destination, const TextureCopy& region,
                           bool in_render_pass, TextureCopy* resolved, char* why, size_t why_size);
 
+// The extent shared by a render pass's attachments (of their selected mips).
+struct RenderPassExtent {
+    uint32_t width = 0, height = 0;
+};
+
+// Checks a begin_render_pass against the rules of RenderPassDesc and gives the attachments'
+// extent; every backend's begin_render_pass starts here. On failure returns the error to record
+// (OPAL_ERROR_INVALID_STATE inside a render pass, else OPAL_ERROR_INVALID_ARGUMENT) with the
+// message id in `id` and the rule it breaks in `why`.
+Result check_render_pass(const RenderPassDesc& desc, bool in_render_pass, RenderPassExtent* extent, opal_message_id* id,
+                         char* why, size_t why_size);
+
+// Checks a generate_mips against its rules (CommandList::generate_mips); every backend's command
+// list starts here (Vulkan then checks the format's blit and filter features). On failure
+// returns the error to record (OPAL_ERROR_INVALID_STATE inside a render pass, else
+// OPAL_ERROR_INVALID_ARGUMENT) with the rule it breaks in `why`.
+Result check_generate_mips(const Texture& texture, bool in_render_pass, char* why, size_t why_size);
+
 // Records GPU work. Frame command lists record into the host's frame (GL: execute immediately
 // on the host context; Vulkan: the host's VkCommandBuffer); standalone command lists are
 // submitted by Device::submit_and_wait (blocking).
@@ -370,6 +408,9 @@ public:
     virtual ~CommandList() = default;
 
     virtual void transition(Texture& texture, TextureState next) = 0;
+    // Draws into the attachments' selected mips and layers (RenderPassDesc's rules). Vulkan moves
+    // exactly those subresources to their attachment layouts, with the barriers from their own
+    // earlier uses; other mips and layers keep their layouts and uses.
     virtual void begin_render_pass(const RenderPassDesc& desc) = 0;
     virtual void end_render_pass() = 0;
     virtual void set_pipeline(Pipeline& pipeline) = 0;
@@ -397,6 +438,19 @@ public:
     // allow transfers). Vulkan moves the source to TransferSource and the destination to
     // TransferDestination, with the barriers from their earlier uses; GL changes no host state.
     virtual void copy_texture(Texture& source, Texture& destination, const TextureCopy& region) = 0;
+    // Fills mips 1..mip_levels-1 of every layer (cube faces; a 3D texture's slices together)
+    // from mip 0, in command order, outside render passes only. Each texel of mip m is the box
+    // average of the 2x2 texels (2x2x2 for 3D) of mip m-1 it covers, for even extents; sRGB formats
+    // average in linear space. Odd extents are reduced as the API does it, so the backends may
+    // differ there: GL with glGenerateMipmap (the driver's filter; Mesa's box filter clamps the
+    // last texel), Vulkan with a vkCmdBlitImage chain (VK_FILTER_LINEAR from each whole mip onto
+    // the next: a texel samples the mip above bilinearly at its own centre). The texture needs
+    // kTextureGenerateMips (colour formats only), mip_levels > 1 and mip 0 written; host textures
+    // and host frame targets are refused, and Vulkan refuses (OPAL_ERROR_UNSUPPORTED) a format
+    // without blit and linear-filter support. Afterwards Vulkan leaves mips 0..N-2 in
+    // TransferSource and mip N-1 in TransferDestination: transition() (e.g. to Sampled) moves
+    // them all before the next use, as for any texture; GL has no state to leave.
+    virtual void generate_mips(Texture& texture) = 0;
 
     // The first error recorded (recording functions cannot return one); OPAL_OK when clean.
     Result status() const { return status_; }
