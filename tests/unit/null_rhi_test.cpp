@@ -7,12 +7,21 @@ using namespace opal;
 
 namespace {
 
-TEST(NullRhi, CopyTextureValidatesLikeTheRealBackends) {
-    opal_context_desc context_desc;
-    opal_context_desc_defaults(&context_desc);
-    core::Context context(context_desc);
+opal_context_desc default_context_desc() {
+    opal_context_desc desc;
+    opal_context_desc_defaults(&desc);
+    return desc;
+}
+
+class NullRhi : public ::testing::Test {
+protected:
+    void SetUp() override { ASSERT_EQ(backends::create_null_device(context, &device), OPAL_OK); }
+
+    core::Context context{default_context_desc()};
     core::Owned<rhi::Device> device;
-    ASSERT_EQ(backends::create_null_device(context, &device), OPAL_OK);
+};
+
+TEST_F(NullRhi, CopyTextureValidatesLikeTheRealBackends) {
     test::expect_copy_refusals(*device);
     if (HasFatalFailure()) return;
 
@@ -38,6 +47,32 @@ TEST(NullRhi, CopyTextureValidatesLikeTheRealBackends) {
     EXPECT_EQ(commands->status(), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::string(core::last_error_message()).find("source only"), std::string::npos) << core::last_error_message();
     EXPECT_EQ(device->submit_and_wait(), OPAL_ERROR_INVALID_ARGUMENT);
+}
+
+TEST_F(NullRhi, RenderPassesAndGenerateMipsValidateLikeTheRealBackends) {
+    test::expect_render_pass_refusals(*device);
+    if (HasFatalFailure()) return;
+    test::expect_generate_mips_refusals(*device);
+    if (HasFatalFailure()) return;
+
+    // The host's targets have only mip 0, layer 0, and no mips to generate.
+    opal_frame_desc frame_desc = {};
+    frame_desc.header = {OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), nullptr};
+    rhi::Frame frame;
+    ASSERT_EQ(device->begin_frame(frame_desc, &frame), OPAL_OK) << core::last_error_message();
+    rhi::RenderPassDesc pass;
+    pass.color_count = 1;
+    pass.colors[0] = {frame.targets.color, rhi::LoadOp::Clear, {}, 1, 0};
+    frame.commands->begin_render_pass(pass);
+    frame.commands->end_render_pass();
+    EXPECT_EQ(device->end_frame(), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(core::last_error_message()).find("only mip 0, layer 0"), std::string::npos)
+        << core::last_error_message();
+    ASSERT_EQ(device->begin_frame(frame_desc, &frame), OPAL_OK) << core::last_error_message();
+    frame.commands->generate_mips(*frame.targets.color);
+    EXPECT_EQ(device->end_frame(), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(core::last_error_message()).find("host frame target"), std::string::npos)
+        << core::last_error_message();
 }
 
 }  // namespace

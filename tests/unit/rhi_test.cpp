@@ -6,6 +6,7 @@
 #include "texture_copy_refusals.h"
 
 #include "common/reference_math.h"
+#include "core/half.h"
 
 #include <algorithm>
 #include <cmath>
@@ -23,9 +24,10 @@ using tools::integer_hash;
 // the comparison is exact whether or not the GPU fuses multiply-adds.
 const float kBase[4] = {1.0f, 2.0f, 0.5f, 4.0f};
 const float kOffset[4] = {-3.0f, 0.25f, 8.0f, 1.0f};
-float gradient(int channel, uint32_t x, uint32_t y, uint32_t width, uint32_t height) {
+float gradient(int channel, uint32_t x, uint32_t y, uint32_t width, uint32_t height, const float* base = kBase,
+               const float* offset = kOffset) {
     const float u = (float(x) + 0.5f) / float(width), v = (float(y) + 0.5f) / float(height);
-    return kBase[channel] * (1.0f + 15.0f * u) + kOffset[channel] * v;
+    return base[channel] * (1.0f + 15.0f * u) + offset[channel] * v;
 }
 
 TEST_P(RhiTest, ReportsDeviceInfo) {
@@ -586,6 +588,362 @@ TEST_P(RhiTest, CopiesTheHostColourTargetInAHostFrame) {
     ASSERT_EQ(device().read_texture(*copy, 0, 0, copied.data(), copied.size() * 4), OPAL_OK) << core::last_error_message();
     EXPECT_EQ(copied, host_rgba);
     EXPECT_EQ(copied[0], gradient(0, 0, 0, width, height));
+}
+
+// ---- attachment mips and layers, generated mips ------------------------------------------------
+
+// Bytes of `count` texels of `format` (RGBA8Unorm or RGBA16Float), all equal to `rgba` (RGBA8:
+// exact k/255 values).
+std::vector<unsigned char> flat_texels(rhi::Format format, size_t count, const float* rgba) {
+    std::vector<unsigned char> data(count * rhi::readback_texel_bytes(format));
+    for (size_t i = 0; i < count; ++i)
+        for (int c = 0; c < 4; ++c) {
+            if (format == rhi::Format::RGBA8Unorm) {
+                data[i * 4 + c] = static_cast<unsigned char>(std::lround(rgba[c] * 255.0f));
+            } else {
+                const uint16_t half = core::float_to_half(rgba[c]);
+                std::memcpy(&data[i * 8 + c * 2], &half, 2);
+            }
+        }
+    return data;
+}
+
+// Reads mip `mip` of layer `layer` (read_texture's size), expected to succeed.
+std::vector<unsigned char> read_level(rhi::Device& device, rhi::Texture& texture, uint32_t mip, uint32_t layer) {
+    const rhi::TextureDesc& desc = texture.desc();
+    const size_t texels = size_t(rhi::mip_extent(desc.width, mip)) * rhi::mip_extent(desc.height, mip) *
+                          (desc.type == rhi::TextureType::Texture3D ? rhi::mip_extent(desc.depth, mip) : 1u);
+    std::vector<unsigned char> data(texels * rhi::readback_texel_bytes(desc.format));
+    EXPECT_EQ(device.read_texture(texture, mip, layer, data.data(), data.size()), OPAL_OK) << core::last_error_message();
+    return data;
+}
+
+// Push constants that keep the gradient inside [0, 1] for unorm targets.
+const float kUnitBase[4] = {1.0f / 32, 1.0f / 64, 1.0f / 48, 1.0f / 40};
+const float kUnitOffset[4] = {0.25f, 0.5f, 0.125f, 0.375f};
+
+// One render pass into mip `mip`, layer `layer` of `target`: a clear to `clear`, then, with a
+// gradient pipeline, the gradient over the whole attachment (viewport width 0).
+void render_into(rhi::CommandList& commands, rhi::Texture& target, uint32_t mip, uint32_t layer, const float* clear,
+                 rhi::Pipeline* gradient = nullptr, const float* base = kBase, const float* offset = kOffset) {
+    rhi::RenderPassDesc pass;
+    pass.color_count = 1;
+    pass.colors[0] = {&target, rhi::LoadOp::Clear, {clear[0], clear[1], clear[2], clear[3]}, mip, layer};
+    commands.begin_render_pass(pass);
+    if (gradient) {
+        commands.set_pipeline(*gradient);
+        float constants[8];
+        std::memcpy(constants, base, 16);
+        std::memcpy(constants + 4, offset, 16);
+        commands.push_constants(constants, sizeof(constants));
+        commands.draw(3, 1, 0, 0);
+    }
+    commands.end_render_pass();
+}
+
+// `texels` (RGBA8Unorm or RGBA16Float, row length `width`) hold the gradient of a width x height
+// attachment: RGBA8 within one step of the rounded value, RGBA16F within half an ulp.
+void expect_gradient(rhi::Format format, const std::vector<unsigned char>& texels, uint32_t width, uint32_t height,
+                     const float* base, const float* offset) {
+    for (uint32_t y = 0; y < height; ++y)
+        for (uint32_t x = 0; x < width; ++x)
+            for (int c = 0; c < 4; ++c) {
+                const size_t i = size_t(y) * width + x;
+                const float expected = gradient(c, x, y, width, height, base, offset);
+                if (format == rhi::Format::RGBA8Unorm) {
+                    ASSERT_NEAR(float(texels[i * 4 + c]), expected * 255.0f, 1.0f) << x << "," << y << " channel " << c;
+                } else {
+                    uint16_t half;
+                    std::memcpy(&half, &texels[i * 8 + c * 2], 2);
+                    ASSERT_NEAR(half_to_float(half), expected, std::fabs(expected) * std::ldexp(1.0f, -11) + 1e-7f)
+                        << x << "," << y << " channel " << c;
+                }
+            }
+}
+
+// Mip 2 of a 16x8 target is cleared and mip 1 drawn with the gradient over its own 8x4 extent
+// (viewport width 0); mip 0 keeps its initial texels.
+TEST_P(RhiTest, RendersIntoTheSelectedMipOnly) {
+    for (rhi::Format format : {rhi::Format::RGBA8Unorm, rhi::Format::RGBA16Float}) {
+        SCOPED_TRACE(rhi::format_name(format));
+        const bool unorm = format == rhi::Format::RGBA8Unorm;
+        const float* base = unorm ? kUnitBase : kBase;
+        const float* offset = unorm ? kUnitOffset : kOffset;
+        const std::vector<unsigned char> initial = hashed_texels(format, 16, 8, 5);
+        rhi::TextureDesc desc = target_desc(format, 16, 8);
+        desc.mip_levels = 3;
+        Owned<rhi::Texture> target = texture(desc, initial.data(), initial.size());
+        Owned<rhi::Pipeline> pipeline = gradient_pipeline(format);
+        ASSERT_TRUE(target && pipeline);
+        // Exact in each format: multiples of 1/255 for RGBA8, of 1/8 for RGBA16F.
+        const float clear[4] = {1.0f, 0.0f, unorm ? 0.2f : 0.25f, unorm ? 0.6f : 0.625f};
+        const float nine[4] = {9, 9, 9, 9};
+        rhi::CommandList* commands = nullptr;
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        render_into(*commands, *target, 2, 0, clear);
+        render_into(*commands, *target, 1, 0, nine, pipeline.get(), base, offset);
+        commands->transition(*target, rhi::TextureState::Sampled);
+        ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+
+        EXPECT_EQ(read_level(device(), *target, 0, 0), initial);
+        expect_gradient(format, read_level(device(), *target, 1, 0), 8, 4, base, offset);
+        EXPECT_EQ(read_level(device(), *target, 2, 0), flat_texels(format, 4 * 2, clear));
+    }
+}
+
+// Face 3 of a cube is cleared and mip 1 of face 5 drawn; slice 2 of a 3D target is cleared at
+// mip 0 and slice 1 at mip 1. Every other face and slice of mip 0 keeps its initial texels.
+TEST_P(RhiTest, RendersIntoOneCubeFaceAndOne3DSlice) {
+    // A size^2 (cube) or size^3 (3D) colour target with two mips and `initial` in mip 0.
+    auto make = [&](rhi::TextureType type, rhi::Format format, uint32_t size, const std::vector<unsigned char>& initial) {
+        rhi::TextureDesc desc = target_desc(format, size, size);
+        desc.type = type;
+        desc.depth = type == rhi::TextureType::Texture3D ? size : 1;
+        desc.mip_levels = 2;
+        return texture(desc, initial.data(), initial.size());
+    };
+    {
+        SCOPED_TRACE("cube");
+        const rhi::Format format = rhi::Format::RGBA16Float;
+        const std::vector<unsigned char> initial = hashed_texels(format, 8, 8 * 6, 17);  // six 8x8 faces
+        Owned<rhi::Texture> cube = make(rhi::TextureType::Cube, format, 8, initial);
+        Owned<rhi::Pipeline> pipeline = gradient_pipeline(format);
+        ASSERT_TRUE(cube && pipeline);
+        const float clear[4] = {0.25f, 0.5f, 1.0f, 0.0f};
+        const float zero[4] = {};
+        rhi::CommandList* commands = nullptr;
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        render_into(*commands, *cube, 0, 3, clear);
+        render_into(*commands, *cube, 1, 5, zero, pipeline.get());
+        commands->transition(*cube, rhi::TextureState::Sampled);
+        ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+        const size_t face_bytes = 8 * 8 * 8;
+        for (uint32_t face = 0; face < 6; ++face) {
+            SCOPED_TRACE("face " + std::to_string(face));
+            const std::vector<unsigned char> mip0 = read_level(device(), *cube, 0, face);
+            if (face == 3)
+                EXPECT_EQ(mip0, flat_texels(format, 8 * 8, clear));
+            else
+                EXPECT_EQ(0, std::memcmp(mip0.data(), initial.data() + face * face_bytes, face_bytes));
+        }
+        expect_gradient(format, read_level(device(), *cube, 1, 5), 4, 4, kBase, kOffset);
+    }
+    {
+        SCOPED_TRACE("3D");
+        const rhi::Format format = rhi::Format::RGBA8Unorm;
+        const std::vector<unsigned char> initial = hashed_texels(format, 4, 4 * 4, 29);  // four 4x4 slices
+        Owned<rhi::Texture> volume = make(rhi::TextureType::Texture3D, format, 4, initial);
+        ASSERT_TRUE(volume);
+        const float clear[4] = {0.2f, 0.4f, 0.6f, 0.8f}, other[4] = {1.0f, 0.0f, 0.2f, 0.6f};  // k / 255
+        rhi::CommandList* commands = nullptr;
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        render_into(*commands, *volume, 0, 2, clear);
+        render_into(*commands, *volume, 1, 1, other);
+        commands->transition(*volume, rhi::TextureState::Sampled);
+        ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+        std::vector<unsigned char> expected = initial;
+        const std::vector<unsigned char> slice = flat_texels(format, 4 * 4, clear);
+        std::copy(slice.begin(), slice.end(), expected.begin() + 2 * slice.size());
+        EXPECT_EQ(read_level(device(), *volume, 0, 0), expected);
+        const std::vector<unsigned char> mip1 = read_level(device(), *volume, 1, 0);  // 2x2x2; slice 0 never written
+        const std::vector<unsigned char> cleared = flat_texels(format, 2 * 2, other);
+        EXPECT_EQ(0, std::memcmp(mip1.data() + cleared.size(), cleared.data(), cleared.size()));
+    }
+}
+
+// Depth clears of mip 0 and (beside a colour target of its extent) mip 1 of a depth target, and
+// of one face of a cube depth target.
+TEST_P(RhiTest, DepthAttachmentsSelectAMipAndACubeFace) {
+    rhi::TextureDesc desc = target_desc(rhi::Format::Depth32Float, 8, 8);
+    desc.mip_levels = 2;
+    Owned<rhi::Texture> depth = texture(desc);
+    Owned<rhi::Texture> color = texture(target_desc(rhi::Format::RGBA8Unorm, 4, 4));
+    desc = target_desc(rhi::Format::Depth32Float, 4, 4);
+    desc.type = rhi::TextureType::Cube;
+    Owned<rhi::Texture> cube = texture(desc);
+    ASSERT_TRUE(depth && color && cube);
+    rhi::CommandList* commands = nullptr;
+    ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+    rhi::RenderPassDesc pass;
+    pass.depth = {depth.get(), rhi::LoadOp::Clear, 0.25f, false, 0, 0};
+    commands->begin_render_pass(pass);
+    commands->end_render_pass();
+    pass.color_count = 1;
+    pass.colors[0] = {color.get(), rhi::LoadOp::Clear, {}};
+    pass.depth = {depth.get(), rhi::LoadOp::Clear, 0.75f, false, 1, 0};
+    commands->begin_render_pass(pass);
+    commands->end_render_pass();
+    pass.color_count = 0;
+    for (uint32_t face = 0; face < 6; ++face) {
+        pass.depth = {cube.get(), rhi::LoadOp::Clear, face == 4 ? 0.5f : 1.0f, false, 0, face};
+        commands->begin_render_pass(pass);
+        commands->end_render_pass();
+    }
+    commands->transition(*depth, rhi::TextureState::Sampled);
+    commands->transition(*cube, rhi::TextureState::Sampled);
+    ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+    auto expect_depth = [&](rhi::Texture& texture, uint32_t mip, uint32_t layer, float value) {
+        SCOPED_TRACE("mip " + std::to_string(mip) + " layer " + std::to_string(layer));
+        const std::vector<unsigned char> bytes = read_level(device(), texture, mip, layer);
+        std::vector<float> values(bytes.size() / 4);
+        std::memcpy(values.data(), bytes.data(), bytes.size());
+        for (float got : values) ASSERT_EQ(got, value);
+    };
+    expect_depth(*depth, 0, 0, 0.25f);
+    expect_depth(*depth, 1, 0, 0.75f);
+    for (uint32_t face = 0; face < 6; ++face) expect_depth(*cube, 0, face, face == 4 ? 0.5f : 1.0f);
+}
+
+TEST_P(RhiTest, RenderPassRefusesAttachmentsThatBreakItsRules) { expect_render_pass_refusals(device()); }
+
+TEST_P(RhiTest, GenerateMipsRefusesWhatBreaksItsRules) {
+    expect_generate_mips_refusals(device());
+    // Colour formats only, from creation on.
+    rhi::TextureDesc desc = target_desc(rhi::Format::Depth32Float, 4, 4);
+    desc.mip_levels = 3;
+    desc.usage |= rhi::kTextureGenerateMips;
+    Owned<rhi::Texture> none;
+    EXPECT_EQ(device().create_texture(desc, nullptr, &none), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(none, nullptr);
+}
+
+// A host frame's targets have only mip 0, layer 0, and their mips are not generated.
+TEST_P(RhiTest, HostFrameTargetsHaveOnlyMipZeroLayerZero) {
+    ASSERT_TRUE(host().create_targets(4, 4, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F)) << host().error();
+    opal_frame_desc frame_desc = {};
+    frame_desc.header = {OPAL_STRUCTURE_TYPE_FRAME_DESC, sizeof(frame_desc), host().begin_frame()};
+    ASSERT_NE(frame_desc.header.next, nullptr) << host().error();
+    for (int attempt = 0; attempt < 2; ++attempt) {
+        SCOPED_TRACE(attempt == 0 ? "render pass" : "generate_mips");
+        rhi::Frame frame;
+        ASSERT_EQ(device().begin_frame(frame_desc, &frame), OPAL_OK) << core::last_error_message();
+        if (attempt == 0) {
+            rhi::RenderPassDesc pass;
+            pass.depth = {frame.targets.depth, rhi::LoadOp::Load, 1.0f, true, 0, 1};
+            frame.commands->begin_render_pass(pass);
+            frame.commands->end_render_pass();
+        } else {
+            frame.commands->generate_mips(*frame.targets.color);
+        }
+        device().abandon_frame();
+        EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_ARGUMENT);
+        EXPECT_NE(std::string(core::last_error_message()).find(attempt == 0 ? "only mip 0, layer 0" : "host frame target"),
+                  std::string::npos)
+            << core::last_error_message();
+    }
+    ASSERT_TRUE(host().end_frame()) << host().error();
+}
+
+// Mip-generation patterns: channel c of texel (x, y, z) of mip m of layer `layer` is a base plus,
+// for each level L >= m of the chain, +-a term per axis (z for 3D textures only) whose sign is bit
+// L - m of the coordinate. The terms of the levels below m cancel over each 2x2 (2x2x2) block, so
+// every texel of mip m is exactly the box average of the texels of mip m - 1 it covers, and every
+// partial average along one axis is an integer too (exact in unorm8 and, scaled by 1/64, in
+// float16). `levels` is the chain's number of reductions.
+int pattern_value(int channel, uint32_t layer, uint32_t x, uint32_t y, uint32_t z, uint32_t mip, uint32_t levels,
+                  int axes) {
+    int value = 120 + 2 * int(layer);
+    const uint32_t coordinates[3] = {x, y, z};
+    for (uint32_t level = mip; level < levels; ++level)
+        for (int axis = 0; axis < axes; ++axis) {
+            const int amplitude = 1 + 2 * int((uint32_t(channel) * 7 + level * 3 + uint32_t(axis) * 5 + layer * 11) % 7);
+            value += ((coordinates[axis] >> (level - mip)) & 1u) ? -amplitude : amplitude;
+        }
+    return value;  // 120 + 2 * layer +- 3 levels x 3 axes x 13 at most: a byte
+}
+
+// Mip `mip` of layer `layer` of the pattern of a size^2 (2D, cube) or size^3 (3D) texture, as
+// read_texture returns it: RGBA8 bytes, or RGBA16F halves of value / 64.
+std::vector<unsigned char> pattern_level(rhi::Format format, rhi::TextureType type, uint32_t size, uint32_t mip,
+                                         uint32_t layer) {
+    uint32_t levels = 0;
+    while ((size >> levels) > 1) ++levels;
+    const uint32_t extent = rhi::mip_extent(size, mip), slices = type == rhi::TextureType::Texture3D ? extent : 1;
+    std::vector<unsigned char> data(size_t(extent) * extent * slices * rhi::readback_texel_bytes(format));
+    size_t i = 0;
+    for (uint32_t z = 0; z < slices; ++z)
+        for (uint32_t y = 0; y < extent; ++y)
+            for (uint32_t x = 0; x < extent; ++x, ++i)
+                for (int c = 0; c < 4; ++c) {
+                    const int value = pattern_value(c, layer, x, y, z, mip, levels, type == rhi::TextureType::Texture3D ? 3 : 2);
+                    if (format == rhi::Format::RGBA8Unorm) {
+                        data[i * 4 + c] = static_cast<unsigned char>(value);
+                    } else {
+                        const uint16_t half = core::float_to_half(float(value) / 64.0f);
+                        std::memcpy(&data[i * 8 + c * 2], &half, 2);
+                    }
+                }
+    return data;
+}
+
+// generate_mips fills mips 1..3 of an 8x8 (8x8x8) texture with the exact box averages of the mip
+// above, on every cube face; afterwards the texture is sampled (mip 0's red channel, texelFetch)
+// after a transition to Sampled.
+TEST_P(RhiTest, GeneratesMipsAsExactBoxAverages) {
+    const struct {
+        rhi::TextureType type;
+        rhi::Format format;
+    } cases[] = {{rhi::TextureType::Texture2D, rhi::Format::RGBA8Unorm},
+                 {rhi::TextureType::Texture2D, rhi::Format::RGBA16Float},
+                 {rhi::TextureType::Cube, rhi::Format::RGBA8Unorm},
+                 {rhi::TextureType::Texture3D, rhi::Format::RGBA8Unorm}};
+    const uint32_t size = 8, mips = 4;
+    Owned<rhi::Pipeline> sample;
+    ASSERT_EQ(device().create_graphics_pipeline(linearize_pipeline_desc(), &sample), OPAL_OK) << core::last_error_message();
+    rhi::SamplerDesc nearest;
+    nearest.min_filter = nearest.mag_filter = rhi::Filter::Nearest;
+    Owned<rhi::Sampler> sampler;
+    ASSERT_EQ(device().create_sampler(nearest, &sampler), OPAL_OK);
+    Owned<rhi::Texture> copied = texture(target_desc(rhi::Format::RGBA32Float, size, size));
+    ASSERT_TRUE(copied);
+    for (const auto& c : cases) {
+        SCOPED_TRACE(std::string(rhi::format_name(c.format)) + " type " + std::to_string(int(c.type)));
+        const uint32_t layers = c.type == rhi::TextureType::Cube ? 6 : 1;
+        std::vector<unsigned char> initial;
+        for (uint32_t layer = 0; layer < layers; ++layer) {
+            const std::vector<unsigned char> level = pattern_level(c.format, c.type, size, 0, layer);
+            initial.insert(initial.end(), level.begin(), level.end());
+        }
+        rhi::TextureDesc desc;
+        desc.type = c.type;
+        desc.format = c.format;
+        desc.width = desc.height = size;
+        desc.depth = c.type == rhi::TextureType::Texture3D ? size : 1;
+        desc.mip_levels = mips;
+        desc.usage = rhi::kTextureSampled | rhi::kTextureGenerateMips;
+        Owned<rhi::Texture> mipped = texture(desc, initial.data(), initial.size());
+        ASSERT_TRUE(mipped);
+        rhi::CommandList* commands = nullptr;
+        ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+        commands->generate_mips(*mipped);
+        commands->transition(*mipped, rhi::TextureState::Sampled);
+        if (c.type == rhi::TextureType::Texture2D) {
+            rhi::RenderPassDesc pass;
+            pass.color_count = 1;
+            pass.colors[0] = {copied.get(), rhi::LoadOp::Clear, {}};
+            commands->begin_render_pass(pass);
+            commands->set_pipeline(*sample);
+            commands->bind_texture(1, *mipped, *sampler);
+            // View z = -depth: the output's x is the sampled red channel.
+            const float constants[12] = {0, 0, -1, 0, 0, 0, 0, 1, 1, 0, 0, 0};
+            commands->push_constants(constants, sizeof(constants));
+            commands->draw(3, 1, 0, 0);
+            commands->end_render_pass();
+        }
+        ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+        for (uint32_t mip = 0; mip < mips; ++mip)
+            for (uint32_t layer = 0; layer < layers; ++layer)
+                EXPECT_EQ(read_level(device(), *mipped, mip, layer), pattern_level(c.format, c.type, size, mip, layer))
+                    << "mip " << mip << " layer " << layer;
+        if (c.type != rhi::TextureType::Texture2D) continue;
+        std::vector<float> pixels(size * size * 4);
+        ASSERT_EQ(device().read_texture(*copied, 0, 0, pixels.data(), pixels.size() * 4), OPAL_OK);
+        const float scale = c.format == rhi::Format::RGBA8Unorm ? 255.0f : 64.0f;
+        for (uint32_t y = 0; y < size; ++y)
+            for (uint32_t x = 0; x < size; ++x)
+                ASSERT_NEAR(pixels[(y * size + x) * 4] * scale, float(pattern_value(0, 0, x, y, 0, 0, 3, 2)), 1e-3f)
+                    << x << "," << y;
+    }
 }
 
 TEST_P(RhiTest, RecordingErrorsAreReportedAndNothingIsSubmitted) {
