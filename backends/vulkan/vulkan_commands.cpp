@@ -684,14 +684,10 @@ void VulkanCommandList::generate_mips(rhi::Texture& texture) {
     char why[320];
     const core::Result result = rhi::check_generate_mips(texture, in_render_pass_, why, sizeof(why));
     if (result != OPAL_OK) return record_error(result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+    // The format blits with linear filtering: create_texture checked kMipGenerationFeatures for
+    // kTextureGenerateMips.
     auto& target = static_cast<VulkanTexture&>(texture);
     const rhi::TextureDesc& desc = target.desc();
-    const VkFormatFeatureFlags features = device_.format_features(desc.format);
-    if ((features & kMipGenerationFeatures) != kMipGenerationFeatures)
-        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
-                            "generate_mips: this device cannot blit %s with linear filtering (optimal-tiling features "
-                            "0x%x lack some of 0x%x)",
-                            rhi::format_name(desc.format), features, kMipGenerationFeatures);
     for (uint32_t layer = 0; layer < target.layers; ++layer)
         if (target.at(0, layer).layout == VK_IMAGE_LAYOUT_UNDEFINED)
             return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,

@@ -344,5 +344,199 @@ TEST_F(VulkanRhiTest, SubAllocatesSmallResourcesAndReturnsRangesThroughTheReleas
     }
 }
 
+// The image barriers the backend records, seen through a vkCmdPipelineBarrier of the test's that
+// then calls the real one; and a device whose format properties lack some features.
+struct BarrierSpy {
+    static inline PFN_vkGetInstanceProcAddr real_instance = nullptr;
+    static inline PFN_vkGetDeviceProcAddr real_device = nullptr;
+    static inline PFN_vkCmdPipelineBarrier real_barrier = nullptr;
+    static inline PFN_vkGetPhysicalDeviceFormatProperties real_format_properties = nullptr;
+    static inline std::vector<VkImageMemoryBarrier> images;
+    static inline VkFormat hidden_format = VK_FORMAT_UNDEFINED;  // reported without BLIT_DST
+    static inline VkFormatFeatureFlags hidden_features = 0;
+
+    static void VKAPI_PTR barrier(VkCommandBuffer commands, VkPipelineStageFlags src, VkPipelineStageFlags dst,
+                                  VkDependencyFlags flags, uint32_t memory_count, const VkMemoryBarrier* memory,
+                                  uint32_t buffer_count, const VkBufferMemoryBarrier* buffers, uint32_t image_count,
+                                  const VkImageMemoryBarrier* image_barriers) {
+        images.insert(images.end(), image_barriers, image_barriers + image_count);
+        real_barrier(commands, src, dst, flags, memory_count, memory, buffer_count, buffers, image_count, image_barriers);
+    }
+    static void VKAPI_PTR format_properties(VkPhysicalDevice device, VkFormat format, VkFormatProperties* out) {
+        real_format_properties(device, format, out);
+        if (format == hidden_format) out->optimalTilingFeatures &= ~hidden_features;
+    }
+    static PFN_vkVoidFunction VKAPI_PTR device_proc(VkDevice device, const char* name) {
+        if (std::strcmp(name, "vkCmdPipelineBarrier") == 0) return reinterpret_cast<PFN_vkVoidFunction>(&barrier);
+        return real_device(device, name);
+    }
+    static PFN_vkVoidFunction VKAPI_PTR instance_proc(VkInstance instance, const char* name) {
+        if (std::strcmp(name, "vkGetDeviceProcAddr") == 0) return reinterpret_cast<PFN_vkVoidFunction>(&device_proc);
+        if (std::strcmp(name, "vkGetPhysicalDeviceFormatProperties") == 0)
+            return reinterpret_cast<PFN_vkVoidFunction>(&format_properties);
+        return real_instance(instance, name);
+    }
+    // The backend desc of a device loaded through the spy.
+    static opal_vulkan_backend_desc desc(const opal_vulkan_backend_desc& real) {
+        real_instance = real.get_instance_proc_addr;
+        real_device = reinterpret_cast<PFN_vkGetDeviceProcAddr>(real_instance(real.instance, "vkGetDeviceProcAddr"));
+        real_barrier = reinterpret_cast<PFN_vkCmdPipelineBarrier>(real_device(real.device, "vkCmdPipelineBarrier"));
+        real_format_properties = reinterpret_cast<PFN_vkGetPhysicalDeviceFormatProperties>(
+            real_instance(real.instance, "vkGetPhysicalDeviceFormatProperties"));
+        images.clear();
+        opal_vulkan_backend_desc spied = real;
+        spied.get_instance_proc_addr = &instance_proc;
+        return spied;
+    }
+    // The barriers recorded on `image` since the last call, in order.
+    static std::vector<VkImageMemoryBarrier> take(VkImage image) {
+        std::vector<VkImageMemoryBarrier> found, others;
+        for (const VkImageMemoryBarrier& b : images) (b.image == image ? found : others).push_back(b);
+        images = others;
+        return found;
+    }
+};
+
+void expect_barrier(const VkImageMemoryBarrier& barrier, uint32_t mip, uint32_t mips, uint32_t layer,
+                    VkImageLayout from, VkImageLayout to) {
+    EXPECT_EQ(barrier.subresourceRange.baseMipLevel, mip);
+    EXPECT_EQ(barrier.subresourceRange.levelCount, mips);
+    EXPECT_EQ(barrier.subresourceRange.baseArrayLayer, layer);
+    EXPECT_EQ(barrier.subresourceRange.layerCount, 1u);
+    EXPECT_EQ(barrier.oldLayout, from);
+    EXPECT_EQ(barrier.newLayout, to);
+}
+
+// Exactly one barrier was recorded on `image` since the last take, as expect_barrier says.
+void expect_one_barrier(VkImage image, uint32_t mip, uint32_t layer, VkImageLayout from, VkImageLayout to) {
+    const std::vector<VkImageMemoryBarrier> barriers = BarrierSpy::take(image);
+    ASSERT_EQ(barriers.size(), 1u);
+    expect_barrier(barriers[0], mip, 1, layer, from, to);
+}
+
+// Layouts and last uses are tracked per mip and layer: a render pass moves exactly the attached
+// subresource (a cube face; a 3D mip, whose barriers cover all its slices), a transition moves
+// what differs from its target, in one barrier per run of mips in the same state, and
+// generate_mips moves each mip as its blit reads or writes it.
+TEST_F(VulkanRhiTest, TracksLayoutsPerMipAndLayerAndBarriersExactlyWhatEachUseTouches) {
+    using backends::vulkan::VulkanTexture;
+    Owned<rhi::Device> owned;
+    ASSERT_EQ(backends::create_vulkan_device(context(), BarrierSpy::desc(vulkan_desc()), &owned), OPAL_OK)
+        << core::last_error_message();
+    rhi::Device& spied = *owned;
+    constexpr VkImageLayout kSampled = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    constexpr VkImageLayout kColor = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    constexpr VkImageLayout kSource = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    constexpr VkImageLayout kDestination = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    // Each with initial data: every subresource starts in kSampled.
+    auto make = [&](rhi::TextureType type, uint32_t size, uint32_t depth, uint32_t mips, uint32_t usage) {
+        rhi::TextureDesc desc;
+        desc.type = type;
+        desc.width = desc.height = size;
+        desc.depth = depth;
+        desc.mip_levels = mips;
+        desc.usage = usage;
+        const std::vector<unsigned char> data(size_t(size) * size * depth * (type == rhi::TextureType::Cube ? 6 : 1) * 4);
+        const rhi::TextureData initial = {data.data(), data.size()};
+        Owned<rhi::Texture> texture;
+        EXPECT_EQ(spied.create_texture(desc, &initial, &texture), OPAL_OK) << core::last_error_message();
+        return texture;
+    };
+    const uint32_t target = rhi::kTextureColorTarget | rhi::kTextureSampled;
+    Owned<rhi::Texture> flat = make(rhi::TextureType::Texture2D, 8, 1, 3, target);
+    Owned<rhi::Texture> cube = make(rhi::TextureType::Cube, 4, 1, 1, target);
+    Owned<rhi::Texture> volume = make(rhi::TextureType::Texture3D, 4, 4, 2, target);
+    Owned<rhi::Texture> mipped = make(rhi::TextureType::Texture2D, 8, 1, 4, rhi::kTextureGenerateMips | rhi::kTextureSampled);
+    ASSERT_TRUE(flat && cube && volume && mipped);
+    auto& flat_image = static_cast<VulkanTexture&>(*flat);
+    auto& cube_image = static_cast<VulkanTexture&>(*cube);
+    auto& volume_image = static_cast<VulkanTexture&>(*volume);
+    auto& mipped_image = static_cast<VulkanTexture&>(*mipped);
+    BarrierSpy::images.clear();
+
+    rhi::CommandList* commands = nullptr;
+    ASSERT_EQ(spied.begin_standalone(&commands), OPAL_OK);
+    auto pass_into = [&](rhi::Texture& texture, uint32_t mip, uint32_t layer) {
+        rhi::RenderPassDesc pass;
+        pass.color_count = 1;
+        pass.colors[0] = {&texture, rhi::LoadOp::Clear, {}, mip, layer};
+        commands->begin_render_pass(pass);
+        commands->end_render_pass();
+    };
+    pass_into(*flat, 1, 0);
+    expect_one_barrier(flat_image.image, 1, 0, kSampled, kColor);
+    EXPECT_EQ(flat_image.at(0, 0).layout, kSampled);
+    EXPECT_EQ(flat_image.at(1, 0).layout, kColor);
+    EXPECT_EQ(flat_image.at(2, 0).layout, kSampled);
+    pass_into(*cube, 0, 3);
+    expect_one_barrier(cube_image.image, 0, 3, kSampled, kColor);
+    pass_into(*volume, 1, 1);  // slice 1 of mip 1
+    expect_one_barrier(volume_image.image, 1, 0, kSampled, kColor);
+    EXPECT_EQ(volume_image.at(0, 0).layout, kSampled);
+
+    // Only the rendered subresources change back (recorded with generate_mips' first barriers).
+    for (rhi::Texture* texture : {flat.get(), cube.get(), volume.get()}) commands->transition(*texture, rhi::TextureState::Sampled);
+    // generate_mips: mip m - 1 to TransferSource and mip m to TransferDestination before blit m;
+    // then mips 0..2, all in the state of a blit's source, go back in one barrier, mip 3 in another.
+    commands->generate_mips(*mipped);
+    commands->transition(*mipped, rhi::TextureState::Sampled);
+    ASSERT_EQ(spied.submit_and_wait(), OPAL_OK) << core::last_error_message();
+    expect_one_barrier(flat_image.image, 1, 0, kColor, kSampled);
+    expect_one_barrier(cube_image.image, 0, 3, kColor, kSampled);
+    expect_one_barrier(volume_image.image, 1, 0, kColor, kSampled);
+    std::vector<VkImageMemoryBarrier> barriers = BarrierSpy::take(mipped_image.image);
+    ASSERT_EQ(barriers.size(), 8u);
+    expect_barrier(barriers[0], 0, 1, 0, kSampled, kSource);
+    expect_barrier(barriers[1], 1, 1, 0, kSampled, kDestination);
+    for (uint32_t mip = 2; mip < 4; ++mip) {
+        expect_barrier(barriers[2 * mip - 2], mip - 1, 1, 0, kDestination, kSource);
+        expect_barrier(barriers[2 * mip - 1], mip, 1, 0, kSampled, kDestination);
+    }
+    expect_barrier(barriers[6], 0, 3, 0, kSource, kSampled);
+    expect_barrier(barriers[7], 3, 1, 0, kDestination, kSampled);
+    for (VulkanTexture* texture : {&flat_image, &cube_image, &volume_image, &mipped_image}) {
+        VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
+        EXPECT_TRUE(texture->one_layout(&layout));
+        EXPECT_EQ(layout, kSampled);
+    }
+    // A texture whose whole state is one keeps the barrier of every mip and layer.
+    ASSERT_EQ(spied.begin_standalone(&commands), OPAL_OK);
+    commands->transition(*mipped, rhi::TextureState::TransferDestination);
+    ASSERT_EQ(spied.submit_and_wait(), OPAL_OK) << core::last_error_message();
+    barriers = BarrierSpy::take(mipped_image.image);
+    ASSERT_EQ(barriers.size(), 1u);
+    EXPECT_EQ(barriers[0].subresourceRange.levelCount, VK_REMAINING_MIP_LEVELS);
+    EXPECT_EQ(barriers[0].subresourceRange.layerCount, VK_REMAINING_ARRAY_LAYERS);
+}
+
+// generate_mips needs mip 0 written; kTextureGenerateMips needs a format the device blits with
+// linear filtering (here RGBA16F without BLIT_DST), checked when the texture is created.
+TEST_F(VulkanRhiTest, GenerateMipsNeedsContentsAndALinearBlitFormat) {
+    BarrierSpy::hidden_format = VK_FORMAT_R16G16B16A16_SFLOAT;
+    BarrierSpy::hidden_features = VK_FORMAT_FEATURE_BLIT_DST_BIT;
+    Owned<rhi::Device> owned;
+    const core::Result created = backends::create_vulkan_device(context(), BarrierSpy::desc(vulkan_desc()), &owned);
+    BarrierSpy::hidden_format = VK_FORMAT_UNDEFINED;
+    ASSERT_EQ(created, OPAL_OK) << core::last_error_message();
+    rhi::TextureDesc desc;
+    desc.format = rhi::Format::RGBA16Float;
+    desc.width = desc.height = 4;
+    desc.mip_levels = 3;
+    desc.usage = rhi::kTextureSampled | rhi::kTextureGenerateMips;
+    Owned<rhi::Texture> texture;
+    EXPECT_EQ(owned->create_texture(desc, nullptr, &texture), OPAL_ERROR_UNSUPPORTED);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_UNSUPPORTED_FORMAT));
+    EXPECT_EQ(texture, nullptr);
+    desc.format = rhi::Format::RGBA8Unorm;
+    ASSERT_EQ(owned->create_texture(desc, nullptr, &texture), OPAL_OK) << core::last_error_message();
+    rhi::CommandList* commands = nullptr;
+    ASSERT_EQ(owned->begin_standalone(&commands), OPAL_OK);
+    commands->generate_mips(*texture);
+    EXPECT_EQ(commands->status(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_NE(std::string(core::last_error_message()).find("no contents yet"), std::string::npos)
+        << core::last_error_message();
+    EXPECT_EQ(owned->submit_and_wait(), OPAL_ERROR_INVALID_STATE);
+}
+
 }  // namespace
 }  // namespace opal::test
