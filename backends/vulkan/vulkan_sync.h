@@ -1,14 +1,15 @@
 // Barriers derived from each resource's last use.
 //
-// Every buffer and image Opal owns carries a SyncState: what the next barrier on it must wait
-// for (the stages and writes of its uses since the last barrier) and which uses that barrier
-// already covers. A new use emits exactly the barrier from that state to it, or none when it
-// is covered (a read in a scope the last write was made visible to, or a first write right
-// after a barrier into its scope). The rules:
+// Every buffer Opal owns, and every subresource (one mip of one layer) of each image, carries a
+// SyncState: what the next barrier on it must wait for (the stages and writes of its uses since
+// the last barrier) and which uses that barrier already covers. A new use emits exactly the
+// barrier from that state to it, or none when it is covered (a read in a scope the last write was
+// made visible to, or a first write right after a barrier into its scope). The rules:
 // - Images are synchronised lazily, at their next use outside a render pass: transition(),
-//   begin_render_pass (attachments), dispatch (bindings), the blocking copies and the end of a
-//   frame. A texture a render pass samples must be covered before the pass (transition() to
-//   Sampled); draws check that and refuse what is not.
+//   begin_render_pass (attachments), dispatch (bindings), copy_texture, generate_mips, the
+//   blocking copies and the end of a frame, each for the subresources it uses. A texture a
+//   render pass samples must be covered before the pass (transition() to Sampled); draws check
+//   that and refuse what is not.
 // - Buffers are read inside render passes, where no barrier may be recorded, so every write
 //   (update_buffer, a dispatch's storage buffers, a blocking copy) is followed by a barrier
 //   from the write to every read the buffer's usage allows (vertex, index, uniform, storage).

@@ -9,8 +9,9 @@
 //   storage images share the numbers 0..kMaxBindings-1. Per-draw constants (<= 128 bytes, vec4
 //   aligned members only) go through push_constants().
 // - Hazards: command lists insert the barriers each use needs (Vulkan derives each from the
-//   resource's previous use); modules declare a texture's next use with transition() before a
-//   render pass that samples it, and a draw may not sample a texture written since. Storage
+//   previous use of the buffer, or of the texture's mip and layer); modules declare a texture's
+//   next use with transition() before a render pass that samples it, and a draw may not sample a
+//   texture written since (nor one whose mips or layers are in different states). Storage
 //   buffers are written by compute shaders only (graphics shaders read them); storage textures
 //   likewise.
 // - Lifetime: objects are destroyed by dropping their Owned<> handle; on Vulkan the GPU must be
@@ -120,8 +121,11 @@ enum TextureUsage : uint32_t {
     kTextureColorTarget = 1u << 1,
     kTextureDepthTarget = 1u << 2,
     kTextureStorage = 1u << 3,
-    // CommandList::generate_mips may fill its mips (colour formats only; on Vulkan the format
-    // must support linear filtering and blits, else create_texture refuses it as unsupported).
+    // CommandList::generate_mips may fill its mips: colour formats only (create_texture refuses a
+    // depth format); on Vulkan the format must support linear filtering and blits
+    // (VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT, BLIT_SRC, BLIT_DST), else
+    // create_texture returns OPAL_ERROR_UNSUPPORTED with OPAL_MESSAGE_UNSUPPORTED_FORMAT. Every
+    // Vulkan image already allows transfers, so the flag adds no image usage.
     kTextureGenerateMips = 1u << 4,
 };
 
@@ -435,21 +439,24 @@ public:
     // get a scene-colour copy) of the same format (depth: the same depth format, depth only), the
     // rectangle lies inside both mips, and they are not the same texture. A host texture
     // (import_texture) may be the source only, on GL (Vulkan refuses: the host's image need not
-    // allow transfers). Vulkan moves the source to TransferSource and the destination to
+    // allow transfers). Vulkan moves the source mip to TransferSource and the destination mip to
     // TransferDestination, with the barriers from their earlier uses; GL changes no host state.
     virtual void copy_texture(Texture& source, Texture& destination, const TextureCopy& region) = 0;
     // Fills mips 1..mip_levels-1 of every layer (cube faces; a 3D texture's slices together)
-    // from mip 0, in command order, outside render passes only. Each texel of mip m is the box
-    // average of the 2x2 texels (2x2x2 for 3D) of mip m-1 it covers, for even extents; sRGB formats
-    // average in linear space. Odd extents are reduced as the API does it, so the backends may
-    // differ there: GL with glGenerateMipmap (the driver's filter; Mesa's box filter clamps the
-    // last texel), Vulkan with a vkCmdBlitImage chain (VK_FILTER_LINEAR from each whole mip onto
-    // the next: a texel samples the mip above bilinearly at its own centre). The texture needs
-    // kTextureGenerateMips (colour formats only), mip_levels > 1 and mip 0 written; host textures
-    // and host frame targets are refused, and Vulkan refuses (OPAL_ERROR_UNSUPPORTED) a format
-    // without blit and linear-filter support. Afterwards Vulkan leaves mips 0..N-2 in
-    // TransferSource and mip N-1 in TransferDestination: transition() (e.g. to Sampled) moves
-    // them all before the next use, as for any texture; GL has no state to leave.
+    // from mip 0, in command order, outside render passes only. For even extents each texel of
+    // mip m is the box average of the 2x2 texels (2x2x2 for 3D) of mip m-1 it covers; sRGB formats
+    // average in linear space. GL uses glGenerateMipmap, Vulkan a vkCmdBlitImage chain
+    // (VK_FILTER_LINEAR from each whole mip onto the next). Rounding: an average between two unorm8
+    // steps may come out up to one step off (llvmpipe and lavapipe round each linear step
+    // upwards: 0.25 becomes 1). Odd extents: a texel samples the mip above bilinearly at its own
+    // centre (a 3x3 mip reduces to its centre texel), so not every texel weighs the same; Mesa's GL
+    // does the same as the blit, other GL drivers may filter odd extents otherwise. The texture
+    // needs kTextureGenerateMips (colour formats whose linear blits the device supports; Vulkan's
+    // create_texture refuses others as unsupported), mip_levels > 1 and, on Vulkan, mip 0 written
+    // (uploaded, rendered or copied into). Host textures and host frame targets are refused.
+    // Afterwards Vulkan leaves mips 0..N-2 in TransferSource and mip N-1 in TransferDestination:
+    // transition() (e.g. to Sampled, before a pass samples it) moves them all, as for any
+    // texture; GL has no state to leave.
     virtual void generate_mips(Texture& texture) = 0;
 
     // The first error recorded (recording functions cannot return one); OPAL_OK when clean.

@@ -946,6 +946,27 @@ TEST_P(RhiTest, GeneratesMipsAsExactBoxAverages) {
     }
 }
 
+// Averages between unorm8 steps are rounded by the filter: within one step of the exact average
+// (llvmpipe and lavapipe round each linear step upwards: 0.25, 0.5 and 0.75 all give 1).
+TEST_P(RhiTest, GeneratedMipsRoundInexactAveragesWithinOneStep) {
+    // Per channel, the four texels of the 2x2 mip 0 average to 0.25, 0.5, 0.75 and 10.25.
+    const unsigned char texels[16] = {0, 0, 0, 10, 0, 0, 1, 11, 0, 1, 1, 10, 1, 1, 1, 10};
+    const float averages[4] = {0.25f, 0.5f, 0.75f, 10.25f};
+    rhi::TextureDesc desc;
+    desc.width = desc.height = 2;
+    desc.mip_levels = 2;
+    desc.usage = rhi::kTextureSampled | rhi::kTextureGenerateMips;
+    Owned<rhi::Texture> mipped = texture(desc, texels, sizeof(texels));
+    ASSERT_TRUE(mipped);
+    rhi::CommandList* commands = nullptr;
+    ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+    commands->generate_mips(*mipped);
+    commands->transition(*mipped, rhi::TextureState::Sampled);
+    ASSERT_EQ(device().submit_and_wait(), OPAL_OK) << core::last_error_message();
+    const std::vector<unsigned char> mip1 = read_level(device(), *mipped, 1, 0);
+    for (int c = 0; c < 4; ++c) EXPECT_NEAR(float(mip1[c]), averages[c], 1.0f) << "channel " << c;
+}
+
 TEST_P(RhiTest, RecordingErrorsAreReportedAndNothingIsSubmitted) {
     Owned<rhi::Texture> target = texture(target_desc(rhi::Format::RGBA32Float, 1, 1));
     rhi::GraphicsPipelineDesc desc = linearize_pipeline_desc();
