@@ -115,6 +115,123 @@ typedef enum opal_prt_structure_type {
     OPAL_PRT_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } opal_prt_structure_type;
 
+/** The message ids of PrtLighting (opal_get_last_message_id), one per distinct failure; the
+ *  failures every module shares (a NULL argument, a non-finite float, a wrong struct header, a
+ *  zero size, ...) keep opal.h's ids. */
+typedef enum opal_prt_message_id {
+    /* 3000..3099: the SH toolkit, and rules every part of this header shares. */
+    /** An SH order outside OPAL_SH_MIN_ORDER..OPAL_SH_MAX_ORDER. */
+    OPAL_MESSAGE_PRT_SH_ORDER = 3000,
+    /** A channel count other than 1 or 3. */
+    OPAL_MESSAGE_PRT_CHANNELS = 3001,
+    /** An array's count or capacity smaller than the call needs (an output, or the input it names). */
+    OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL = 3002,
+    /** A triangle's vertex index not below the vertex count. */
+    OPAL_MESSAGE_PRT_TRIANGLE_INDEX = 3003,
+    /** An albedo outside its range ([0, 1] for bakes and assets, >= 0 for lighting). */
+    OPAL_MESSAGE_PRT_ALBEDO = 3004,
+    /** A flags field with a bit this header does not define. */
+    OPAL_MESSAGE_PRT_UNKNOWN_FLAGS = 3005,
+    /** An image row stride smaller than its row's texels (width x 3 floats). */
+    OPAL_MESSAGE_PRT_SH_ROW_STRIDE = 3010,
+    /** A cubemap texel column or row not below the face size. */
+    OPAL_MESSAGE_PRT_SH_TEXEL_OUT_OF_RANGE = 3011,
+    /** A cone light's half angle outside (0, pi]. */
+    OPAL_MESSAGE_PRT_SH_HALF_ANGLE = 3012,
+    /** A sphere light's radius that is not > 0. */
+    OPAL_MESSAGE_PRT_SH_RADIUS = 3013,
+    /** A sphere light that contains the receiving point (radius >= |center|). */
+    OPAL_MESSAGE_PRT_SH_INSIDE_SPHERE = 3014,
+    /** A rotation matrix that is not a proper rotation (not orthonormal, or mirroring). */
+    OPAL_MESSAGE_PRT_SH_NOT_ROTATION = 3015,
+    /** A negative windowing width. */
+    OPAL_MESSAGE_PRT_SH_WINDOW_WIDTH = 3016,
+    /* 3100..3199: diffuse transfer baking and relighting. */
+    /** Bounces other than 0 with a mode other than OPAL_PRT_BAKE_MODE_INTERREFLECTED. */
+    OPAL_MESSAGE_PRT_BAKE_BOUNCES_NOT_INTERREFLECTED = 3100,
+    /** More bounces than OPAL_PRT_BAKE_MAX_BOUNCES. */
+    OPAL_MESSAGE_PRT_BAKE_TOO_MANY_BOUNCES = 3101,
+    /* 3200..3299: glossy transfer and CPCA. */
+    /** A CPCA pca_count above its dimension. */
+    OPAL_MESSAGE_PRT_CPCA_PCA_COUNT = 3200,
+    /** A CPCA cluster id not below the cluster count. */
+    OPAL_MESSAGE_PRT_CPCA_CLUSTER_ID = 3201,
+    /** A CPCA dimension other than the size of the matrices it holds (channels x rows x cols). */
+    OPAL_MESSAGE_PRT_CPCA_DIMENSION = 3202,
+    /** A CPCA dimension above OPAL_PRT_CPCA_MAX_DIMENSION. */
+    OPAL_MESSAGE_PRT_CPCA_DIMENSION_TOO_LARGE = 3203,
+    /** More CPCA clusters than OPAL_PRT_CPCA_MAX_CLUSTERS. */
+    OPAL_MESSAGE_PRT_CPCA_TOO_MANY_CLUSTERS = 3204,
+    /** More CPCA clusters than samples (vertices). */
+    OPAL_MESSAGE_PRT_CPCA_CLUSTERS_ABOVE_SAMPLES = 3205,
+    /** More CPCA iterations than OPAL_PRT_CPCA_MAX_ITERATIONS. */
+    OPAL_MESSAGE_PRT_CPCA_TOO_MANY_ITERATIONS = 3206,
+    /** A glossy transfer order outside OPAL_SH_MIN_ORDER..the light order. */
+    OPAL_MESSAGE_PRT_GLOSSY_TRANSFER_ORDER = 3210,
+    /** A glossy lobe exponent below 0 or above OPAL_PRT_GLOSSY_MAX_EXPONENT. */
+    OPAL_MESSAGE_PRT_GLOSSY_EXPONENT = 3211,
+    /** A glossy exponent other than 0 without OPAL_PRT_GLOSSY_APPLY_LOBE. */
+    OPAL_MESSAGE_PRT_GLOSSY_EXPONENT_WITHOUT_LOBE = 3212,
+    /** A glossy CPCA sample count other than the mesh's vertex count. */
+    OPAL_MESSAGE_PRT_GLOSSY_SAMPLE_COUNT = 3213,
+    /* 3300..3399: irradiance-volume probes. */
+    /** A probe grid cell size that is not > 0. */
+    OPAL_MESSAGE_PRT_PROBE_CELL_SIZE = 3300,
+    /** A probe grid of more than OPAL_PRT_PROBE_MAX_NODES nodes. */
+    OPAL_MESSAGE_PRT_PROBE_GRID_TOO_LARGE = 3301,
+    /* 3400..3499: .opalprt assets. */
+    /** Quantisation bits other than 0 (lossless) or 4..30. */
+    OPAL_MESSAGE_PRT_ASSET_QUANTISATION_BITS = 3400,
+    /** Bytes that are not an .opalprt file (shorter than its header, or not its magic). */
+    OPAL_MESSAGE_PRT_ASSET_NOT_AN_ASSET = 3401,
+    /** An .opalprt format version or header size this loader does not read. */
+    OPAL_MESSAGE_PRT_ASSET_FORMAT_VERSION = 3402,
+    /** An .opalprt file whose contents fail a check (a CRC, the block layout, a count, a Draco stream, a value). */
+    OPAL_MESSAGE_PRT_ASSET_CORRUPT = 3403,
+    /** An asset larger than this process can address. */
+    OPAL_MESSAGE_PRT_ASSET_TOO_LARGE = 3404,
+    /** A vertex or triangle count outside 1..OPAL_PRT_ASSET_MAX_ELEMENTS. */
+    OPAL_MESSAGE_PRT_ASSET_ELEMENT_COUNT = 3405,
+    /** More probe grids than OPAL_PRT_ASSET_MAX_PROBE_GRIDS. */
+    OPAL_MESSAGE_PRT_ASSET_TOO_MANY_PROBE_GRIDS = 3406,
+    /** An asset whose glossy light order differs from its diffuse transfer order. */
+    OPAL_MESSAGE_PRT_ASSET_MIXED_ORDERS = 3407,
+    /** An asset used with a backend of another context. */
+    OPAL_MESSAGE_PRT_ASSET_OTHER_CONTEXT = 3408,
+    /* 3500..3599: the runtime (PRT lighting on a backend). */
+    /** A specular colour component below 0. */
+    OPAL_MESSAGE_PRT_SPECULAR_COLOR = 3500,
+    /** A glossy band factor other than 0 at or above the glossy order. */
+    OPAL_MESSAGE_PRT_BAND_FACTORS = 3501,
+    /** More triangles than one draw holds (triangle_count x 3 above UINT32_MAX). */
+    OPAL_MESSAGE_PRT_TOO_MANY_TRIANGLES = 3502,
+    /** A transfer array length other than vertex_count x channels x order^2. */
+    OPAL_MESSAGE_PRT_TRANSFER_COUNT = 3503,
+    /** A field of a transfer the desc does not give (diffuse fields without transfer, glossy ones without glossy) not 0. */
+    OPAL_MESSAGE_PRT_UNUSED_FIELDS = 3504,
+    /** A model matrix whose last row is not (0, 0, 0, 1). */
+    OPAL_MESSAGE_PRT_MODEL_NOT_AFFINE = 3505,
+    /** A model matrix whose upper 3x3 is not a rotation times a positive per-axis scale. */
+    OPAL_MESSAGE_PRT_MODEL_NOT_ROTATION_SCALE = 3506,
+    /** A negative exposure. */
+    OPAL_MESSAGE_PRT_EXPOSURE = 3507,
+    /** opal_prt_lighting_render before any lighting was set. */
+    OPAL_MESSAGE_PRT_NO_LIGHT = 3508,
+    /** Host geometry that mixes host resources and raw buffers (or gives one resource only). */
+    OPAL_MESSAGE_PRT_HOST_GEOMETRY_MIXED = 3510,
+    /** A host geometry position stride outside 12..2048 or not a multiple of 4. */
+    OPAL_MESSAGE_PRT_HOST_GEOMETRY_STRIDE = 3511,
+    /** A host geometry offset not aligned (positions to 4 bytes, indices to the index size). */
+    OPAL_MESSAGE_PRT_HOST_GEOMETRY_ALIGNMENT = 3512,
+    /** A host geometry index count of 0 or not a multiple of 3. */
+    OPAL_MESSAGE_PRT_HOST_GEOMETRY_INDEX_COUNT = 3513,
+    /** 16-bit host indices for more than 65536 vertices. */
+    OPAL_MESSAGE_PRT_HOST_GEOMETRY_INDEX_TYPE = 3514,
+    /** Host geometry whose vertices or indices end past their buffer. */
+    OPAL_MESSAGE_PRT_HOST_GEOMETRY_OUT_OF_BOUNDS = 3515,
+    OPAL_PRT_MESSAGE_ID_MAX_ENUM = 0x7FFFFFFF
+} opal_prt_message_id;
+
 /** Smallest and largest SH order these functions accept. */
 #define OPAL_SH_MIN_ORDER 2
 #define OPAL_SH_MAX_ORDER 6

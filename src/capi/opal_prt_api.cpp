@@ -20,17 +20,17 @@ constexpr double kPi = 3.14159265358979323846;
 
 core::Result check_order(uint32_t order) {
     if (order >= uint32_t(sh::kMinOrder) && order <= uint32_t(sh::kMaxOrder)) return OPAL_OK;
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "order is %u; it must be %d..%d", order, sh::kMinOrder, sh::kMaxOrder);
+    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_ORDER, "order is %u; it must be %d..%d", order, sh::kMinOrder, sh::kMaxOrder);
 }
 
 core::Result check_channels(uint32_t channels) {
     if (channels == 1 || channels == 3) return OPAL_OK;
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "channels is %u; it must be 1 or 3", channels);
+    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CHANNELS, "channels is %u; it must be 1 or 3", channels);
 }
 
 core::Result check_capacity(uint32_t have, uint32_t need, const char* argument, uint32_t order, uint32_t channels) {
     if (have >= need) return OPAL_OK;
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s is %u but order %u with %u channel(s) needs %u floats", argument,
+    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL, "%s is %u but order %u with %u channel(s) needs %u floats", argument,
                    have, order, channels, need);
 }
 
@@ -158,10 +158,10 @@ OPAL_API opal_result opal_sh_project_equirect(const opal_sh_equirect_desc* desc,
                            d.height);
         const uint64_t stride = d.row_stride == 0 ? uint64_t(d.width) * 3 : d.row_stride;
         if (stride < uint64_t(d.width) * 3)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->row_stride is %u but desc->width %u needs at least %llu",
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_ROW_STRIDE, "desc->row_stride is %u but desc->width %u needs at least %llu",
                            d.row_stride, d.width, (unsigned long long)(uint64_t(d.width) * 3));
         if (d.order < uint32_t(sh::kMinOrder) || d.order > uint32_t(sh::kMaxOrder))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_ORDER, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
                            sh::kMaxOrder);
         OPAL_TRY(core::check_not_null(nullptr, out, "out"));
         OPAL_TRY(check_capacity(out_count, 3 * d.order * d.order, "out_count", d.order, 3));
@@ -185,10 +185,10 @@ OPAL_API opal_result opal_sh_project_cubemap(const opal_sh_cubemap_desc* desc, f
         if (d.size == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->size is 0; it must be > 0");
         const uint64_t stride = d.row_stride == 0 ? uint64_t(d.size) * 3 : d.row_stride;
         if (stride < uint64_t(d.size) * 3)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->row_stride is %u but desc->size %u needs at least %llu",
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_ROW_STRIDE, "desc->row_stride is %u but desc->size %u needs at least %llu",
                            d.row_stride, d.size, (unsigned long long)(uint64_t(d.size) * 3));
         if (d.order < uint32_t(sh::kMinOrder) || d.order > uint32_t(sh::kMaxOrder))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_ORDER, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
                            sh::kMaxOrder);
         if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved is %u; it must be 0", d.reserved);
         OPAL_TRY(core::check_not_null(nullptr, out, "out"));
@@ -206,8 +206,8 @@ OPAL_API opal_result opal_sh_cubemap_texel_solid_angle(uint32_t size, uint32_t c
     return capi::guarded("opal_sh_cubemap_texel_solid_angle", [&]() -> opal_result {
         OPAL_TRY(core::check_not_null(nullptr, solid_angle, "solid_angle"));
         if (size == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "size is 0; it must be > 0");
-        if (column >= size) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "column is %u; it must be < size %u", column, size);
-        if (row >= size) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "row is %u; it must be < size %u", row, size);
+        if (column >= size) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_TEXEL_OUT_OF_RANGE, "column is %u; it must be < size %u", column, size);
+        if (row >= size) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_TEXEL_OUT_OF_RANGE, "row is %u; it must be < size %u", row, size);
         const double step = 2.0 / size;
         const double u0 = -1.0 + step * column, v0 = -1.0 + step * row;
         *solid_angle = float(sh::cube_solid_angle(u0, v0, u0 + step, v0 + step));
@@ -240,7 +240,7 @@ OPAL_API opal_result opal_sh_project_cap(uint32_t order, const float* axis, floa
         OPAL_TRY(read_direction(axis, "axis", a));
         OPAL_TRY(core::check_finite(nullptr, &half_angle, 1, "half_angle"));
         if (!(half_angle > 0.0f) || double(half_angle) > kPi + 1e-6)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "half_angle is %g; it must be in (0, pi]", double(half_angle));
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_HALF_ANGLE, "half_angle is %g; it must be in (0, pi]", double(half_angle));
         OPAL_TRY(read_rgb(radiance, "radiance", rgb));
         double result[3 * sh::kMaxCoefficients];
         cap_rgb(int(order), a, std::cos(std::min(double(half_angle), kPi)), rgb, result);
@@ -259,9 +259,9 @@ OPAL_API opal_result opal_sh_project_sphere(uint32_t order, const float* center,
         const double x = center[0], y = center[1], z = center[2];
         const double distance = std::sqrt(x * x + y * y + z * z);
         if (!(radius > 0.0f))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "radius is %g; it must be > 0", double(radius));
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_RADIUS, "radius is %g; it must be > 0", double(radius));
         if (!(double(radius) < distance))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_INSIDE_SPHERE,
                            "radius is %g but |center| is %g; the receiving point must lie outside the sphere",
                            double(radius), distance);
         double rgb[3];
@@ -313,10 +313,10 @@ OPAL_API opal_result opal_sh_rotate(uint32_t order, const float* rotation, uint3
         const double det = r[0] * (r[4] * r[8] - r[7] * r[5]) - r[3] * (r[1] * r[8] - r[7] * r[2]) +
                            r[6] * (r[1] * r[5] - r[4] * r[2]);
         if (worst > 1e-3)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_NOT_ROTATION,
                            "rotation is not orthonormal: R^T R differs from I by %g (at most 1e-3 allowed)", worst);
         if (std::fabs(det - 1.0) > 1e-3)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "rotation has determinant %g; a rotation has +1 (no mirroring)",
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_NOT_ROTATION, "rotation has determinant %g; a rotation has +1 (no mirroring)",
                            det);
         double matrix[sh::kMaxCoefficients * sh::kMaxCoefficients], result[3 * sh::kMaxCoefficients];
         sh::rotation_matrix(int(order), r, matrix);
@@ -364,7 +364,7 @@ OPAL_API opal_result opal_sh_apply_window(uint32_t order, uint32_t channels, uin
         OPAL_TRY(read_vectors(order, channels, in, out, count, &values));
         OPAL_TRY(core::check_enum(nullptr, window, 4, "window"));
         OPAL_TRY(core::check_finite(nullptr, &width, 1, "width"));
-        if (width < 0.0f) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "width is %g; it must be > 0 or 0", double(width));
+        if (width < 0.0f) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_WINDOW_WIDTH, "width is %g; it must be > 0 or 0", double(width));
         const double w = width == 0.0f ? double(order) : double(width);
         const auto kind = static_cast<sh::Window>(window);
         const double lambda =

@@ -76,7 +76,7 @@ core::Result read_save_options(const opal_prt_asset_save_desc* desc, asset::Save
                   {d.transfer_bits, "desc->transfer_bits"}};
     for (const auto& f : fields)
         if (f.bits != 0 && (f.bits < 4 || f.bits > 30))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ASSET_QUANTISATION_BITS,
                               "%s is %u; it must be 0 (lossless) or 4..30 quantisation bits", f.name, f.bits);
     options->position_bits = d.position_bits;
     options->normal_bits = d.normal_bits;
@@ -137,10 +137,10 @@ core::Result read_asset_file(opal_context context, const char* path, std::vector
                           std::strerror(errno));
     asset::Message message;
     if (asset::check_header(header, header_bytes, &message) != asset::Status::Ok)
-        return core::fail(ctx, OPAL_ERROR_CORRUPT_DATA, OPAL_MESSAGE_INVALID_VALUE, "%s(\"%s\"): %s", function, path,
+        return core::fail(ctx, OPAL_ERROR_CORRUPT_DATA, message.id, "%s(\"%s\"): %s", function, path,
                           message.text);
     if (file_size > uint64_t(SIZE_MAX) || file_size < sizeof(header))
-        return core::fail(ctx, OPAL_ERROR_CORRUPT_DATA, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_CORRUPT_DATA, OPAL_MESSAGE_PRT_ASSET_TOO_LARGE,
                           "%s(\"%s\"): the file's size of %llu bytes cannot be read into this process", function, path,
                           (unsigned long long)file_size);
     bytes->resize(size_t(file_size));
@@ -159,7 +159,7 @@ core::Result decode_into(opal_context context, const uint8_t* bytes, size_t size
                          const char* what) {
     asset::Message message;
     if (asset::decode(bytes, size, &a->data, &message) != asset::Status::Ok)
-        return core::fail(&context->core, OPAL_ERROR_CORRUPT_DATA, OPAL_MESSAGE_INVALID_VALUE, "%s: %s", what,
+        return core::fail(&context->core, OPAL_ERROR_CORRUPT_DATA, message.id, "%s: %s", what,
                           message.text);
     return OPAL_OK;
 }
@@ -179,10 +179,8 @@ OPAL_API opal_result opal_prt_asset_create(opal_context context, const opal_prt_
                                    sizeof(opal_prt_asset_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(&context->core, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         asset::Message message;
-        bool is_null = false;
-        if (!asset::validate(d, "desc->", &message, &is_null))
-            return core::fail(&context->core, OPAL_ERROR_INVALID_ARGUMENT,
-                              is_null ? OPAL_MESSAGE_NULL_ARGUMENT : OPAL_MESSAGE_INVALID_VALUE, "%s", message.text);
+        if (!asset::validate(d, "desc->", &message))
+            return core::fail(&context->core, OPAL_ERROR_INVALID_ARGUMENT, message.id, "%s", message.text);
         return make_asset(context, out, [&](opal_prt_asset_t* a) -> opal_result {
             asset::copy_from(d, &a->data);
             return OPAL_OK;
@@ -225,7 +223,7 @@ OPAL_API opal_result opal_prt_asset_save_memory(opal_prt_asset a, const opal_prt
         *size = a->encoded.size();
         if (!buffer) return OPAL_OK;
         if (capacity < a->encoded.size())
-            return core::fail(&a->context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&a->context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL,
                               "capacity is %llu bytes but the file needs %llu", (unsigned long long)capacity,
                               (unsigned long long)a->encoded.size());
         std::memcpy(buffer, a->encoded.data(), a->encoded.size());
@@ -273,7 +271,7 @@ OPAL_API opal_result opal_prt_asset_load_memory(opal_context context, const void
         OPAL_TRY(capi::check_context(context, "context"));
         OPAL_TRY(core::check_not_null(&context->core, data, "data"));
         if (size > uint64_t(SIZE_MAX))
-            return core::fail(&context->core, OPAL_ERROR_CORRUPT_DATA, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context->core, OPAL_ERROR_CORRUPT_DATA, OPAL_MESSAGE_PRT_ASSET_TOO_LARGE,
                               "opal_prt_asset_load_memory: %llu bytes is more than this process can address",
                               (unsigned long long)size);
         return make_asset(context, out, [&](opal_prt_asset_t* a) -> opal_result {
@@ -308,7 +306,7 @@ OPAL_API opal_result opal_prt_asset_lighting_desc(opal_prt_asset asset, const fl
             OPAL_TRY(core::check_finite(ctx, specular_color, 3, "specular_color"));
             for (int c = 0; c < 3; ++c)
                 if (specular_color[c] < 0.0f)
-                    return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                    return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SPECULAR_COLOR,
                                       "specular_color[%d] is %g; it must be >= 0", c, double(specular_color[c]));
         }
         opal_prt_asset_desc contents;
@@ -335,7 +333,7 @@ OPAL_API opal_result opal_prt_asset_lighting_desc(opal_prt_asset asset, const fl
         }
         if (const opal_prt_glossy_view* g = contents.glossy) {
             if (t.coefficients && g->light_order != t.order)
-                return core::fail(ctx, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(ctx, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_PRT_ASSET_MIXED_ORDERS,
                                   "asset's glossy matrices take order-%u light but its diffuse transfer is order %u; "
                                   "one lighting object draws both at one order",
                                   g->light_order, t.order);
@@ -366,7 +364,7 @@ OPAL_API opal_result opal_prt_lighting_create_from_asset(opal_backend backend, o
         OPAL_TRY(capi::check_backend(backend, "backend"));
         OPAL_TRY(check_asset(asset, "asset"));
         if (asset->context != backend->context)
-            return core::fail(&backend->context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&backend->context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ASSET_OTHER_CONTEXT,
                               "asset belongs to another context than backend");
         opal_prt_lighting_desc desc;
         OPAL_TRY(opal_prt_asset_lighting_desc(asset, specular_color, &desc));

@@ -32,20 +32,20 @@ OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float
                                       d.triangle_count, d.mode,  d.rays_per_vertex, d.bounces};
         OPAL_TRY(capi::check_bake_mesh_shape(args));
         if (d.order < uint32_t(sh::kMinOrder) || d.order > uint32_t(sh::kMaxOrder))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_ORDER, "desc->order is %u; it must be %d..%d", d.order, sh::kMinOrder,
                            sh::kMaxOrder);
         OPAL_TRY(capi::check_bake_sampling(args));
         if ((d.flags & ~uint32_t(OPAL_PRT_BAKE_INCLUDE_ALBEDO)) != 0)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->flags is 0x%x; only OPAL_PRT_BAKE_INCLUDE_ALBEDO is defined",
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_UNKNOWN_FLAGS, "desc->flags is 0x%x; only OPAL_PRT_BAKE_INCLUDE_ALBEDO is defined",
                            d.flags);
         if (d.channels != 1 && d.channels != 3)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->channels is %u; it must be 1 or 3", d.channels);
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CHANNELS, "desc->channels is %u; it must be 1 or 3", d.channels);
         if (d.reserved != 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved is %u; it must be 0", d.reserved);
         OPAL_TRY(capi::check_bake_mesh_data(args));
         OPAL_TRY(core::check_not_null(nullptr, transfer_out, "transfer_out"));
         const uint64_t need = uint64_t(d.vertex_count) * d.channels * d.order * d.order;
         if (transfer_count < need)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL,
                            "transfer_count is %llu but %u vertices x %u channel(s) x order %u^2 need %llu floats",
                            (unsigned long long)transfer_count, d.vertex_count, d.channels, d.order,
                            (unsigned long long)need);

@@ -27,7 +27,7 @@ core::Result check_view(const opal_prt_cpca_view* view) {
         return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
                           "view->sample_count is 0; it must be > 0");
     if (v.pca_count > v.dimension)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CPCA_PCA_COUNT,
                           "view->pca_count is %u; it must be <= view->dimension %u", v.pca_count, v.dimension);
     OPAL_TRY(core::check_not_null(nullptr, v.means, "view->means"));
     OPAL_TRY(core::check_not_null(nullptr, v.cluster_ids, "view->cluster_ids"));
@@ -37,7 +37,7 @@ core::Result check_view(const opal_prt_cpca_view* view) {
     }
     for (uint32_t s = 0; s < v.sample_count; ++s)
         if (v.cluster_ids[s] >= v.cluster_count)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CPCA_CLUSTER_ID,
                               "view->cluster_ids[%u] is %u; it must be < view->cluster_count %u", s, v.cluster_ids[s],
                               v.cluster_count);
     OPAL_TRY(capi::check_vectors(v.means, uint64_t(v.cluster_count) * v.dimension, v.dimension, "view->means"));
@@ -81,15 +81,15 @@ OPAL_API opal_result opal_prt_cpca_cluster_products(const opal_prt_cpca_view* vi
         OPAL_TRY(check_view(view));
         const opal_prt_cpca_view& v = *view;
         if (channels != 1 && channels != 3)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CHANNELS,
                               "channels is %u; it must be 1 or 3", channels);
         if (light_channels != 1 && light_channels != 3)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CHANNELS,
                               "light_channels is %u; it must be 1 or 3", light_channels);
         if (rows == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "rows is 0; it must be > 0");
         if (cols == 0) return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "cols is 0; it must be > 0");
         if (uint64_t(channels) * rows * cols != v.dimension)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CPCA_DIMENSION,
                               "view->dimension is %u but channels %u x rows %u x cols %u is %llu", v.dimension,
                               channels, rows, cols, (unsigned long long)(uint64_t(channels) * rows * cols));
         OPAL_TRY(core::check_not_null(nullptr, lighting, "lighting"));

@@ -32,20 +32,20 @@ OPAL_API opal_result opal_prt_cpca_compress(const opal_prt_cpca_desc* desc, opal
             return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
                               "desc->dimension is 0; it must be > 0");
         if (d.dimension > OPAL_PRT_CPCA_MAX_DIMENSION)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CPCA_DIMENSION_TOO_LARGE,
                               "desc->dimension is %u; it must be at most %d", d.dimension, OPAL_PRT_CPCA_MAX_DIMENSION);
         if (d.cluster_count == 0)
             return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
                               "desc->cluster_count is 0; it must be > 0");
         if (d.cluster_count > OPAL_PRT_CPCA_MAX_CLUSTERS)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CPCA_TOO_MANY_CLUSTERS,
                               "desc->cluster_count is %u; it must be at most %d", d.cluster_count,
                               OPAL_PRT_CPCA_MAX_CLUSTERS);
         if (d.pca_count > d.dimension)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CPCA_PCA_COUNT,
                               "desc->pca_count is %u; it must be <= desc->dimension %u", d.pca_count, d.dimension);
         if (d.iterations > OPAL_PRT_CPCA_MAX_ITERATIONS)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CPCA_TOO_MANY_ITERATIONS,
                               "desc->iterations is %u; it must be at most %d", d.iterations,
                               OPAL_PRT_CPCA_MAX_ITERATIONS);
         const uint64_t S = d.sample_count, D = d.dimension, K = d.cluster_count, N = d.pca_count;
@@ -53,7 +53,7 @@ OPAL_API opal_result opal_prt_cpca_compress(const opal_prt_cpca_desc* desc, opal
         if (d.initial_cluster_ids)
             for (uint32_t s = 0; s < d.sample_count; ++s)
                 if (d.initial_cluster_ids[s] >= d.cluster_count)
-                    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CPCA_CLUSTER_ID,
                                       "desc->initial_cluster_ids[%u] is %u; it must be < desc->cluster_count %u", s,
                                       d.initial_cluster_ids[s], d.cluster_count);
 

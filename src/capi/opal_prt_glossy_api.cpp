@@ -32,26 +32,26 @@ OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc,
                                       d.triangle_count, d.mode,  d.rays_per_vertex, d.bounces};
         OPAL_TRY(capi::check_bake_mesh_shape(args));
         if (d.light_order < uint32_t(sh::kMinOrder) || d.light_order > uint32_t(sh::kMaxOrder))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_ORDER,
                               "desc->light_order is %u; it must be %d..%d", d.light_order, sh::kMinOrder, sh::kMaxOrder);
         if (d.transfer_order < uint32_t(sh::kMinOrder) || d.transfer_order > d.light_order)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_GLOSSY_TRANSFER_ORDER,
                               "desc->transfer_order is %u; it must be %d..desc->light_order (%u)", d.transfer_order,
                               sh::kMinOrder, d.light_order);
         OPAL_TRY(capi::check_bake_sampling(args));
         if ((d.flags & ~uint32_t(OPAL_PRT_GLOSSY_APPLY_LOBE)) != 0)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_UNKNOWN_FLAGS,
                               "desc->flags is 0x%x; only OPAL_PRT_GLOSSY_APPLY_LOBE is defined", d.flags);
         const bool apply_lobe = (d.flags & OPAL_PRT_GLOSSY_APPLY_LOBE) != 0;
         if (apply_lobe) {
             OPAL_TRY(capi::check_glossy_exponent(d.exponent, "desc->exponent"));
         } else if (d.exponent != 0.0f) {
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_GLOSSY_EXPONENT_WITHOUT_LOBE,
                               "desc->exponent is %g but OPAL_PRT_GLOSSY_APPLY_LOBE is not set; it must be 0",
                               double(d.exponent));
         }
         if (d.channels != 1 && d.channels != 3)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CHANNELS,
                               "desc->channels is %u; it must be 1 or 3", d.channels);
         if (d.reserved != 0)
             return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
@@ -61,7 +61,7 @@ OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc,
         const uint64_t need = uint64_t(d.vertex_count) * d.channels * d.transfer_order * d.transfer_order *
                               d.light_order * d.light_order;
         if (out_count < need)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL,
                               "out_count is %llu but %u vertices x %u channel(s) x %u^2 x %u^2 need %llu floats",
                               (unsigned long long)out_count, d.vertex_count, d.channels, d.transfer_order,
                               d.light_order, (unsigned long long)need);

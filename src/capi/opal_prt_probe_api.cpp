@@ -61,7 +61,7 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
                 for (int c = 0; c < 3; ++c) {
                     const uint32_t index = d.indices[3 * size_t(t) + c];
                     if (index >= d.vertex_count)
-                        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_TRIANGLE_INDEX,
                                        "desc->indices: triangle %u corner %d is %u; it must be < desc->vertex_count %u",
                                        t, c, index, d.vertex_count);
                 }
@@ -69,7 +69,7 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
         OPAL_TRY(core::check_not_null(nullptr, out, "out"));
         const uint64_t need = grid.nodes() * uint64_t(grid.order * grid.order);
         if (out_count < need)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "out_count is %llu but %llu nodes x order %d^2 need %llu floats",
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL, "out_count is %llu but %llu nodes x order %d^2 need %llu floats",
                            (unsigned long long)out_count, (unsigned long long)grid.nodes(), grid.order,
                            (unsigned long long)need);
 

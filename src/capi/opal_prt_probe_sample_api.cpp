@@ -32,7 +32,7 @@ OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_pr
         }
         const uint32_t need = info->order * info->order;
         if (out_count < need)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "out_count is %u but order %u needs %u floats", out_count,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL, "out_count is %u but order %u needs %u floats", out_count,
                            info->order, need);
         double result[sh::kMaxCoefficients];
         probes::sample(grid, g, p, result);

@@ -20,10 +20,10 @@ OPAL_API opal_result opal_prt_relight_vertices(uint32_t order, uint32_t channels
                                                uint64_t out_count) {
     return capi::guarded("opal_prt_relight_vertices", [&]() -> opal_result {
         if (order < uint32_t(sh::kMinOrder) || order > uint32_t(sh::kMaxOrder))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_SH_ORDER,
                               "order is %u; it must be %d..%d", order, sh::kMinOrder, sh::kMaxOrder);
         if (channels != 1 && channels != 3)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_CHANNELS,
                               "channels is %u; it must be 1 or 3", channels);
         OPAL_TRY(core::check_not_null(nullptr, transfer, "transfer"));
         if (vertex_count == 0)
@@ -34,7 +34,7 @@ OPAL_API opal_result opal_prt_relight_vertices(uint32_t order, uint32_t channels
         OPAL_TRY(core::check_not_null(nullptr, out, "out"));
         const uint64_t need = 3 * uint64_t(vertex_count);
         if (out_count < need)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL,
                               "out_count is %llu but %u vertices need %llu floats", (unsigned long long)out_count,
                               vertex_count, (unsigned long long)need);
         prt::relight::Input input;

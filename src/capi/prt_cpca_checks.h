@@ -3,7 +3,7 @@
 
 #include "core/result.h"
 
-#include <opal/opal.h>
+#include <opal/opal_prt.h>
 
 #include <cmath>
 #include <cstdint>
@@ -22,7 +22,7 @@ inline core::Result check_vectors(const float* values, uint64_t count, uint32_t 
 
 inline core::Result check_capacity(uint64_t have, uint64_t need, const char* argument, const char* what) {
     if (have < need)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL,
                           "%s is %llu but %s need %llu", argument, (unsigned long long)have, what,
                           (unsigned long long)need);
     return OPAL_OK;

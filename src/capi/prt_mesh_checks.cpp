@@ -40,11 +40,11 @@ core::Result check_bake_sampling(const BakeMeshArgs& a) {
         if (a.rays_per_vertex == 0)
             return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE, "desc->rays_per_vertex is 0; it must be > 0");
         if (a.mode != OPAL_PRT_BAKE_MODE_INTERREFLECTED && a.bounces != 0)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_BAKE_BOUNCES_NOT_INTERREFLECTED,
                            "desc->bounces is %u but desc->mode is not OPAL_PRT_BAKE_MODE_INTERREFLECTED; it must be 0",
                            a.bounces);
         if (a.bounces > OPAL_PRT_BAKE_MAX_BOUNCES)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->bounces is %u; it must be at most %d", a.bounces,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_BAKE_TOO_MANY_BOUNCES, "desc->bounces is %u; it must be at most %d", a.bounces,
                            OPAL_PRT_BAKE_MAX_BOUNCES);
         return OPAL_OK;
 }
@@ -63,7 +63,7 @@ core::Result check_bake_mesh_data(const BakeMeshArgs& a) {
                 for (int c = 0; c < 3; ++c) {
                     const float albedo = a.albedos[3 * size_t(v) + c];
                     if (albedo < 0.0f || albedo > 1.0f)
-                        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_ALBEDO,
                                        "desc->albedos: vertex %u channel %d is %g; albedo must be in [0, 1]", v, c,
                                        double(albedo));
                 }
@@ -72,7 +72,7 @@ core::Result check_bake_mesh_data(const BakeMeshArgs& a) {
             for (int c = 0; c < 3; ++c) {
                 const uint32_t index = a.indices[3 * size_t(t) + c];
                 if (index >= a.vertex_count)
-                    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_TRIANGLE_INDEX,
                                    "desc->indices: triangle %u corner %d is %u; it must be < desc->vertex_count %u", t,
                                    c, index, a.vertex_count);
             }

@@ -15,6 +15,15 @@ void Message::set(const char* format, ...) {
     va_end(args);
 }
 
+bool Message::fail(uint32_t message_id, const char* format, ...) {
+    id = message_id;
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    return false;
+}
+
 uint32_t crc32(const uint8_t* bytes, size_t size) {
     static const struct Table {
         uint32_t entry[256];
@@ -36,38 +45,35 @@ namespace {
 bool finite_all(const float* values, uint64_t count, const char* prefix, const char* name, Message* m) {
     for (uint64_t e = 0; e < count; ++e)
         if (!std::isfinite(values[e])) {
-            m->set("%s%s[%llu] is %g; it must be finite", prefix, name, (unsigned long long)e, double(values[e]));
-            return false;
+            return m->fail(OPAL_MESSAGE_NOT_FINITE, "%s%s[%llu] is %g; it must be finite", prefix, name,
+                           (unsigned long long)e, double(values[e]));
         }
     return true;
 }
 
 bool check_order(uint32_t order, const char* prefix, const char* name, Message* m) {
     if (order >= OPAL_SH_MIN_ORDER && order <= OPAL_SH_MAX_ORDER) return true;
-    m->set("%s%s is %u; it must be %d..%d", prefix, name, order, OPAL_SH_MIN_ORDER, OPAL_SH_MAX_ORDER);
-    return false;
+    return m->fail(OPAL_MESSAGE_PRT_SH_ORDER, "%s%s is %u; it must be %d..%d", prefix, name, order, OPAL_SH_MIN_ORDER,
+                   OPAL_SH_MAX_ORDER);
 }
 
-bool null_pointer(const char* prefix, const char* name, Message* m, bool* is_null) {
-    m->set("%s%s must not be NULL", prefix, name);
-    *is_null = true;
-    return false;
+bool null_pointer(const char* prefix, const char* name, Message* m) {
+    return m->fail(OPAL_MESSAGE_NULL_ARGUMENT, "%s%s must not be NULL", prefix, name);
 }
 
 }  // namespace
 
-bool validate(const opal_prt_asset_desc& d, const char* p, Message* m, bool* is_null) {
-    *is_null = false;
+bool validate(const opal_prt_asset_desc& d, const char* p, Message* m) {
     const opal_prt_mesh_view& mesh = d.mesh;
-    if (!mesh.positions) return null_pointer(p, "mesh.positions", m, is_null);
-    if (!mesh.normals) return null_pointer(p, "mesh.normals", m, is_null);
-    if (!mesh.indices) return null_pointer(p, "mesh.indices", m, is_null);
+    if (!mesh.positions) return null_pointer(p, "mesh.positions", m);
+    if (!mesh.normals) return null_pointer(p, "mesh.normals", m);
+    if (!mesh.indices) return null_pointer(p, "mesh.indices", m);
     if (mesh.vertex_count == 0 || mesh.vertex_count > OPAL_PRT_ASSET_MAX_ELEMENTS) {
-        m->set("%smesh.vertex_count is %u; it must be 1..%d", p, mesh.vertex_count, OPAL_PRT_ASSET_MAX_ELEMENTS);
+        m->fail(OPAL_MESSAGE_PRT_ASSET_ELEMENT_COUNT, "%smesh.vertex_count is %u; it must be 1..%d", p, mesh.vertex_count, OPAL_PRT_ASSET_MAX_ELEMENTS);
         return false;
     }
     if (mesh.triangle_count == 0 || mesh.triangle_count > OPAL_PRT_ASSET_MAX_ELEMENTS) {
-        m->set("%smesh.triangle_count is %u; it must be 1..%d", p, mesh.triangle_count, OPAL_PRT_ASSET_MAX_ELEMENTS);
+        m->fail(OPAL_MESSAGE_PRT_ASSET_ELEMENT_COUNT, "%smesh.triangle_count is %u; it must be 1..%d", p, mesh.triangle_count, OPAL_PRT_ASSET_MAX_ELEMENTS);
         return false;
     }
     const uint64_t n = mesh.vertex_count;
@@ -76,7 +82,7 @@ bool validate(const opal_prt_asset_desc& d, const char* p, Message* m, bool* is_
     for (uint64_t v = 0; v < n; ++v) {
         const float* nv = mesh.normals + 3 * v;
         if (nv[0] == 0.0f && nv[1] == 0.0f && nv[2] == 0.0f) {
-            m->set("%smesh.normals: vertex %llu has a zero normal", p, (unsigned long long)v);
+            m->fail(OPAL_MESSAGE_ZERO_SIZE, "%smesh.normals: vertex %llu has a zero normal", p, (unsigned long long)v);
             return false;
         }
     }
@@ -84,8 +90,8 @@ bool validate(const opal_prt_asset_desc& d, const char* p, Message* m, bool* is_
         if (!finite_all(mesh.albedos, 3 * n, p, "mesh.albedos", m)) return false;
         for (uint64_t e = 0; e < 3 * n; ++e)
             if (mesh.albedos[e] < 0.0f || mesh.albedos[e] > 1.0f) {
-                m->set("%smesh.albedos[%llu] (vertex %llu) is %g; albedo must be in [0, 1]", p, (unsigned long long)e,
-                       (unsigned long long)(e / 3), double(mesh.albedos[e]));
+                m->fail(OPAL_MESSAGE_PRT_ALBEDO, "%smesh.albedos[%llu] (vertex %llu) is %g; albedo must be in [0, 1]", p, (unsigned long long)e,
+                        (unsigned long long)(e / 3), double(mesh.albedos[e]));
                 return false;
             }
     }
@@ -93,35 +99,36 @@ bool validate(const opal_prt_asset_desc& d, const char* p, Message* m, bool* is_
         for (int c = 0; c < 3; ++c) {
             const uint32_t index = mesh.indices[3 * t + c];
             if (index >= mesh.vertex_count) {
-                m->set("%smesh.indices: triangle %llu corner %d is %u; it must be < mesh.vertex_count %u", p,
-                       (unsigned long long)t, c, index, mesh.vertex_count);
+                m->fail(OPAL_MESSAGE_PRT_TRIANGLE_INDEX, "%smesh.indices: triangle %llu corner %d is %u; it must be < mesh.vertex_count %u", p,
+                        (unsigned long long)t, c, index, mesh.vertex_count);
                 return false;
             }
         }
 
     const opal_prt_transfer_view& tr = d.transfer;
-    if (!tr.coefficients) return null_pointer(p, "transfer.coefficients", m, is_null);
+    if (!tr.coefficients) return null_pointer(p, "transfer.coefficients", m);
     if (!check_order(tr.order, p, "transfer.order", m)) return false;
     if (tr.channels != 1 && tr.channels != 3) {
-        m->set("%stransfer.channels is %u; it must be 1 or 3", p, tr.channels);
+        m->fail(OPAL_MESSAGE_PRT_CHANNELS, "%stransfer.channels is %u; it must be 1 or 3", p, tr.channels);
         return false;
     }
     if (tr.mode > OPAL_PRT_BAKE_MODE_INTERREFLECTED) {
-        m->set("%stransfer.mode is %u; it must be an opal_prt_bake_mode (0..2)", p, tr.mode);
+        m->fail(OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "%stransfer.mode is %u; it must be an opal_prt_bake_mode (0..2)", p, tr.mode);
         return false;
     }
     if (tr.bounces > OPAL_PRT_BAKE_MAX_BOUNCES || (tr.mode != OPAL_PRT_BAKE_MODE_INTERREFLECTED && tr.bounces != 0)) {
-        m->set("%stransfer.bounces is %u; it must be 0..%d, and 0 unless transfer.mode is INTERREFLECTED", p,
-               tr.bounces, OPAL_PRT_BAKE_MAX_BOUNCES);
+        m->fail(tr.bounces > OPAL_PRT_BAKE_MAX_BOUNCES ? OPAL_MESSAGE_PRT_BAKE_TOO_MANY_BOUNCES : OPAL_MESSAGE_PRT_BAKE_BOUNCES_NOT_INTERREFLECTED,
+                "%stransfer.bounces is %u; it must be 0..%d, and 0 unless transfer.mode is INTERREFLECTED", p,
+                tr.bounces, OPAL_PRT_BAKE_MAX_BOUNCES);
         return false;
     }
     if ((tr.flags & ~uint32_t(OPAL_PRT_TRANSFER_ALBEDO_FACTORED)) != 0) {
-        m->set("%stransfer.flags is 0x%x; only OPAL_PRT_TRANSFER_ALBEDO_FACTORED is defined", p, tr.flags);
+        m->fail(OPAL_MESSAGE_PRT_UNKNOWN_FLAGS, "%stransfer.flags is 0x%x; only OPAL_PRT_TRANSFER_ALBEDO_FACTORED is defined", p, tr.flags);
         return false;
     }
     if (tr.sample_layout != OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX) {
-        m->set("%stransfer.sample_layout is %u; it must be OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX (0)", p,
-               tr.sample_layout);
+        m->fail(OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "%stransfer.sample_layout is %u; it must be OPAL_PRT_SAMPLE_LAYOUT_PER_VERTEX (0)", p,
+                tr.sample_layout);
         return false;
     }
     if (!finite_all(tr.coefficients, n * tr.channels * tr.order * tr.order, p, "transfer.coefficients", m))
@@ -133,43 +140,46 @@ bool validate(const opal_prt_asset_desc& d, const char* p, Message* m, bool* is_
         if (!check_order(g.light_order, p, "glossy->light_order", m)) return false;
         if (!check_order(g.transferred_order, p, "glossy->transferred_order", m)) return false;
         if (g.channels != 1 && g.channels != 3) {
-            m->set("%sglossy->channels is %u; it must be 1 or 3", p, g.channels);
+            m->fail(OPAL_MESSAGE_PRT_CHANNELS, "%sglossy->channels is %u; it must be 1 or 3", p, g.channels);
             return false;
         }
         if (!std::isfinite(g.lobe_parameter) || g.lobe_parameter < 0.0f) {
-            m->set("%sglossy->lobe_parameter is %g; it must be finite and >= 0", p, double(g.lobe_parameter));
+            m->fail(std::isfinite(g.lobe_parameter) ? uint32_t(OPAL_MESSAGE_PRT_GLOSSY_EXPONENT) : uint32_t(OPAL_MESSAGE_NOT_FINITE),
+                    "%sglossy->lobe_parameter is %g; it must be finite and >= 0", p, double(g.lobe_parameter));
             return false;
         }
         if ((g.flags & ~uint32_t(OPAL_PRT_GLOSSY_APPLY_LOBE)) != 0 || g.reserved != 0) {
-            m->set("%sglossy->flags is 0x%x and glossy->reserved %u; only OPAL_PRT_GLOSSY_APPLY_LOBE is defined and "
-                   "reserved must be 0",
-                   p, g.flags, g.reserved);
+            m->fail(g.reserved != 0 ? uint32_t(OPAL_MESSAGE_RESERVED_NOT_ZERO) : uint32_t(OPAL_MESSAGE_PRT_UNKNOWN_FLAGS),
+                    "%sglossy->flags is 0x%x and glossy->reserved %u; only OPAL_PRT_GLOSSY_APPLY_LOBE is defined and "
+                    "reserved must be 0",
+                    p, g.flags, g.reserved);
             return false;
         }
         const uint32_t dimension = g.channels * g.transferred_order * g.transferred_order * g.light_order * g.light_order;
         if (c.dimension != dimension) {
-            m->set("%sglossy->cpca.dimension is %u; channels %u x transferred_order %u^2 x light_order %u^2 = %u", p,
-                   c.dimension, g.channels, g.transferred_order, g.light_order, dimension);
+            m->fail(OPAL_MESSAGE_PRT_CPCA_DIMENSION, "%sglossy->cpca.dimension is %u; channels %u x transferred_order %u^2 x light_order %u^2 = %u", p,
+                    c.dimension, g.channels, g.transferred_order, g.light_order, dimension);
             return false;
         }
         if (c.sample_count != mesh.vertex_count) {
-            m->set("%sglossy->cpca.sample_count is %u; it must equal mesh.vertex_count %u", p, c.sample_count,
-                   mesh.vertex_count);
+            m->fail(OPAL_MESSAGE_PRT_GLOSSY_SAMPLE_COUNT, "%sglossy->cpca.sample_count is %u; it must equal mesh.vertex_count %u", p, c.sample_count,
+                    mesh.vertex_count);
             return false;
         }
         if (c.cluster_count == 0 || c.cluster_count > c.sample_count) {
-            m->set("%sglossy->cpca.cluster_count is %u; it must be 1..sample_count (%u)", p, c.cluster_count,
-                   c.sample_count);
+            m->fail(c.cluster_count == 0 ? uint32_t(OPAL_MESSAGE_ZERO_SIZE) : uint32_t(OPAL_MESSAGE_PRT_CPCA_CLUSTERS_ABOVE_SAMPLES),
+                    "%sglossy->cpca.cluster_count is %u; it must be 1..sample_count (%u)", p, c.cluster_count,
+                    c.sample_count);
             return false;
         }
         if (c.pca_count > c.dimension) {
-            m->set("%sglossy->cpca.pca_count is %u; it must be <= dimension %u", p, c.pca_count, c.dimension);
+            m->fail(OPAL_MESSAGE_PRT_CPCA_PCA_COUNT, "%sglossy->cpca.pca_count is %u; it must be <= dimension %u", p, c.pca_count, c.dimension);
             return false;
         }
-        if (!c.means) return null_pointer(p, "glossy->cpca.means", m, is_null);
-        if (!c.cluster_ids) return null_pointer(p, "glossy->cpca.cluster_ids", m, is_null);
-        if (c.pca_count > 0 && !c.bases) return null_pointer(p, "glossy->cpca.bases", m, is_null);
-        if (c.pca_count > 0 && !c.weights) return null_pointer(p, "glossy->cpca.weights", m, is_null);
+        if (!c.means) return null_pointer(p, "glossy->cpca.means", m);
+        if (!c.cluster_ids) return null_pointer(p, "glossy->cpca.cluster_ids", m);
+        if (c.pca_count > 0 && !c.bases) return null_pointer(p, "glossy->cpca.bases", m);
+        if (c.pca_count > 0 && !c.weights) return null_pointer(p, "glossy->cpca.weights", m);
         if (!finite_all(c.means, uint64_t(c.cluster_count) * c.dimension, p, "glossy->cpca.means", m)) return false;
         if (c.pca_count > 0) {
             if (!finite_all(c.bases, uint64_t(c.cluster_count) * c.pca_count * c.dimension, p, "glossy->cpca.bases", m))
@@ -179,47 +189,48 @@ bool validate(const opal_prt_asset_desc& d, const char* p, Message* m, bool* is_
         }
         for (uint32_t s = 0; s < c.sample_count; ++s)
             if (c.cluster_ids[s] >= c.cluster_count) {
-                m->set("%sglossy->cpca.cluster_ids[%u] is %u; it must be < cluster_count %u", p, s, c.cluster_ids[s],
-                       c.cluster_count);
+                m->fail(OPAL_MESSAGE_PRT_CPCA_CLUSTER_ID, "%sglossy->cpca.cluster_ids[%u] is %u; it must be < cluster_count %u", p, s, c.cluster_ids[s],
+                        c.cluster_count);
                 return false;
             }
     }
 
     if (d.probe_grid_count > OPAL_PRT_ASSET_MAX_PROBE_GRIDS) {
-        m->set("%sprobe_grid_count is %u; it must be at most %d", p, d.probe_grid_count, OPAL_PRT_ASSET_MAX_PROBE_GRIDS);
+        m->fail(OPAL_MESSAGE_PRT_ASSET_TOO_MANY_PROBE_GRIDS, "%sprobe_grid_count is %u; it must be at most %d", p, d.probe_grid_count, OPAL_PRT_ASSET_MAX_PROBE_GRIDS);
         return false;
     }
-    if (d.probe_grid_count > 0 && !d.probe_grids) return null_pointer(p, "probe_grids", m, is_null);
+    if (d.probe_grid_count > 0 && !d.probe_grids) return null_pointer(p, "probe_grids", m);
     for (uint32_t gi = 0; gi < d.probe_grid_count; ++gi) {
         const opal_prt_probe_grid_view& g = d.probe_grids[gi];
         char name[64];
         std::snprintf(name, sizeof name, "probe_grids[%u]", gi);
         for (int a = 0; a < 3; ++a) {
             if (!std::isfinite(g.info.origin[a]) || !std::isfinite(g.info.cell_size[a]) || !(g.info.cell_size[a] > 0.0f)) {
-                m->set("%s%s.info: axis %d has origin %g and cell_size %g; both must be finite and cell_size > 0", p,
-                       name, a, double(g.info.origin[a]), double(g.info.cell_size[a]));
+                m->fail(std::isfinite(g.info.origin[a]) && std::isfinite(g.info.cell_size[a]) ? uint32_t(OPAL_MESSAGE_PRT_PROBE_CELL_SIZE) : uint32_t(OPAL_MESSAGE_NOT_FINITE),
+                        "%s%s.info: axis %d has origin %g and cell_size %g; both must be finite and cell_size > 0", p,
+                        name, a, double(g.info.origin[a]), double(g.info.cell_size[a]));
                 return false;
             }
             if (g.info.count[a] == 0) {
-                m->set("%s%s.info.count[%d] is 0; it must be >= 1", p, name, a);
+                m->fail(OPAL_MESSAGE_ZERO_SIZE, "%s%s.info.count[%d] is 0; it must be >= 1", p, name, a);
                 return false;
             }
         }
         const uint64_t nodes = uint64_t(g.info.count[0]) * g.info.count[1] * g.info.count[2];
         if (nodes > OPAL_PRT_PROBE_MAX_NODES) {
-            m->set("%s%s.info has %llu nodes; at most %d are allowed", p, name, (unsigned long long)nodes,
-                   OPAL_PRT_PROBE_MAX_NODES);
+            m->fail(OPAL_MESSAGE_PRT_PROBE_GRID_TOO_LARGE, "%s%s.info has %llu nodes; at most %d are allowed", p, name, (unsigned long long)nodes,
+                    OPAL_PRT_PROBE_MAX_NODES);
             return false;
         }
         char field[80];
         std::snprintf(field, sizeof field, "%s.info.order", name);
         if (!check_order(g.info.order, p, field, m)) return false;
         std::snprintf(field, sizeof field, "%s.vectors", name);
-        if (!g.vectors) return null_pointer(p, field, m, is_null);
+        if (!g.vectors) return null_pointer(p, field, m);
         if (!finite_all(g.vectors, nodes * g.info.order * g.info.order, p, field, m)) return false;
     }
     if (d.reserved != 0) {
-        m->set("%sreserved is %u; it must be 0", p, d.reserved);
+        m->fail(OPAL_MESSAGE_RESERVED_NOT_ZERO, "%sreserved is %u; it must be 0", p, d.reserved);
         return false;
     }
     return true;

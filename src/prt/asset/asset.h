@@ -48,20 +48,30 @@ struct Data {
     Vector<float> grid_vectors;
 };
 
-// A failure message (printf-formatted, truncated at 511 characters).
+// A failure message (printf-formatted, truncated at 511 characters) and its message id
+// (opal_prt_message_id or opal_message_id; OPAL_MESSAGE_NONE when the failure has no more
+// specific id than the caller's).
 struct Message {
     char text[512] = {0};
+    uint32_t id = OPAL_MESSAGE_NONE;
     void set(const char* format, ...)
 #if defined(__GNUC__)
         __attribute__((format(printf, 2, 3)))
+#endif
+        ;
+    // Sets id and text; returns false (for `return m->fail(...)` in a check).
+    bool fail(uint32_t message_id, const char* format, ...)
+#if defined(__GNUC__)
+        __attribute__((format(printf, 3, 4)))
 #endif
         ;
 };
 
 // Checks a desc's contents (not its header): the rules opal_prt_asset_create documents.
 // `prefix` starts each message ("desc->" for create, "file: " for the loader). On failure
-// returns false with *message set and *is_null true when the problem is a NULL pointer.
-bool validate(const opal_prt_asset_desc& desc, const char* prefix, Message* message, bool* is_null);
+// returns false with *message set (its id names the failure: OPAL_MESSAGE_NULL_ARGUMENT for a
+// NULL pointer).
+bool validate(const opal_prt_asset_desc& desc, const char* prefix, Message* message);
 
 // Copies a validated desc into *out (normals normalised). Throws std::bad_alloc.
 void copy_from(const opal_prt_asset_desc& desc, Data* out);
@@ -83,12 +93,14 @@ Status encode(const Data& data, const SaveOptions& options, std::vector<uint8_t>
 
 // The size of the fixed file header, and its checks (magic, version, header size and CRC, SH
 // convention): a loader reads this much first and refuses a file that is not an asset before
-// reading the rest.
+// reading the rest. The message's id is OPAL_MESSAGE_PRT_ASSET_NOT_AN_ASSET (too short, wrong
+// magic), OPAL_MESSAGE_PRT_ASSET_FORMAT_VERSION or OPAL_MESSAGE_PRT_ASSET_CORRUPT.
 constexpr uint32_t kFileHeaderSize = 64;
 Status check_header(const uint8_t* bytes, size_t size, Message* message);
 
-// Decodes a .opalprt file into *out (a fresh Data). CorruptData with a message on any problem.
-// Throws std::bad_alloc only when a justified allocation fails.
+// Decodes a .opalprt file into *out (a fresh Data). CorruptData with a message on any problem:
+// check_header's ids for the header, OPAL_MESSAGE_PRT_ASSET_CORRUPT for the rest. Throws
+// std::bad_alloc only when a justified allocation fails.
 Status decode(const uint8_t* bytes, size_t size, Data* out, Message* message);
 
 // CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320), as zlib's crc32(0, bytes, size).

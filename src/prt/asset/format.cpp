@@ -499,39 +499,45 @@ Status encode(const Data& d, const SaveOptions& options, std::vector<uint8_t>* o
 
 Status check_header(const uint8_t* bytes, size_t size, Message* m) {
     if (!bytes || size < kHeaderSize) {
-        m->set("corrupt file: %zu bytes is shorter than the %u-byte .opalprt header", size, kHeaderSize);
+        m->fail(OPAL_MESSAGE_PRT_ASSET_NOT_AN_ASSET, "corrupt file: %zu bytes is shorter than the %u-byte .opalprt header",
+                size, kHeaderSize);
         return Status::CorruptData;
     }
     if (std::memcmp(bytes, kMagic, 8) != 0) {
-        m->set("corrupt file: the magic is not \"OPALPRT\\0\" (not an .opalprt file)");
+        m->fail(OPAL_MESSAGE_PRT_ASSET_NOT_AN_ASSET, "corrupt file: the magic is not \"OPALPRT\\0\" (not an .opalprt file)");
         return Status::CorruptData;
     }
     const uint32_t version = get_u32(bytes + 8);
     if (version != OPAL_PRT_ASSET_FORMAT_VERSION) {
-        m->set("corrupt file: format version %u; this loader reads version %d", version, OPAL_PRT_ASSET_FORMAT_VERSION);
+        m->fail(OPAL_MESSAGE_PRT_ASSET_FORMAT_VERSION, "corrupt file: format version %u; this loader reads version %d",
+                version, OPAL_PRT_ASSET_FORMAT_VERSION);
         return Status::CorruptData;
     }
     if (get_u32(bytes + 12) != kHeaderSize) {
-        m->set("corrupt file: header size %u; version 1 headers are %u bytes", get_u32(bytes + 12), kHeaderSize);
+        m->fail(OPAL_MESSAGE_PRT_ASSET_FORMAT_VERSION, "corrupt file: header size %u; version 1 headers are %u bytes",
+                get_u32(bytes + 12), kHeaderSize);
         return Status::CorruptData;
     }
     const uint32_t header_crc = get_u32(bytes + 60);
     if (crc32(bytes, 60) != header_crc) {
-        m->set("corrupt file: the header's CRC-32 is 0x%08x but its bytes give 0x%08x", header_crc, crc32(bytes, 60));
+        m->fail(OPAL_MESSAGE_PRT_ASSET_CORRUPT, "corrupt file: the header's CRC-32 is 0x%08x but its bytes give 0x%08x",
+                header_crc, crc32(bytes, 60));
         return Status::CorruptData;
     }
     if (bytes[20] != 1 || bytes[21] != 0 || bytes[22] != 0 || bytes[23] != 0) {
-        m->set("corrupt file: SH convention (normalisation %u, phase %u, index order %u, channel layout %u) is not "
-               "(1, 0, 0, 0)",
-               bytes[20], bytes[21], bytes[22], bytes[23]);
+        m->fail(OPAL_MESSAGE_PRT_ASSET_CORRUPT,
+                "corrupt file: SH convention (normalisation %u, phase %u, index order %u, channel layout %u) is not "
+                "(1, 0, 0, 0)",
+                bytes[20], bytes[21], bytes[22], bytes[23]);
         return Status::CorruptData;
     }
     return Status::Ok;
 }
 
-Status decode(const uint8_t* bytes, size_t size, Data* out, Message* m) {
-    const Status header = check_header(bytes, size, m);
-    if (header != Status::Ok) return header;
+namespace {
+
+// decode() after the file header passed check_header.
+Status decode_body(const uint8_t* bytes, size_t size, Data* out, Message* m) {
     const uint32_t order = get_u32(bytes + 16), channels = get_u32(bytes + 24);
     const uint32_t n = get_u32(bytes + 44), triangles = get_u32(bytes + 48), block_count = get_u32(bytes + 52);
     if (order < OPAL_SH_MIN_ORDER || order > OPAL_SH_MAX_ORDER || (channels != 1 && channels != 3)) {
@@ -817,9 +823,18 @@ Status decode(const uint8_t* bytes, size_t size, Data* out, Message* m) {
     std::vector<opal_prt_probe_grid_view> grids(d.grid_infos.size());
     opal_prt_asset_desc desc{};
     describe(d, &glossy, grids.data(), &desc);
-    bool is_null = false;
-    if (!validate(desc, "corrupt file: ", m, &is_null)) return Status::CorruptData;
+    if (!validate(desc, "corrupt file: ", m)) return Status::CorruptData;
     return Status::Ok;
+}
+
+}  // namespace
+
+Status decode(const uint8_t* bytes, size_t size, Data* out, Message* m) {
+    const Status header = check_header(bytes, size, m);
+    if (header != Status::Ok) return header;
+    const Status body = decode_body(bytes, size, out, m);
+    if (body != Status::Ok) m->id = OPAL_MESSAGE_PRT_ASSET_CORRUPT;  // a bad value in a file is corruption
+    return body;
 }
 
 }  // namespace opal::prt::asset

@@ -1,5 +1,7 @@
 #include "prt/runtime/runtime.h"
 
+#include <opal/opal_prt.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -69,14 +71,14 @@ Result Lighting::upload_geometry(const LightingMesh& mesh) {
         const uint64_t index_bytes = host->index_type == rhi::IndexType::Uint16 ? 2 : 4;
         const uint64_t vertex_end = host->position_offset + uint64_t(mesh.vertex_count - 1) * host->position_stride + 12;
         if (vertex_end > vertices_->desc().size && vertices_->desc().size != 0)
-            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_HOST_GEOMETRY_OUT_OF_BOUNDS,
                               "host geometry: %u vertices at offset %llu, stride %u end at byte %llu, past the "
                               "%llu-byte position buffer", mesh.vertex_count, (unsigned long long)host->position_offset,
                               host->position_stride, (unsigned long long)vertex_end,
                               (unsigned long long)vertices_->desc().size);
         const uint64_t index_end = host->index_offset + uint64_t(host->index_count) * index_bytes;
         if (index_end > indices_->desc().size && indices_->desc().size != 0)
-            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_HOST_GEOMETRY_OUT_OF_BOUNDS,
                               "host geometry: %u indices at offset %llu end at byte %llu, past the %llu-byte index "
                               "buffer", host->index_count, (unsigned long long)host->index_offset,
                               (unsigned long long)index_end, (unsigned long long)indices_->desc().size);
@@ -97,7 +99,7 @@ Result Lighting::upload_geometry(const LightingMesh& mesh) {
                     std::memcpy(&index, bytes.data() + 4 * size_t(i), 4);
                 }
                 if (index >= mesh.vertex_count)
-                    return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                    return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PRT_TRIANGLE_INDEX,
                                       "host geometry: index %u (triangle %u, corner %u) in the host's index buffer is "
                                       "%u; it must be < vertex_count %u", i, i / 3, i % 3, index, mesh.vertex_count);
             }
