@@ -143,21 +143,24 @@ TEST_F(PrtRuntimeBadInput, CreateRejectsBadMeshAndTransfer) {
     for (uint32_t order : {0u, 1u, 7u}) {
         d = desc_;
         d.order = order;
-        expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->order");
+        expect_create_rejected(d, OPAL_MESSAGE_PRT_SH_ORDER, "desc->order");
     }
     d = desc_;
     d.channels = 2;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->channels");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_CHANNELS, "desc->channels");
+    d = desc_;
+    d.triangle_count = UINT32_MAX / 3 + 1;  // refused before any index is read
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_TOO_MANY_TRIANGLES, "desc->triangle_count");
     // Order mismatch: the same floats described as order-2 (or order-4) transfer.
     d = desc_;
     d.order = 2;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->transfer_count");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_TRANSFER_COUNT, "desc->transfer_count");
     d = desc_;
     d.order = 4;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->transfer_count");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_TRANSFER_COUNT, "desc->transfer_count");
     d = desc_;
     d.channels = 1;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->transfer_count");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_TRANSFER_COUNT, "desc->transfer_count");
 
     std::vector<float> bad = positions_;
     bad[7] = NAN;
@@ -173,14 +176,14 @@ TEST_F(PrtRuntimeBadInput, CreateRejectsBadMeshAndTransfer) {
     bad_albedo[4] = -0.5f;
     d = desc_;
     d.albedos = bad_albedo.data();
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->albedos");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_ALBEDO, "desc->albedos");
     bad_albedo[4] = NAN;
     expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->albedos[4]");
     std::vector<uint32_t> bad_indices = indices_;
     bad_indices[10] = 4;
     d = desc_;
     d.indices = bad_indices.data();
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "triangle 3");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_TRIANGLE_INDEX, "triangle 3");
     // Nothing half-made: no lighting is alive, so the backend can still be destroyed in TearDown.
 }
 
@@ -237,37 +240,43 @@ TEST_F(PrtRuntimeBadInput, HostGeometryReplacesPositionsAndRejectsBadLayouts) {
     for (uint32_t stride : {0u, 8u, 14u, 2052u}) {
         bad = g;
         bad.position_stride = stride;
-        rejected(bad, OPAL_MESSAGE_INVALID_VALUE, "host_geometry->position_stride");
+        rejected(bad, OPAL_MESSAGE_PRT_HOST_GEOMETRY_STRIDE, "host_geometry->position_stride");
     }
     bad = g;
     bad.position_offset = 6;
-    rejected(bad, OPAL_MESSAGE_INVALID_VALUE, "host_geometry->position_offset");
+    rejected(bad, OPAL_MESSAGE_PRT_HOST_GEOMETRY_ALIGNMENT, "host_geometry->position_offset");
     bad = g;
     bad.index_type = 2;
     rejected(bad, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "host_geometry->index_type");
     bad = g;
     bad.index_offset = 3;
-    rejected(bad, OPAL_MESSAGE_INVALID_VALUE, "host_geometry->index_offset");
+    rejected(bad, OPAL_MESSAGE_PRT_HOST_GEOMETRY_ALIGNMENT, "host_geometry->index_offset");
     bad = g;
     bad.index_type = OPAL_PRT_INDEX_TYPE_UINT32;  // offset 2 is not a multiple of 4
-    rejected(bad, OPAL_MESSAGE_INVALID_VALUE, "host_geometry->index_offset");
+    rejected(bad, OPAL_MESSAGE_PRT_HOST_GEOMETRY_ALIGNMENT, "host_geometry->index_offset");
     for (uint32_t count : {0u, 10u}) {
         bad = g;
         bad.index_count = count;
-        rejected(bad, OPAL_MESSAGE_INVALID_VALUE, "host_geometry->index_count");
+        rejected(bad, OPAL_MESSAGE_PRT_HOST_GEOMETRY_INDEX_COUNT, "host_geometry->index_count");
     }
     bad = g;
     bad.position_buffer_size = 4 * 16 - 1;  // the last position ends at byte 4 + 3 * 16 + 12 = 64
-    rejected(bad, OPAL_MESSAGE_INVALID_VALUE, "position_buffer_size");
+    rejected(bad, OPAL_MESSAGE_PRT_HOST_GEOMETRY_OUT_OF_BOUNDS, "position_buffer_size");
     bad = g;
     bad.index_buffer_size = 25;
-    rejected(bad, OPAL_MESSAGE_INVALID_VALUE, "index_buffer_size");
+    rejected(bad, OPAL_MESSAGE_PRT_HOST_GEOMETRY_OUT_OF_BOUNDS, "index_buffer_size");
     bad = g;
     bad.position_offset = uint64_t(1) << 63;
-    rejected(bad, OPAL_MESSAGE_INVALID_VALUE, "beyond any buffer");
+    rejected(bad, OPAL_MESSAGE_PRT_HOST_GEOMETRY_OUT_OF_BOUNDS, "beyond any buffer");
     bad = g;
     bad.reserved = 1;
     rejected(bad, OPAL_MESSAGE_RESERVED_NOT_ZERO, "host_geometry->reserved");
+    // One buffer as a host resource and the other not (the check runs before the resource is read).
+    opal_host_buffer resource;
+    std::memset(&resource, 0, sizeof resource);
+    bad = g;
+    bad.position_resource = &resource;
+    rejected(bad, OPAL_MESSAGE_PRT_HOST_GEOMETRY_MIXED, "host_geometry->index_resource");
     // 16-bit indices cannot reach a mesh of more than 65536 vertices.
     std::vector<float> many(size_t(70000) * 9, 0.1f);
     opal_prt_lighting_desc big = d;
@@ -279,7 +288,7 @@ TEST_F(PrtRuntimeBadInput, HostGeometryReplacesPositionsAndRejectsBadLayouts) {
     bad = g;
     bad.position_buffer_size = 0;
     big.header.next = &bad;
-    expect_create_rejected(big, OPAL_MESSAGE_INVALID_VALUE, "needs 32-bit indices");
+    expect_create_rejected(big, OPAL_MESSAGE_PRT_HOST_GEOMETRY_INDEX_TYPE, "needs 32-bit indices");
     // Without host geometry the positions are required again.
     opal_prt_lighting_desc plain = d;
     plain.header.next = nullptr;
@@ -340,16 +349,17 @@ TEST_F(PrtRuntimeBadInput, DestroyRejectsNullAndStaleAndBackendWaitsForIt) {
 TEST_F(PrtRuntimeBadInput, SetShRejectsBadLightingAndKeepsState) {
     expect_rejected(opal_prt_lighting_set_sh(nullptr, 3, light_.data(), 27), OPAL_MESSAGE_NULL_ARGUMENT, "lighting");
     create();
-    expect_rejected(opal_prt_lighting_set_sh(lighting_, 1, light_.data(), 27), OPAL_MESSAGE_INVALID_VALUE, "order");
-    expect_rejected(opal_prt_lighting_set_sh(lighting_, 7, light_.data(), 27), OPAL_MESSAGE_INVALID_VALUE, "order");
+    expect_rejected(opal_prt_lighting_set_sh(lighting_, 1, light_.data(), 27), OPAL_MESSAGE_PRT_SH_ORDER, "order");
+    expect_rejected(opal_prt_lighting_set_sh(lighting_, 7, light_.data(), 27), OPAL_MESSAGE_PRT_SH_ORDER, "order");
     expect_rejected(opal_prt_lighting_set_sh(lighting_, 3, nullptr, 27), OPAL_MESSAGE_NULL_ARGUMENT, "coefficients");
-    expect_rejected(opal_prt_lighting_set_sh(lighting_, 3, light_.data(), 26), OPAL_MESSAGE_INVALID_VALUE, "count");
+    expect_rejected(opal_prt_lighting_set_sh(lighting_, 3, light_.data(), 26), OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL, "count");
     std::vector<float> nan_light = light_;
     nan_light[13] = NAN;
     expect_rejected(opal_prt_lighting_set_sh(lighting_, 3, nan_light.data(), 27), OPAL_MESSAGE_NOT_FINITE,
                     "coefficients[13]");
     // Every set failed, so there is still no lighting: render is INVALID_STATE.
     EXPECT_EQ(render(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_NO_LIGHT)) << opal_get_last_error_message();
     // Orders below and above the transfer's are accepted (zero-filled / truncated).
     std::vector<float> order2(12, 1.0f), order6(108, 0.5f);
     EXPECT_EQ(opal_prt_lighting_set_sh(lighting_, 2, order2.data(), 12), OPAL_OK);
@@ -372,7 +382,7 @@ TEST_F(PrtRuntimeBadInput, SetMapsRejectBadDescs) {
     expect_rejected(opal_prt_lighting_set_equirect(lighting_, &e), OPAL_MESSAGE_WRONG_STRUCT_TYPE, "desc");
     e = equirect;
     e.order = 9;
-    expect_rejected(opal_prt_lighting_set_equirect(lighting_, &e), OPAL_MESSAGE_INVALID_VALUE, "desc->order");
+    expect_rejected(opal_prt_lighting_set_equirect(lighting_, &e), OPAL_MESSAGE_PRT_SH_ORDER, "desc->order");
     e = equirect;
     e.width = 0;
     expect_rejected(opal_prt_lighting_set_equirect(lighting_, &e), OPAL_MESSAGE_ZERO_SIZE, "width");
@@ -392,7 +402,7 @@ TEST_F(PrtRuntimeBadInput, SetMapsRejectBadDescs) {
     expect_rejected(opal_prt_lighting_set_cubemap(lighting_, &c), OPAL_MESSAGE_NULL_ARGUMENT, "desc->faces[3]");
     c = cube;
     c.order = 1;
-    expect_rejected(opal_prt_lighting_set_cubemap(lighting_, &c), OPAL_MESSAGE_INVALID_VALUE, "desc->order");
+    expect_rejected(opal_prt_lighting_set_cubemap(lighting_, &c), OPAL_MESSAGE_PRT_SH_ORDER, "desc->order");
     EXPECT_EQ(render(), OPAL_ERROR_INVALID_STATE);  // no map was accepted
 
     EXPECT_EQ(opal_prt_lighting_set_equirect(lighting_, &equirect), OPAL_OK) << opal_get_last_error_message();
@@ -422,19 +432,19 @@ TEST_F(PrtRuntimeBadInput, RenderRejectsBadArgumentsAndWrongOrder) {
     expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_NOT_FINITE, "desc->model[5]");
     r = render_;
     r.model[4] = 0.5f;  // shear
-    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "desc->model");
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_PRT_MODEL_NOT_ROTATION_SCALE, "desc->model");
     r = render_;
     r.model[0] = -1.0f;  // a mirror
-    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "desc->model");
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_PRT_MODEL_NOT_ROTATION_SCALE, "desc->model");
     r = render_;
     r.model[3] = 0.25f;  // projective
-    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "desc->model");
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_PRT_MODEL_NOT_AFFINE, "desc->model");
     r = render_;
     r.model[8] = r.model[9] = r.model[10] = 0.0f;
-    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "column 2");
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_PRT_MODEL_NOT_ROTATION_SCALE, "column 2");
     r = render_;
     r.exposure = -1.0f;
-    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_INVALID_VALUE, "desc->exposure");
+    expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_PRT_EXPOSURE, "desc->exposure");
     r.exposure = INFINITY;
     expect_rejected(opal_prt_lighting_render(lighting_, &frame_, &r), OPAL_MESSAGE_NOT_FINITE, "desc->exposure");
     r = render_;
@@ -493,18 +503,18 @@ TEST_F(PrtRuntimeBadInput, CreateRejectsBadGlossyTransfer) {
     expect_create_rejected(d, OPAL_MESSAGE_ZERO_SIZE, "vertex 1");
     d = glossy;
     d.glossy_order = 7;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy_order");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_SH_ORDER, "desc->glossy_order");
     d = glossy;
     d.glossy_channels = 2;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy_channels");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_CHANNELS, "desc->glossy_channels");
     d = glossy;
     d.glossy_order = 2;  // order mismatch: 81 floats are not 4 x 9
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy->dimension");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_CPCA_DIMENSION, "desc->glossy->dimension");
     opal_prt_cpca_view v = view;
     v.sample_count = 3;
     d = glossy;
     d.glossy = &v;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy->sample_count");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_GLOSSY_SAMPLE_COUNT, "desc->glossy->sample_count");
     v = view;
     v.cluster_count = 0;
     expect_create_rejected(d, OPAL_MESSAGE_ZERO_SIZE, "desc->glossy->cluster_count");
@@ -517,7 +527,7 @@ TEST_F(PrtRuntimeBadInput, CreateRejectsBadGlossyTransfer) {
     std::vector<uint32_t> bad_ids = {0, 0, 1, 0};
     v = view;
     v.cluster_ids = bad_ids.data();
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy->cluster_ids[2]");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_CPCA_CLUSTER_ID, "desc->glossy->cluster_ids[2]");
     std::vector<float> nan_means = means;
     nan_means[40] = NAN;
     v = view;
@@ -530,7 +540,7 @@ TEST_F(PrtRuntimeBadInput, CreateRejectsBadGlossyTransfer) {
     expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->glossy->weights[3]");
     d = glossy;
     d.specular_color[1] = -0.5f;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->specular_color[1]");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_SPECULAR_COLOR, "desc->specular_color[1]");
     d.specular_color[1] = NAN;
     expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->specular_color[1]");
     d = glossy;
@@ -538,20 +548,20 @@ TEST_F(PrtRuntimeBadInput, CreateRejectsBadGlossyTransfer) {
     expect_create_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->glossy_band_factors[2]");
     d = glossy;
     d.glossy_band_factors[3] = 0.5f;  // band 3 of an order-3 exit radiance does not exist
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy_band_factors[3]");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_BAND_FACTORS, "desc->glossy_band_factors[3]");
     d = glossy;
     d.reserved = 1;
     expect_create_rejected(d, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
     d = desc_;
     d.specular_color[0] = 1.0f;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "specular_color");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_UNUSED_FIELDS, "specular_color");
     // Glossy fields without a glossy view, and a glossy-only desc that still names a transfer size.
     d = desc_;
     d.glossy_order = 3;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->glossy_order");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_UNUSED_FIELDS, "desc->glossy_order");
     d = glossy;
     d.transfer = nullptr;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->transfer_count");
+    expect_create_rejected(d, OPAL_MESSAGE_PRT_UNUSED_FIELDS, "desc->transfer_count");
 
     // Glossy only (no diffuse transfer) and glossy + diffuse both create and render.
     d = glossy;
@@ -579,6 +589,7 @@ TEST_F(PrtRuntimeBadInput, CreateFromAssetUsesTheAssetAndRejectsBadHandles) {
     ASSERT_EQ(opal_prt_lighting_create_from_asset(backend_, asset, nullptr, &lighting_), OPAL_OK)
         << opal_get_last_error_message();
     EXPECT_EQ(opal_prt_lighting_render(lighting_, &frame_, &render_), OPAL_ERROR_INVALID_STATE);  // no light yet
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_NO_LIGHT));
     ASSERT_EQ(opal_prt_lighting_set_sh(lighting_, 3, light_.data(), 27), OPAL_OK);
     EXPECT_EQ(opal_prt_lighting_render(lighting_, &frame_, &render_), OPAL_OK) << opal_get_last_error_message();
 
@@ -586,7 +597,7 @@ TEST_F(PrtRuntimeBadInput, CreateFromAssetUsesTheAssetAndRejectsBadHandles) {
     expect_rejected(opal_prt_lighting_create_from_asset(backend_, asset, nullptr, nullptr), OPAL_MESSAGE_NULL_ARGUMENT,
                     "out");
     const float negative[3] = {1.0f, -0.5f, 1.0f};
-    expect_rejected(opal_prt_lighting_create_from_asset(backend_, asset, negative, &other), OPAL_MESSAGE_INVALID_VALUE,
+    expect_rejected(opal_prt_lighting_create_from_asset(backend_, asset, negative, &other), OPAL_MESSAGE_PRT_SPECULAR_COLOR,
                     "specular_color[1]");
     EXPECT_EQ(other, nullptr);
     expect_rejected(opal_prt_lighting_create_from_asset(backend_, nullptr, nullptr, &other), OPAL_MESSAGE_NULL_ARGUMENT,
@@ -599,7 +610,7 @@ TEST_F(PrtRuntimeBadInput, CreateFromAssetUsesTheAssetAndRejectsBadHandles) {
     ASSERT_EQ(opal_context_create(&cd, &second), OPAL_OK);
     opal_prt_asset foreign = nullptr;
     ASSERT_EQ(opal_prt_asset_create(second, &a, &foreign), OPAL_OK);
-    expect_rejected(opal_prt_lighting_create_from_asset(backend_, foreign, nullptr, &other), OPAL_MESSAGE_INVALID_VALUE,
+    expect_rejected(opal_prt_lighting_create_from_asset(backend_, foreign, nullptr, &other), OPAL_MESSAGE_PRT_ASSET_OTHER_CONTEXT,
                     "asset");
     EXPECT_EQ(opal_prt_asset_destroy(foreign), OPAL_OK);
     EXPECT_EQ(opal_context_destroy(second), OPAL_OK);

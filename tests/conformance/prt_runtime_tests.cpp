@@ -997,7 +997,7 @@ OPAL_CTS_TEST(prt_host_geometry, "prt_runtime.host_geometry",
     }
     opal_prt_host_geometry both = by_resource;
     both.position_buffer = buffer;
-    refused_resource(resource, both, OPAL_MESSAGE_INVALID_VALUE, "a handle and a host resource at once");
+    refused_resource(resource, both, OPAL_MESSAGE_PRT_HOST_GEOMETRY_MIXED, "a handle and a host resource at once");
 
     // Refusals, each naming the problem; nothing is created.
     auto refused = [&](const opal_prt_host_geometry& g, opal_result expected, const char* what) {

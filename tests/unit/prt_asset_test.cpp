@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -435,11 +436,12 @@ std::vector<uint8_t> small_file(Context& c, bool glossy = true) {
     return bytes;
 }
 
-void expect_corrupt(Context& c, const std::vector<uint8_t>& bytes, const char* needle, const std::string& what) {
+void expect_corrupt(Context& c, const std::vector<uint8_t>& bytes, const char* needle, const std::string& what,
+                    uint32_t id = OPAL_MESSAGE_PRT_ASSET_CORRUPT) {
     opal_prt_asset out = reinterpret_cast<opal_prt_asset>(uintptr_t(1));
     EXPECT_EQ(opal_prt_asset_load_memory(c.context, bytes.data(), bytes.size(), &out), OPAL_ERROR_CORRUPT_DATA) << what;
     EXPECT_EQ(out, nullptr) << what;
-    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_INVALID_VALUE)) << what;
+    EXPECT_EQ(opal_get_last_message_id(), id) << what;
     if (needle) {
         EXPECT_NE(std::string(opal_get_last_error_message()).find(needle), std::string::npos)
             << what << ": " << opal_get_last_error_message();
@@ -511,11 +513,13 @@ TEST(PrtAsset, WrongMagicVersionAndConventionAreNamed) {
     const std::vector<uint8_t> bytes = small_file(c);
     std::vector<uint8_t> f = bytes;
     f[0] = 'X';
-    expect_corrupt(c, f, "magic", "magic");
+    expect_corrupt(c, f, "magic", "magic", OPAL_MESSAGE_PRT_ASSET_NOT_AN_ASSET);
+    expect_corrupt(c, std::vector<uint8_t>(bytes.begin(), bytes.begin() + 63), "shorter", "63 bytes",
+                   OPAL_MESSAGE_PRT_ASSET_NOT_AN_ASSET);
     f = bytes;
     opalprt_test::write_u32(&f[8], 2);
     opalprt_test::fix_checksums(&f);
-    expect_corrupt(c, f, "format version 2", "version 2");
+    expect_corrupt(c, f, "format version 2", "version 2", OPAL_MESSAGE_PRT_ASSET_FORMAT_VERSION);
     f = bytes;
     f[21] = 1;  // Condon-Shortley phase
     opalprt_test::fix_checksums(&f);
@@ -655,6 +659,7 @@ TEST(PrtAsset, NonAssetFilesAreRefusedFromTheirHeader) {
     ASSERT_EQ(truncate(path.c_str(), off_t(64) << 30), 0) << "sparse files";
     opal_prt_asset out = nullptr;
     EXPECT_EQ(opal_prt_asset_load_file(c.context, path.c_str(), &out), OPAL_ERROR_CORRUPT_DATA);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_ASSET_NOT_AN_ASSET));
     EXPECT_NE(std::string(opal_get_last_error_message()).find("magic"), std::string::npos)
         << opal_get_last_error_message();
     EXPECT_EQ(out, nullptr);
@@ -702,6 +707,35 @@ TEST(PrtAsset, UnreferencedVerticesRoundTrip) {
     }
 }
 
+// One lighting object draws one light order: an asset whose glossy matrices take another order
+// of light than its diffuse transfer has no lighting desc.
+TEST(PrtAsset, LightingDescRefusesMixedLightOrders) {
+    Context c;
+    const Source s = make_source(4, 4, 3, 3, false, true);  // order-3 transfer, order-2 glossy light
+    opal_prt_asset_desc d = desc_of(s);
+    opal_prt_asset asset = nullptr;
+    ASSERT_EQ(opal_prt_asset_create(c.context, &d, &asset), OPAL_OK) << opal_get_last_error_message();
+    opal_prt_lighting_desc out;
+    EXPECT_EQ(opal_prt_asset_lighting_desc(asset, nullptr, &out), OPAL_ERROR_UNSUPPORTED);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_ASSET_MIXED_ORDERS))
+        << opal_get_last_error_message();
+    const float negative[3] = {1.0f, -1.0f, 1.0f};
+    EXPECT_EQ(opal_prt_asset_lighting_desc(asset, negative, &out), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_SPECULAR_COLOR));
+    EXPECT_EQ(opal_prt_asset_destroy(asset), OPAL_OK);
+}
+
+// A buffer larger than the process can address only exists where size_t is narrower than 64 bits.
+TEST(PrtAsset, LoadMemoryRefusesMoreThanTheProcessCanAddress) {
+    if (uint64_t(SIZE_MAX) == UINT64_MAX) GTEST_SKIP() << "size_t holds every uint64_t size here";
+    Context c;
+    const uint8_t byte = 0;
+    opal_prt_asset out = nullptr;
+    EXPECT_EQ(opal_prt_asset_load_memory(c.context, &byte, uint64_t(SIZE_MAX) + 1, &out), OPAL_ERROR_CORRUPT_DATA);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_ASSET_TOO_LARGE));
+    EXPECT_EQ(out, nullptr);
+}
+
 TEST(PrtAsset, BadArgumentsAreNamedAndStaleHandlesRejected) {
     Context c;
     const Source s = make_source(4, 4, 3, 3, false, true);
@@ -713,28 +747,34 @@ TEST(PrtAsset, BadArgumentsAreNamedAndStaleHandlesRejected) {
     struct Bad {
         void (*edit)(opal_prt_asset_desc*, std::vector<float>*);
         const char* needle;
+        uint32_t id;
     } bad[] = {
-        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->header.type = OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC; }, "desc"},
-        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->mesh.positions = nullptr; }, "desc->mesh.positions"},
-        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->mesh.vertex_count = 0; }, "desc->mesh.vertex_count"},
-        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.order = 7; }, "desc->transfer.order"},
-        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.channels = 2; }, "desc->transfer.channels"},
-        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.bounces = 2; }, "desc->transfer.bounces"},
-        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.sample_layout = 1; }, "sample_layout"},
-        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.flags = 2; }, "desc->transfer.flags"},
-        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->reserved = 1; }, "desc->reserved"},
-        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->probe_grid_count = 65; }, "probe_grid_count"},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->header.type = OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC; }, "desc", OPAL_MESSAGE_WRONG_STRUCT_TYPE},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->mesh.positions = nullptr; }, "desc->mesh.positions", OPAL_MESSAGE_NULL_ARGUMENT},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->mesh.vertex_count = 0; }, "desc->mesh.vertex_count", OPAL_MESSAGE_PRT_ASSET_ELEMENT_COUNT},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.order = 7; }, "desc->transfer.order", OPAL_MESSAGE_PRT_SH_ORDER},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.channels = 2; }, "desc->transfer.channels", OPAL_MESSAGE_PRT_CHANNELS},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.bounces = 2; }, "desc->transfer.bounces", OPAL_MESSAGE_PRT_BAKE_BOUNCES_NOT_INTERREFLECTED},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.sample_layout = 1; }, "sample_layout", OPAL_MESSAGE_ENUM_OUT_OF_RANGE},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.flags = 2; }, "desc->transfer.flags", OPAL_MESSAGE_PRT_UNKNOWN_FLAGS},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->transfer.bounces = OPAL_PRT_BAKE_MAX_BOUNCES + 1; },
+         "desc->transfer.bounces", OPAL_MESSAGE_PRT_BAKE_TOO_MANY_BOUNCES},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->mesh.triangle_count = OPAL_PRT_ASSET_MAX_ELEMENTS + 1; },
+         "desc->mesh.triangle_count", OPAL_MESSAGE_PRT_ASSET_ELEMENT_COUNT},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->reserved = 1; }, "desc->reserved", OPAL_MESSAGE_RESERVED_NOT_ZERO},
+        {[](opal_prt_asset_desc* x, std::vector<float>*) { x->probe_grid_count = 65; }, "probe_grid_count", OPAL_MESSAGE_PRT_ASSET_TOO_MANY_PROBE_GRIDS},
         {[](opal_prt_asset_desc* x, std::vector<float>* t) {
              (*t)[5] = NAN;
              x->transfer.coefficients = t->data();
          },
-         "desc->transfer.coefficients[5]"},
+         "desc->transfer.coefficients[5]", OPAL_MESSAGE_NOT_FINITE},
     };
     for (const Bad& b : bad) {
         opal_prt_asset_desc x = d;
         std::vector<float> transfer = s.transfer;
         b.edit(&x, &transfer);
         EXPECT_EQ(opal_prt_asset_create(c.context, &x, &out), OPAL_ERROR_INVALID_ARGUMENT) << b.needle;
+        EXPECT_EQ(opal_get_last_message_id(), b.id) << b.needle;
         EXPECT_NE(std::string(opal_get_last_error_message()).find(b.needle), std::string::npos)
             << b.needle << ": " << opal_get_last_error_message();
         EXPECT_EQ(out, nullptr);
@@ -745,6 +785,7 @@ TEST(PrtAsset, BadArgumentsAreNamedAndStaleHandlesRejected) {
     opal_prt_asset_desc x = desc_of(t);
     EXPECT_EQ(opal_prt_asset_create(c.context, &x, &out), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::string(opal_get_last_error_message()).find("triangle 2 corner 1"), std::string::npos);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_TRIANGLE_INDEX));
     t = make_source(4, 4, 3, 3, false, true);
     t.normals[3] = t.normals[4] = t.normals[5] = 0.0f;
     x = desc_of(t);
@@ -754,21 +795,36 @@ TEST(PrtAsset, BadArgumentsAreNamedAndStaleHandlesRejected) {
     t.albedos[4] = 1.5f;
     x = desc_of(t);
     EXPECT_EQ(opal_prt_asset_create(c.context, &x, &out), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_ALBEDO));
     t = make_source(4, 4, 3, 3, false, true);
     t.glossy.cpca.sample_count = 3;
     x = desc_of(t);
     EXPECT_EQ(opal_prt_asset_create(c.context, &x, &out), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::string(opal_get_last_error_message()).find("sample_count"), std::string::npos);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_GLOSSY_SAMPLE_COUNT));
     t = make_source(4, 4, 3, 3, false, true);
     t.glossy.light_order = 3;  // dimension 16 no longer matches 1 x 2^2 x 3^2
     x = desc_of(t);
     EXPECT_EQ(opal_prt_asset_create(c.context, &x, &out), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::string(opal_get_last_error_message()).find("dimension"), std::string::npos);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_CPCA_DIMENSION));
+    t = make_source(4, 4, 3, 3, false, true);
+    t.glossy.cpca.cluster_count = t.vertex_count + 1;
+    x = desc_of(t);
+    EXPECT_EQ(opal_prt_asset_create(c.context, &x, &out), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_CPCA_CLUSTERS_ABOVE_SAMPLES))
+        << opal_get_last_error_message();
+    t = make_source(4, 4, 3, 3, false, true);
+    t.glossy.lobe_parameter = -1.0f;
+    x = desc_of(t);
+    EXPECT_EQ(opal_prt_asset_create(c.context, &x, &out), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_GLOSSY_EXPONENT)) << opal_get_last_error_message();
     t = make_source(4, 4, 3, 3, false, true);
     t.cluster_ids[2] = 3;
     x = desc_of(t);
     EXPECT_EQ(opal_prt_asset_create(c.context, &x, &out), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::string(opal_get_last_error_message()).find("cluster_ids[2]"), std::string::npos);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_CPCA_CLUSTER_ID));
 
     // Save arguments.
     opal_prt_asset asset = nullptr;
@@ -778,12 +834,14 @@ TEST(PrtAsset, BadArgumentsAreNamedAndStaleHandlesRejected) {
     opal_prt_asset_save_desc sd = save_desc(3, 0, 0, 0);
     EXPECT_EQ(opal_prt_asset_save_memory(asset, &sd, nullptr, 0, &size), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::string(opal_get_last_error_message()).find("desc->position_bits"), std::string::npos);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_ASSET_QUANTISATION_BITS));
     sd = save_desc(0, 0, 0, 31);
     EXPECT_EQ(opal_prt_asset_save_memory(asset, &sd, nullptr, 0, &size), OPAL_ERROR_INVALID_ARGUMENT);
     ASSERT_EQ(opal_prt_asset_save_memory(asset, nullptr, nullptr, 0, &size), OPAL_OK);
     std::vector<uint8_t> small(size - 1, 0xAB);
     EXPECT_EQ(opal_prt_asset_save_memory(asset, nullptr, small.data(), small.size(), &size),
               OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL));
     EXPECT_TRUE(std::all_of(small.begin(), small.end(), [](uint8_t b) { return b == 0xAB; }));
     EXPECT_EQ(opal_prt_asset_save_file(asset, nullptr, nullptr), OPAL_ERROR_INVALID_ARGUMENT);
     opal_prt_asset_desc wrong;

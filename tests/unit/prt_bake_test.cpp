@@ -503,58 +503,66 @@ TEST(PrtBake, RejectsBadInputNamingTheArgument) {
     Mesh m = flat_triangle();
     m.albedos.assign(9, 0.5f);
     std::vector<float> out(3 * 9, 42.0f);
-    auto expect_invalid = [&](const opal_prt_bake_desc* desc, uint64_t count, const char* name, float* dst) {
+    auto expect_invalid = [&](const opal_prt_bake_desc* desc, uint64_t count, const char* name, float* dst,
+                              uint32_t id) {
         EXPECT_EQ(opal_prt_bake_diffuse(desc, dst, count), OPAL_ERROR_INVALID_ARGUMENT) << name;
+        EXPECT_EQ(opal_get_last_message_id(), id) << name << ": " << opal_get_last_error_message();
         EXPECT_NE(std::string(opal_get_last_error_message()).find(name), std::string::npos)
             << name << ": " << opal_get_last_error_message();
         EXPECT_TRUE(std::all_of(out.begin(), out.end(), [](float x) { return x == 42.0f; })) << name;
     };
     const opal_prt_bake_desc good = make_desc(m, 3, OPAL_PRT_BAKE_MODE_SHADOWED, 4);
-    expect_invalid(nullptr, out.size(), "desc", out.data());
-    expect_invalid(&good, out.size(), "transfer_out", nullptr);
-    expect_invalid(&good, out.size() - 1, "transfer_count", out.data());
-    auto with = [&](auto&& change, const char* name) {
+    expect_invalid(nullptr, out.size(), "desc", out.data(), OPAL_MESSAGE_NULL_ARGUMENT);
+    expect_invalid(&good, out.size(), "transfer_out", nullptr, OPAL_MESSAGE_NULL_ARGUMENT);
+    expect_invalid(&good, out.size() - 1, "transfer_count", out.data(), OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL);
+    auto with = [&](auto&& change, const char* name, uint32_t id) {
         opal_prt_bake_desc d = good;
         change(d);
-        expect_invalid(&d, out.size(), name, out.data());
+        expect_invalid(&d, out.size(), name, out.data(), id);
     };
-    with([](opal_prt_bake_desc& d) { d.header.type = OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC; }, "desc");
-    with([](opal_prt_bake_desc& d) { d.positions = nullptr; }, "desc->positions");
-    with([](opal_prt_bake_desc& d) { d.normals = nullptr; }, "desc->normals");
-    with([](opal_prt_bake_desc& d) { d.indices = nullptr; }, "desc->indices");
-    with([](opal_prt_bake_desc& d) { d.vertex_count = 0; }, "desc->vertex_count");
-    with([](opal_prt_bake_desc& d) { d.triangle_count = 0; }, "desc->triangle_count");
-    with([](opal_prt_bake_desc& d) { d.order = 1; }, "desc->order");
-    with([](opal_prt_bake_desc& d) { d.order = 7; }, "desc->order");
-    with([](opal_prt_bake_desc& d) { d.mode = 3; }, "desc->mode");
-    with([](opal_prt_bake_desc& d) { d.rays_per_vertex = 0; }, "desc->rays_per_vertex");
-    with([](opal_prt_bake_desc& d) { d.bounces = 1; }, "desc->bounces");  // SHADOWED takes none
-    with([](opal_prt_bake_desc& d) { d.mode = OPAL_PRT_BAKE_MODE_INTERREFLECTED; d.bounces = 65; }, "desc->bounces");
-    with([](opal_prt_bake_desc& d) { d.channels = 2; }, "desc->channels");
-    with([](opal_prt_bake_desc& d) { d.flags = 2; }, "desc->flags");
-    with([](opal_prt_bake_desc& d) { d.reserved = 1; }, "desc->reserved");
-    with([](opal_prt_bake_desc& d) { d.vertex_count = 2; }, "desc->indices");  // index 2 now out of range
+    with([](opal_prt_bake_desc& d) { d.header.type = OPAL_STRUCTURE_TYPE_SH_EQUIRECT_DESC; },
+         "desc", OPAL_MESSAGE_WRONG_STRUCT_TYPE);
+    with([](opal_prt_bake_desc& d) { d.positions = nullptr; }, "desc->positions", OPAL_MESSAGE_NULL_ARGUMENT);
+    with([](opal_prt_bake_desc& d) { d.normals = nullptr; }, "desc->normals", OPAL_MESSAGE_NULL_ARGUMENT);
+    with([](opal_prt_bake_desc& d) { d.indices = nullptr; }, "desc->indices", OPAL_MESSAGE_NULL_ARGUMENT);
+    with([](opal_prt_bake_desc& d) { d.vertex_count = 0; }, "desc->vertex_count", OPAL_MESSAGE_ZERO_SIZE);
+    with([](opal_prt_bake_desc& d) { d.triangle_count = 0; }, "desc->triangle_count", OPAL_MESSAGE_ZERO_SIZE);
+    with([](opal_prt_bake_desc& d) { d.order = 1; }, "desc->order", OPAL_MESSAGE_PRT_SH_ORDER);
+    with([](opal_prt_bake_desc& d) { d.order = 7; }, "desc->order", OPAL_MESSAGE_PRT_SH_ORDER);
+    with([](opal_prt_bake_desc& d) { d.mode = 3; }, "desc->mode", OPAL_MESSAGE_ENUM_OUT_OF_RANGE);
+    with([](opal_prt_bake_desc& d) { d.rays_per_vertex = 0; }, "desc->rays_per_vertex", OPAL_MESSAGE_ZERO_SIZE);
+    // SHADOWED takes no bounces.
+    with([](opal_prt_bake_desc& d) { d.bounces = 1; },
+         "desc->bounces", OPAL_MESSAGE_PRT_BAKE_BOUNCES_NOT_INTERREFLECTED);
+    with([](opal_prt_bake_desc& d) { d.mode = OPAL_PRT_BAKE_MODE_INTERREFLECTED; d.bounces = 65; },
+         "desc->bounces", OPAL_MESSAGE_PRT_BAKE_TOO_MANY_BOUNCES);
+    with([](opal_prt_bake_desc& d) { d.channels = 2; }, "desc->channels", OPAL_MESSAGE_PRT_CHANNELS);
+    with([](opal_prt_bake_desc& d) { d.flags = 2; }, "desc->flags", OPAL_MESSAGE_PRT_UNKNOWN_FLAGS);
+    with([](opal_prt_bake_desc& d) { d.reserved = 1; }, "desc->reserved", OPAL_MESSAGE_RESERVED_NOT_ZERO);
+    // Index 2 is now out of range.
+    with([](opal_prt_bake_desc& d) { d.vertex_count = 2; },
+         "desc->indices", OPAL_MESSAGE_PRT_TRIANGLE_INDEX);
     // Values inside the arrays.
     Mesh bad = m;
     bad.positions[4] = std::nanf("");
     expect_invalid([&] { static opal_prt_bake_desc d; d = make_desc(bad, 3, OPAL_PRT_BAKE_MODE_SHADOWED, 4); return &d; }(),
-                   out.size(), "desc->positions", out.data());
+                   out.size(), "desc->positions", out.data(), OPAL_MESSAGE_NOT_FINITE);
     bad = m;
     bad.normals[3] = INFINITY;
     expect_invalid([&] { static opal_prt_bake_desc d; d = make_desc(bad, 3, OPAL_PRT_BAKE_MODE_SHADOWED, 4); return &d; }(),
-                   out.size(), "desc->normals", out.data());
+                   out.size(), "desc->normals", out.data(), OPAL_MESSAGE_NOT_FINITE);
     bad = m;
     bad.normals[6] = bad.normals[7] = bad.normals[8] = 0.0f;
     expect_invalid([&] { static opal_prt_bake_desc d; d = make_desc(bad, 3, OPAL_PRT_BAKE_MODE_SHADOWED, 4); return &d; }(),
-                   out.size(), "desc->normals", out.data());
+                   out.size(), "desc->normals", out.data(), OPAL_MESSAGE_ZERO_SIZE);
     bad = m;
     bad.albedos[2] = 1.5f;
     expect_invalid([&] { static opal_prt_bake_desc d; d = make_desc(bad, 3, OPAL_PRT_BAKE_MODE_SHADOWED, 4); return &d; }(),
-                   out.size(), "desc->albedos", out.data());
+                   out.size(), "desc->albedos", out.data(), OPAL_MESSAGE_PRT_ALBEDO);
     bad = m;
     bad.indices[1] = 3;
     expect_invalid([&] { static opal_prt_bake_desc d; d = make_desc(bad, 3, OPAL_PRT_BAKE_MODE_SHADOWED, 4); return &d; }(),
-                   out.size(), "desc->indices", out.data());
+                   out.size(), "desc->indices", out.data(), OPAL_MESSAGE_PRT_TRIANGLE_INDEX);
     // And the good desc works.
     EXPECT_EQ(opal_prt_bake_diffuse(&good, out.data(), out.size()), OPAL_OK);
 }

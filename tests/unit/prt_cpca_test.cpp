@@ -447,9 +447,10 @@ TEST(PrtCpca, ClusterProductsRenderingIdentity) {
 TEST(PrtCpca, BadInputIsRejected) {
     const uint32_t D = 4;
     std::vector<float> x = mixture(10, D, 2, 1, 1);
-    auto expect_error = [&](const opal_prt_cpca_desc& d, const char* needle) {
+    auto expect_error = [&](const opal_prt_cpca_desc& d, const char* needle, uint32_t id) {
         const Result r = run(d);
         EXPECT_EQ(r.status, OPAL_ERROR_INVALID_ARGUMENT) << needle;
+        EXPECT_EQ(opal_get_last_message_id(), id) << needle << ": " << opal_get_last_error_message();
         EXPECT_NE(std::strstr(opal_get_last_error_message(), needle), nullptr) << opal_get_last_error_message();
         for (float v : r.means) ASSERT_EQ(v, -7.0f);
         EXPECT_EQ(r.total_error, -1.0);
@@ -457,38 +458,41 @@ TEST(PrtCpca, BadInputIsRejected) {
     const opal_prt_cpca_desc good = make_desc(x, D, 2, 1, 2);
     opal_prt_cpca_desc d = good;
     d.header.type = OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC;
-    expect_error(d, "desc");
+    expect_error(d, "desc", OPAL_MESSAGE_WRONG_STRUCT_TYPE);
     d = good;
     d.header.size = 8;
-    expect_error(d, "desc");
+    expect_error(d, "desc", OPAL_MESSAGE_WRONG_STRUCT_SIZE);
     d = good;
     d.vectors = nullptr;
-    expect_error(d, "desc->vectors");
+    expect_error(d, "desc->vectors", OPAL_MESSAGE_NULL_ARGUMENT);
     d = good;
     d.dimension = 0;
-    expect_error(d, "desc->dimension");
+    expect_error(d, "desc->dimension", OPAL_MESSAGE_ZERO_SIZE);
     d = good;
     d.dimension = OPAL_PRT_CPCA_MAX_DIMENSION + 1;
-    expect_error(d, "desc->dimension");
+    expect_error(d, "desc->dimension", OPAL_MESSAGE_PRT_CPCA_DIMENSION_TOO_LARGE);
     d = good;
     d.cluster_count = 0;
-    expect_error(d, "desc->cluster_count");
+    expect_error(d, "desc->cluster_count", OPAL_MESSAGE_ZERO_SIZE);
+    d = good;
+    d.cluster_count = OPAL_PRT_CPCA_MAX_CLUSTERS + 1;
+    expect_error(d, "desc->cluster_count", OPAL_MESSAGE_PRT_CPCA_TOO_MANY_CLUSTERS);
     d = good;
     d.pca_count = D + 1;
-    expect_error(d, "desc->pca_count");
+    expect_error(d, "desc->pca_count", OPAL_MESSAGE_PRT_CPCA_PCA_COUNT);
     d = good;
     d.iterations = OPAL_PRT_CPCA_MAX_ITERATIONS + 1;
-    expect_error(d, "desc->iterations");
+    expect_error(d, "desc->iterations", OPAL_MESSAGE_PRT_CPCA_TOO_MANY_ITERATIONS);
     std::vector<uint32_t> ids(10, 0);
     ids[3] = 2;
     d = good;
     d.initial_cluster_ids = ids.data();
-    expect_error(d, "desc->initial_cluster_ids[3]");
+    expect_error(d, "desc->initial_cluster_ids[3]", OPAL_MESSAGE_PRT_CPCA_CLUSTER_ID);
     std::vector<float> bad = x;
     bad[13] = std::nanf("");
     d = good;
     d.vectors = bad.data();
-    expect_error(d, "sample 3, component 1");
+    expect_error(d, "sample 3, component 1", OPAL_MESSAGE_NOT_FINITE);
     EXPECT_EQ(opal_prt_cpca_compress(nullptr, nullptr), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(opal_prt_cpca_compress(&good, nullptr), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::strstr(opal_get_last_error_message(), "output"), nullptr);
@@ -510,6 +514,7 @@ TEST(PrtCpca, BadInputIsRejected) {
     o.weights_count = 10;
     EXPECT_EQ(opal_prt_cpca_compress(&good, &o), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::strstr(opal_get_last_error_message(), "output->means_count"), nullptr);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL));
     o.means_count = 8;
     o.weights_count = 9;
     EXPECT_EQ(opal_prt_cpca_compress(&good, &o), OPAL_ERROR_INVALID_ARGUMENT);
@@ -535,15 +540,18 @@ TEST(PrtCpca, BadInputIsRejected) {
     EXPECT_EQ(opal_prt_cpca_reconstruct(nullptr, out.data(), out.size()), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(opal_prt_cpca_reconstruct(&v, out.data(), out.size() - 1), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::strstr(opal_get_last_error_message(), "out_count"), nullptr);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL));
     opal_prt_cpca_view w = v;
     std::vector<uint32_t> wrong_ids = r.ids;
     wrong_ids[4] = 9;
     w.cluster_ids = wrong_ids.data();
     EXPECT_EQ(opal_prt_cpca_reconstruct(&w, out.data(), out.size()), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::strstr(opal_get_last_error_message(), "view->cluster_ids[4]"), nullptr);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_CPCA_CLUSTER_ID));
     w = v;
     w.pca_count = D + 1;
     EXPECT_EQ(opal_prt_cpca_reconstruct(&w, out.data(), out.size()), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_CPCA_PCA_COUNT));
     w = v;
     w.bases = nullptr;
     EXPECT_EQ(opal_prt_cpca_reconstruct(&w, out.data(), out.size()), OPAL_ERROR_INVALID_ARGUMENT);
@@ -561,8 +569,10 @@ TEST(PrtCpca, BadInputIsRejected) {
     EXPECT_EQ(opal_prt_cpca_cluster_products(&v, 1, 3, 2, 1, light, products.data(), products.size()),
               OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::strstr(opal_get_last_error_message(), "view->dimension"), nullptr);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_CPCA_DIMENSION));
     EXPECT_EQ(opal_prt_cpca_cluster_products(&v, 2, 1, 2, 1, light, products.data(), products.size()),
               OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_CHANNELS));
     EXPECT_EQ(opal_prt_cpca_cluster_products(&v, 1, 2, 2, 2, light, products.data(), products.size()),
               OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_NE(std::strstr(opal_get_last_error_message(), "light_channels"), nullptr);
@@ -570,6 +580,7 @@ TEST(PrtCpca, BadInputIsRejected) {
               OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(opal_prt_cpca_cluster_products(&v, 1, 2, 2, 1, light, products.data(), 2 * 2 * 2 - 1),
               OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL));
     const float nan_light[4] = {1, NAN, 0, 0};
     EXPECT_EQ(opal_prt_cpca_cluster_products(&v, 1, 2, 2, 1, nan_light, products.data(), products.size()),
               OPAL_ERROR_INVALID_ARGUMENT);

@@ -295,8 +295,9 @@ TEST(PrtProbe, ProgressAndCancellation) {
 
 // ---- bad input --------------------------------------------------------------------------------
 
-void expect_invalid(opal_result r, const char* needle) {
+void expect_invalid(opal_result r, const char* needle, uint32_t id) {
     EXPECT_EQ(r, OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), id) << needle << ": " << opal_get_last_error_message();
     EXPECT_NE(std::string(opal_get_last_error_message()).find(needle), std::string::npos)
         << "message: " << opal_get_last_error_message() << " (expected " << needle << ")";
 }
@@ -309,28 +310,32 @@ TEST(PrtProbe, BakeBadInputIsNamed) {
     auto run = [&](const opal_prt_probe_bake_desc& d) { return opal_prt_bake_probes(&d, out.data(), n); };
     opal_prt_probe_bake_desc d;
 
-    expect_invalid(opal_prt_bake_probes(nullptr, out.data(), n), "desc");
-    d = good; d.header.type = OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC; expect_invalid(run(d), "desc");
-    d = good; d.header.next = &good; expect_invalid(run(d), "desc->header.next");
-    d = good; d.positions = nullptr; expect_invalid(run(d), "desc->positions");
-    d = good; d.indices = nullptr; expect_invalid(run(d), "desc->indices");
-    d = good; d.vertex_count = 0; expect_invalid(run(d), "desc->vertex_count");
-    d = good; d.vertex_count = 7; expect_invalid(run(d), "triangle");
-    d = good; d.grid.order = 1; expect_invalid(run(d), "desc->grid.order");
-    d = good; d.grid.order = 7; expect_invalid(run(d), "desc->grid.order");
-    d = good; d.grid.count[1] = 0; expect_invalid(run(d), "desc->grid.count[1]");
-    d = good; d.grid.count[0] = d.grid.count[1] = d.grid.count[2] = 1024; expect_invalid(run(d), "desc->grid.count");
-    d = good; d.grid.cell_size[2] = 0.0f; expect_invalid(run(d), "desc->grid.cell_size[2]");
-    d = good; d.grid.cell_size[0] = -1.0f; expect_invalid(run(d), "desc->grid.cell_size[0]");
-    d = good; d.grid.cell_size[1] = NAN; expect_invalid(run(d), "desc->grid.cell_size[1]");
-    d = good; d.grid.origin[2] = INFINITY; expect_invalid(run(d), "desc->grid.origin[2]");
-    d = good; d.rays_per_probe = 0; expect_invalid(run(d), "desc->rays_per_probe");
-    d = good; d.reserved = 1; expect_invalid(run(d), "desc->reserved");
-    expect_invalid(opal_prt_bake_probes(&good, nullptr, n), "out");
-    expect_invalid(opal_prt_bake_probes(&good, out.data(), n - 1), "out_count");
+    expect_invalid(opal_prt_bake_probes(nullptr, out.data(), n), "desc", OPAL_MESSAGE_NULL_ARGUMENT);
+    d = good; d.header.type = OPAL_STRUCTURE_TYPE_PRT_BAKE_DESC;
+    expect_invalid(run(d), "desc", OPAL_MESSAGE_WRONG_STRUCT_TYPE);
+    d = good; d.header.next = &good; expect_invalid(run(d), "desc->header.next", OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT);
+    d = good; d.positions = nullptr; expect_invalid(run(d), "desc->positions", OPAL_MESSAGE_NULL_ARGUMENT);
+    d = good; d.indices = nullptr; expect_invalid(run(d), "desc->indices", OPAL_MESSAGE_NULL_ARGUMENT);
+    d = good; d.vertex_count = 0; expect_invalid(run(d), "desc->vertex_count", OPAL_MESSAGE_ZERO_SIZE);
+    d = good; d.vertex_count = 7; expect_invalid(run(d), "triangle", OPAL_MESSAGE_PRT_TRIANGLE_INDEX);
+    d = good; d.grid.order = 1; expect_invalid(run(d), "desc->grid.order", OPAL_MESSAGE_PRT_SH_ORDER);
+    d = good; d.grid.order = 7; expect_invalid(run(d), "desc->grid.order", OPAL_MESSAGE_PRT_SH_ORDER);
+    d = good; d.grid.count[1] = 0; expect_invalid(run(d), "desc->grid.count[1]", OPAL_MESSAGE_ZERO_SIZE);
+    d = good; d.grid.count[0] = d.grid.count[1] = d.grid.count[2] = 1024;
+    expect_invalid(run(d), "desc->grid.count", OPAL_MESSAGE_PRT_PROBE_GRID_TOO_LARGE);
+    d = good; d.grid.cell_size[2] = 0.0f;
+    expect_invalid(run(d), "desc->grid.cell_size[2]", OPAL_MESSAGE_PRT_PROBE_CELL_SIZE);
+    d = good; d.grid.cell_size[0] = -1.0f;
+    expect_invalid(run(d), "desc->grid.cell_size[0]", OPAL_MESSAGE_PRT_PROBE_CELL_SIZE);
+    d = good; d.grid.cell_size[1] = NAN; expect_invalid(run(d), "desc->grid.cell_size[1]", OPAL_MESSAGE_NOT_FINITE);
+    d = good; d.grid.origin[2] = INFINITY; expect_invalid(run(d), "desc->grid.origin[2]", OPAL_MESSAGE_NOT_FINITE);
+    d = good; d.rays_per_probe = 0; expect_invalid(run(d), "desc->rays_per_probe", OPAL_MESSAGE_ZERO_SIZE);
+    d = good; d.reserved = 1; expect_invalid(run(d), "desc->reserved", OPAL_MESSAGE_RESERVED_NOT_ZERO);
+    expect_invalid(opal_prt_bake_probes(&good, nullptr, n), "out", OPAL_MESSAGE_NULL_ARGUMENT);
+    expect_invalid(opal_prt_bake_probes(&good, out.data(), n - 1), "out_count", OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL);
     Mesh bad = cube;
     bad.positions[4] = NAN;
-    d = make_desc(&bad, 2, 2, 2, 3, 16); expect_invalid(run(d), "desc->positions[4]");
+    d = make_desc(&bad, 2, 2, 2, 3, 16); expect_invalid(run(d), "desc->positions[4]", OPAL_MESSAGE_NOT_FINITE);
     for (float v : out) ASSERT_EQ(v, -999.0f);  // failures write nothing
     // An empty scene needs no mesh pointers at all.
     d = make_desc(nullptr, 2, 2, 2, 3, 16);
@@ -341,22 +346,26 @@ TEST(PrtProbe, SampleBadInputIsNamed) {
     const LinearField f = linear_field();
     const float p[3] = {0, 0.75f, 3};
     float out[16];
-    expect_invalid(opal_prt_sample_probes(nullptr, &f.info, p, out, 16), "grid");
-    expect_invalid(opal_prt_sample_probes(f.values.data(), nullptr, p, out, 16), "info");
-    expect_invalid(opal_prt_sample_probes(f.values.data(), &f.info, nullptr, out, 16), "position");
-    expect_invalid(opal_prt_sample_probes(f.values.data(), &f.info, p, nullptr, 16), "out");
-    expect_invalid(opal_prt_sample_probes(f.values.data(), &f.info, p, out, 15), "out_count");
+    expect_invalid(opal_prt_sample_probes(nullptr, &f.info, p, out, 16), "grid", OPAL_MESSAGE_NULL_ARGUMENT);
+    expect_invalid(opal_prt_sample_probes(f.values.data(), nullptr, p, out, 16), "info", OPAL_MESSAGE_NULL_ARGUMENT);
+    expect_invalid(opal_prt_sample_probes(f.values.data(), &f.info, nullptr, out, 16),
+                   "position", OPAL_MESSAGE_NULL_ARGUMENT);
+    expect_invalid(opal_prt_sample_probes(f.values.data(), &f.info, p, nullptr, 16), "out", OPAL_MESSAGE_NULL_ARGUMENT);
+    expect_invalid(opal_prt_sample_probes(f.values.data(), &f.info, p, out, 15),
+                   "out_count", OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL);
     const float nan_p[3] = {0, NAN, 3};
-    expect_invalid(opal_prt_sample_probes(f.values.data(), &f.info, nan_p, out, 16), "position[1]");
+    expect_invalid(opal_prt_sample_probes(f.values.data(), &f.info, nan_p, out, 16),
+                   "position[1]", OPAL_MESSAGE_NOT_FINITE);
     opal_prt_probe_grid_info info = f.info;
     info.order = 9;
-    expect_invalid(opal_prt_sample_probes(f.values.data(), &info, p, out, 16), "info.order");
+    expect_invalid(opal_prt_sample_probes(f.values.data(), &info, p, out, 16), "info.order", OPAL_MESSAGE_PRT_SH_ORDER);
     info = f.info;
     info.count[2] = 0;
-    expect_invalid(opal_prt_sample_probes(f.values.data(), &info, p, out, 16), "info.count[2]");
+    expect_invalid(opal_prt_sample_probes(f.values.data(), &info, p, out, 16), "info.count[2]", OPAL_MESSAGE_ZERO_SIZE);
     info = f.info;
     info.cell_size[0] = 0.0f;
-    expect_invalid(opal_prt_sample_probes(f.values.data(), &info, p, out, 16), "info.cell_size[0]");
+    expect_invalid(opal_prt_sample_probes(f.values.data(), &info, p, out, 16),
+                   "info.cell_size[0]", OPAL_MESSAGE_PRT_PROBE_CELL_SIZE);
 }
 
 }  // namespace

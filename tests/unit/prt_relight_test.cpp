@@ -92,13 +92,17 @@ TEST(PrtRelight, RejectsBadInputAndLeavesTheOutputUntouched) {
     float light[27] = {};
     float out[3] = {42, 42, 42};
     EXPECT_EQ(opal_prt_relight_vertices(1, 1, transfer, 1, light, nullptr, 1, out, 3), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_SH_ORDER));
     EXPECT_EQ(opal_prt_relight_vertices(7, 1, transfer, 1, light, nullptr, 1, out, 3), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_SH_ORDER));
     EXPECT_EQ(opal_prt_relight_vertices(3, 2, transfer, 1, light, nullptr, 1, out, 3), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_CHANNELS));
     EXPECT_EQ(opal_prt_relight_vertices(3, 1, nullptr, 1, light, nullptr, 1, out, 3), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(opal_prt_relight_vertices(3, 1, transfer, 0, light, nullptr, 1, out, 3), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(opal_prt_relight_vertices(3, 1, transfer, 1, nullptr, nullptr, 1, out, 3), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(opal_prt_relight_vertices(3, 1, transfer, 1, light, nullptr, 1, nullptr, 3), OPAL_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(opal_prt_relight_vertices(3, 1, transfer, 1, light, nullptr, 1, out, 2), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL));
     EXPECT_NE(std::strstr(opal_get_last_error_message(), "out_count"), nullptr) << opal_get_last_error_message();
     light[13] = std::nanf("");
     EXPECT_EQ(opal_prt_relight_vertices(3, 1, transfer, 1, light, nullptr, 1, out, 3), OPAL_ERROR_INVALID_ARGUMENT);
