@@ -74,12 +74,17 @@
  * ERRORS
  *   Every function returns OPAL_OK or OPAL_ERROR_INVALID_ARGUMENT (as listed per function),
  *   with a per-thread message naming the argument (opal_get_last_error_message) and an
- *   opal_message_id: NULL_ARGUMENT, INVALID_VALUE (order outside 2..6, output too small, a
- *   channel count other than 1 or 3, a non-orthonormal matrix, a stride too small),
- *   NOT_FINITE (NaN/inf, naming the element or texel), ZERO_SIZE (a zero image size or a zero
- *   direction), ENUM_OUT_OF_RANGE, WRONG_STRUCT_TYPE / WRONG_STRUCT_SIZE (desc headers). When
- *   a function fails it writes nothing to its outputs. Outputs may alias inputs where a
- *   function says so.
+ *   message id (opal_get_last_message_id). The failures every module shares keep opal.h's
+ *   ids: NULL_ARGUMENT, NOT_FINITE (NaN/inf, naming the element or texel), ZERO_SIZE (a zero
+ *   image size or a zero direction), ENUM_OUT_OF_RANGE, WRONG_STRUCT_TYPE / WRONG_STRUCT_SIZE
+ *   (desc headers), RESERVED_NOT_ZERO, CANCELLED, IO_FAILED. Each failure specific to
+ *   PrtLighting has its own opal_prt_message_id (3000..3999, listed under "identifiers"), e.g.
+ *   PRT_SH_ORDER (order outside 2..6), PRT_ARRAY_TOO_SMALL (an output or input count too
+ *   small), PRT_CHANNELS (a channel count other than 1 or 3), PRT_SH_NOT_ROTATION (a matrix
+ *   that is not a proper rotation), PRT_SH_ROW_STRIDE (a stride too small). The Errors
+ *   paragraphs below name ids without their OPAL_MESSAGE_ prefix (PRT_SH_ORDER is
+ *   OPAL_MESSAGE_PRT_SH_ORDER). When a function fails it writes nothing to its outputs.
+ *   Outputs may alias inputs where a function says so.
  *
  * CHANGELOG: docs/CHANGELOG.md.
  */
@@ -124,7 +129,7 @@ typedef enum opal_prt_message_id {
     OPAL_MESSAGE_PRT_SH_ORDER = 3000,
     /** A channel count other than 1 or 3. */
     OPAL_MESSAGE_PRT_CHANNELS = 3001,
-    /** An array's count or capacity smaller than the call needs (an output, or the input it names). */
+    /** An array's count or capacity smaller than the call needs (an output, or a named input). */
     OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL = 3002,
     /** A triangle's vertex index not below the vertex count. */
     OPAL_MESSAGE_PRT_TRIANGLE_INDEX = 3003,
@@ -186,7 +191,7 @@ typedef enum opal_prt_message_id {
     OPAL_MESSAGE_PRT_ASSET_NOT_AN_ASSET = 3401,
     /** An .opalprt format version or header size this loader does not read. */
     OPAL_MESSAGE_PRT_ASSET_FORMAT_VERSION = 3402,
-    /** An .opalprt file whose contents fail a check (a CRC, the block layout, a count, a Draco stream, a value). */
+    /** An .opalprt file failing a check after its version (a CRC, a block, a count, a value). */
     OPAL_MESSAGE_PRT_ASSET_CORRUPT = 3403,
     /** An asset larger than this process can address. */
     OPAL_MESSAGE_PRT_ASSET_TOO_LARGE = 3404,
@@ -207,7 +212,7 @@ typedef enum opal_prt_message_id {
     OPAL_MESSAGE_PRT_TOO_MANY_TRIANGLES = 3502,
     /** A transfer array length other than vertex_count x channels x order^2. */
     OPAL_MESSAGE_PRT_TRANSFER_COUNT = 3503,
-    /** A field of a transfer the desc does not give (diffuse fields without transfer, glossy ones without glossy) not 0. */
+    /** A non-zero field of a transfer the lighting desc does not give (diffuse or glossy). */
     OPAL_MESSAGE_PRT_UNUSED_FIELDS = 3504,
     /** A model matrix whose last row is not (0, 0, 0, 1). */
     OPAL_MESSAGE_PRT_MODEL_NOT_AFFINE = 3505,
@@ -240,14 +245,15 @@ typedef enum opal_prt_message_id {
 
 /** Writes order*order to *count.
  *  order: 2..6. count: required.
- *  Errors: INVALID_ARGUMENT (count NULL, order outside 2..6). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (count NULL, order outside 2..6: PRT_SH_ORDER). Thread-safe, no
+ *  context needed. */
 OPAL_API opal_result opal_sh_coefficient_count(uint32_t order, uint32_t* count);
 
 /** Evaluates all order*order basis functions at a direction: out[i] = y_i(direction).
  *  order: 2..6. direction: float[3], finite, non-zero, normalised here.
  *  out: receives order*order floats; out_count: its capacity in floats (>= order*order).
- *  Errors: INVALID_ARGUMENT (NULL, order, out_count too small, NaN/inf or zero direction).
- *  Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, out_count too small:
+ *  PRT_ARRAY_TOO_SMALL, NaN/inf or zero direction). Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_evaluate(uint32_t order, const float* direction, float* out, uint32_t out_count);
 
 /** An RGB equirectangular (latitude-longitude) radiance map.
@@ -271,9 +277,10 @@ typedef struct opal_sh_equirect_desc {
 /** Projects an equirectangular map into RGB SH (channel-major, see the top of this file).
  *  desc: required, see opal_sh_equirect_desc. out: receives 3 * order^2 floats;
  *  out_count: its capacity (>= 3 * order^2).
- *  Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, order, zero width or
- *  height, row_stride < width * 3, a non-finite texel (the message names its row, column and
- *  channel), out_count too small). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, order (PRT_SH_ORDER),
+ *  zero width or height, row_stride < width * 3 (PRT_SH_ROW_STRIDE), a non-finite texel (the
+ *  message names its row, column and channel), out_count too small (PRT_ARRAY_TOO_SMALL)).
+ *  Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_project_equirect(const opal_sh_equirect_desc* desc, float* out, uint32_t out_count);
 
 /** An RGB cube map of radiance. Faces in the order +X, -X, +Y, -Y, +Z, -Z, each size x size
@@ -298,15 +305,17 @@ typedef struct opal_sh_cubemap_desc {
 
 /** Projects a cube map into RGB SH (channel-major).
  *  desc: required, see opal_sh_cubemap_desc. out / out_count: >= 3 * order^2 floats.
- *  Errors: INVALID_ARGUMENT (NULL desc or face, header type/size, a chained struct, order,
- *  zero size, row_stride < size * 3, reserved != 0, a non-finite texel (the message names the
- *  face, row, column and channel), out_count too small). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL desc or face, header type/size, a chained struct, order
+ *  (PRT_SH_ORDER), zero size, row_stride < size * 3 (PRT_SH_ROW_STRIDE), reserved != 0, a
+ *  non-finite texel (the message names the face, row, column and channel), out_count too small
+ *  (PRT_ARRAY_TOO_SMALL)). Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_project_cubemap(const opal_sh_cubemap_desc* desc, float* out, uint32_t out_count);
 
 /** Writes the exact solid angle (steradians) of texel (column, row) of a size x size cube face
  *  (the same for all six faces), as used by opal_sh_project_cubemap.
  *  size: > 0. column, row: < size. solid_angle: required.
- *  Errors: INVALID_ARGUMENT (NULL, zero size, column or row out of range).
+ *  Errors: INVALID_ARGUMENT (NULL, zero size, column or row out of range:
+ *  PRT_SH_TEXEL_OUT_OF_RANGE).
  *  Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_cubemap_texel_solid_angle(uint32_t size, uint32_t column, uint32_t row,
                                                        float* solid_angle);
@@ -314,8 +323,8 @@ OPAL_API opal_result opal_sh_cubemap_texel_solid_angle(uint32_t size, uint32_t c
 /** A directional light (a Dirac delta of radiant intensity): out_c = intensity[c] * y(direction).
  *  order: 2..6. direction: towards the light, finite, non-zero (normalised).
  *  intensity: float[3] RGB, finite. out / out_count: >= 3 * order^2 floats (channel-major).
- *  Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero direction, out_count).
- *  Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, NaN/inf, zero direction, out_count:
+ *  PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_project_directional(uint32_t order, const float* direction, const float* intensity,
                                                  float* out, uint32_t out_count);
 
@@ -326,8 +335,8 @@ OPAL_API opal_result opal_sh_project_directional(uint32_t order, const float* di
  *  l_lm = sqrt(4 pi/(2l+1)) z_l y_lm(axis).
  *  order: 2..6. axis: finite, non-zero (normalised). half_angle: finite, in (0, pi] (pi is
  *  the whole sphere). radiance: float[3] RGB, finite. out / out_count: >= 3 * order^2 floats.
- *  Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero axis, half_angle out of range,
- *  out_count). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, NaN/inf, zero axis, half_angle out of
+ *  range: PRT_SH_HALF_ANGLE, out_count: PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_project_cap(uint32_t order, const float* axis, float half_angle,
                                          const float* radiance, float* out, uint32_t out_count);
 
@@ -337,7 +346,8 @@ OPAL_API opal_result opal_sh_project_cap(uint32_t order, const float* axis, floa
  *  order: 2..6. center: float[3], position of the sphere's centre relative to the receiving
  *  point, finite. radius: finite, > 0 and < |center| (the point must be outside the sphere).
  *  radiance: float[3] RGB, finite. out / out_count: >= 3 * order^2 floats.
- *  Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, radius <= 0 or >= |center|, out_count).
+ *  Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, NaN/inf, radius <= 0: PRT_SH_RADIUS,
+ *  radius >= |center|: PRT_SH_INSIDE_SPHERE, out_count: PRT_ARRAY_TOO_SMALL).
  *  Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_project_sphere(uint32_t order, const float* center, float radius,
                                             const float* radiance, float* out, uint32_t out_count);
@@ -347,8 +357,8 @@ OPAL_API opal_result opal_sh_project_sphere(uint32_t order, const float* center,
  *  opposite one. ground = (0, 0, 0) is the plain sky light.
  *  order: 2..6. up: finite, non-zero (normalised). sky, ground: float[3] RGB, finite.
  *  out / out_count: >= 3 * order^2 floats.
- *  Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero up, out_count).
- *  Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, NaN/inf, zero up, out_count:
+ *  PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_project_hemisphere(uint32_t order, const float* up, const float* sky,
                                                 const float* ground, float* out, uint32_t out_count);
 
@@ -359,7 +369,8 @@ OPAL_API opal_result opal_sh_project_hemisphere(uint32_t order, const float* up,
  *  order: 2..6. rotation: column-major float[9], a proper rotation (see DIRECTIONS AND
  *  MATRICES). channels: 1 or 3. in, out: channels * order^2 floats each (channel-major);
  *  out may equal in. count: the number of floats in each of in and out (>= channels*order^2).
- *  Errors: INVALID_ARGUMENT (NULL, order, channels, count, NaN/inf, not a rotation).
+ *  Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, channels: PRT_CHANNELS, count:
+ *  PRT_ARRAY_TOO_SMALL, NaN/inf, not a rotation: PRT_SH_NOT_ROTATION).
  *  Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_rotate(uint32_t order, const float* rotation, uint32_t channels, const float* in,
                                     float* out, uint32_t count);
@@ -369,8 +380,8 @@ OPAL_API opal_result opal_sh_rotate(uint32_t order, const float* rotation, uint3
  *  out[l*l + l + m] = sqrt(4 pi / (2l+1)) * zonal[l] * y_lm(axis). One channel.
  *  order: 2..6. zonal: order floats, finite. axis: finite, non-zero (normalised).
  *  out / out_count: >= order^2 floats.
- *  Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero axis, out_count).
- *  Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, NaN/inf, zero axis, out_count:
+ *  PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_rotate_zonal(uint32_t order, const float* zonal, const float* axis, float* out,
                                           uint32_t out_count);
 
@@ -380,8 +391,9 @@ OPAL_API opal_result opal_sh_rotate_zonal(uint32_t order, const float* zonal, co
  *  Evaluating the result at a normal n gives irradiance E(n) = sum A_l L_lm y_lm(n); divide
  *  by pi (and multiply by the albedo) for diffuse exit radiance.
  *  order: 2..6. channels: 1 or 3. in, out: channels * order^2 floats; out may equal in.
- *  count: floats in each of in and out. Errors: INVALID_ARGUMENT (NULL, order, channels,
- *  count, NaN/inf). Thread-safe, no context needed. */
+ *  count: floats in each of in and out. Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER,
+ *  channels: PRT_CHANNELS, count: PRT_ARRAY_TOO_SMALL, NaN/inf). Thread-safe, no context
+ *  needed. */
 OPAL_API opal_result opal_sh_convolve_clamped_cosine(uint32_t order, uint32_t channels, const float* in, float* out,
                                                      uint32_t count);
 
@@ -412,8 +424,9 @@ typedef enum opal_sh_window {
  *  band `order` would be the first zero one). in, out: channels * order^2 floats; out may equal
  *  in. count: floats in each. out_lambda: optional (may be NULL); receives the lambda DERING
  *  used (0 for the other windows).
- *  Errors: INVALID_ARGUMENT (NULL, order, channels, count, window out of range, NaN/inf or
- *  negative width). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, channels: PRT_CHANNELS, count:
+ *  PRT_ARRAY_TOO_SMALL, window out of range, NaN/inf or negative width: PRT_SH_WINDOW_WIDTH).
+ *  Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_apply_window(uint32_t order, uint32_t channels, uint32_t window, float width,
                                           const float* in, float* out, uint32_t count, float* out_lambda);
 
@@ -421,8 +434,8 @@ OPAL_API opal_result opal_sh_apply_window(uint32_t order, uint32_t channels, uin
  *  negates every coefficient with odd |m| (for order 2: indices 1 and 3, i.e. y_1,-1 and y_11).
  *  The conversion is its own inverse, so one function serves both directions.
  *  order: 2..6. channels: 1 or 3. in, out: channels * order^2 floats; out may equal in.
- *  count: floats in each. Errors: INVALID_ARGUMENT (NULL, order, channels, count, NaN/inf).
- *  Thread-safe, no context needed. */
+ *  count: floats in each. Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, channels:
+ *  PRT_CHANNELS, count: PRT_ARRAY_TOO_SMALL, NaN/inf). Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_convert_phase(uint32_t order, uint32_t channels, const float* in, float* out,
                                            uint32_t count);
 
@@ -445,8 +458,8 @@ OPAL_API opal_result opal_sh_convert_phase(uint32_t order, uint32_t channels, co
  *  order: 2..6. a, b: channels * order^2 floats each (channel-major), finite. channels: 1 or 3
  *  (both factors have the same channel count; replicate a monochrome factor for RGB).
  *  out / out_count: >= channels * order^2 floats; out may equal a or b.
- *  Errors: INVALID_ARGUMENT (NULL, order, channels, out_count, NaN/inf naming the element).
- *  Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, channels: PRT_CHANNELS, out_count:
+ *  PRT_ARRAY_TOO_SMALL, NaN/inf naming the element). Thread-safe, no context needed. */
 OPAL_API opal_result opal_sh_product(uint32_t order, const float* a, const float* b, uint32_t channels, float* out,
                                      uint32_t out_count);
 
@@ -545,10 +558,12 @@ typedef struct opal_prt_bake_desc {
  *  desc: required. transfer_out: receives vertex_count * channels * order^2 floats;
  *  transfer_count: its capacity in floats.
  *  Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
- *  struct, zero counts, an index out of range (naming the triangle), NaN/inf positions,
- *  normals or albedos, a zero normal, an albedo outside [0, 1], order outside 2..6, mode or
- *  flags out of range, rays_per_vertex 0, bounces too large or non-zero outside
- *  INTERREFLECTED, channels other than 1 or 3, reserved != 0, transfer_count too small);
+ *  struct, zero counts, an index out of range (naming the triangle; PRT_TRIANGLE_INDEX),
+ *  NaN/inf positions, normals or albedos, a zero normal, an albedo outside [0, 1]
+ *  (PRT_ALBEDO), order outside 2..6 (PRT_SH_ORDER), mode out of range, flags out of range
+ *  (PRT_UNKNOWN_FLAGS), rays_per_vertex 0, bounces too large (PRT_BAKE_TOO_MANY_BOUNCES) or
+ *  non-zero outside INTERREFLECTED (PRT_BAKE_BOUNCES_NOT_INTERREFLECTED), channels other than
+ *  1 or 3 (PRT_CHANNELS), reserved != 0, transfer_count too small (PRT_ARRAY_TOO_SMALL));
  *  CANCELLED (the progress callback asked to stop); BACKEND_ERROR (Embree failed);
  *  OUT_OF_MEMORY. On any failure transfer_out is left untouched.
  *  Thread-safe (no shared state), no context needed. Blocks until done. */
@@ -573,9 +588,10 @@ OPAL_API opal_result opal_prt_bake_diffuse(const opal_prt_bake_desc* desc, float
  *  PRECISION: float arithmetic (this is a per-frame path bound by memory bandwidth): each dot
  *  product sums 8 interleaved float partial sums in a fixed order, so the result is the same
  *  for every thread_count, within a few float ulps of the double-precision sum.
- *  Errors: INVALID_ARGUMENT (NULL transfer, lighting or out; order outside 2..6; channels
- *  other than 1 or 3; vertex_count 0; NaN/inf lighting, naming the coefficient; out_count too
- *  small). On failure out is untouched. Thread-safe, no context needed. Blocks until done. */
+ *  Errors: INVALID_ARGUMENT (NULL transfer, lighting or out; order outside 2..6
+ *  (PRT_SH_ORDER); channels other than 1 or 3 (PRT_CHANNELS); vertex_count 0; NaN/inf
+ *  lighting, naming the coefficient; out_count too small (PRT_ARRAY_TOO_SMALL)). On failure
+ *  out is untouched. Thread-safe, no context needed. Blocks until done. */
 OPAL_API opal_result opal_prt_relight_vertices(uint32_t order, uint32_t channels, const float* transfer,
                                                uint32_t vertex_count, const float* lighting,
                                                const float* albedos, uint32_t thread_count, float* out,
@@ -701,10 +717,13 @@ typedef struct opal_prt_cpca_output {
  *  desc: required. output: required; its header, arrays and capacities are read, and on
  *  success the arrays, total_error and iterations_done are written.
  *  Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
- *  struct, sample_count or dimension 0, dimension, cluster_count or iterations too large,
- *  cluster_count 0, pca_count > dimension, a non-finite vector element (naming sample and
- *  component), an initial cluster id >= cluster_count (naming the sample), a capacity too
- *  small, output->reserved != 0); CANCELLED (the progress callback asked to stop);
+ *  struct, sample_count or dimension 0, dimension too large (PRT_CPCA_DIMENSION_TOO_LARGE),
+ *  cluster_count too large (PRT_CPCA_TOO_MANY_CLUSTERS), iterations too large
+ *  (PRT_CPCA_TOO_MANY_ITERATIONS), cluster_count 0, pca_count > dimension
+ *  (PRT_CPCA_PCA_COUNT), a non-finite vector element (naming sample and component), an
+ *  initial cluster id >= cluster_count (naming the sample; PRT_CPCA_CLUSTER_ID), a capacity
+ *  too small (PRT_ARRAY_TOO_SMALL), output->reserved != 0); CANCELLED (the progress callback
+ *  asked to stop);
  *  OUT_OF_MEMORY. On any failure nothing in output is written.
  *  Thread-safe (no shared state), no context needed. Blocks until done. */
 OPAL_API opal_result opal_prt_cpca_compress(const opal_prt_cpca_desc* desc, opal_prt_cpca_output* output);
@@ -715,7 +734,9 @@ OPAL_API opal_result opal_prt_cpca_compress(const opal_prt_cpca_desc* desc, opal
  *  view: required, dimension > 0, cluster_count > 0, sample_count > 0, pca_count <= dimension,
  *  means / cluster_ids (and bases / weights when pca_count > 0) non-NULL, every id <
  *  cluster_count, every float finite. out / out_count: >= sample_count * dimension floats.
- *  Errors: INVALID_ARGUMENT (as listed, naming the field). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (as listed, naming the field: pca_count > dimension
+ *  PRT_CPCA_PCA_COUNT, a cluster id out of range PRT_CPCA_CLUSTER_ID, out_count too small
+ *  PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_prt_cpca_reconstruct(const opal_prt_cpca_view* view, float* out, uint64_t out_count);
 
 /** The CPU half of CPCA rendering (Sloan et al. 2003, section 4): when every vector of the view is a
@@ -733,8 +754,9 @@ OPAL_API opal_result opal_prt_cpca_reconstruct(const opal_prt_cpca_view* view, f
  *  are 3). rows, cols: > 0. lighting: light_channels * cols floats, finite (channel-major, e.g.
  *  RGB SH light of order n with cols = n^2). out / out_count: >= K (N + 1) C rows floats.
  *  Errors: INVALID_ARGUMENT (the view as for opal_prt_cpca_reconstruct, channels or
- *  light_channels, zero rows or cols, dimension != channels * rows * cols, NaN/inf lighting,
- *  out_count too small). Thread-safe, no context needed. */
+ *  light_channels (PRT_CHANNELS), zero rows or cols, dimension != channels * rows * cols
+ *  (PRT_CPCA_DIMENSION), NaN/inf lighting, out_count too small (PRT_ARRAY_TOO_SMALL)).
+ *  Thread-safe, no context needed. */
 OPAL_API opal_result opal_prt_cpca_cluster_products(const opal_prt_cpca_view* view, uint32_t channels, uint32_t rows,
                                                     uint32_t cols, uint32_t light_channels, const float* lighting,
                                                     float* out, uint64_t out_count);
@@ -848,9 +870,11 @@ typedef struct opal_prt_glossy_bake_desc {
  *  desc: required. out: receives vertex_count * channels * transfer_order^2 * light_order^2
  *  floats; out_count: its capacity in floats.
  *  Errors: INVALID_ARGUMENT naming the argument (every opal_prt_bake_diffuse mesh and sampling
- *  error, light_order outside 2..6, transfer_order outside 2..light_order, flags out of range,
- *  exponent NaN/inf, negative, too large or non-zero without OPAL_PRT_GLOSSY_APPLY_LOBE,
- *  reserved != 0, out_count too small); CANCELLED; BACKEND_ERROR (Embree failed);
+ *  error, light_order outside 2..6 (PRT_SH_ORDER), transfer_order outside 2..light_order
+ *  (PRT_GLOSSY_TRANSFER_ORDER), flags out of range (PRT_UNKNOWN_FLAGS), exponent NaN/inf,
+ *  negative or too large (PRT_GLOSSY_EXPONENT) or non-zero without OPAL_PRT_GLOSSY_APPLY_LOBE
+ *  (PRT_GLOSSY_EXPONENT_WITHOUT_LOBE), channels (PRT_CHANNELS), reserved != 0, out_count too
+ *  small (PRT_ARRAY_TOO_SMALL)); CANCELLED; BACKEND_ERROR (Embree failed);
  *  OUT_OF_MEMORY. On any failure out is left untouched.
  *  Thread-safe (no shared state), no context needed. Blocks until done. */
 OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc, float* out, uint64_t out_count);
@@ -859,7 +883,8 @@ OPAL_API opal_result opal_prt_bake_glossy(const opal_prt_glossy_bake_desc* desc,
  *  TRANSFER): G_l = (e + 1) integral_0^1 t^e P_l(t) dt, exact (a sum over P_l's monomials,
  *  in double). order: 2..6. exponent: finite, 0..OPAL_PRT_GLOSSY_MAX_EXPONENT.
  *  out / out_count: >= order floats.
- *  Errors: INVALID_ARGUMENT (NULL, order, exponent, out_count). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, exponent: NOT_FINITE or
+ *  PRT_GLOSSY_EXPONENT, out_count: PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_prt_glossy_lobe(uint32_t order, float exponent, float* out, uint32_t out_count);
 
 
@@ -932,10 +957,12 @@ typedef struct opal_prt_probe_bake_desc {
  *  desc: required. out: receives count[0] count[1] count[2] order^2 floats; out_count: its
  *  capacity in floats.
  *  Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
- *  struct, vertex_count 0 with triangles, an index out of range (naming the triangle), NaN/inf
- *  positions, origin or cell_size, cell_size <= 0, a zero count, more than
- *  OPAL_PRT_PROBE_MAX_NODES nodes, order outside 2..6, rays_per_probe 0, reserved != 0,
- *  out_count too small); CANCELLED; BACKEND_ERROR (Embree failed); OUT_OF_MEMORY. On any
+ *  struct, vertex_count 0 with triangles, an index out of range (naming the triangle;
+ *  PRT_TRIANGLE_INDEX), NaN/inf positions, origin or cell_size, cell_size <= 0
+ *  (PRT_PROBE_CELL_SIZE), a zero count, more than OPAL_PRT_PROBE_MAX_NODES nodes
+ *  (PRT_PROBE_GRID_TOO_LARGE), order outside 2..6 (PRT_SH_ORDER), rays_per_probe 0,
+ *  reserved != 0, out_count too small (PRT_ARRAY_TOO_SMALL)); CANCELLED; BACKEND_ERROR
+ *  (Embree failed); OUT_OF_MEMORY. On any
  *  failure out is left untouched. Thread-safe (no shared state), no context needed. Blocks. */
 OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, float* out, uint64_t out_count);
 
@@ -950,8 +977,9 @@ OPAL_API opal_result opal_prt_bake_probes(const opal_prt_probe_bake_desc* desc, 
  *  grid: count[0] count[1] count[2] order^2 floats laid out as opal_prt_bake_probes writes them
  *  (any such vectors, e.g. visibility or lighting), finite. info: see opal_prt_probe_grid_info.
  *  position: float[3], finite. out / out_count: >= order^2 floats.
- *  Errors: INVALID_ARGUMENT (NULL, order, a zero count, too many nodes, NaN/inf or
- *  non-positive cell_size, NaN/inf origin or position, out_count too small). Only the 8
+ *  Errors: INVALID_ARGUMENT (NULL, order (PRT_SH_ORDER), a zero count, too many nodes
+ *  (PRT_PROBE_GRID_TOO_LARGE), NaN/inf or non-positive (PRT_PROBE_CELL_SIZE) cell_size,
+ *  NaN/inf origin or position, out_count too small (PRT_ARRAY_TOO_SMALL)). Only the 8
  *  surrounding nodes are read. Thread-safe, no context needed. */
 OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_probe_grid_info* info,
                                             const float* position, float* out, uint32_t out_count);
@@ -1033,10 +1061,13 @@ OPAL_API opal_result opal_prt_sample_probes(const float* grid, const opal_prt_pr
  *   repeated, a payload whose size disagrees with its counts, a Draco stream that does not
  *   decode or whose point, face or attribute counts disagree with the header, an index out of
  *   range, a NaN, infinite or zero normal, a cluster id out of range: each is refused with
- *   OPAL_ERROR_CORRUPT_DATA (OPAL_MESSAGE_INVALID_VALUE) and a message naming the block and the
- *   problem. Counts are checked against the bytes present before anything is allocated: the
- *   decoded arrays of a block are never more than OPAL_PRT_ASSET_MAX_EXPANSION times larger
- *   than the block, and no count may exceed the limits below. The loaders never crash and
+ *   OPAL_ERROR_CORRUPT_DATA and a message naming the block and the problem, with the message
+ *   id OPAL_MESSAGE_PRT_ASSET_NOT_AN_ASSET (too short for the header, or a wrong magic),
+ *   OPAL_MESSAGE_PRT_ASSET_FORMAT_VERSION (a version or header size this loader does not
+ *   read) or OPAL_MESSAGE_PRT_ASSET_CORRUPT (everything else, values included). Counts are
+ *   checked against the bytes present before anything is allocated: the decoded arrays of a
+ *   block are never more than OPAL_PRT_ASSET_MAX_EXPANSION times larger than the block, and
+ *   no count may exceed the limits below. The loaders never crash and
  *   leave nothing allocated on failure.
  */
 
@@ -1160,11 +1191,18 @@ typedef struct opal_prt_asset_save_desc {
  *  context: a live context. desc: required, see opal_prt_asset_desc and the views.
  *  out: required; receives the handle, NULL on failure.
  *  Errors: INVALID_ARGUMENT naming the argument (NULL or stale context, NULL pointers, header
- *  type/size, a chained struct, reserved != 0, zero or too large counts, an index out of range
- *  (naming the triangle), NaN/inf values (naming the element), a zero normal, an albedo outside
- *  [0, 1], order, channels, mode, bounces, flags or sample_layout out of range, a glossy view
- *  whose dimension, sample_count, orders, channels, lobe_parameter, flags, reserved or cluster ids are wrong, a
- *  probe grid with a bad info); OUT_OF_MEMORY. Threading: the context's. Lifetime: until
+ *  type/size, a chained struct, reserved != 0, zero or too large vertex or triangle counts
+ *  (PRT_ASSET_ELEMENT_COUNT), an index out of range (naming the triangle; PRT_TRIANGLE_INDEX),
+ *  NaN/inf values (naming the element), a zero normal, an albedo outside [0, 1] (PRT_ALBEDO),
+ *  order (PRT_SH_ORDER), channels (PRT_CHANNELS), mode or sample_layout (ENUM_OUT_OF_RANGE),
+ *  bounces (PRT_BAKE_TOO_MANY_BOUNCES, PRT_BAKE_BOUNCES_NOT_INTERREFLECTED) or flags
+ *  (PRT_UNKNOWN_FLAGS) out of range, a glossy view whose dimension (PRT_CPCA_DIMENSION),
+ *  sample_count (PRT_GLOSSY_SAMPLE_COUNT), cluster_count (PRT_CPCA_CLUSTERS_ABOVE_SAMPLES),
+ *  pca_count (PRT_CPCA_PCA_COUNT), orders, channels, lobe_parameter (PRT_GLOSSY_EXPONENT),
+ *  flags, reserved or cluster ids (PRT_CPCA_CLUSTER_ID) are wrong, more than
+ *  OPAL_PRT_ASSET_MAX_PROBE_GRIDS grids (PRT_ASSET_TOO_MANY_PROBE_GRIDS), a probe grid with a
+ *  bad info (as opal_prt_bake_probes: PRT_PROBE_CELL_SIZE, PRT_PROBE_GRID_TOO_LARGE, ...));
+ *  OUT_OF_MEMORY. Threading: the context's. Lifetime: until
  *  opal_prt_asset_destroy, before the context's destruction. */
 OPAL_API opal_result opal_prt_asset_create(opal_context context, const opal_prt_asset_desc* desc,
                                            opal_prt_asset* out);
@@ -1191,7 +1229,8 @@ OPAL_API opal_result opal_prt_asset_get_desc(opal_prt_asset asset, opal_prt_asse
  *  untouched). The last encoding is cached in the asset, so a size query followed by the write
  *  with the same desc encodes once.
  *  Errors: INVALID_ARGUMENT (NULL asset or size, stale handle, desc header type/size, a chained
- *  struct, bits outside 0 and 4..30, capacity too small); BACKEND_ERROR (Draco failed to
+ *  struct, bits outside 0 and 4..30 (PRT_ASSET_QUANTISATION_BITS), capacity too small
+ *  (PRT_ARRAY_TOO_SMALL)); BACKEND_ERROR (Draco failed to
  *  encode); OUT_OF_MEMORY.
  *  Thread-safe for one asset. */
 OPAL_API opal_result opal_prt_asset_save_memory(opal_prt_asset asset, const opal_prt_asset_save_desc* desc,
@@ -1210,7 +1249,9 @@ OPAL_API opal_result opal_prt_asset_save_file(opal_prt_asset asset, const opal_p
  *  context: a live context. data: `size` bytes, required (the bytes are not kept).
  *  out: required; receives the handle, NULL on failure.
  *  Errors: INVALID_ARGUMENT (NULL or stale context, NULL data or out); CORRUPT_DATA (anything
- *  wrong with the bytes, named in the message); OUT_OF_MEMORY. Threading: the context's. */
+ *  wrong with the bytes, named in the message: PRT_ASSET_NOT_AN_ASSET, PRT_ASSET_FORMAT_VERSION
+ *  or PRT_ASSET_CORRUPT, see HOSTILE INPUT; more bytes than the process can address:
+ *  PRT_ASSET_TOO_LARGE); OUT_OF_MEMORY. Threading: the context's. */
 OPAL_API opal_result opal_prt_asset_load_memory(opal_context context, const void* data, uint64_t size,
                                                 opal_prt_asset* out);
 
@@ -1408,17 +1449,25 @@ typedef struct opal_prt_lighting_desc {
  *  one of the opal_prt_lighting_set_* calls is INVALID_STATE.
  *  backend: a live backend. desc: required. out: required; receives the handle, NULL on failure.
  *  Errors: INVALID_ARGUMENT naming the argument (NULL, a stale handle, header type/size, a
- *  chained struct other than one opal_prt_host_geometry, zero counts, an index out of range
- *  (naming the triangle; with host geometry on GL, in the host's index buffer), a host
- *  geometry that does not fit its buffers, a GL name that is no buffer, NaN/inf positions
- *  or transfer values (naming the element), a negative or non-finite albedo, order outside
- *  2..6, channels other than 1 or 3, transfer_count different from
- *  vertex_count * channels * order^2; with glossy: NULL or zero normals, glossy_order outside
- *  2..6, glossy_channels other than 1 or 3, a view whose sample_count or dimension does not
- *  match, or that opal_prt_cpca_reconstruct would reject (NULL arrays, ids out of range,
- *  NaN/inf, a negative or non-finite specular_color, a non-finite band factor or one at or
- *  beyond glossy_order); without glossy: non-zero glossy_order, glossy_channels,
- *  specular_color or band factors; reserved != 0); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
+ *  chained struct other than one opal_prt_host_geometry, zero counts, more triangles than one
+ *  draw holds (PRT_TOO_MANY_TRIANGLES), an index out of range (naming the triangle; with host
+ *  geometry on GL, in the host's index buffer; PRT_TRIANGLE_INDEX), a host geometry that
+ *  mixes host resources and raw buffers (PRT_HOST_GEOMETRY_MIXED), has a bad stride
+ *  (PRT_HOST_GEOMETRY_STRIDE), a misaligned offset (PRT_HOST_GEOMETRY_ALIGNMENT), a bad index
+ *  count (PRT_HOST_GEOMETRY_INDEX_COUNT), 16-bit indices for more than 65536 vertices
+ *  (PRT_HOST_GEOMETRY_INDEX_TYPE) or does not fit its buffers (PRT_HOST_GEOMETRY_OUT_OF_BOUNDS),
+ *  a GL name that is no buffer, NaN/inf positions or transfer values (naming the element), a
+ *  negative (PRT_ALBEDO) or non-finite albedo, order outside 2..6 (PRT_SH_ORDER), channels
+ *  other than 1 or 3 (PRT_CHANNELS), transfer_count different from
+ *  vertex_count * channels * order^2 (PRT_TRANSFER_COUNT); with glossy: NULL or zero normals,
+ *  glossy_order outside 2..6 (PRT_SH_ORDER), glossy_channels other than 1 or 3 (PRT_CHANNELS),
+ *  a view whose sample_count (PRT_GLOSSY_SAMPLE_COUNT) or dimension (PRT_CPCA_DIMENSION) does
+ *  not match, or that opal_prt_cpca_reconstruct would reject (NULL arrays, ids out of range,
+ *  NaN/inf), a negative (PRT_SPECULAR_COLOR) or non-finite specular_color, a non-finite band
+ *  factor or one at or beyond glossy_order (PRT_BAND_FACTORS); without glossy: non-zero
+ *  glossy_order, glossy_channels, specular_color or band factors, and with glossy only a
+ *  non-zero transfer_count or channels (PRT_UNUSED_FIELDS); reserved != 0); OUT_OF_MEMORY;
+ *  BACKEND_ERROR (buffer or pipeline
  *  creation failed, e.g. a transfer larger than the device's storage-buffer range).
  *  Threading: as the backend's context. Lifetime: until opal_prt_lighting_destroy, which must
  *  come before the backend's destruction. Opal copies everything it needs from desc. */
@@ -1432,8 +1481,9 @@ OPAL_API opal_result opal_prt_lighting_create(opal_backend backend, const opal_p
  *  required; overwritten entirely (header included, next = NULL).
  *  Lifetime: out's pointers (positions, indices, transfer, albedos, normals, glossy) point into
  *  the asset and stay valid until it is destroyed.
- *  Errors: INVALID_ARGUMENT (NULL out, stale asset, bad specular_color); UNSUPPORTED (glossy
- *  matrices whose light order differs from the diffuse transfer's). Thread-safe for distinct
+ *  Errors: INVALID_ARGUMENT (NULL out, stale asset, a negative specular_color:
+ *  PRT_SPECULAR_COLOR); UNSUPPORTED (glossy matrices whose light order differs from the
+ *  diffuse transfer's: PRT_ASSET_MIXED_ORDERS). Thread-safe for distinct
  *  assets; an asset is externally synchronised. */
 OPAL_API opal_result opal_prt_asset_lighting_desc(opal_prt_asset asset, const float* specular_color,
                                                   opal_prt_lighting_desc* out);
@@ -1450,9 +1500,10 @@ OPAL_API opal_result opal_prt_asset_lighting_desc(opal_prt_asset asset, const fl
  *  backend: a live backend of the asset's context. asset: a live asset. specular_color:
  *  float[3] RGB k_s, finite and >= 0, or NULL = (1, 1, 1); ignored without glossy transfer.
  *  out: required; receives the handle, NULL on failure.
- *  Errors: INVALID_ARGUMENT (NULL out, stale backend or asset, an asset of another context,
- *  bad specular_color); UNSUPPORTED (glossy matrices whose light order differs from the
- *  diffuse transfer's order, which one lighting object cannot draw); and every error of
+ *  Errors: INVALID_ARGUMENT (NULL out, stale backend or asset, an asset of another context
+ *  (PRT_ASSET_OTHER_CONTEXT), a negative specular_color (PRT_SPECULAR_COLOR)); UNSUPPORTED
+ *  (glossy matrices whose light order differs from the diffuse transfer's order, which one
+ *  lighting object cannot draw: PRT_ASSET_MIXED_ORDERS); and every error of
  *  opal_prt_lighting_create. Threading: as the backend's context. */
 OPAL_API opal_result opal_prt_lighting_create_from_asset(opal_backend backend, opal_prt_asset asset,
                                                          const float* specular_color, opal_prt_lighting* out);
@@ -1467,7 +1518,8 @@ OPAL_API opal_result opal_prt_lighting_destroy(opal_prt_lighting lighting);
  *  missing ones are 0 (see LIGHTING AND ROTATION). Takes effect at the next render.
  *  order: 2..6. coefficients: 3 * order^2 floats, finite. count: floats in coefficients
  *  (>= 3 * order^2).
- *  Errors: INVALID_ARGUMENT (NULL, stale handle, order, count, NaN/inf naming the element).
+ *  Errors: INVALID_ARGUMENT (NULL, stale handle, order (PRT_SH_ORDER), count
+ *  (PRT_ARRAY_TOO_SMALL), NaN/inf naming the element).
  *  On failure the lighting keeps its previous state. Threading: as the backend's context. */
 OPAL_API opal_result opal_prt_lighting_set_sh(opal_prt_lighting lighting, uint32_t order, const float* coefficients,
                                               uint32_t count);
@@ -1518,10 +1570,12 @@ OPAL_API opal_result opal_prt_render_desc_defaults_sized(opal_prt_render_desc* d
  *  into opal_vulkan_frame_targets.command_buffer (recording, outside a render pass), leaves the
  *  images in layout_after, submits nothing. Null: validates and returns OPAL_OK.
  *  Errors: INVALID_ARGUMENT (NULL, stale handle, frame or desc header, NaN/inf, a model matrix
- *  that is not rotation * scale * translation, negative exposure, reserved != 0, targets of
+ *  that is not rotation * scale * translation (a last row other than (0, 0, 0, 1):
+ *  PRT_MODEL_NOT_AFFINE; an upper 3x3 that is not a rotation times a positive scale:
+ *  PRT_MODEL_NOT_ROTATION_SCALE), negative exposure (PRT_EXPOSURE), reserved != 0, targets of
  *  the other backend (WRONG_BACKEND), mismatched or zero-sized targets); INVALID_STATE (no
- *  lighting set yet, or the backend is inside another frame call); UNSUPPORTED (target
- *  format); BACKEND_ERROR. A failing call changes nothing the host owns. */
+ *  lighting set yet: PRT_NO_LIGHT; or the backend is inside another frame call); UNSUPPORTED
+ *  (target format); BACKEND_ERROR. A failing call changes nothing the host owns. */
 OPAL_API opal_result opal_prt_lighting_render(opal_prt_lighting lighting, const opal_frame_desc* frame,
                                               const opal_prt_render_desc* desc);
 
