@@ -402,6 +402,120 @@ namespace Opal.Native
         OPAL_PRT_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
+    /// <summary>
+    /// The message ids of PrtLighting (opal_get_last_message_id), one per distinct failure; the
+    /// failures every module shares (a NULL argument, a non-finite float, a wrong struct header, a
+    /// zero size, ...) keep opal.h's ids.
+    /// </summary>
+    public enum opal_prt_message_id : uint
+    {
+        /// <summary>An SH order outside OPAL_SH_MIN_ORDER..OPAL_SH_MAX_ORDER.</summary>
+        OPAL_MESSAGE_PRT_SH_ORDER = 3000,
+        /// <summary>A channel count other than 1 or 3.</summary>
+        OPAL_MESSAGE_PRT_CHANNELS = 3001,
+        /// <summary>An array's count or capacity smaller than the call needs (an output, or a named input).</summary>
+        OPAL_MESSAGE_PRT_ARRAY_TOO_SMALL = 3002,
+        /// <summary>A triangle's vertex index not below the vertex count.</summary>
+        OPAL_MESSAGE_PRT_TRIANGLE_INDEX = 3003,
+        /// <summary>An albedo outside its range ([0, 1] for bakes and assets, &gt;= 0 for lighting).</summary>
+        OPAL_MESSAGE_PRT_ALBEDO = 3004,
+        /// <summary>A flags field with a bit this header does not define.</summary>
+        OPAL_MESSAGE_PRT_UNKNOWN_FLAGS = 3005,
+        /// <summary>An image row stride smaller than its row's texels (width x 3 floats).</summary>
+        OPAL_MESSAGE_PRT_SH_ROW_STRIDE = 3010,
+        /// <summary>A cubemap texel column or row not below the face size.</summary>
+        OPAL_MESSAGE_PRT_SH_TEXEL_OUT_OF_RANGE = 3011,
+        /// <summary>A cone light's half angle outside (0, pi].</summary>
+        OPAL_MESSAGE_PRT_SH_HALF_ANGLE = 3012,
+        /// <summary>A sphere light's radius that is not &gt; 0.</summary>
+        OPAL_MESSAGE_PRT_SH_RADIUS = 3013,
+        /// <summary>A sphere light that contains the receiving point (radius &gt;= |center|).</summary>
+        OPAL_MESSAGE_PRT_SH_INSIDE_SPHERE = 3014,
+        /// <summary>A rotation matrix that is not a proper rotation (not orthonormal, or mirroring).</summary>
+        OPAL_MESSAGE_PRT_SH_NOT_ROTATION = 3015,
+        /// <summary>A negative windowing width.</summary>
+        OPAL_MESSAGE_PRT_SH_WINDOW_WIDTH = 3016,
+        /// <summary>Bounces other than 0 with a mode other than OPAL_PRT_BAKE_MODE_INTERREFLECTED.</summary>
+        OPAL_MESSAGE_PRT_BAKE_BOUNCES_NOT_INTERREFLECTED = 3100,
+        /// <summary>More bounces than OPAL_PRT_BAKE_MAX_BOUNCES.</summary>
+        OPAL_MESSAGE_PRT_BAKE_TOO_MANY_BOUNCES = 3101,
+        /// <summary>A CPCA pca_count above its dimension.</summary>
+        OPAL_MESSAGE_PRT_CPCA_PCA_COUNT = 3200,
+        /// <summary>A CPCA cluster id not below the cluster count.</summary>
+        OPAL_MESSAGE_PRT_CPCA_CLUSTER_ID = 3201,
+        /// <summary>A CPCA dimension other than the size of the matrices it holds (channels x rows x cols).</summary>
+        OPAL_MESSAGE_PRT_CPCA_DIMENSION = 3202,
+        /// <summary>A CPCA dimension above OPAL_PRT_CPCA_MAX_DIMENSION.</summary>
+        OPAL_MESSAGE_PRT_CPCA_DIMENSION_TOO_LARGE = 3203,
+        /// <summary>More CPCA clusters than OPAL_PRT_CPCA_MAX_CLUSTERS.</summary>
+        OPAL_MESSAGE_PRT_CPCA_TOO_MANY_CLUSTERS = 3204,
+        /// <summary>More CPCA clusters than samples (vertices).</summary>
+        OPAL_MESSAGE_PRT_CPCA_CLUSTERS_ABOVE_SAMPLES = 3205,
+        /// <summary>More CPCA iterations than OPAL_PRT_CPCA_MAX_ITERATIONS.</summary>
+        OPAL_MESSAGE_PRT_CPCA_TOO_MANY_ITERATIONS = 3206,
+        /// <summary>A glossy transfer order outside OPAL_SH_MIN_ORDER..the light order.</summary>
+        OPAL_MESSAGE_PRT_GLOSSY_TRANSFER_ORDER = 3210,
+        /// <summary>A glossy lobe exponent below 0 or above OPAL_PRT_GLOSSY_MAX_EXPONENT.</summary>
+        OPAL_MESSAGE_PRT_GLOSSY_EXPONENT = 3211,
+        /// <summary>A glossy exponent other than 0 without OPAL_PRT_GLOSSY_APPLY_LOBE.</summary>
+        OPAL_MESSAGE_PRT_GLOSSY_EXPONENT_WITHOUT_LOBE = 3212,
+        /// <summary>A glossy CPCA sample count other than the mesh's vertex count.</summary>
+        OPAL_MESSAGE_PRT_GLOSSY_SAMPLE_COUNT = 3213,
+        /// <summary>A probe grid cell size that is not &gt; 0.</summary>
+        OPAL_MESSAGE_PRT_PROBE_CELL_SIZE = 3300,
+        /// <summary>A probe grid of more than OPAL_PRT_PROBE_MAX_NODES nodes.</summary>
+        OPAL_MESSAGE_PRT_PROBE_GRID_TOO_LARGE = 3301,
+        /// <summary>Quantisation bits other than 0 (lossless) or 4..30.</summary>
+        OPAL_MESSAGE_PRT_ASSET_QUANTISATION_BITS = 3400,
+        /// <summary>Bytes that are not an .opalprt file (shorter than its header, or not its magic).</summary>
+        OPAL_MESSAGE_PRT_ASSET_NOT_AN_ASSET = 3401,
+        /// <summary>An .opalprt format version or header size this loader does not read.</summary>
+        OPAL_MESSAGE_PRT_ASSET_FORMAT_VERSION = 3402,
+        /// <summary>An .opalprt file failing a check after its version (a CRC, a block, a count, a value).</summary>
+        OPAL_MESSAGE_PRT_ASSET_CORRUPT = 3403,
+        /// <summary>An asset larger than this process can address.</summary>
+        OPAL_MESSAGE_PRT_ASSET_TOO_LARGE = 3404,
+        /// <summary>A vertex or triangle count outside 1..OPAL_PRT_ASSET_MAX_ELEMENTS.</summary>
+        OPAL_MESSAGE_PRT_ASSET_ELEMENT_COUNT = 3405,
+        /// <summary>More probe grids than OPAL_PRT_ASSET_MAX_PROBE_GRIDS.</summary>
+        OPAL_MESSAGE_PRT_ASSET_TOO_MANY_PROBE_GRIDS = 3406,
+        /// <summary>An asset whose glossy light order differs from its diffuse transfer order.</summary>
+        OPAL_MESSAGE_PRT_ASSET_MIXED_ORDERS = 3407,
+        /// <summary>An asset used with a backend of another context.</summary>
+        OPAL_MESSAGE_PRT_ASSET_OTHER_CONTEXT = 3408,
+        /// <summary>A specular colour component below 0.</summary>
+        OPAL_MESSAGE_PRT_SPECULAR_COLOR = 3500,
+        /// <summary>A glossy band factor other than 0 at or above the glossy order.</summary>
+        OPAL_MESSAGE_PRT_BAND_FACTORS = 3501,
+        /// <summary>More triangles than one draw holds (triangle_count x 3 above UINT32_MAX).</summary>
+        OPAL_MESSAGE_PRT_TOO_MANY_TRIANGLES = 3502,
+        /// <summary>A transfer array length other than vertex_count x channels x order^2.</summary>
+        OPAL_MESSAGE_PRT_TRANSFER_COUNT = 3503,
+        /// <summary>A non-zero field of a transfer the lighting desc does not give (diffuse or glossy).</summary>
+        OPAL_MESSAGE_PRT_UNUSED_FIELDS = 3504,
+        /// <summary>A model matrix whose last row is not (0, 0, 0, 1).</summary>
+        OPAL_MESSAGE_PRT_MODEL_NOT_AFFINE = 3505,
+        /// <summary>A model matrix whose upper 3x3 is not a rotation times a positive per-axis scale.</summary>
+        OPAL_MESSAGE_PRT_MODEL_NOT_ROTATION_SCALE = 3506,
+        /// <summary>A negative exposure.</summary>
+        OPAL_MESSAGE_PRT_EXPOSURE = 3507,
+        /// <summary>opal_prt_lighting_render before any lighting was set.</summary>
+        OPAL_MESSAGE_PRT_NO_LIGHT = 3508,
+        /// <summary>Host geometry that mixes host resources and raw buffers (or gives one resource only).</summary>
+        OPAL_MESSAGE_PRT_HOST_GEOMETRY_MIXED = 3510,
+        /// <summary>A host geometry position stride outside 12..2048 or not a multiple of 4.</summary>
+        OPAL_MESSAGE_PRT_HOST_GEOMETRY_STRIDE = 3511,
+        /// <summary>A host geometry offset not aligned (positions to 4 bytes, indices to the index size).</summary>
+        OPAL_MESSAGE_PRT_HOST_GEOMETRY_ALIGNMENT = 3512,
+        /// <summary>A host geometry index count of 0 or not a multiple of 3.</summary>
+        OPAL_MESSAGE_PRT_HOST_GEOMETRY_INDEX_COUNT = 3513,
+        /// <summary>16-bit host indices for more than 65536 vertices.</summary>
+        OPAL_MESSAGE_PRT_HOST_GEOMETRY_INDEX_TYPE = 3514,
+        /// <summary>Host geometry whose vertices or indices end past their buffer.</summary>
+        OPAL_MESSAGE_PRT_HOST_GEOMETRY_OUT_OF_BOUNDS = 3515,
+        OPAL_PRT_MESSAGE_ID_MAX_ENUM = 0x7FFFFFFF,
+    }
+
     /// <summary>Windows against ringing (Gibbs overshoot of truncated SH). Band l is multiplied by w_l.</summary>
     public enum opal_sh_window : uint
     {
@@ -3846,7 +3960,8 @@ namespace Opal.Native
         /// <summary>
         /// Writes order*order to *count.
         /// order: 2..6. count: required.
-        /// Errors: INVALID_ARGUMENT (count NULL, order outside 2..6). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (count NULL, order outside 2..6: PRT_SH_ORDER). Thread-safe, no
+        /// context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_coefficient_count", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_coefficient_count(uint order, uint* count);
@@ -3858,8 +3973,8 @@ namespace Opal.Native
         /// Evaluates all order*order basis functions at a direction: out[i] = y_i(direction).
         /// order: 2..6. direction: float[3], finite, non-zero, normalised here.
         /// out: receives order*order floats; out_count: its capacity in floats (&gt;= order*order).
-        /// Errors: INVALID_ARGUMENT (NULL, order, out_count too small, NaN/inf or zero direction).
-        /// Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, out_count too small:
+        /// PRT_ARRAY_TOO_SMALL, NaN/inf or zero direction). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_evaluate", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_evaluate(uint order, float* direction, float* @out, uint out_count);
@@ -3871,9 +3986,10 @@ namespace Opal.Native
         /// Projects an equirectangular map into RGB SH (channel-major, see the top of this file).
         /// desc: required, see opal_sh_equirect_desc. out: receives 3 * order^2 floats;
         /// out_count: its capacity (&gt;= 3 * order^2).
-        /// Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, order, zero width or
-        /// height, row_stride &lt; width * 3, a non-finite texel (the message names its row, column and
-        /// channel), out_count too small). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, order (PRT_SH_ORDER),
+        /// zero width or height, row_stride &lt; width * 3 (PRT_SH_ROW_STRIDE), a non-finite texel (the
+        /// message names its row, column and channel), out_count too small (PRT_ARRAY_TOO_SMALL)).
+        /// Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_project_equirect", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_project_equirect(opal_sh_equirect_desc* desc, float* @out, uint out_count);
@@ -3884,9 +4000,10 @@ namespace Opal.Native
         /// <summary>
         /// Projects a cube map into RGB SH (channel-major).
         /// desc: required, see opal_sh_cubemap_desc. out / out_count: &gt;= 3 * order^2 floats.
-        /// Errors: INVALID_ARGUMENT (NULL desc or face, header type/size, a chained struct, order,
-        /// zero size, row_stride &lt; size * 3, reserved != 0, a non-finite texel (the message names the
-        /// face, row, column and channel), out_count too small). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL desc or face, header type/size, a chained struct, order
+        /// (PRT_SH_ORDER), zero size, row_stride &lt; size * 3 (PRT_SH_ROW_STRIDE), reserved != 0, a
+        /// non-finite texel (the message names the face, row, column and channel), out_count too small
+        /// (PRT_ARRAY_TOO_SMALL)). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_project_cubemap", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_project_cubemap(opal_sh_cubemap_desc* desc, float* @out, uint out_count);
@@ -3898,7 +4015,8 @@ namespace Opal.Native
         /// Writes the exact solid angle (steradians) of texel (column, row) of a size x size cube face
         /// (the same for all six faces), as used by opal_sh_project_cubemap.
         /// size: &gt; 0. column, row: &lt; size. solid_angle: required.
-        /// Errors: INVALID_ARGUMENT (NULL, zero size, column or row out of range).
+        /// Errors: INVALID_ARGUMENT (NULL, zero size, column or row out of range:
+        /// PRT_SH_TEXEL_OUT_OF_RANGE).
         /// Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_cubemap_texel_solid_angle", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -3911,8 +4029,8 @@ namespace Opal.Native
         /// A directional light (a Dirac delta of radiant intensity): out_c = intensity[c] * y(direction).
         /// order: 2..6. direction: towards the light, finite, non-zero (normalised).
         /// intensity: float[3] RGB, finite. out / out_count: &gt;= 3 * order^2 floats (channel-major).
-        /// Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero direction, out_count).
-        /// Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, NaN/inf, zero direction, out_count:
+        /// PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_project_directional", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_project_directional(uint order, float* direction, float* intensity, float* @out, uint out_count);
@@ -3928,8 +4046,8 @@ namespace Opal.Native
         /// l_lm = sqrt(4 pi/(2l+1)) z_l y_lm(axis).
         /// order: 2..6. axis: finite, non-zero (normalised). half_angle: finite, in (0, pi] (pi is
         /// the whole sphere). radiance: float[3] RGB, finite. out / out_count: &gt;= 3 * order^2 floats.
-        /// Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero axis, half_angle out of range,
-        /// out_count). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, NaN/inf, zero axis, half_angle out of
+        /// range: PRT_SH_HALF_ANGLE, out_count: PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_project_cap", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_project_cap(uint order, float* axis, float half_angle, float* radiance, float* @out, uint out_count);
@@ -3944,7 +4062,8 @@ namespace Opal.Native
         /// order: 2..6. center: float[3], position of the sphere's centre relative to the receiving
         /// point, finite. radius: finite, &gt; 0 and &lt; |center| (the point must be outside the sphere).
         /// radiance: float[3] RGB, finite. out / out_count: &gt;= 3 * order^2 floats.
-        /// Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, radius &lt;= 0 or &gt;= |center|, out_count).
+        /// Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, NaN/inf, radius &lt;= 0: PRT_SH_RADIUS,
+        /// radius &gt;= |center|: PRT_SH_INSIDE_SPHERE, out_count: PRT_ARRAY_TOO_SMALL).
         /// Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_project_sphere", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -3959,8 +4078,8 @@ namespace Opal.Native
         /// opposite one. ground = (0, 0, 0) is the plain sky light.
         /// order: 2..6. up: finite, non-zero (normalised). sky, ground: float[3] RGB, finite.
         /// out / out_count: &gt;= 3 * order^2 floats.
-        /// Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero up, out_count).
-        /// Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, NaN/inf, zero up, out_count:
+        /// PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_project_hemisphere", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_project_hemisphere(uint order, float* up, float* sky, float* ground, float* @out, uint out_count);
@@ -3976,7 +4095,8 @@ namespace Opal.Native
         /// order: 2..6. rotation: column-major float[9], a proper rotation (see DIRECTIONS AND
         /// MATRICES). channels: 1 or 3. in, out: channels * order^2 floats each (channel-major);
         /// out may equal in. count: the number of floats in each of in and out (&gt;= channels*order^2).
-        /// Errors: INVALID_ARGUMENT (NULL, order, channels, count, NaN/inf, not a rotation).
+        /// Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, channels: PRT_CHANNELS, count:
+        /// PRT_ARRAY_TOO_SMALL, NaN/inf, not a rotation: PRT_SH_NOT_ROTATION).
         /// Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_rotate", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -3991,8 +4111,8 @@ namespace Opal.Native
         /// out[l*l + l + m] = sqrt(4 pi / (2l+1)) * zonal[l] * y_lm(axis). One channel.
         /// order: 2..6. zonal: order floats, finite. axis: finite, non-zero (normalised).
         /// out / out_count: &gt;= order^2 floats.
-        /// Errors: INVALID_ARGUMENT (NULL, order, NaN/inf, zero axis, out_count).
-        /// Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, NaN/inf, zero axis, out_count:
+        /// PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_rotate_zonal", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_rotate_zonal(uint order, float* zonal, float* axis, float* @out, uint out_count);
@@ -4007,8 +4127,9 @@ namespace Opal.Native
         /// Evaluating the result at a normal n gives irradiance E(n) = sum A_l L_lm y_lm(n); divide
         /// by pi (and multiply by the albedo) for diffuse exit radiance.
         /// order: 2..6. channels: 1 or 3. in, out: channels * order^2 floats; out may equal in.
-        /// count: floats in each of in and out. Errors: INVALID_ARGUMENT (NULL, order, channels,
-        /// count, NaN/inf). Thread-safe, no context needed.
+        /// count: floats in each of in and out. Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER,
+        /// channels: PRT_CHANNELS, count: PRT_ARRAY_TOO_SMALL, NaN/inf). Thread-safe, no context
+        /// needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_convolve_clamped_cosine", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_convolve_clamped_cosine(uint order, uint channels, float* @in, float* @out, uint count);
@@ -4023,8 +4144,9 @@ namespace Opal.Native
         /// band `order` would be the first zero one). in, out: channels * order^2 floats; out may equal
         /// in. count: floats in each. out_lambda: optional (may be NULL); receives the lambda DERING
         /// used (0 for the other windows).
-        /// Errors: INVALID_ARGUMENT (NULL, order, channels, count, window out of range, NaN/inf or
-        /// negative width). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, channels: PRT_CHANNELS, count:
+        /// PRT_ARRAY_TOO_SMALL, window out of range, NaN/inf or negative width: PRT_SH_WINDOW_WIDTH).
+        /// Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_apply_window", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_apply_window(uint order, uint channels, uint window, float width, float* @in, float* @out, uint count, float* out_lambda);
@@ -4037,8 +4159,8 @@ namespace Opal.Native
         /// negates every coefficient with odd |m| (for order 2: indices 1 and 3, i.e. y_1,-1 and y_11).
         /// The conversion is its own inverse, so one function serves both directions.
         /// order: 2..6. channels: 1 or 3. in, out: channels * order^2 floats; out may equal in.
-        /// count: floats in each. Errors: INVALID_ARGUMENT (NULL, order, channels, count, NaN/inf).
-        /// Thread-safe, no context needed.
+        /// count: floats in each. Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, channels:
+        /// PRT_CHANNELS, count: PRT_ARRAY_TOO_SMALL, NaN/inf). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_convert_phase", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_convert_phase(uint order, uint channels, float* @in, float* @out, uint count);
@@ -4053,8 +4175,8 @@ namespace Opal.Native
         /// order: 2..6. a, b: channels * order^2 floats each (channel-major), finite. channels: 1 or 3
         /// (both factors have the same channel count; replicate a monochrome factor for RGB).
         /// out / out_count: &gt;= channels * order^2 floats; out may equal a or b.
-        /// Errors: INVALID_ARGUMENT (NULL, order, channels, out_count, NaN/inf naming the element).
-        /// Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, channels: PRT_CHANNELS, out_count:
+        /// PRT_ARRAY_TOO_SMALL, NaN/inf naming the element). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_sh_product", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_sh_product(uint order, float* a, float* b, uint channels, float* @out, uint out_count);
@@ -4068,10 +4190,12 @@ namespace Opal.Native
         /// desc: required. transfer_out: receives vertex_count * channels * order^2 floats;
         /// transfer_count: its capacity in floats.
         /// Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
-        /// struct, zero counts, an index out of range (naming the triangle), NaN/inf positions,
-        /// normals or albedos, a zero normal, an albedo outside [0, 1], order outside 2..6, mode or
-        /// flags out of range, rays_per_vertex 0, bounces too large or non-zero outside
-        /// INTERREFLECTED, channels other than 1 or 3, reserved != 0, transfer_count too small);
+        /// struct, zero counts, an index out of range (naming the triangle; PRT_TRIANGLE_INDEX),
+        /// NaN/inf positions, normals or albedos, a zero normal, an albedo outside [0, 1]
+        /// (PRT_ALBEDO), order outside 2..6 (PRT_SH_ORDER), mode out of range, flags out of range
+        /// (PRT_UNKNOWN_FLAGS), rays_per_vertex 0, bounces too large (PRT_BAKE_TOO_MANY_BOUNCES) or
+        /// non-zero outside INTERREFLECTED (PRT_BAKE_BOUNCES_NOT_INTERREFLECTED), channels other than
+        /// 1 or 3 (PRT_CHANNELS), reserved != 0, transfer_count too small (PRT_ARRAY_TOO_SMALL));
         /// CANCELLED (the progress callback asked to stop); BACKEND_ERROR (Embree failed);
         /// OUT_OF_MEMORY. On any failure transfer_out is left untouched.
         /// Thread-safe (no shared state), no context needed. Blocks until done.
@@ -4101,9 +4225,10 @@ namespace Opal.Native
         /// PRECISION: float arithmetic (this is a per-frame path bound by memory bandwidth): each dot
         /// product sums 8 interleaved float partial sums in a fixed order, so the result is the same
         /// for every thread_count, within a few float ulps of the double-precision sum.
-        /// Errors: INVALID_ARGUMENT (NULL transfer, lighting or out; order outside 2..6; channels
-        /// other than 1 or 3; vertex_count 0; NaN/inf lighting, naming the coefficient; out_count too
-        /// small). On failure out is untouched. Thread-safe, no context needed. Blocks until done.
+        /// Errors: INVALID_ARGUMENT (NULL transfer, lighting or out; order outside 2..6
+        /// (PRT_SH_ORDER); channels other than 1 or 3 (PRT_CHANNELS); vertex_count 0; NaN/inf
+        /// lighting, naming the coefficient; out_count too small (PRT_ARRAY_TOO_SMALL)). On failure
+        /// out is untouched. Thread-safe, no context needed. Blocks until done.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_relight_vertices", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_relight_vertices(uint order, uint channels, float* transfer, uint vertex_count, float* lighting, float* albedos, uint thread_count, float* @out, ulong out_count);
@@ -4116,10 +4241,13 @@ namespace Opal.Native
         /// desc: required. output: required; its header, arrays and capacities are read, and on
         /// success the arrays, total_error and iterations_done are written.
         /// Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
-        /// struct, sample_count or dimension 0, dimension, cluster_count or iterations too large,
-        /// cluster_count 0, pca_count &gt; dimension, a non-finite vector element (naming sample and
-        /// component), an initial cluster id &gt;= cluster_count (naming the sample), a capacity too
-        /// small, output-&gt;reserved != 0); CANCELLED (the progress callback asked to stop);
+        /// struct, sample_count or dimension 0, dimension too large (PRT_CPCA_DIMENSION_TOO_LARGE),
+        /// cluster_count too large (PRT_CPCA_TOO_MANY_CLUSTERS), iterations too large
+        /// (PRT_CPCA_TOO_MANY_ITERATIONS), cluster_count 0, pca_count &gt; dimension
+        /// (PRT_CPCA_PCA_COUNT), a non-finite vector element (naming sample and component), an
+        /// initial cluster id &gt;= cluster_count (naming the sample; PRT_CPCA_CLUSTER_ID), a capacity
+        /// too small (PRT_ARRAY_TOO_SMALL), output-&gt;reserved != 0); CANCELLED (the progress callback
+        /// asked to stop);
         /// OUT_OF_MEMORY. On any failure nothing in output is written.
         /// Thread-safe (no shared state), no context needed. Blocks until done.
         /// </summary>
@@ -4136,7 +4264,9 @@ namespace Opal.Native
         /// view: required, dimension &gt; 0, cluster_count &gt; 0, sample_count &gt; 0, pca_count &lt;= dimension,
         /// means / cluster_ids (and bases / weights when pca_count &gt; 0) non-NULL, every id &lt;
         /// cluster_count, every float finite. out / out_count: &gt;= sample_count * dimension floats.
-        /// Errors: INVALID_ARGUMENT (as listed, naming the field). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (as listed, naming the field: pca_count &gt; dimension
+        /// PRT_CPCA_PCA_COUNT, a cluster id out of range PRT_CPCA_CLUSTER_ID, out_count too small
+        /// PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_reconstruct", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_cpca_reconstruct(opal_prt_cpca_view* view, float* @out, ulong out_count);
@@ -4160,8 +4290,9 @@ namespace Opal.Native
         /// are 3). rows, cols: &gt; 0. lighting: light_channels * cols floats, finite (channel-major, e.g.
         /// RGB SH light of order n with cols = n^2). out / out_count: &gt;= K (N + 1) C rows floats.
         /// Errors: INVALID_ARGUMENT (the view as for opal_prt_cpca_reconstruct, channels or
-        /// light_channels, zero rows or cols, dimension != channels * rows * cols, NaN/inf lighting,
-        /// out_count too small). Thread-safe, no context needed.
+        /// light_channels (PRT_CHANNELS), zero rows or cols, dimension != channels * rows * cols
+        /// (PRT_CPCA_DIMENSION), NaN/inf lighting, out_count too small (PRT_ARRAY_TOO_SMALL)).
+        /// Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_cpca_cluster_products", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_cpca_cluster_products(opal_prt_cpca_view* view, uint channels, uint rows, uint cols, uint light_channels, float* lighting, float* @out, ulong out_count);
@@ -4175,9 +4306,11 @@ namespace Opal.Native
         /// desc: required. out: receives vertex_count * channels * transfer_order^2 * light_order^2
         /// floats; out_count: its capacity in floats.
         /// Errors: INVALID_ARGUMENT naming the argument (every opal_prt_bake_diffuse mesh and sampling
-        /// error, light_order outside 2..6, transfer_order outside 2..light_order, flags out of range,
-        /// exponent NaN/inf, negative, too large or non-zero without OPAL_PRT_GLOSSY_APPLY_LOBE,
-        /// reserved != 0, out_count too small); CANCELLED; BACKEND_ERROR (Embree failed);
+        /// error, light_order outside 2..6 (PRT_SH_ORDER), transfer_order outside 2..light_order
+        /// (PRT_GLOSSY_TRANSFER_ORDER), flags out of range (PRT_UNKNOWN_FLAGS), exponent NaN/inf,
+        /// negative or too large (PRT_GLOSSY_EXPONENT) or non-zero without OPAL_PRT_GLOSSY_APPLY_LOBE
+        /// (PRT_GLOSSY_EXPONENT_WITHOUT_LOBE), channels (PRT_CHANNELS), reserved != 0, out_count too
+        /// small (PRT_ARRAY_TOO_SMALL)); CANCELLED; BACKEND_ERROR (Embree failed);
         /// OUT_OF_MEMORY. On any failure out is left untouched.
         /// Thread-safe (no shared state), no context needed. Blocks until done.
         /// </summary>
@@ -4192,7 +4325,8 @@ namespace Opal.Native
         /// TRANSFER): G_l = (e + 1) integral_0^1 t^e P_l(t) dt, exact (a sum over P_l's monomials,
         /// in double). order: 2..6. exponent: finite, 0..OPAL_PRT_GLOSSY_MAX_EXPONENT.
         /// out / out_count: &gt;= order floats.
-        /// Errors: INVALID_ARGUMENT (NULL, order, exponent, out_count). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, order: PRT_SH_ORDER, exponent: NOT_FINITE or
+        /// PRT_GLOSSY_EXPONENT, out_count: PRT_ARRAY_TOO_SMALL). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_glossy_lobe", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_glossy_lobe(uint order, float exponent, float* @out, uint out_count);
@@ -4205,10 +4339,12 @@ namespace Opal.Native
         /// desc: required. out: receives count[0] count[1] count[2] order^2 floats; out_count: its
         /// capacity in floats.
         /// Errors: INVALID_ARGUMENT naming the argument (NULL pointers, header type/size, a chained
-        /// struct, vertex_count 0 with triangles, an index out of range (naming the triangle), NaN/inf
-        /// positions, origin or cell_size, cell_size &lt;= 0, a zero count, more than
-        /// OPAL_PRT_PROBE_MAX_NODES nodes, order outside 2..6, rays_per_probe 0, reserved != 0,
-        /// out_count too small); CANCELLED; BACKEND_ERROR (Embree failed); OUT_OF_MEMORY. On any
+        /// struct, vertex_count 0 with triangles, an index out of range (naming the triangle;
+        /// PRT_TRIANGLE_INDEX), NaN/inf positions, origin or cell_size, cell_size &lt;= 0
+        /// (PRT_PROBE_CELL_SIZE), a zero count, more than OPAL_PRT_PROBE_MAX_NODES nodes
+        /// (PRT_PROBE_GRID_TOO_LARGE), order outside 2..6 (PRT_SH_ORDER), rays_per_probe 0,
+        /// reserved != 0, out_count too small (PRT_ARRAY_TOO_SMALL)); CANCELLED; BACKEND_ERROR
+        /// (Embree failed); OUT_OF_MEMORY. On any
         /// failure out is left untouched. Thread-safe (no shared state), no context needed. Blocks.
         /// </summary>
         [DllImport(BakeLibraryName, EntryPoint = "opal_prt_bake_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -4229,8 +4365,9 @@ namespace Opal.Native
         /// grid: count[0] count[1] count[2] order^2 floats laid out as opal_prt_bake_probes writes them
         /// (any such vectors, e.g. visibility or lighting), finite. info: see opal_prt_probe_grid_info.
         /// position: float[3], finite. out / out_count: &gt;= order^2 floats.
-        /// Errors: INVALID_ARGUMENT (NULL, order, a zero count, too many nodes, NaN/inf or
-        /// non-positive cell_size, NaN/inf origin or position, out_count too small). Only the 8
+        /// Errors: INVALID_ARGUMENT (NULL, order (PRT_SH_ORDER), a zero count, too many nodes
+        /// (PRT_PROBE_GRID_TOO_LARGE), NaN/inf or non-positive (PRT_PROBE_CELL_SIZE) cell_size,
+        /// NaN/inf origin or position, out_count too small (PRT_ARRAY_TOO_SMALL)). Only the 8
         /// surrounding nodes are read. Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_sample_probes", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -4244,11 +4381,18 @@ namespace Opal.Native
         /// context: a live context. desc: required, see opal_prt_asset_desc and the views.
         /// out: required; receives the handle, NULL on failure.
         /// Errors: INVALID_ARGUMENT naming the argument (NULL or stale context, NULL pointers, header
-        /// type/size, a chained struct, reserved != 0, zero or too large counts, an index out of range
-        /// (naming the triangle), NaN/inf values (naming the element), a zero normal, an albedo outside
-        /// [0, 1], order, channels, mode, bounces, flags or sample_layout out of range, a glossy view
-        /// whose dimension, sample_count, orders, channels, lobe_parameter, flags, reserved or cluster ids are wrong, a
-        /// probe grid with a bad info); OUT_OF_MEMORY. Threading: the context's. Lifetime: until
+        /// type/size, a chained struct, reserved != 0, zero or too large vertex or triangle counts
+        /// (PRT_ASSET_ELEMENT_COUNT), an index out of range (naming the triangle; PRT_TRIANGLE_INDEX),
+        /// NaN/inf values (naming the element), a zero normal, an albedo outside [0, 1] (PRT_ALBEDO),
+        /// order (PRT_SH_ORDER), channels (PRT_CHANNELS), mode or sample_layout (ENUM_OUT_OF_RANGE),
+        /// bounces (PRT_BAKE_TOO_MANY_BOUNCES, PRT_BAKE_BOUNCES_NOT_INTERREFLECTED) or flags
+        /// (PRT_UNKNOWN_FLAGS) out of range, a glossy view whose dimension (PRT_CPCA_DIMENSION),
+        /// sample_count (PRT_GLOSSY_SAMPLE_COUNT), cluster_count (PRT_CPCA_CLUSTERS_ABOVE_SAMPLES),
+        /// pca_count (PRT_CPCA_PCA_COUNT), orders, channels, lobe_parameter (PRT_GLOSSY_EXPONENT),
+        /// flags, reserved or cluster ids (PRT_CPCA_CLUSTER_ID) are wrong, more than
+        /// OPAL_PRT_ASSET_MAX_PROBE_GRIDS grids (PRT_ASSET_TOO_MANY_PROBE_GRIDS), a probe grid with a
+        /// bad info (as opal_prt_bake_probes: PRT_PROBE_CELL_SIZE, PRT_PROBE_GRID_TOO_LARGE, ...));
+        /// OUT_OF_MEMORY. Threading: the context's. Lifetime: until
         /// opal_prt_asset_destroy, before the context's destruction.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_asset_create", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -4289,7 +4433,8 @@ namespace Opal.Native
         /// untouched). The last encoding is cached in the asset, so a size query followed by the write
         /// with the same desc encodes once.
         /// Errors: INVALID_ARGUMENT (NULL asset or size, stale handle, desc header type/size, a chained
-        /// struct, bits outside 0 and 4..30, capacity too small); BACKEND_ERROR (Draco failed to
+        /// struct, bits outside 0 and 4..30 (PRT_ASSET_QUANTISATION_BITS), capacity too small
+        /// (PRT_ARRAY_TOO_SMALL)); BACKEND_ERROR (Draco failed to
         /// encode); OUT_OF_MEMORY.
         /// Thread-safe for one asset.
         /// </summary>
@@ -4318,7 +4463,9 @@ namespace Opal.Native
         /// context: a live context. data: `size` bytes, required (the bytes are not kept).
         /// out: required; receives the handle, NULL on failure.
         /// Errors: INVALID_ARGUMENT (NULL or stale context, NULL data or out); CORRUPT_DATA (anything
-        /// wrong with the bytes, named in the message); OUT_OF_MEMORY. Threading: the context's.
+        /// wrong with the bytes, named in the message: PRT_ASSET_NOT_AN_ASSET, PRT_ASSET_FORMAT_VERSION
+        /// or PRT_ASSET_CORRUPT, see HOSTILE INPUT; more bytes than the process can address:
+        /// PRT_ASSET_TOO_LARGE); OUT_OF_MEMORY. Threading: the context's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_asset_load_memory", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_asset_load_memory(IntPtr context, IntPtr data, ulong size, IntPtr* @out);
@@ -4344,17 +4491,25 @@ namespace Opal.Native
         /// one of the opal_prt_lighting_set_* calls is INVALID_STATE.
         /// backend: a live backend. desc: required. out: required; receives the handle, NULL on failure.
         /// Errors: INVALID_ARGUMENT naming the argument (NULL, a stale handle, header type/size, a
-        /// chained struct other than one opal_prt_host_geometry, zero counts, an index out of range
-        /// (naming the triangle; with host geometry on GL, in the host's index buffer), a host
-        /// geometry that does not fit its buffers, a GL name that is no buffer, NaN/inf positions
-        /// or transfer values (naming the element), a negative or non-finite albedo, order outside
-        /// 2..6, channels other than 1 or 3, transfer_count different from
-        /// vertex_count * channels * order^2; with glossy: NULL or zero normals, glossy_order outside
-        /// 2..6, glossy_channels other than 1 or 3, a view whose sample_count or dimension does not
-        /// match, or that opal_prt_cpca_reconstruct would reject (NULL arrays, ids out of range,
-        /// NaN/inf, a negative or non-finite specular_color, a non-finite band factor or one at or
-        /// beyond glossy_order); without glossy: non-zero glossy_order, glossy_channels,
-        /// specular_color or band factors; reserved != 0); OUT_OF_MEMORY; BACKEND_ERROR (buffer or pipeline
+        /// chained struct other than one opal_prt_host_geometry, zero counts, more triangles than one
+        /// draw holds (PRT_TOO_MANY_TRIANGLES), an index out of range (naming the triangle; with host
+        /// geometry on GL, in the host's index buffer; PRT_TRIANGLE_INDEX), a host geometry that
+        /// mixes host resources and raw buffers (PRT_HOST_GEOMETRY_MIXED), has a bad stride
+        /// (PRT_HOST_GEOMETRY_STRIDE), a misaligned offset (PRT_HOST_GEOMETRY_ALIGNMENT), a bad index
+        /// count (PRT_HOST_GEOMETRY_INDEX_COUNT), 16-bit indices for more than 65536 vertices
+        /// (PRT_HOST_GEOMETRY_INDEX_TYPE) or does not fit its buffers (PRT_HOST_GEOMETRY_OUT_OF_BOUNDS),
+        /// a GL name that is no buffer, NaN/inf positions or transfer values (naming the element), a
+        /// negative (PRT_ALBEDO) or non-finite albedo, order outside 2..6 (PRT_SH_ORDER), channels
+        /// other than 1 or 3 (PRT_CHANNELS), transfer_count different from
+        /// vertex_count * channels * order^2 (PRT_TRANSFER_COUNT); with glossy: NULL or zero normals,
+        /// glossy_order outside 2..6 (PRT_SH_ORDER), glossy_channels other than 1 or 3 (PRT_CHANNELS),
+        /// a view whose sample_count (PRT_GLOSSY_SAMPLE_COUNT) or dimension (PRT_CPCA_DIMENSION) does
+        /// not match, or that opal_prt_cpca_reconstruct would reject (NULL arrays, ids out of range,
+        /// NaN/inf), a negative (PRT_SPECULAR_COLOR) or non-finite specular_color, a non-finite band
+        /// factor or one at or beyond glossy_order (PRT_BAND_FACTORS); without glossy: non-zero
+        /// glossy_order, glossy_channels, specular_color or band factors, and with glossy only a
+        /// non-zero transfer_count or channels (PRT_UNUSED_FIELDS); reserved != 0); OUT_OF_MEMORY;
+        /// BACKEND_ERROR (buffer or pipeline
         /// creation failed, e.g. a transfer larger than the device's storage-buffer range).
         /// Threading: as the backend's context. Lifetime: until opal_prt_lighting_destroy, which must
         /// come before the backend's destruction. Opal copies everything it needs from desc.
@@ -4373,8 +4528,9 @@ namespace Opal.Native
         /// required; overwritten entirely (header included, next = NULL).
         /// Lifetime: out's pointers (positions, indices, transfer, albedos, normals, glossy) point into
         /// the asset and stay valid until it is destroyed.
-        /// Errors: INVALID_ARGUMENT (NULL out, stale asset, bad specular_color); UNSUPPORTED (glossy
-        /// matrices whose light order differs from the diffuse transfer's). Thread-safe for distinct
+        /// Errors: INVALID_ARGUMENT (NULL out, stale asset, a negative specular_color:
+        /// PRT_SPECULAR_COLOR); UNSUPPORTED (glossy matrices whose light order differs from the
+        /// diffuse transfer's: PRT_ASSET_MIXED_ORDERS). Thread-safe for distinct
         /// assets; an asset is externally synchronised.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_asset_lighting_desc", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -4396,9 +4552,10 @@ namespace Opal.Native
         /// backend: a live backend of the asset's context. asset: a live asset. specular_color:
         /// float[3] RGB k_s, finite and &gt;= 0, or NULL = (1, 1, 1); ignored without glossy transfer.
         /// out: required; receives the handle, NULL on failure.
-        /// Errors: INVALID_ARGUMENT (NULL out, stale backend or asset, an asset of another context,
-        /// bad specular_color); UNSUPPORTED (glossy matrices whose light order differs from the
-        /// diffuse transfer's order, which one lighting object cannot draw); and every error of
+        /// Errors: INVALID_ARGUMENT (NULL out, stale backend or asset, an asset of another context
+        /// (PRT_ASSET_OTHER_CONTEXT), a negative specular_color (PRT_SPECULAR_COLOR)); UNSUPPORTED
+        /// (glossy matrices whose light order differs from the diffuse transfer's order, which one
+        /// lighting object cannot draw: PRT_ASSET_MIXED_ORDERS); and every error of
         /// opal_prt_lighting_create. Threading: as the backend's context.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_create_from_asset", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -4421,7 +4578,8 @@ namespace Opal.Native
         /// missing ones are 0 (see LIGHTING AND ROTATION). Takes effect at the next render.
         /// order: 2..6. coefficients: 3 * order^2 floats, finite. count: floats in coefficients
         /// (&gt;= 3 * order^2).
-        /// Errors: INVALID_ARGUMENT (NULL, stale handle, order, count, NaN/inf naming the element).
+        /// Errors: INVALID_ARGUMENT (NULL, stale handle, order (PRT_SH_ORDER), count
+        /// (PRT_ARRAY_TOO_SMALL), NaN/inf naming the element).
         /// On failure the lighting keeps its previous state. Threading: as the backend's context.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_set_sh", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -4487,10 +4645,12 @@ namespace Opal.Native
         /// into opal_vulkan_frame_targets.command_buffer (recording, outside a render pass), leaves the
         /// images in layout_after, submits nothing. Null: validates and returns OPAL_OK.
         /// Errors: INVALID_ARGUMENT (NULL, stale handle, frame or desc header, NaN/inf, a model matrix
-        /// that is not rotation * scale * translation, negative exposure, reserved != 0, targets of
+        /// that is not rotation * scale * translation (a last row other than (0, 0, 0, 1):
+        /// PRT_MODEL_NOT_AFFINE; an upper 3x3 that is not a rotation times a positive scale:
+        /// PRT_MODEL_NOT_ROTATION_SCALE), negative exposure (PRT_EXPOSURE), reserved != 0, targets of
         /// the other backend (WRONG_BACKEND), mismatched or zero-sized targets); INVALID_STATE (no
-        /// lighting set yet, or the backend is inside another frame call); UNSUPPORTED (target
-        /// format); BACKEND_ERROR. A failing call changes nothing the host owns.
+        /// lighting set yet: PRT_NO_LIGHT; or the backend is inside another frame call); UNSUPPORTED
+        /// (target format); BACKEND_ERROR. A failing call changes nothing the host owns.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_prt_lighting_render", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_prt_lighting_render(IntPtr lighting, opal_frame_desc* frame, opal_prt_render_desc* desc);
