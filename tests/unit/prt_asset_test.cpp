@@ -725,8 +725,9 @@ TEST(PrtAsset, LightingDescRefusesMixedLightOrders) {
     EXPECT_EQ(opal_prt_asset_destroy(asset), OPAL_OK);
 }
 
-// A buffer larger than the process can address only exists where size_t is narrower than 64 bits.
-TEST(PrtAsset, LoadMemoryRefusesMoreThanTheProcessCanAddress) {
+// A buffer larger than the process can address only exists where size_t is narrower than 64 bits
+// (its own suite, so that the skip elsewhere hides no other PrtAsset test).
+TEST(PrtAssetAddressSpace, LoadMemoryRefusesMoreThanTheProcessCanAddress) {
     if (uint64_t(SIZE_MAX) == UINT64_MAX) GTEST_SKIP() << "size_t holds every uint64_t size here";
     Context c;
     const uint8_t byte = 0;
