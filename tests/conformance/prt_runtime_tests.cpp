@@ -1012,6 +1012,8 @@ OPAL_CTS_TEST(prt_host_geometry, "prt_runtime.host_geometry",
     opal_prt_host_geometry bad = geometry;
     bad.position_buffer_size = bytes.size() / 2;
     refused(bad, OPAL_ERROR_INVALID_ARGUMENT, "positions past the stated size");
+    t.check(opal_get_last_message_id() == uint32_t(OPAL_MESSAGE_PRT_HOST_GEOMETRY_OUT_OF_BOUNDS),
+            "positions past the stated size: message id " + std::to_string(opal_get_last_message_id()));
     if (!t.is_vulkan()) {
         bad = geometry;
         bad.position_buffer = 987654;
@@ -1031,7 +1033,8 @@ OPAL_CTS_TEST(prt_host_geometry, "prt_runtime.host_geometry",
         fewer.albedos = nullptr;
         opal_prt_lighting out = nullptr;
         t.check(opal_prt_lighting_create(t.backend(), &fewer, &out) == OPAL_ERROR_INVALID_ARGUMENT &&
-                    std::strstr(opal_get_last_error_message(), "must be < vertex_count 40") != nullptr,
+                    std::strstr(opal_get_last_error_message(), "must be < vertex_count 40") != nullptr &&
+                    opal_get_last_message_id() == uint32_t(OPAL_MESSAGE_PRT_TRIANGLE_INDEX),
                 std::string("an index >= vertex_count in the host's buffer: ") + opal_get_last_error_message());
     } else {
         bad = geometry;
