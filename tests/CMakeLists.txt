@@ -23,6 +23,7 @@ add_executable(opal_unit_tests
     unit/math_test.cpp
     unit/structs_test.cpp
     unit/frame_view_test.cpp
+    unit/host_resources_test.cpp
     unit/null_rhi_test.cpp
     capi/context_api_test.cpp
     capi/bad_input_test.cpp
@@ -37,7 +38,7 @@ add_executable(opal_unit_tests
     capi/prt_runtime_bad_input_test.cpp)
 target_link_libraries(opal_unit_tests PRIVATE opal_internal opal_tool_support GTest::gtest_main)
 target_compile_options(opal_unit_tests PRIVATE ${OPAL_WARNINGS})
-opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES Math Structs FrameView NullRhi ContextApi BadInput PrtShCore PrtShApi PrtBake PrtProbe PrtCpca PrtRelight PrtRuntimeBadInput PrtGlossy PrtAsset)
+opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES Math Structs FrameView HostResources NullRhi ContextApi BadInput PrtShCore PrtShApi PrtBake PrtProbe PrtCpca PrtRelight PrtRuntimeBadInput PrtGlossy PrtAsset)
 
 # C API argument tests on the real backends (headless hosts).
 add_executable(opal_backend_capi_tests capi/backend_bad_input_test.cpp capi/vulkan_recording_only_test.cpp)

@@ -84,7 +84,7 @@ void GlCommandList::reset() {
 
 void GlCommandList::transition(rhi::Texture& texture, rhi::TextureState next) {
     if (texture.is_host_texture() && next != rhi::TextureState::Sampled) {
-        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                      "transition: a host texture (import_texture) is only ever sampled; state %u is refused",
                      static_cast<unsigned>(next));
         return;
@@ -104,13 +104,13 @@ void GlCommandList::flush_storage_writes(const char* call) {
 void GlCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
     const GlFunctions& gl = device_.gl();
     if (in_pass_) {
-        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "begin_render_pass inside a render pass");
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE, "begin_render_pass inside a render pass");
         return;
     }
     in_pass_ = true;
     pass_valid_ = false;
     if (desc.color_count > rhi::kMaxColorTargets || (desc.color_count == 0 && !desc.depth.texture)) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "begin_render_pass: %u colour attachments%s; 1..%u colours or a depth attachment are needed",
                      desc.color_count, desc.depth.texture ? "" : " and no depth", rhi::kMaxColorTargets);
         return;
@@ -196,7 +196,7 @@ void GlCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
 
 void GlCommandList::end_render_pass() {
     if (!in_pass_) {
-        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "end_render_pass without begin_render_pass");
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE, "end_render_pass without begin_render_pass");
         return;
     }
     in_pass_ = pass_valid_ = false;
@@ -251,7 +251,7 @@ void GlCommandList::set_pipeline(rhi::Pipeline& pipeline) {
 
 void GlCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
     if (!in_pass_ || x < 0 || y < 0 || width > uint32_t(INT32_MAX) || height > uint32_t(INT32_MAX)) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "set_scissor: needs an open render pass, a non-negative origin and a size below 2^31 (got %d, %d, "
                      "%ux%u)",
                      x, y, width, height);
@@ -265,7 +265,7 @@ void GlCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t h
 
 bool GlCommandList::check_binding(uint32_t binding, const char* command) {
     if (binding < rhi::kMaxBindings) return true;
-    fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: binding %u is not below %u", command, binding,
+    fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE, "%s: binding %u is not below %u", command, binding,
                  rhi::kMaxBindings);
     return false;
 }
@@ -276,7 +276,7 @@ bool GlCommandList::check_pipeline_bindings(const char* command) {
         const rhi::BindingSlot& slot = layout.slots[i];
         const BoundResource& resource = bound_[slot.binding];
         if (!resource.bound || resource.type != slot.type) {
-            fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                          "%s: the pipeline needs binding %u (type %u), which is %s", command, slot.binding,
                          static_cast<unsigned>(slot.type), resource.bound ? "bound with another type" : "not bound");
             return false;
@@ -315,13 +315,13 @@ bool GlCommandList::bind_buffer_range(GLenum target, uint32_t binding, rhi::Buff
     const GLint alignment = target == GL_UNIFORM_BUFFER ? device_.limits().uniform_offset_alignment
                                                         : device_.limits().storage_offset_alignment;
     if (offset > capacity || size == 0 || size > capacity - offset) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "%s: bytes [%llu, +%llu) lie outside the %llu-byte buffer", command, (unsigned long long)offset,
                      (unsigned long long)size, (unsigned long long)capacity);
         return false;
     }
     if (alignment > 0 && offset % static_cast<uint64_t>(alignment) != 0) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "%s: offset %llu is not a multiple of this GL's %d-byte offset alignment", command,
                      (unsigned long long)offset, alignment);
         return false;
@@ -388,7 +388,7 @@ void GlCommandList::bind_storage_texture(uint32_t binding, rhi::Texture& texture
     auto& gl_texture = static_cast<GlTexture&>(texture);
     const rhi::TextureDesc& desc = texture.desc();
     if (mip_level >= desc.mip_levels) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "bind_storage_texture: binding %u: mip %u of a texture with %u levels", binding, mip_level,
                      desc.mip_levels);
         return;
@@ -415,7 +415,7 @@ void GlCommandList::bind_storage_texture(uint32_t binding, rhi::Texture& texture
 
 void GlCommandList::push_constants(const void* data, uint32_t size) {
     if (!data || size == 0 || size > rhi::kMaxPushConstantBytes) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "push_constants: %u bytes from %p; 1..%u bytes of data are needed", size, data,
                      rhi::kMaxPushConstantBytes);
         return;
@@ -427,7 +427,7 @@ void GlCommandList::push_constants(const void* data, uint32_t size) {
 void GlCommandList::bind_vertex_buffer(rhi::Buffer& buffer, uint64_t offset) {
     if (!host_buffer_intact(buffer, "bind_vertex_buffer")) return;
     if (offset >= buffer.desc().size) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "bind_vertex_buffer: offset %llu is past the %llu-byte buffer", (unsigned long long)offset,
                      (unsigned long long)buffer.desc().size);
         return;
@@ -442,7 +442,7 @@ void GlCommandList::bind_index_buffer(rhi::Buffer& buffer, uint64_t offset, rhi:
     const uint64_t index_size = type == rhi::IndexType::Uint16 ? 2 : 4;
     if (!host_buffer_intact(buffer, "bind_index_buffer")) return;
     if (uint32_t(type) > uint32_t(rhi::IndexType::Uint32) || offset >= buffer.desc().size || offset % index_size != 0) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "bind_index_buffer: offset %llu (index type %u) in a %llu-byte buffer", (unsigned long long)offset,
                      uint32_t(type), (unsigned long long)buffer.desc().size);
         return;
@@ -457,22 +457,22 @@ bool GlCommandList::prepare_draw(const char* command) {
     // As on Vulkan, nothing draws after a failed command: its bindings may be stale (e.g. a
     // refused host buffer leaves the previous one bound).
     if (status_ != OPAL_OK) {
-        fail_command(status_, OPAL_MESSAGE_INVALID_VALUE, "%s skipped: an earlier command of this list failed", command);
+        fail_command(status_, OPAL_MESSAGE_COMMAND_SKIPPED, "%s skipped: an earlier command of this list failed", command);
         return false;
     }
     if (!in_pass_ || !pass_valid_) {
-        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "%s outside a valid render pass", command);
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE, "%s outside a valid render pass", command);
         return false;
     }
     if (!pipeline_ || pipeline_->is_compute()) {
-        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "%s without a graphics pipeline", command);
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE, "%s without a graphics pipeline", command);
         return false;
     }
     if (!check_pipeline_bindings(command)) return false;
     const GlFunctions& gl = device_.gl();
     if (pipeline_->has_vertex_input) {
         if (!vertex_buffer_) {
-            fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                          "%s: the pipeline reads vertex attributes but no vertex buffer is bound", command);
             return false;
         }
@@ -491,7 +491,7 @@ void GlCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uint32_
         const uint64_t end = vertex_offset_ + (uint64_t(first_vertex) + vertex_count - 1) * pipeline_->vertex_stride +
                              pipeline_->vertex_extent;
         if (end > vertex_buffer_size_) {
-            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                          "draw: vertices [%u, +%u) read past the %llu-byte vertex buffer", first_vertex, vertex_count,
                          (unsigned long long)vertex_buffer_size_);
             return;
@@ -508,7 +508,7 @@ void GlCommandList::draw_indexed(uint32_t index_count, uint32_t instance_count, 
                                  int32_t vertex_offset, uint32_t first_instance) {
     if (!prepare_draw("draw_indexed")) return;
     if (!index_buffer_) {
-        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "draw_indexed without an index buffer");
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE, "draw_indexed without an index buffer");
         return;
     }
     const bool wide = index_type_ == rhi::IndexType::Uint32;
@@ -516,7 +516,7 @@ void GlCommandList::draw_indexed(uint32_t index_count, uint32_t instance_count, 
     const uint64_t byte_offset = index_offset_ + uint64_t(first_index) * index_size;
     // GL does not promise robust buffer access: reading past the index buffer may crash.
     if (byte_offset + uint64_t(index_count) * index_size > index_buffer_size_ || index_count > uint32_t(INT32_MAX)) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "draw_indexed: indices [%u, +%u) read past the %llu-byte index buffer", first_index, index_count,
                      (unsigned long long)index_buffer_size_);
         return;
@@ -533,15 +533,15 @@ void GlCommandList::draw_indexed(uint32_t index_count, uint32_t instance_count, 
 
 void GlCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) {
     if (in_pass_) {
-        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "dispatch inside a render pass");
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE, "dispatch inside a render pass");
         return;
     }
     if (!pipeline_ || !pipeline_->is_compute()) {
-        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "dispatch without a compute pipeline");
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE, "dispatch without a compute pipeline");
         return;
     }
     if (groups_x > kMaxGroupCount || groups_y > kMaxGroupCount || groups_z > kMaxGroupCount) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "dispatch: %u x %u x %u groups; each count must be at most %u", groups_x, groups_y, groups_z,
                      kMaxGroupCount);
         return;
@@ -561,17 +561,17 @@ void GlCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t grou
 
 void GlCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint32_t size) {
     if (in_pass_) {
-        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "update_buffer inside a render pass");
+        fail_command(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE, "update_buffer inside a render pass");
         return;
     }
     if (buffer.is_host_buffer()) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "update_buffer: the buffer belongs to the host; Opal only binds host buffers");
         return;
     }
     const uint64_t capacity = buffer.desc().size;
     if (!data || size == 0 || size % 4 != 0 || size > kMaxUpdateBytes || offset > capacity || size > capacity - offset) {
-        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "update_buffer: %u bytes at offset %llu of a %llu-byte buffer (size must be a multiple of 4, at "
                      "most %u, inside the buffer)",
                      size, (unsigned long long)offset, (unsigned long long)capacity, kMaxUpdateBytes);
@@ -584,12 +584,12 @@ void GlCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, const vo
 void GlCommandList::copy_texture(rhi::Texture& source, rhi::Texture& destination, const rhi::TextureCopy& region) {
     // Like draws, a copy after a failed command is skipped: it may copy what that one left unwritten.
     if (status_ != OPAL_OK)
-        return fail_command(status_, OPAL_MESSAGE_INVALID_VALUE,
+        return fail_command(status_, OPAL_MESSAGE_COMMAND_SKIPPED,
                             "copy_texture skipped: an earlier command of this list failed");
     rhi::TextureCopy copy;
     char why[320];
     const Result result = rhi::check_texture_copy(source, destination, region, in_pass_, &copy, why, sizeof(why));
-    if (result != OPAL_OK) return fail_command(result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+    if (result != OPAL_OK) return fail_command(result, OPAL_MESSAGE_INTERNAL_RULE, "%s", why);
     if (!host_texture_intact(source, "copy_texture")) return;
     flush_storage_writes("glMemoryBarrier (copy_texture)");
     // Names and levels only: no binding or other context state changes.

@@ -232,7 +232,7 @@ Result GlDevice::begin_standalone(rhi::CommandList** out) {
                           "begin_standalone: out must not be NULL");
     *out = nullptr;
     if (in_standalone_)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "begin_standalone called twice without submit_and_wait");
     drain_host_errors();
     standalone_commands_.reset();
@@ -243,7 +243,7 @@ Result GlDevice::begin_standalone(rhi::CommandList** out) {
 
 Result GlDevice::submit_and_wait() {
     if (!in_standalone_)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "submit_and_wait called without begin_standalone");
     in_standalone_ = false;
     // The commands already ran; glFinish makes "submitted and complete" literal for callers

@@ -213,7 +213,7 @@ public:
     // filter (see import_texture); *level gets its level 0. Otherwise false, with the reason
     // in `why`. Queries only what cannot raise GL errors; changes no binding.
     // *id classifies the reason: INVALID_HANDLE (no texture), TARGET_MISMATCH (another
-    // target), UNSUPPORTED_FORMAT, ZERO_SIZE, INVALID_VALUE (base level, mip completeness).
+    // target), UNSUPPORTED_FORMAT, ZERO_SIZE, HOST_TEXTURE_BASE_LEVEL, HOST_TEXTURE_INCOMPLETE.
     bool inspect_host_texture(GLuint name, GLenum target, HostTextureLevel* level, uint32_t* id, char* why,
                               size_t why_size);
     Result create_texture(const rhi::TextureDesc& desc, const rhi::TextureData* initial_data,

@@ -101,7 +101,7 @@ Result GlDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame* out) {
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "begin_frame: out must not be NULL");
     *out = rhi::Frame{};
     if (in_frame_)
-        return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "begin_frame called while a frame is open; call end_frame first");
     const void* chained = nullptr;
     OPAL_TRY(rhi::find_backend_struct(*ctx, rhi::BackendKind::GL, frame.header.next, "frame->header.next",
@@ -130,7 +130,7 @@ Result GlDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame* out) {
 
 Result GlDevice::end_frame() {
     if (!in_frame_)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "end_frame called without begin_frame");
     in_frame_ = false;
     // The host may delete or recreate its textures before the next frame: unwrapping drops the

@@ -173,20 +173,20 @@ Result GlDevice::compute_program(const char* compute_shader, GLuint* out) {
 static Result check_bindings(const core::Context* ctx, const rhi::BindingLayout& layout, const GlLimits& limits,
                              uint32_t image_units, const char* pipeline) {
     if (layout.slot_count > rhi::kMaxBindings)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "pipeline '%s': %u binding slots; at most %u", pipeline, layout.slot_count, rhi::kMaxBindings);
     if (layout.push_constant_bytes > rhi::kMaxPushConstantBytes || layout.push_constant_bytes % 16 != 0)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "pipeline '%s': push_constant_bytes %u must be a multiple of 16 and at most %u", pipeline,
                           layout.push_constant_bytes, rhi::kMaxPushConstantBytes);
     bool used[rhi::kMaxBindings] = {};
     for (uint32_t i = 0; i < layout.slot_count; ++i) {
         const rhi::BindingSlot& slot = layout.slots[i];
         if (slot.binding >= rhi::kMaxBindings)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                               "pipeline '%s': binding %u is outside 0..%u", pipeline, slot.binding, rhi::kMaxBindings - 1);
         if (used[slot.binding])
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                               "pipeline '%s': binding %u appears twice", pipeline, slot.binding);
         used[slot.binding] = true;
         switch (slot.type) {
@@ -232,7 +232,7 @@ static Result check_graphics_desc(const core::Context* ctx, const rhi::GraphicsP
         return bad_enum("depth_compare", uint32_t(desc.depth_compare));
     if (uint32_t(desc.cull) > uint32_t(rhi::CullMode::Front)) return bad_enum("cull", uint32_t(desc.cull));
     if (desc.color_count > rhi::kMaxColorTargets)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "pipeline '%s': color_count %u exceeds %u", name, desc.color_count, rhi::kMaxColorTargets);
     for (uint32_t i = 0; i < desc.color_count; ++i) {
         GlFormat format;
@@ -253,27 +253,27 @@ static Result check_graphics_desc(const core::Context* ctx, const rhi::GraphicsP
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
                           "pipeline '%s': depth_format %s is not a depth format", name, rhi::format_name(desc.depth_format));
     if ((desc.depth_test || desc.depth_write) && desc.depth_format == rhi::Format::Undefined)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "pipeline '%s': depth test or write without a depth_format", name);
     const rhi::VertexLayout& layout = desc.vertex_layout;
     if (layout.attribute_count > rhi::kMaxVertexAttributes)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "pipeline '%s': %u vertex attributes; at most %u", name, layout.attribute_count,
                           rhi::kMaxVertexAttributes);
     if (layout.attribute_count > 0 && (layout.stride == 0 || layout.stride > kMaxStride))
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "pipeline '%s': vertex stride %u must be in 1..%u", name, layout.stride, kMaxStride);
     for (uint32_t i = 0; i < layout.attribute_count; ++i) {
         const rhi::VertexAttribute& attribute = layout.attributes[i];
         if (uint32_t(attribute.format) > uint32_t(rhi::VertexFormat::UByte4Norm))
             return bad_enum("a vertex attribute format", uint32_t(attribute.format));
         if (attribute.location >= kMaxAttributeLocation || attribute.offset > kMaxRelativeOffset)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                               "pipeline '%s': attribute %u has location %u (max %u) and offset %u (max %u)", name, i,
                               attribute.location, kMaxAttributeLocation - 1, attribute.offset, kMaxRelativeOffset);
         for (uint32_t j = 0; j < i; ++j)
             if (layout.attributes[j].location == attribute.location)
-                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                                   "pipeline '%s': vertex location %u appears twice", name, attribute.location);
     }
     return OPAL_OK;

@@ -254,7 +254,7 @@ Result GlDevice::import_buffer(const rhi::HostBufferDesc& desc, Owned<rhi::Buffe
                           "%s: GL name %u is not a buffer object on the current context (deleted, never bound, or "
                           "of another share group)", what, name);
     if (desc.size > actual)
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_HOST_BUFFER_TOO_SMALL,
                           "%s: %llu bytes were promised but GL buffer %u holds %llu", what,
                           (unsigned long long)desc.size, name, (unsigned long long)actual);
     if (actual == 0)
@@ -309,7 +309,7 @@ bool GlDevice::inspect_host_texture(GLuint name, GLenum target, HostTextureLevel
                       internal_format_label(level->internal_format), static_cast<unsigned>(internal_format));
         return false;
     }
-    *id = OPAL_MESSAGE_INVALID_VALUE;
+    *id = OPAL_MESSAGE_HOST_TEXTURE_BASE_LEVEL;
     GLint base_level = 0, immutable = GL_FALSE, max_level = 0;
     gl_.GetTextureParameteriv(name, GL_TEXTURE_BASE_LEVEL, &base_level);
     if (base_level != 0) {
@@ -336,6 +336,7 @@ bool GlDevice::inspect_host_texture(GLuint name, GLenum target, HostTextureLevel
         const GLint eh = GLint(level_extent(uint32_t(level->height), uint32_t(l)));
         const GLint ed = is_3d ? GLint(level_extent(uint32_t(level->depth), uint32_t(l))) : 1;
         if (w != ew || h != eh || d != ed || static_cast<GLenum>(f) != level->internal_format) {
+            *id = OPAL_MESSAGE_HOST_TEXTURE_INCOMPLETE;
             std::snprintf(why, why_size, "is a mutable texture that is not mipmap complete: level %d is %dx%dx%d (%s), "
                           "%dx%dx%d (%s) is needed (set GL_TEXTURE_MAX_LEVEL to 0, define every level, or use "
                           "glTextureStorage3D)",
@@ -355,7 +356,7 @@ Result GlDevice::import_texture(const rhi::HostTextureDesc& desc, Owned<rhi::Tex
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
                           "%s: %llu is not a GL texture name (1..2^32-1)", what, (unsigned long long)desc.handle);
     if (desc.view != 0 || desc.vk_format != 0 || desc.vk_layout != 0)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "%s: a GL texture takes no Vulkan view, format or layout (they must be 0)", what);
     if (desc.type != rhi::TextureType::Texture2D && desc.type != rhi::TextureType::Texture3D)
         return core::fail(ctx, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
@@ -418,14 +419,14 @@ Result GlDevice::create_texture(const rhi::TextureDesc& desc, const rhi::Texture
                           "create_texture '%s': %ux%ux%u with %u mip levels; every extent and the level count must be > 0",
                           what, desc.width, desc.height, desc.depth, desc.mip_levels);
     if (!is_3d && desc.depth != 1)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "create_texture '%s': depth is %u; only 3D textures have depth > 1", what, desc.depth);
     if (is_cube && desc.width != desc.height)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "create_texture '%s': cube faces must be square, got %ux%u", what, desc.width, desc.height);
     const uint32_t largest = std::max({desc.width, desc.height, is_3d ? desc.depth : 1u});
     if (desc.mip_levels > max_mip_levels(largest))
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "create_texture '%s': %u mip levels, but a %u-texel side has at most %u", what,
                           desc.mip_levels, largest, max_mip_levels(largest));
     const GLint limit = is_3d ? limits_.max_3d_texture_size : is_cube ? limits_.max_cube_size : limits_.max_texture_size;
@@ -451,7 +452,7 @@ Result GlDevice::create_texture(const rhi::TextureDesc& desc, const rhi::Texture
                               "create_texture '%s': depth textures take no initial data", what);
         const uint64_t expected = readback_level_bytes(desc, 0) * layer_count(desc);
         if (initial_data->size != expected)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                               "create_texture '%s': initial data is %zu bytes; mip 0 of every layer is %llu bytes", what,
                               initial_data->size, (unsigned long long)expected);
     }
@@ -537,7 +538,7 @@ static Result check_range(const core::Context* ctx, const char* function, const 
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s: data must not be NULL", function);
     const uint64_t capacity = buffer.desc().size;
     if (offset > capacity || size > capacity - offset)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "%s: bytes [%llu, %llu) lie outside the %llu-byte buffer", function, (unsigned long long)offset,
                           (unsigned long long)(offset + size), (unsigned long long)capacity);
     return OPAL_OK;
@@ -545,7 +546,7 @@ static Result check_range(const core::Context* ctx, const char* function, const 
 
 Result GlDevice::write_buffer(rhi::Buffer& buffer, uint64_t offset, const void* data, uint64_t size) {
     if (buffer.is_host_buffer())
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "write_buffer: the buffer belongs to the host; Opal never writes host buffers");
     OPAL_TRY(check_range(&context_, "write_buffer", buffer, offset, size, data));
     if (size == 0) return OPAL_OK;
@@ -584,15 +585,15 @@ Result GlDevice::read_texture(rhi::Texture& texture, uint32_t mip_level, uint32_
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
                           "read_texture: the texture is the host's (import_texture); the host reads it itself");
     if (mip_level >= desc.mip_levels)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "read_texture: mip level %u of a texture with %u levels", mip_level, desc.mip_levels);
     if (layer >= layer_count(desc))
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "read_texture: layer %u of a texture with %u layers (a 3D level is read whole as layer 0)",
                           layer, layer_count(desc));
     const uint64_t expected = readback_level_bytes(desc, mip_level);
     if (size != expected)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "read_texture: size is %zu bytes; mip %u is exactly %llu bytes", size, mip_level,
                           (unsigned long long)expected);
     if (size > size_t(INT32_MAX))

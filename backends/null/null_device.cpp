@@ -100,7 +100,7 @@ public:
         TextureCopy resolved;
         char why[320];
         const Result result = check_texture_copy(source, destination, region, in_pass_, &resolved, why, sizeof(why));
-        if (result != OPAL_OK) status_ = core::fail(&context_, result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+        if (result != OPAL_OK) status_ = core::fail(&context_, result, OPAL_MESSAGE_INTERNAL_RULE, "%s", why);
     }
 
 private:
@@ -275,13 +275,13 @@ private:
     // Host buffers are only bound, never written or read back (rhi.h, HostBufferDesc).
     Result check_writable(const Buffer& buffer, const char* what) {
         if (!buffer.is_host_buffer()) return OPAL_OK;
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "%s: the buffer belongs to the host; Opal only binds host buffers", what);
     }
 
     Result check_range(const NullBuffer& buffer, uint64_t offset, uint64_t size) {
         if (offset > buffer.bytes.size() || size > buffer.bytes.size() - offset)
-            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                               "range %llu+%llu exceeds the %zu-byte buffer", (unsigned long long)offset,
                               (unsigned long long)size, buffer.bytes.size());
         return OPAL_OK;

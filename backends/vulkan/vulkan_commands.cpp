@@ -58,7 +58,7 @@ void VulkanCommandList::record_error(core::Result result, uint32_t id, const cha
 bool VulkanCommandList::usable(const char* command) {
     if (status_ != OPAL_OK) return false;
     if (!command_buffer_) {
-        record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                      "%s: the command list is not recording (no begin_frame or begin_standalone)", command);
         return false;
     }
@@ -69,7 +69,7 @@ bool VulkanCommandList::usable(const char* command) {
 void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next) {
     if (!usable("transition")) return;
     if (in_render_pass_) {
-        record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                      "transition: not allowed inside a render pass (declare the next use before begin_render_pass)");
         return;
     }
@@ -77,7 +77,7 @@ void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next
     if (target.is_host_texture()) {
         // The host keeps its image in a sampled layout (import_texture): nothing to record.
         if (next != rhi::TextureState::Sampled)
-            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                          "transition: a host texture (import_texture) is only ever sampled; state %u is refused",
                          static_cast<unsigned>(next));
         return;
@@ -85,7 +85,7 @@ void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next
     const bool depth = rhi::is_depth_format(target.desc().format);
     const bool wants_depth = next == rhi::TextureState::DepthTarget || next == rhi::TextureState::DepthReadOnly;
     if ((depth && (next == rhi::TextureState::ColorTarget || next == rhi::TextureState::Storage)) || (!depth && wants_depth)) {
-        record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "transition: %s cannot be used in state %u", rhi::format_name(target.desc().format),
                      static_cast<unsigned>(next));
         return;
@@ -105,10 +105,10 @@ void VulkanCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
     if (!usable("begin_render_pass")) return;
     const Functions& vk = device_.vk();
     if (in_render_pass_)
-        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                             "begin_render_pass: a render pass is already open");
     if (desc.color_count > rhi::kMaxColorTargets || (desc.color_count == 0 && !desc.depth.texture))
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "begin_render_pass: %u colour attachments (at most %u) and %s depth", desc.color_count,
                             rhi::kMaxColorTargets, desc.depth.texture ? "a" : "no");
     uint32_t width = 0, height = 0;
@@ -135,7 +135,7 @@ void VulkanCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
     for (uint32_t i = 0; i < desc.color_count; ++i) {
         auto* texture = static_cast<VulkanTexture*>(desc.colors[i].texture);
         if (!texture || !texture->attachment_view || rhi::is_depth_format(texture->desc().format))
-            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                                 "begin_render_pass: colors[%u] is missing or not a colour target", i);
         if (!check_extent(*texture, "a colour attachment")) return;
         const Access use = texture_access(texture->desc().format, rhi::TextureState::ColorTarget);
@@ -152,10 +152,10 @@ void VulkanCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
     auto* depth_texture = static_cast<VulkanTexture*>(desc.depth.texture);
     if (depth_texture) {
         if (!depth_texture->attachment_view || !rhi::is_depth_format(depth_texture->desc().format))
-            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                                 "begin_render_pass: the depth attachment is not a depth target");
         if (desc.depth.read_only && desc.depth.load == rhi::LoadOp::Clear)
-            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                                 "begin_render_pass: a read-only depth attachment cannot be cleared");
         if (!check_extent(*depth_texture, "the depth attachment")) return;
         // Read-only depth can be sampled in the same pass (its use covers that); the layout
@@ -174,7 +174,7 @@ void VulkanCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
 
     const rhi::Viewport& v = desc.viewport;
     if (v.width < 0 || v.height < 0 || (v.width == 0) != (v.height == 0) || v.min_depth < 0 || v.max_depth > 1)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "begin_render_pass: viewport %gx%g depth [%g, %g] is invalid", double(v.width),
                             double(v.height), double(v.min_depth), double(v.max_depth));
 
@@ -212,7 +212,7 @@ void VulkanCommandList::end_render_pass() {
     // Closed even after an error so the host's command buffer stays valid.
     if (!in_render_pass_) {
         if (usable("end_render_pass"))
-            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "end_render_pass: no render pass is open");
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE, "end_render_pass: no render pass is open");
         return;
     }
     device_.vk().vkCmdEndRendering(command_buffer_);
@@ -235,7 +235,7 @@ void VulkanCommandList::set_pipeline(rhi::Pipeline& pipeline) {
 void VulkanCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
     if (!usable("set_scissor")) return;
     if (!in_render_pass_ || x < 0 || y < 0)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "set_scissor: needs an open render pass and a non-negative origin (got %d, %d)", x, y);
     VkRect2D scissor = {{x, y}, {width, height}};
     device_.vk().vkCmdSetScissor(command_buffer_, 0, 1, &scissor);
@@ -244,7 +244,7 @@ void VulkanCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32
 void VulkanCommandList::bind(uint32_t binding, const BoundResource& resource, const char* command) {
     if (!usable(command)) return;
     if (binding >= rhi::kMaxBindings)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: binding %u is not below %u",
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE, "%s: binding %u is not below %u",
                             command, binding, rhi::kMaxBindings);
     bound_[binding] = resource;
     bound_[binding].bound = true;
@@ -260,13 +260,13 @@ static bool buffer_range_ok(const rhi::Buffer& buffer, uint64_t offset, uint64_t
 
 void VulkanCommandList::bind_uniform_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
     if (!buffer_range_ok(buffer, offset, &size) || offset % device_.limits().minUniformBufferOffsetAlignment != 0)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_uniform_buffer: range at offset %llu is outside the buffer or misaligned",
                             static_cast<unsigned long long>(offset));
     // "To the end" of a large buffer may exceed what one uniform descriptor can address.
     const uint64_t max_range = device_.limits().maxUniformBufferRange;
     if (size > max_range)
-        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
                             "bind_uniform_buffer: %llu bytes exceed the device's maxUniformBufferRange (%llu)",
                             static_cast<unsigned long long>(size), static_cast<unsigned long long>(max_range));
     BoundResource resource;
@@ -279,7 +279,7 @@ void VulkanCommandList::bind_uniform_buffer(uint32_t binding, rhi::Buffer& buffe
 
 void VulkanCommandList::bind_storage_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
     if (!buffer_range_ok(buffer, offset, &size) || offset % device_.limits().minStorageBufferOffsetAlignment != 0)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_storage_buffer: range at offset %llu is outside the buffer or misaligned",
                             static_cast<unsigned long long>(offset));
     BoundResource resource;
@@ -293,7 +293,7 @@ void VulkanCommandList::bind_storage_buffer(uint32_t binding, rhi::Buffer& buffe
 void VulkanCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rhi::Sampler& sampler) {
     auto& target = static_cast<VulkanTexture&>(texture);
     if (!target.sampled_view)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_texture: binding %u: the texture was not created for sampling", binding);
     // Depth formats often cannot be filtered; catching it here names the binding, where the
     // driver would otherwise sample undefined values.
@@ -316,7 +316,7 @@ void VulkanCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rh
 void VulkanCommandList::bind_storage_texture(uint32_t binding, rhi::Texture& texture, uint32_t mip_level) {
     auto& target = static_cast<VulkanTexture&>(texture);
     if (mip_level >= kMaxMipLevels || !target.storage_views[mip_level])
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_storage_texture: binding %u: mip %u is not a storage mip of the texture", binding,
                             mip_level);
     BoundResource resource;
@@ -329,7 +329,7 @@ void VulkanCommandList::bind_storage_texture(uint32_t binding, rhi::Texture& tex
 void VulkanCommandList::push_constants(const void* data, uint32_t size) {
     if (!usable("push_constants")) return;
     if (!pipeline_ || !data || size == 0 || size % 4 != 0 || size > pipeline_->bindings.push_constant_bytes)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "push_constants: %u bytes need a bound pipeline declaring at least that many (%u)", size,
                             pipeline_ ? pipeline_->bindings.push_constant_bytes : 0);
     device_.vk().vkCmdPushConstants(command_buffer_, pipeline_->layout,
@@ -339,7 +339,7 @@ void VulkanCommandList::push_constants(const void* data, uint32_t size) {
 void VulkanCommandList::bind_vertex_buffer(rhi::Buffer& buffer, uint64_t offset) {
     if (!usable("bind_vertex_buffer")) return;
     if (!(buffer.desc().usage & rhi::kBufferVertex) || offset >= buffer.desc().size)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_vertex_buffer: not a vertex buffer, or offset %llu outside it",
                             static_cast<unsigned long long>(offset));
     vertex_bytes_ = buffer.desc().size - offset;
@@ -353,7 +353,7 @@ void VulkanCommandList::bind_index_buffer(rhi::Buffer& buffer, uint64_t offset, 
     if (!usable("bind_index_buffer")) return;
     const uint64_t index_bytes = type == rhi::IndexType::Uint16 ? 2 : 4;
     if (!(buffer.desc().usage & rhi::kBufferIndex) || offset >= buffer.desc().size || offset % index_bytes != 0)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_index_buffer: not an index buffer, or offset %llu outside it or misaligned",
                             static_cast<unsigned long long>(offset));
     index_bytes_ = buffer.desc().size - offset;
@@ -405,7 +405,7 @@ bool VulkanCommandList::flush_bindings(const char* command) {
         const rhi::BindingSlot& slot = layout.slots[i];
         const BoundResource& resource = bound_[slot.binding];
         if (!resource.bound || resource.type != slot.type) {
-            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                          "%s: pipeline %s needs binding %u (type %u), which is %s", command, pipeline_->name,
                          slot.binding, static_cast<unsigned>(slot.type),
                          resource.bound ? "bound with another type" : "not bound");
@@ -422,7 +422,7 @@ bool VulkanCommandList::flush_bindings(const char* command) {
         if (SyncState* state = in_render_pass_ ? tracked_state(resource) : nullptr) {
             const Access use = binding_access(slot, resource, false);
             if (needs_barrier(*state, use, false)) {
-                record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                              "%s: the %s at binding %u was written since its last barrier to this use; transition "
                              "it to Sampled before the render pass",
                              command, resource.buffer ? "buffer" : "texture", slot.binding);
@@ -438,7 +438,7 @@ bool VulkanCommandList::flush_bindings(const char* command) {
         const VulkanTexture& texture = *resource.texture;
         const bool storage = slot.type == rhi::BindingType::StorageTexture;
         if (storage ? texture.layout != VK_IMAGE_LAYOUT_GENERAL : !is_sampled_layout(texture.layout)) {
-            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                          "%s: the texture at binding %u is in layout %d; transition it to %s before the render pass",
                          command, slot.binding, static_cast<int>(texture.layout), storage ? "Storage" : "Sampled");
             return false;
@@ -465,12 +465,12 @@ void VulkanCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uin
                              uint32_t first_instance) {
     if (!usable("draw")) return;
     if (!in_render_pass_ || !pipeline_ || pipeline_->is_compute())
-        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                             "draw: needs an open render pass and a graphics pipeline");
     if (pipeline_->vertex_stride > 0 && vertex_count > 0) {
         const uint64_t end = (uint64_t(first_vertex) + vertex_count) * pipeline_->vertex_stride;
         if (end > vertex_bytes_)
-            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                                 "draw: vertices [%u, +%u) read past the %llu bytes of the bound vertex buffer",
                                 first_vertex, vertex_count, static_cast<unsigned long long>(vertex_bytes_));
     }
@@ -483,10 +483,10 @@ void VulkanCommandList::draw_indexed(uint32_t index_count, uint32_t instance_cou
                                      int32_t vertex_offset, uint32_t first_instance) {
     if (!usable("draw_indexed")) return;
     if (!in_render_pass_ || !pipeline_ || pipeline_->is_compute())
-        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                             "draw_indexed: needs an open render pass and a graphics pipeline");
     if (index_size_ == 0 || (uint64_t(first_index) + index_count) * index_size_ > index_bytes_)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "draw_indexed: indices [%u, +%u) read past the %llu bytes of the bound index buffer",
                             first_index, index_count, static_cast<unsigned long long>(index_bytes_));
     if (!flush_bindings("draw_indexed")) return;
@@ -499,7 +499,7 @@ void VulkanCommandList::draw_indexed(uint32_t index_count, uint32_t instance_cou
 void VulkanCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) {
     if (!usable("dispatch")) return;
     if (in_render_pass_ || !pipeline_ || !pipeline_->is_compute())
-        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                             "dispatch: needs a compute pipeline and no open render pass");
     // Outside render passes barriers are allowed, so every binding gets the barrier from its
     // last use here (textures move to the layout their binding needs), instead of asking
@@ -523,7 +523,7 @@ void VulkanCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t 
         }
         VulkanTexture& texture = *resource.texture;
         if (texture.layout == VK_IMAGE_LAYOUT_UNDEFINED && slot.type == rhi::BindingType::SampledTexture) {
-            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                          "dispatch: the texture sampled at binding %u has no contents yet", slot.binding);
             return false;
         }
@@ -551,7 +551,7 @@ void VulkanCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, cons
     if (!usable("update_buffer")) return;
     if (in_render_pass_ || !data || size == 0 || size % 4 != 0 || size > 65536 || offset % 4 != 0 ||
         offset > buffer.desc().size || size > buffer.desc().size - offset)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "update_buffer: %u bytes at %llu (multiples of 4, at most 65536, inside the %llu-byte "
                             "buffer, outside render passes)",
                             size, static_cast<unsigned long long>(offset),
@@ -588,15 +588,15 @@ void VulkanCommandList::copy_texture(rhi::Texture& source, rhi::Texture& destina
     char why[320];
     const core::Result result =
         rhi::check_texture_copy(source, destination, region, in_render_pass_, &copy, why, sizeof(why));
-    if (result != OPAL_OK) return record_error(result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+    if (result != OPAL_OK) return record_error(result, OPAL_MESSAGE_INTERNAL_RULE, "%s", why);
     if (source.is_host_texture())
-        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
                             "copy_texture: the source is a host texture (import_texture), which Vulkan only samples "
                             "(its image need not allow transfers)");
     auto& from = static_cast<VulkanTexture&>(source);
     auto& to = static_cast<VulkanTexture&>(destination);
     if (from.layout == VK_IMAGE_LAYOUT_UNDEFINED)
-        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                             "copy_texture: the source has no contents yet (never uploaded, rendered or written)");
     // Both get the barrier from their earlier uses, recorded together; later uses start from
     // the copy's (TransferSource, TransferDestination).

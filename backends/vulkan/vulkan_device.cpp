@@ -237,7 +237,7 @@ void VulkanDevice::set_name(VkObjectType type, uint64_t handle, const char* name
 
 core::Result VulkanDevice::begin_blocking(VkCommandBuffer* out) {
     if (blocking_open_)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "a blocking Vulkan transfer is already being recorded");
     OPAL_TRY(vk_check(context_, vk_.vkResetCommandPool(desc_.device, blocking_pool_, 0), "vkResetCommandPool"));
     VkCommandBufferBeginInfo begin_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -279,7 +279,7 @@ core::Result VulkanDevice::begin_standalone(rhi::CommandList** out) {
     if (!out) return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "out must not be NULL");
     *out = nullptr;
     if (standalone_open_)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "begin_standalone called while a standalone command list is already recording");
     OPAL_TRY(vk_check(context_, vk_.vkResetCommandPool(desc_.device, standalone_pool_, 0), "vkResetCommandPool"));
     VkCommandBufferBeginInfo begin_info = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -293,14 +293,14 @@ core::Result VulkanDevice::begin_standalone(rhi::CommandList** out) {
 
 core::Result VulkanDevice::submit_and_wait() {
     if (!standalone_open_)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "submit_and_wait called without begin_standalone");
     standalone_open_ = false;
     if (standalone_list_.in_render_pass()) {
         standalone_list_.end_render_pass();  // keeps the command buffer valid
         if (standalone_list_.status() == OPAL_OK) {
             (void)vk_.vkEndCommandBuffer(standalone_commands_);
-            return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                               "submit_and_wait: a render pass is still open; nothing was submitted");
         }
     }

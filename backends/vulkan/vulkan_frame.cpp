@@ -59,7 +59,7 @@ core::Result VulkanDevice::wrap_host_image(const opal_vulkan_image& image, rhi::
 core::Result VulkanDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame* out) {
     *out = rhi::Frame{};
     if (frame_open_)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "begin_frame called while a frame is open (end_frame first)");
     const void* chained = nullptr;
     OPAL_TRY(rhi::find_backend_struct(context_, rhi::BackendKind::Vulkan, frame.header.next, "frame->header.next",
@@ -133,7 +133,7 @@ core::Result VulkanDevice::begin_frame(const opal_frame_desc& frame, rhi::Frame*
 
 core::Result VulkanDevice::end_frame() {
     if (!frame_open_)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "end_frame called without begin_frame");
     frame_open_ = false;
     // The host's command buffer must come back valid whatever happened: an open pass is closed.
@@ -173,7 +173,7 @@ core::Result VulkanDevice::end_frame() {
     if (status != OPAL_OK)
         return core::fail(&context_, status, id, "the frame's commands are incomplete: %s", message);
     if (pass_left_open)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "end_frame: a render pass was still open (closed now; the images are back in layout_before)");
     return OPAL_OK;
 }

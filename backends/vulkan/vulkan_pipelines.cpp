@@ -45,14 +45,14 @@ core::Result VulkanDevice::create_shader_module(const char* name, rhi::ShaderSta
 core::Result VulkanDevice::create_pipeline_layout(const rhi::BindingLayout& bindings, const char* name,
                                                   VulkanPipeline& pipeline) {
     if (bindings.slot_count > rhi::kMaxBindings)
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "%s: %u binding slots, at most %u", name, bindings.slot_count, rhi::kMaxBindings);
     if (bindings.push_constant_bytes > rhi::kMaxPushConstantBytes || bindings.push_constant_bytes % 16 != 0)
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "%s: push_constant_bytes %u must be a multiple of 16 and at most %u", name,
                           bindings.push_constant_bytes, rhi::kMaxPushConstantBytes);
     if (bindings.push_constant_bytes > 0 && to_vk_stages(bindings.push_constant_stages) == 0)
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "%s: push constants need at least one stage", name);
 
     VkDescriptorSetLayoutBinding slots[rhi::kMaxBindings] = {};
@@ -62,7 +62,7 @@ core::Result VulkanDevice::create_pipeline_layout(const rhi::BindingLayout& bind
         const VkDescriptorType type = to_vk_descriptor_type(slot.type);
         if (slot.binding >= rhi::kMaxBindings || (used & (1u << slot.binding)) || type == VK_DESCRIPTOR_TYPE_MAX_ENUM ||
             to_vk_stages(slot.stages) == 0)
-            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                               "%s: binding slot %u (binding %u) is duplicated, out of range or has no stage", name, i,
                               slot.binding);
         // Storage images take the formats GLSL image declarations can name for writing.
@@ -104,7 +104,7 @@ core::Result VulkanDevice::create_graphics_pipeline(const rhi::GraphicsPipelineD
     *out = nullptr;
     const char* name = desc.debug_name ? desc.debug_name : desc.vertex_shader ? desc.vertex_shader : "graphics pipeline";
     auto invalid = [&](const char* why) {
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: %s", name, why);
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE, "%s: %s", name, why);
     };
     if (desc.color_count > rhi::kMaxColorTargets) return invalid("color_count exceeds kMaxColorTargets");
     if (desc.color_count == 0 && desc.depth_format == rhi::Format::Undefined)

@@ -69,14 +69,14 @@ uint32_t max_mip_levels(const rhi::TextureDesc& desc) {
 core::Result check_range(const core::Context& context, const rhi::Buffer& buffer, uint64_t offset, uint64_t size,
                          const void* data, const char* call) {
     if (buffer.is_host_buffer())
-        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "%s: the buffer belongs to the host; Opal only binds host buffers", call);
     if (size > 0 && !data)
         return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT, "%s: data must not be NULL",
                           call);
     const uint64_t capacity = buffer.desc().size;
     if (offset > capacity || size > capacity - offset)
-        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "%s: bytes [%llu, %llu) lie outside the %llu-byte buffer", call,
                           static_cast<unsigned long long>(offset), static_cast<unsigned long long>(offset + size),
                           static_cast<unsigned long long>(capacity));
@@ -132,7 +132,7 @@ core::Result VulkanDevice::create_buffer(const rhi::BufferDesc& desc, const void
     const uint32_t known = rhi::kBufferVertex | rhi::kBufferIndex | rhi::kBufferUniform | rhi::kBufferStorage |
                            rhi::kBufferTransferSource | rhi::kBufferTransferDestination;
     if (desc.usage == 0 || (desc.usage & ~known))
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "%s: usage 0x%x is empty or holds unknown bits", name, desc.usage);
 
     auto buffer = core::make_owned<VulkanBuffer>(context_.allocator(), *this, desc);
@@ -191,7 +191,7 @@ core::Result VulkanDevice::import_buffer(const rhi::HostBufferDesc& desc, Owned<
                           "%s: the size must be given (Vulkan cannot tell a VkBuffer's size)", name);
     const uint32_t known = rhi::kBufferVertex | rhi::kBufferIndex | rhi::kBufferStorage;
     if (desc.usage == 0 || (desc.usage & ~known))
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "%s: usage 0x%x must be vertex, index and/or storage", name, desc.usage);
     rhi::BufferDesc wrapped;
     wrapped.size = desc.size;
@@ -221,7 +221,7 @@ core::Result VulkanDevice::import_texture(const rhi::HostTextureDesc& desc, Owne
                           "extent must be given and > 0", name, desc.width, desc.height, desc.depth);
     const uint32_t limit = is_3d ? limits().maxImageDimension3D : limits().maxImageDimension2D;
     if (std::max({desc.width, desc.height, is_3d ? desc.depth : 1u}) > limit || (!is_3d && desc.depth != 1))
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_HOST_TEXTURE_EXTENT,
                           "%s->width x height x depth is %ux%ux%u, not a %s image size on this device (at most %u per "
                           "side%s)", name, desc.width,
                           desc.height, desc.depth, is_3d ? "3D" : "2D", limit, is_3d ? "" : ", depth 1");
@@ -233,7 +233,7 @@ core::Result VulkanDevice::import_texture(const rhi::HostTextureDesc& desc, Owne
                           name, desc.vk_layout, int(VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL), int(VK_IMAGE_LAYOUT_GENERAL));
     const VkFormat format = static_cast<VkFormat>(desc.vk_format);
     if (format == VK_FORMAT_UNDEFINED)
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_HOST_TEXTURE_FORMAT_UNDEFINED,
                           "%s->vk_format is VK_FORMAT_UNDEFINED; give the view's VkFormat", name);
     // Only values of the VkFormat enum reach the driver: the single-plane formats of Vulkan 1.3
     // (1.0's 1..184, the ASTC HDR blocks and the two 4444 formats; multi-planar formats need a
@@ -318,7 +318,7 @@ core::Result VulkanDevice::read_buffer(rhi::Buffer& buffer, uint64_t offset, voi
 static core::Result check_texture_desc(const core::Context& context, const rhi::TextureDesc& desc, const char* name) {
     const bool depth = rhi::is_depth_format(desc.format);
     auto invalid = [&](const char* why) {
-        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: %s", name, why);
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE, "%s: %s", name, why);
     };
     if (desc.format == rhi::Format::Undefined || to_vk_format(desc.format) == VK_FORMAT_UNDEFINED)
         return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_UNSUPPORTED_FORMAT,
@@ -355,10 +355,10 @@ core::Result VulkanDevice::create_texture(const rhi::TextureDesc& desc, const rh
     const uint64_t level0_bytes = uint64_t(desc.width) * desc.height * desc.depth * layers * texel;
     if (initial_data) {
         if (rhi::is_depth_format(desc.format))
-            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                               "%s: depth textures take no initial data (render or clear them)", name);
         if (!initial_data->data || initial_data->size != level0_bytes)
-            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                               "%s: initial data holds %zu bytes at %p; mip 0 of every layer needs exactly %llu", name,
                               initial_data->size, initial_data->data, static_cast<unsigned long long>(level0_bytes));
     }
@@ -495,11 +495,11 @@ core::Result VulkanDevice::read_texture(rhi::Texture& texture, uint32_t mip_leve
         return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE,
                           "read_texture: %s is a host target; the host reads its own images", name);
     if (recording_open())
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "read_texture: not allowed while a frame or standalone command list is recording (the "
                           "recorded commands have not run yet)");
     if (mip_level >= desc.mip_levels || layer >= source.layers)
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "read_texture: %s has %u mips and %u layers; mip %u layer %u does not exist", name,
                           desc.mip_levels, source.layers, mip_level, layer);
     // A 3D level is read whole (all its slices); 2D and cube levels one layer at a time.
@@ -508,11 +508,11 @@ core::Result VulkanDevice::read_texture(rhi::Texture& texture, uint32_t mip_leve
     const uint64_t texels = uint64_t(width) * height * depth;
     const uint64_t expected = texels * rhi::readback_texel_bytes(desc.format);
     if (size != expected)
-        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                           "read_texture: size is %zu; mip %u of %s needs exactly %llu bytes", size, mip_level, name,
                           static_cast<unsigned long long>(expected));
     if (source.layout == VK_IMAGE_LAYOUT_UNDEFINED)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                           "read_texture: %s has no contents yet (never uploaded, rendered or written)", name);
 
     // The copy of a depth aspect is packed: D16 as 16 bits, D24 in the low 24 bits of 32, D32F

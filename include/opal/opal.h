@@ -176,8 +176,52 @@ typedef enum opal_message_id {
     OPAL_MESSAGE_FRAME_SCOPE = 25,
     /** A `reserved` field is not 0. */
     OPAL_MESSAGE_RESERVED_NOT_ZERO = 26,
+    /** A float that must be >= 0 is negative (opal_test_scene_desc.ambient, quad_distance). */
+    OPAL_MESSAGE_NEGATIVE_VALUE = 27,
     OPAL_MESSAGE_CONTEXT_CREATED = 100,
     OPAL_MESSAGE_BACKEND_CREATED = 101,
+    /* frames (opal_frame_desc) */
+    /** opal_frame_desc.projection has no inverse (singular, e.g. a zero column). */
+    OPAL_MESSAGE_PROJECTION_NOT_INVERTIBLE = 200,
+    /** opal_frame_desc.view has no inverse. */
+    OPAL_MESSAGE_VIEW_NOT_INVERTIBLE = 201,
+    /** opal_frame_desc.near_plane is not > 0 while the planes are given (either not 0). */
+    OPAL_MESSAGE_NEAR_PLANE_NOT_POSITIVE = 202,
+    /** opal_frame_desc.far_plane is not greater than near_plane (and infinite_far is 0). */
+    OPAL_MESSAGE_FAR_PLANE_NOT_BEYOND_NEAR = 203,
+    /* backend creation */
+    /** opal_vulkan_backend_desc.frames_in_flight is above 16. */
+    OPAL_MESSAGE_FRAMES_IN_FLIGHT_RANGE = 300,
+    /* host resources (opal_host_buffer, opal_host_texture and their backend structs) */
+    /** opal_vulkan_buffer.usage lacks a VK_BUFFER_USAGE_* bit the use needs (the message names it). */
+    OPAL_MESSAGE_HOST_BUFFER_USAGE = 400,
+    /** GL: opal_host_buffer.size is larger than the buffer object holds. */
+    OPAL_MESSAGE_HOST_BUFFER_TOO_SMALL = 401,
+    /** opal_host_texture.type is not the type the use samples (2D where 3D is needed, or back). */
+    OPAL_MESSAGE_HOST_TEXTURE_TYPE = 402,
+    /** A 2D opal_host_texture has depth above 1. */
+    OPAL_MESSAGE_HOST_TEXTURE_DEPTH = 403,
+    /** Vulkan: a host texture's width, height or depth is above the device's image limit. */
+    OPAL_MESSAGE_HOST_TEXTURE_EXTENT = 404,
+    /** Vulkan: opal_vulkan_texture.format is VK_FORMAT_UNDEFINED (the view's format is required). */
+    OPAL_MESSAGE_HOST_TEXTURE_FORMAT_UNDEFINED = 405,
+    /** GL: the host texture's GL_TEXTURE_BASE_LEVEL is not 0. */
+    OPAL_MESSAGE_HOST_TEXTURE_BASE_LEVEL = 406,
+    /** GL: the host texture is mutable and not mipmap complete up to GL_TEXTURE_MAX_LEVEL. */
+    OPAL_MESSAGE_HOST_TEXTURE_INCOMPLETE = 407,
+    /* the internal render hardware interface */
+    /** An Opal module broke an RHI rule: a bug in Opal; please report it (with the message).
+     *  The rules a host's input cannot reach, each named by the message: command recording
+     *  (render pass open or closed, a bound pipeline, bindings and push constants, buffer and
+     *  index ranges of binds, draws, dispatches and updates, layouts and barriers of sampled and
+     *  storage textures, texture copies), pipeline descriptions (binding slots, push-constant
+     *  size, attachments, vertex layouts), the creation, reading and writing of Opal's own
+     *  buffers and textures (extents, mips, layers, sizes, usage, writes to host buffers), and
+     *  the order of begin_frame / end_frame and standalone submissions. */
+    OPAL_MESSAGE_INTERNAL_RULE = 500,
+    /** Logged (severity ERROR) for each command skipped after an earlier command of the same
+     *  recording failed; the failure itself carries its own id. */
+    OPAL_MESSAGE_COMMAND_SKIPPED = 501,
     OPAL_MESSAGE_MAX_ENUM = 0x7FFFFFFF
 } opal_message_id;
 

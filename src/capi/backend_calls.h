@@ -29,7 +29,7 @@ core::Result record_frame(opal_backend_t* backend, const opal_frame_desc& frame_
     core::Context& context = backend->context->core;
     rhi::Device& device = *backend->device;
     if (backend->in_frame)
-        return core::fail(&context, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_FRAME_SCOPE,
                           "%s called while this backend is already inside a frame", function);
     opal_frame_scope& scope = backend->scope;
     if (scope.open) {

@@ -110,7 +110,7 @@ OPAL_API opal_result opal_backend_create_vulkan(opal_context context, const opal
                 OPAL_TRY(core::check_not_null(&ctx, reinterpret_cast<const void*>(copy.get_instance_proc_addr),
                                               "desc->get_instance_proc_addr"));
                 if (copy.frames_in_flight > 16)
-                    return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                    return core::fail(&ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_FRAMES_IN_FLIGHT_RANGE,
                                       "desc->frames_in_flight is %u; it must be 0 (no pacing) to 16",
                                       copy.frames_in_flight);
                 if (copy.reserved != 0)

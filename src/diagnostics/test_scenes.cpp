@@ -42,10 +42,10 @@ Result read_scene_parameters(const core::Context& context, const opal_test_scene
     if (desc.reserved != 0)
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "scene->reserved must be 0");
     if (desc.ambient < 0.0f)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NEGATIVE_VALUE,
                           "scene->ambient is %g; it must be >= 0", double(desc.ambient));
     if (desc.quad_distance < 0.0f)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NEGATIVE_VALUE,
                           "scene->quad_distance is %g; it must be > 0 (or 0 for the default)",
                           double(desc.quad_distance));
 

@@ -25,11 +25,11 @@ Result validate_frame_desc(const core::Context& context, BackendKind kind, const
     view->projection = core::mat4_from(copy->projection);
     view->view_projection = core::mat4_multiply(view->projection, view->view);
     if (!core::mat4_invert(view->projection, &view->inverse_projection))
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PROJECTION_NOT_INVERTIBLE,
                           "frame->projection is not invertible");
     core::Mat4 unused;
     if (!core::mat4_invert(view->view, &unused))
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "frame->view is not invertible");
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_VIEW_NOT_INVERTIBLE, "frame->view is not invertible");
 
     opal_clip_depth clip = static_cast<opal_clip_depth>(copy->clip_depth);
     if (clip == OPAL_CLIP_DEPTH_BACKEND_DEFAULT)
@@ -44,10 +44,10 @@ Result validate_frame_desc(const core::Context& context, BackendKind kind, const
     const bool planes_given = copy->near_plane != 0.0f || copy->far_plane != 0.0f;
     if (planes_given) {
         if (!(copy->near_plane > 0.0f))
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NEAR_PLANE_NOT_POSITIVE,
                               "frame->near_plane is %g; it must be > 0", double(copy->near_plane));
         if (!view->infinite_far && !(copy->far_plane > copy->near_plane))
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_FAR_PLANE_NOT_BEYOND_NEAR,
                               "frame->far_plane (%g) must be greater than near_plane (%g)", double(copy->far_plane),
                               double(copy->near_plane));
         view->near_plane = copy->near_plane;

@@ -122,7 +122,7 @@ Result read_host_buffer(const core::Context& context, BackendKind kind, const op
                  {kBufferStorage, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "VK_BUFFER_USAGE_STORAGE_BUFFER_BIT"}};
     for (const auto& need : needs)
         if ((usage & need.rhi) && !(v.usage & need.vk))
-            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_HOST_BUFFER_USAGE,
                               "%s: opal_vulkan_buffer.usage is 0x%x, without %s, which this use needs", argument,
                               unsigned(v.usage), need.name);
     out->handle = reinterpret_cast<uint64_t>(v.buffer);
@@ -140,12 +140,12 @@ Result read_host_texture(const core::Context& context, BackendKind kind, const o
     OPAL_TRY(core::check_enum(&context, t.type, 2, field));
     const TextureType given = t.type == OPAL_HOST_TEXTURE_TYPE_3D ? TextureType::Texture3D : TextureType::Texture2D;
     if (given != type)
-        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_HOST_TEXTURE_TYPE,
                           "%s->type is %s, but this use samples a %s texture", argument,
                           given == TextureType::Texture3D ? "OPAL_HOST_TEXTURE_TYPE_3D" : "OPAL_HOST_TEXTURE_TYPE_2D",
                           type == TextureType::Texture3D ? "3D" : "2D");
     if (type == TextureType::Texture2D && t.depth > 1)
-        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_HOST_TEXTURE_DEPTH,
                           "%s->depth is %u; a 2D texture has depth 1 (or 0)", argument, t.depth);
     const void* gl = nullptr;
     const void* vulkan = nullptr;

@@ -122,6 +122,16 @@ TEST_F(BadInput, BackendCreation) {
     expect_rejected(opal_backend_create_vulkan(context_, &vk, &out), OPAL_MESSAGE_NULL_ARGUMENT, "desc->instance");
     vk.header.size = 12;
     expect_rejected(opal_backend_create_vulkan(context_, &vk, &out), OPAL_MESSAGE_WRONG_STRUCT_SIZE, "desc->header.size");
+    // Handles that are never used: the desc is refused before any Vulkan call.
+    opal_vulkan_backend_desc_defaults(&vk);
+    vk.instance = reinterpret_cast<VkInstance>(uintptr_t(0x10));
+    vk.physical_device = reinterpret_cast<VkPhysicalDevice>(uintptr_t(0x20));
+    vk.device = reinterpret_cast<VkDevice>(uintptr_t(0x30));
+    vk.queue = reinterpret_cast<VkQueue>(uintptr_t(0x40));
+    vk.get_instance_proc_addr = [](VkInstance, const char*) -> PFN_vkVoidFunction { return nullptr; };
+    vk.frames_in_flight = 17;
+    expect_rejected(opal_backend_create_vulkan(context_, &vk, &out), OPAL_MESSAGE_FRAMES_IN_FLIGHT_RANGE,
+                    "desc->frames_in_flight");
     EXPECT_EQ(out, nullptr);
 }
 
@@ -170,7 +180,10 @@ TEST_F(BadInput, SceneDesc) {
     expect_rejected(render(), OPAL_MESSAGE_NOT_FINITE, "scene->base_color");
     opal_test_scene_desc_defaults(&scene_);
     scene_.ambient = -1;
-    expect_rejected(render(), OPAL_MESSAGE_INVALID_VALUE, "scene->ambient");
+    expect_rejected(render(), OPAL_MESSAGE_NEGATIVE_VALUE, "scene->ambient");
+    opal_test_scene_desc_defaults(&scene_);
+    scene_.quad_distance = -2;
+    expect_rejected(render(), OPAL_MESSAGE_NEGATIVE_VALUE, "scene->quad_distance");
     opal_test_scene_desc_defaults(&scene_);
     scene_.quad_distance = -INFINITY;
     expect_rejected(render(), OPAL_MESSAGE_NOT_FINITE, "scene->quad_distance");

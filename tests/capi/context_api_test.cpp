@@ -123,7 +123,21 @@ TEST(ContextApi, FailingAllocatorGivesOutOfMemoryAndNoHandle) {
     desc.allocator_user_data = &counter;
     opal_context context = reinterpret_cast<opal_context>(0x1);
     EXPECT_EQ(opal_context_create(&desc, &context), OPAL_ERROR_OUT_OF_MEMORY);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_OUT_OF_MEMORY)) << opal_get_last_error_message();
     EXPECT_EQ(context, nullptr);
+    // A backend whose allocation fails after the context was created.
+    counter.fail = false;
+    ASSERT_EQ(opal_context_create(&desc, &context), OPAL_OK);
+    counter.fail = true;
+    opal_null_backend_desc null_desc;
+    opal_null_backend_desc_defaults(&null_desc);
+    opal_backend backend = nullptr;
+    EXPECT_EQ(opal_backend_create_null(context, &null_desc, &backend), OPAL_ERROR_OUT_OF_MEMORY);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_OUT_OF_MEMORY)) << opal_get_last_error_message();
+    EXPECT_EQ(backend, nullptr);
+    counter.fail = false;
+    EXPECT_EQ(opal_context_destroy(context), OPAL_OK);
+    EXPECT_EQ(counter.allocations, counter.frees);
     desc.free = nullptr;
     EXPECT_EQ(opal_context_create(&desc, &context), OPAL_ERROR_INVALID_ARGUMENT);
 }

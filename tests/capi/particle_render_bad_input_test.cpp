@@ -502,7 +502,7 @@ TEST_F(ParticleRenderBadInput, SetDetailTextureRejectsBadArguments) {
     bad.type = OPAL_HOST_TEXTURE_TYPE_2D;
     d = by_resource;
     d.texture = &bad;
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->texture->type");
+    rejected(d, OPAL_MESSAGE_HOST_TEXTURE_TYPE, "desc->texture->type");
     bad = host;
     bad.type = 7;
     rejected(d, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->texture->type");

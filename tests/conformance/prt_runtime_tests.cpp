@@ -993,7 +993,7 @@ OPAL_CTS_TEST(prt_host_geometry, "prt_runtime.host_geometry",
         no_vertex.usage = VK_BUFFER_USAGE_INDEX_BUFFER_BIT;
         opal_host_buffer without = resource;
         without.header.next = &no_vertex;
-        refused_resource(without, by_resource, OPAL_MESSAGE_INVALID_VALUE, "a Vulkan buffer without VERTEX_BUFFER usage");
+        refused_resource(without, by_resource, OPAL_MESSAGE_HOST_BUFFER_USAGE, "a Vulkan buffer without VERTEX_BUFFER usage");
     }
     opal_prt_host_geometry both = by_resource;
     both.position_buffer = buffer;

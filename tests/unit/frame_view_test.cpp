@@ -76,12 +76,20 @@ TEST(FrameView, RejectsNonFiniteSingularAndBadPlanes) {
     frame.projection[0] = 0;  // singular
     frame.projection[5] = 0;
     EXPECT_EQ(rhi::validate_frame_desc(context, rhi::BackendKind::GL, &frame, &copy, &view), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), OPAL_MESSAGE_PROJECTION_NOT_INVERTIBLE);
+    frame = perspective_frame(false, false, false);
+    frame.view[0] = frame.view[5] = frame.view[10] = frame.view[15] = 0;  // all zero except one row: singular
+    frame.view[1] = 1;
+    EXPECT_EQ(rhi::validate_frame_desc(context, rhi::BackendKind::GL, &frame, &copy, &view), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), OPAL_MESSAGE_VIEW_NOT_INVERTIBLE);
     frame = perspective_frame(false, false, false);
     frame.near_plane = 2;
     frame.far_plane = 1;
     EXPECT_EQ(rhi::validate_frame_desc(context, rhi::BackendKind::GL, &frame, &copy, &view), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), OPAL_MESSAGE_FAR_PLANE_NOT_BEYOND_NEAR);
     frame.near_plane = -1;
     EXPECT_EQ(rhi::validate_frame_desc(context, rhi::BackendKind::GL, &frame, &copy, &view), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(opal_get_last_message_id(), OPAL_MESSAGE_NEAR_PLANE_NOT_POSITIVE);
     frame = perspective_frame(false, false, false);
     frame.reversed_z = 7;
     EXPECT_EQ(rhi::validate_frame_desc(context, rhi::BackendKind::GL, &frame, &copy, &view), OPAL_ERROR_INVALID_ARGUMENT);

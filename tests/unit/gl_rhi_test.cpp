@@ -203,5 +203,68 @@ TEST_F(GlRhiTest, SamplesHostDepthWhateverTheHostsTextureParameters) {
         }
 }
 
+// A host buffer or texture whose GL object contradicts what Opal needs is refused, each rule
+// with its own message id.
+TEST_F(GlRhiTest, HostObjectsThatContradictTheirUseAreRefused) {
+    backends::gl::GlFunctions gl;
+    ASSERT_EQ(backends::gl::load_gl_functions(nullptr, gl_desc().get_proc_address, nullptr, &gl), OPAL_OK);
+    const auto proc = [&](const char* name) { return gl_desc().get_proc_address(name, gl_desc().user_data); };
+    const auto texture_parameter = reinterpret_cast<PFNGLTEXTUREPARAMETERIPROC>(proc("glTextureParameteri"));
+    const auto tex_image_2d = reinterpret_cast<PFNGLTEXIMAGE2DPROC>(proc("glTexImage2D"));
+    ASSERT_TRUE(texture_parameter && tex_image_2d);
+
+    const std::vector<float> data(16, 1.0f);
+    const uint64_t buffer = host().create_geometry_buffer(data.data(), data.size() * sizeof(float));
+    ASSERT_NE(buffer, 0u);
+    rhi::HostBufferDesc buffer_desc;
+    buffer_desc.handle = buffer;
+    buffer_desc.size = data.size() * sizeof(float) + 4;  // more than the buffer holds
+    buffer_desc.usage = rhi::kBufferVertex;
+    Owned<rhi::Buffer> imported;
+    EXPECT_EQ(device().import_buffer(buffer_desc, &imported), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_HOST_BUFFER_TOO_SMALL)) << core::last_error_message();
+    buffer_desc.size = 0;  // the whole buffer
+    EXPECT_EQ(device().import_buffer(buffer_desc, &imported), OPAL_OK) << core::last_error_message();
+    imported.reset();
+    host().destroy_geometry_buffer(buffer);
+
+    GLuint names[2] = {};
+    gl.CreateTextures(GL_TEXTURE_2D, 1, &names[0]);
+    gl.TextureStorage2D(names[0], 2, GL_RGBA8, 4, 4);
+    texture_parameter(names[0], GL_TEXTURE_BASE_LEVEL, 1);
+    gl.GenTextures(1, &names[1]);
+    gl.BindTexture(GL_TEXTURE_2D, names[1]);
+    tex_image_2d(GL_TEXTURE_2D, 0, GL_RGBA8, 4, 4, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);  // level 0 only
+    gl.BindTexture(GL_TEXTURE_2D, 0);
+    ASSERT_EQ(gl.GetError(), GLenum(GL_NO_ERROR));
+    const struct {
+        GLuint name;
+        uint32_t id;
+    } cases[] = {{names[0], OPAL_MESSAGE_HOST_TEXTURE_BASE_LEVEL}, {names[1], OPAL_MESSAGE_HOST_TEXTURE_INCOMPLETE}};
+    for (const auto& c : cases) {
+        rhi::HostTextureDesc texture_desc;
+        texture_desc.type = rhi::TextureType::Texture2D;
+        texture_desc.handle = c.name;
+        Owned<rhi::Texture> texture;
+        EXPECT_EQ(device().import_texture(texture_desc, &texture), OPAL_ERROR_INVALID_ARGUMENT) << c.id;
+        EXPECT_EQ(core::last_message_id(), c.id) << core::last_error_message();
+    }
+    gl.DeleteTextures(2, names);
+}
+
+// After a command of a list failed, every later command is skipped and logged as such.
+TEST_F(GlRhiTest, CommandsAfterAFailureAreLoggedAsSkipped) {
+    rhi::CommandList* commands = nullptr;
+    ASSERT_EQ(device().begin_standalone(&commands), OPAL_OK);
+    commands->draw(3, 1, 0, 0);  // outside a render pass
+    EXPECT_EQ(commands->status(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_INTERNAL_RULE)) << core::last_error_message();
+    commands->draw(3, 1, 0, 0);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_INTERNAL_RULE));  // the first failure is kept
+    ASSERT_FALSE(logged_ids().empty());
+    EXPECT_EQ(logged_ids().back(), uint32_t(OPAL_MESSAGE_COMMAND_SKIPPED));
+    EXPECT_EQ(device().submit_and_wait(), OPAL_ERROR_INVALID_STATE);
+}
+
 }  // namespace
 }  // namespace opal::test

@@ -32,8 +32,11 @@ constexpr uint32_t kWidth = 64, kHeight = 48;
 
 // Warnings Opal logs (host errors it found pending).
 std::vector<std::string> g_warnings;
-void capture_warnings(uint32_t severity, uint32_t, const char* message, void*) {
-    if (severity == OPAL_LOG_SEVERITY_WARNING) g_warnings.emplace_back(message);
+std::vector<uint32_t> g_warning_ids;
+void capture_warnings(uint32_t severity, uint32_t id, const char* message, void*) {
+    if (severity != OPAL_LOG_SEVERITY_WARNING) return;
+    g_warnings.emplace_back(message);
+    g_warning_ids.push_back(id);
 }
 const float kSky[4] = {0.16f, 0.22f, 0.32f, 1.0f};
 
@@ -84,6 +87,7 @@ protected:
         ASSERT_EQ(opal_context_desc_defaults(&context_desc), OPAL_OK);
         context_desc.log_callback = capture_warnings;
         g_warnings.clear();
+        g_warning_ids.clear();
         ASSERT_EQ(opal_context_create(&context_desc, &context_), OPAL_OK);
         ASSERT_TRUE(host_->create_targets(kWidth, kHeight, hosts::ColorFormat::RGBA8, hosts::DepthFormat::Depth32F));
     }
@@ -518,6 +522,7 @@ TEST_F(GlStateRestoreTest, PendingHostErrorsAreLoggedAsWarningsNotReturned) {
     EXPECT_EQ(opal_test_scene_render(backend, &frame, &scene), OPAL_OK) << opal_get_last_error_message();
     ASSERT_EQ(g_warnings.size(), 1u);
     EXPECT_NE(g_warnings[0].find("GL_INVALID_ENUM"), std::string::npos) << g_warnings[0];
+    EXPECT_EQ(g_warning_ids[0], uint32_t(OPAL_MESSAGE_BACKEND_CALL_FAILED));
     EXPECT_EQ(gl_.GetError(), GLenum(GL_NO_ERROR));
     ASSERT_EQ(opal_backend_destroy(backend), OPAL_OK);
 }

@@ -36,6 +36,7 @@ TEST(NullRhi, CopyTextureValidatesLikeTheRealBackends) {
     ASSERT_EQ(device->begin_standalone(&commands), OPAL_OK);
     commands->copy_texture(*copy, *host_texture, {});
     EXPECT_EQ(commands->status(), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_INTERNAL_RULE));
     EXPECT_NE(std::string(core::last_error_message()).find("source only"), std::string::npos) << core::last_error_message();
     EXPECT_EQ(device->submit_and_wait(), OPAL_ERROR_INVALID_ARGUMENT);
 }

@@ -225,7 +225,7 @@ TEST_F(ParticleRenderGlState, MutableHostDetailTextureIsCheckedAtImportAndEveryR
     desc.gl_texture = name;
     // Level 0 only, GL_TEXTURE_MAX_LEVEL 1000: incomplete for a mipmap filter.
     EXPECT_EQ(opal_particle_renderer_set_detail_texture(renderer, &desc), OPAL_ERROR_INVALID_ARGUMENT);
-    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_INVALID_VALUE));
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_HOST_TEXTURE_INCOMPLETE));
     EXPECT_NE(std::strstr(opal_get_last_error_message(), "not mipmap complete"), nullptr) << opal_get_last_error_message();
     texture_parameteri(name, GL_TEXTURE_MAX_LEVEL, 0);
     EXPECT_EQ(opal_particle_renderer_set_detail_texture(renderer, &desc), OPAL_OK) << opal_get_last_error_message();

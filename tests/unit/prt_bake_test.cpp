@@ -486,6 +486,7 @@ TEST(PrtBake, ProgressReportsAndCancellationLeavesOutputUntouched) {
             d.thread_count = threads;
             std::vector<float> out(size_t(d.vertex_count) * 9, 42.0f);
             EXPECT_EQ(opal_prt_bake_diffuse(&d, out.data(), out.size()), OPAL_ERROR_CANCELLED) << cancel_at;
+            EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_CANCELLED)) << cancel_at;
             EXPECT_TRUE(std::all_of(out.begin(), out.end(), [](float x) { return x == 42.0f; })) << cancel_at;
             if (threads != 1) continue;
             if (cancel_at == 0.0f) {

@@ -6,6 +6,7 @@ namespace opal::test {
 
 opal_gl_backend_desc RhiFixture::gl_desc_ = {};
 opal_vulkan_backend_desc RhiFixture::vulkan_desc_ = {};
+std::vector<uint32_t> RhiFixture::logged_ids_;
 
 void RhiFixture::SetUp() {
     std::string error;
@@ -15,6 +16,8 @@ void RhiFixture::SetUp() {
     opal_context_desc context_desc = {};
     context_desc.header = {OPAL_STRUCTURE_TYPE_CONTEXT_DESC, sizeof(context_desc), nullptr};
     context_desc.header_version = OPAL_HEADER_VERSION;
+    logged_ids_.clear();
+    context_desc.log_callback = [](uint32_t, uint32_t id, const char*, void*) { logged_ids_.push_back(id); };
     context_ = std::make_unique<core::Context>(context_desc);
     core::Result result;
     if (gl) {
@@ -100,15 +103,19 @@ void RhiFixture::fail_a_frame(const void* host_targets, bool end_pass) {
     ASSERT_EQ(device().begin_frame(frame_desc, &frame), OPAL_OK) << core::last_error_message();
     rhi::Frame second;
     EXPECT_EQ(device().begin_frame(frame_desc, &second), OPAL_ERROR_INVALID_STATE);  // one frame at a time
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_INTERNAL_RULE)) << core::last_error_message();
     rhi::RenderPassDesc pass;
     pass.color_count = 1;
     pass.colors[0] = {frame.targets.color, rhi::LoadOp::Clear, {0.25f, 0.5f, 0.75f, 1}};
     frame.commands->begin_render_pass(pass);
     frame.commands->draw(3, 1, 0, 0);  // no pipeline
     EXPECT_EQ(frame.commands->status(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_INTERNAL_RULE)) << core::last_error_message();
     if (end_pass) frame.commands->end_render_pass();
     EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_INTERNAL_RULE)) << core::last_error_message();
     EXPECT_EQ(device().end_frame(), OPAL_ERROR_INVALID_STATE);  // already ended
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_INTERNAL_RULE)) << core::last_error_message();
 }
 
 void RhiFixture::linearize_host_depth(hosts::DepthFormat depth_format, DepthRange range,

@@ -24,6 +24,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace opal::test {
 
@@ -45,6 +46,8 @@ protected:
     rhi::Device& device() { return *device_; }
     hosts::Host& host() { return *host_; }
     core::Context& context() { return *context_; }
+    // The ids of every message the context logged since SetUp, in order.
+    static const std::vector<uint32_t>& logged_ids() { return logged_ids_; }
 
     // A texture, expected to be created (nullptr and a test failure otherwise).
     Owned<rhi::Texture> texture(const rhi::TextureDesc& desc, const void* data = nullptr, size_t size = 0);
@@ -85,6 +88,7 @@ private:
     Owned<rhi::Device> device_;
     static opal_gl_backend_desc gl_desc_;
     static opal_vulkan_backend_desc vulkan_desc_;
+    static std::vector<uint32_t> logged_ids_;
 };
 
 // The fixture of the tests shared by all backends, instantiated once per backend.

@@ -65,6 +65,7 @@ inline void expect_copy_refusals(rhi::Device& device) {
         if (c.in_pass) commands->begin_render_pass(pass);
         commands->copy_texture(*c.source, *c.destination, c.region);
         EXPECT_EQ(commands->status(), c.result);
+        EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_INTERNAL_RULE)) << core::last_error_message();
         EXPECT_NE(std::string(core::last_error_message()).find(c.rule), std::string::npos) << core::last_error_message();
         commands->copy_texture(*rgba8, *half, {});  // skipped; the first error is kept
         EXPECT_EQ(commands->status(), c.result);

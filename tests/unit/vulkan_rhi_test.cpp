@@ -344,5 +344,27 @@ TEST_F(VulkanRhiTest, SubAllocatesSmallResourcesAndReturnsRangesThroughTheReleas
     }
 }
 
+// A host texture described beyond the device's image limits, or without its view's format, is
+// refused before any Vulkan call (the handles below are never used).
+TEST_F(VulkanRhiTest, HostTexturesBeyondTheLimitsOrWithoutAFormatAreRefused) {
+    rhi::HostTextureDesc good;
+    good.type = rhi::TextureType::Texture3D;
+    good.handle = 0x1000;
+    good.view = 0x2000;
+    good.vk_format = VK_FORMAT_R8G8B8A8_UNORM;
+    good.vk_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    good.width = good.height = good.depth = 4;
+    rhi::HostTextureDesc desc = good;
+    desc.width = 1u << 20;
+    Owned<rhi::Texture> texture;
+    EXPECT_EQ(device().import_texture(desc, &texture), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_HOST_TEXTURE_EXTENT)) << core::last_error_message();
+    desc = good;
+    desc.vk_format = VK_FORMAT_UNDEFINED;
+    EXPECT_EQ(device().import_texture(desc, &texture), OPAL_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(core::last_message_id(), uint32_t(OPAL_MESSAGE_HOST_TEXTURE_FORMAT_UNDEFINED)) << core::last_error_message();
+    EXPECT_EQ(texture, nullptr);
+}
+
 }  // namespace
 }  // namespace opal::test
