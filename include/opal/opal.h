@@ -266,7 +266,11 @@ typedef struct opal_struct_header {
  * GL again at each use (a host may delete or redefine its objects). The resource stays the
  * host's: Opal never writes, resizes, transitions or frees it; it must outlive every call that
  * uses it, and the host orders its own writes to it before Opal's work (Vulkan: before the
- * command buffers Opal records into), as for its own draws. */
+ * command buffers Opal records into), as for its own draws.
+ * Errors of the calls that take one, besides those of every struct: INVALID_ARGUMENT with
+ * OPAL_MESSAGE_HOST_TEXTURE_TYPE (a type other than the use samples), HOST_TEXTURE_DEPTH (a 2D
+ * texture with depth above 1), HOST_BUFFER_USAGE (a Vulkan buffer's usage without a bit the use
+ * needs), and the backend's own (opal_gl.h, opal_vulkan.h). */
 
 typedef struct opal_host_buffer {
     /** OPAL_STRUCTURE_TYPE_HOST_BUFFER; next: the backend's opal_gl_buffer or opal_vulkan_buffer
@@ -441,10 +445,14 @@ typedef enum opal_clip_depth {
  *  negative) Opal mirrors its winding to match. */
 typedef struct opal_frame_desc {
     opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_FRAME_DESC; next = backend targets */
-    float view[16];            /**< world -> view. All zero = identity. */
-    float projection[16];      /**< view -> clip. All zero = identity. */
+    /** world -> view. All zero = identity. Must be invertible (OPAL_MESSAGE_VIEW_NOT_INVERTIBLE). */
+    float view[16];
+    /** view -> clip. All zero = identity. Must be invertible
+     *  (OPAL_MESSAGE_PROJECTION_NOT_INVERTIBLE). */
+    float projection[16];
     /** Distances to the near and far planes in view units (> 0, far > near). Both 0 = derive
-     *  from the projection. With infinite_far the far value is ignored. */
+     *  from the projection. With infinite_far the far value is ignored. Errors:
+     *  OPAL_MESSAGE_NEAR_PLANE_NOT_POSITIVE, OPAL_MESSAGE_FAR_PLANE_NOT_BEYOND_NEAR. */
     float near_plane;
     float far_plane;
     uint32_t clip_depth;       /**< opal_clip_depth of the projection's output */
@@ -493,8 +501,8 @@ OPAL_API opal_result opal_frame_desc_defaults_sized(opal_frame_desc* desc, uint3
  * made inside a scope; opal_backend_destroy may not. */
 
 /** Opens a frame scope on `backend` with the host targets chained in frame->header.next (as for
- *  a render call). Errors: INVALID_ARGUMENT (NULL, stale backend, the frame's checks, the
- *  targets' checks), UNSUPPORTED (target formats), INVALID_STATE (a scope is already open:
+ *  a render call). Errors: INVALID_ARGUMENT (NULL, stale backend, the frame's checks as for
+ *  opal_test_scene_render, the targets' checks), UNSUPPORTED (target formats), INVALID_STATE (a scope is already open:
  *  OPAL_MESSAGE_FRAME_SCOPE). On failure no scope is open and nothing the host owns changed.
  *  Threading: the backend's. Lifetime: until opal_frame_end on the same backend. */
 OPAL_API opal_result opal_frame_begin(opal_backend backend, const opal_frame_desc* frame);
@@ -529,8 +537,11 @@ typedef struct opal_test_scene_desc {
     float model[16];            /**< object -> world for the scene's geometry; all zero = identity */
     float light_direction[3];   /**< world direction towards the light; all zero = (0.3, 0.8, 0.5) */
     float base_color[4];        /**< linear RGBA albedo; all zero = (0.8, 0.8, 0.8, 1) */
-    float ambient;              /**< ambient term added to Lambert, finite and >= 0 (default 0) */
-    float quad_distance;        /**< HOST_DEPTH_TEST: view distance of the quad; 0 = 5 */
+    /** ambient term added to Lambert, finite and >= 0 (default 0; negative:
+     *  OPAL_MESSAGE_NEGATIVE_VALUE) */
+    float ambient;
+    /** HOST_DEPTH_TEST: view distance of the quad; 0 = 5 (negative: OPAL_MESSAGE_NEGATIVE_VALUE) */
+    float quad_distance;
     uint32_t reserved;          /**< must be 0 (no implicit tail padding) */
 } opal_test_scene_desc;
 
@@ -553,7 +564,10 @@ OPAL_API opal_result opal_test_scene_desc_defaults_sized(opal_test_scene_desc* d
  *  render pass) and leaves the images in their layout_after; submits nothing.
  *  Null: validates and returns OPAL_OK.
  *  Errors: INVALID_ARGUMENT (NULL, struct type/size, enum, NaN/inf, zero-sized or mismatched
- *  targets, wrong backend's targets), UNSUPPORTED (target format), BACKEND_ERROR. */
+ *  targets, wrong backend's targets, the frame's checks: PROJECTION_NOT_INVERTIBLE,
+ *  VIEW_NOT_INVERTIBLE, NEAR_PLANE_NOT_POSITIVE, FAR_PLANE_NOT_BEYOND_NEAR; a negative ambient
+ *  or quad_distance: NEGATIVE_VALUE), UNSUPPORTED (target format), INVALID_STATE (called while
+ *  this backend is already recording a frame for another call: FRAME_SCOPE), BACKEND_ERROR. */
 OPAL_API opal_result opal_test_scene_render(opal_backend backend, const opal_frame_desc* frame,
                                             const opal_test_scene_desc* scene);
 

@@ -98,7 +98,8 @@ typedef struct opal_gl_frame_targets {
 
 /** The GL part of an opal_host_buffer (chained into its header.next): a buffer object of the
  *  backend's context (or its share group), made by glCreateBuffers or bound once after
- *  glGenBuffers. */
+ *  glGenBuffers. An opal_host_buffer.size above the buffer's size is refused
+ *  (OPAL_MESSAGE_HOST_BUFFER_TOO_SMALL). */
 typedef struct opal_gl_buffer {
     opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_GL_BUFFER; next must be NULL */
     uint32_t name;             /**< required: the buffer name */
@@ -107,7 +108,9 @@ typedef struct opal_gl_buffer {
 
 /** The GL part of an opal_host_texture: a texture of the host's opal_host_texture.type target
  *  (GL_TEXTURE_2D or GL_TEXTURE_3D), level 0 of a float or normalised colour format, sampling
- *  complete (immutable storage, or GL_TEXTURE_MAX_LEVEL 0, or a full mip chain; base level 0). */
+ *  complete (immutable storage, or GL_TEXTURE_MAX_LEVEL 0, or a full mip chain; base level 0).
+ *  Refused otherwise: INVALID_ARGUMENT with OPAL_MESSAGE_HOST_TEXTURE_BASE_LEVEL (base level not
+ *  0) or OPAL_MESSAGE_HOST_TEXTURE_INCOMPLETE (a mutable texture not mipmap complete). */
 typedef struct opal_gl_texture {
     opal_struct_header header; /**< OPAL_STRUCTURE_TYPE_GL_TEXTURE; next must be NULL */
     uint32_t name;             /**< required: the texture name */

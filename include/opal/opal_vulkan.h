@@ -154,8 +154,8 @@ OPAL_API opal_result opal_vulkan_backend_desc_defaults_sized(opal_vulkan_backend
 #define opal_vulkan_backend_desc_defaults(desc) opal_vulkan_backend_desc_defaults_sized((desc), (uint32_t)sizeof(opal_vulkan_backend_desc))
 
 /** Creates a Vulkan backend on the host's device.
- *  Errors: INVALID_ARGUMENT (NULL handles, struct type/size, frames_in_flight above 16 or
- *  reserved not 0: OPAL_MESSAGE_INVALID_VALUE), UNSUPPORTED (device below 1.3,
+ *  Errors: INVALID_ARGUMENT (NULL handles, struct type/size, frames_in_flight above 16:
+ *  OPAL_MESSAGE_FRAMES_IN_FLIGHT_RANGE, reserved not 0: OPAL_MESSAGE_RESERVED_NOT_ZERO), UNSUPPORTED (device below 1.3,
  *  missing function: the message names it), OUT_OF_MEMORY, BACKEND_ERROR (a VkResult, named).
  *  Lifetime: until opal_backend_destroy; the device and instance must outlive it. */
 OPAL_API opal_result opal_backend_create_vulkan(opal_context context, const opal_vulkan_backend_desc* desc,
@@ -200,7 +200,8 @@ typedef struct opal_vulkan_buffer {
 
 /** The Vulkan part of an opal_host_texture: a VkImage of the backend's VkDevice (optimal
  *  tiling, one sample, VK_IMAGE_USAGE_SAMPLED_BIT), the view Opal samples and the layout the
- *  image is in whenever Opal's recorded work runs. */
+ *  image is in whenever Opal's recorded work runs. opal_host_texture's width, height and depth
+ *  must be within the device's maxImageDimension2D / 3D (OPAL_MESSAGE_HOST_TEXTURE_EXTENT). */
 typedef struct opal_vulkan_texture {
     opal_struct_header header;  /**< OPAL_STRUCTURE_TYPE_VULKAN_TEXTURE; next must be NULL */
     VkImage image;              /**< required */
@@ -208,7 +209,8 @@ typedef struct opal_vulkan_texture {
      *  swizzle are what is sampled */
     VkImageView view;
     /** the view's format: a single-plane format of Vulkan 1.3 the device samples with linear
-     *  filtering in optimal tiling (no integer, depth, stencil or multi-planar formats) */
+     *  filtering in optimal tiling (no integer, depth, stencil or multi-planar formats);
+     *  VK_FORMAT_UNDEFINED is refused (OPAL_MESSAGE_HOST_TEXTURE_FORMAT_UNDEFINED) */
     VkFormat format;
     /** VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL or VK_IMAGE_LAYOUT_GENERAL */
     VkImageLayout layout;

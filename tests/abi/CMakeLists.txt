@@ -2,6 +2,8 @@
 #   exported_symbols     libopal exports exactly the OPAL_API functions, links no GL/Vulkan, SONAME
 #   headers_c99          every public header compiles alone and together as C99, -Werror
 #   headers_cxx17        the same as C++17
+#   id_ranges            each header's structure types and message ids lie in its owner's range
+#   message_ids_used     every declared message id is raised by the code and asserted by a test
 #   packaging_consumer   cmake --install into a temporary prefix, then examples/consumer built out
 #                        of tree with find_package(Opal) and with pkg-config, both run
 
@@ -56,7 +58,11 @@ add_test(NAME headers_cxx17
                  --work-dir ${CMAKE_CURRENT_BINARY_DIR}/headers_cxx17)
 add_test(NAME id_ranges
          COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_ranges.py --include-dir ${PROJECT_SOURCE_DIR}/include)
-set_tests_properties(headers_c99 headers_cxx17 id_ranges PROPERTIES LABELS "abi" TIMEOUT 120)
+# Every message id of every public header (opal.h's and the modules' own: opal_prt.h,
+# opal_particles.h) is raised by the code and asserted by a test.
+add_test(NAME message_ids_used
+         COMMAND ${Python3_EXECUTABLE} ${OPAL_ABI_DIR}/check_message_ids.py --source-dir ${PROJECT_SOURCE_DIR})
+set_tests_properties(headers_c99 headers_cxx17 id_ranges message_ids_used PROPERTIES LABELS "abi" TIMEOUT 120)
 
 if(OPAL_PKG_CONFIG)
     set(opal_packaging_args

@@ -8,7 +8,7 @@ Reads the enums named *_message_id in include/opal/*.h. Each enumerator (except 
 OPAL_MESSAGE_NONE) must appear in the library's sources (src/, backends/) and in at least one
 test (tests/, tools/cts/; the frozen ABI headers do not count): an id nothing raises is dead
 weight in the manual, and an id no test matches is a failure nobody checked. Prints the ids that
-break either rule.
+break either rule. UNTESTABLE lists the few ids exempt from the second rule, with why.
 """
 import argparse
 import glob
@@ -19,6 +19,14 @@ import sys
 ENUM = re.compile(r"typedef\s+enum\s+(\w+_message_id)\s*\{(.*?)\}\s*\w+\s*;", re.S)
 ENUMERATOR = re.compile(r"^\s*(OPAL_\w+)\s*=", re.M)
 SOURCE_EXTENSIONS = (".c", ".cpp", ".h", ".hpp", ".inl")
+
+# Ids raised by the code that no test can provoke on the software devices the tests run on
+# (llvmpipe / OSMesa, lavapipe). Each needs its reason; nothing else belongs here.
+UNTESTABLE = {
+    # VK_ERROR_DEVICE_LOST and GL_CONTEXT_LOST: lavapipe and llvmpipe never lose their device,
+    # and no API call makes them (a lost device needs a GPU reset or a driver crash).
+    "OPAL_MESSAGE_DEVICE_LOST": "no software device can be made to lose itself",
+}
 
 
 def read_tree(roots, skip):
@@ -49,7 +57,7 @@ def main(argv):
     failures = 0
     for header, e in ids:
         word = re.compile(r"\b%s\b" % e)
-        raised, tested = bool(word.search(code)), bool(word.search(tests))
+        raised, tested = bool(word.search(code)), bool(word.search(tests)) or e in UNTESTABLE
         if not raised or not tested:
             failures += 1
             print("FAIL %s %s: %s" % (header, e, "never raised" if not raised else "asserted by no test"))
