@@ -74,8 +74,52 @@ namespace Opal.Native
         OPAL_MESSAGE_FRAME_SCOPE = 25,
         /// <summary>A `reserved` field is not 0.</summary>
         OPAL_MESSAGE_RESERVED_NOT_ZERO = 26,
+        /// <summary>A float that must be &gt;= 0 is negative (opal_test_scene_desc.ambient, quad_distance).</summary>
+        OPAL_MESSAGE_NEGATIVE_VALUE = 27,
         OPAL_MESSAGE_CONTEXT_CREATED = 100,
         OPAL_MESSAGE_BACKEND_CREATED = 101,
+        /// <summary>opal_frame_desc.projection has no inverse (singular, e.g. a zero column).</summary>
+        OPAL_MESSAGE_PROJECTION_NOT_INVERTIBLE = 200,
+        /// <summary>opal_frame_desc.view has no inverse.</summary>
+        OPAL_MESSAGE_VIEW_NOT_INVERTIBLE = 201,
+        /// <summary>opal_frame_desc.near_plane is not &gt; 0 while the planes are given (either not 0).</summary>
+        OPAL_MESSAGE_NEAR_PLANE_NOT_POSITIVE = 202,
+        /// <summary>opal_frame_desc.far_plane is not greater than near_plane (and infinite_far is 0).</summary>
+        OPAL_MESSAGE_FAR_PLANE_NOT_BEYOND_NEAR = 203,
+        /// <summary>opal_vulkan_backend_desc.frames_in_flight is above 16.</summary>
+        OPAL_MESSAGE_FRAMES_IN_FLIGHT_RANGE = 300,
+        /// <summary>opal_vulkan_buffer.usage lacks a VK_BUFFER_USAGE_* bit the use needs (the message names it).</summary>
+        OPAL_MESSAGE_HOST_BUFFER_USAGE = 400,
+        /// <summary>GL: opal_host_buffer.size is larger than the buffer object holds.</summary>
+        OPAL_MESSAGE_HOST_BUFFER_TOO_SMALL = 401,
+        /// <summary>opal_host_texture.type is not the type the use samples (2D where 3D is needed, or back).</summary>
+        OPAL_MESSAGE_HOST_TEXTURE_TYPE = 402,
+        /// <summary>A 2D opal_host_texture has depth above 1.</summary>
+        OPAL_MESSAGE_HOST_TEXTURE_DEPTH = 403,
+        /// <summary>Vulkan: a host texture's width, height or depth is above the device's image limit.</summary>
+        OPAL_MESSAGE_HOST_TEXTURE_EXTENT = 404,
+        /// <summary>Vulkan: opal_vulkan_texture.format is VK_FORMAT_UNDEFINED (the view's format is required).</summary>
+        OPAL_MESSAGE_HOST_TEXTURE_FORMAT_UNDEFINED = 405,
+        /// <summary>GL: the host texture's GL_TEXTURE_BASE_LEVEL is not 0.</summary>
+        OPAL_MESSAGE_HOST_TEXTURE_BASE_LEVEL = 406,
+        /// <summary>GL: the host texture is mutable and not mipmap complete up to GL_TEXTURE_MAX_LEVEL.</summary>
+        OPAL_MESSAGE_HOST_TEXTURE_INCOMPLETE = 407,
+        /// <summary>
+        /// An Opal module broke an RHI rule: a bug in Opal; please report it (with the message).
+        /// The rules a host's input cannot reach, each named by the message: command recording
+        /// (render pass open or closed, a bound pipeline, bindings and push constants, buffer and
+        /// index ranges of binds, draws, dispatches and updates, layouts and barriers of sampled and
+        /// storage textures, texture copies), pipeline descriptions (binding slots, push-constant
+        /// size, attachments, vertex layouts), the creation, reading and writing of Opal's own
+        /// buffers and textures (extents, mips, layers, sizes, usage, writes to host buffers), and
+        /// the order of begin_frame / end_frame and standalone submissions.
+        /// </summary>
+        OPAL_MESSAGE_INTERNAL_RULE = 500,
+        /// <summary>
+        /// Logged (severity ERROR) for each command skipped after an earlier command of the same
+        /// recording failed; the failure itself carries its own id.
+        /// </summary>
+        OPAL_MESSAGE_COMMAND_SKIPPED = 501,
         OPAL_MESSAGE_MAX_ENUM = 0x7FFFFFFF,
     }
 
@@ -695,13 +739,17 @@ namespace Opal.Native
     {
         /// <summary>OPAL_STRUCTURE_TYPE_FRAME_DESC; next = backend targets</summary>
         public opal_struct_header header;
-        /// <summary>world -&gt; view. All zero = identity.</summary>
+        /// <summary>world -&gt; view. All zero = identity. Must be invertible (OPAL_MESSAGE_VIEW_NOT_INVERTIBLE).</summary>
         public fixed float view[16];
-        /// <summary>view -&gt; clip. All zero = identity.</summary>
+        /// <summary>
+        /// view -&gt; clip. All zero = identity. Must be invertible
+        /// (OPAL_MESSAGE_PROJECTION_NOT_INVERTIBLE).
+        /// </summary>
         public fixed float projection[16];
         /// <summary>
         /// Distances to the near and far planes in view units (&gt; 0, far &gt; near). Both 0 = derive
-        /// from the projection. With infinite_far the far value is ignored.
+        /// from the projection. With infinite_far the far value is ignored. Errors:
+        /// OPAL_MESSAGE_NEAR_PLANE_NOT_POSITIVE, OPAL_MESSAGE_FAR_PLANE_NOT_BEYOND_NEAR.
         /// </summary>
         public float near_plane;
         public float far_plane;
@@ -752,9 +800,12 @@ namespace Opal.Native
         public fixed float light_direction[3];
         /// <summary>linear RGBA albedo; all zero = (0.8, 0.8, 0.8, 1)</summary>
         public fixed float base_color[4];
-        /// <summary>ambient term added to Lambert, finite and &gt;= 0 (default 0)</summary>
+        /// <summary>
+        /// ambient term added to Lambert, finite and &gt;= 0 (default 0; negative:
+        /// OPAL_MESSAGE_NEGATIVE_VALUE)
+        /// </summary>
         public float ambient;
-        /// <summary>HOST_DEPTH_TEST: view distance of the quad; 0 = 5</summary>
+        /// <summary>HOST_DEPTH_TEST: view distance of the quad; 0 = 5 (negative: OPAL_MESSAGE_NEGATIVE_VALUE)</summary>
         public float quad_distance;
         /// <summary>must be 0 (no implicit tail padding)</summary>
         public uint reserved;
@@ -836,7 +887,8 @@ namespace Opal.Native
     /// <summary>
     /// The GL part of an opal_host_buffer (chained into its header.next): a buffer object of the
     /// backend's context (or its share group), made by glCreateBuffers or bound once after
-    /// glGenBuffers.
+    /// glGenBuffers. An opal_host_buffer.size above the buffer's size is refused
+    /// (OPAL_MESSAGE_HOST_BUFFER_TOO_SMALL).
     /// </summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct opal_gl_buffer
@@ -865,6 +917,8 @@ namespace Opal.Native
     /// The GL part of an opal_host_texture: a texture of the host's opal_host_texture.type target
     /// (GL_TEXTURE_2D or GL_TEXTURE_3D), level 0 of a float or normalised colour format, sampling
     /// complete (immutable storage, or GL_TEXTURE_MAX_LEVEL 0, or a full mip chain; base level 0).
+    /// Refused otherwise: INVALID_ARGUMENT with OPAL_MESSAGE_HOST_TEXTURE_BASE_LEVEL (base level not
+    /// 0) or OPAL_MESSAGE_HOST_TEXTURE_INCOMPLETE (a mutable texture not mipmap complete).
     /// </summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct opal_gl_texture
@@ -2739,7 +2793,8 @@ namespace Opal.Native
     /// <summary>
     /// The Vulkan part of an opal_host_texture: a VkImage of the backend's VkDevice (optimal
     /// tiling, one sample, VK_IMAGE_USAGE_SAMPLED_BIT), the view Opal samples and the layout the
-    /// image is in whenever Opal's recorded work runs.
+    /// image is in whenever Opal's recorded work runs. opal_host_texture's width, height and depth
+    /// must be within the device's maxImageDimension2D / 3D (OPAL_MESSAGE_HOST_TEXTURE_EXTENT).
     /// </summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct opal_vulkan_texture
@@ -2755,7 +2810,8 @@ namespace Opal.Native
         public ulong view;
         /// <summary>
         /// the view's format: a single-plane format of Vulkan 1.3 the device samples with linear
-        /// filtering in optimal tiling (no integer, depth, stencil or multi-planar formats)
+        /// filtering in optimal tiling (no integer, depth, stencil or multi-planar formats);
+        /// VK_FORMAT_UNDEFINED is refused (OPAL_MESSAGE_HOST_TEXTURE_FORMAT_UNDEFINED)
         /// </summary>
         public int format;
         /// <summary>VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL or VK_IMAGE_LAYOUT_GENERAL</summary>
@@ -2999,8 +3055,8 @@ namespace Opal.Native
 
         /// <summary>
         /// Opens a frame scope on `backend` with the host targets chained in frame-&gt;header.next (as for
-        /// a render call). Errors: INVALID_ARGUMENT (NULL, stale backend, the frame's checks, the
-        /// targets' checks), UNSUPPORTED (target formats), INVALID_STATE (a scope is already open:
+        /// a render call). Errors: INVALID_ARGUMENT (NULL, stale backend, the frame's checks as for
+        /// opal_test_scene_render, the targets' checks), UNSUPPORTED (target formats), INVALID_STATE (a scope is already open:
         /// OPAL_MESSAGE_FRAME_SCOPE). On failure no scope is open and nothing the host owns changed.
         /// Threading: the backend's. Lifetime: until opal_frame_end on the same backend.
         /// </summary>
@@ -3049,7 +3105,10 @@ namespace Opal.Native
         /// render pass) and leaves the images in their layout_after; submits nothing.
         /// Null: validates and returns OPAL_OK.
         /// Errors: INVALID_ARGUMENT (NULL, struct type/size, enum, NaN/inf, zero-sized or mismatched
-        /// targets, wrong backend's targets), UNSUPPORTED (target format), BACKEND_ERROR.
+        /// targets, wrong backend's targets, the frame's checks: PROJECTION_NOT_INVERTIBLE,
+        /// VIEW_NOT_INVERTIBLE, NEAR_PLANE_NOT_POSITIVE, FAR_PLANE_NOT_BEYOND_NEAR; a negative ambient
+        /// or quad_distance: NEGATIVE_VALUE), UNSUPPORTED (target format), INVALID_STATE (called while
+        /// this backend is already recording a frame for another call: FRAME_SCOPE), BACKEND_ERROR.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_test_scene_render", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_test_scene_render(IntPtr backend, opal_frame_desc* frame, opal_test_scene_desc* scene);
@@ -4517,8 +4576,8 @@ namespace Opal.Native
 
         /// <summary>
         /// Creates a Vulkan backend on the host's device.
-        /// Errors: INVALID_ARGUMENT (NULL handles, struct type/size, frames_in_flight above 16 or
-        /// reserved not 0: OPAL_MESSAGE_INVALID_VALUE), UNSUPPORTED (device below 1.3,
+        /// Errors: INVALID_ARGUMENT (NULL handles, struct type/size, frames_in_flight above 16:
+        /// OPAL_MESSAGE_FRAMES_IN_FLIGHT_RANGE, reserved not 0: OPAL_MESSAGE_RESERVED_NOT_ZERO), UNSUPPORTED (device below 1.3,
         /// missing function: the message names it), OUT_OF_MEMORY, BACKEND_ERROR (a VkResult, named).
         /// Lifetime: until opal_backend_destroy; the device and instance must outlive it.
         /// </summary>

@@ -10,18 +10,21 @@
 
 #include <cstdint>
 
-using namespace opal;
-
+namespace opal {
 namespace {
 
-core::Context make_context() {
-    opal_context_desc desc;
-    opal_context_desc_defaults(&desc);
-    return core::Context(desc);
-}
+// A context of default settings for the reads' messages.
+class HostResources : public ::testing::Test {
+protected:
+    static opal_context_desc default_desc() {
+        opal_context_desc desc;
+        opal_context_desc_defaults(&desc);
+        return desc;
+    }
+    const core::Context context{default_desc()};
+};
 
-TEST(HostResources, VulkanBufferWithoutTheUsageOfItsUseIsRefused) {
-    const core::Context context = make_context();
+TEST_F(HostResources, VulkanBufferWithoutTheUsageOfItsUseIsRefused) {
     opal_vulkan_buffer vk = {};
     vk.header = {OPAL_STRUCTURE_TYPE_VULKAN_BUFFER, sizeof(vk), nullptr};
     vk.buffer = reinterpret_cast<VkBuffer>(uintptr_t(0x100));  // never used
@@ -38,8 +41,7 @@ TEST(HostResources, VulkanBufferWithoutTheUsageOfItsUseIsRefused) {
     EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_HOST_BUFFER_USAGE)) << core::last_error_message();
 }
 
-TEST(HostResources, TextureOfAnotherTypeOrA2DTextureWithDepthIsRefused) {
-    const core::Context context = make_context();
+TEST_F(HostResources, TextureOfAnotherTypeOrA2DTextureWithDepthIsRefused) {
     opal_host_texture texture = {};
     texture.header = {OPAL_STRUCTURE_TYPE_HOST_TEXTURE, sizeof(texture), nullptr};
     texture.type = OPAL_HOST_TEXTURE_TYPE_2D;
@@ -58,3 +60,4 @@ TEST(HostResources, TextureOfAnotherTypeOrA2DTextureWithDepthIsRefused) {
 }
 
 }  // namespace
+}  // namespace opal
