@@ -103,7 +103,7 @@ void VulkanCommandList::record_error(core::Result result, uint32_t id, const cha
 bool VulkanCommandList::usable(const char* command) {
     if (status_ != OPAL_OK) return false;
     if (!command_buffer_) {
-        record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                      "%s: the command list is not recording (no begin_frame or begin_standalone)", command);
         return false;
     }
@@ -114,7 +114,7 @@ bool VulkanCommandList::usable(const char* command) {
 void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next) {
     if (!usable("transition")) return;
     if (in_render_pass_) {
-        record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                      "transition: not allowed inside a render pass (declare the next use before begin_render_pass)");
         return;
     }
@@ -122,7 +122,7 @@ void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next
     if (target.is_host_texture()) {
         // The host keeps its image in a sampled layout (import_texture): nothing to record.
         if (next != rhi::TextureState::Sampled)
-            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                          "transition: a host texture (import_texture) is only ever sampled; state %u is refused",
                          static_cast<unsigned>(next));
         return;
@@ -130,7 +130,7 @@ void VulkanCommandList::transition(rhi::Texture& texture, rhi::TextureState next
     const bool depth = rhi::is_depth_format(target.desc().format);
     const bool wants_depth = next == rhi::TextureState::DepthTarget || next == rhi::TextureState::DepthReadOnly;
     if ((depth && (next == rhi::TextureState::ColorTarget || next == rhi::TextureState::Storage)) || (!depth && wants_depth)) {
-        record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                      "transition: %s cannot be used in state %u", rhi::format_name(target.desc().format),
                      static_cast<unsigned>(next));
         return;
@@ -237,7 +237,7 @@ void VulkanCommandList::end_render_pass() {
     // Closed even after an error so the host's command buffer stays valid.
     if (!in_render_pass_) {
         if (usable("end_render_pass"))
-            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE, "end_render_pass: no render pass is open");
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE, "end_render_pass: no render pass is open");
         return;
     }
     device_.vk().vkCmdEndRendering(command_buffer_);
@@ -274,7 +274,7 @@ void VulkanCommandList::set_pipeline(rhi::Pipeline& pipeline) {
 void VulkanCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
     if (!usable("set_scissor")) return;
     if (!in_render_pass_ || x < 0 || y < 0)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "set_scissor: needs an open render pass and a non-negative origin (got %d, %d)", x, y);
     VkRect2D scissor = {{x, y}, {width, height}};
     device_.vk().vkCmdSetScissor(command_buffer_, 0, 1, &scissor);
@@ -283,7 +283,7 @@ void VulkanCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32
 void VulkanCommandList::bind(uint32_t binding, const BoundResource& resource, const char* command) {
     if (!usable(command)) return;
     if (binding >= rhi::kMaxBindings)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s: binding %u is not below %u",
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE, "%s: binding %u is not below %u",
                             command, binding, rhi::kMaxBindings);
     bound_[binding] = resource;
     bound_[binding].bound = true;
@@ -299,13 +299,13 @@ static bool buffer_range_ok(const rhi::Buffer& buffer, uint64_t offset, uint64_t
 
 void VulkanCommandList::bind_uniform_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
     if (!buffer_range_ok(buffer, offset, &size) || offset % device_.limits().minUniformBufferOffsetAlignment != 0)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_uniform_buffer: range at offset %llu is outside the buffer or misaligned",
                             static_cast<unsigned long long>(offset));
     // "To the end" of a large buffer may exceed what one uniform descriptor can address.
     const uint64_t max_range = device_.limits().maxUniformBufferRange;
     if (size > max_range)
-        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
                             "bind_uniform_buffer: %llu bytes exceed the device's maxUniformBufferRange (%llu)",
                             static_cast<unsigned long long>(size), static_cast<unsigned long long>(max_range));
     BoundResource resource;
@@ -318,7 +318,7 @@ void VulkanCommandList::bind_uniform_buffer(uint32_t binding, rhi::Buffer& buffe
 
 void VulkanCommandList::bind_storage_buffer(uint32_t binding, rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
     if (!buffer_range_ok(buffer, offset, &size) || offset % device_.limits().minStorageBufferOffsetAlignment != 0)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_storage_buffer: range at offset %llu is outside the buffer or misaligned",
                             static_cast<unsigned long long>(offset));
     BoundResource resource;
@@ -332,7 +332,7 @@ void VulkanCommandList::bind_storage_buffer(uint32_t binding, rhi::Buffer& buffe
 void VulkanCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rhi::Sampler& sampler) {
     auto& target = static_cast<VulkanTexture&>(texture);
     if (!target.sampled_view)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_texture: binding %u: the texture was not created for sampling", binding);
     // Depth formats often cannot be filtered; catching it here names the binding, where the
     // driver would otherwise sample undefined values.
@@ -355,7 +355,7 @@ void VulkanCommandList::bind_texture(uint32_t binding, rhi::Texture& texture, rh
 void VulkanCommandList::bind_storage_texture(uint32_t binding, rhi::Texture& texture, uint32_t mip_level) {
     auto& target = static_cast<VulkanTexture&>(texture);
     if (mip_level >= kMaxMipLevels || !target.storage_views[mip_level])
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_storage_texture: binding %u: mip %u is not a storage mip of the texture", binding,
                             mip_level);
     BoundResource resource;
@@ -368,7 +368,7 @@ void VulkanCommandList::bind_storage_texture(uint32_t binding, rhi::Texture& tex
 void VulkanCommandList::push_constants(const void* data, uint32_t size) {
     if (!usable("push_constants")) return;
     if (!pipeline_ || !data || size == 0 || size % 4 != 0 || size > pipeline_->bindings.push_constant_bytes)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "push_constants: %u bytes need a bound pipeline declaring at least that many (%u)", size,
                             pipeline_ ? pipeline_->bindings.push_constant_bytes : 0);
     device_.vk().vkCmdPushConstants(command_buffer_, pipeline_->layout,
@@ -378,7 +378,7 @@ void VulkanCommandList::push_constants(const void* data, uint32_t size) {
 void VulkanCommandList::bind_vertex_buffer(rhi::Buffer& buffer, uint64_t offset) {
     if (!usable("bind_vertex_buffer")) return;
     if (!(buffer.desc().usage & rhi::kBufferVertex) || offset >= buffer.desc().size)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_vertex_buffer: not a vertex buffer, or offset %llu outside it",
                             static_cast<unsigned long long>(offset));
     vertex_bytes_ = buffer.desc().size - offset;
@@ -392,7 +392,7 @@ void VulkanCommandList::bind_index_buffer(rhi::Buffer& buffer, uint64_t offset, 
     if (!usable("bind_index_buffer")) return;
     const uint64_t index_bytes = type == rhi::IndexType::Uint16 ? 2 : 4;
     if (!(buffer.desc().usage & rhi::kBufferIndex) || offset >= buffer.desc().size || offset % index_bytes != 0)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "bind_index_buffer: not an index buffer, or offset %llu outside it or misaligned",
                             static_cast<unsigned long long>(offset));
     index_bytes_ = buffer.desc().size - offset;
@@ -460,7 +460,7 @@ bool VulkanCommandList::flush_bindings(const char* command) {
         const rhi::BindingSlot& slot = layout.slots[i];
         const BoundResource& resource = bound_[slot.binding];
         if (!resource.bound || resource.type != slot.type) {
-            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                          "%s: pipeline %s needs binding %u (type %u), which is %s", command, pipeline_->name,
                          slot.binding, static_cast<unsigned>(slot.type),
                          resource.bound ? "bound with another type" : "not bound");
@@ -477,7 +477,7 @@ bool VulkanCommandList::flush_bindings(const char* command) {
         if (in_render_pass_ && tracked(resource)) {
             const Access use = binding_access(slot, resource, false);
             if (binding_needs_barrier(resource, use)) {
-                record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+                record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                              "%s: the %s at binding %u was written since its last barrier to this use; transition "
                              "it to Sampled before the render pass",
                              command, resource.buffer ? "buffer" : "texture", slot.binding);
@@ -496,7 +496,7 @@ bool VulkanCommandList::flush_bindings(const char* command) {
         VkImageLayout image_layout = VK_IMAGE_LAYOUT_UNDEFINED;
         const bool one = texture.one_layout(&image_layout);
         if (!one || (storage ? image_layout != VK_IMAGE_LAYOUT_GENERAL : !is_sampled_layout(image_layout))) {
-            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                          "%s: the texture at binding %u is %s %d; transition it to %s before the render pass", command,
                          slot.binding, one ? "in layout" : "in several layouts (mips or layers apart), one of them",
                          static_cast<int>(image_layout), storage ? "Storage" : "Sampled");
@@ -524,12 +524,12 @@ void VulkanCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uin
                              uint32_t first_instance) {
     if (!usable("draw")) return;
     if (!in_render_pass_ || !pipeline_ || pipeline_->is_compute())
-        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                             "draw: needs an open render pass and a graphics pipeline");
     if (pipeline_->vertex_stride > 0 && vertex_count > 0) {
         const uint64_t end = (uint64_t(first_vertex) + vertex_count) * pipeline_->vertex_stride;
         if (end > vertex_bytes_)
-            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                                 "draw: vertices [%u, +%u) read past the %llu bytes of the bound vertex buffer",
                                 first_vertex, vertex_count, static_cast<unsigned long long>(vertex_bytes_));
     }
@@ -542,10 +542,10 @@ void VulkanCommandList::draw_indexed(uint32_t index_count, uint32_t instance_cou
                                      int32_t vertex_offset, uint32_t first_instance) {
     if (!usable("draw_indexed")) return;
     if (!in_render_pass_ || !pipeline_ || pipeline_->is_compute())
-        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                             "draw_indexed: needs an open render pass and a graphics pipeline");
     if (index_size_ == 0 || (uint64_t(first_index) + index_count) * index_size_ > index_bytes_)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "draw_indexed: indices [%u, +%u) read past the %llu bytes of the bound index buffer",
                             first_index, index_count, static_cast<unsigned long long>(index_bytes_));
     if (!flush_bindings("draw_indexed")) return;
@@ -558,7 +558,7 @@ void VulkanCommandList::draw_indexed(uint32_t index_count, uint32_t instance_cou
 void VulkanCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t groups_z) {
     if (!usable("dispatch")) return;
     if (in_render_pass_ || !pipeline_ || !pipeline_->is_compute())
-        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                             "dispatch: needs a compute pipeline and no open render pass");
     // Outside render passes barriers are allowed, so every binding gets the barrier from its
     // last use here (textures move to the layout their binding needs), instead of asking
@@ -580,7 +580,7 @@ void VulkanCommandList::dispatch(uint32_t groups_x, uint32_t groups_y, uint32_t 
         }
         VulkanTexture& texture = *resource.texture;
         if (!texture.has_contents() && slot.type == rhi::BindingType::SampledTexture) {
-            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                          "dispatch: the texture sampled at binding %u has no contents yet", slot.binding);
             return false;
         }
@@ -608,7 +608,7 @@ void VulkanCommandList::update_buffer(rhi::Buffer& buffer, uint64_t offset, cons
     if (!usable("update_buffer")) return;
     if (in_render_pass_ || !data || size == 0 || size % 4 != 0 || size > 65536 || offset % 4 != 0 ||
         offset > buffer.desc().size || size > buffer.desc().size - offset)
-        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                             "update_buffer: %u bytes at %llu (multiples of 4, at most 65536, inside the %llu-byte "
                             "buffer, outside render passes)",
                             size, static_cast<unsigned long long>(offset),
@@ -645,15 +645,15 @@ void VulkanCommandList::copy_texture(rhi::Texture& source, rhi::Texture& destina
     char why[320];
     const core::Result result =
         rhi::check_texture_copy(source, destination, region, in_render_pass_, &copy, why, sizeof(why));
-    if (result != OPAL_OK) return record_error(result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+    if (result != OPAL_OK) return record_error(result, OPAL_MESSAGE_INTERNAL_RULE, "%s", why);
     if (source.is_host_texture())
-        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FEATURE,
                             "copy_texture: the source is a host texture (import_texture), which Vulkan only samples "
                             "(its image need not allow transfers)");
     auto& from = static_cast<VulkanTexture&>(source);
     auto& to = static_cast<VulkanTexture&>(destination);
     if (from.at(copy.src_mip, 0).layout == VK_IMAGE_LAYOUT_UNDEFINED)
-        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                             "copy_texture: source mip %u has no contents yet (never uploaded, rendered or written)",
                             copy.src_mip);
     // Both mips get the barrier from their earlier uses, recorded together; later uses start
@@ -683,14 +683,14 @@ void VulkanCommandList::generate_mips(rhi::Texture& texture) {
     if (!usable("generate_mips")) return;
     char why[320];
     const core::Result result = rhi::check_generate_mips(texture, in_render_pass_, why, sizeof(why));
-    if (result != OPAL_OK) return record_error(result, OPAL_MESSAGE_INVALID_VALUE, "%s", why);
+    if (result != OPAL_OK) return record_error(result, OPAL_MESSAGE_INTERNAL_RULE, "%s", why);
     // The format blits with linear filtering: create_texture checked kMipGenerationFeatures for
     // kTextureGenerateMips.
     auto& target = static_cast<VulkanTexture&>(texture);
     const rhi::TextureDesc& desc = target.desc();
     for (uint32_t layer = 0; layer < target.layers; ++layer)
         if (target.at(0, layer).layout == VK_IMAGE_LAYOUT_UNDEFINED)
-            return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            return record_error(OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INTERNAL_RULE,
                                 "generate_mips: mip 0 of layer %u has no contents yet (never uploaded, rendered or "
                                 "written)", layer);
     // Each mip is blitted from the one above, every layer at once: the mip above is read

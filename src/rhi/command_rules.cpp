@@ -80,7 +80,7 @@ Result check_texture_copy(const Texture& source, const Texture& destination, con
 
 Result check_render_pass(const RenderPassDesc& desc, bool in_render_pass, RenderPassExtent* extent, uint32_t* id,
                          char* why, size_t why_size) {
-    *id = OPAL_MESSAGE_INVALID_VALUE;
+    *id = OPAL_MESSAGE_INTERNAL_RULE;
     if (in_render_pass)
         return refuse(why, why_size, OPAL_ERROR_INVALID_STATE, "begin_render_pass: a render pass is already open");
     if (desc.color_count > kMaxColorTargets || (desc.color_count == 0 && !desc.depth.texture))

@@ -135,17 +135,17 @@ inline void expect_render_pass_refusals(rhi::Device& device) {
         uint32_t id;
         const char* rule;
     } cases[] = {
-        {"mip past the last", colour(mipped.get(), 2, 0), OPAL_MESSAGE_INVALID_VALUE, "must exist"},
-        {"layer of a 2D texture", colour(small.get(), 0, 1), OPAL_MESSAGE_INVALID_VALUE, "must exist"},
-        {"cube face 6", colour(cube.get(), 0, 6), OPAL_MESSAGE_INVALID_VALUE, "must exist"},
-        {"3D slice past the mip's depth", colour(volume.get(), 1, 2), OPAL_MESSAGE_INVALID_VALUE, "must exist"},
+        {"mip past the last", colour(mipped.get(), 2, 0), OPAL_MESSAGE_INTERNAL_RULE, "must exist"},
+        {"layer of a 2D texture", colour(small.get(), 0, 1), OPAL_MESSAGE_INTERNAL_RULE, "must exist"},
+        {"cube face 6", colour(cube.get(), 0, 6), OPAL_MESSAGE_INTERNAL_RULE, "must exist"},
+        {"3D slice past the mip's depth", colour(volume.get(), 1, 2), OPAL_MESSAGE_INTERNAL_RULE, "must exist"},
         {"colour extents", two_extents, OPAL_MESSAGE_TARGET_MISMATCH, "same extent"},
         {"depth extent", depth_extent, OPAL_MESSAGE_TARGET_MISMATCH, "same extent"},
-        {"depth mip", depth_mip, OPAL_MESSAGE_INVALID_VALUE, "must exist"},
-        {"not a colour target", colour(sampled.get(), 0, 0), OPAL_MESSAGE_INVALID_VALUE, "not created as a colour target"},
+        {"depth mip", depth_mip, OPAL_MESSAGE_INTERNAL_RULE, "must exist"},
+        {"not a colour target", colour(sampled.get(), 0, 0), OPAL_MESSAGE_INTERNAL_RULE, "not created as a colour target"},
         {"depth as colour", depth_as_colour, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "a colour format is needed"},
-        {"read-only depth cleared", cleared_read_only, OPAL_MESSAGE_INVALID_VALUE, "cannot be cleared"},
-        {"no attachment", none, OPAL_MESSAGE_INVALID_VALUE, "a depth attachment are needed"},
+        {"read-only depth cleared", cleared_read_only, OPAL_MESSAGE_INTERNAL_RULE, "cannot be cleared"},
+        {"no attachment", none, OPAL_MESSAGE_INTERNAL_RULE, "a depth attachment are needed"},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.what);
