@@ -70,6 +70,175 @@ typedef enum opal_particle_structure_type {
     OPAL_PARTICLE_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } opal_particle_structure_type;
 
+/** The message ids of ParticleFX (opal_get_last_message_id), in 4000..4999: one per distinct
+ *  failure, whichever function checks it. Failures common to every module (NULL, a wrong
+ *  struct header, a non-finite float, an enum out of range, ...) keep opal_message_id's ids. */
+typedef enum opal_particle_message_id {
+    /* 4000..4099: optics toolkit (the particle, ray and lighting fields also in RENDERING). */
+    /** A particle radius is not > 0. */
+    OPAL_MESSAGE_PARTICLE_RADIUS_NOT_POSITIVE = 4000,
+    /** A density (extinction per view unit) is negative. */
+    OPAL_MESSAGE_PARTICLE_DENSITY_NEGATIVE = 4001,
+    /** An albedo is outside [0, 1]. */
+    OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE = 4002,
+    /** A phase-function g is outside (-1, 1). */
+    OPAL_MESSAGE_PARTICLE_PHASE_G_OUT_OF_RANGE = 4003,
+    /** An emitted radiance component, or the scale applied to emission, is negative. */
+    OPAL_MESSAGE_PARTICLE_EMISSION_NEGATIVE = 4004,
+    /** A ray's direction[2] is not < 0 (the ray does not point into the view). */
+    OPAL_MESSAGE_PARTICLE_RAY_NOT_INTO_VIEW = 4005,
+    /** A ray's scene_depth is negative. */
+    OPAL_MESSAGE_PARTICLE_SCENE_DEPTH_NEGATIVE = 4006,
+    /** opal_particle_optics_desc.near_plane is negative. */
+    OPAL_MESSAGE_PARTICLE_NEAR_PLANE_NEGATIVE = 4007,
+    /** A light_irradiance or ambient_radiance component is negative. */
+    OPAL_MESSAGE_PARTICLE_LIGHT_NEGATIVE = 4008,
+    /** light_direction is zero while light_irradiance is not. */
+    OPAL_MESSAGE_PARTICLE_LIGHT_DIRECTION_ZERO = 4009,
+    /** The alpha of a premultiplied RGBA layer is outside [0, 1]. */
+    OPAL_MESSAGE_PARTICLE_ALPHA_OUT_OF_RANGE = 4010,
+    /** A cosine of the scattering angle is outside [-1, 1]. */
+    OPAL_MESSAGE_PARTICLE_COS_THETA_OUT_OF_RANGE = 4020,
+    /** A phase table's cos_count or g_count is outside its range. */
+    OPAL_MESSAGE_PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE = 4021,
+    /** A phase table's g_max is not above g_min (not equal to it for one g). */
+    OPAL_MESSAGE_PARTICLE_PHASE_G_RANGE_INVERTED = 4022,
+    /** A black-body temperature is outside [BLACKBODY_MIN_TEMPERATURE, BLACKBODY_MAX_TEMPERATURE]. */
+    OPAL_MESSAGE_PARTICLE_TEMPERATURE_OUT_OF_RANGE = 4030,
+    /** A black-body table's texel_count is outside 2..OPAL_PARTICLE_BLACKBODY_MAX_TEXELS. */
+    OPAL_MESSAGE_PARTICLE_BLACKBODY_TABLE_SIZE_OUT_OF_RANGE = 4031,
+    /** A black-body table's max_temperature is not above its min_temperature. */
+    OPAL_MESSAGE_PARTICLE_TEMPERATURE_RANGE_INVERTED = 4032,
+    /** reference_temperature is not 0 for a scale other than RELATIVE_LUMINANCE. */
+    OPAL_MESSAGE_PARTICLE_REFERENCE_TEMPERATURE_UNUSED = 4033,
+    /** opal_particle_depth_desc.near_plane is not > 0. */
+    OPAL_MESSAGE_PARTICLE_DEPTH_NEAR_PLANE_NOT_POSITIVE = 4040,
+    /** opal_particle_depth_desc.far_plane is not beyond near_plane. */
+    OPAL_MESSAGE_PARTICLE_DEPTH_RANGE_INVERTED = 4041,
+    /** opal_particle_depth_desc.clip_depth is BACKEND_DEFAULT, which needs a backend to resolve. */
+    OPAL_MESSAGE_PARTICLE_CLIP_DEPTH_NEEDS_BACKEND = 4042,
+    /** A stored depth lies outside the range its depth convention can store. */
+    OPAL_MESSAGE_PARTICLE_STORED_DEPTH_OUT_OF_RANGE = 4043,
+    /** A view depth lies outside [near_plane, far_plane]. */
+    OPAL_MESSAGE_PARTICLE_VIEW_DEPTH_OUT_OF_RANGE = 4044,
+    /** An output array (out_count, order_capacity, ...) is smaller than the result. */
+    OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL = 4090,
+
+    /* 4100..4199: simulation. */
+    /** opal_particle_system_desc.capacity is 0 or above OPAL_PARTICLE_MAX_CAPACITY. */
+    OPAL_MESSAGE_PARTICLE_CAPACITY_OUT_OF_RANGE = 4100,
+    /** opal_particle_system_desc.max_substep is negative. */
+    OPAL_MESSAGE_PARTICLE_MAX_SUBSTEP_NEGATIVE = 4101,
+    /** A time step dt is negative. */
+    OPAL_MESSAGE_PARTICLE_DT_NEGATIVE = 4102,
+    /** A time step needs more than OPAL_PARTICLE_MAX_SUBSTEPS substeps. */
+    OPAL_MESSAGE_PARTICLE_TOO_MANY_SUBSTEPS = 4103,
+    /** More particles spawned than the system has room for. */
+    OPAL_MESSAGE_PARTICLE_CAPACITY_EXCEEDED = 4104,
+    /** A particle index appears twice in one kill list. */
+    OPAL_MESSAGE_PARTICLE_KILL_INDEX_REPEATED = 4105,
+    /** A field of opal_particle_dynamics that must be >= 0 is negative. */
+    OPAL_MESSAGE_PARTICLE_DYNAMICS_NEGATIVE = 4110,
+    /** turbulence_octaves is above OPAL_PARTICLE_MAX_OCTAVES. */
+    OPAL_MESSAGE_PARTICLE_TURBULENCE_OCTAVES_OUT_OF_RANGE = 4111,
+    /** A direction vector (up, an emitter direction) is not zero but too short to normalise. */
+    OPAL_MESSAGE_PARTICLE_DIRECTION_TOO_SHORT = 4112,
+    /** The system already has OPAL_PARTICLE_MAX_EMITTERS emitters. */
+    OPAL_MESSAGE_PARTICLE_TOO_MANY_EMITTERS = 4120,
+    /** An emitter index is not below the system's emitter count. */
+    OPAL_MESSAGE_PARTICLE_EMITTER_INDEX_OUT_OF_RANGE = 4121,
+    /** An emitter transform's last row is not (0, 0, 0, 1). */
+    OPAL_MESSAGE_PARTICLE_TRANSFORM_NOT_AFFINE = 4122,
+    /** An emitter transform's 3x3 part is singular. */
+    OPAL_MESSAGE_PARTICLE_TRANSFORM_SINGULAR = 4123,
+    /** A sphere radius or box half extent of an emitter or collider shape is not > 0. */
+    OPAL_MESSAGE_PARTICLE_SHAPE_SIZE_NOT_POSITIVE = 4124,
+    /** mesh_vertex_count or mesh_triangle_count is outside 1..OPAL_PARTICLE_MAX_MESH_ELEMENTS. */
+    OPAL_MESSAGE_PARTICLE_MESH_SIZE_OUT_OF_RANGE = 4125,
+    /** A mesh index is not below mesh_vertex_count. */
+    OPAL_MESSAGE_PARTICLE_MESH_INDEX_OUT_OF_RANGE = 4126,
+    /** A mesh's total area is zero or not finite. */
+    OPAL_MESSAGE_PARTICLE_MESH_AREA_INVALID = 4127,
+    /** An emitter's start_time is negative. */
+    OPAL_MESSAGE_PARTICLE_START_TIME_NEGATIVE = 4128,
+    /** An emitter's rate is outside [0, 1e9] per second. */
+    OPAL_MESSAGE_PARTICLE_RATE_OUT_OF_RANGE = 4129,
+    /** An emitter's duration is negative. */
+    OPAL_MESSAGE_PARTICLE_DURATION_NEGATIVE = 4130,
+    /** An emitter's cone_angle is outside [0, pi]. */
+    OPAL_MESSAGE_PARTICLE_CONE_ANGLE_OUT_OF_RANGE = 4131,
+    /** An opal_particle_range has max below min. */
+    OPAL_MESSAGE_PARTICLE_RANGE_INVERTED = 4132,
+    /** A LOG_UNIFORM opal_particle_range has min not > 0. */
+    OPAL_MESSAGE_PARTICLE_LOG_UNIFORM_MIN_NOT_POSITIVE = 4133,
+    /** A simulated particle radius (data or emitter range) is negative. */
+    OPAL_MESSAGE_PARTICLE_RADIUS_NEGATIVE = 4140,
+    /** A particle temperature (data or emitter range) is negative. */
+    OPAL_MESSAGE_PARTICLE_TEMPERATURE_NEGATIVE = 4141,
+    /** A particle age is negative. */
+    OPAL_MESSAGE_PARTICLE_AGE_NEGATIVE = 4142,
+    /** A particle lifetime (data or emitter range) is negative. */
+    OPAL_MESSAGE_PARTICLE_LIFETIME_NEGATIVE = 4143,
+    /** More than OPAL_PARTICLE_MAX_COLLIDERS colliders. */
+    OPAL_MESSAGE_PARTICLE_TOO_MANY_COLLIDERS = 4150,
+    /** A collider's restitution or friction is outside [0, 1]. */
+    OPAL_MESSAGE_PARTICLE_COLLIDER_COEFFICIENT_OUT_OF_RANGE = 4151,
+    /** A collider's particle_radius_scale is negative. */
+    OPAL_MESSAGE_PARTICLE_COLLIDER_RADIUS_SCALE_NEGATIVE = 4152,
+    /** A plane collider's normal is zero. */
+    OPAL_MESSAGE_PARTICLE_PLANE_NORMAL_ZERO = 4153,
+    /** A box collider's axis_x and axis_y are not orthonormal. */
+    OPAL_MESSAGE_PARTICLE_BOX_AXES_NOT_ORTHONORMAL = 4154,
+    /** opal_particle_explosion_desc.scale is negative. */
+    OPAL_MESSAGE_PARTICLE_EXPLOSION_SCALE_NEGATIVE = 4160,
+    /** opal_particle_explosion_desc.count_scale is outside [0, 10000]. */
+    OPAL_MESSAGE_PARTICLE_EXPLOSION_COUNT_SCALE_OUT_OF_RANGE = 4161,
+
+    /* 4200..4299: rendering. */
+    /** opal_particle_renderer_desc.max_particles is above OPAL_PARTICLE_RENDER_MAX_PARTICLES. */
+    OPAL_MESSAGE_PARTICLE_MAX_PARTICLES_OUT_OF_RANGE = 4200,
+    /** A batch has more particles than its renderer was made for. */
+    OPAL_MESSAGE_PARTICLE_BATCH_TOO_LARGE = 4201,
+    /** A per-particle value of a batch has a magnitude above 3e38. */
+    OPAL_MESSAGE_PARTICLE_VALUE_TOO_LARGE = 4202,
+    /** A draw desc's soft_distance is negative. */
+    OPAL_MESSAGE_PARTICLE_SOFT_DISTANCE_NEGATIVE = 4203,
+    /** A draw desc's resolution_divisor is not 0, 1, 2 or 4. */
+    OPAL_MESSAGE_PARTICLE_RESOLUTION_DIVISOR_INVALID = 4204,
+    /** A draw desc's detail_opacity is outside [0, 1]. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_OPACITY_OUT_OF_RANGE = 4205,
+    /** A draw desc's detail_size is negative. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_SIZE_NEGATIVE = 4206,
+    /** A draw desc's heat_weight is negative. */
+    OPAL_MESSAGE_PARTICLE_HEAT_WEIGHT_NEGATIVE = 4207,
+    /** A SCATTERING batch has a non-zero heat_weight (only FIRE and HEAT write heat). */
+    OPAL_MESSAGE_PARTICLE_HEAT_WEIGHT_NOT_ZERO = 4208,
+    /** A detail volume's width, height or depth is outside 1..OPAL_PARTICLE_DETAIL_MAX_SIZE. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_VOLUME_SIZE_OUT_OF_RANGE = 4220,
+    /** A detail volume's channels is not 1 or 3. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_CHANNELS_INVALID = 4221,
+    /** A detail volume's frames_x is above its depth. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_FRAMES_X_TOO_LARGE = 4222,
+    /** A detail volume's value_count is smaller than its texels need. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_VALUE_COUNT_TOO_SMALL = 4223,
+    /** A detail texel is beyond the half-float range +/-65504. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_TEXEL_OUT_OF_RANGE = 4224,
+    /** A detail texel's value v (its first channel) is negative. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_VALUE_NEGATIVE = 4225,
+    /** A detail texture desc gives `texture` and also another field. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_TEXTURE_AMBIGUOUS = 4226,
+    /** A Vulkan detail texture's vk_format is VK_FORMAT_UNDEFINED. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_TEXTURE_FORMAT_UNDEFINED = 4227,
+    /** The detail volume or texture is set while the backend is inside a frame. */
+    OPAL_MESSAGE_PARTICLE_DETAIL_SET_IN_FRAME = 4228,
+    /** A heat shimmer desc's strength is negative. */
+    OPAL_MESSAGE_PARTICLE_SHIMMER_STRENGTH_NEGATIVE = 4240,
+    /** Heat is written or shimmered for another viewport, targets or resolution divisor than the
+     *  heat pending since the last opal_particle_renderer_apply_heat_shimmer. */
+    OPAL_MESSAGE_PARTICLE_HEAT_TARGET_MISMATCH = 4241,
+    OPAL_PARTICLE_MESSAGE_ID_MAX_ENUM = 0x7FFFFFFF
+} opal_particle_message_id;
+
 /* ==== OPTICS ================================================================================ */
 
 /*

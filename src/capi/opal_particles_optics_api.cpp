@@ -33,18 +33,18 @@ core::Result check_value_finite(double value, const char* argument) {
 }
 
 // A finite value in [0, inf).
-core::Result check_non_negative(double value, const char* argument) {
+core::Result check_non_negative(double value, uint32_t id, const char* argument) {
     OPAL_TRY(check_value_finite(value, argument));
     if (value >= 0.0) return OPAL_OK;
-    return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be >= 0", argument, value);
+    return invalid(id, "%s is %g; it must be >= 0", argument, value);
 }
 
-core::Result check_non_negative_rgb(const float* rgb, const char* argument) {
+core::Result check_non_negative_rgb(const float* rgb, uint32_t id, const char* argument) {
     OPAL_TRY(core::check_finite(nullptr, rgb, 3, argument));
     for (int c = 0; c < 3; ++c)
         if (rgb[c] < 0.0f)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                              "%s[%d] is %g; it must be >= 0", argument, c, double(rgb[c]));
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, id, "%s[%d] is %g; it must be >= 0", argument, c,
+                              double(rgb[c]));
     return OPAL_OK;
 }
 
@@ -52,7 +52,7 @@ core::Result check_non_negative_rgb(const float* rgb, const char* argument) {
 core::Result check_phase_g(double g, const char* argument) {
     OPAL_TRY(check_value_finite(g, argument));
     if (g > -1.0 && g < 1.0) return OPAL_OK;
-    return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be in (-1, 1)", argument, g);
+    return invalid(OPAL_MESSAGE_PARTICLE_PHASE_G_OUT_OF_RANGE, "%s is %g; it must be in (-1, 1)", argument, g);
 }
 
 core::Result check_count(uint64_t count, const char* argument) {
@@ -62,7 +62,7 @@ core::Result check_count(uint64_t count, const char* argument) {
 
 core::Result check_capacity(uint64_t have, uint64_t need, const char* argument) {
     if (have >= need) return OPAL_OK;
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL,
                       "%s is %llu but the result needs %llu floats", argument, (unsigned long long)have,
                       (unsigned long long)need);
 }
@@ -103,13 +103,14 @@ core::Result read_particle(const opal_particle_sphere_optics& p, const char* bas
     OPAL_TRY(core::check_finite(nullptr, p.center, 3, name("center")));
     OPAL_TRY(check_value_finite(p.radius, name("radius")));
     if (!(p.radius > 0.0f))
-        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be > 0", name("radius"), p.radius);
-    OPAL_TRY(check_non_negative(p.density, name("density")));
+        return invalid(OPAL_MESSAGE_PARTICLE_RADIUS_NOT_POSITIVE, "%s is %g; it must be > 0", name("radius"), p.radius);
+    OPAL_TRY(check_non_negative(p.density, OPAL_MESSAGE_PARTICLE_DENSITY_NEGATIVE, name("density")));
     OPAL_TRY(check_value_finite(p.albedo, name("albedo")));
     if (!(p.albedo >= 0.0f && p.albedo <= 1.0f))
-        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be in [0, 1]", name("albedo"), p.albedo);
+        return invalid(OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE, "%s is %g; it must be in [0, 1]", name("albedo"),
+                       p.albedo);
     OPAL_TRY(check_phase_g(p.phase_g, name("phase_g")));
-    OPAL_TRY(check_non_negative_rgb(p.emission, name("emission")));
+    OPAL_TRY(check_non_negative_rgb(p.emission, OPAL_MESSAGE_PARTICLE_EMISSION_NEGATIVE, name("emission")));
     out->sphere = {vec3(p.center), p.radius, p.density};
     out->albedo = p.albedo;
     out->phase_g = p.phase_g;
@@ -132,8 +133,8 @@ core::Result read_particles(const opal_particle_sphere_optics* particles, uint32
 core::Result check_scene_depth(float depth, const char* argument) {
     if (std::isnan(depth)) return invalid(OPAL_MESSAGE_NOT_FINITE, "%s is not a number (%g)", argument, depth);
     if (depth >= 0.0f) return OPAL_OK;
-    return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; a scene depth must be >= 0 (+infinity: no geometry)",
-                   argument, depth);
+    return invalid(OPAL_MESSAGE_PARTICLE_SCENE_DEPTH_NEGATIVE,
+                   "%s is %g; a scene depth must be >= 0 (+infinity: no geometry)", argument, depth);
 }
 
 core::Result check_rays(const opal_particle_ray* rays, uint32_t count) {
@@ -144,7 +145,7 @@ core::Result check_rays(const opal_particle_ray* rays, uint32_t count) {
         OPAL_TRY(core::check_finite(nullptr, ray.origin, 3, Name("rays", i, "origin")));
         OPAL_TRY(core::check_finite(nullptr, ray.direction, 3, Name("rays", i, "direction")));
         if (!(ray.direction[2] < 0.0f))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_RAY_NOT_INTO_VIEW,
                               "rays[%u].direction[2] is %g; it must be < 0 (rays point into the view, down -Z)", i,
                               double(ray.direction[2]));
         OPAL_TRY(check_scene_depth(ray.scene_depth, Name("rays", i, "scene_depth")));
@@ -165,15 +166,17 @@ core::Result read_optics(const opal_particle_optics_desc* desc, const char* argu
     OPAL_TRY(core::check_enum(nullptr, d.density_profile, 3, Name(argument, "density_profile")));
     OPAL_TRY(core::check_enum(nullptr, d.phase_function, 2, Name(argument, "phase_function")));
     OPAL_TRY(core::check_bool(nullptr, d.keep_order, Name(argument, "keep_order")));
-    OPAL_TRY(check_non_negative(d.near_plane, Name(argument, "near_plane")));
+    OPAL_TRY(check_non_negative(d.near_plane, OPAL_MESSAGE_PARTICLE_NEAR_PLANE_NEGATIVE, Name(argument, "near_plane")));
     OPAL_TRY(core::check_finite(nullptr, d.light_direction, 3, Name(argument, "light_direction")));
-    OPAL_TRY(check_non_negative_rgb(d.light_irradiance, Name(argument, "light_irradiance")));
-    OPAL_TRY(check_non_negative_rgb(d.ambient_radiance, Name(argument, "ambient_radiance")));
+    OPAL_TRY(check_non_negative_rgb(d.light_irradiance, OPAL_MESSAGE_PARTICLE_LIGHT_NEGATIVE,
+                                    Name(argument, "light_irradiance")));
+    OPAL_TRY(check_non_negative_rgb(d.ambient_radiance, OPAL_MESSAGE_PARTICLE_LIGHT_NEGATIVE,
+                                    Name(argument, "ambient_radiance")));
     const optics::Vec3 direction = vec3(d.light_direction);
     const double length = std::sqrt(optics::dot(direction, direction));
     const bool lit = d.light_irradiance[0] > 0.0f || d.light_irradiance[1] > 0.0f || d.light_irradiance[2] > 0.0f;
     if (lit && !(length > 0.0 && std::isfinite(length)))
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_LIGHT_DIRECTION_ZERO,
                           "%s->light_direction is zero but light_irradiance is not", argument);
     out->ray_model = optics::RayModel(d.ray_model);
     out->profile = optics::DensityProfile(d.density_profile);
@@ -205,7 +208,7 @@ core::Result check_temperature(double temperature, const char* argument) {
     OPAL_TRY(check_value_finite(temperature, argument));
     if (temperature >= OPAL_PARTICLE_BLACKBODY_MIN_TEMPERATURE && temperature <= OPAL_PARTICLE_BLACKBODY_MAX_TEMPERATURE)
         return OPAL_OK;
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_TEMPERATURE_OUT_OF_RANGE,
                       "%s is %g K; it must be in [%g, %g] K", argument, temperature,
                       double(OPAL_PARTICLE_BLACKBODY_MIN_TEMPERATURE), double(OPAL_PARTICLE_BLACKBODY_MAX_TEMPERATURE));
 }
@@ -222,12 +225,13 @@ core::Result read_blackbody(const opal_particle_blackbody_table_desc* desc, Blac
     OPAL_TRY(read_desc(desc, OPAL_STRUCTURE_TYPE_PARTICLE_BLACKBODY_TABLE_DESC, "desc", &d));
     OPAL_TRY(core::check_enum(nullptr, d.scale, 3, "desc->scale"));
     if (d.texel_count < 2 || d.texel_count > OPAL_PARTICLE_BLACKBODY_MAX_TEXELS)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                          "desc->texel_count is %u; it must be 2..%u", d.texel_count, OPAL_PARTICLE_BLACKBODY_MAX_TEXELS);
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_BLACKBODY_TABLE_SIZE_OUT_OF_RANGE,
+                          "desc->texel_count is %u; it must be 2..%u", d.texel_count,
+                          OPAL_PARTICLE_BLACKBODY_MAX_TEXELS);
     OPAL_TRY(check_temperature(d.min_temperature, "desc->min_temperature"));
     OPAL_TRY(check_temperature(d.max_temperature, "desc->max_temperature"));
     if (!(d.max_temperature > d.min_temperature))
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_TEMPERATURE_RANGE_INVERTED,
                           "desc->max_temperature (%g K) must be greater than desc->min_temperature (%g K)",
                           double(d.max_temperature), double(d.min_temperature));
     const auto scale = optics::BlackbodyScale(d.scale);
@@ -238,8 +242,9 @@ core::Result read_blackbody(const opal_particle_blackbody_table_desc* desc, Blac
             reference = d.reference_temperature;
         }
     } else if (d.reference_temperature != 0.0f) {
-        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be 0 unless scale is RELATIVE_LUMINANCE",
-                       "desc->reference_temperature", d.reference_temperature);
+        return invalid(OPAL_MESSAGE_PARTICLE_REFERENCE_TEMPERATURE_UNUSED,
+                       "%s is %g; it must be 0 unless scale is RELATIVE_LUMINANCE", "desc->reference_temperature",
+                       d.reference_temperature);
     }
     OPAL_TRY(check_reserved(d.reserved, "desc->reserved"));
     double xyz[3];
@@ -255,18 +260,19 @@ core::Result read_depth(const opal_particle_depth_desc* desc, optics::DepthConve
     OPAL_TRY(read_desc(desc, OPAL_STRUCTURE_TYPE_PARTICLE_DEPTH_DESC, "desc", &d));
     OPAL_TRY(check_value_finite(d.near_plane, "desc->near_plane"));
     if (!(d.near_plane > 0.0f))
-        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be > 0", "desc->near_plane", d.near_plane);
+        return invalid(OPAL_MESSAGE_PARTICLE_DEPTH_NEAR_PLANE_NOT_POSITIVE, "%s is %g; it must be > 0",
+                       "desc->near_plane", d.near_plane);
     OPAL_TRY(core::check_bool(nullptr, d.infinite_far, "desc->infinite_far"));
     if (!d.infinite_far) {
         OPAL_TRY(check_value_finite(d.far_plane, "desc->far_plane"));
         if (!(d.far_plane > d.near_plane))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_DEPTH_RANGE_INVERTED,
                               "desc->far_plane (%g) must be greater than desc->near_plane (%g)", double(d.far_plane),
                               double(d.near_plane));
     }
     OPAL_TRY(core::check_enum(nullptr, d.clip_depth, 3, "desc->clip_depth"));
     if (d.clip_depth == OPAL_CLIP_DEPTH_BACKEND_DEFAULT)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_CLIP_DEPTH_NEEDS_BACKEND,
                           "desc->clip_depth is BACKEND_DEFAULT, which needs a backend to resolve; name "
                           "NEGATIVE_ONE_TO_ONE or ZERO_TO_ONE");
     OPAL_TRY(core::check_bool(nullptr, d.reversed_z, "desc->reversed_z"));
@@ -431,7 +437,7 @@ OPAL_API opal_result opal_particle_blend_over(const float* layers, uint32_t laye
                 return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE,
                                   "layers[%llu] is not finite (%g)", (unsigned long long)e, double(value));
             if (e % 4 == 3 && !(value >= 0.0f && value <= 1.0f))
-                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_ALPHA_OUT_OF_RANGE,
                                   "layers[%llu] (the alpha of layer %llu) is %g; it must be in [0, 1]",
                                   (unsigned long long)e, (unsigned long long)(e / 4), double(value));
         }
@@ -459,7 +465,7 @@ OPAL_API opal_result opal_particle_phase_evaluate(uint32_t phase_function, float
         OPAL_TRY(core::check_finite(nullptr, cos_theta, count, "cos_theta"));
         for (uint32_t i = 0; i < count; ++i)
             if (!(cos_theta[i] >= -1.0f && cos_theta[i] <= 1.0f))
-                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_COS_THETA_OUT_OF_RANGE,
                                   "cos_theta[%u] is %g; it must be in [-1, 1]", i, double(cos_theta[i]));
         const auto function = optics::PhaseFunction(phase_function);
         for (uint32_t i = 0; i < count; ++i) out[i] = float(optics::phase(function, cos_theta[i], g));
@@ -475,15 +481,15 @@ OPAL_API opal_result opal_particle_phase_table(const opal_particle_phase_table_d
         OPAL_TRY(core::check_enum(nullptr, d.phase_function, 2, "desc->phase_function"));
         const uint32_t limit = OPAL_PARTICLE_PHASE_TABLE_MAX_SIZE;
         if (d.cos_count < 2 || d.cos_count > limit)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE,
                               "desc->cos_count is %u; it must be 2..%u", d.cos_count, limit);
         if (d.g_count < 1 || d.g_count > limit)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE,
                               "desc->g_count is %u; it must be 1..%u", d.g_count, limit);
         OPAL_TRY(check_phase_g(d.g_min, "desc->g_min"));
         OPAL_TRY(check_phase_g(d.g_max, "desc->g_max"));
         if (d.g_count == 1 ? d.g_max != d.g_min : !(d.g_max > d.g_min))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_PHASE_G_RANGE_INVERTED,
                               "desc->g_max (%g) must be %s desc->g_min (%g) with desc->g_count %u", double(d.g_max),
                               d.g_count == 1 ? "equal to" : "greater than", double(d.g_min), d.g_count);
         OPAL_TRY(check_reserved(d.reserved, "desc->reserved"));
@@ -569,7 +575,7 @@ OPAL_API opal_result opal_particle_depth_linearize(const opal_particle_depth_des
         optics::stored_range(convention, &lowest, &highest);
         for (uint32_t i = 0; i < count; ++i)
             if (!(depths[i] >= lowest && depths[i] <= highest))
-                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_STORED_DEPTH_OUT_OF_RANGE,
                                   "depths[%u] is %g; stored depths of this convention lie in [%g, %g]", i,
                                   double(depths[i]), lowest, highest);
         for (uint32_t i = 0; i < count; ++i) view_depths[i] = float(optics::linearize_depth(convention, depths[i]));
@@ -590,7 +596,7 @@ OPAL_API opal_result opal_particle_depth_encode(const opal_particle_depth_desc* 
                 return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE,
                                   "view_depths[%u] is not a number", i);
             if (!(z >= convention.near_plane && z <= far_plane))
-                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_VIEW_DEPTH_OUT_OF_RANGE,
                                   "view_depths[%u] is %g; it must be in [near_plane %g, far_plane %g]", i, double(z),
                                   convention.near_plane, far_plane);
         }

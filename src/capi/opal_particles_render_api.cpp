@@ -36,18 +36,20 @@ core::Result check_renderer(opal_particle_renderer renderer, const char* argumen
     return capi::check_handle(renderer, kRendererHandle, argument);
 }
 
-core::Result fail_value(const core::Context* ctx, const char* format, ...) {
+// `id`: the opal_particle_message_id of the failure.
+core::Result fail_value(const core::Context* ctx, uint32_t id, const char* format, ...) {
     va_list args;
     va_start(args, format);
-    const core::Result result = core::fail_v(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, format, args);
+    const core::Result result = core::fail_v(ctx, OPAL_ERROR_INVALID_ARGUMENT, id, format, args);
     va_end(args);
     return result;
 }
 
 // `count` elements of a required array, each finite and in [low, high] (open ends where
-// `low_open`): the message names the element, e.g. "desc->radius[3]".
+// `low_open`): the message names the element, e.g. "desc->radius[3]", and has the id `low_id`
+// for a value below the range, `high_id` for one above it.
 core::Result check_array(const core::Context* ctx, const float* values, uint32_t count, const char* name, float low,
-                         bool low_open, float high) {
+                         bool low_open, uint32_t low_id, float high, uint32_t high_id) {
     if (!values)
         return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT,
                           "desc->%s must not be NULL when desc->count is %u", name, count);
@@ -57,17 +59,19 @@ core::Result check_array(const core::Context* ctx, const float* values, uint32_t
             return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "desc->%s[%u] is not finite (%g)",
                               name, i, double(x));
         if (low_open ? !(x > low) : !(x >= low))
-            return fail_value(ctx, "desc->%s[%u] is %g; it must be %s %g", name, i, double(x), low_open ? ">" : ">=",
-                              double(low));
-        if (x > high) return fail_value(ctx, "desc->%s[%u] is %g; it must be <= %g", name, i, double(x), double(high));
+            return fail_value(ctx, low_id, "desc->%s[%u] is %g; it must be %s %g", name, i, double(x),
+                              low_open ? ">" : ">=", double(low));
+        if (x > high)
+            return fail_value(ctx, high_id, "desc->%s[%u] is %g; it must be <= %g", name, i, double(x), double(high));
     }
     return OPAL_OK;
 }
 
-core::Result check_nonnegative(const core::Context* ctx, const float* values, uint32_t count, const char* name) {
+core::Result check_nonnegative(const core::Context* ctx, const float* values, uint32_t count, uint32_t id,
+                               const char* name) {
     OPAL_TRY(core::check_finite(ctx, values, count, name));
     for (uint32_t i = 0; i < count; ++i)
-        if (values[i] < 0.0f) return fail_value(ctx, "%s[%u] is %g; it must be >= 0", name, i, double(values[i]));
+        if (values[i] < 0.0f) return fail_value(ctx, id, "%s[%u] is %g; it must be >= 0", name, i, double(values[i]));
     return OPAL_OK;
 }
 
@@ -85,26 +89,32 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
     OPAL_TRY(core::check_enum(ctx, d.phase_function, 2, "desc->phase_function"));
     OPAL_TRY(core::check_finite(ctx, &d.phase_g, 1, "desc->phase_g"));
     if (!(d.phase_g > -1.0f && d.phase_g < 1.0f))
-        return fail_value(ctx, "desc->phase_g is %g; it must be in (-1, 1)", double(d.phase_g));
+        return fail_value(ctx, OPAL_MESSAGE_PARTICLE_PHASE_G_OUT_OF_RANGE, "desc->phase_g is %g; it must be in (-1, 1)",
+                          double(d.phase_g));
     if (d.count > max_particles)
-        return fail_value(ctx, "desc->count is %u; this renderer was made for at most %u particles", d.count,
-                          max_particles);
+        return fail_value(ctx, OPAL_MESSAGE_PARTICLE_BATCH_TOO_LARGE,
+                          "desc->count is %u; this renderer was made for at most %u particles", d.count, max_particles);
     OPAL_TRY(core::check_finite(ctx, d.light_direction, 3, "desc->light_direction"));
-    OPAL_TRY(check_nonnegative(ctx, d.light_irradiance, 3, "desc->light_irradiance"));
-    OPAL_TRY(check_nonnegative(ctx, d.ambient_radiance, 3, "desc->ambient_radiance"));
+    OPAL_TRY(
+        check_nonnegative(ctx, d.light_irradiance, 3, OPAL_MESSAGE_PARTICLE_LIGHT_NEGATIVE, "desc->light_irradiance"));
+    OPAL_TRY(
+        check_nonnegative(ctx, d.ambient_radiance, 3, OPAL_MESSAGE_PARTICLE_LIGHT_NEGATIVE, "desc->ambient_radiance"));
     const double length = std::sqrt(double(d.light_direction[0]) * d.light_direction[0] +
                                     double(d.light_direction[1]) * d.light_direction[1] +
                                     double(d.light_direction[2]) * d.light_direction[2]);
     const bool lit = d.light_irradiance[0] != 0.0f || d.light_irradiance[1] != 0.0f || d.light_irradiance[2] != 0.0f;
     if (lit && length == 0.0)
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_LIGHT_DIRECTION_ZERO,
                           "desc->light_direction is zero but desc->light_irradiance is not");
-    OPAL_TRY(check_nonnegative(ctx, &d.emission_scale, 1, "desc->emission_scale"));
-    OPAL_TRY(check_nonnegative(ctx, &d.soft_distance, 1, "desc->soft_distance"));
+    OPAL_TRY(
+        check_nonnegative(ctx, &d.emission_scale, 1, OPAL_MESSAGE_PARTICLE_EMISSION_NEGATIVE, "desc->emission_scale"));
+    OPAL_TRY(check_nonnegative(ctx, &d.soft_distance, 1, OPAL_MESSAGE_PARTICLE_SOFT_DISTANCE_NEGATIVE,
+                               "desc->soft_distance"));
     if (d.reserved != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved must be 0");
     if (d.resolution_divisor != 0 && d.resolution_divisor != 1 && d.resolution_divisor != 2 &&
         d.resolution_divisor != 4)
-        return fail_value(ctx, "desc->resolution_divisor is %u; it must be 0 or 1 (full resolution), 2 or 4",
+        return fail_value(ctx, OPAL_MESSAGE_PARTICLE_RESOLUTION_DIVISOR_INVALID,
+                          "desc->resolution_divisor is %u; it must be 0 or 1 (full resolution), 2 or 4",
                           d.resolution_divisor);
     if (d.reserved2 != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved2 must be 0");
     // Detail and heat (appended after reserved2; zero for an older desc).
@@ -114,25 +124,36 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
                                    "desc->detail_size", "desc->heat_weight"};
     for (int k = 0; k < 5; ++k) OPAL_TRY(core::check_finite(ctx, &detail_values[k], 1, detail_names[k]));
     if (!(d.detail_opacity >= 0.0f && d.detail_opacity <= 1.0f))
-        return fail_value(ctx, "desc->detail_opacity is %g; it must be in [0, 1]", double(d.detail_opacity));
-    OPAL_TRY(check_nonnegative(ctx, &d.detail_size, 1, "desc->detail_size"));
-    OPAL_TRY(check_nonnegative(ctx, &d.heat_weight, 1, "desc->heat_weight"));
+        return fail_value(ctx, OPAL_MESSAGE_PARTICLE_DETAIL_OPACITY_OUT_OF_RANGE,
+                          "desc->detail_opacity is %g; it must be in [0, 1]", double(d.detail_opacity));
+    OPAL_TRY(
+        check_nonnegative(ctx, &d.detail_size, 1, OPAL_MESSAGE_PARTICLE_DETAIL_SIZE_NEGATIVE, "desc->detail_size"));
+    OPAL_TRY(
+        check_nonnegative(ctx, &d.heat_weight, 1, OPAL_MESSAGE_PARTICLE_HEAT_WEIGHT_NEGATIVE, "desc->heat_weight"));
     if (d.kind == OPAL_PARTICLE_KIND_SCATTERING && d.heat_weight != 0.0f)
-        return fail_value(ctx, "desc->heat_weight is %g; only FIRE and HEAT batches write heat (it must be 0 for "
-                          "SCATTERING)", double(d.heat_weight));
+        return fail_value(ctx, OPAL_MESSAGE_PARTICLE_HEAT_WEIGHT_NOT_ZERO,
+                          "desc->heat_weight is %g; only FIRE and HEAT batches write heat (it must be 0 for "
+                          "SCATTERING)",
+                          double(d.heat_weight));
 
     const uint32_t n = d.count;
     if (n > 0) {
         const float kMax = 3.0e38f;
-        OPAL_TRY(check_array(ctx, d.position_x, n, "position_x", -kMax, false, kMax));
-        OPAL_TRY(check_array(ctx, d.position_y, n, "position_y", -kMax, false, kMax));
-        OPAL_TRY(check_array(ctx, d.position_z, n, "position_z", -kMax, false, kMax));
-        OPAL_TRY(check_array(ctx, d.radius, n, "radius", 0.0f, true, kMax));
-        OPAL_TRY(check_array(ctx, d.extinction, n, "extinction", 0.0f, false, kMax));
-        if (d.kind == OPAL_PARTICLE_KIND_SCATTERING) OPAL_TRY(check_array(ctx, d.albedo, n, "albedo", 0.0f, false, 1.0f));
+        const uint32_t large = OPAL_MESSAGE_PARTICLE_VALUE_TOO_LARGE;
+        OPAL_TRY(check_array(ctx, d.position_x, n, "position_x", -kMax, false, large, kMax, large));
+        OPAL_TRY(check_array(ctx, d.position_y, n, "position_y", -kMax, false, large, kMax, large));
+        OPAL_TRY(check_array(ctx, d.position_z, n, "position_z", -kMax, false, large, kMax, large));
+        OPAL_TRY(check_array(ctx, d.radius, n, "radius", 0.0f, true, OPAL_MESSAGE_PARTICLE_RADIUS_NOT_POSITIVE, kMax,
+                             large));
+        OPAL_TRY(check_array(ctx, d.extinction, n, "extinction", 0.0f, false, OPAL_MESSAGE_PARTICLE_DENSITY_NEGATIVE,
+                             kMax, large));
+        if (d.kind == OPAL_PARTICLE_KIND_SCATTERING)
+            OPAL_TRY(check_array(ctx, d.albedo, n, "albedo", 0.0f, false, OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE,
+                                 1.0f, OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE));
         if (d.kind == OPAL_PARTICLE_KIND_FIRE)
-            OPAL_TRY(check_array(ctx, d.temperature, n, "temperature", -kMax, false, kMax));
-        if (d.detail_phase) OPAL_TRY(check_array(ctx, d.detail_phase, n, "detail_phase", -kMax, false, kMax));
+            OPAL_TRY(check_array(ctx, d.temperature, n, "temperature", -kMax, false, large, kMax, large));
+        if (d.detail_phase)
+            OPAL_TRY(check_array(ctx, d.detail_phase, n, "detail_phase", -kMax, false, large, kMax, large));
     }
     render::Batch& b = *out;
     b.count = n;
@@ -173,7 +194,7 @@ core::Result read_batch(const core::Context* ctx, const opal_particle_draw_desc*
 core::Result import_detail_texture(opal_particle_renderer renderer, const rhi::HostTextureDesc& host) {
     opal_backend_t* backend = renderer->backend;
     if (backend->in_frame)
-        return core::fail(&backend->context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&backend->context->core, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_PARTICLE_DETAIL_SET_IN_FRAME,
                           "opal_particle_renderer_set_detail_texture called while this backend is inside a frame");
     rhi::Device& device = *backend->device;
     rhi::HostCallScope scope(device);
@@ -216,8 +237,9 @@ OPAL_API opal_result opal_particle_renderer_create(opal_backend backend, const o
                                    sizeof(opal_particle_renderer_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         if (d.max_particles > OPAL_PARTICLE_RENDER_MAX_PARTICLES)
-            return fail_value(ctx, "desc->max_particles is %u; it must be at most %u (0 = the maximum)",
-                              d.max_particles, OPAL_PARTICLE_RENDER_MAX_PARTICLES);
+            return fail_value(ctx, OPAL_MESSAGE_PARTICLE_MAX_PARTICLES_OUT_OF_RANGE,
+                              "desc->max_particles is %u; it must be at most %u (0 = the maximum)", d.max_particles,
+                              OPAL_PARTICLE_RENDER_MAX_PARTICLES);
         if (d.reserved != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved must be 0");
         // The fire table: opal_particle_blackbody_table checks the range, the scale and the
         // reference temperature with its own rules (its messages name its desc's fields).
@@ -298,20 +320,24 @@ OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_rend
         const char* size_names[3] = {"width", "height", "depth"};
         for (int k = 0; k < 3; ++k)
             if (sizes[k] < 1 || sizes[k] > OPAL_PARTICLE_DETAIL_MAX_SIZE)
-                return fail_value(ctx, "desc->%s is %u; it must be in 1..%u (all three 0: the procedural size)",
+                return fail_value(ctx, OPAL_MESSAGE_PARTICLE_DETAIL_VOLUME_SIZE_OUT_OF_RANGE,
+                                  "desc->%s is %u; it must be in 1..%u (all three 0: the procedural size)",
                                   size_names[k], sizes[k], OPAL_PARTICLE_DETAIL_MAX_SIZE);
         uint32_t channels = 1;
         if (d.texels) {
             channels = d.channels;
             if (channels != 1 && channels != 3)
-                return fail_value(ctx, "desc->channels is %u; it must be 1 (v) or 3 (v, heat x, heat y)", channels);
+                return fail_value(ctx, OPAL_MESSAGE_PARTICLE_DETAIL_CHANNELS_INVALID,
+                                  "desc->channels is %u; it must be 1 (v) or 3 (v, heat x, heat y)", channels);
             if (d.frames_x > d.depth)
-                return fail_value(ctx, "desc->frames_x is %u; a flipbook has at most depth (%u) frames across",
-                                  d.frames_x, d.depth);
+                return fail_value(ctx, OPAL_MESSAGE_PARTICLE_DETAIL_FRAMES_X_TOO_LARGE,
+                                  "desc->frames_x is %u; a flipbook has at most depth (%u) frames across", d.frames_x,
+                                  d.depth);
             const uint64_t frames = d.frames_x == 0 ? d.depth : uint64_t(d.frames_x) * ((d.depth + d.frames_x - 1) / d.frames_x);
             const uint64_t needed = uint64_t(d.width) * d.height * channels * frames;
             if (d.value_count < needed)
-                return fail_value(ctx, "desc->value_count is %u; %ux%u texels of %u channel(s) in %llu frame(s) need %llu "
+                return fail_value(ctx, OPAL_MESSAGE_PARTICLE_DETAIL_VALUE_COUNT_TOO_SMALL,
+                                  "desc->value_count is %u; %ux%u texels of %u channel(s) in %llu frame(s) need %llu "
                                   "floats",
                                   d.value_count, d.width, d.height, channels, static_cast<unsigned long long>(frames),
                                   static_cast<unsigned long long>(needed));
@@ -321,16 +347,18 @@ OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_rend
                     return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE,
                                       "desc->texels[%llu] is not finite (%g)", static_cast<unsigned long long>(i), double(x));
                 if (std::fabs(x) > 65504.0f)
-                    return fail_value(ctx, "desc->texels[%llu] is %g; values must be within the half-float range "
+                    return fail_value(ctx, OPAL_MESSAGE_PARTICLE_DETAIL_TEXEL_OUT_OF_RANGE,
+                                      "desc->texels[%llu] is %g; values must be within the half-float range "
                                       "+/-65504",
                                       static_cast<unsigned long long>(i), double(x));
                 if (i % channels == 0 && x < 0.0f)
-                    return fail_value(ctx, "desc->texels[%llu] is %g; the detail value v must be >= 0",
+                    return fail_value(ctx, OPAL_MESSAGE_PARTICLE_DETAIL_VALUE_NEGATIVE,
+                                      "desc->texels[%llu] is %g; the detail value v must be >= 0",
                                       static_cast<unsigned long long>(i), double(x));
             }
         }
         if (backend->in_frame)
-            return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_PARTICLE_DETAIL_SET_IN_FRAME,
                               "opal_particle_renderer_set_detail_volume called while this backend is inside a frame");
         rhi::HostCallScope scope(*backend->device);
         return renderer->impl->set_detail_volume(d.width, d.height, d.depth, d.seed, d.texels, channels, d.frames_x);
@@ -356,7 +384,8 @@ OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_ren
         if (d.texture) {
             if (d.gl_texture || d.vk_image || d.vk_image_view || d.vk_format || d.vk_layout || d.width || d.height ||
                 d.depth)
-                return fail_value(ctx, "desc->texture is given, so desc's other fields (gl_texture, vk_*, width, "
+                return fail_value(ctx, OPAL_MESSAGE_PARTICLE_DETAIL_TEXTURE_AMBIGUOUS,
+                                  "desc->texture is given, so desc's other fields (gl_texture, vk_*, width, "
                                   "height, depth) must be 0");
             OPAL_TRY(rhi::read_host_texture(context, kind, d.texture, "desc->texture", rhi::TextureType::Texture3D,
                                             &host));
@@ -389,7 +418,8 @@ OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_ren
                                   "%s must not be VK_NULL_HANDLE on a Vulkan backend",
                                   d.vk_image == 0 ? "desc->vk_image" : "desc->vk_image_view");
             if (d.vk_format == 0)
-                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT,
+                                  OPAL_MESSAGE_PARTICLE_DETAIL_TEXTURE_FORMAT_UNDEFINED,
                                   "desc->vk_format must not be VK_FORMAT_UNDEFINED (0) on a Vulkan backend: give the "
                                   "view's format");
             host.handle = d.vk_image;
@@ -429,7 +459,8 @@ OPAL_API opal_result opal_particle_renderer_apply_heat_shimmer(opal_particle_ren
         OPAL_TRY(core::read_struct(ctx, desc, OPAL_STRUCTURE_TYPE_PARTICLE_HEAT_SHIMMER_DESC,
                                    sizeof(opal_particle_heat_shimmer_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
-        OPAL_TRY(check_nonnegative(ctx, &d.strength, 1, "desc->strength"));
+        OPAL_TRY(
+            check_nonnegative(ctx, &d.strength, 1, OPAL_MESSAGE_PARTICLE_SHIMMER_STRENGTH_NEGATIVE, "desc->strength"));
         if (d.reserved != 0) return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved must be 0");
         rhi::Device& device = *backend->device;
         opal_frame_desc frame_copy;

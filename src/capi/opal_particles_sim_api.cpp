@@ -35,8 +35,8 @@ core::Result check_particle_system(opal_particle_system system, const char* argu
 
 namespace {
 
-core::Result invalid(const core::Context* context, const char* text) {
-    return core::fail(context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "%s", text);
+core::Result invalid(const core::Context* context, uint32_t id, const char* text) {
+    return core::fail(context, OPAL_ERROR_INVALID_ARGUMENT, id, "%s", text);
 }
 
 // Allocates and constructs a system in the context's allocator; not yet registered.
@@ -52,7 +52,7 @@ void delete_system(opal_particle_system_t* s) {
 
 core::Result check_emitter_index(const opal_particle_system_t* s, uint32_t index) {
     if (index < s->system.emitter_count()) return OPAL_OK;
-    return core::fail(&s->context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+    return core::fail(&s->context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_EMITTER_INDEX_OUT_OF_RANGE,
                       "index is %u but the system has %u emitter(s) (add them with opal_particle_system_add_emitter)",
                       index, s->system.emitter_count());
 }
@@ -107,14 +107,14 @@ OPAL_API opal_result opal_particle_system_create(opal_context context, const opa
                                    sizeof(opal_particle_system_desc), "desc", &d));
         OPAL_TRY(core::walk_chain(ctx, d.header.next, "desc->header.next", nullptr, 0, nullptr));
         if (d.capacity == 0 || d.capacity > OPAL_PARTICLE_MAX_CAPACITY)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_CAPACITY_OUT_OF_RANGE,
                               "desc->capacity is %u; it must be 1..%u", d.capacity, OPAL_PARTICLE_MAX_CAPACITY);
         OPAL_TRY(core::check_enum(ctx, d.kind, 2, "desc->kind"));  // SCATTERING, FIRE (RENDERING)
         if (!std::isfinite(d.max_substep))
             return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE,
                               "desc->max_substep is not finite (%g)", double(d.max_substep));
         if (d.max_substep < 0.0f)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_MAX_SUBSTEP_NEGATIVE,
                               "desc->max_substep is %g; it must be >= 0", double(d.max_substep));
         sim::SystemSettings settings;
         if (d.dynamics) {
@@ -171,8 +171,9 @@ OPAL_API opal_result opal_particle_system_add_emitter(opal_particle_system syste
         capi::EmitterInput input;
         OPAL_TRY(capi::read_particle_emitter(ctx, desc, &input));
         if (system->system.emitter_count() >= OPAL_PARTICLE_MAX_EMITTERS)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                              "system already has OPAL_PARTICLE_MAX_EMITTERS (%u) emitters", OPAL_PARTICLE_MAX_EMITTERS);
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_TOO_MANY_EMITTERS,
+                              "system already has OPAL_PARTICLE_MAX_EMITTERS (%u) emitters",
+                              OPAL_PARTICLE_MAX_EMITTERS);
         const uint32_t added =
             system->system.add_emitter(input.settings, input.mesh_positions, input.mesh_vertex_count,
                                        input.mesh_indices, input.mesh_triangle_count);
@@ -221,7 +222,7 @@ OPAL_API opal_result opal_particle_system_set_colliders(opal_particle_system sys
         OPAL_TRY(capi::check_particle_system(system, "system"));
         const core::Context* ctx = &system->context->core;
         if (count > OPAL_PARTICLE_MAX_COLLIDERS)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_TOO_MANY_COLLIDERS,
                               "count is %u; a system takes at most OPAL_PARTICLE_MAX_COLLIDERS (%u) colliders", count,
                               OPAL_PARTICLE_MAX_COLLIDERS);
         if (count > 0) OPAL_TRY(core::check_not_null(ctx, colliders, "colliders"));
@@ -240,12 +241,12 @@ OPAL_API opal_result opal_particle_system_step(opal_particle_system system, floa
             return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE, "dt is not finite (%g)",
                               double(dt));
         if (dt < 0.0f)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_DT_NEGATIVE,
                               "dt is %g; it must be >= 0", double(dt));
         sim::System& s = system->system;
         const double substeps = sim::System::substep_count(dt, s.max_substep());
         if (substeps > OPAL_PARTICLE_MAX_SUBSTEPS)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_TOO_MANY_SUBSTEPS,
                               "dt is %g s, which needs %.0f substeps of at most max_substep %g s; the limit is "
                               "OPAL_PARTICLE_MAX_SUBSTEPS (%u)",
                               double(dt), substeps, double(s.max_substep()), OPAL_PARTICLE_MAX_SUBSTEPS);
@@ -282,7 +283,7 @@ OPAL_API opal_result opal_particle_system_spawn(opal_particle_system system, con
         OPAL_TRY(capi::read_particle_data(ctx, data, count, true, &values));
         const uint32_t free = s.capacity() - s.count();
         if (count > free)
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_CAPACITY_EXCEEDED,
                               "count is %u but the system has room for %u more (capacity %u, %u live)", count, free,
                               s.capacity(), s.count());
         if (first) *first = s.count();
@@ -298,7 +299,7 @@ OPAL_API opal_result opal_particle_system_write(opal_particle_system system, uin
         const core::Context* ctx = &system->context->core;
         sim::System& s = system->system;
         if (uint64_t(first) + count > s.count())
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_COUNT_OUT_OF_RANGE,
                               "first %u + count %u is beyond the %u live particles", first, count, s.count());
         sim::HostValues values;
         OPAL_TRY(capi::read_particle_data(ctx, data, count, false, &values));
@@ -325,7 +326,7 @@ OPAL_API opal_result opal_particle_system_kill(opal_particle_system system, cons
         core::Vector<std::pair<uint32_t, uint32_t>> order(count, &system->context->core.allocator());
         for (uint32_t k = 0; k < count; ++k) {
             if (indices[k] >= s.count())
-                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_COUNT_OUT_OF_RANGE,
                                   "indices[%u] is %u, not below the %u live particles", k, indices[k], s.count());
             order[k] = {indices[k], k};
         }
@@ -335,7 +336,7 @@ OPAL_API opal_result opal_particle_system_kill(opal_particle_system system, cons
         core::Vector<uint32_t> sorted(count, &system->context->core.allocator());
         for (uint32_t k = 0; k < count; ++k) {
             if (k > 0 && order[k].first == order[k - 1].first)
-                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_KILL_INDEX_REPEATED,
                                   "indices[%u] and indices[%u] are both %u; each particle can be killed once",
                                   order[k - 1].second, order[k].second, order[k].first);
             sorted[k] = order[k].first;
@@ -382,7 +383,7 @@ OPAL_API opal_result opal_particle_system_sort_back_to_front(opal_particle_syste
         if (s.count() == 0) return OPAL_OK;
         OPAL_TRY(core::check_not_null(ctx, order, "order"));
         if (order_capacity < s.count())
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL,
                               "order_capacity is %u but %u particles are live", order_capacity, s.count());
         bool zero = true;
         for (int i = 0; i < 16; ++i) zero = zero && view_matrix[i] == 0.0f;
@@ -401,7 +402,7 @@ OPAL_API opal_result opal_particle_sort_keys(const float* keys, uint32_t count, 
         OPAL_TRY(core::check_not_null(nullptr, keys, "keys"));
         OPAL_TRY(core::check_not_null(nullptr, order, "order"));
         if (order_capacity < count)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL,
                               "order_capacity is %u, smaller than count %u", order_capacity, count);
         const uint32_t threads = sim::radix_sort_threads(count, capi::resolve_thread_count(0));
         std::vector<uint32_t> scratch(3 * size_t(count) + size_t(threads) * sim::kRadixBuckets);
@@ -433,7 +434,7 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
         for (uint32_t i = 0; i < std::min<uint32_t>(out_count, OPAL_PARTICLE_EXPLOSION_LAYER_COUNT); ++i)
             out[i] = nullptr;
         if (out_count < OPAL_PARTICLE_EXPLOSION_LAYER_COUNT)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL,
                               "out_count is %u; the explosion has OPAL_PARTICLE_EXPLOSION_LAYER_COUNT (%u) systems",
                               out_count, uint32_t(OPAL_PARTICLE_EXPLOSION_LAYER_COUNT));
         OPAL_TRY(capi::check_context(context, "context"));
@@ -446,9 +447,12 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
         OPAL_TRY(core::check_finite(ctx, &d.scale, 1, "desc->scale"));
         OPAL_TRY(core::check_finite(ctx, d.up, 3, "desc->up"));
         OPAL_TRY(core::check_finite(ctx, &d.count_scale, 1, "desc->count_scale"));
-        if (d.scale < 0.0f) return invalid(ctx, "desc->scale is negative; it must be >= 0 (0 = 1)");
+        if (d.scale < 0.0f)
+            return invalid(ctx, OPAL_MESSAGE_PARTICLE_EXPLOSION_SCALE_NEGATIVE,
+                           "desc->scale is negative; it must be >= 0 (0 = 1)");
         if (d.count_scale < 0.0f || d.count_scale > 10000.0f)
-            return invalid(ctx, "desc->count_scale is outside [0, 10000] (0 = 1)");
+            return invalid(ctx, OPAL_MESSAGE_PARTICLE_EXPLOSION_COUNT_SCALE_OUT_OF_RANGE,
+                           "desc->count_scale is outside [0, 10000] (0 = 1)");
         if (d.reserved != 0)
             return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_RESERVED_NOT_ZERO,
                               "desc->reserved is %u; it must be 0", d.reserved);
@@ -458,7 +462,9 @@ OPAL_API opal_result opal_particle_explosion_create(opal_context context, const 
         const double up_length = std::sqrt(double(d.up[0]) * d.up[0] + double(d.up[1]) * d.up[1] +
                                            double(d.up[2]) * d.up[2]);
         if (up_length > 0.0) {
-            if (!(up_length > 1e-30)) return invalid(ctx, "desc->up is too short to give a direction");
+            if (!(up_length > 1e-30))
+                return invalid(ctx, OPAL_MESSAGE_PARTICLE_DIRECTION_TOO_SHORT,
+                               "desc->up is too short to give a direction");
             for (int a = 0; a < 3; ++a) e.up[a] = float(d.up[a] / up_length);
         }
         e.count_scale = d.count_scale > 0.0f ? d.count_scale : 1.0f;

@@ -17,16 +17,19 @@ namespace sim = particles::sim;
 
 constexpr float kPi = 3.14159265358979f;
 constexpr float kMaxRate = 1e9f;
+constexpr uint32_t kDynamicsNegative = OPAL_MESSAGE_PARTICLE_DYNAMICS_NEGATIVE;
+constexpr uint32_t kShapeSize = OPAL_MESSAGE_PARTICLE_SHAPE_SIZE_NOT_POSITIVE;
 
-Result invalid(const Context* context, const char* format, ...)
+// `id`: the opal_particle_message_id of the failure.
+Result invalid(const Context* context, uint32_t id, const char* format, ...)
 #if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
+    __attribute__((format(printf, 3, 4)))
 #endif
     ;
-Result invalid(const Context* context, const char* format, ...) {
+Result invalid(const Context* context, uint32_t id, const char* format, ...) {
     va_list args;
     va_start(args, format);
-    core::fail_v(context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, format, args);
+    core::fail_v(context, OPAL_ERROR_INVALID_ARGUMENT, id, format, args);
     va_end(args);
     return OPAL_ERROR_INVALID_ARGUMENT;
 }
@@ -37,22 +40,22 @@ Result finite(const Context* context, float value, const char* name) {
                       double(value));
 }
 
-Result at_least(const Context* context, float value, float minimum, const char* name) {
+Result at_least(const Context* context, float value, float minimum, uint32_t id, const char* name) {
     OPAL_TRY(finite(context, value, name));
     if (value >= minimum) return OPAL_OK;
-    return invalid(context, "%s is %g; it must be >= %g", name, double(value), double(minimum));
+    return invalid(context, id, "%s is %g; it must be >= %g", name, double(value), double(minimum));
 }
 
-Result positive(const Context* context, float value, const char* name) {
+Result positive(const Context* context, float value, uint32_t id, const char* name) {
     OPAL_TRY(finite(context, value, name));
     if (value > 0.0f) return OPAL_OK;
-    return invalid(context, "%s is %g; it must be > 0", name, double(value));
+    return invalid(context, id, "%s is %g; it must be > 0", name, double(value));
 }
 
-Result within(const Context* context, float value, float low, float high, const char* name) {
+Result within(const Context* context, float value, float low, float high, uint32_t id, const char* name) {
     OPAL_TRY(finite(context, value, name));
     if (value >= low && value <= high) return OPAL_OK;
-    return invalid(context, "%s is %g; it must be in [%g, %g]", name, double(value), double(low), double(high));
+    return invalid(context, id, "%s is %g; it must be in [%g, %g]", name, double(value), double(low), double(high));
 }
 
 Result reserved_zero(const Context* context, uint32_t value, const char* name) {
@@ -84,7 +87,7 @@ Result direction(const Context* context, const float in[3], const float fallback
         return OPAL_OK;
     }
     if (!(length3(in) > 1e-30))
-        return invalid(context, "%s is too short to give a direction", name);
+        return invalid(context, OPAL_MESSAGE_PARTICLE_DIRECTION_TOO_SHORT, "%s is too short to give a direction", name);
     normalise(in, out);
     return OPAL_OK;
 }
@@ -95,6 +98,7 @@ struct RangeRule {
     const char* name;  // "desc->speed"
     float minimum;     // lowest allowed value (-inf: none)
     float maximum;     // highest allowed value (+inf: none)
+    uint32_t id;       // the message id of a value outside [minimum, maximum]
 };
 
 Result read_range(const Context* context, const opal_particle_range& r, const RangeRule& rule, sim::Range* out) {
@@ -108,13 +112,17 @@ Result read_range(const Context* context, const opal_particle_range& r, const Ra
     std::snprintf(name, sizeof name, "%s.reserved", rule.name);
     OPAL_TRY(reserved_zero(context, r.reserved, name));
     if (r.max < r.min)
-        return invalid(context, "%s.max is %g, below %s.min %g", rule.name, double(r.max), rule.name, double(r.min));
+        return invalid(context, OPAL_MESSAGE_PARTICLE_RANGE_INVERTED, "%s.max is %g, below %s.min %g", rule.name,
+                       double(r.max), rule.name, double(r.min));
     if (r.min < rule.minimum)
-        return invalid(context, "%s.min is %g; it must be >= %g", rule.name, double(r.min), double(rule.minimum));
+        return invalid(context, rule.id, "%s.min is %g; it must be >= %g", rule.name, double(r.min),
+                       double(rule.minimum));
     if (r.max > rule.maximum)
-        return invalid(context, "%s.max is %g; it must be <= %g", rule.name, double(r.max), double(rule.maximum));
+        return invalid(context, rule.id, "%s.max is %g; it must be <= %g", rule.name, double(r.max),
+                       double(rule.maximum));
     if (r.distribution == OPAL_PARTICLE_DISTRIBUTION_LOG_UNIFORM && !(r.min > 0.0f))
-        return invalid(context, "%s.min is %g; a LOG_UNIFORM range needs min > 0", rule.name, double(r.min));
+        return invalid(context, OPAL_MESSAGE_PARTICLE_LOG_UNIFORM_MIN_NOT_POSITIVE,
+                       "%s.min is %g; a LOG_UNIFORM range needs min > 0", rule.name, double(r.min));
     *out = sim::Range{r.min, r.max, sim::Distribution(r.distribution)};
     return OPAL_OK;
 }
@@ -128,9 +136,11 @@ Result read_mesh(const Context* context, const opal_particle_emitter_desc& d, Em
                           "desc->mesh_indices must not be NULL for a MESH_SURFACE emitter");
     const uint32_t limit = OPAL_PARTICLE_MAX_MESH_ELEMENTS;
     if (d.mesh_vertex_count == 0 || d.mesh_vertex_count > limit)
-        return invalid(context, "desc->mesh_vertex_count is %u; it must be 1..%u", d.mesh_vertex_count, limit);
+        return invalid(context, OPAL_MESSAGE_PARTICLE_MESH_SIZE_OUT_OF_RANGE,
+                       "desc->mesh_vertex_count is %u; it must be 1..%u", d.mesh_vertex_count, limit);
     if (d.mesh_triangle_count == 0 || d.mesh_triangle_count > limit)
-        return invalid(context, "desc->mesh_triangle_count is %u; it must be 1..%u", d.mesh_triangle_count, limit);
+        return invalid(context, OPAL_MESSAGE_PARTICLE_MESH_SIZE_OUT_OF_RANGE,
+                       "desc->mesh_triangle_count is %u; it must be 1..%u", d.mesh_triangle_count, limit);
     for (uint64_t i = 0; i < 3 * uint64_t(d.mesh_vertex_count); ++i)
         if (!std::isfinite(d.mesh_positions[i]))
             return core::fail(context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE,
@@ -141,7 +151,8 @@ Result read_mesh(const Context* context, const opal_particle_emitter_desc& d, Em
         const uint32_t* tri = d.mesh_indices + 3 * size_t(t);
         for (int k = 0; k < 3; ++k)
             if (tri[k] >= d.mesh_vertex_count)
-                return invalid(context, "desc->mesh_indices[%llu] (triangle %u) is %u, not below mesh_vertex_count %u",
+                return invalid(context, OPAL_MESSAGE_PARTICLE_MESH_INDEX_OUT_OF_RANGE,
+                               "desc->mesh_indices[%llu] (triangle %u) is %u, not below mesh_vertex_count %u",
                                (unsigned long long)(3 * uint64_t(t) + k), t, tri[k], d.mesh_vertex_count);
         const float* a = d.mesh_positions + 3 * size_t(tri[0]);
         const float* b = d.mesh_positions + 3 * size_t(tri[1]);
@@ -152,7 +163,8 @@ Result read_mesh(const Context* context, const opal_particle_emitter_desc& d, Em
         area += std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     }
     if (!(area > 0.0) || !std::isfinite(area))
-        return invalid(context, "desc->mesh_indices: the mesh's total area is %g; it must be finite and > 0", 0.5 * area);
+        return invalid(context, OPAL_MESSAGE_PARTICLE_MESH_AREA_INVALID,
+                       "desc->mesh_indices: the mesh's total area is %g; it must be finite and > 0", 0.5 * area);
     out->mesh_positions = d.mesh_positions;
     out->mesh_indices = d.mesh_indices;
     out->mesh_vertex_count = d.mesh_vertex_count;
@@ -187,21 +199,21 @@ Result read_particle_dynamics(const Context* context, const opal_particle_dynami
     };
     OPAL_TRY(core::walk_chain(context, d.header.next, field("header.next"), nullptr, 0, nullptr));
     OPAL_TRY(core::check_finite(context, d.gravity, 3, field("gravity")));
-    OPAL_TRY(at_least(context, d.drag, 0.0f, field("drag")));
+    OPAL_TRY(at_least(context, d.drag, 0.0f, kDynamicsNegative, field("drag")));
     OPAL_TRY(core::check_finite(context, d.wind, 3, field("wind")));
-    OPAL_TRY(at_least(context, d.buoyancy, 0.0f, field("buoyancy")));
+    OPAL_TRY(at_least(context, d.buoyancy, 0.0f, kDynamicsNegative, field("buoyancy")));
     sim::Dynamics r;
     OPAL_TRY(direction(context, d.up, kPlusY, field("up"), r.up));
-    OPAL_TRY(at_least(context, d.ambient_temperature, 0.0f, field("ambient_temperature")));
-    OPAL_TRY(at_least(context, d.cooling_time, 0.0f, field("cooling_time")));
+    OPAL_TRY(at_least(context, d.ambient_temperature, 0.0f, kDynamicsNegative, field("ambient_temperature")));
+    OPAL_TRY(at_least(context, d.cooling_time, 0.0f, kDynamicsNegative, field("cooling_time")));
     OPAL_TRY(finite(context, d.radius_growth, field("radius_growth")));
-    OPAL_TRY(at_least(context, d.turbulence_amplitude, 0.0f, field("turbulence_amplitude")));
-    OPAL_TRY(at_least(context, d.turbulence_frequency, 0.0f, field("turbulence_frequency")));
+    OPAL_TRY(at_least(context, d.turbulence_amplitude, 0.0f, kDynamicsNegative, field("turbulence_amplitude")));
+    OPAL_TRY(at_least(context, d.turbulence_frequency, 0.0f, kDynamicsNegative, field("turbulence_frequency")));
     if (d.turbulence_octaves > OPAL_PARTICLE_MAX_OCTAVES)
-        return invalid(context, "%s is %u; it must be 0..%u", field("turbulence_octaves"), d.turbulence_octaves,
-                       OPAL_PARTICLE_MAX_OCTAVES);
+        return invalid(context, OPAL_MESSAGE_PARTICLE_TURBULENCE_OCTAVES_OUT_OF_RANGE, "%s is %u; it must be 0..%u",
+                       field("turbulence_octaves"), d.turbulence_octaves, OPAL_PARTICLE_MAX_OCTAVES);
     OPAL_TRY(reserved_zero(context, d.reserved, field("reserved")));
-    OPAL_TRY(at_least(context, d.extinction_time, 0.0f, field("extinction_time")));
+    OPAL_TRY(at_least(context, d.extinction_time, 0.0f, kDynamicsNegative, field("extinction_time")));
     OPAL_TRY(reserved_zero(context, d.reserved2, field("reserved2")));
     for (int a = 0; a < 3; ++a) {
         r.gravity[a] = d.gravity[a];
@@ -229,7 +241,8 @@ Result read_particle_transform(const Context* context, const float* transform, c
         return OPAL_OK;
     }
     if (transform[3] != 0.0f || transform[7] != 0.0f || transform[11] != 0.0f || transform[15] != 1.0f)
-        return invalid(context, "%s is not affine: its last row is (%g, %g, %g, %g), not (0, 0, 0, 1)", argument,
+        return invalid(context, OPAL_MESSAGE_PARTICLE_TRANSFORM_NOT_AFFINE,
+                       "%s is not affine: its last row is (%g, %g, %g, %g), not (0, 0, 0, 1)", argument,
                        double(transform[3]), double(transform[7]), double(transform[11]), double(transform[15]));
     const float* x = transform;
     const float* y = transform + 4;
@@ -239,7 +252,8 @@ Result read_particle_transform(const Context* context, const float* transform, c
                        double(z[0]) * (double(x[1]) * y[2] - double(x[2]) * y[1]);
     const double scale = length3(x) * length3(y) * length3(z);
     if (!(std::fabs(det) > 1e-9 * scale) || !(scale > 0.0))
-        return invalid(context, "%s is singular: its 3x3 part has determinant %g", argument, det);
+        return invalid(context, OPAL_MESSAGE_PARTICLE_TRANSFORM_SINGULAR,
+                       "%s is singular: its 3x3 part has determinant %g", argument, det);
     std::memcpy(out, transform, 16 * sizeof(float));
     return OPAL_OK;
 }
@@ -261,11 +275,13 @@ Result read_particle_emitter(const Context* context, const opal_particle_emitter
     s.shape = sim::Shape(d.shape);
     s.surface_only = (d.flags & OPAL_PARTICLE_EMITTER_SURFACE_ONLY) != 0;
     switch (d.shape) {
-        case OPAL_PARTICLE_EMITTER_SHAPE_SPHERE: OPAL_TRY(positive(context, d.sphere_radius, "desc->sphere_radius")); break;
+        case OPAL_PARTICLE_EMITTER_SHAPE_SPHERE:
+            OPAL_TRY(positive(context, d.sphere_radius, kShapeSize, "desc->sphere_radius"));
+            break;
         case OPAL_PARTICLE_EMITTER_SHAPE_BOX:
-            OPAL_TRY(positive(context, d.box_half_extents[0], "desc->box_half_extents[0]"));
-            OPAL_TRY(positive(context, d.box_half_extents[1], "desc->box_half_extents[1]"));
-            OPAL_TRY(positive(context, d.box_half_extents[2], "desc->box_half_extents[2]"));
+            OPAL_TRY(positive(context, d.box_half_extents[0], kShapeSize, "desc->box_half_extents[0]"));
+            OPAL_TRY(positive(context, d.box_half_extents[1], kShapeSize, "desc->box_half_extents[1]"));
+            OPAL_TRY(positive(context, d.box_half_extents[2], kShapeSize, "desc->box_half_extents[2]"));
             break;
         case OPAL_PARTICLE_EMITTER_SHAPE_MESH_SURFACE: OPAL_TRY(read_mesh(context, d, &input)); break;
         default: break;
@@ -277,9 +293,11 @@ Result read_particle_emitter(const Context* context, const opal_particle_emitter
     if (!std::isfinite(d.start_time))
         return core::fail(context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE,
                           "desc->start_time is not finite (%g)", d.start_time);
-    if (d.start_time < 0.0) return invalid(context, "desc->start_time is %g; it must be >= 0", d.start_time);
-    OPAL_TRY(within(context, d.rate, 0.0f, kMaxRate, "desc->rate"));
-    OPAL_TRY(at_least(context, d.duration, 0.0f, "desc->duration"));
+    if (d.start_time < 0.0)
+        return invalid(context, OPAL_MESSAGE_PARTICLE_START_TIME_NEGATIVE, "desc->start_time is %g; it must be >= 0",
+                       d.start_time);
+    OPAL_TRY(within(context, d.rate, 0.0f, kMaxRate, OPAL_MESSAGE_PARTICLE_RATE_OUT_OF_RANGE, "desc->rate"));
+    OPAL_TRY(at_least(context, d.duration, 0.0f, OPAL_MESSAGE_PARTICLE_DURATION_NEGATIVE, "desc->duration"));
     s.mode = sim::EmissionMode(d.mode);
     s.count = d.count;
     s.max_count = d.max_count;
@@ -289,19 +307,25 @@ Result read_particle_emitter(const Context* context, const opal_particle_emitter
 
     OPAL_TRY(core::check_enum(context, d.direction_mode, 2, "desc->direction_mode"));
     OPAL_TRY(direction(context, d.direction, kPlusY, "desc->direction", s.direction));
-    OPAL_TRY(within(context, d.cone_angle, 0.0f, kPi, "desc->cone_angle"));
+    OPAL_TRY(
+        within(context, d.cone_angle, 0.0f, kPi, OPAL_MESSAGE_PARTICLE_CONE_ANGLE_OUT_OF_RANGE, "desc->cone_angle"));
     OPAL_TRY(core::check_finite(context, d.velocity_offset, 3, "desc->velocity_offset"));
     s.direction_mode = sim::DirectionMode(d.direction_mode);
     s.cone_angle = d.cone_angle;
     for (int a = 0; a < 3; ++a) s.velocity_offset[a] = d.velocity_offset[a];
 
     const float inf = HUGE_VALF;
-    OPAL_TRY(read_range(context, d.speed, {"desc->speed", -inf, inf}, &s.speed));
-    OPAL_TRY(read_range(context, d.radius, {"desc->radius", 0.0f, inf}, &s.radius));
-    OPAL_TRY(read_range(context, d.extinction, {"desc->extinction", 0.0f, inf}, &s.extinction));
-    OPAL_TRY(read_range(context, d.albedo, {"desc->albedo", 0.0f, 1.0f}, &s.albedo));
-    OPAL_TRY(read_range(context, d.temperature, {"desc->temperature", 0.0f, inf}, &s.temperature));
-    OPAL_TRY(read_range(context, d.lifetime, {"desc->lifetime", 0.0f, inf}, &s.lifetime));
+    OPAL_TRY(read_range(context, d.speed, {"desc->speed", -inf, inf, OPAL_MESSAGE_NONE}, &s.speed));  // no limits
+    OPAL_TRY(
+        read_range(context, d.radius, {"desc->radius", 0.0f, inf, OPAL_MESSAGE_PARTICLE_RADIUS_NEGATIVE}, &s.radius));
+    OPAL_TRY(read_range(context, d.extinction, {"desc->extinction", 0.0f, inf, OPAL_MESSAGE_PARTICLE_DENSITY_NEGATIVE},
+                        &s.extinction));
+    OPAL_TRY(read_range(context, d.albedo, {"desc->albedo", 0.0f, 1.0f, OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE},
+                        &s.albedo));
+    OPAL_TRY(read_range(context, d.temperature,
+                        {"desc->temperature", 0.0f, inf, OPAL_MESSAGE_PARTICLE_TEMPERATURE_NEGATIVE}, &s.temperature));
+    OPAL_TRY(read_range(context, d.lifetime, {"desc->lifetime", 0.0f, inf, OPAL_MESSAGE_PARTICLE_LIFETIME_NEGATIVE},
+                        &s.lifetime));
     OPAL_TRY(reserved_zero(context, d.reserved, "desc->reserved"));
     *out = input;
     return OPAL_OK;
@@ -317,9 +341,12 @@ Result read_particle_colliders(const Context* context, const opal_particle_colli
             return name;
         };
         OPAL_TRY(core::check_enum(context, c.type, 3, field("type")));
-        OPAL_TRY(within(context, c.restitution, 0.0f, 1.0f, field("restitution")));
-        OPAL_TRY(within(context, c.friction, 0.0f, 1.0f, field("friction")));
-        OPAL_TRY(at_least(context, c.particle_radius_scale, 0.0f, field("particle_radius_scale")));
+        OPAL_TRY(within(context, c.restitution, 0.0f, 1.0f, OPAL_MESSAGE_PARTICLE_COLLIDER_COEFFICIENT_OUT_OF_RANGE,
+                        field("restitution")));
+        OPAL_TRY(within(context, c.friction, 0.0f, 1.0f, OPAL_MESSAGE_PARTICLE_COLLIDER_COEFFICIENT_OUT_OF_RANGE,
+                        field("friction")));
+        OPAL_TRY(at_least(context, c.particle_radius_scale, 0.0f, OPAL_MESSAGE_PARTICLE_COLLIDER_RADIUS_SCALE_NEGATIVE,
+                          field("particle_radius_scale")));
         OPAL_TRY(core::check_finite(context, c.center, 3, field("center")));
         OPAL_TRY(finite(context, c.radius, field("radius")));
         OPAL_TRY(core::check_finite(context, c.normal, 3, field("normal")));
@@ -337,17 +364,18 @@ Result read_particle_colliders(const Context* context, const opal_particle_colli
         switch (c.type) {
             case OPAL_PARTICLE_COLLIDER_PLANE:
                 if (is_zero(c.normal, 3) || !(length3(c.normal) > 1e-30))
-                    return invalid(context, "%s is zero; a plane needs a normal", field("normal"));
+                    return invalid(context, OPAL_MESSAGE_PARTICLE_PLANE_NORMAL_ZERO,
+                                   "%s is zero; a plane needs a normal", field("normal"));
                 normalise(c.normal, r.normal);
                 break;
             case OPAL_PARTICLE_COLLIDER_SPHERE:
-                OPAL_TRY(positive(context, c.radius, field("radius")));
+                OPAL_TRY(positive(context, c.radius, kShapeSize, field("radius")));
                 r.radius = c.radius;
                 break;
             default: {
                 for (int a = 0; a < 3; ++a) {
                     std::snprintf(name, sizeof name, "colliders[%u].half_extents[%d]", i, a);
-                    OPAL_TRY(positive(context, c.half_extents[a], name));
+                    OPAL_TRY(positive(context, c.half_extents[a], kShapeSize, name));
                     r.half_extents[a] = c.half_extents[a];
                 }
                 if (!(is_zero(c.axis_x, 3) && is_zero(c.axis_y, 3))) {
@@ -355,7 +383,7 @@ Result read_particle_colliders(const Context* context, const opal_particle_colli
                     const double dot = double(c.axis_x[0]) * c.axis_y[0] + double(c.axis_x[1]) * c.axis_y[1] +
                                        double(c.axis_x[2]) * c.axis_y[2];
                     if (std::fabs(lx - 1.0) > 1e-3 || std::fabs(ly - 1.0) > 1e-3 || std::fabs(dot) > 1e-3)
-                        return invalid(context,
+                        return invalid(context, OPAL_MESSAGE_PARTICLE_BOX_AXES_NOT_ORTHONORMAL,
                                        "colliders[%u].axis_x and axis_y are not orthonormal (lengths %g and %g, dot "
                                        "product %g; each within 1e-3)",
                                        i, lx, ly, dot);
@@ -394,16 +422,25 @@ Result read_particle_data(const Context* context, const opal_particle_data* data
         const float* values;
         const char* name;
         enum { Any, NonNegative, Unit, Lifetime } kind;
+        uint32_t id;  // the message id of a value the kind rejects
     };
+    const uint32_t none = OPAL_MESSAGE_NONE;
     const Rule rules[sim::kAttributeCount] = {
-        {d.position_x, "data->position_x", Rule::Any},    {d.position_y, "data->position_y", Rule::Any},
-        {d.position_z, "data->position_z", Rule::Any},    {d.velocity_x, "data->velocity_x", Rule::Any},
-        {d.velocity_y, "data->velocity_y", Rule::Any},    {d.velocity_z, "data->velocity_z", Rule::Any},
-        {d.radius, "data->radius", Rule::NonNegative},     {d.extinction, "data->extinction", Rule::NonNegative},
-        {d.albedo, "data->albedo", Rule::Unit},            {d.temperature, "data->temperature", Rule::NonNegative},
-        {d.age, "data->age", Rule::NonNegative},           {d.lifetime, "data->lifetime", Rule::Lifetime},
-        {d.detail_u, "data->detail_u", Rule::Any},         {d.detail_v, "data->detail_v", Rule::Any},
-        {d.detail_phase, "data->detail_phase", Rule::Any},
+        {d.position_x, "data->position_x", Rule::Any, none},
+        {d.position_y, "data->position_y", Rule::Any, none},
+        {d.position_z, "data->position_z", Rule::Any, none},
+        {d.velocity_x, "data->velocity_x", Rule::Any, none},
+        {d.velocity_y, "data->velocity_y", Rule::Any, none},
+        {d.velocity_z, "data->velocity_z", Rule::Any, none},
+        {d.radius, "data->radius", Rule::NonNegative, OPAL_MESSAGE_PARTICLE_RADIUS_NEGATIVE},
+        {d.extinction, "data->extinction", Rule::NonNegative, OPAL_MESSAGE_PARTICLE_DENSITY_NEGATIVE},
+        {d.albedo, "data->albedo", Rule::Unit, OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE},
+        {d.temperature, "data->temperature", Rule::NonNegative, OPAL_MESSAGE_PARTICLE_TEMPERATURE_NEGATIVE},
+        {d.age, "data->age", Rule::NonNegative, OPAL_MESSAGE_PARTICLE_AGE_NEGATIVE},
+        {d.lifetime, "data->lifetime", Rule::Lifetime, OPAL_MESSAGE_PARTICLE_LIFETIME_NEGATIVE},
+        {d.detail_u, "data->detail_u", Rule::Any, none},
+        {d.detail_v, "data->detail_v", Rule::Any, none},
+        {d.detail_phase, "data->detail_phase", Rule::Any, none},
     };
     for (uint32_t a = 0; a < sim::kAttributeCount; ++a) {
         const Rule& rule = rules[a];
@@ -416,9 +453,9 @@ Result read_particle_data(const Context* context, const opal_particle_data* data
                                   "%s[%u] is not finite (%g)%s", rule.name, i, double(v),
                                   rule.kind == Rule::Lifetime ? "; only +inf is allowed (immortal)" : "");
             if ((rule.kind == Rule::NonNegative || rule.kind == Rule::Lifetime) && v < 0.0f)
-                return invalid(context, "%s[%u] is %g; it must be >= 0", rule.name, i, double(v));
+                return invalid(context, rule.id, "%s[%u] is %g; it must be >= 0", rule.name, i, double(v));
             if (rule.kind == Rule::Unit && !(v >= 0.0f && v <= 1.0f))
-                return invalid(context, "%s[%u] is %g; it must be in [0, 1]", rule.name, i, double(v));
+                return invalid(context, rule.id, "%s[%u] is %g; it must be in [0, 1]", rule.name, i, double(v));
         }
         out->arrays[a] = rule.values;
     }

@@ -271,7 +271,7 @@ Result Renderer::heat_target_for(uint32_t width, uint32_t height, uint32_t divis
         const float viewport[4] = {view.viewport.x, view.viewport.y, view.viewport.width, view.viewport.height};
         if (desc.width != width || desc.height != height || heat_divisor_ != divisor ||
             std::memcmp(heat_viewport_, viewport, sizeof(viewport)) != 0)
-            return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_PARTICLE_HEAT_TARGET_MISMATCH,
                               "this render writes heat for the viewport (%g, %g, %g, %g) of a %ux%u target at "
                               "resolution divisor %u, but the heat written since the last "
                               "opal_particle_renderer_apply_heat_shimmer is for (%g, %g, %g, %g) at divisor %u: apply "
@@ -544,7 +544,7 @@ Result Renderer::apply_shimmer(const rhi::FrameView& view, float strength) {
     const bool same_target = heat_divisor_ > 1 || (heat_->desc().width == view.frame.targets.color->desc().width &&
                                                    heat_->desc().height == view.frame.targets.color->desc().height);
     if (std::memcmp(heat_viewport_, viewport, sizeof(viewport)) != 0 || !same_target)
-        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(&context_, OPAL_ERROR_INVALID_STATE, OPAL_MESSAGE_PARTICLE_HEAT_TARGET_MISMATCH,
                           "the heat was written for the viewport (%g, %g, %g, %g) of another frame's targets; this "
                           "frame's viewport is (%g, %g, %g, %g): shimmer with the targets and viewport the heat was "
                           "written for",
