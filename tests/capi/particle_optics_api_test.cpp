@@ -522,47 +522,51 @@ TEST(ParticleOpticsApi, BadInput) {
     expect_rejected(opal_particle_opacity(&d, &p, &ray, 1, out), OPAL_MESSAGE_NOT_FINITE, "desc->near_plane");
     d = good;
     d.near_plane = -1;
-    expect_rejected(opal_particle_opacity(&d, &p, &ray, 1, out), OPAL_MESSAGE_INVALID_VALUE, "desc->near_plane");
+    expect_rejected(opal_particle_opacity(&d, &p, &ray, 1, out), OPAL_MESSAGE_PARTICLE_NEAR_PLANE_NEGATIVE, "desc->near_plane");
     d = good;
     d.light_irradiance[1] = 1;
-    expect_rejected(opal_particle_opacity(&d, &p, &ray, 1, out), OPAL_MESSAGE_ZERO_SIZE, "desc->light_direction");
+    expect_rejected(opal_particle_opacity(&d, &p, &ray, 1, out), OPAL_MESSAGE_PARTICLE_LIGHT_DIRECTION_ZERO, "desc->light_direction");
     d.light_direction[0] = kInf;
     expect_rejected(opal_particle_opacity(&d, &p, &ray, 1, out), OPAL_MESSAGE_NOT_FINITE, "desc->light_direction[0]");
     d = good;
     d.ambient_radiance[2] = -0.5f;
-    expect_rejected(opal_particle_opacity(&d, &p, &ray, 1, out), OPAL_MESSAGE_INVALID_VALUE, "desc->ambient_radiance[2]");
+    expect_rejected(opal_particle_opacity(&d, &p, &ray, 1, out), OPAL_MESSAGE_PARTICLE_LIGHT_NEGATIVE, "desc->ambient_radiance[2]");
 
     // The particle and the rays.
     expect_rejected(opal_particle_opacity(&good, nullptr, &ray, 1, out), OPAL_MESSAGE_NULL_ARGUMENT, "particle");
     opal_particle_sphere_optics bad = p;
     bad.radius = 0;
-    expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_INVALID_VALUE, "particle->radius");
+    expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_PARTICLE_RADIUS_NOT_POSITIVE, "particle->radius");
     bad = p;
     bad.center[1] = kNan;
     expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_NOT_FINITE, "particle->center[1]");
     bad = p;
     bad.density = -0.1f;
-    expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_INVALID_VALUE, "particle->density");
+    expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_PARTICLE_DENSITY_NEGATIVE, "particle->density");
     bad = p;
     bad.albedo = 1.5f;
-    expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_INVALID_VALUE, "particle->albedo");
+    expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE, "particle->albedo");
     bad = p;
     bad.phase_g = 1.0f;
-    expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_INVALID_VALUE, "particle->phase_g");
+    expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_PARTICLE_PHASE_G_OUT_OF_RANGE, "particle->phase_g");
     bad = p;
     bad.emission[2] = kInf;
     expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_NOT_FINITE, "particle->emission[2]");
+    bad = p;
+    bad.emission[0] = -1.0f;
+    expect_rejected(opal_particle_opacity(&good, &bad, &ray, 1, out), OPAL_MESSAGE_PARTICLE_EMISSION_NEGATIVE,
+                    "particle->emission[0]");
     expect_rejected(opal_particle_opacity(&good, &p, nullptr, 1, out), OPAL_MESSAGE_NULL_ARGUMENT, "rays");
     expect_rejected(opal_particle_opacity(&good, &p, &ray, 0, out), OPAL_MESSAGE_ZERO_SIZE, "ray_count");
     expect_rejected(opal_particle_opacity(&good, &p, &ray, 1, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "alphas");
     opal_particle_ray rays[3] = {ray, ray, ray};
     rays[2].direction[2] = 0.0f;
-    expect_rejected(opal_particle_opacity(&good, &p, rays, 3, out), OPAL_MESSAGE_INVALID_VALUE, "rays[2].direction[2]");
+    expect_rejected(opal_particle_opacity(&good, &p, rays, 3, out), OPAL_MESSAGE_PARTICLE_RAY_NOT_INTO_VIEW, "rays[2].direction[2]");
     rays[2] = ray;
     rays[1].scene_depth = kNan;
     expect_rejected(opal_particle_opacity(&good, &p, rays, 3, out), OPAL_MESSAGE_NOT_FINITE, "rays[1].scene_depth");
     rays[1].scene_depth = -kInf;
-    expect_rejected(opal_particle_opacity(&good, &p, rays, 3, out), OPAL_MESSAGE_INVALID_VALUE, "rays[1].scene_depth");
+    expect_rejected(opal_particle_opacity(&good, &p, rays, 3, out), OPAL_MESSAGE_PARTICLE_SCENE_DEPTH_NEGATIVE, "rays[1].scene_depth");
     rays[1] = ray;
     rays[0].origin[0] = kNan;
     expect_rejected(opal_particle_opacity(&good, &p, rays, 3, out), OPAL_MESSAGE_NOT_FINITE, "rays[0].origin[0]");
@@ -574,7 +578,7 @@ TEST(ParticleOpticsApi, BadInput) {
     // Shading: particle arrays name the element.
     std::vector<opal_particle_sphere_optics> particles = {p, p, p};
     particles[2].albedo = -0.5f;
-    expect_rejected(opal_particle_shade_rays(&good, particles.data(), 3, &ray, 1, out), OPAL_MESSAGE_INVALID_VALUE,
+    expect_rejected(opal_particle_shade_rays(&good, particles.data(), 3, &ray, 1, out), OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE,
                     "particles[2].albedo");
     expect_rejected(opal_particle_shade_rays(&good, nullptr, 3, &ray, 1, out), OPAL_MESSAGE_NULL_ARGUMENT, "particles");
     expect_rejected(opal_particle_shade_rays(&good, particles.data(), OPAL_PARTICLE_OPTICS_MAX_PARTICLES + 1, &ray, 1, out),
@@ -599,7 +603,7 @@ TEST(ParticleOpticsApi, BadInput) {
     image.width = 4;
     image.height = 4;
     ASSERT_EQ(opal_particle_render_reference(&good, &image, &p, 1, out, 64), OPAL_OK) << opal_get_last_error_message();
-    expect_rejected(opal_particle_render_reference(&good, &image, &p, 1, out, 63), OPAL_MESSAGE_INVALID_VALUE, "out_count");
+    expect_rejected(opal_particle_render_reference(&good, &image, &p, 1, out, 63), OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL, "out_count");
     expect_rejected(opal_particle_render_reference(&good, nullptr, &p, 1, out, 64), OPAL_MESSAGE_NULL_ARGUMENT, "image");
     expect_rejected(opal_particle_render_reference(nullptr, &image, &p, 1, out, 64), OPAL_MESSAGE_NULL_ARGUMENT, "optics");
     opal_particle_reference_image_desc bad_image = image;
@@ -645,7 +649,7 @@ TEST(ParticleOpticsApi, BadInput) {
     expect_rejected(opal_particle_blend_over(layers, 0, destination), OPAL_MESSAGE_ZERO_SIZE, "layer_count");
     expect_rejected(opal_particle_blend_over(layers, 1, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "destination");
     layers[7] = 1.5f;
-    expect_rejected(opal_particle_blend_over(layers, 2, destination), OPAL_MESSAGE_INVALID_VALUE, "layers[7]");
+    expect_rejected(opal_particle_blend_over(layers, 2, destination), OPAL_MESSAGE_PARTICLE_ALPHA_OUT_OF_RANGE, "layers[7]");
     layers[5] = kNan;
     expect_rejected(opal_particle_blend_over(layers, 2, destination), OPAL_MESSAGE_NOT_FINITE, "layers[5]");
     destination[0] = kInf;
@@ -654,9 +658,9 @@ TEST(ParticleOpticsApi, BadInput) {
     // Phase functions.
     const float mu[2] = {0.5f, 1.5f};
     expect_rejected(opal_particle_phase_evaluate(2, 0.0f, mu, 1, out), OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "phase_function");
-    expect_rejected(opal_particle_phase_evaluate(0, -1.0f, mu, 1, out), OPAL_MESSAGE_INVALID_VALUE, "g");
+    expect_rejected(opal_particle_phase_evaluate(0, -1.0f, mu, 1, out), OPAL_MESSAGE_PARTICLE_PHASE_G_OUT_OF_RANGE, "g");
     expect_rejected(opal_particle_phase_evaluate(0, kNan, mu, 1, out), OPAL_MESSAGE_NOT_FINITE, "g");
-    expect_rejected(opal_particle_phase_evaluate(0, 0.0f, mu, 2, out), OPAL_MESSAGE_INVALID_VALUE, "cos_theta[1]");
+    expect_rejected(opal_particle_phase_evaluate(0, 0.0f, mu, 2, out), OPAL_MESSAGE_PARTICLE_COS_THETA_OUT_OF_RANGE, "cos_theta[1]");
     expect_rejected(opal_particle_phase_evaluate(0, 0.0f, mu, 0, out), OPAL_MESSAGE_ZERO_SIZE, "count");
     expect_rejected(opal_particle_phase_evaluate(0, 0.0f, nullptr, 1, out), OPAL_MESSAGE_NULL_ARGUMENT, "cos_theta");
     expect_rejected(opal_particle_phase_evaluate(0, 0.0f, mu, 1, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "out");
@@ -668,22 +672,22 @@ TEST(ParticleOpticsApi, BadInput) {
     table.g_min = -0.5f;
     table.g_max = 0.5f;
     ASSERT_EQ(opal_particle_phase_table(&table, out, 8), OPAL_OK);
-    expect_rejected(opal_particle_phase_table(&table, out, 7), OPAL_MESSAGE_INVALID_VALUE, "out_count");
+    expect_rejected(opal_particle_phase_table(&table, out, 7), OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL, "out_count");
     expect_rejected(opal_particle_phase_table(&table, nullptr, 8), OPAL_MESSAGE_NULL_ARGUMENT, "out");
     opal_particle_phase_table_desc bad_table = table;
     bad_table.cos_count = 1;
-    expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_INVALID_VALUE, "desc->cos_count");
+    expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE, "desc->cos_count");
     bad_table = table;
     bad_table.g_count = 0;
-    expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_INVALID_VALUE, "desc->g_count");
+    expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE, "desc->g_count");
     bad_table = table;
     bad_table.g_max = -0.5f;
-    expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_INVALID_VALUE, "desc->g_max");
+    expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_PARTICLE_PHASE_G_RANGE_INVERTED, "desc->g_max");
     bad_table.g_count = 1;  // one row: g_max must equal g_min
     ASSERT_EQ(opal_particle_phase_table(&bad_table, out, 8), OPAL_OK);
     bad_table = table;
     bad_table.g_min = -2.0f;
-    expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_INVALID_VALUE, "desc->g_min");
+    expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_PARTICLE_PHASE_G_OUT_OF_RANGE, "desc->g_min");
     bad_table = table;
     bad_table.phase_function = 5;
     expect_rejected(opal_particle_phase_table(&bad_table, out, 8), OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->phase_function");
@@ -696,12 +700,12 @@ TEST(ParticleOpticsApi, BadInput) {
 
     // Black body.
     float xy[2];
-    expect_rejected(opal_particle_blackbody_xyz(499.0f, nullptr, xy), OPAL_MESSAGE_INVALID_VALUE, "temperature");
+    expect_rejected(opal_particle_blackbody_xyz(499.0f, nullptr, xy), OPAL_MESSAGE_PARTICLE_TEMPERATURE_OUT_OF_RANGE, "temperature");
     expect_rejected(opal_particle_blackbody_xyz(kNan, nullptr, xy), OPAL_MESSAGE_NOT_FINITE, "temperature");
     expect_rejected(opal_particle_blackbody_xyz(2000.0f, nullptr, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "xyz and xy");
     const opal_particle_blackbody_table_desc bb = blackbody_desc(OPAL_PARTICLE_BLACKBODY_SCALE_MAX_CHANNEL, 4, 1000, 3000);
     ASSERT_EQ(opal_particle_blackbody_table(&bb, out, 12), OPAL_OK);
-    expect_rejected(opal_particle_blackbody_table(&bb, out, 11), OPAL_MESSAGE_INVALID_VALUE, "out_count");
+    expect_rejected(opal_particle_blackbody_table(&bb, out, 11), OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL, "out_count");
     expect_rejected(opal_particle_blackbody_table(&bb, nullptr, 12), OPAL_MESSAGE_NULL_ARGUMENT, "out_rgb");
     expect_rejected(opal_particle_blackbody_table(nullptr, out, 12), OPAL_MESSAGE_NULL_ARGUMENT, "desc");
     opal_particle_blackbody_table_desc bad_bb = bb;
@@ -709,18 +713,18 @@ TEST(ParticleOpticsApi, BadInput) {
     expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->scale");
     bad_bb = bb;
     bad_bb.texel_count = 1;
-    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_INVALID_VALUE, "desc->texel_count");
+    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_PARTICLE_BLACKBODY_TABLE_SIZE_OUT_OF_RANGE, "desc->texel_count");
     bad_bb = bb;
     bad_bb.max_temperature = 1000;
-    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_INVALID_VALUE, "desc->max_temperature");
+    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_PARTICLE_TEMPERATURE_RANGE_INVERTED, "desc->max_temperature");
     bad_bb.max_temperature = 2e5f;
-    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_INVALID_VALUE, "desc->max_temperature");
+    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_PARTICLE_TEMPERATURE_OUT_OF_RANGE, "desc->max_temperature");
     bad_bb = bb;
     bad_bb.min_temperature = 0;
-    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_INVALID_VALUE, "desc->min_temperature");
+    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_PARTICLE_TEMPERATURE_OUT_OF_RANGE, "desc->min_temperature");
     bad_bb = bb;
     bad_bb.reference_temperature = 2000;  // only with RELATIVE_LUMINANCE
-    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_INVALID_VALUE, "desc->reference_temperature");
+    expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_PARTICLE_REFERENCE_TEMPERATURE_UNUSED, "desc->reference_temperature");
     bad_bb.scale = OPAL_PARTICLE_BLACKBODY_SCALE_RELATIVE_LUMINANCE;
     ASSERT_EQ(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_OK);
     bad_bb.reference_temperature = kNan;
@@ -731,7 +735,7 @@ TEST(ParticleOpticsApi, BadInput) {
     bad_bb = bb;
     bad_bb.header.next = &chained;
     expect_rejected(opal_particle_blackbody_table(&bad_bb, out, 12), OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
-    expect_rejected(opal_particle_blackbody_color(&bb, 1e6f, out), OPAL_MESSAGE_INVALID_VALUE, "temperature");
+    expect_rejected(opal_particle_blackbody_color(&bb, 1e6f, out), OPAL_MESSAGE_PARTICLE_TEMPERATURE_OUT_OF_RANGE, "temperature");
     expect_rejected(opal_particle_blackbody_color(&bb, 2000.0f, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "rgb");
     float bias, scale;
     expect_rejected(opal_particle_blackbody_table_coordinates(&bb, kNan, 1.0f, &bias, &scale), OPAL_MESSAGE_NOT_FINITE,
@@ -746,35 +750,35 @@ TEST(ParticleOpticsApi, BadInput) {
     // Depth.
     const opal_particle_depth_desc dd = depth_desc(OPAL_CLIP_DEPTH_ZERO_TO_ONE, 0, 0, OPAL_PARTICLE_DEPTH_ENCODING_WINDOW);
     const float values[2] = {0.5f, 1.5f};
-    expect_rejected(opal_particle_depth_linearize(&dd, values, 2, out), OPAL_MESSAGE_INVALID_VALUE, "depths[1]");
+    expect_rejected(opal_particle_depth_linearize(&dd, values, 2, out), OPAL_MESSAGE_PARTICLE_STORED_DEPTH_OUT_OF_RANGE, "depths[1]");
     expect_rejected(opal_particle_depth_linearize(&dd, values, 0, out), OPAL_MESSAGE_ZERO_SIZE, "count");
     expect_rejected(opal_particle_depth_linearize(&dd, nullptr, 1, out), OPAL_MESSAGE_NULL_ARGUMENT, "depths");
     expect_rejected(opal_particle_depth_linearize(&dd, values, 1, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "view_depths");
     const float nan_value = kNan;
     expect_rejected(opal_particle_depth_linearize(&dd, &nan_value, 1, out), OPAL_MESSAGE_NOT_FINITE, "depths[0]");
     const float ndc_low = -0.5f;
-    expect_rejected(opal_particle_depth_linearize(&dd, &ndc_low, 1, out), OPAL_MESSAGE_INVALID_VALUE, "depths[0]");
+    expect_rejected(opal_particle_depth_linearize(&dd, &ndc_low, 1, out), OPAL_MESSAGE_PARTICLE_STORED_DEPTH_OUT_OF_RANGE, "depths[0]");
     const opal_particle_depth_desc gl_ndc =
         depth_desc(OPAL_CLIP_DEPTH_NEGATIVE_ONE_TO_ONE, 0, 0, OPAL_PARTICLE_DEPTH_ENCODING_NDC);
     ASSERT_EQ(opal_particle_depth_linearize(&gl_ndc, &ndc_low, 1, out), OPAL_OK);  // [-1, 1] here
     const float too_far[2] = {5.0f, 101.0f};
-    expect_rejected(opal_particle_depth_encode(&dd, too_far, 2, out), OPAL_MESSAGE_INVALID_VALUE, "view_depths[1]");
+    expect_rejected(opal_particle_depth_encode(&dd, too_far, 2, out), OPAL_MESSAGE_PARTICLE_VIEW_DEPTH_OUT_OF_RANGE, "view_depths[1]");
     expect_rejected(opal_particle_depth_encode(&dd, &nan_value, 1, out), OPAL_MESSAGE_NOT_FINITE, "view_depths[0]");
     const float infinite = kInf;
-    expect_rejected(opal_particle_depth_encode(&dd, &infinite, 1, out), OPAL_MESSAGE_INVALID_VALUE, "view_depths[0]");
+    expect_rejected(opal_particle_depth_encode(&dd, &infinite, 1, out), OPAL_MESSAGE_PARTICLE_VIEW_DEPTH_OUT_OF_RANGE, "view_depths[0]");
     const float too_near = 0.05f;
-    expect_rejected(opal_particle_depth_encode(&dd, &too_near, 1, out), OPAL_MESSAGE_INVALID_VALUE, "view_depths[0]");
+    expect_rejected(opal_particle_depth_encode(&dd, &too_near, 1, out), OPAL_MESSAGE_PARTICLE_VIEW_DEPTH_OUT_OF_RANGE, "view_depths[0]");
     opal_particle_depth_desc bad_depth = dd;
     bad_depth.clip_depth = OPAL_CLIP_DEPTH_BACKEND_DEFAULT;
-    expect_rejected(opal_particle_depth_linearize(&bad_depth, values, 1, out), OPAL_MESSAGE_INVALID_VALUE, "desc->clip_depth");
+    expect_rejected(opal_particle_depth_linearize(&bad_depth, values, 1, out), OPAL_MESSAGE_PARTICLE_CLIP_DEPTH_NEEDS_BACKEND, "desc->clip_depth");
     bad_depth.clip_depth = 3;
     expect_rejected(opal_particle_depth_linearize(&bad_depth, values, 1, out), OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->clip_depth");
     bad_depth = dd;
     bad_depth.near_plane = 0;
-    expect_rejected(opal_particle_depth_linearize(&bad_depth, values, 1, out), OPAL_MESSAGE_INVALID_VALUE, "desc->near_plane");
+    expect_rejected(opal_particle_depth_linearize(&bad_depth, values, 1, out), OPAL_MESSAGE_PARTICLE_DEPTH_NEAR_PLANE_NOT_POSITIVE, "desc->near_plane");
     bad_depth = dd;
     bad_depth.far_plane = 0.1f;
-    expect_rejected(opal_particle_depth_linearize(&bad_depth, values, 1, out), OPAL_MESSAGE_INVALID_VALUE, "desc->far_plane");
+    expect_rejected(opal_particle_depth_linearize(&bad_depth, values, 1, out), OPAL_MESSAGE_PARTICLE_DEPTH_RANGE_INVERTED, "desc->far_plane");
     bad_depth.infinite_far = 1;  // then the far plane is ignored
     ASSERT_EQ(opal_particle_depth_linearize(&bad_depth, values, 1, out), OPAL_OK);
     bad_depth = dd;

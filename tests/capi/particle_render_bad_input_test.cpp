@@ -103,7 +103,7 @@ TEST_F(ParticleRenderBadInput, CreateRejectsBadArguments) {
     expect_create_rejected(d, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
     d = renderer_desc_;
     d.max_particles = OPAL_PARTICLE_RENDER_MAX_PARTICLES + 1;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->max_particles");
+    expect_create_rejected(d, OPAL_MESSAGE_PARTICLE_MAX_PARTICLES_OUT_OF_RANGE, "desc->max_particles");
     d = renderer_desc_;
     d.reserved = 1;
     expect_create_rejected(d, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
@@ -113,14 +113,14 @@ TEST_F(ParticleRenderBadInput, CreateRejectsBadArguments) {
     d = renderer_desc_;
     d.min_temperature = 3000.0f;
     d.max_temperature = 2000.0f;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "black-body table");
+    expect_create_rejected(d, OPAL_MESSAGE_PARTICLE_TEMPERATURE_RANGE_INVERTED, "black-body table");
     d = renderer_desc_;
     d.min_temperature = 100.0f;  // below OPAL_PARTICLE_BLACKBODY_MIN_TEMPERATURE
     d.max_temperature = 2000.0f;
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "black-body table");
+    expect_create_rejected(d, OPAL_MESSAGE_PARTICLE_TEMPERATURE_OUT_OF_RANGE, "black-body table");
     d = renderer_desc_;
     d.reference_temperature = 2000.0f;  // only with RELATIVE_LUMINANCE
-    expect_create_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "black-body table");
+    expect_create_rejected(d, OPAL_MESSAGE_PARTICLE_REFERENCE_TEMPERATURE_UNUSED, "black-body table");
     // A zero desc (apart from its header) is valid, and the renderer counts as a live object.
     opal_particle_renderer_desc zero = {};
     zero.header = renderer_desc_.header;
@@ -180,12 +180,12 @@ TEST_F(ParticleRenderBadInput, RenderRejectsBadArguments) {
     expect_render_rejected(d, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->phase_function");
     d = draw_;
     d.phase_g = 1.0f;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->phase_g");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_PHASE_G_OUT_OF_RANGE, "desc->phase_g");
     d.phase_g = NAN;
     expect_render_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->phase_g");
     d = draw_;
     d.count = 5;  // the renderer holds 4
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->count");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_BATCH_TOO_LARGE, "desc->count");
     d = draw_;
     d.position_y = nullptr;
     expect_render_rejected(d, OPAL_MESSAGE_NULL_ARGUMENT, "desc->position_y");
@@ -200,9 +200,9 @@ TEST_F(ParticleRenderBadInput, RenderRejectsBadArguments) {
     EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &d), OPAL_OK) << opal_get_last_error_message();
     d = draw_;
     d.light_irradiance[1] = 1.0f;  // lit, but no direction
-    expect_render_rejected(d, OPAL_MESSAGE_ZERO_SIZE, "desc->light_direction");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_LIGHT_DIRECTION_ZERO, "desc->light_direction");
     d.light_irradiance[1] = -1.0f;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->light_irradiance[1]");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_LIGHT_NEGATIVE, "desc->light_irradiance[1]");
     d = draw_;
     d.light_direction[2] = INFINITY;
     expect_render_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->light_direction");
@@ -211,10 +211,10 @@ TEST_F(ParticleRenderBadInput, RenderRejectsBadArguments) {
     expect_render_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->ambient_radiance");
     d = draw_;
     d.emission_scale = -1.0f;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->emission_scale");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_EMISSION_NEGATIVE, "desc->emission_scale");
     d = draw_;
     d.soft_distance = -1.0f;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->soft_distance");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_SOFT_DISTANCE_NEGATIVE, "desc->soft_distance");
     d = draw_;
     d.reserved = 1;
     expect_render_rejected(d, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved");
@@ -224,18 +224,22 @@ TEST_F(ParticleRenderBadInput, RenderRejectsBadArguments) {
     d = draw_;
     d.position_z = bad;
     expect_render_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->position_z[1]");
+    const float far_away[2] = {1.0f, -3.2e38f};  // finite, but beyond +/-3e38
+    d = draw_;
+    d.position_x = far_away;
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_VALUE_TOO_LARGE, "desc->position_x[1]");
     const float zero_radius[2] = {1.0f, 0.0f};
     d = draw_;
     d.radius = zero_radius;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->radius[1]");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_RADIUS_NOT_POSITIVE, "desc->radius[1]");
     const float negative[2] = {-0.5f, 1.0f};
     d = draw_;
     d.extinction = negative;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->extinction[0]");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_DENSITY_NEGATIVE, "desc->extinction[0]");
     const float too_bright[2] = {0.5f, 1.5f};
     d = draw_;
     d.albedo = too_bright;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->albedo[1]");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE, "desc->albedo[1]");
     d = draw_;
     d.kind = OPAL_PARTICLE_KIND_FIRE;
     d.temperature = bad;
@@ -255,7 +259,7 @@ TEST_F(ParticleRenderBadInput, DetailAndHeatFields) {
     expect_render_rejected(d, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->detail_mode");
     d = draw_;
     d.detail_opacity = 1.5f;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->detail_opacity");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_OPACITY_OUT_OF_RANGE, "desc->detail_opacity");
     d.detail_opacity = NAN;
     expect_render_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->detail_opacity");
     d = draw_;
@@ -266,12 +270,12 @@ TEST_F(ParticleRenderBadInput, DetailAndHeatFields) {
     expect_render_rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->detail_time");
     d = draw_;
     d.detail_size = -0.5f;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->detail_size");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_SIZE_NEGATIVE, "desc->detail_size");
     d = draw_;
     d.heat_weight = -1.0f;
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->heat_weight");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_HEAT_WEIGHT_NEGATIVE, "desc->heat_weight");
     d.heat_weight = 1.0f;  // SCATTERING writes no heat
-    expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->heat_weight");
+    expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_HEAT_WEIGHT_NOT_ZERO, "desc->heat_weight");
     float phases[2] = {0.25f, NAN};
     d = draw_;
     d.detail_phase = phases;
@@ -293,6 +297,7 @@ TEST_F(ParticleRenderBadInput, DetailAndHeatFields) {
     // Heat of another size while heat is pending: INVALID_STATE, and the pending heat stays.
     d.resolution_divisor = 4;
     EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &d), OPAL_ERROR_INVALID_STATE);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PARTICLE_HEAT_TARGET_MISMATCH));
     EXPECT_NE(std::strstr(opal_get_last_error_message(), "apply the shimmer first"), nullptr)
         << opal_get_last_error_message();
     opal_particle_heat_shimmer_desc shimmer;
@@ -332,7 +337,7 @@ TEST_F(ParticleRenderBadInput, ShimmerRejectsBadArguments) {
                     OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
     d = desc;
     d.strength = -1.0f;
-    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &d), OPAL_MESSAGE_INVALID_VALUE,
+    expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &d), OPAL_MESSAGE_PARTICLE_SHIMMER_STRENGTH_NEGATIVE,
                     "desc->strength");
     d.strength = NAN;
     expect_rejected(opal_particle_renderer_apply_heat_shimmer(renderer_, &frame_, &d), OPAL_MESSAGE_NOT_FINITE,
@@ -365,9 +370,9 @@ TEST_F(ParticleRenderBadInput, SetDetailVolumeRejectsBadArguments) {
     rejected(d, OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
     d = desc;
     d.width = 4;  // one size given, the others 0
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->height");
+    rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_VOLUME_SIZE_OUT_OF_RANGE, "desc->height");
     d.height = d.depth = OPAL_PARTICLE_DETAIL_MAX_SIZE + 1;
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->height");
+    rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_VOLUME_SIZE_OUT_OF_RANGE, "desc->height");
     std::vector<float> texels(4 * 4 * 6 * 3, 1.0f);
     d = desc;
     d.width = d.height = 4;
@@ -375,24 +380,24 @@ TEST_F(ParticleRenderBadInput, SetDetailVolumeRejectsBadArguments) {
     d.texels = texels.data();
     d.value_count = uint32_t(texels.size());
     d.channels = 2;
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->channels");
+    rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_CHANNELS_INVALID, "desc->channels");
     d.channels = 3;
     d.value_count = uint32_t(texels.size()) - 1;
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->value_count");
+    rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_VALUE_COUNT_TOO_SMALL, "desc->value_count");
     d.value_count = uint32_t(texels.size());
     d.frames_x = 7;  // more frames across than there are
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->frames_x");
+    rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_FRAMES_X_TOO_LARGE, "desc->frames_x");
     d.frames_x = 4;  // a 4 x 2 flipbook of 6 frames needs 8 frames of room
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->value_count");
+    rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_VALUE_COUNT_TOO_SMALL, "desc->value_count");
     d.frames_x = 0;
     texels[40] = NAN;
     rejected(d, OPAL_MESSAGE_NOT_FINITE, "desc->texels[40]");
     texels[40] = 70000.0f;
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->texels[40]");
+    rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_TEXEL_OUT_OF_RANGE, "desc->texels[40]");
     texels[40] = -2.0f;  // a heat channel may be negative (40 = texel 13, channel 1)
     EXPECT_EQ(opal_particle_renderer_set_detail_volume(renderer_, &d), OPAL_OK) << opal_get_last_error_message();
     texels[39] = -0.5f;  // v may not (texel 13, channel 0)
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->texels[39]");
+    rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_VALUE_NEGATIVE, "desc->texels[39]");
     texels[39] = 0.5f;
     // A flipbook of 3 x 2 frames; procedural volumes of other sizes and seeds.
     d.frames_x = 3;
@@ -425,7 +430,7 @@ TEST_F(ParticleRenderBadInput, ResolutionDivisor) {
     for (uint32_t k : bad) {
         opal_particle_draw_desc d = draw_;
         d.resolution_divisor = k;
-        expect_render_rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->resolution_divisor");
+        expect_render_rejected(d, OPAL_MESSAGE_PARTICLE_RESOLUTION_DIVISOR_INVALID, "desc->resolution_divisor");
     }
     opal_particle_draw_desc d = draw_;
     d.resolution_divisor = 2;
@@ -497,7 +502,7 @@ TEST_F(ParticleRenderBadInput, SetDetailTextureRejectsBadArguments) {
     by_resource.texture = &host;
     d = by_resource;
     d.gl_texture = 7;
-    rejected(d, OPAL_MESSAGE_INVALID_VALUE, "desc->texture is given");
+    rejected(d, OPAL_MESSAGE_PARTICLE_DETAIL_TEXTURE_AMBIGUOUS, "desc->texture is given");
     opal_host_texture bad = host;
     bad.type = OPAL_HOST_TEXTURE_TYPE_2D;
     d = by_resource;

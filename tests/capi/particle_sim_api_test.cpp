@@ -98,9 +98,9 @@ TEST_F(ParticleSimBadInput, SystemCreate) {
     expect_rejected(create(&out), OPAL_MESSAGE_UNKNOWN_CHAINED_STRUCT, "desc->header.next");
     opal_particle_system_desc_defaults(&system_desc_);
     system_desc_.capacity = 0;
-    expect_rejected(create(&out), OPAL_MESSAGE_INVALID_VALUE, "desc->capacity");
+    expect_rejected(create(&out), OPAL_MESSAGE_PARTICLE_CAPACITY_OUT_OF_RANGE, "desc->capacity");
     system_desc_.capacity = OPAL_PARTICLE_MAX_CAPACITY + 1;
-    expect_rejected(create(&out), OPAL_MESSAGE_INVALID_VALUE, "desc->capacity");
+    expect_rejected(create(&out), OPAL_MESSAGE_PARTICLE_CAPACITY_OUT_OF_RANGE, "desc->capacity");
     opal_particle_system_desc_defaults(&system_desc_);
     system_desc_.kind = 2;
     expect_rejected(create(&out), OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->kind");
@@ -108,7 +108,7 @@ TEST_F(ParticleSimBadInput, SystemCreate) {
     system_desc_.max_substep = kNaN;
     expect_rejected(create(&out), OPAL_MESSAGE_NOT_FINITE, "desc->max_substep");
     system_desc_.max_substep = -0.01f;
-    expect_rejected(create(&out), OPAL_MESSAGE_INVALID_VALUE, "desc->max_substep");
+    expect_rejected(create(&out), OPAL_MESSAGE_PARTICLE_MAX_SUBSTEP_NEGATIVE, "desc->max_substep");
     EXPECT_EQ(out, nullptr);
 }
 
@@ -122,23 +122,28 @@ TEST_F(ParticleSimBadInput, Dynamics) {
         {[](opal_particle_dynamics* d) { d->header.type = 0; }, OPAL_MESSAGE_WRONG_STRUCT_TYPE, "dynamics"},
         {[](opal_particle_dynamics* d) { d->header.size = 20; }, OPAL_MESSAGE_WRONG_STRUCT_SIZE, "dynamics"},
         {[](opal_particle_dynamics* d) { d->gravity[2] = kNaN; }, OPAL_MESSAGE_NOT_FINITE, "dynamics->gravity[2]"},
-        {[](opal_particle_dynamics* d) { d->drag = -1.0f; }, OPAL_MESSAGE_INVALID_VALUE, "dynamics->drag"},
+        {[](opal_particle_dynamics* d) { d->drag = -1.0f; }, OPAL_MESSAGE_PARTICLE_DYNAMICS_NEGATIVE, "dynamics->drag"},
         {[](opal_particle_dynamics* d) { d->drag = kInf; }, OPAL_MESSAGE_NOT_FINITE, "dynamics->drag"},
         {[](opal_particle_dynamics* d) { d->wind[0] = kInf; }, OPAL_MESSAGE_NOT_FINITE, "dynamics->wind[0]"},
-        {[](opal_particle_dynamics* d) { d->buoyancy = -0.1f; }, OPAL_MESSAGE_INVALID_VALUE, "dynamics->buoyancy"},
+        {[](opal_particle_dynamics* d) { d->buoyancy = -0.1f; }, OPAL_MESSAGE_PARTICLE_DYNAMICS_NEGATIVE, "dynamics->buoyancy"},
         {[](opal_particle_dynamics* d) { d->up[1] = kNaN; }, OPAL_MESSAGE_NOT_FINITE, "dynamics->up[1]"},
-        {[](opal_particle_dynamics* d) { d->ambient_temperature = -3.0f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_dynamics* d) {
+             d->up[0] = 1e-35f;
+             d->up[1] = 0.0f;
+         },
+         OPAL_MESSAGE_PARTICLE_DIRECTION_TOO_SHORT, "dynamics->up is too short"},
+        {[](opal_particle_dynamics* d) { d->ambient_temperature = -3.0f; }, OPAL_MESSAGE_PARTICLE_DYNAMICS_NEGATIVE,
          "dynamics->ambient_temperature"},
-        {[](opal_particle_dynamics* d) { d->cooling_time = -1.0f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_dynamics* d) { d->cooling_time = -1.0f; }, OPAL_MESSAGE_PARTICLE_DYNAMICS_NEGATIVE,
          "dynamics->cooling_time"},
         {[](opal_particle_dynamics* d) { d->radius_growth = kNaN; }, OPAL_MESSAGE_NOT_FINITE,
          "dynamics->radius_growth"},
-        {[](opal_particle_dynamics* d) { d->turbulence_amplitude = -1.0f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_dynamics* d) { d->turbulence_amplitude = -1.0f; }, OPAL_MESSAGE_PARTICLE_DYNAMICS_NEGATIVE,
          "dynamics->turbulence_amplitude"},
-        {[](opal_particle_dynamics* d) { d->turbulence_frequency = -1.0f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_dynamics* d) { d->turbulence_frequency = -1.0f; }, OPAL_MESSAGE_PARTICLE_DYNAMICS_NEGATIVE,
          "dynamics->turbulence_frequency"},
         {[](opal_particle_dynamics* d) { d->turbulence_octaves = OPAL_PARTICLE_MAX_OCTAVES + 1; },
-         OPAL_MESSAGE_INVALID_VALUE, "dynamics->turbulence_octaves"},
+         OPAL_MESSAGE_PARTICLE_TURBULENCE_OCTAVES_OUT_OF_RANGE, "dynamics->turbulence_octaves"},
         {[](opal_particle_dynamics* d) { d->reserved = 1; }, OPAL_MESSAGE_RESERVED_NOT_ZERO, "dynamics->reserved"},
     };
     opal_struct_header unknown = {999, sizeof(opal_struct_header), nullptr};
@@ -218,22 +223,22 @@ TEST_F(ParticleSimBadInput, Emitters) {
         {[](opal_particle_emitter_desc* e) { e->flags = 2; }, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->flags"},
         {[](opal_particle_emitter_desc* e) { e->transform[5] = kNaN; }, OPAL_MESSAGE_NOT_FINITE,
          "desc->transform[5]"},
-        {[](opal_particle_emitter_desc* e) { e->transform[3] = 0.5f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_emitter_desc* e) { e->transform[3] = 0.5f; }, OPAL_MESSAGE_PARTICLE_TRANSFORM_NOT_AFFINE,
          "desc->transform"},
-        {[](opal_particle_emitter_desc* e) { e->transform[5] = 0.0f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_emitter_desc* e) { e->transform[5] = 0.0f; }, OPAL_MESSAGE_PARTICLE_TRANSFORM_SINGULAR,
          "desc->transform"},
         {[](opal_particle_emitter_desc* e) {
              e->shape = OPAL_PARTICLE_EMITTER_SHAPE_SPHERE;
              e->sphere_radius = 0.0f;
          },
-         OPAL_MESSAGE_INVALID_VALUE, "desc->sphere_radius"},
+         OPAL_MESSAGE_PARTICLE_SHAPE_SIZE_NOT_POSITIVE, "desc->sphere_radius"},
         {[](opal_particle_emitter_desc* e) { e->sphere_radius = kInf; }, OPAL_MESSAGE_NOT_FINITE,
          "desc->sphere_radius"},
         {[](opal_particle_emitter_desc* e) {
              e->shape = OPAL_PARTICLE_EMITTER_SHAPE_BOX;
              e->box_half_extents[1] = -1.0f;
          },
-         OPAL_MESSAGE_INVALID_VALUE, "desc->box_half_extents[1]"},
+         OPAL_MESSAGE_PARTICLE_SHAPE_SIZE_NOT_POSITIVE, "desc->box_half_extents[1]"},
         {[](opal_particle_emitter_desc* e) {
              make_mesh(e);
              e->mesh_positions = nullptr;
@@ -248,17 +253,17 @@ TEST_F(ParticleSimBadInput, Emitters) {
              make_mesh(e);
              e->mesh_vertex_count = 0;
          },
-         OPAL_MESSAGE_INVALID_VALUE, "desc->mesh_vertex_count"},
+         OPAL_MESSAGE_PARTICLE_MESH_SIZE_OUT_OF_RANGE, "desc->mesh_vertex_count"},
         {[](opal_particle_emitter_desc* e) {
              make_mesh(e);
              e->mesh_triangle_count = 0;
          },
-         OPAL_MESSAGE_INVALID_VALUE, "desc->mesh_triangle_count"},
+         OPAL_MESSAGE_PARTICLE_MESH_SIZE_OUT_OF_RANGE, "desc->mesh_triangle_count"},
         {[](opal_particle_emitter_desc* e) {
              make_mesh(e);
              e->mesh_indices = out_of_range;
          },
-         OPAL_MESSAGE_INVALID_VALUE, "desc->mesh_indices[2] (triangle 0)"},
+         OPAL_MESSAGE_PARTICLE_MESH_INDEX_OUT_OF_RANGE, "desc->mesh_indices[2] (triangle 0)"},
         {[](opal_particle_emitter_desc* e) {
              make_mesh(e);
              e->mesh_positions = bad_positions;
@@ -268,40 +273,42 @@ TEST_F(ParticleSimBadInput, Emitters) {
              make_mesh(e);
              e->mesh_positions = line;
          },
-         OPAL_MESSAGE_INVALID_VALUE, "total area"},
+         OPAL_MESSAGE_PARTICLE_MESH_AREA_INVALID, "total area"},
         {[](opal_particle_emitter_desc* e) { e->mode = 2; }, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->mode"},
-        {[](opal_particle_emitter_desc* e) { e->start_time = -1.0; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_emitter_desc* e) { e->start_time = -1.0; }, OPAL_MESSAGE_PARTICLE_START_TIME_NEGATIVE,
          "desc->start_time"},
         {[](opal_particle_emitter_desc* e) { e->start_time = double(kNaN); }, OPAL_MESSAGE_NOT_FINITE,
          "desc->start_time"},
-        {[](opal_particle_emitter_desc* e) { e->rate = -5.0f; }, OPAL_MESSAGE_INVALID_VALUE, "desc->rate"},
-        {[](opal_particle_emitter_desc* e) { e->rate = 2e9f; }, OPAL_MESSAGE_INVALID_VALUE, "desc->rate"},
+        {[](opal_particle_emitter_desc* e) { e->rate = -5.0f; }, OPAL_MESSAGE_PARTICLE_RATE_OUT_OF_RANGE, "desc->rate"},
+        {[](opal_particle_emitter_desc* e) { e->rate = 2e9f; }, OPAL_MESSAGE_PARTICLE_RATE_OUT_OF_RANGE, "desc->rate"},
         {[](opal_particle_emitter_desc* e) { e->duration = kInf; }, OPAL_MESSAGE_NOT_FINITE, "desc->duration"},
+        {[](opal_particle_emitter_desc* e) { e->duration = -1.0f; }, OPAL_MESSAGE_PARTICLE_DURATION_NEGATIVE,
+         "desc->duration"},
         {[](opal_particle_emitter_desc* e) { e->direction_mode = 2; }, OPAL_MESSAGE_ENUM_OUT_OF_RANGE,
          "desc->direction_mode"},
         {[](opal_particle_emitter_desc* e) { e->direction[0] = kNaN; }, OPAL_MESSAGE_NOT_FINITE,
          "desc->direction[0]"},
-        {[](opal_particle_emitter_desc* e) { e->cone_angle = 4.0f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_emitter_desc* e) { e->cone_angle = 4.0f; }, OPAL_MESSAGE_PARTICLE_CONE_ANGLE_OUT_OF_RANGE,
          "desc->cone_angle"},
         {[](opal_particle_emitter_desc* e) { e->velocity_offset[2] = kInf; }, OPAL_MESSAGE_NOT_FINITE,
          "desc->velocity_offset[2]"},
         {[](opal_particle_emitter_desc* e) { e->speed.min = kNaN; }, OPAL_MESSAGE_NOT_FINITE, "desc->speed.min"},
-        {[](opal_particle_emitter_desc* e) { e->speed.max = -2.0f; }, OPAL_MESSAGE_INVALID_VALUE, "desc->speed.max"},
+        {[](opal_particle_emitter_desc* e) { e->speed.max = -2.0f; }, OPAL_MESSAGE_PARTICLE_RANGE_INVERTED, "desc->speed.max"},
         {[](opal_particle_emitter_desc* e) { e->speed.distribution = 3; }, OPAL_MESSAGE_ENUM_OUT_OF_RANGE,
          "desc->speed.distribution"},
         {[](opal_particle_emitter_desc* e) { e->speed.reserved = 1; }, OPAL_MESSAGE_RESERVED_NOT_ZERO,
          "desc->speed.reserved"},
-        {[](opal_particle_emitter_desc* e) { e->radius.min = -0.5f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_emitter_desc* e) { e->radius.min = -0.5f; }, OPAL_MESSAGE_PARTICLE_RADIUS_NEGATIVE,
          "desc->radius.min"},
         {[](opal_particle_emitter_desc* e) {
              e->radius = {0.0f, 1.0f, OPAL_PARTICLE_DISTRIBUTION_LOG_UNIFORM, 0};
          },
-         OPAL_MESSAGE_INVALID_VALUE, "desc->radius.min"},
-        {[](opal_particle_emitter_desc* e) { e->extinction.min = -0.1f; }, OPAL_MESSAGE_INVALID_VALUE,
+         OPAL_MESSAGE_PARTICLE_LOG_UNIFORM_MIN_NOT_POSITIVE, "desc->radius.min"},
+        {[](opal_particle_emitter_desc* e) { e->extinction.min = -0.1f; }, OPAL_MESSAGE_PARTICLE_DENSITY_NEGATIVE,
          "desc->extinction.min"},
-        {[](opal_particle_emitter_desc* e) { e->albedo.max = 1.5f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_emitter_desc* e) { e->albedo.max = 1.5f; }, OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE,
          "desc->albedo.max"},
-        {[](opal_particle_emitter_desc* e) { e->temperature.min = -1.0f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_emitter_desc* e) { e->temperature.min = -1.0f; }, OPAL_MESSAGE_PARTICLE_TEMPERATURE_NEGATIVE,
          "desc->temperature.min"},
         {[](opal_particle_emitter_desc* e) { e->lifetime.max = kInf; }, OPAL_MESSAGE_NOT_FINITE,
          "desc->lifetime.max"},
@@ -323,9 +330,9 @@ TEST_F(ParticleSimBadInput, Emitters) {
     // Wrong order: emitter indices that do not exist (yet).
     opal_particle_emitter_desc_defaults(&emitter_);
     const float m[16] = {};
-    expect_rejected(opal_particle_system_set_emitter(system_, 1, &emitter_), OPAL_MESSAGE_INVALID_VALUE, "index");
-    expect_rejected(opal_particle_system_set_emitter_transform(system_, 1, m), OPAL_MESSAGE_INVALID_VALUE, "index");
-    expect_rejected(opal_particle_system_emit(system_, 1, 3), OPAL_MESSAGE_INVALID_VALUE, "index");
+    expect_rejected(opal_particle_system_set_emitter(system_, 1, &emitter_), OPAL_MESSAGE_PARTICLE_EMITTER_INDEX_OUT_OF_RANGE, "index");
+    expect_rejected(opal_particle_system_set_emitter_transform(system_, 1, m), OPAL_MESSAGE_PARTICLE_EMITTER_INDEX_OUT_OF_RANGE, "index");
+    expect_rejected(opal_particle_system_emit(system_, 1, 3), OPAL_MESSAGE_PARTICLE_EMITTER_INDEX_OUT_OF_RANGE, "index");
     expect_rejected(opal_particle_system_set_emitter_transform(system_, 0, nullptr), OPAL_MESSAGE_NULL_ARGUMENT,
                     "transform");
     float bad[16] = {};
@@ -334,7 +341,7 @@ TEST_F(ParticleSimBadInput, Emitters) {
                     "transform[14]");
     // The emitter limit.
     for (uint32_t i = 1; i < OPAL_PARTICLE_MAX_EMITTERS; ++i) ASSERT_EQ(add(), OPAL_OK);
-    expect_rejected(add(), OPAL_MESSAGE_INVALID_VALUE, "OPAL_PARTICLE_MAX_EMITTERS");
+    expect_rejected(add(), OPAL_MESSAGE_PARTICLE_TOO_MANY_EMITTERS, "OPAL_PARTICLE_MAX_EMITTERS");
 }
 
 TEST_F(ParticleSimBadInput, Colliders) {
@@ -349,30 +356,30 @@ TEST_F(ParticleSimBadInput, Colliders) {
     };
     const Case cases[] = {
         {[](opal_particle_collider* c) { c->type = 3; }, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "colliders[1].type"},
-        {[](opal_particle_collider* c) { c->restitution = 1.5f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_collider* c) { c->restitution = 1.5f; }, OPAL_MESSAGE_PARTICLE_COLLIDER_COEFFICIENT_OUT_OF_RANGE,
          "colliders[1].restitution"},
         {[](opal_particle_collider* c) { c->friction = kNaN; }, OPAL_MESSAGE_NOT_FINITE, "colliders[1].friction"},
-        {[](opal_particle_collider* c) { c->particle_radius_scale = -1.0f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_collider* c) { c->particle_radius_scale = -1.0f; }, OPAL_MESSAGE_PARTICLE_COLLIDER_RADIUS_SCALE_NEGATIVE,
          "colliders[1].particle_radius_scale"},
         {[](opal_particle_collider* c) { c->center[2] = kInf; }, OPAL_MESSAGE_NOT_FINITE, "colliders[1].center[2]"},
-        {[](opal_particle_collider* c) { c->normal[1] = 0.0f; }, OPAL_MESSAGE_INVALID_VALUE, "colliders[1].normal"},
+        {[](opal_particle_collider* c) { c->normal[1] = 0.0f; }, OPAL_MESSAGE_PARTICLE_PLANE_NORMAL_ZERO, "colliders[1].normal"},
         {[](opal_particle_collider* c) {
              c->type = OPAL_PARTICLE_COLLIDER_SPHERE;
              c->radius = 0.0f;
          },
-         OPAL_MESSAGE_INVALID_VALUE, "colliders[1].radius"},
+         OPAL_MESSAGE_PARTICLE_SHAPE_SIZE_NOT_POSITIVE, "colliders[1].radius"},
         {[](opal_particle_collider* c) {
              c->type = OPAL_PARTICLE_COLLIDER_BOX;
              c->half_extents[0] = c->half_extents[1] = 1.0f;
          },
-         OPAL_MESSAGE_INVALID_VALUE, "colliders[1].half_extents[2]"},
+         OPAL_MESSAGE_PARTICLE_SHAPE_SIZE_NOT_POSITIVE, "colliders[1].half_extents[2]"},
         {[](opal_particle_collider* c) {
              c->type = OPAL_PARTICLE_COLLIDER_BOX;
              c->half_extents[0] = c->half_extents[1] = c->half_extents[2] = 1.0f;
              c->axis_x[0] = 1.0f;
              c->axis_y[0] = 1.0f;
          },
-         OPAL_MESSAGE_INVALID_VALUE, "colliders[1].axis_x and axis_y are not orthonormal"},
+         OPAL_MESSAGE_PARTICLE_BOX_AXES_NOT_ORTHONORMAL, "colliders[1].axis_x and axis_y are not orthonormal"},
         {[](opal_particle_collider* c) { c->reserved[1] = 2; }, OPAL_MESSAGE_RESERVED_NOT_ZERO,
          "colliders[1].reserved[1]"},
     };
@@ -384,16 +391,16 @@ TEST_F(ParticleSimBadInput, Colliders) {
     expect_rejected(opal_particle_system_set_colliders(system_, nullptr, 1), OPAL_MESSAGE_NULL_ARGUMENT, "colliders");
     std::vector<opal_particle_collider> many(OPAL_PARTICLE_MAX_COLLIDERS + 1, base);
     expect_rejected(opal_particle_system_set_colliders(system_, many.data(), uint32_t(many.size())),
-                    OPAL_MESSAGE_INVALID_VALUE, "count");
+                    OPAL_MESSAGE_PARTICLE_TOO_MANY_COLLIDERS, "count");
     EXPECT_EQ(opal_particle_system_set_colliders(system_, nullptr, 0), OPAL_OK);
 }
 
 TEST_F(ParticleSimBadInput, Step) {
     expect_rejected(opal_particle_system_step(system_, kNaN), OPAL_MESSAGE_NOT_FINITE, "dt");
     expect_rejected(opal_particle_system_step(system_, kInf), OPAL_MESSAGE_NOT_FINITE, "dt");
-    expect_rejected(opal_particle_system_step(system_, -0.1f), OPAL_MESSAGE_INVALID_VALUE, "dt");
+    expect_rejected(opal_particle_system_step(system_, -0.1f), OPAL_MESSAGE_PARTICLE_DT_NEGATIVE, "dt");
     // 1/60 s substeps: 100 s would take 6000 of them.
-    expect_rejected(opal_particle_system_step(system_, 100.0f), OPAL_MESSAGE_INVALID_VALUE,
+    expect_rejected(opal_particle_system_step(system_, 100.0f), OPAL_MESSAGE_PARTICLE_TOO_MANY_SUBSTEPS,
                     "OPAL_PARTICLE_MAX_SUBSTEPS");
     ASSERT_EQ(opal_particle_system_get_view(system_, &view_), OPAL_OK);
     EXPECT_EQ(view_.time, 0.0) << "failed steps take no time";
@@ -402,7 +409,7 @@ TEST_F(ParticleSimBadInput, Step) {
 
 TEST_F(ParticleSimBadInput, SpawnWriteKill) {
     uint32_t first = 77;
-    expect_rejected(opal_particle_system_spawn(system_, nullptr, 9, &first), OPAL_MESSAGE_INVALID_VALUE, "count");
+    expect_rejected(opal_particle_system_spawn(system_, nullptr, 9, &first), OPAL_MESSAGE_PARTICLE_CAPACITY_EXCEEDED, "count");
     EXPECT_EQ(first, 77u);
     opal_particle_data wrong = data_;
     wrong.header.type = OPAL_STRUCTURE_TYPE_PARTICLE_VIEW;
@@ -427,13 +434,14 @@ TEST_F(ParticleSimBadInput, SpawnWriteKill) {
     const Case cases[] = {
         {&d.position_y, kNaN, OPAL_MESSAGE_NOT_FINITE, "data->position_y[1]"},
         {&d.velocity_z, kInf, OPAL_MESSAGE_NOT_FINITE, "data->velocity_z[1]"},
-        {&d.radius, -1.0f, OPAL_MESSAGE_INVALID_VALUE, "data->radius[1]"},
-        {&d.extinction, -0.5f, OPAL_MESSAGE_INVALID_VALUE, "data->extinction[1]"},
-        {&d.albedo, 1.25f, OPAL_MESSAGE_INVALID_VALUE, "data->albedo[1]"},
-        {&d.temperature, -2.0f, OPAL_MESSAGE_INVALID_VALUE, "data->temperature[1]"},
+        {&d.radius, -1.0f, OPAL_MESSAGE_PARTICLE_RADIUS_NEGATIVE, "data->radius[1]"},
+        {&d.extinction, -0.5f, OPAL_MESSAGE_PARTICLE_DENSITY_NEGATIVE, "data->extinction[1]"},
+        {&d.albedo, 1.25f, OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE, "data->albedo[1]"},
+        {&d.temperature, -2.0f, OPAL_MESSAGE_PARTICLE_TEMPERATURE_NEGATIVE, "data->temperature[1]"},
         {&d.age, kInf, OPAL_MESSAGE_NOT_FINITE, "data->age[1]"},
+        {&d.age, -1.0f, OPAL_MESSAGE_PARTICLE_AGE_NEGATIVE, "data->age[1]"},
         {&d.lifetime, -kInf, OPAL_MESSAGE_NOT_FINITE, "data->lifetime[1]"},
-        {&d.lifetime, -1.0f, OPAL_MESSAGE_INVALID_VALUE, "data->lifetime[1]"},
+        {&d.lifetime, -1.0f, OPAL_MESSAGE_PARTICLE_LIFETIME_NEGATIVE, "data->lifetime[1]"},
         {&d.detail_phase, kNaN, OPAL_MESSAGE_NOT_FINITE, "data->detail_phase[1]"},
     };
     ASSERT_EQ(opal_particle_system_spawn(system_, nullptr, 3, nullptr), OPAL_OK);
@@ -450,13 +458,13 @@ TEST_F(ParticleSimBadInput, SpawnWriteKill) {
     d.lifetime = infinite;
     EXPECT_EQ(opal_particle_system_write(system_, 0, 1, &d), OPAL_OK) << "+inf lifetime: immortal";
     expect_rejected(opal_particle_system_write(system_, 0, 1, nullptr), OPAL_MESSAGE_NULL_ARGUMENT, "data");
-    expect_rejected(opal_particle_system_write(system_, 2, 2, &data_), OPAL_MESSAGE_INVALID_VALUE, "first");
-    expect_rejected(opal_particle_system_write(system_, 0xFFFFFFFFu, 2, &data_), OPAL_MESSAGE_INVALID_VALUE, "first");
+    expect_rejected(opal_particle_system_write(system_, 2, 2, &data_), OPAL_MESSAGE_COUNT_OUT_OF_RANGE, "first");
+    expect_rejected(opal_particle_system_write(system_, 0xFFFFFFFFu, 2, &data_), OPAL_MESSAGE_COUNT_OUT_OF_RANGE, "first");
     expect_rejected(opal_particle_system_kill(system_, nullptr, 1), OPAL_MESSAGE_NULL_ARGUMENT, "indices");
     const uint32_t beyond[2] = {0, 3};
-    expect_rejected(opal_particle_system_kill(system_, beyond, 2), OPAL_MESSAGE_INVALID_VALUE, "indices[1]");
+    expect_rejected(opal_particle_system_kill(system_, beyond, 2), OPAL_MESSAGE_COUNT_OUT_OF_RANGE, "indices[1]");
     const uint32_t twice[3] = {2, 0, 2};
-    expect_rejected(opal_particle_system_kill(system_, twice, 3), OPAL_MESSAGE_INVALID_VALUE,
+    expect_rejected(opal_particle_system_kill(system_, twice, 3), OPAL_MESSAGE_PARTICLE_KILL_INDEX_REPEATED,
                     "indices[0] and indices[2]");
     // More indices than live particles: refused before `indices` is read past its 1 element
     // (AddressSanitizer sees any read) or anything is allocated for the count.
@@ -494,7 +502,7 @@ TEST_F(ParticleSimBadInput, ViewSampleAndSort) {
                     "view_matrix");
     expect_rejected(opal_particle_system_sort_back_to_front(system_, m, nullptr, 8), OPAL_MESSAGE_NULL_ARGUMENT,
                     "order");
-    expect_rejected(opal_particle_system_sort_back_to_front(system_, m, order, 3), OPAL_MESSAGE_INVALID_VALUE,
+    expect_rejected(opal_particle_system_sort_back_to_front(system_, m, order, 3), OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL,
                     "order_capacity");
     m[10] = kInf;
     expect_rejected(opal_particle_system_sort_back_to_front(system_, m, order, 8), OPAL_MESSAGE_NOT_FINITE,
@@ -503,7 +511,7 @@ TEST_F(ParticleSimBadInput, ViewSampleAndSort) {
     const float keys[2] = {1.0f, 2.0f};
     expect_rejected(opal_particle_sort_keys(nullptr, 2, order, 8), OPAL_MESSAGE_NULL_ARGUMENT, "keys");
     expect_rejected(opal_particle_sort_keys(keys, 2, nullptr, 8), OPAL_MESSAGE_NULL_ARGUMENT, "order");
-    expect_rejected(opal_particle_sort_keys(keys, 2, order, 1), OPAL_MESSAGE_INVALID_VALUE, "order_capacity");
+    expect_rejected(opal_particle_sort_keys(keys, 2, order, 1), OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL, "order_capacity");
 }
 
 TEST_F(ParticleSimBadInput, Explosion) {
@@ -511,7 +519,7 @@ TEST_F(ParticleSimBadInput, Explosion) {
     opal_particle_explosion_desc_defaults(&desc);
     opal_particle_system out[3] = {system_, system_, system_};
     expect_rejected(opal_particle_explosion_create(context_, &desc, nullptr, 3), OPAL_MESSAGE_NULL_ARGUMENT, "out");
-    expect_rejected(opal_particle_explosion_create(context_, &desc, out, 2), OPAL_MESSAGE_INVALID_VALUE, "out_count");
+    expect_rejected(opal_particle_explosion_create(context_, &desc, out, 2), OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL, "out_count");
     EXPECT_EQ(out[0], nullptr);
     EXPECT_EQ(out[1], nullptr);
     expect_rejected(opal_particle_explosion_create(nullptr, &desc, out, 3), OPAL_MESSAGE_NULL_ARGUMENT, "context");
@@ -528,11 +536,11 @@ TEST_F(ParticleSimBadInput, Explosion) {
          "desc->header.size"},
         {[](opal_particle_explosion_desc* d) { d->position[1] = kNaN; }, OPAL_MESSAGE_NOT_FINITE, "desc->position[1]"},
         {[](opal_particle_explosion_desc* d) { d->scale = kInf; }, OPAL_MESSAGE_NOT_FINITE, "desc->scale"},
-        {[](opal_particle_explosion_desc* d) { d->scale = -1.0f; }, OPAL_MESSAGE_INVALID_VALUE, "desc->scale"},
+        {[](opal_particle_explosion_desc* d) { d->scale = -1.0f; }, OPAL_MESSAGE_PARTICLE_EXPLOSION_SCALE_NEGATIVE, "desc->scale"},
         {[](opal_particle_explosion_desc* d) { d->up[0] = kNaN; }, OPAL_MESSAGE_NOT_FINITE, "desc->up[0]"},
-        {[](opal_particle_explosion_desc* d) { d->count_scale = -2.0f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_explosion_desc* d) { d->count_scale = -2.0f; }, OPAL_MESSAGE_PARTICLE_EXPLOSION_COUNT_SCALE_OUT_OF_RANGE,
          "desc->count_scale"},
-        {[](opal_particle_explosion_desc* d) { d->count_scale = 1e5f; }, OPAL_MESSAGE_INVALID_VALUE,
+        {[](opal_particle_explosion_desc* d) { d->count_scale = 1e5f; }, OPAL_MESSAGE_PARTICLE_EXPLOSION_COUNT_SCALE_OUT_OF_RANGE,
          "desc->count_scale"},
         {[](opal_particle_explosion_desc* d) { d->reserved = 3; }, OPAL_MESSAGE_RESERVED_NOT_ZERO, "desc->reserved"},
     };
