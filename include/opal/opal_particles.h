@@ -72,7 +72,8 @@ typedef enum opal_particle_structure_type {
 
 /** The message ids of ParticleFX (opal_get_last_message_id), in 4000..4999: one per distinct
  *  failure, whichever function checks it. Failures common to every module (NULL, a wrong
- *  struct header, a non-finite float, an enum out of range, ...) keep opal_message_id's ids. */
+ *  struct header, a non-finite float, an enum out of range, ...) keep opal_message_id's ids.
+ *  The "Errors:" paragraphs below name both without the OPAL_MESSAGE_ prefix. */
 typedef enum opal_particle_message_id {
     /* 4000..4099: optics toolkit (the particle, ray and lighting fields also in RENDERING). */
     /** A particle radius is not > 0. */
@@ -103,7 +104,7 @@ typedef enum opal_particle_message_id {
     OPAL_MESSAGE_PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE = 4021,
     /** A phase table's g_max is not above g_min (not equal to it for one g). */
     OPAL_MESSAGE_PARTICLE_PHASE_G_RANGE_INVERTED = 4022,
-    /** A black-body temperature is outside [BLACKBODY_MIN_TEMPERATURE, BLACKBODY_MAX_TEMPERATURE]. */
+    /** A black-body temperature is outside [OPAL_PARTICLE_BLACKBODY_MIN/MAX_TEMPERATURE]. */
     OPAL_MESSAGE_PARTICLE_TEMPERATURE_OUT_OF_RANGE = 4030,
     /** A black-body table's texel_count is outside 2..OPAL_PARTICLE_BLACKBODY_MAX_TEXELS. */
     OPAL_MESSAGE_PARTICLE_BLACKBODY_TABLE_SIZE_OUT_OF_RANGE = 4031,
@@ -250,9 +251,12 @@ typedef enum opal_particle_message_id {
  * opal_message_id: NULL_ARGUMENT, WRONG_STRUCT_TYPE / WRONG_STRUCT_SIZE (headers),
  * UNKNOWN_CHAINED_STRUCT (every `next` here must be NULL), ENUM_OUT_OF_RANGE (enums and
  * booleans), NOT_FINITE (NaN or infinity where a finite value is required), ZERO_SIZE (a zero
- * count, size or direction) or INVALID_VALUE (anything else out of range, an output too
- * small). The reference renderers can also return OPAL_ERROR_OUT_OF_MEMORY (their sort
- * buffer). A failing call writes nothing to its outputs.
+ * count or size), RESERVED_NOT_ZERO, or an opal_particle_message_id naming the rule a value
+ * breaks (PARTICLE_RADIUS_NOT_POSITIVE, PARTICLE_ALBEDO_OUT_OF_RANGE, PARTICLE_OUTPUT_TOO_SMALL
+ * for an output too small, ...: each function below lists its own); the reference renderers'
+ * particle limit and image checks report INVALID_VALUE. The reference renderers can also
+ * return OPAL_ERROR_OUT_OF_MEMORY (their sort buffer). A failing call writes nothing to its
+ * outputs.
  *
  * SPACES AND DEPTHS
  *   Particles and rays live in view space (opal.h: right-handed, the camera looks down -Z).
@@ -403,8 +407,12 @@ OPAL_API opal_result opal_particle_optics_desc_defaults_sized(opal_particle_opti
  *  desc: required. particle: required, every field checked. rays: ray_count rays.
  *  ray_count: > 0. alphas: receives ray_count floats in [0, 1].
  *  Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, an enum, keep_order not
- *  0/1, a non-finite or out-of-range field of desc, particle or a ray (named with its index),
- *  zero ray_count). Thread-safe, no context needed. */
+ *  0/1, a non-finite field, zero ray_count; desc: PARTICLE_NEAR_PLANE_NEGATIVE,
+ *  PARTICLE_LIGHT_NEGATIVE (irradiance or ambient), PARTICLE_LIGHT_DIRECTION_ZERO (a non-zero
+ *  irradiance with a zero light direction); particle: PARTICLE_RADIUS_NOT_POSITIVE,
+ *  PARTICLE_DENSITY_NEGATIVE, PARTICLE_ALBEDO_OUT_OF_RANGE, PARTICLE_PHASE_G_OUT_OF_RANGE,
+ *  PARTICLE_EMISSION_NEGATIVE; a ray, named with its index: PARTICLE_RAY_NOT_INTO_VIEW,
+ *  PARTICLE_SCENE_DEPTH_NEGATIVE). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_opacity(const opal_particle_optics_desc* desc,
                                            const opal_particle_sphere_optics* particle,
                                            const opal_particle_ray* rays, uint32_t ray_count, float* alphas);
@@ -444,8 +452,8 @@ typedef struct opal_particle_billboard {
  *  silhouette's angular size.
  *  Uses desc->ray_model and near_plane. desc: required. particle: required, every field
  *  checked. out: required, header set by the caller.
- *  Errors: INVALID_ARGUMENT (NULL, header type/size, bad desc or particle fields).
- *  Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, header type/size, bad desc or particle fields, with the ids
+ *  of opal_particle_opacity). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_billboard_bounds(const opal_particle_optics_desc* desc,
                                                     const opal_particle_sphere_optics* particle,
                                                     opal_particle_billboard* out);
@@ -506,7 +514,7 @@ OPAL_API opal_result opal_particle_render_reference(const opal_particle_optics_d
  *  destination: 4 floats, finite, read and overwritten (an opaque background is (I, 1); a
  *  layer to composite later starts as (0, 0, 0, 0)).
  *  Errors: INVALID_ARGUMENT (NULL, zero layer_count, a non-finite value or an alpha outside
- *  [0, 1], named by its index). Thread-safe, no context needed. */
+ *  [0, 1] (PARTICLE_ALPHA_OUT_OF_RANGE), named by its index). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_blend_over(const float* layers, uint32_t layer_count, float* destination);
 
 /* ---- phase functions ---------------------------------------------------------------------- */
@@ -518,7 +526,8 @@ OPAL_API opal_result opal_particle_blend_over(const float* layers, uint32_t laye
  *  phase_function: an opal_particle_phase_function. g: finite, in (-1, 1).
  *  cos_theta: count values, finite, in [-1, 1]. count: > 0. out: count floats; may equal
  *  cos_theta.
- *  Errors: INVALID_ARGUMENT (NULL, enum, g, a cosine (named by index), zero count).
+ *  Errors: INVALID_ARGUMENT (NULL, enum, g (PARTICLE_PHASE_G_OUT_OF_RANGE), a cosine outside
+ *  [-1, 1] (PARTICLE_COS_THETA_OUT_OF_RANGE, named by index), zero count).
  *  Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_phase_evaluate(uint32_t phase_function, float g, const float* cos_theta,
                                                   uint32_t count, float* out);
@@ -542,8 +551,10 @@ typedef struct opal_particle_phase_table_desc {
 
 /** Fills a phase table (see opal_particle_phase_table_desc for the layout).
  *  desc: required. out: receives cos_count * g_count floats; out_count: its capacity.
- *  Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, enum, counts, g range,
- *  reserved, out_count too small). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, enum, reserved; counts
+ *  (PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE), g_min or g_max (PARTICLE_PHASE_G_OUT_OF_RANGE),
+ *  g_max not above g_min (PARTICLE_PHASE_G_RANGE_INVERTED), out_count too small
+ *  (PARTICLE_OUTPUT_TOO_SMALL)). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_phase_table(const opal_particle_phase_table_desc* desc, float* out,
                                                uint32_t out_count);
 
@@ -609,21 +620,27 @@ typedef struct opal_particle_blackbody_table_desc {
  *  temperature: kelvin, finite, OPAL_PARTICLE_BLACKBODY_MIN_TEMPERATURE..MAX.
  *  xyz: optional (may be NULL), receives 3 floats. xy: optional, receives 2 floats. At least
  *  one must be given.
- *  Errors: INVALID_ARGUMENT (temperature, both outputs NULL). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (temperature: NOT_FINITE, PARTICLE_TEMPERATURE_OUT_OF_RANGE; both
+ *  outputs NULL). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_blackbody_xyz(float temperature, float* xyz, float* xy);
 
 /** The linear sRGB colour of one temperature, scaled as desc->scale says (the value a table
  *  texel at that temperature holds). desc: required; min/max_temperature and texel_count
  *  are checked as for a table and reference_temperature 0 means max_temperature.
  *  temperature: kelvin, finite, OPAL_PARTICLE_BLACKBODY_MIN_TEMPERATURE..MAX. rgb: 3 floats.
- *  Errors: INVALID_ARGUMENT (NULL, desc fields, temperature). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, desc fields as for opal_particle_blackbody_table, temperature
+ *  (PARTICLE_TEMPERATURE_OUT_OF_RANGE)). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_blackbody_color(const opal_particle_blackbody_table_desc* desc, float temperature,
                                                    float* rgb);
 
 /** Fills a black-body table (see opal_particle_blackbody_table_desc for the layout).
  *  desc: required. out_rgb: receives texel_count * 3 floats; out_count: its capacity.
- *  Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, enum, temperatures,
- *  texel_count, reserved, out_count too small). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, enum, reserved;
+ *  texel_count (PARTICLE_BLACKBODY_TABLE_SIZE_OUT_OF_RANGE), a temperature outside the limits
+ *  (PARTICLE_TEMPERATURE_OUT_OF_RANGE), max_temperature not above min_temperature
+ *  (PARTICLE_TEMPERATURE_RANGE_INVERTED), reference_temperature with another scale
+ *  (PARTICLE_REFERENCE_TEMPERATURE_UNUSED), out_count too small (PARTICLE_OUTPUT_TOO_SMALL)).
+ *  Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_blackbody_table(const opal_particle_blackbody_table_desc* desc, float* out_rgb,
                                                    uint32_t out_count);
 
@@ -635,8 +652,8 @@ OPAL_API opal_result opal_particle_blackbody_table(const opal_particle_blackbody
  *  desc: required (its table, checked as for opal_particle_blackbody_table).
  *  temperature_bias (T0), temperature_scale (T1): kelvin, finite.
  *  coordinate_bias, coordinate_scale: required, receive one float each.
- *  Errors: INVALID_ARGUMENT (NULL, desc fields, a non-finite T0 or T1).
- *  Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, desc fields as for opal_particle_blackbody_table, a
+ *  non-finite T0 or T1). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_blackbody_table_coordinates(const opal_particle_blackbody_table_desc* desc,
                                                                float temperature_bias, float temperature_scale,
                                                                float* coordinate_bias, float* coordinate_scale);
@@ -677,9 +694,11 @@ typedef struct opal_particle_depth_desc {
  *  desc: required. depths: count values in the encoding's range ([0, 1] for WINDOW and for NDC
  *  with ZERO_TO_ONE, [-1, 1] for NDC with NEGATIVE_ONE_TO_ONE), finite. count: > 0.
  *  view_depths: receives count floats, in [near, far] (or [near, +infinity]); may equal depths.
- *  Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, planes, clip_depth,
- *  booleans, encoding, a value outside the range (named by index), zero count).
- *  Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, booleans, enums, zero
+ *  count; near_plane not > 0 (PARTICLE_DEPTH_NEAR_PLANE_NOT_POSITIVE), far_plane not beyond it
+ *  (PARTICLE_DEPTH_RANGE_INVERTED), clip_depth BACKEND_DEFAULT
+ *  (PARTICLE_CLIP_DEPTH_NEEDS_BACKEND), a value outside the stored range
+ *  (PARTICLE_STORED_DEPTH_OUT_OF_RANGE, named by index)). Thread-safe, no context needed. */
 OPAL_API opal_result opal_particle_depth_linearize(const opal_particle_depth_desc* desc, const float* depths,
                                                    uint32_t count, float* view_depths);
 
@@ -687,8 +706,9 @@ OPAL_API opal_result opal_particle_depth_linearize(const opal_particle_depth_des
  *  desc: required. view_depths: count values in [near_plane, far_plane] (with infinite_far:
  *  >= near_plane, +infinity allowed and stored as the far end). count: > 0.
  *  depths: receives count floats; may equal view_depths.
- *  Errors: INVALID_ARGUMENT (as opal_particle_depth_linearize; a depth outside the planes or
- *  NaN, named by index). Thread-safe, no context needed. */
+ *  Errors: INVALID_ARGUMENT (as opal_particle_depth_linearize for desc; a NaN depth or one
+ *  outside the planes (PARTICLE_VIEW_DEPTH_OUT_OF_RANGE), named by index). Thread-safe, no
+ *  context needed. */
 OPAL_API opal_result opal_particle_depth_encode(const opal_particle_depth_desc* desc, const float* view_depths,
                                                 uint32_t count, float* depths);
 
@@ -907,10 +927,13 @@ OPAL_API opal_result opal_particle_system_desc_defaults_sized(opal_particle_syst
 /** Creates an empty system (no particles, no emitters, no colliders, time 0).
  *  context: a live context. desc: required. out: required; receives the handle, NULL on failure.
  *  Errors: INVALID_ARGUMENT naming the argument (NULL or stale context, NULL desc or out, header
- *  type or size, a chained struct, capacity 0 or above the maximum, kind out of range,
- *  max_substep negative or not finite, and for dynamics: header type or size, a chained struct,
+ *  type or size, a chained struct, capacity 0 or above the maximum
+ *  (PARTICLE_CAPACITY_OUT_OF_RANGE), kind out of range, max_substep not finite or negative
+ *  (PARTICLE_MAX_SUBSTEP_NEGATIVE), and for dynamics: header type or size, a chained struct,
  *  a NaN/inf value (naming the element), a negative drag, buoyancy, ambient_temperature,
- *  cooling_time, turbulence_amplitude or turbulence_frequency, too many octaves, reserved != 0);
+ *  cooling_time, turbulence_amplitude, turbulence_frequency or extinction_time
+ *  (PARTICLE_DYNAMICS_NEGATIVE), an up too short to normalise (PARTICLE_DIRECTION_TOO_SHORT),
+ *  too many octaves (PARTICLE_TURBULENCE_OCTAVES_OUT_OF_RANGE), reserved != 0);
  *  OUT_OF_MEMORY (the particle arrays: 72 bytes per particle of capacity).
  *  Threading: the context's. Lifetime: until opal_particle_system_destroy, before the context's. */
 OPAL_API opal_result opal_particle_system_create(opal_context context, const opal_particle_system_desc* desc,
@@ -1033,12 +1056,20 @@ OPAL_API opal_result opal_particle_emitter_desc_defaults_sized(opal_particle_emi
  *  index: optional; receives the emitter's index (0, 1, ... in the order added).
  *  Errors: INVALID_ARGUMENT naming the argument (NULL or stale system, NULL desc, header type or
  *  size, a chained struct, an enum or flag out of range, reserved != 0, a NaN/inf value, a
- *  transform that is not affine or not invertible, a non-positive sphere radius or half
- *  extent, a mesh with NULL arrays, zero or too large counts, an index out of range (naming the
- *  triangle) or zero area, a negative start_time, rate or duration, a cone_angle outside
- *  [0, pi], a range with max < min or a LOG_UNIFORM min <= 0, a radius, extinction,
- *  temperature or lifetime below 0, an albedo outside [0, 1], the system already has
- *  OPAL_PARTICLE_MAX_EMITTERS emitters); OUT_OF_MEMORY. On failure nothing changes.
+ *  transform that is not affine (PARTICLE_TRANSFORM_NOT_AFFINE) or not invertible
+ *  (PARTICLE_TRANSFORM_SINGULAR), a non-positive sphere radius or half extent
+ *  (PARTICLE_SHAPE_SIZE_NOT_POSITIVE), a mesh with NULL arrays, zero or too large counts
+ *  (PARTICLE_MESH_SIZE_OUT_OF_RANGE), an index out of range (PARTICLE_MESH_INDEX_OUT_OF_RANGE,
+ *  naming the triangle) or zero area (PARTICLE_MESH_AREA_INVALID), a negative start_time
+ *  (PARTICLE_START_TIME_NEGATIVE), a rate outside [0, 1e9] (PARTICLE_RATE_OUT_OF_RANGE), a
+ *  negative duration (PARTICLE_DURATION_NEGATIVE), a direction too short to normalise
+ *  (PARTICLE_DIRECTION_TOO_SHORT), a cone_angle outside [0, pi]
+ *  (PARTICLE_CONE_ANGLE_OUT_OF_RANGE), a range with max < min (PARTICLE_RANGE_INVERTED) or a
+ *  LOG_UNIFORM min <= 0 (PARTICLE_LOG_UNIFORM_MIN_NOT_POSITIVE), a radius, extinction,
+ *  temperature or lifetime below 0 (PARTICLE_RADIUS_NEGATIVE, PARTICLE_DENSITY_NEGATIVE,
+ *  PARTICLE_TEMPERATURE_NEGATIVE, PARTICLE_LIFETIME_NEGATIVE), an albedo outside [0, 1]
+ *  (PARTICLE_ALBEDO_OUT_OF_RANGE), the system already has OPAL_PARTICLE_MAX_EMITTERS emitters
+ *  (PARTICLE_TOO_MANY_EMITTERS)); OUT_OF_MEMORY. On failure nothing changes.
  *  Threading: the system's. */
 OPAL_API opal_result opal_particle_system_add_emitter(opal_particle_system system,
                                                       const opal_particle_emitter_desc* desc, uint32_t* index);
@@ -1047,23 +1078,25 @@ OPAL_API opal_result opal_particle_system_add_emitter(opal_particle_system syste
  *  repeat); when mode, count, max_count, start_time, rate or duration differ from the old desc its
  *  schedule restarts (as if added now), else the schedule continues.
  *  Errors: those of opal_particle_system_add_emitter (except the emitter limit);
- *  INVALID_ARGUMENT when index >= the number of emitters (e.g. before add_emitter). On failure
- *  nothing changes. Threading: the system's. */
+ *  INVALID_ARGUMENT when index >= the number of emitters (PARTICLE_EMITTER_INDEX_OUT_OF_RANGE,
+ *  e.g. before add_emitter). On failure nothing changes. Threading: the system's. */
 OPAL_API opal_result opal_particle_system_set_emitter(opal_particle_system system, uint32_t index,
                                                       const opal_particle_emitter_desc* desc);
 
 /** Moves emitter `index`: replaces its transform only (the per-frame call for an emitter
  *  attached to a moving object; schedule and mesh stay).
  *  transform: float[16], as opal_particle_emitter_desc.transform (all zero = identity).
- *  Errors: INVALID_ARGUMENT (NULL or stale system, NULL transform, index out of range, a NaN/inf,
- *  non-affine or singular transform). Threading: the system's. */
+ *  Errors: INVALID_ARGUMENT (NULL or stale system, NULL transform, index out of range
+ *  (PARTICLE_EMITTER_INDEX_OUT_OF_RANGE), a NaN/inf, non-affine (PARTICLE_TRANSFORM_NOT_AFFINE)
+ *  or singular (PARTICLE_TRANSFORM_SINGULAR) transform). Threading: the system's. */
 OPAL_API opal_result opal_particle_system_set_emitter_transform(opal_particle_system system, uint32_t index,
                                                                 const float* transform);
 
 /** Emits `count` particles from emitter `index` now (birth at the current time, age 0),
  *  outside its schedule: event-driven spawning such as an explosion trigger. Particles that do
  *  not fit are dropped (view.dropped).
- *  Errors: INVALID_ARGUMENT (NULL or stale system, index out of range). Threading: the system's. */
+ *  Errors: INVALID_ARGUMENT (NULL or stale system, index out of range
+ *  (PARTICLE_EMITTER_INDEX_OUT_OF_RANGE)). Threading: the system's. */
 OPAL_API opal_result opal_particle_system_emit(opal_particle_system system, uint32_t index, uint32_t count);
 
 /* ---- colliders ---- */
@@ -1097,9 +1130,12 @@ typedef struct opal_particle_collider {
 /** Replaces the system's colliders with a copy of colliders[0 .. count-1] (count 0 removes them;
  *  colliders may then be NULL). Takes effect at the next substep.
  *  Errors: INVALID_ARGUMENT naming the element and field (NULL or stale system, NULL colliders
- *  with count > 0, count above OPAL_PARTICLE_MAX_COLLIDERS, type out of range, NaN/inf,
- *  restitution or friction outside [0, 1], a negative particle_radius_scale, a zero plane
- *  normal, a non-positive radius or half extent, axes not orthonormal, reserved != 0).
+ *  with count > 0, count above OPAL_PARTICLE_MAX_COLLIDERS (PARTICLE_TOO_MANY_COLLIDERS), type
+ *  out of range, NaN/inf, restitution or friction outside [0, 1]
+ *  (PARTICLE_COLLIDER_COEFFICIENT_OUT_OF_RANGE), a negative particle_radius_scale
+ *  (PARTICLE_COLLIDER_RADIUS_SCALE_NEGATIVE), a zero plane normal (PARTICLE_PLANE_NORMAL_ZERO),
+ *  a non-positive radius or half extent (PARTICLE_SHAPE_SIZE_NOT_POSITIVE), axes not
+ *  orthonormal (PARTICLE_BOX_AXES_NOT_ORTHONORMAL), reserved != 0).
  *  On failure nothing changes. Threading: the system's. */
 OPAL_API opal_result opal_particle_system_set_colliders(opal_particle_system system,
                                                         const opal_particle_collider* colliders, uint32_t count);
@@ -1107,8 +1143,9 @@ OPAL_API opal_result opal_particle_system_set_colliders(opal_particle_system sys
 /* ---- stepping ---- */
 
 /** Advances the system by dt seconds (see ONE SUBSTEP). dt = 0 changes nothing.
- *  Errors: INVALID_ARGUMENT (NULL or stale system, dt negative or not finite, dt needing more
- *  than OPAL_PARTICLE_MAX_SUBSTEPS substeps). On failure nothing changes.
+ *  Errors: INVALID_ARGUMENT (NULL or stale system, dt not finite or negative
+ *  (PARTICLE_DT_NEGATIVE), dt needing more than OPAL_PARTICLE_MAX_SUBSTEPS substeps
+ *  (PARTICLE_TOO_MANY_SUBSTEPS)). On failure nothing changes.
  *  Threading: the system's; uses thread_count threads (see LIFETIME AND THREADING). */
 OPAL_API opal_result opal_particle_system_step(opal_particle_system system, float dt);
 
@@ -1149,24 +1186,28 @@ typedef struct opal_particle_data {
  *  continue the system's spawn serial numbers and their emitter is OPAL_PARTICLE_EMITTER_HOST.
  *  first: optional; receives the index of the first new particle (the old count).
  *  Errors: INVALID_ARGUMENT naming the argument (NULL or stale system, data's header type or
- *  size, a chained struct, a bad value naming the array and element, count larger than the free
- *  capacity (capacity - count)). On failure nothing changes. Threading: the system's. */
+ *  size, a chained struct, a bad value naming the array and element (NOT_FINITE,
+ *  PARTICLE_RADIUS_NEGATIVE, PARTICLE_DENSITY_NEGATIVE, PARTICLE_ALBEDO_OUT_OF_RANGE,
+ *  PARTICLE_TEMPERATURE_NEGATIVE, PARTICLE_AGE_NEGATIVE, PARTICLE_LIFETIME_NEGATIVE), count
+ *  larger than the free capacity (capacity - count; PARTICLE_CAPACITY_EXCEEDED)). On failure
+ *  nothing changes. Threading: the system's. */
 OPAL_API opal_result opal_particle_system_spawn(opal_particle_system system, const opal_particle_data* data,
                                                 uint32_t count, uint32_t* first);
 
 /** Overwrites the attributes whose arrays are non-NULL for particles first .. first + count - 1
  *  (array element i goes to particle first + i). id and emitter are not writable.
  *  Errors: INVALID_ARGUMENT naming the argument (NULL or stale system, NULL data, header type or
- *  size, a chained struct, a bad value, first + count beyond the live count). On failure nothing
- *  changes. Threading: the system's. */
+ *  size, a chained struct, a bad value (as opal_particle_system_spawn), first + count beyond the
+ *  live count (COUNT_OUT_OF_RANGE)). On failure nothing changes. Threading: the system's. */
 OPAL_API opal_result opal_particle_system_write(opal_particle_system system, uint32_t first, uint32_t count,
                                                 const opal_particle_data* data);
 
 /** Removes the particles at indices[0 .. count-1] (any order, each once), from the highest
  *  index down: each removed slot receives the current last particle (ORDER OF PARTICLES).
  *  Errors: INVALID_ARGUMENT naming the element (NULL or stale system, NULL indices with
- *  count > 0, an index >= the live count, an index given twice); count above the live count is
- *  refused before indices is read (OPAL_MESSAGE_COUNT_OUT_OF_RANGE). On failure nothing changes.
+ *  count > 0, an index >= the live count (COUNT_OUT_OF_RANGE), an index given twice
+ *  (PARTICLE_KILL_INDEX_REPEATED)); count above the live count is refused before indices is
+ *  read (COUNT_OUT_OF_RANGE). On failure nothing changes.
  *  Threading: the system's. */
 OPAL_API opal_result opal_particle_system_kill(opal_particle_system system, const uint32_t* indices,
                                                uint32_t count);
@@ -1214,7 +1255,8 @@ OPAL_API opal_result opal_particle_system_get_view(opal_particle_system system, 
  *  column-major float[16], finite (only its third row is used); all zero = identity.
  *  order: receives view.count indices; order_capacity: its length.
  *  Errors: INVALID_ARGUMENT (NULL or stale system, NULL view_matrix, NULL order when particles
- *  are live, a NaN/inf matrix element, order_capacity < count); OUT_OF_MEMORY (the first sort
+ *  are live, a NaN/inf matrix element, order_capacity < count (PARTICLE_OUTPUT_TOO_SMALL));
+ *  OUT_OF_MEMORY (the first sort
  *  allocates 12 bytes per particle of capacity and 8 KiB per sort thread, kept until
  *  destruction).
  *  Threading: the system's (it uses the system's scratch memory; it changes no particle and
@@ -1228,7 +1270,8 @@ OPAL_API opal_result opal_particle_system_sort_back_to_front(opal_particle_syste
  *  keys: `count` floats (NULL allowed when count is 0). order: receives count indices;
  *  order_capacity: its length.
  *  Errors: INVALID_ARGUMENT (NULL keys or order with count > 0, a NaN key naming the element,
- *  order_capacity < count); OUT_OF_MEMORY. On failure order is untouched. Thread-safe, no
+ *  order_capacity < count (PARTICLE_OUTPUT_TOO_SMALL)); OUT_OF_MEMORY. On failure order is
+ *  untouched. Thread-safe, no
  *  context needed (its 12 bytes of scratch memory per key come from the C++ heap, not a
  *  context's callbacks); may start worker threads (SORTING), joined before it returns. */
 OPAL_API opal_result opal_particle_sort_keys(const float* keys, uint32_t count, uint32_t* order,
@@ -1301,8 +1344,10 @@ OPAL_API opal_result opal_particle_explosion_desc_defaults_sized(opal_particle_e
  *  opal_particle_explosion_layer; out_count: its length (>= 3). On failure every out[i] is NULL
  *  and no system is left.
  *  Errors: INVALID_ARGUMENT naming the argument (NULL or stale context, NULL desc or out,
- *  out_count < 3, header type or size, a chained struct, NaN/inf, scale or count_scale out of
- *  range, reserved != 0); OUT_OF_MEMORY. Threading: the context's. */
+ *  out_count < 3 (PARTICLE_OUTPUT_TOO_SMALL), header type or size, a chained struct, NaN/inf,
+ *  a negative scale (PARTICLE_EXPLOSION_SCALE_NEGATIVE), count_scale outside [0, 10000]
+ *  (PARTICLE_EXPLOSION_COUNT_SCALE_OUT_OF_RANGE), an up too short to normalise
+ *  (PARTICLE_DIRECTION_TOO_SHORT), reserved != 0); OUT_OF_MEMORY. Threading: the context's. */
 OPAL_API opal_result opal_particle_explosion_create(opal_context context, const opal_particle_explosion_desc* desc,
                                                     opal_particle_system* out, uint32_t out_count);
 
@@ -1628,7 +1673,10 @@ OPAL_API opal_result opal_particle_draw_desc_defaults_sized(opal_particle_draw_d
  *  Vulkan, like every creation with initial data).
  *  backend: a live GL, Vulkan or null backend. desc: required. out: required, NULL on failure.
  *  Errors: INVALID_ARGUMENT (NULL, a stale handle, header type/size, a chained struct, an
- *  enum, max_particles, the temperature range, reserved), OUT_OF_MEMORY, backend errors. */
+ *  enum, max_particles (PARTICLE_MAX_PARTICLES_OUT_OF_RANGE), reserved; the black-body table
+ *  with the ids of opal_particle_blackbody_table: PARTICLE_TEMPERATURE_OUT_OF_RANGE,
+ *  PARTICLE_TEMPERATURE_RANGE_INVERTED, PARTICLE_REFERENCE_TEMPERATURE_UNUSED), OUT_OF_MEMORY,
+ *  backend errors. */
 OPAL_API opal_result opal_particle_renderer_create(opal_backend backend, const opal_particle_renderer_desc* desc,
                                                    opal_particle_renderer* out);
 
@@ -1640,11 +1688,20 @@ OPAL_API opal_result opal_particle_renderer_destroy(opal_particle_renderer rende
  *  renderer: live. frame: an opal_frame_desc with the backend's targets chained (the depth
  *  target, when present, is sampled). desc: required, every array element checked.
  *  Errors: INVALID_ARGUMENT (NULL, stale handle, headers, chained structs, enums, the frame,
- *  count over max_particles, a required array NULL, a non-finite or out-of-range element
- *  (named with its index, e.g. "desc->radius[3]"), a non-zero irradiance with a zero light
- *  direction, reserved, resolution_divisor not 0, 1, 2 or 4, reserved2, a detail or heat
- *  field), INVALID_STATE (the backend is inside another frame; heat of another viewport,
- *  divisor or target size pending (HEAT SHIMMER); GL: the host's detail texture of
+ *  reserved, reserved2, a required array NULL, a non-finite value; count over max_particles
+ *  (PARTICLE_BATCH_TOO_LARGE); phase_g (PARTICLE_PHASE_G_OUT_OF_RANGE); a negative light
+ *  (PARTICLE_LIGHT_NEGATIVE), a non-zero irradiance with a zero light direction
+ *  (PARTICLE_LIGHT_DIRECTION_ZERO); a negative emission_scale (PARTICLE_EMISSION_NEGATIVE),
+ *  soft_distance (PARTICLE_SOFT_DISTANCE_NEGATIVE), detail_size (PARTICLE_DETAIL_SIZE_NEGATIVE)
+ *  or heat_weight (PARTICLE_HEAT_WEIGHT_NEGATIVE); a heat_weight in a SCATTERING batch
+ *  (PARTICLE_HEAT_WEIGHT_NOT_ZERO); detail_opacity outside [0, 1]
+ *  (PARTICLE_DETAIL_OPACITY_OUT_OF_RANGE); resolution_divisor not 0, 1, 2 or 4
+ *  (PARTICLE_RESOLUTION_DIVISOR_INVALID); an array element, named with its index, e.g.
+ *  "desc->radius[3]": a radius not > 0 (PARTICLE_RADIUS_NOT_POSITIVE), a negative extinction
+ *  (PARTICLE_DENSITY_NEGATIVE), an albedo outside [0, 1] (PARTICLE_ALBEDO_OUT_OF_RANGE), a
+ *  magnitude above 3e38 (PARTICLE_VALUE_TOO_LARGE)), INVALID_STATE (the backend is inside
+ *  another frame; heat of another viewport, divisor or target size pending
+ *  (PARTICLE_HEAT_TARGET_MISMATCH, HEAT SHIMMER); GL: the host's detail texture of
  *  opal_particle_renderer_set_detail_texture is gone or changed and this render reads it),
  *  OUT_OF_MEMORY (also the reduced-resolution targets on first use of a size), backend
  *  errors. */
@@ -1658,9 +1715,12 @@ OPAL_API opal_result opal_particle_renderer_render(opal_particle_renderer render
  *  them, as for opal_particle_renderer_destroy).
  *  renderer: live. desc: required.
  *  Errors: INVALID_ARGUMENT (NULL, stale handle, header type/size, a chained struct, a size
- *  out of range, channels not 1 or 3, frames_x > depth, value_count too small, a NaN, negative
- *  v or out-of-range value named with its index, e.g. "desc->texels[17]"), INVALID_STATE (the
- *  backend is inside a frame), OUT_OF_MEMORY, backend errors. Threading: externally
+ *  out of range (PARTICLE_DETAIL_VOLUME_SIZE_OUT_OF_RANGE), channels not 1 or 3
+ *  (PARTICLE_DETAIL_CHANNELS_INVALID), frames_x > depth (PARTICLE_DETAIL_FRAMES_X_TOO_LARGE),
+ *  value_count too small (PARTICLE_DETAIL_VALUE_COUNT_TOO_SMALL), a texel named with its index,
+ *  e.g. "desc->texels[17]": NaN (NOT_FINITE), beyond +/-65504 (PARTICLE_DETAIL_TEXEL_OUT_OF_RANGE)
+ *  or a negative v (PARTICLE_DETAIL_VALUE_NEGATIVE)), INVALID_STATE (the backend is inside a
+ *  frame: PARTICLE_DETAIL_SET_IN_FRAME), OUT_OF_MEMORY, backend errors. Threading: externally
  *  synchronised per backend. */
 OPAL_API opal_result opal_particle_renderer_set_detail_volume(opal_particle_renderer renderer,
                                                               const opal_particle_detail_volume_desc* desc);
@@ -1749,15 +1809,18 @@ OPAL_API opal_result opal_particle_detail_texture_desc_defaults_sized(opal_parti
  *  opal_particle_renderer_set_detail_volume).
  *  renderer: live. desc: required.
  *  Errors: INVALID_ARGUMENT (NULL, stale handle, header type/size, a chained struct,
- *  reserved; a field of the other backend set (OPAL_MESSAGE_WRONG_BACKEND, e.g.
+ *  reserved; `texture` given with another field (PARTICLE_DETAIL_TEXTURE_AMBIGUOUS); a field
+ *  of the other backend set (WRONG_BACKEND, e.g.
  *  "desc->vk_image_view must be 0 on a GL backend"); a required handle 0 (NULL_ARGUMENT); a
  *  size of 0 (ZERO_SIZE) or beyond the device's limit; Vulkan: vk_layout not one of the two,
- *  vk_format not a single-plane VkFormat (ENUM_OUT_OF_RANGE); GL: a name that is not a
+ *  vk_format VK_FORMAT_UNDEFINED (PARTICLE_DETAIL_TEXTURE_FORMAT_UNDEFINED) or not a
+ *  single-plane VkFormat (ENUM_OUT_OF_RANGE); GL: a name that is not a
  *  texture (INVALID_HANDLE), a target other than GL_TEXTURE_3D or a size other than the
  *  given one (TARGET_MISMATCH), a base level other than 0 or a mutable texture that is not
  *  mipmap complete (INVALID_VALUE)), UNSUPPORTED (OPAL_MESSAGE_UNSUPPORTED_FORMAT: a format
  *  Opal cannot sample as float with linear filtering, e.g. GL_R32UI, VK_FORMAT_R32_UINT,
- *  depth or stencil formats), INVALID_STATE (the backend is inside a frame), OUT_OF_MEMORY.
+ *  depth or stencil formats), INVALID_STATE (the backend is inside a frame:
+ *  PARTICLE_DETAIL_SET_IN_FRAME), OUT_OF_MEMORY.
  *  Threading: externally synchronised per backend; on GL the backend's context must be
  *  current, as for every call (the texture may come from its share group). */
 OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_renderer renderer,
@@ -1773,9 +1836,10 @@ OPAL_API opal_result opal_particle_renderer_set_detail_texture(opal_particle_ren
  *  renderer: live. frame: as opal_particle_renderer_render, with the viewport (and, at full
  *  resolution, the colour target size) the heat was written with (INVALID_STATE otherwise).
  *  desc: required.
- *  Errors: INVALID_ARGUMENT (NULL, stale handle, headers, the frame, strength, reserved),
- *  INVALID_STATE (the backend inside another frame, a viewport of another size than the
- *  heat's), OUT_OF_MEMORY, backend errors. */
+ *  Errors: INVALID_ARGUMENT (NULL, stale handle, headers, the frame, reserved, a negative
+ *  strength (PARTICLE_SHIMMER_STRENGTH_NEGATIVE)), INVALID_STATE (the backend inside another
+ *  frame, a viewport of another size than the heat's: PARTICLE_HEAT_TARGET_MISMATCH),
+ *  OUT_OF_MEMORY, backend errors. */
 OPAL_API opal_result opal_particle_renderer_apply_heat_shimmer(opal_particle_renderer renderer,
                                                                const opal_frame_desc* frame,
                                                                const opal_particle_heat_shimmer_desc* desc);

@@ -3,6 +3,7 @@
 // NaN/inf and out-of-range array elements (named with their index). Each must return the
 // documented error with a message naming the argument, write nothing to outputs, and leave
 // the renderer usable.
+#include "capi/handles.h"
 #include "particles/render/renderer.h"
 
 #include <opal/opal.h>
@@ -414,6 +415,26 @@ TEST_F(ParticleRenderBadInput, SetDetailVolumeRejectsBadArguments) {
     draw.detail_mode = OPAL_PARTICLE_DETAIL_MODE_VOLUME;
     draw.detail_opacity = 0.5f;
     EXPECT_EQ(opal_particle_renderer_render(renderer_, &frame_, &draw), OPAL_OK) << opal_get_last_error_message();
+}
+
+// The detail volume and texture are replaced only between frames: a host callback that runs while
+// the backend records (here simulated by the backend's flag) gets INVALID_STATE and nothing changes.
+TEST_F(ParticleRenderBadInput, DetailIsNotSetInsideAFrame) {
+    create();
+    opal_particle_detail_volume_desc volume;
+    ASSERT_EQ(opal_particle_detail_volume_desc_defaults(&volume), OPAL_OK);
+    opal_particle_detail_texture_desc texture;
+    ASSERT_EQ(opal_particle_detail_texture_desc_defaults(&texture), OPAL_OK);
+    texture.gl_texture = 7;
+    texture.width = texture.height = texture.depth = 2;
+    backend_->in_frame = true;
+    EXPECT_EQ(opal_particle_renderer_set_detail_volume(renderer_, &volume), OPAL_ERROR_INVALID_STATE);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PARTICLE_DETAIL_SET_IN_FRAME));
+    EXPECT_EQ(opal_particle_renderer_set_detail_texture(renderer_, &texture), OPAL_ERROR_INVALID_STATE);
+    EXPECT_EQ(opal_get_last_message_id(), uint32_t(OPAL_MESSAGE_PARTICLE_DETAIL_SET_IN_FRAME));
+    backend_->in_frame = false;
+    EXPECT_EQ(opal_particle_renderer_set_detail_volume(renderer_, &volume), OPAL_OK) << opal_get_last_error_message();
+    EXPECT_EQ(opal_particle_renderer_set_detail_texture(renderer_, &texture), OPAL_OK) << opal_get_last_error_message();
 }
 
 TEST_F(ParticleRenderBadInput, ResolutionDivisor) {

@@ -435,7 +435,8 @@ OPAL_CTS_TEST(particle_host_texture_refusals, "particle_host_texture.refusals",
         refused(d, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "desc->vk_format", "an integer format");
         d = texture_desc(good);
         d.vk_format = 0;
-        refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE, "desc->vk_format", "VK_FORMAT_UNDEFINED");
+        refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_DETAIL_TEXTURE_FORMAT_UNDEFINED, "desc->vk_format",
+                "VK_FORMAT_UNDEFINED");
         d = texture_desc(good);
         d.vk_format = 1000156000;  // VK_FORMAT_G8B8G8R8_422_UNORM: needs a YCbCr conversion
         refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE, "desc->vk_format", "a multi-planar format");
