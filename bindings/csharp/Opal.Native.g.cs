@@ -181,6 +181,176 @@ namespace Opal.Native
         OPAL_PARTICLE_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF,
     }
 
+    /// <summary>
+    /// The message ids of ParticleFX (opal_get_last_message_id), in 4000..4999: one per distinct
+    /// failure, whichever function checks it. Failures common to every module (NULL, a wrong
+    /// struct header, a non-finite float, an enum out of range, ...) keep opal_message_id's ids.
+    /// The "Errors:" paragraphs below name both without the OPAL_MESSAGE_ prefix.
+    /// </summary>
+    public enum opal_particle_message_id : uint
+    {
+        /// <summary>A particle radius is not &gt; 0.</summary>
+        OPAL_MESSAGE_PARTICLE_RADIUS_NOT_POSITIVE = 4000,
+        /// <summary>A density (extinction per view unit) is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_DENSITY_NEGATIVE = 4001,
+        /// <summary>An albedo is outside [0, 1].</summary>
+        OPAL_MESSAGE_PARTICLE_ALBEDO_OUT_OF_RANGE = 4002,
+        /// <summary>A phase-function g is outside (-1, 1).</summary>
+        OPAL_MESSAGE_PARTICLE_PHASE_G_OUT_OF_RANGE = 4003,
+        /// <summary>An emitted radiance component, or the scale applied to emission, is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_EMISSION_NEGATIVE = 4004,
+        /// <summary>A ray's direction[2] is not &lt; 0 (the ray does not point into the view).</summary>
+        OPAL_MESSAGE_PARTICLE_RAY_NOT_INTO_VIEW = 4005,
+        /// <summary>A ray's scene_depth is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_SCENE_DEPTH_NEGATIVE = 4006,
+        /// <summary>opal_particle_optics_desc.near_plane is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_NEAR_PLANE_NEGATIVE = 4007,
+        /// <summary>A light_irradiance or ambient_radiance component is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_LIGHT_NEGATIVE = 4008,
+        /// <summary>light_direction is zero while light_irradiance is not.</summary>
+        OPAL_MESSAGE_PARTICLE_LIGHT_DIRECTION_ZERO = 4009,
+        /// <summary>The alpha of a premultiplied RGBA layer is outside [0, 1].</summary>
+        OPAL_MESSAGE_PARTICLE_ALPHA_OUT_OF_RANGE = 4010,
+        /// <summary>A cosine of the scattering angle is outside [-1, 1].</summary>
+        OPAL_MESSAGE_PARTICLE_COS_THETA_OUT_OF_RANGE = 4020,
+        /// <summary>A phase table's cos_count or g_count is outside its range.</summary>
+        OPAL_MESSAGE_PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE = 4021,
+        /// <summary>A phase table's g_max is not above g_min (not equal to it for one g).</summary>
+        OPAL_MESSAGE_PARTICLE_PHASE_G_RANGE_INVERTED = 4022,
+        /// <summary>A black-body temperature is outside [OPAL_PARTICLE_BLACKBODY_MIN/MAX_TEMPERATURE].</summary>
+        OPAL_MESSAGE_PARTICLE_TEMPERATURE_OUT_OF_RANGE = 4030,
+        /// <summary>A black-body table's texel_count is outside 2..OPAL_PARTICLE_BLACKBODY_MAX_TEXELS.</summary>
+        OPAL_MESSAGE_PARTICLE_BLACKBODY_TABLE_SIZE_OUT_OF_RANGE = 4031,
+        /// <summary>A black-body table's max_temperature is not above its min_temperature.</summary>
+        OPAL_MESSAGE_PARTICLE_TEMPERATURE_RANGE_INVERTED = 4032,
+        /// <summary>reference_temperature is not 0 for a scale other than RELATIVE_LUMINANCE.</summary>
+        OPAL_MESSAGE_PARTICLE_REFERENCE_TEMPERATURE_UNUSED = 4033,
+        /// <summary>opal_particle_depth_desc.near_plane is not &gt; 0.</summary>
+        OPAL_MESSAGE_PARTICLE_DEPTH_NEAR_PLANE_NOT_POSITIVE = 4040,
+        /// <summary>opal_particle_depth_desc.far_plane is not beyond near_plane.</summary>
+        OPAL_MESSAGE_PARTICLE_DEPTH_RANGE_INVERTED = 4041,
+        /// <summary>opal_particle_depth_desc.clip_depth is BACKEND_DEFAULT, which needs a backend to resolve.</summary>
+        OPAL_MESSAGE_PARTICLE_CLIP_DEPTH_NEEDS_BACKEND = 4042,
+        /// <summary>A stored depth lies outside the range its depth convention can store.</summary>
+        OPAL_MESSAGE_PARTICLE_STORED_DEPTH_OUT_OF_RANGE = 4043,
+        /// <summary>A view depth lies outside [near_plane, far_plane].</summary>
+        OPAL_MESSAGE_PARTICLE_VIEW_DEPTH_OUT_OF_RANGE = 4044,
+        /// <summary>An output array (out_count, order_capacity, ...) is smaller than the result.</summary>
+        OPAL_MESSAGE_PARTICLE_OUTPUT_TOO_SMALL = 4090,
+        /// <summary>opal_particle_system_desc.capacity is 0 or above OPAL_PARTICLE_MAX_CAPACITY.</summary>
+        OPAL_MESSAGE_PARTICLE_CAPACITY_OUT_OF_RANGE = 4100,
+        /// <summary>opal_particle_system_desc.max_substep is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_MAX_SUBSTEP_NEGATIVE = 4101,
+        /// <summary>A time step dt is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_DT_NEGATIVE = 4102,
+        /// <summary>A time step needs more than OPAL_PARTICLE_MAX_SUBSTEPS substeps.</summary>
+        OPAL_MESSAGE_PARTICLE_TOO_MANY_SUBSTEPS = 4103,
+        /// <summary>More particles spawned than the system has room for.</summary>
+        OPAL_MESSAGE_PARTICLE_CAPACITY_EXCEEDED = 4104,
+        /// <summary>A particle index appears twice in one kill list.</summary>
+        OPAL_MESSAGE_PARTICLE_KILL_INDEX_REPEATED = 4105,
+        /// <summary>A field of opal_particle_dynamics that must be &gt;= 0 is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_DYNAMICS_NEGATIVE = 4110,
+        /// <summary>turbulence_octaves is above OPAL_PARTICLE_MAX_OCTAVES.</summary>
+        OPAL_MESSAGE_PARTICLE_TURBULENCE_OCTAVES_OUT_OF_RANGE = 4111,
+        /// <summary>A direction vector (up, an emitter direction) is not zero but too short to normalise.</summary>
+        OPAL_MESSAGE_PARTICLE_DIRECTION_TOO_SHORT = 4112,
+        /// <summary>The system already has OPAL_PARTICLE_MAX_EMITTERS emitters.</summary>
+        OPAL_MESSAGE_PARTICLE_TOO_MANY_EMITTERS = 4120,
+        /// <summary>An emitter index is not below the system's emitter count.</summary>
+        OPAL_MESSAGE_PARTICLE_EMITTER_INDEX_OUT_OF_RANGE = 4121,
+        /// <summary>An emitter transform's last row is not (0, 0, 0, 1).</summary>
+        OPAL_MESSAGE_PARTICLE_TRANSFORM_NOT_AFFINE = 4122,
+        /// <summary>An emitter transform's 3x3 part is singular.</summary>
+        OPAL_MESSAGE_PARTICLE_TRANSFORM_SINGULAR = 4123,
+        /// <summary>A sphere radius or box half extent of an emitter or collider shape is not &gt; 0.</summary>
+        OPAL_MESSAGE_PARTICLE_SHAPE_SIZE_NOT_POSITIVE = 4124,
+        /// <summary>mesh_vertex_count or mesh_triangle_count is outside 1..OPAL_PARTICLE_MAX_MESH_ELEMENTS.</summary>
+        OPAL_MESSAGE_PARTICLE_MESH_SIZE_OUT_OF_RANGE = 4125,
+        /// <summary>A mesh index is not below mesh_vertex_count.</summary>
+        OPAL_MESSAGE_PARTICLE_MESH_INDEX_OUT_OF_RANGE = 4126,
+        /// <summary>A mesh's total area is zero or not finite.</summary>
+        OPAL_MESSAGE_PARTICLE_MESH_AREA_INVALID = 4127,
+        /// <summary>An emitter's start_time is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_START_TIME_NEGATIVE = 4128,
+        /// <summary>An emitter's rate is outside [0, 1e9] per second.</summary>
+        OPAL_MESSAGE_PARTICLE_RATE_OUT_OF_RANGE = 4129,
+        /// <summary>An emitter's duration is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_DURATION_NEGATIVE = 4130,
+        /// <summary>An emitter's cone_angle is outside [0, pi].</summary>
+        OPAL_MESSAGE_PARTICLE_CONE_ANGLE_OUT_OF_RANGE = 4131,
+        /// <summary>An opal_particle_range has max below min.</summary>
+        OPAL_MESSAGE_PARTICLE_RANGE_INVERTED = 4132,
+        /// <summary>A LOG_UNIFORM opal_particle_range has min not &gt; 0.</summary>
+        OPAL_MESSAGE_PARTICLE_LOG_UNIFORM_MIN_NOT_POSITIVE = 4133,
+        /// <summary>A simulated particle radius (data or emitter range) is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_RADIUS_NEGATIVE = 4140,
+        /// <summary>A particle temperature (data or emitter range) is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_TEMPERATURE_NEGATIVE = 4141,
+        /// <summary>A particle age is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_AGE_NEGATIVE = 4142,
+        /// <summary>A particle lifetime (data or emitter range) is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_LIFETIME_NEGATIVE = 4143,
+        /// <summary>More than OPAL_PARTICLE_MAX_COLLIDERS colliders.</summary>
+        OPAL_MESSAGE_PARTICLE_TOO_MANY_COLLIDERS = 4150,
+        /// <summary>A collider's restitution or friction is outside [0, 1].</summary>
+        OPAL_MESSAGE_PARTICLE_COLLIDER_COEFFICIENT_OUT_OF_RANGE = 4151,
+        /// <summary>A collider's particle_radius_scale is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_COLLIDER_RADIUS_SCALE_NEGATIVE = 4152,
+        /// <summary>A plane collider's normal is zero.</summary>
+        OPAL_MESSAGE_PARTICLE_PLANE_NORMAL_ZERO = 4153,
+        /// <summary>A box collider's axis_x and axis_y are not orthonormal.</summary>
+        OPAL_MESSAGE_PARTICLE_BOX_AXES_NOT_ORTHONORMAL = 4154,
+        /// <summary>opal_particle_explosion_desc.scale is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_EXPLOSION_SCALE_NEGATIVE = 4160,
+        /// <summary>opal_particle_explosion_desc.count_scale is outside [0, 10000].</summary>
+        OPAL_MESSAGE_PARTICLE_EXPLOSION_COUNT_SCALE_OUT_OF_RANGE = 4161,
+        /// <summary>opal_particle_renderer_desc.max_particles is above OPAL_PARTICLE_RENDER_MAX_PARTICLES.</summary>
+        OPAL_MESSAGE_PARTICLE_MAX_PARTICLES_OUT_OF_RANGE = 4200,
+        /// <summary>A batch has more particles than its renderer was made for.</summary>
+        OPAL_MESSAGE_PARTICLE_BATCH_TOO_LARGE = 4201,
+        /// <summary>A per-particle value of a batch has a magnitude above 3e38.</summary>
+        OPAL_MESSAGE_PARTICLE_VALUE_TOO_LARGE = 4202,
+        /// <summary>A draw desc's soft_distance is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_SOFT_DISTANCE_NEGATIVE = 4203,
+        /// <summary>A draw desc's resolution_divisor is not 0, 1, 2 or 4.</summary>
+        OPAL_MESSAGE_PARTICLE_RESOLUTION_DIVISOR_INVALID = 4204,
+        /// <summary>A draw desc's detail_opacity is outside [0, 1].</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_OPACITY_OUT_OF_RANGE = 4205,
+        /// <summary>A draw desc's detail_size is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_SIZE_NEGATIVE = 4206,
+        /// <summary>A draw desc's heat_weight is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_HEAT_WEIGHT_NEGATIVE = 4207,
+        /// <summary>A SCATTERING batch has a non-zero heat_weight (only FIRE and HEAT write heat).</summary>
+        OPAL_MESSAGE_PARTICLE_HEAT_WEIGHT_NOT_ZERO = 4208,
+        /// <summary>A detail volume's width, height or depth is outside 1..OPAL_PARTICLE_DETAIL_MAX_SIZE.</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_VOLUME_SIZE_OUT_OF_RANGE = 4220,
+        /// <summary>A detail volume's channels is not 1 or 3.</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_CHANNELS_INVALID = 4221,
+        /// <summary>A detail volume's frames_x is above its depth.</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_FRAMES_X_TOO_LARGE = 4222,
+        /// <summary>A detail volume's value_count is smaller than its texels need.</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_VALUE_COUNT_TOO_SMALL = 4223,
+        /// <summary>A detail texel is beyond the half-float range +/-65504.</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_TEXEL_OUT_OF_RANGE = 4224,
+        /// <summary>A detail texel's value v (its first channel) is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_VALUE_NEGATIVE = 4225,
+        /// <summary>A detail texture desc gives `texture` and also another field.</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_TEXTURE_AMBIGUOUS = 4226,
+        /// <summary>A Vulkan detail texture's vk_format is VK_FORMAT_UNDEFINED.</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_TEXTURE_FORMAT_UNDEFINED = 4227,
+        /// <summary>The detail volume or texture is set while the backend is inside a frame.</summary>
+        OPAL_MESSAGE_PARTICLE_DETAIL_SET_IN_FRAME = 4228,
+        /// <summary>A heat shimmer desc's strength is negative.</summary>
+        OPAL_MESSAGE_PARTICLE_SHIMMER_STRENGTH_NEGATIVE = 4240,
+        /// <summary>
+        /// Heat is written or shimmered for another viewport, targets or resolution divisor than the
+        /// heat pending since the last opal_particle_renderer_apply_heat_shimmer.
+        /// </summary>
+        OPAL_MESSAGE_PARTICLE_HEAT_TARGET_MISMATCH = 4241,
+        OPAL_PARTICLE_MESSAGE_ID_MAX_ENUM = 0x7FFFFFFF,
+    }
+
     public enum opal_particle_ray_model : uint
     {
         /// <summary>rays parallel to view z (see RAY MODELS)</summary>
@@ -3113,8 +3283,12 @@ namespace Opal.Native
         /// desc: required. particle: required, every field checked. rays: ray_count rays.
         /// ray_count: &gt; 0. alphas: receives ray_count floats in [0, 1].
         /// Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, an enum, keep_order not
-        /// 0/1, a non-finite or out-of-range field of desc, particle or a ray (named with its index),
-        /// zero ray_count). Thread-safe, no context needed.
+        /// 0/1, a non-finite field, zero ray_count; desc: PARTICLE_NEAR_PLANE_NEGATIVE,
+        /// PARTICLE_LIGHT_NEGATIVE (irradiance or ambient), PARTICLE_LIGHT_DIRECTION_ZERO (a non-zero
+        /// irradiance with a zero light direction); particle: PARTICLE_RADIUS_NOT_POSITIVE,
+        /// PARTICLE_DENSITY_NEGATIVE, PARTICLE_ALBEDO_OUT_OF_RANGE, PARTICLE_PHASE_G_OUT_OF_RANGE,
+        /// PARTICLE_EMISSION_NEGATIVE; a ray, named with its index: PARTICLE_RAY_NOT_INTO_VIEW,
+        /// PARTICLE_SCENE_DEPTH_NEGATIVE). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_opacity", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_opacity(opal_particle_optics_desc* desc, opal_particle_sphere_optics* particle, opal_particle_ray* rays, uint ray_count, float* alphas);
@@ -3134,8 +3308,8 @@ namespace Opal.Native
         /// silhouette's angular size.
         /// Uses desc-&gt;ray_model and near_plane. desc: required. particle: required, every field
         /// checked. out: required, header set by the caller.
-        /// Errors: INVALID_ARGUMENT (NULL, header type/size, bad desc or particle fields).
-        /// Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, header type/size, bad desc or particle fields, with the ids
+        /// of opal_particle_opacity). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_billboard_bounds", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_billboard_bounds(opal_particle_optics_desc* desc, opal_particle_sphere_optics* particle, opal_particle_billboard* @out);
@@ -3186,7 +3360,7 @@ namespace Opal.Native
         /// destination: 4 floats, finite, read and overwritten (an opaque background is (I, 1); a
         /// layer to composite later starts as (0, 0, 0, 0)).
         /// Errors: INVALID_ARGUMENT (NULL, zero layer_count, a non-finite value or an alpha outside
-        /// [0, 1], named by its index). Thread-safe, no context needed.
+        /// [0, 1] (PARTICLE_ALPHA_OUT_OF_RANGE), named by its index). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_blend_over", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_blend_over(float* layers, uint layer_count, float* destination);
@@ -3199,7 +3373,8 @@ namespace Opal.Native
         /// phase_function: an opal_particle_phase_function. g: finite, in (-1, 1).
         /// cos_theta: count values, finite, in [-1, 1]. count: &gt; 0. out: count floats; may equal
         /// cos_theta.
-        /// Errors: INVALID_ARGUMENT (NULL, enum, g, a cosine (named by index), zero count).
+        /// Errors: INVALID_ARGUMENT (NULL, enum, g (PARTICLE_PHASE_G_OUT_OF_RANGE), a cosine outside
+        /// [-1, 1] (PARTICLE_COS_THETA_OUT_OF_RANGE, named by index), zero count).
         /// Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_phase_evaluate", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -3211,8 +3386,10 @@ namespace Opal.Native
         /// <summary>
         /// Fills a phase table (see opal_particle_phase_table_desc for the layout).
         /// desc: required. out: receives cos_count * g_count floats; out_count: its capacity.
-        /// Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, enum, counts, g range,
-        /// reserved, out_count too small). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, enum, reserved; counts
+        /// (PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE), g_min or g_max (PARTICLE_PHASE_G_OUT_OF_RANGE),
+        /// g_max not above g_min (PARTICLE_PHASE_G_RANGE_INVERTED), out_count too small
+        /// (PARTICLE_OUTPUT_TOO_SMALL)). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_phase_table", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_phase_table(opal_particle_phase_table_desc* desc, float* @out, uint out_count);
@@ -3226,7 +3403,8 @@ namespace Opal.Native
         /// temperature: kelvin, finite, OPAL_PARTICLE_BLACKBODY_MIN_TEMPERATURE..MAX.
         /// xyz: optional (may be NULL), receives 3 floats. xy: optional, receives 2 floats. At least
         /// one must be given.
-        /// Errors: INVALID_ARGUMENT (temperature, both outputs NULL). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (temperature: NOT_FINITE, PARTICLE_TEMPERATURE_OUT_OF_RANGE; both
+        /// outputs NULL). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_blackbody_xyz", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_blackbody_xyz(float temperature, float* xyz, float* xy);
@@ -3239,7 +3417,8 @@ namespace Opal.Native
         /// texel at that temperature holds). desc: required; min/max_temperature and texel_count
         /// are checked as for a table and reference_temperature 0 means max_temperature.
         /// temperature: kelvin, finite, OPAL_PARTICLE_BLACKBODY_MIN_TEMPERATURE..MAX. rgb: 3 floats.
-        /// Errors: INVALID_ARGUMENT (NULL, desc fields, temperature). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, desc fields as for opal_particle_blackbody_table, temperature
+        /// (PARTICLE_TEMPERATURE_OUT_OF_RANGE)). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_blackbody_color", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_blackbody_color(opal_particle_blackbody_table_desc* desc, float temperature, float* rgb);
@@ -3250,8 +3429,12 @@ namespace Opal.Native
         /// <summary>
         /// Fills a black-body table (see opal_particle_blackbody_table_desc for the layout).
         /// desc: required. out_rgb: receives texel_count * 3 floats; out_count: its capacity.
-        /// Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, enum, temperatures,
-        /// texel_count, reserved, out_count too small). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, enum, reserved;
+        /// texel_count (PARTICLE_BLACKBODY_TABLE_SIZE_OUT_OF_RANGE), a temperature outside the limits
+        /// (PARTICLE_TEMPERATURE_OUT_OF_RANGE), max_temperature not above min_temperature
+        /// (PARTICLE_TEMPERATURE_RANGE_INVERTED), reference_temperature with another scale
+        /// (PARTICLE_REFERENCE_TEMPERATURE_UNUSED), out_count too small (PARTICLE_OUTPUT_TOO_SMALL)).
+        /// Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_blackbody_table", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_blackbody_table(opal_particle_blackbody_table_desc* desc, float* out_rgb, uint out_count);
@@ -3268,8 +3451,8 @@ namespace Opal.Native
         /// desc: required (its table, checked as for opal_particle_blackbody_table).
         /// temperature_bias (T0), temperature_scale (T1): kelvin, finite.
         /// coordinate_bias, coordinate_scale: required, receive one float each.
-        /// Errors: INVALID_ARGUMENT (NULL, desc fields, a non-finite T0 or T1).
-        /// Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, desc fields as for opal_particle_blackbody_table, a
+        /// non-finite T0 or T1). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_blackbody_table_coordinates", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_blackbody_table_coordinates(opal_particle_blackbody_table_desc* desc, float temperature_bias, float temperature_scale, float* coordinate_bias, float* coordinate_scale);
@@ -3283,9 +3466,11 @@ namespace Opal.Native
         /// desc: required. depths: count values in the encoding's range ([0, 1] for WINDOW and for NDC
         /// with ZERO_TO_ONE, [-1, 1] for NDC with NEGATIVE_ONE_TO_ONE), finite. count: &gt; 0.
         /// view_depths: receives count floats, in [near, far] (or [near, +infinity]); may equal depths.
-        /// Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, planes, clip_depth,
-        /// booleans, encoding, a value outside the range (named by index), zero count).
-        /// Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (NULL, header type/size, a chained struct, booleans, enums, zero
+        /// count; near_plane not &gt; 0 (PARTICLE_DEPTH_NEAR_PLANE_NOT_POSITIVE), far_plane not beyond it
+        /// (PARTICLE_DEPTH_RANGE_INVERTED), clip_depth BACKEND_DEFAULT
+        /// (PARTICLE_CLIP_DEPTH_NEEDS_BACKEND), a value outside the stored range
+        /// (PARTICLE_STORED_DEPTH_OUT_OF_RANGE, named by index)). Thread-safe, no context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_depth_linearize", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_depth_linearize(opal_particle_depth_desc* desc, float* depths, uint count, float* view_depths);
@@ -3298,8 +3483,9 @@ namespace Opal.Native
         /// desc: required. view_depths: count values in [near_plane, far_plane] (with infinite_far:
         /// &gt;= near_plane, +infinity allowed and stored as the far end). count: &gt; 0.
         /// depths: receives count floats; may equal view_depths.
-        /// Errors: INVALID_ARGUMENT (as opal_particle_depth_linearize; a depth outside the planes or
-        /// NaN, named by index). Thread-safe, no context needed.
+        /// Errors: INVALID_ARGUMENT (as opal_particle_depth_linearize for desc; a NaN depth or one
+        /// outside the planes (PARTICLE_VIEW_DEPTH_OUT_OF_RANGE), named by index). Thread-safe, no
+        /// context needed.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_depth_encode", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_depth_encode(opal_particle_depth_desc* desc, float* view_depths, uint count, float* depths);
@@ -3351,10 +3537,13 @@ namespace Opal.Native
         /// Creates an empty system (no particles, no emitters, no colliders, time 0).
         /// context: a live context. desc: required. out: required; receives the handle, NULL on failure.
         /// Errors: INVALID_ARGUMENT naming the argument (NULL or stale context, NULL desc or out, header
-        /// type or size, a chained struct, capacity 0 or above the maximum, kind out of range,
-        /// max_substep negative or not finite, and for dynamics: header type or size, a chained struct,
+        /// type or size, a chained struct, capacity 0 or above the maximum
+        /// (PARTICLE_CAPACITY_OUT_OF_RANGE), kind out of range, max_substep not finite or negative
+        /// (PARTICLE_MAX_SUBSTEP_NEGATIVE), and for dynamics: header type or size, a chained struct,
         /// a NaN/inf value (naming the element), a negative drag, buoyancy, ambient_temperature,
-        /// cooling_time, turbulence_amplitude or turbulence_frequency, too many octaves, reserved != 0);
+        /// cooling_time, turbulence_amplitude, turbulence_frequency or extinction_time
+        /// (PARTICLE_DYNAMICS_NEGATIVE), an up too short to normalise (PARTICLE_DIRECTION_TOO_SHORT),
+        /// too many octaves (PARTICLE_TURBULENCE_OCTAVES_OUT_OF_RANGE), reserved != 0);
         /// OUT_OF_MEMORY (the particle arrays: 72 bytes per particle of capacity).
         /// Threading: the context's. Lifetime: until opal_particle_system_destroy, before the context's.
         /// </summary>
@@ -3414,12 +3603,20 @@ namespace Opal.Native
         /// index: optional; receives the emitter's index (0, 1, ... in the order added).
         /// Errors: INVALID_ARGUMENT naming the argument (NULL or stale system, NULL desc, header type or
         /// size, a chained struct, an enum or flag out of range, reserved != 0, a NaN/inf value, a
-        /// transform that is not affine or not invertible, a non-positive sphere radius or half
-        /// extent, a mesh with NULL arrays, zero or too large counts, an index out of range (naming the
-        /// triangle) or zero area, a negative start_time, rate or duration, a cone_angle outside
-        /// [0, pi], a range with max &lt; min or a LOG_UNIFORM min &lt;= 0, a radius, extinction,
-        /// temperature or lifetime below 0, an albedo outside [0, 1], the system already has
-        /// OPAL_PARTICLE_MAX_EMITTERS emitters); OUT_OF_MEMORY. On failure nothing changes.
+        /// transform that is not affine (PARTICLE_TRANSFORM_NOT_AFFINE) or not invertible
+        /// (PARTICLE_TRANSFORM_SINGULAR), a non-positive sphere radius or half extent
+        /// (PARTICLE_SHAPE_SIZE_NOT_POSITIVE), a mesh with NULL arrays, zero or too large counts
+        /// (PARTICLE_MESH_SIZE_OUT_OF_RANGE), an index out of range (PARTICLE_MESH_INDEX_OUT_OF_RANGE,
+        /// naming the triangle) or zero area (PARTICLE_MESH_AREA_INVALID), a negative start_time
+        /// (PARTICLE_START_TIME_NEGATIVE), a rate outside [0, 1e9] (PARTICLE_RATE_OUT_OF_RANGE), a
+        /// negative duration (PARTICLE_DURATION_NEGATIVE), a direction too short to normalise
+        /// (PARTICLE_DIRECTION_TOO_SHORT), a cone_angle outside [0, pi]
+        /// (PARTICLE_CONE_ANGLE_OUT_OF_RANGE), a range with max &lt; min (PARTICLE_RANGE_INVERTED) or a
+        /// LOG_UNIFORM min &lt;= 0 (PARTICLE_LOG_UNIFORM_MIN_NOT_POSITIVE), a radius, extinction,
+        /// temperature or lifetime below 0 (PARTICLE_RADIUS_NEGATIVE, PARTICLE_DENSITY_NEGATIVE,
+        /// PARTICLE_TEMPERATURE_NEGATIVE, PARTICLE_LIFETIME_NEGATIVE), an albedo outside [0, 1]
+        /// (PARTICLE_ALBEDO_OUT_OF_RANGE), the system already has OPAL_PARTICLE_MAX_EMITTERS emitters
+        /// (PARTICLE_TOO_MANY_EMITTERS)); OUT_OF_MEMORY. On failure nothing changes.
         /// Threading: the system's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_add_emitter", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -3433,8 +3630,8 @@ namespace Opal.Native
         /// repeat); when mode, count, max_count, start_time, rate or duration differ from the old desc its
         /// schedule restarts (as if added now), else the schedule continues.
         /// Errors: those of opal_particle_system_add_emitter (except the emitter limit);
-        /// INVALID_ARGUMENT when index &gt;= the number of emitters (e.g. before add_emitter). On failure
-        /// nothing changes. Threading: the system's.
+        /// INVALID_ARGUMENT when index &gt;= the number of emitters (PARTICLE_EMITTER_INDEX_OUT_OF_RANGE,
+        /// e.g. before add_emitter). On failure nothing changes. Threading: the system's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_set_emitter", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_system_set_emitter(IntPtr system, uint index, opal_particle_emitter_desc* desc);
@@ -3446,8 +3643,9 @@ namespace Opal.Native
         /// Moves emitter `index`: replaces its transform only (the per-frame call for an emitter
         /// attached to a moving object; schedule and mesh stay).
         /// transform: float[16], as opal_particle_emitter_desc.transform (all zero = identity).
-        /// Errors: INVALID_ARGUMENT (NULL or stale system, NULL transform, index out of range, a NaN/inf,
-        /// non-affine or singular transform). Threading: the system's.
+        /// Errors: INVALID_ARGUMENT (NULL or stale system, NULL transform, index out of range
+        /// (PARTICLE_EMITTER_INDEX_OUT_OF_RANGE), a NaN/inf, non-affine (PARTICLE_TRANSFORM_NOT_AFFINE)
+        /// or singular (PARTICLE_TRANSFORM_SINGULAR) transform). Threading: the system's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_set_emitter_transform", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_system_set_emitter_transform(IntPtr system, uint index, float* transform);
@@ -3459,7 +3657,8 @@ namespace Opal.Native
         /// Emits `count` particles from emitter `index` now (birth at the current time, age 0),
         /// outside its schedule: event-driven spawning such as an explosion trigger. Particles that do
         /// not fit are dropped (view.dropped).
-        /// Errors: INVALID_ARGUMENT (NULL or stale system, index out of range). Threading: the system's.
+        /// Errors: INVALID_ARGUMENT (NULL or stale system, index out of range
+        /// (PARTICLE_EMITTER_INDEX_OUT_OF_RANGE)). Threading: the system's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_emit", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_system_emit(IntPtr system, uint index, uint count);
@@ -3468,9 +3667,12 @@ namespace Opal.Native
         /// Replaces the system's colliders with a copy of colliders[0 .. count-1] (count 0 removes them;
         /// colliders may then be NULL). Takes effect at the next substep.
         /// Errors: INVALID_ARGUMENT naming the element and field (NULL or stale system, NULL colliders
-        /// with count &gt; 0, count above OPAL_PARTICLE_MAX_COLLIDERS, type out of range, NaN/inf,
-        /// restitution or friction outside [0, 1], a negative particle_radius_scale, a zero plane
-        /// normal, a non-positive radius or half extent, axes not orthonormal, reserved != 0).
+        /// with count &gt; 0, count above OPAL_PARTICLE_MAX_COLLIDERS (PARTICLE_TOO_MANY_COLLIDERS), type
+        /// out of range, NaN/inf, restitution or friction outside [0, 1]
+        /// (PARTICLE_COLLIDER_COEFFICIENT_OUT_OF_RANGE), a negative particle_radius_scale
+        /// (PARTICLE_COLLIDER_RADIUS_SCALE_NEGATIVE), a zero plane normal (PARTICLE_PLANE_NORMAL_ZERO),
+        /// a non-positive radius or half extent (PARTICLE_SHAPE_SIZE_NOT_POSITIVE), axes not
+        /// orthonormal (PARTICLE_BOX_AXES_NOT_ORTHONORMAL), reserved != 0).
         /// On failure nothing changes. Threading: the system's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_set_colliders", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -3481,8 +3683,9 @@ namespace Opal.Native
 
         /// <summary>
         /// Advances the system by dt seconds (see ONE SUBSTEP). dt = 0 changes nothing.
-        /// Errors: INVALID_ARGUMENT (NULL or stale system, dt negative or not finite, dt needing more
-        /// than OPAL_PARTICLE_MAX_SUBSTEPS substeps). On failure nothing changes.
+        /// Errors: INVALID_ARGUMENT (NULL or stale system, dt not finite or negative
+        /// (PARTICLE_DT_NEGATIVE), dt needing more than OPAL_PARTICLE_MAX_SUBSTEPS substeps
+        /// (PARTICLE_TOO_MANY_SUBSTEPS)). On failure nothing changes.
         /// Threading: the system's; uses thread_count threads (see LIFETIME AND THREADING).
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_step", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -3506,8 +3709,11 @@ namespace Opal.Native
         /// continue the system's spawn serial numbers and their emitter is OPAL_PARTICLE_EMITTER_HOST.
         /// first: optional; receives the index of the first new particle (the old count).
         /// Errors: INVALID_ARGUMENT naming the argument (NULL or stale system, data's header type or
-        /// size, a chained struct, a bad value naming the array and element, count larger than the free
-        /// capacity (capacity - count)). On failure nothing changes. Threading: the system's.
+        /// size, a chained struct, a bad value naming the array and element (NOT_FINITE,
+        /// PARTICLE_RADIUS_NEGATIVE, PARTICLE_DENSITY_NEGATIVE, PARTICLE_ALBEDO_OUT_OF_RANGE,
+        /// PARTICLE_TEMPERATURE_NEGATIVE, PARTICLE_AGE_NEGATIVE, PARTICLE_LIFETIME_NEGATIVE), count
+        /// larger than the free capacity (capacity - count; PARTICLE_CAPACITY_EXCEEDED)). On failure
+        /// nothing changes. Threading: the system's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_spawn", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_system_spawn(IntPtr system, opal_particle_data* data, uint count, uint* first);
@@ -3519,8 +3725,8 @@ namespace Opal.Native
         /// Overwrites the attributes whose arrays are non-NULL for particles first .. first + count - 1
         /// (array element i goes to particle first + i). id and emitter are not writable.
         /// Errors: INVALID_ARGUMENT naming the argument (NULL or stale system, NULL data, header type or
-        /// size, a chained struct, a bad value, first + count beyond the live count). On failure nothing
-        /// changes. Threading: the system's.
+        /// size, a chained struct, a bad value (as opal_particle_system_spawn), first + count beyond the
+        /// live count (COUNT_OUT_OF_RANGE)). On failure nothing changes. Threading: the system's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_write", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_system_write(IntPtr system, uint first, uint count, opal_particle_data* data);
@@ -3532,8 +3738,9 @@ namespace Opal.Native
         /// Removes the particles at indices[0 .. count-1] (any order, each once), from the highest
         /// index down: each removed slot receives the current last particle (ORDER OF PARTICLES).
         /// Errors: INVALID_ARGUMENT naming the element (NULL or stale system, NULL indices with
-        /// count &gt; 0, an index &gt;= the live count, an index given twice); count above the live count is
-        /// refused before indices is read (OPAL_MESSAGE_COUNT_OUT_OF_RANGE). On failure nothing changes.
+        /// count &gt; 0, an index &gt;= the live count (COUNT_OUT_OF_RANGE), an index given twice
+        /// (PARTICLE_KILL_INDEX_REPEATED)); count above the live count is refused before indices is
+        /// read (COUNT_OUT_OF_RANGE). On failure nothing changes.
         /// Threading: the system's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_system_kill", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -3559,7 +3766,8 @@ namespace Opal.Native
         /// column-major float[16], finite (only its third row is used); all zero = identity.
         /// order: receives view.count indices; order_capacity: its length.
         /// Errors: INVALID_ARGUMENT (NULL or stale system, NULL view_matrix, NULL order when particles
-        /// are live, a NaN/inf matrix element, order_capacity &lt; count); OUT_OF_MEMORY (the first sort
+        /// are live, a NaN/inf matrix element, order_capacity &lt; count (PARTICLE_OUTPUT_TOO_SMALL));
+        /// OUT_OF_MEMORY (the first sort
         /// allocates 12 bytes per particle of capacity and 8 KiB per sort thread, kept until
         /// destruction).
         /// Threading: the system's (it uses the system's scratch memory; it changes no particle and
@@ -3578,7 +3786,8 @@ namespace Opal.Native
         /// keys: `count` floats (NULL allowed when count is 0). order: receives count indices;
         /// order_capacity: its length.
         /// Errors: INVALID_ARGUMENT (NULL keys or order with count &gt; 0, a NaN key naming the element,
-        /// order_capacity &lt; count); OUT_OF_MEMORY. On failure order is untouched. Thread-safe, no
+        /// order_capacity &lt; count (PARTICLE_OUTPUT_TOO_SMALL)); OUT_OF_MEMORY. On failure order is
+        /// untouched. Thread-safe, no
         /// context needed (its 12 bytes of scratch memory per key come from the C++ heap, not a
         /// context's callbacks); may start worker threads (SORTING), joined before it returns.
         /// </summary>
@@ -3614,8 +3823,10 @@ namespace Opal.Native
         /// opal_particle_explosion_layer; out_count: its length (&gt;= 3). On failure every out[i] is NULL
         /// and no system is left.
         /// Errors: INVALID_ARGUMENT naming the argument (NULL or stale context, NULL desc or out,
-        /// out_count &lt; 3, header type or size, a chained struct, NaN/inf, scale or count_scale out of
-        /// range, reserved != 0); OUT_OF_MEMORY. Threading: the context's.
+        /// out_count &lt; 3 (PARTICLE_OUTPUT_TOO_SMALL), header type or size, a chained struct, NaN/inf,
+        /// a negative scale (PARTICLE_EXPLOSION_SCALE_NEGATIVE), count_scale outside [0, 10000]
+        /// (PARTICLE_EXPLOSION_COUNT_SCALE_OUT_OF_RANGE), an up too short to normalise
+        /// (PARTICLE_DIRECTION_TOO_SHORT), reserved != 0); OUT_OF_MEMORY. Threading: the context's.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_explosion_create", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_explosion_create(IntPtr context, opal_particle_explosion_desc* desc, IntPtr* @out, uint out_count);
@@ -3688,7 +3899,10 @@ namespace Opal.Native
         /// Vulkan, like every creation with initial data).
         /// backend: a live GL, Vulkan or null backend. desc: required. out: required, NULL on failure.
         /// Errors: INVALID_ARGUMENT (NULL, a stale handle, header type/size, a chained struct, an
-        /// enum, max_particles, the temperature range, reserved), OUT_OF_MEMORY, backend errors.
+        /// enum, max_particles (PARTICLE_MAX_PARTICLES_OUT_OF_RANGE), reserved; the black-body table
+        /// with the ids of opal_particle_blackbody_table: PARTICLE_TEMPERATURE_OUT_OF_RANGE,
+        /// PARTICLE_TEMPERATURE_RANGE_INVERTED, PARTICLE_REFERENCE_TEMPERATURE_UNUSED), OUT_OF_MEMORY,
+        /// backend errors.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_create", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_renderer_create(IntPtr backend, opal_particle_renderer_desc* desc, IntPtr* @out);
@@ -3708,11 +3922,20 @@ namespace Opal.Native
         /// renderer: live. frame: an opal_frame_desc with the backend's targets chained (the depth
         /// target, when present, is sampled). desc: required, every array element checked.
         /// Errors: INVALID_ARGUMENT (NULL, stale handle, headers, chained structs, enums, the frame,
-        /// count over max_particles, a required array NULL, a non-finite or out-of-range element
-        /// (named with its index, e.g. "desc-&gt;radius[3]"), a non-zero irradiance with a zero light
-        /// direction, reserved, resolution_divisor not 0, 1, 2 or 4, reserved2, a detail or heat
-        /// field), INVALID_STATE (the backend is inside another frame; heat of another viewport,
-        /// divisor or target size pending (HEAT SHIMMER); GL: the host's detail texture of
+        /// reserved, reserved2, a required array NULL, a non-finite value; count over max_particles
+        /// (PARTICLE_BATCH_TOO_LARGE); phase_g (PARTICLE_PHASE_G_OUT_OF_RANGE); a negative light
+        /// (PARTICLE_LIGHT_NEGATIVE), a non-zero irradiance with a zero light direction
+        /// (PARTICLE_LIGHT_DIRECTION_ZERO); a negative emission_scale (PARTICLE_EMISSION_NEGATIVE),
+        /// soft_distance (PARTICLE_SOFT_DISTANCE_NEGATIVE), detail_size (PARTICLE_DETAIL_SIZE_NEGATIVE)
+        /// or heat_weight (PARTICLE_HEAT_WEIGHT_NEGATIVE); a heat_weight in a SCATTERING batch
+        /// (PARTICLE_HEAT_WEIGHT_NOT_ZERO); detail_opacity outside [0, 1]
+        /// (PARTICLE_DETAIL_OPACITY_OUT_OF_RANGE); resolution_divisor not 0, 1, 2 or 4
+        /// (PARTICLE_RESOLUTION_DIVISOR_INVALID); an array element, named with its index, e.g.
+        /// "desc-&gt;radius[3]": a radius not &gt; 0 (PARTICLE_RADIUS_NOT_POSITIVE), a negative extinction
+        /// (PARTICLE_DENSITY_NEGATIVE), an albedo outside [0, 1] (PARTICLE_ALBEDO_OUT_OF_RANGE), a
+        /// magnitude above 3e38 (PARTICLE_VALUE_TOO_LARGE)), INVALID_STATE (the backend is inside
+        /// another frame; heat of another viewport, divisor or target size pending
+        /// (PARTICLE_HEAT_TARGET_MISMATCH, HEAT SHIMMER); GL: the host's detail texture of
         /// opal_particle_renderer_set_detail_texture is gone or changed and this render reads it),
         /// OUT_OF_MEMORY (also the reduced-resolution targets on first use of a size), backend
         /// errors.
@@ -3731,9 +3954,12 @@ namespace Opal.Native
         /// them, as for opal_particle_renderer_destroy).
         /// renderer: live. desc: required.
         /// Errors: INVALID_ARGUMENT (NULL, stale handle, header type/size, a chained struct, a size
-        /// out of range, channels not 1 or 3, frames_x &gt; depth, value_count too small, a NaN, negative
-        /// v or out-of-range value named with its index, e.g. "desc-&gt;texels[17]"), INVALID_STATE (the
-        /// backend is inside a frame), OUT_OF_MEMORY, backend errors. Threading: externally
+        /// out of range (PARTICLE_DETAIL_VOLUME_SIZE_OUT_OF_RANGE), channels not 1 or 3
+        /// (PARTICLE_DETAIL_CHANNELS_INVALID), frames_x &gt; depth (PARTICLE_DETAIL_FRAMES_X_TOO_LARGE),
+        /// value_count too small (PARTICLE_DETAIL_VALUE_COUNT_TOO_SMALL), a texel named with its index,
+        /// e.g. "desc-&gt;texels[17]": NaN (NOT_FINITE), beyond +/-65504 (PARTICLE_DETAIL_TEXEL_OUT_OF_RANGE)
+        /// or a negative v (PARTICLE_DETAIL_VALUE_NEGATIVE)), INVALID_STATE (the backend is inside a
+        /// frame: PARTICLE_DETAIL_SET_IN_FRAME), OUT_OF_MEMORY, backend errors. Threading: externally
         /// synchronised per backend.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_set_detail_volume", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
@@ -3804,15 +4030,18 @@ namespace Opal.Native
         /// opal_particle_renderer_set_detail_volume).
         /// renderer: live. desc: required.
         /// Errors: INVALID_ARGUMENT (NULL, stale handle, header type/size, a chained struct,
-        /// reserved; a field of the other backend set (OPAL_MESSAGE_WRONG_BACKEND, e.g.
+        /// reserved; `texture` given with another field (PARTICLE_DETAIL_TEXTURE_AMBIGUOUS); a field
+        /// of the other backend set (WRONG_BACKEND, e.g.
         /// "desc-&gt;vk_image_view must be 0 on a GL backend"); a required handle 0 (NULL_ARGUMENT); a
         /// size of 0 (ZERO_SIZE) or beyond the device's limit; Vulkan: vk_layout not one of the two,
-        /// vk_format not a single-plane VkFormat (ENUM_OUT_OF_RANGE); GL: a name that is not a
+        /// vk_format VK_FORMAT_UNDEFINED (PARTICLE_DETAIL_TEXTURE_FORMAT_UNDEFINED) or not a
+        /// single-plane VkFormat (ENUM_OUT_OF_RANGE); GL: a name that is not a
         /// texture (INVALID_HANDLE), a target other than GL_TEXTURE_3D or a size other than the
         /// given one (TARGET_MISMATCH), a base level other than 0 or a mutable texture that is not
         /// mipmap complete (INVALID_VALUE)), UNSUPPORTED (OPAL_MESSAGE_UNSUPPORTED_FORMAT: a format
         /// Opal cannot sample as float with linear filtering, e.g. GL_R32UI, VK_FORMAT_R32_UINT,
-        /// depth or stencil formats), INVALID_STATE (the backend is inside a frame), OUT_OF_MEMORY.
+        /// depth or stencil formats), INVALID_STATE (the backend is inside a frame:
+        /// PARTICLE_DETAIL_SET_IN_FRAME), OUT_OF_MEMORY.
         /// Threading: externally synchronised per backend; on GL the backend's context must be
         /// current, as for every call (the texture may come from its share group).
         /// </summary>
@@ -3833,9 +4062,10 @@ namespace Opal.Native
         /// renderer: live. frame: as opal_particle_renderer_render, with the viewport (and, at full
         /// resolution, the colour target size) the heat was written with (INVALID_STATE otherwise).
         /// desc: required.
-        /// Errors: INVALID_ARGUMENT (NULL, stale handle, headers, the frame, strength, reserved),
-        /// INVALID_STATE (the backend inside another frame, a viewport of another size than the
-        /// heat's), OUT_OF_MEMORY, backend errors.
+        /// Errors: INVALID_ARGUMENT (NULL, stale handle, headers, the frame, reserved, a negative
+        /// strength (PARTICLE_SHIMMER_STRENGTH_NEGATIVE)), INVALID_STATE (the backend inside another
+        /// frame, a viewport of another size than the heat's: PARTICLE_HEAT_TARGET_MISMATCH),
+        /// OUT_OF_MEMORY, backend errors.
         /// </summary>
         [DllImport(LibraryName, EntryPoint = "opal_particle_renderer_apply_heat_shimmer", CallingConvention = CallingConvention.Cdecl, ExactSpelling = true)]
         public static extern opal_result opal_particle_renderer_apply_heat_shimmer(IntPtr renderer, opal_frame_desc* frame, opal_particle_heat_shimmer_desc* desc);
