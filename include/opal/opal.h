@@ -162,6 +162,8 @@ typedef enum opal_message_id {
     OPAL_MESSAGE_OBJECTS_STILL_ALIVE = 16,
     OPAL_MESSAGE_TARGET_MISMATCH = 17,
     OPAL_MESSAGE_SHADER_FAILED = 18,
+    /** Retired: no failure reports it any more (each has its own id); kept so that code that
+     *  names it still compiles. */
     OPAL_MESSAGE_INVALID_VALUE = 19,
     OPAL_MESSAGE_DEVICE_LOST = 20,
     /** A frame index that breaks the backend's frame pacing (opal_vulkan.h). */

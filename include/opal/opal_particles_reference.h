@@ -28,7 +28,10 @@
  *   elements with its index, e.g. "particles[3].radius") and an opal_message_id, as in the
  *   OPTICS section: NULL_ARGUMENT, WRONG_STRUCT_TYPE / WRONG_STRUCT_SIZE (headers),
  *   UNKNOWN_CHAINED_STRUCT (every `next` here must be NULL), ENUM_OUT_OF_RANGE (enums and
- *   booleans), NOT_FINITE, ZERO_SIZE, RESERVED_NOT_ZERO or INVALID_VALUE; and
+ *   booleans), NOT_FINITE, ZERO_SIZE, RESERVED_NOT_ZERO, PROJECTION_NOT_INVERTIBLE, or the
+ *   particle ids of opal_particles.h (PARTICLE_TOO_MANY_PARTICLES, PARTICLE_IMAGE_TOO_LARGE,
+ *   PARTICLE_DEPTH_ROW_STRIDE, PARTICLE_RAY_NOT_INTO_VIEW, PARTICLE_SCENE_DEPTH_NEGATIVE,
+ *   PARTICLE_OUTPUT_TOO_SMALL and the per-particle ones of opal_particle_opacity); and
  *   OPAL_ERROR_OUT_OF_MEMORY (the sort and ray buffers). The message lands in libopal's
  *   per-thread last error, so opal_get_last_error_message and opal_get_last_message_id report
  *   it as for any Opal call. A failing call writes nothing to its outputs.
@@ -62,8 +65,10 @@ extern "C" {
  *  (NULL allowed when 0: every layer is (0, 0, 0, 0)). rays: ray_count rays, ray_count > 0.
  *  out_rgba: receives 4 floats per ray (r, g, b, a).
  *  Errors: INVALID_ARGUMENT (NULL, headers, enums, any non-finite or out-of-range field named
- *  with its index, zero ray_count, too many particles, a non-zero irradiance with a zero light
- *  direction), OUT_OF_MEMORY. Thread-safe, no context needed; the arrays are read and written
+ *  with its index, zero ray_count (ZERO_SIZE), too many particles
+ *  (PARTICLE_TOO_MANY_PARTICLES), a ray not into the view (PARTICLE_RAY_NOT_INTO_VIEW), a
+ *  negative scene depth (PARTICLE_SCENE_DEPTH_NEGATIVE), a non-zero irradiance with a zero
+ *  light direction (PARTICLE_LIGHT_DIRECTION_ZERO)), OUT_OF_MEMORY. Thread-safe, no context needed; the arrays are read and written
  *  only during the call. Cost: ray_count x particle_count. */
 OPAL_API opal_result opal_particle_shade_rays(const opal_particle_optics_desc* desc,
                                               const opal_particle_sphere_optics* particles, uint32_t particle_count,
@@ -96,9 +101,13 @@ typedef struct opal_particle_reference_image_desc {
  *  particles / particle_count: as opal_particle_shade_rays.
  *  out_rgba: receives width * height * 4 floats, pixel (x, y) at 4 (y * width + x);
  *  out_count: its capacity in floats.
- *  Errors: INVALID_ARGUMENT (as opal_particle_shade_rays; a non-invertible or non-finite
- *  projection, a size out of range, depth_row_stride < width, reserved != 0, a NaN or negative
- *  scene depth (named by row and column), out_count too small), OUT_OF_MEMORY. Thread-safe,
+ *  Errors: INVALID_ARGUMENT (as opal_particle_shade_rays; a non-finite projection (NOT_FINITE)
+ *  or a non-invertible one (PROJECTION_NOT_INVERTIBLE), a zero size (ZERO_SIZE) or one above
+ *  the limit (PARTICLE_IMAGE_TOO_LARGE), depth_row_stride < width
+ *  (PARTICLE_DEPTH_ROW_STRIDE), reserved != 0 (RESERVED_NOT_ZERO), a NaN (NOT_FINITE) or
+ *  negative (PARTICLE_SCENE_DEPTH_NEGATIVE) scene depth named by row and column, a pixel
+ *  without a ray into the view (PARTICLE_RAY_NOT_INTO_VIEW), out_count too small
+ *  (PARTICLE_OUTPUT_TOO_SMALL)), OUT_OF_MEMORY. Thread-safe,
  *  no context needed. Cost: width x height x particle_count. */
 OPAL_API opal_result opal_particle_render_reference(const opal_particle_optics_desc* optics,
                                                     const opal_particle_reference_image_desc* image,

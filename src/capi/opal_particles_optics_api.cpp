@@ -25,7 +25,7 @@ core::Result check_temperature(double temperature, const char* argument) {
     OPAL_TRY(check_value_finite(temperature, argument));
     if (temperature >= OPAL_PARTICLE_BLACKBODY_MIN_TEMPERATURE && temperature <= OPAL_PARTICLE_BLACKBODY_MAX_TEMPERATURE)
         return OPAL_OK;
-    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_TEMPERATURE_OUT_OF_RANGE,
                       "%s is %g K; it must be in [%g, %g] K", argument, temperature,
                       double(OPAL_PARTICLE_BLACKBODY_MIN_TEMPERATURE), double(OPAL_PARTICLE_BLACKBODY_MAX_TEMPERATURE));
 }
@@ -42,12 +42,13 @@ core::Result read_blackbody(const opal_particle_blackbody_table_desc* desc, Blac
     OPAL_TRY(read_desc(desc, OPAL_STRUCTURE_TYPE_PARTICLE_BLACKBODY_TABLE_DESC, "desc", &d));
     OPAL_TRY(core::check_enum(nullptr, d.scale, 3, "desc->scale"));
     if (d.texel_count < 2 || d.texel_count > OPAL_PARTICLE_BLACKBODY_MAX_TEXELS)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
-                          "desc->texel_count is %u; it must be 2..%u", d.texel_count, OPAL_PARTICLE_BLACKBODY_MAX_TEXELS);
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_BLACKBODY_TABLE_SIZE_OUT_OF_RANGE,
+                          "desc->texel_count is %u; it must be 2..%u", d.texel_count,
+                          OPAL_PARTICLE_BLACKBODY_MAX_TEXELS);
     OPAL_TRY(check_temperature(d.min_temperature, "desc->min_temperature"));
     OPAL_TRY(check_temperature(d.max_temperature, "desc->max_temperature"));
     if (!(d.max_temperature > d.min_temperature))
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_TEMPERATURE_RANGE_INVERTED,
                           "desc->max_temperature (%g K) must be greater than desc->min_temperature (%g K)",
                           double(d.max_temperature), double(d.min_temperature));
     const auto scale = optics::BlackbodyScale(d.scale);
@@ -58,8 +59,9 @@ core::Result read_blackbody(const opal_particle_blackbody_table_desc* desc, Blac
             reference = d.reference_temperature;
         }
     } else if (d.reference_temperature != 0.0f) {
-        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be 0 unless scale is RELATIVE_LUMINANCE",
-                       "desc->reference_temperature", d.reference_temperature);
+        return invalid(OPAL_MESSAGE_PARTICLE_REFERENCE_TEMPERATURE_UNUSED,
+                       "%s is %g; it must be 0 unless scale is RELATIVE_LUMINANCE", "desc->reference_temperature",
+                       d.reference_temperature);
     }
     OPAL_TRY(check_reserved(d.reserved, "desc->reserved"));
     double xyz[3];
@@ -75,18 +77,19 @@ core::Result read_depth(const opal_particle_depth_desc* desc, optics::DepthConve
     OPAL_TRY(read_desc(desc, OPAL_STRUCTURE_TYPE_PARTICLE_DEPTH_DESC, "desc", &d));
     OPAL_TRY(check_value_finite(d.near_plane, "desc->near_plane"));
     if (!(d.near_plane > 0.0f))
-        return invalid(OPAL_MESSAGE_INVALID_VALUE, "%s is %g; it must be > 0", "desc->near_plane", d.near_plane);
+        return invalid(OPAL_MESSAGE_PARTICLE_DEPTH_NEAR_PLANE_NOT_POSITIVE, "%s is %g; it must be > 0",
+                       "desc->near_plane", d.near_plane);
     OPAL_TRY(core::check_bool(nullptr, d.infinite_far, "desc->infinite_far"));
     if (!d.infinite_far) {
         OPAL_TRY(check_value_finite(d.far_plane, "desc->far_plane"));
         if (!(d.far_plane > d.near_plane))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_DEPTH_RANGE_INVERTED,
                               "desc->far_plane (%g) must be greater than desc->near_plane (%g)", double(d.far_plane),
                               double(d.near_plane));
     }
     OPAL_TRY(core::check_enum(nullptr, d.clip_depth, 3, "desc->clip_depth"));
     if (d.clip_depth == OPAL_CLIP_DEPTH_BACKEND_DEFAULT)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_CLIP_DEPTH_NEEDS_BACKEND,
                           "desc->clip_depth is BACKEND_DEFAULT, which needs a backend to resolve; name "
                           "NEGATIVE_ONE_TO_ONE or ZERO_TO_ONE");
     OPAL_TRY(core::check_bool(nullptr, d.reversed_z, "desc->reversed_z"));
@@ -167,7 +170,7 @@ OPAL_API opal_result opal_particle_blend_over(const float* layers, uint32_t laye
                 return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE,
                                   "layers[%llu] is not finite (%g)", (unsigned long long)e, double(value));
             if (e % 4 == 3 && !(value >= 0.0f && value <= 1.0f))
-                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_ALPHA_OUT_OF_RANGE,
                                   "layers[%llu] (the alpha of layer %llu) is %g; it must be in [0, 1]",
                                   (unsigned long long)e, (unsigned long long)(e / 4), double(value));
         }
@@ -195,7 +198,7 @@ OPAL_API opal_result opal_particle_phase_evaluate(uint32_t phase_function, float
         OPAL_TRY(core::check_finite(nullptr, cos_theta, count, "cos_theta"));
         for (uint32_t i = 0; i < count; ++i)
             if (!(cos_theta[i] >= -1.0f && cos_theta[i] <= 1.0f))
-                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_COS_THETA_OUT_OF_RANGE,
                                   "cos_theta[%u] is %g; it must be in [-1, 1]", i, double(cos_theta[i]));
         const auto function = optics::PhaseFunction(phase_function);
         for (uint32_t i = 0; i < count; ++i) out[i] = float(optics::phase(function, cos_theta[i], g));
@@ -211,15 +214,15 @@ OPAL_API opal_result opal_particle_phase_table(const opal_particle_phase_table_d
         OPAL_TRY(core::check_enum(nullptr, d.phase_function, 2, "desc->phase_function"));
         const uint32_t limit = OPAL_PARTICLE_PHASE_TABLE_MAX_SIZE;
         if (d.cos_count < 2 || d.cos_count > limit)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE,
                               "desc->cos_count is %u; it must be 2..%u", d.cos_count, limit);
         if (d.g_count < 1 || d.g_count > limit)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_PHASE_TABLE_SIZE_OUT_OF_RANGE,
                               "desc->g_count is %u; it must be 1..%u", d.g_count, limit);
         OPAL_TRY(check_phase_g(d.g_min, "desc->g_min"));
         OPAL_TRY(check_phase_g(d.g_max, "desc->g_max"));
         if (d.g_count == 1 ? d.g_max != d.g_min : !(d.g_max > d.g_min))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_PHASE_G_RANGE_INVERTED,
                               "desc->g_max (%g) must be %s desc->g_min (%g) with desc->g_count %u", double(d.g_max),
                               d.g_count == 1 ? "equal to" : "greater than", double(d.g_min), d.g_count);
         OPAL_TRY(check_reserved(d.reserved, "desc->reserved"));
@@ -305,7 +308,7 @@ OPAL_API opal_result opal_particle_depth_linearize(const opal_particle_depth_des
         optics::stored_range(convention, &lowest, &highest);
         for (uint32_t i = 0; i < count; ++i)
             if (!(depths[i] >= lowest && depths[i] <= highest))
-                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_STORED_DEPTH_OUT_OF_RANGE,
                                   "depths[%u] is %g; stored depths of this convention lie in [%g, %g]", i,
                                   double(depths[i]), lowest, highest);
         for (uint32_t i = 0; i < count; ++i) view_depths[i] = float(optics::linearize_depth(convention, depths[i]));
@@ -326,7 +329,7 @@ OPAL_API opal_result opal_particle_depth_encode(const opal_particle_depth_desc* 
                 return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NOT_FINITE,
                                   "view_depths[%u] is not a number", i);
             if (!(z >= convention.near_plane && z <= far_plane))
-                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_VIEW_DEPTH_OUT_OF_RANGE,
                                   "view_depths[%u] is %g; it must be in [near_plane %g, far_plane %g]", i, double(z),
                                   convention.near_plane, far_plane);
         }

@@ -20,7 +20,7 @@ namespace {
 core::Result read_particles(const opal_particle_sphere_optics* particles, uint32_t count,
                             std::vector<optics::ParticleOptics>* out) {
     if (count > OPAL_PARTICLE_OPTICS_MAX_PARTICLES)
-        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+        return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_TOO_MANY_PARTICLES,
                           "particle_count is %u; at most %u are accepted", count, OPAL_PARTICLE_OPTICS_MAX_PARTICLES);
     if (count > 0) OPAL_TRY(core::check_not_null(nullptr, particles, "particles"));
     out->resize(count);
@@ -73,18 +73,18 @@ OPAL_API opal_result opal_particle_render_reference(const opal_particle_optics_d
         OPAL_TRY(core::check_finite(nullptr, d.projection, 16, "image->projection"));
         core::Mat4 inverse_projection;
         if (!core::mat4_invert(core::mat4_from(d.projection), &inverse_projection))
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PROJECTION_NOT_INVERTIBLE,
                               "image->projection is not invertible");
         const uint32_t limit = OPAL_PARTICLE_OPTICS_MAX_IMAGE_SIZE;
         if (d.width == 0 || d.height == 0)
             return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ZERO_SIZE,
                               "image->width x image->height is %u x %u; both must be > 0", d.width, d.height);
         if (d.width > limit || d.height > limit)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_IMAGE_TOO_LARGE,
                               "image->width x image->height is %u x %u; each must be <= %u", d.width, d.height, limit);
         const uint32_t stride = d.depth_row_stride == 0 ? d.width : d.depth_row_stride;
         if (stride < d.width)
-            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+            return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_DEPTH_ROW_STRIDE,
                               "image->depth_row_stride is %u but image->width is %u", d.depth_row_stride, d.width);
         OPAL_TRY(check_reserved(d.reserved, "image->reserved"));
         if (d.scene_depth) {
@@ -93,7 +93,8 @@ OPAL_API opal_result opal_particle_render_reference(const opal_particle_optics_d
                     const float depth = d.scene_depth[size_t(y) * stride + x];
                     if (!(depth >= 0.0f))
                         return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT,
-                                          std::isnan(depth) ? OPAL_MESSAGE_NOT_FINITE : OPAL_MESSAGE_INVALID_VALUE,
+                                          std::isnan(depth) ? OPAL_MESSAGE_NOT_FINITE
+                                                            : OPAL_MESSAGE_PARTICLE_SCENE_DEPTH_NEGATIVE,
                                           "image->scene_depth at row %u, column %u is %g; it must be >= 0 or +infinity",
                                           y, x, double(depth));
                 }
@@ -109,7 +110,7 @@ OPAL_API opal_result opal_particle_render_reference(const opal_particle_optics_d
             for (uint32_t x = 0; x < d.width; ++x) {
                 optics::Ray& ray = rays[size_t(y) * d.width + x];
                 if (!optics::pixel_ray(inverse_projection, x, y, d.width, d.height, &ray))
-                    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_VALUE,
+                    return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_PARTICLE_RAY_NOT_INTO_VIEW,
                                       "image->projection gives pixel (%u, %u) no ray into the view", x, y);
                 ray.scene_depth = d.scene_depth ? double(d.scene_depth[size_t(y) * stride + x]) : INFINITY;
             }

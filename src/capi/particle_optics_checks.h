@@ -21,9 +21,9 @@ namespace optics = opal::particles::optics;
 core::Result invalid(uint32_t id, const char* format, const char* argument, double value);
 
 core::Result check_value_finite(double value, const char* argument);
-// A finite value in [0, inf).
-core::Result check_non_negative(double value, const char* argument);
-core::Result check_non_negative_rgb(const float* rgb, const char* argument);
+// A finite value in [0, inf); a negative one fails with `id`.
+core::Result check_non_negative(double value, uint32_t id, const char* argument);
+core::Result check_non_negative_rgb(const float* rgb, uint32_t id, const char* argument);
 // g of a phase function: finite and strictly inside (-1, 1).
 core::Result check_phase_g(double g, const char* argument);
 core::Result check_count(uint64_t count, const char* argument);

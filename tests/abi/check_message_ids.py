@@ -8,7 +8,8 @@ Reads the enums named *_message_id in include/opal/*.h. Each enumerator (except 
 OPAL_MESSAGE_NONE) must appear in the library's sources (src/, backends/) and in at least one
 test (tests/, tools/cts/; the frozen ABI headers do not count): an id nothing raises is dead
 weight in the manual, and an id no test matches is a failure nobody checked. Prints the ids that
-break either rule. UNTESTABLE lists the few ids exempt from the second rule, with why.
+break either rule. UNTESTABLE lists the few ids exempt from the second rule, with why; RETIRED
+the ids kept for source compatibility that the code must no longer raise.
 """
 import argparse
 import glob
@@ -26,6 +27,12 @@ UNTESTABLE = {
     # VK_ERROR_DEVICE_LOST and GL_CONTEXT_LOST: lavapipe and llvmpipe never lose their device,
     # and no API call makes them (a lost device needs a GPU reset or a driver crash).
     "OPAL_MESSAGE_DEVICE_LOST": "no software device can be made to lose itself",
+}
+
+# Ids kept in the headers so that code naming them still compiles, but never raised again: the
+# catch-all INVALID_VALUE gave way to one id per failure. The check fails if code raises one.
+RETIRED = {
+    "OPAL_MESSAGE_INVALID_VALUE",
 }
 
 
@@ -58,6 +65,11 @@ def main(argv):
     for header, e in ids:
         word = re.compile(r"\b%s\b" % e)
         raised, tested = bool(word.search(code)), bool(word.search(tests)) or e in UNTESTABLE
+        if e in RETIRED:
+            if raised:
+                failures += 1
+                print("FAIL %s %s: retired, but the code still raises it" % (header, e))
+            continue
         if not raised or not tested:
             failures += 1
             print("FAIL %s %s: %s" % (header, e, "never raised" if not raised else "asserted by no test"))
