@@ -208,7 +208,7 @@ void GlCommandList::set_pipeline(rhi::Pipeline& pipeline) {
         device_.gl().UseProgram(pipeline_->program());
     } else {
         if (in_pass_ && pipeline_->color_count != pass_color_count_)
-            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+            fail_command(OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INTERNAL_RULE,
                          "set_pipeline: the pipeline writes %u colour targets, the render pass has %u",
                          pipeline_->color_count, pass_color_count_);
         apply_pipeline_state();

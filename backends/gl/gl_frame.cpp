@@ -55,7 +55,7 @@ Result GlDevice::wrap_host_target(GLuint name, bool depth, uint32_t width, uint3
     gl_.GetTextureParameteriv(name, GL_TEXTURE_TARGET, &target);
     if (target != GL_TEXTURE_2D) {
         check_errors("glGetTextureParameteriv(GL_TEXTURE_TARGET)");
-        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+        return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_NOT_2D,
                           "%s->%s (%u) is a %s texture; host targets must be GL_TEXTURE_2D", kTargetsArgument, argument,
                           name, target_name(target));
     }

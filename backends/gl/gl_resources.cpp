@@ -285,7 +285,7 @@ bool GlDevice::inspect_host_texture(GLuint name, GLenum target, HostTextureLevel
     GLint actual_target = 0;
     gl_.GetTextureParameteriv(name, GL_TEXTURE_TARGET, &actual_target);
     if (static_cast<GLenum>(actual_target) != target) {
-        *id = OPAL_MESSAGE_TARGET_MISMATCH;
+        *id = OPAL_MESSAGE_HOST_TEXTURE_TYPE;
         std::snprintf(why, why_size, "is a %s texture; a %s texture is needed", texture_target_name(actual_target),
                       texture_target_name(GLint(target)));
         return false;
@@ -377,7 +377,7 @@ Result GlDevice::import_texture(const rhi::HostTextureDesc& desc, Owned<rhi::Tex
     const GLint found[3] = {level.width, level.height, level.depth};
     for (int k = 0; k < 3; ++k)
         if (given[k] != 0 && given[k] != uint32_t(found[k]))
-            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+            return core::fail(ctx, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_HOST_TEXTURE_SIZE,
                               "%s: %ux%ux%u was given (desc->width, height, depth) but GL texture %u is %dx%dx%d at "
                               "level 0 (0 = as queried)", what,
                               desc.width, desc.height, desc.depth, name, level.width, level.height, level.depth);

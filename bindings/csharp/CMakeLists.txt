@@ -34,8 +34,12 @@ endif()
 
 set(OPAL_CS_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(OPAL_CS_OUT ${CMAKE_CURRENT_BINARY_DIR})
-set(OPAL_CS_SOURCES ${OPAL_CS_DIR}/Opal.Native.g.cs ${OPAL_CS_DIR}/Opal.cs ${OPAL_CS_DIR}/OpalPrt.cs
-    ${OPAL_CS_DIR}/OpalParticles.cs)
+# Every wrapper file in this folder (Opal.cs and one Opal<Module>.cs per module) and every
+# <Module>Tests.cs under tests/: a new module adds its files without touching this list.
+file(GLOB OPAL_CS_SOURCES CONFIGURE_DEPENDS ${OPAL_CS_DIR}/*.cs)
+file(GLOB OPAL_CS_TEST_SOURCES CONFIGURE_DEPENDS ${OPAL_CS_DIR}/tests/*Tests.cs)
+list(SORT OPAL_CS_SOURCES)
+list(SORT OPAL_CS_TEST_SOURCES)
 set(OPAL_MCS_FLAGS -unsafe -warnaserror+ -debug -optimize+ -langversion:7)
 
 add_custom_command(
@@ -48,10 +52,8 @@ add_custom_command(
     OUTPUT ${OPAL_CS_OUT}/OpalBindingTests.exe
     COMMAND ${OPAL_MCS} ${OPAL_MCS_FLAGS} -target:exe -r:${OPAL_CS_OUT}/Opal.dll
             -out:${OPAL_CS_OUT}/OpalBindingTests.exe
-            ${OPAL_CS_DIR}/tests/Harness.cs ${OPAL_CS_DIR}/tests/BindingTests.cs ${OPAL_CS_DIR}/tests/PrtTests.cs
-            ${OPAL_CS_DIR}/tests/ParticleTests.cs
-    DEPENDS ${OPAL_CS_OUT}/Opal.dll ${OPAL_CS_DIR}/tests/Harness.cs ${OPAL_CS_DIR}/tests/BindingTests.cs
-            ${OPAL_CS_DIR}/tests/PrtTests.cs ${OPAL_CS_DIR}/tests/ParticleTests.cs
+            ${OPAL_CS_DIR}/tests/Harness.cs ${OPAL_CS_TEST_SOURCES}
+    DEPENDS ${OPAL_CS_OUT}/Opal.dll ${OPAL_CS_DIR}/tests/Harness.cs ${OPAL_CS_TEST_SOURCES}
     COMMENT "Compiling the C# binding tests"
     VERBATIM)
 add_custom_command(

@@ -58,6 +58,7 @@ namespace Opal.Native
         OPAL_MESSAGE_UNSUPPORTED_FORMAT = 14,
         OPAL_MESSAGE_UNSUPPORTED_FEATURE = 15,
         OPAL_MESSAGE_OBJECTS_STILL_ALIVE = 16,
+        /// <summary>The frame's targets disagree in size (colour vs depth, or the size given vs the texture's).</summary>
         OPAL_MESSAGE_TARGET_MISMATCH = 17,
         OPAL_MESSAGE_SHADER_FAILED = 18,
         /// <summary>
@@ -90,6 +91,10 @@ namespace Opal.Native
         OPAL_MESSAGE_NEAR_PLANE_NOT_POSITIVE = 202,
         /// <summary>opal_frame_desc.far_plane is not greater than near_plane (and infinite_far is 0).</summary>
         OPAL_MESSAGE_FAR_PLANE_NOT_BEYOND_NEAR = 203,
+        /// <summary>opal_frame_desc's viewport does not lie inside the frame's targets.</summary>
+        OPAL_MESSAGE_VIEWPORT_OUTSIDE_TARGETS = 204,
+        /// <summary>A host frame target is not a 2D texture (GL: not GL_TEXTURE_2D).</summary>
+        OPAL_MESSAGE_TARGET_NOT_2D = 205,
         /// <summary>opal_vulkan_backend_desc.frames_in_flight is above 16.</summary>
         OPAL_MESSAGE_FRAMES_IN_FLIGHT_RANGE = 300,
         /// <summary>opal_vulkan_buffer.usage lacks a VK_BUFFER_USAGE_* bit the use needs (the message names it).</summary>
@@ -108,6 +113,8 @@ namespace Opal.Native
         OPAL_MESSAGE_HOST_TEXTURE_BASE_LEVEL = 406,
         /// <summary>GL: the host texture is mutable and not mipmap complete up to GL_TEXTURE_MAX_LEVEL.</summary>
         OPAL_MESSAGE_HOST_TEXTURE_INCOMPLETE = 407,
+        /// <summary>GL: the width, height or depth given for a host texture differs from the texture's own.</summary>
+        OPAL_MESSAGE_HOST_TEXTURE_SIZE = 408,
         /// <summary>
         /// An Opal module broke an RHI rule: a bug in Opal; please report it (with the message).
         /// The rules a host's input cannot reach, each named by the message: command recording

@@ -160,6 +160,7 @@ typedef enum opal_message_id {
     OPAL_MESSAGE_UNSUPPORTED_FORMAT = 14,
     OPAL_MESSAGE_UNSUPPORTED_FEATURE = 15,
     OPAL_MESSAGE_OBJECTS_STILL_ALIVE = 16,
+    /** The frame's targets disagree in size (colour vs depth, or the size given vs the texture's). */
     OPAL_MESSAGE_TARGET_MISMATCH = 17,
     OPAL_MESSAGE_SHADER_FAILED = 18,
     /** Retired: no failure reports it any more (each has its own id); kept so that code that
@@ -191,6 +192,10 @@ typedef enum opal_message_id {
     OPAL_MESSAGE_NEAR_PLANE_NOT_POSITIVE = 202,
     /** opal_frame_desc.far_plane is not greater than near_plane (and infinite_far is 0). */
     OPAL_MESSAGE_FAR_PLANE_NOT_BEYOND_NEAR = 203,
+    /** opal_frame_desc's viewport does not lie inside the frame's targets. */
+    OPAL_MESSAGE_VIEWPORT_OUTSIDE_TARGETS = 204,
+    /** A host frame target is not a 2D texture (GL: not GL_TEXTURE_2D). */
+    OPAL_MESSAGE_TARGET_NOT_2D = 205,
     /* backend creation */
     /** opal_vulkan_backend_desc.frames_in_flight is above 16. */
     OPAL_MESSAGE_FRAMES_IN_FLIGHT_RANGE = 300,
@@ -211,6 +216,8 @@ typedef enum opal_message_id {
     OPAL_MESSAGE_HOST_TEXTURE_BASE_LEVEL = 406,
     /** GL: the host texture is mutable and not mipmap complete up to GL_TEXTURE_MAX_LEVEL. */
     OPAL_MESSAGE_HOST_TEXTURE_INCOMPLETE = 407,
+    /** GL: the width, height or depth given for a host texture differs from the texture's own. */
+    OPAL_MESSAGE_HOST_TEXTURE_SIZE = 408,
     /* the internal render hardware interface */
     /** An Opal module broke an RHI rule: a bug in Opal; please report it (with the message).
      *  The rules a host's input cannot reach, each named by the message: command recording

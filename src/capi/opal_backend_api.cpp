@@ -270,7 +270,7 @@ core::Result check_scope_targets(const opal_backend_t& backend, const opal_frame
     const auto* header = static_cast<const opal_struct_header*>(next);
     if (header->size == scope.targets_size && std::memcmp(next, scope.targets, scope.targets_size) == 0)
         return OPAL_OK;
-    return core::fail(&backend.context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+    return core::fail(&backend.context->core, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_FRAME_SCOPE,
                       "%s: inside a frame scope, frame->header.next must be NULL (the scope's targets) or the "
                       "target struct given to opal_frame_begin, unchanged",
                       function);

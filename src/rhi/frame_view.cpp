@@ -86,7 +86,7 @@ Result resolve_viewport(const core::Context& context, const opal_frame_desc& des
                           "frame->viewport is %ux%u; both sides must be > 0 (or all viewport fields 0)",
                           desc.viewport_width, desc.viewport_height);
     if (x < 0 || y < 0 || x + desc.viewport_width > width || y + desc.viewport_height > height)
-        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH,
+        return core::fail(&context, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_VIEWPORT_OUTSIDE_TARGETS,
                           "frame->viewport (%d,%d %ux%u) lies outside the %ux%u targets", desc.viewport_x,
                           desc.viewport_y, desc.viewport_width, desc.viewport_height, width, height);
     view->viewport = Viewport{float(x), float(y), float(desc.viewport_width), float(desc.viewport_height), 0, 1};

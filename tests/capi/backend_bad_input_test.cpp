@@ -81,7 +81,7 @@ TEST_P(BackendBadInput, TargetsAreValidatedAndTheBackendStaysUsable) {
         expect_failure(render_with(&bad), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH);
         bad = *static_cast<const opal_gl_frame_targets*>(targets);
         bad.color_texture = 987654;  // not a texture name of this context
-        expect_failure(render_with(&bad), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NONE);
+        expect_failure(render_with(&bad), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE);
         bad = *static_cast<const opal_gl_frame_targets*>(targets);
         bad.header.size = 8;
         expect_failure(render_with(&bad), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_WRONG_STRUCT_SIZE);
@@ -104,7 +104,7 @@ TEST_P(BackendBadInput, TargetsAreValidatedAndTheBackendStaysUsable) {
         expect_failure(render_with(&bad), OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT);
         bad = *static_cast<const opal_vulkan_frame_targets*>(targets);
         bad.color.layout_after = VK_IMAGE_LAYOUT_UNDEFINED;
-        expect_failure(render_with(&bad), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NONE);
+        expect_failure(render_with(&bad), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_ENUM_OUT_OF_RANGE);
         bad = *static_cast<const opal_vulkan_frame_targets*>(targets);
         bad.depth.view = VK_NULL_HANDLE;
         expect_failure(render_with(&bad), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_NULL_ARGUMENT);
@@ -119,7 +119,7 @@ TEST_P(BackendBadInput, TargetsAreValidatedAndTheBackendStaysUsable) {
     frame_.viewport_x = 30;
     frame_.viewport_width = 8;
     frame_.viewport_height = 8;
-    expect_failure(render_with(targets), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH);
+    expect_failure(render_with(targets), OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_VIEWPORT_OUTSIDE_TARGETS);
     frame_.viewport_x = 0;
     frame_.viewport_width = frame_.viewport_height = 0;
 

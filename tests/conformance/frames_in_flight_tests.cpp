@@ -327,8 +327,8 @@ OPAL_CTS_TEST(frame_scope_prt_and_particles, "frame_scope.prt_and_particles",
     opal_prt_render_desc prt;
     opal_prt_render_desc_defaults(&prt);
     t.check(opal_prt_lighting_render(lighting, &moved, &prt) == OPAL_ERROR_INVALID_ARGUMENT &&
-                opal_get_last_message_id() == OPAL_MESSAGE_TARGET_MISMATCH,
-            "other targets inside a scope are TARGET_MISMATCH");
+                opal_get_last_message_id() == OPAL_MESSAGE_FRAME_SCOPE,
+            "other targets inside a scope are FRAME_SCOPE");
     t.check_ok(opal_prt_lighting_render(lighting, &frame, &prt), "opal_prt_lighting_render after refusals");
     t.check(opal_backend_destroy(t.backend()) == OPAL_ERROR_INVALID_STATE, "no backend destruction inside a scope");
     t.check_ok(opal_frame_end(t.backend()), "opal_frame_end");

@@ -389,13 +389,13 @@ OPAL_CTS_TEST(particle_host_texture_refusals, "particle_host_texture.refusals",
         const hosts::HostTexture integer = make_texture(t, kW, kH, kD, hosts::VolumeFormat::R32UI, integers);
         if (!flat.valid() || !integer.valid()) return;
         opal_particle_detail_texture_desc d = texture_desc(flat);
-        refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH, "GL_TEXTURE_2D", "a 2D texture");
+        refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_HOST_TEXTURE_TYPE, "GL_TEXTURE_2D", "a 2D texture");
         d = texture_desc(good);
         d.gl_texture = 987654u;
         refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_INVALID_HANDLE, "desc->gl_texture", "not a texture name");
         d = texture_desc(good);
         d.depth = kD + 1;
-        refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH, "16x8x4", "another size");
+        refused(d, OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_HOST_TEXTURE_SIZE, "16x8x4", "another size");
         d = texture_desc(integer);
         refused(d, OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "GL_R32UI", "an integer texture");
         d = texture_desc(good);

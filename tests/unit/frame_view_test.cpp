@@ -114,7 +114,7 @@ TEST(FrameView, MirroredProjectionFlipsWindingAndViewportIsChecked) {
     copy.viewport_width = 91;
     copy.viewport_height = 50;
     EXPECT_EQ(rhi::resolve_viewport(context, copy, &view), OPAL_ERROR_INVALID_ARGUMENT);
-    EXPECT_EQ(opal_get_last_message_id(), OPAL_MESSAGE_TARGET_MISMATCH);
+    EXPECT_EQ(opal_get_last_message_id(), OPAL_MESSAGE_VIEWPORT_OUTSIDE_TARGETS);
     copy.viewport_width = 90;
     copy.viewport_height = 0;
     EXPECT_EQ(rhi::resolve_viewport(context, copy, &view), OPAL_ERROR_INVALID_ARGUMENT);

@@ -486,7 +486,7 @@ TEST_F(GlStateRestoreTest, BadHostTargetsAreRejectedAndLeaveTheStateAlone) {
         {"texture 0", [](opal_gl_frame_targets* t, GLuint, GLuint) { t->depth_texture = 0; }, OPAL_ERROR_INVALID_ARGUMENT,
          OPAL_MESSAGE_INVALID_HANDLE, "depth_texture"},
         {"3D texture", [](opal_gl_frame_targets* t, GLuint volume_name, GLuint) { t->color_texture = volume_name; },
-         OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_MISMATCH, "GL_TEXTURE_3D"},
+         OPAL_ERROR_INVALID_ARGUMENT, OPAL_MESSAGE_TARGET_NOT_2D, "GL_TEXTURE_3D"},
         {"GL_RGB8 colour", [](opal_gl_frame_targets* t, GLuint, GLuint rgb_name) { t->color_texture = rgb_name; },
          OPAL_ERROR_UNSUPPORTED, OPAL_MESSAGE_UNSUPPORTED_FORMAT, "GL_RGB8"},
         {"colour texture as depth", [](opal_gl_frame_targets* t, GLuint, GLuint) { t->depth_texture = t->color_texture; },

@@ -608,8 +608,25 @@ namespace Opal.Tests
             Harness.Test("sh_coefficient_count", ShCoefficientCount);
             Harness.Test("sh_sphere_light_values", ShSphereLightValues);
             Harness.Test("sh_bad_input", ShBadInputNamesTheArgument);
-            PrtTests.Register();
-            ParticleTests.Register();
+            // Each module's tests (tests/<Module>Tests.cs) register themselves through a static
+            // Register(); found by reflection, so a new module's file needs no line here.
+            int modules = 0;
+            foreach (Type type in typeof(BindingTests).Assembly.GetTypes())
+            {
+                MethodInfo register = type.GetMethod("Register", BindingFlags.Public | BindingFlags.Static,
+                                                     null, Type.EmptyTypes, null);
+                if (type != typeof(BindingTests) && type.Name.EndsWith("Tests", StringComparison.Ordinal) &&
+                    register != null)
+                {
+                    register.Invoke(null, null);
+                    ++modules;
+                }
+            }
+            if (modules == 0)
+            {
+                Console.WriteLine("FAIL  no module test registered itself");
+                return 1;
+            }
             return Harness.Run(args.Length > 0 ? args[0] : null);
         }
     }
