@@ -26,19 +26,10 @@ add_executable(opal_unit_tests
     unit/host_resources_test.cpp
     unit/null_rhi_test.cpp
     capi/context_api_test.cpp
-    capi/bad_input_test.cpp
-    unit/prt_sh_test.cpp
-    unit/prt_bake_test.cpp
-    unit/prt_probe_test.cpp
-    unit/prt_cpca_test.cpp
-    unit/prt_relight_test.cpp
-    unit/prt_glossy_test.cpp
-    unit/prt_asset_test.cpp
-    capi/prt_sh_api_test.cpp
-    capi/prt_runtime_bad_input_test.cpp)
+    capi/bad_input_test.cpp)
 target_link_libraries(opal_unit_tests PRIVATE opal_internal opal_tool_support GTest::gtest_main)
 target_compile_options(opal_unit_tests PRIVATE ${OPAL_WARNINGS})
-opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES Math Structs FrameView HostResources NullRhi ContextApi BadInput PrtShCore PrtShApi PrtBake PrtProbe PrtCpca PrtRelight PrtRuntimeBadInput PrtGlossy PrtAsset PrtAssetAddressSpace)
+opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES Math Structs FrameView HostResources NullRhi ContextApi BadInput)
 
 # C API argument tests on the real backends (headless hosts).
 add_executable(opal_backend_capi_tests capi/backend_bad_input_test.cpp capi/vulkan_recording_only_test.cpp)
@@ -46,7 +37,8 @@ target_link_libraries(opal_backend_capi_tests PRIVATE opal_internal opal_test_ho
 target_compile_options(opal_backend_capi_tests PRIVATE ${OPAL_WARNINGS})
 opal_add_gtest_suites(opal_backend_capi_tests LABELS capi gpu sanitize_gpu SUITES Backends/BackendBadInput VulkanRecordingOnly)
 
-# Backend-specific RHI and integration tests contributed per backend.
+# Tests contributed per module and per backend (tests/unit/<name>.cmake): each adds its sources
+# to the binaries above or builds its own, and registers its suites.
 file(GLOB backend_test_lists CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cmake)
 foreach(list IN LISTS backend_test_lists)
     include(${list})
@@ -57,11 +49,3 @@ add_subdirectory(conformance)
 add_subdirectory(fuzz)
 add_subdirectory(bench)
 add_subdirectory(tools)
-
-# PRT images against the CPU path tracer (CPU only; heavy on rays, so not under the sanitizers).
-add_executable(opal_prt_reference_tests unit/prt_reference_test.cpp)
-target_link_libraries(opal_prt_reference_tests PRIVATE opal_tool_support opal_tool_io GTest::gtest_main)
-target_compile_definitions(opal_prt_reference_tests PRIVATE OPAL_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/build/data")
-target_compile_options(opal_prt_reference_tests PRIVATE ${OPAL_WARNINGS})
-opal_add_gtest_suites(opal_prt_reference_tests LABELS unit prt SUITES PrtReference)
-opal_add_gtest_suites(opal_prt_reference_tests LABELS unit prt data SUITES PrtReferenceRealData)
