@@ -36,7 +36,7 @@ set(OPAL_REFERENCE_CORE_SOURCES ${OPAL_BAKE_CORE_SOURCES})
 # to opal_bake_objects, its CPU reference renderers (test oracles) to opal_reference_objects,
 # and what those share with the runtime to OPAL_BAKE_CORE_SOURCES / OPAL_REFERENCE_CORE_SOURCES.
 # Adding a module is one name here (docs/ARCHITECTURE.md, "Adding a module").
-foreach(module prt particles)
+foreach(module prt particles water)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${module}/module.cmake)
 endforeach()
 

@@ -1,0 +1,6 @@
+# WaterSurface simulation tests (included by tests/CMakeLists.txt): known answers of the CPU
+# lattice-Boltzmann shallow-water solver core.
+target_sources(opal_unit_tests PRIVATE
+    ${CMAKE_CURRENT_LIST_DIR}/water_sim_test.cpp)
+opal_add_gtest_suites(opal_unit_tests LABELS unit capi sanitize SUITES
+    WaterSim WaterSimBoundaries WaterSimWaves WaterSimThreads WaterSimRefusal)
