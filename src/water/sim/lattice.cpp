@@ -141,7 +141,6 @@ void Lattice<Real>::stream_rows(uint32_t first, uint32_t last) {
                 // that is beyond an edge, the image the edge rule gives.
                 int sx = int(x) - kEx[i], sy = int(y) - kEy[i];
                 uint32_t d = i;
-                bool force = true;
                 const bool out_x = sx < 0 || sx >= nx, out_y = sy < 0 || sy >= ny;
                 const Edge edge_x = sx < 0 ? edges.x_min : edges.x_max;
                 const Edge edge_y = sy < 0 ? edges.y_min : edges.y_max;
@@ -150,7 +149,6 @@ void Lattice<Real>::stream_rows(uint32_t first, uint32_t last) {
                     sx = int(x);
                     sy = int(y);
                     d = kOpposite[i];
-                    force = false;
                 } else {
                     if (out_x) {
                         if (edge_x == Edge::kPeriodic) {
@@ -158,7 +156,6 @@ void Lattice<Real>::stream_rows(uint32_t first, uint32_t last) {
                         } else {  // specular: the population left this column with e_x reversed
                             sx = int(x);
                             d = kMirrorX[d];
-                            force = false;
                         }
                     }
                     if (out_y) {
@@ -167,14 +164,16 @@ void Lattice<Real>::stream_rows(uint32_t first, uint32_t last) {
                         } else {
                             sy = int(y);
                             d = kMirrorY[d];
-                            force = false;
                         }
                     }
                 }
                 const size_t source = index(uint32_t(sx), uint32_t(sy));
                 const Real fs = f_[d * n + source];
                 Real post = fs - omega_ * (fs - equilibrium_one(d, h_[source], u_[source], v_[source], g_));
-                if (force && i != 0) {
+                // The bed-slope force of the link between the cells the population actually
+                // joins: zero for bounce-back (it returns to its own cell), the tangential step's
+                // for a specular reflection, so a lake at rest stays exact at every edge.
+                if (i != 0) {
                     const Real weight = i < 5 ? Real(1) / Real(3) : Real(1) / Real(12);
                     const Real h_bar = (h_[source] + h_[target]) / Real(2);
                     post -= weight * g_ * h_bar * (bed_[target] - bed_[source]);

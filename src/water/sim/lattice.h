@@ -20,8 +20,9 @@
 //
 // Each edge of the grid is periodic (both edges of that axis), a no-slip wall (half-way
 // bounce-back: mass is conserved exactly) or a free-slip wall (half-way specular reflection:
-// the normal velocity component reverses, the tangential one is kept). Links that leave the
-// grid through a wall carry no bed-slope force (the terrain is continued flat beyond a wall).
+// the normal velocity component reverses, the tangential one is kept). A reflected link carries
+// the bed-slope force between the two cells it joins (none for bounce-back, which returns to
+// its own cell), which keeps a lake at rest exact next to walls too.
 //
 // Not handled here: dry cells (wet/dry fronts, moving shorelines). Every cell must stay wet; a
 // step whose result would hold a depth that is not positive and finite is refused
