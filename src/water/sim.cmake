@@ -1,4 +1,5 @@
-# WaterSurface simulation: the D2Q9 shallow-water lattice (float at run time, double for
-# validation).
+# WaterSurface simulation: the D2Q9 shallow-water lattice and its world-units layer with
+# sub-stepping and edits (float at run time, double for validation).
 target_sources(opal_objects PRIVATE
-    water/sim/lattice.cpp)
+    water/sim/lattice.cpp
+    water/sim/simulation.cpp)

@@ -86,6 +86,14 @@ LatticeStatus Lattice<Real>::set_equilibrium(const Real* depth, const Real* ux, 
 }
 
 template <typename Real>
+void Lattice<Real>::set_parameters(double gravity, double tau) {
+    settings_.gravity = gravity;
+    settings_.tau = tau;
+    g_ = Real(gravity);
+    omega_ = Real(1.0 / tau);
+}
+
+template <typename Real>
 void Lattice<Real>::set_bed(const Real* bed) {
     std::copy(bed, bed + size_t(nx_) * ny_, bed_.begin());
 }

@@ -96,6 +96,9 @@ public:
     uint32_t ny() const { return ny_; }
     const LatticeSettings& settings() const { return settings_; }
     void set_threads(uint32_t threads) { settings_.threads = threads < 1 ? 1 : threads; }
+    // Changes g and tau (they must pass check_settings); the populations are left as they are,
+    // so a caller that rescales its units re-initialises them (set_equilibrium).
+    void set_parameters(double gravity, double tau);
 
     // Sets every cell to the equilibrium of its depth and velocity (arrays of nx * ny, row
     // major; velocity arrays may be nullptr for rest). Refuses a depth that is not positive
