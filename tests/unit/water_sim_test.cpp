@@ -6,6 +6,8 @@
 // non-positive depth. Everything is in lattice units (dx = dt = 1).
 #include "water/sim/lattice.h"
 
+#include "water_test_helpers.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,6 +19,8 @@
 
 namespace {
 
+using opal::water::test::max_speed;
+using opal::water::test::parabola_peak;
 using opal::water::sim::Edge;
 using opal::water::sim::Edges;
 using opal::water::sim::equilibrium;
@@ -49,17 +53,6 @@ double total_mass(const Lattice<Real>& lattice) {
     for (size_t c = 0, n = size_t(lattice.nx()) * lattice.ny(); c < n; ++c) m += double(lattice.depth()[c]);
     return m;
 }
-
-template <typename Real>
-double max_speed(const Lattice<Real>& lattice) {
-    double m = 0.0;
-    for (size_t c = 0, n = size_t(lattice.nx()) * lattice.ny(); c < n; ++c)
-        m = std::max(m, std::hypot(double(lattice.velocity_x()[c]), double(lattice.velocity_y()[c])));
-    return m;
-}
-
-// Sub-cell position of the peak of samples[k-1..k+1] (parabola through three points).
-double parabola_peak(double a, double b, double c, int k) { return k + 0.5 * (a - c) / (a - 2.0 * b + c); }
 
 // --- Property 1: the equilibrium's moments are h, h u and g h^2/2 delta + h u u.
 template <typename Real>

@@ -4,6 +4,8 @@
 // (h0 = 1 m, h1 = 0.5 m, g = 9.81 m/s^2: plateau 0.726920 m, shock speed 2.957918 m/s).
 #include "water/sim/simulation.h"
 
+#include "water_test_helpers.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +17,8 @@
 
 namespace {
 
+using opal::water::test::max_speed;
+using opal::water::test::parabola_peak;
 using opal::water::sim::Edge;
 using opal::water::sim::Edges;
 using opal::water::sim::kDirections;
@@ -39,14 +43,6 @@ SimulationSettings settings(uint32_t nx, uint32_t ny, double dx, double depth, E
 
 Edges walls() { return Edges{Edge::kWall, Edge::kWall, Edge::kWall, Edge::kWall}; }
 
-template <typename Real>
-double max_speed(const Simulation<Real>& sim) {
-    double m = 0.0;
-    for (size_t c = 0, n = size_t(sim.nx()) * sim.ny(); c < n; ++c)
-        m = std::max(m, std::hypot(double(sim.velocity_x()[c]), double(sim.velocity_y()[c])));
-    return m;
-}
-
 // Every population and world field of the state, for comparisons bit for bit.
 std::vector<double> snapshot(const Simulation<double>& sim) {
     const size_t n = size_t(sim.nx()) * sim.ny();
@@ -67,9 +63,6 @@ bool same(const std::vector<double>& a, const std::vector<double>& b) {
 double documented_max_substep(double a, double b, double dx) {
     return std::min(dx * std::sqrt(0.5 / a), 0.5 * dx / b);
 }
-
-// Sub-cell position of the peak of samples[k-1..k+1] (parabola through three points).
-double parabola_peak(double a, double b, double c, int k) { return k + 0.5 * (a - c) / (a - 2.0 * b + c); }
 
 // --- A small pulse on h = 1 m travels at sqrt(g h) = 3.13209 m/s (1D strip, dx = 5 cm).
 TEST(WaterSimulationWaves, LinearWaveSpeed) {
