@@ -93,8 +93,8 @@ OPAL_API opal_result opal_particle_render_reference(const opal_particle_optics_d
                     const float depth = d.scene_depth[size_t(y) * stride + x];
                     if (!(depth >= 0.0f))
                         return core::fail(nullptr, OPAL_ERROR_INVALID_ARGUMENT,
-                                          std::isnan(depth) ? OPAL_MESSAGE_NOT_FINITE
-                                                            : OPAL_MESSAGE_PARTICLE_SCENE_DEPTH_NEGATIVE,
+                                          std::isnan(depth) ? uint32_t(OPAL_MESSAGE_NOT_FINITE)
+                                                            : uint32_t(OPAL_MESSAGE_PARTICLE_SCENE_DEPTH_NEGATIVE),
                                           "image->scene_depth at row %u, column %u is %g; it must be >= 0 or +infinity",
                                           y, x, double(depth));
                 }

@@ -27,8 +27,9 @@ TEST(ParticleDetailVolume, HalfConversionRoundsToNearestEven) {
         if ((half & 0x7FFFu) < 0x7BFFu) {
             const float next = opal::tools::half_to_float(uint16_t(half + 1));
             const float mid = 0.5f * (value + next);
-            if (std::isfinite(mid) && mid != value && mid != next)
+            if (std::isfinite(mid) && mid != value && mid != next) {
                 ASSERT_EQ(opal::core::float_to_half(mid), (half & 1u) ? uint16_t(half + 1) : half) << bits;
+            }
         }
     }
     EXPECT_EQ(opal::core::float_to_half(70000.0f), 0x7C00u);
