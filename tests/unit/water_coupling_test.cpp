@@ -82,13 +82,23 @@ TEST(WaterCoupling, HalfSubmergedBox) {
     EXPECT_NEAR(f.buoyancy[1], 4905.0, 49.05);
     EXPECT_NEAR(f.force[1], kRho * kG * f.volume, 1e-9);
     EXPECT_NEAR(kDepth - f.centroid[1], 0.25, 0.0025);
-    EXPECT_NEAR(f.centroid[0], kX, 1e-9);
-    EXPECT_NEAR(f.centroid[2], kZ, 1e-9);
-    // At rest: no drag; the centroid is straight below the position, so no torque.
-    for (int i = 0; i < 3; ++i) {
-        EXPECT_EQ(f.drag[i], 0.0);
-        EXPECT_NEAR(f.torque[i], 0.0, 1e-6);
-    }
+    // Horizontally the point rule places the centroid within half a sample spacing (dx / 8) of
+    // the exact one (here the box's edges fall inside sample cells: 5 mm off); at rest there is
+    // no drag and the torque is that offset times the buoyancy.
+    const double half_spacing = 0.1 / 8.0;
+    EXPECT_NEAR(f.centroid[0], kX, half_spacing);
+    EXPECT_NEAR(f.centroid[2], kZ, half_spacing);
+    EXPECT_NEAR(f.torque[0], (f.centroid[2] - kZ) * -f.force[1], 1e-9);
+    EXPECT_NEAR(f.torque[2], (f.centroid[0] - kX) * f.force[1], 1e-9);
+    EXPECT_NEAR(f.torque[1], 0.0, 1e-9);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(f.drag[i], 0.0);
+    // Centred on sample rows (edges on cell boundaries) the centroid is exact and the torque 0.
+    BodyProxy aligned = box(kDepth);
+    aligned.position[0] = aligned.position[2] = 2.0;
+    const BodyForces g = forces(sim, aligned);
+    EXPECT_NEAR(g.centroid[0], 2.0, 1e-12);
+    EXPECT_NEAR(g.centroid[2], 2.0, 1e-12);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(g.torque[i], 0.0, 1e-9);
 }
 
 TEST(WaterCoupling, SubmergedSphere) {
@@ -101,6 +111,20 @@ TEST(WaterCoupling, SubmergedSphere) {
     EXPECT_NEAR(f.volume, exact, 0.01 * exact);
     EXPECT_NEAR(f.centroid[1], 1.0, 1e-9);
     EXPECT_NEAR(f.buoyancy[1], kRho * kG * exact, 0.01 * kRho * kG * exact);
+}
+
+// The run-time float grid gives the same answer (the integration is in double).
+TEST(WaterCoupling, FloatGrid) {
+    SimulationSettings s;
+    s.nx = s.ny = 40;
+    s.cell_size = 0.1;
+    s.gravity = kG;
+    s.depth = kDepth;
+    const Simulation<float> sim(s);
+    const BodyForces f = body_forces(sim, box(kDepth));
+    EXPECT_EQ(f.status, CouplingStatus::kOk);
+    EXPECT_NEAR(f.volume, 0.5, 0.005);
+    EXPECT_NEAR(f.buoyancy[1], 4905.0, 49.05);
 }
 
 TEST(WaterCoupling, BodyAboveWaterHasNoForce) {
@@ -228,9 +252,16 @@ TEST(WaterCouplingDrag, AngularVelocityAtTheCentroid) {
     BodyProxy b = box(kDepth);
     b.angular_velocity[0] = 1.0;  // about x: the centroid 0.25 m below moves along -z at 0.25 m/s
     const BodyForces f = forces(sim, b);
-    EXPECT_NEAR(f.frontal_area, 0.5, 0.005);
+    // v_rel = omega x (c - p) = (0, -(c_z - p_z), c_y - p_y): mostly -z, with a small y part from
+    // the centroid's horizontal sampling offset; A = A_proj(v_rel) x the submerged half.
+    const double vy = -(f.centroid[2] - kZ), vz = f.centroid[1] - kDepth, speed = std::hypot(vy, vz);
+    const double n[3] = {0.0, vy / speed, vz / speed};
+    EXPECT_NEAR(vz, -0.25, 0.0025);
+    EXPECT_NEAR(f.frontal_area, opal::water::sim::projected_area(b, n) * f.volume / 1.0, 1e-12);
+    EXPECT_NEAR(f.frontal_area, 0.5, 0.02);
     EXPECT_GT(f.drag[2], 0.0);
-    EXPECT_NEAR(f.drag[2], 0.5 * kRho * 1.0 * f.frontal_area * 0.25 * 0.25, 1e-6);
+    EXPECT_NEAR(f.drag[1], -0.5 * kRho * f.frontal_area * speed * vy, 1e-9);
+    EXPECT_NEAR(f.drag[2], -0.5 * kRho * f.frontal_area * speed * vz, 1e-9);
 }
 
 // --- A 1 m^3 cube of density 500 kg/m^3 floats with draft 0.5 m: bisection on its height for

@@ -21,7 +21,9 @@
 // the centroid being the same sum of each point's overlap times its midpoint. The error is that
 // of the point rule on the footprint (of order the sample spacing dx / S times the footprint's
 // perimeter, relative to its area) plus eta's variation within a cell; a footprint whose edges
-// fall on sample rows is exact. Columns outside the grid hold no water.
+// fall on sample boundaries is exact. Horizontally the centroid may be off by up to half a sample
+// spacing (dx / (2 S)) where an edge cuts a sample, so a body at rest can see a spurious torque
+// up to F_b dx / (2 S); raise S to shrink it. Columns outside the grid hold no water.
 //
 // Forces (water density rho_w, gravity g of the Simulation):
 //   buoyancy  F_b = rho_w g V_sub, upward, applied at the centroid;
