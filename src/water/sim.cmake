@@ -1,5 +1,6 @@
-# WaterSurface simulation: the D2Q9 shallow-water lattice and its world-units layer with
-# sub-stepping and edits (float at run time, double for validation).
+# WaterSurface simulation: the D2Q9 shallow-water lattice, its world-units layer with
+# sub-stepping and edits, and batched surface queries (float at run time, double for validation).
 target_sources(opal_objects PRIVATE
     water/sim/lattice.cpp
+    water/sim/queries.cpp
     water/sim/simulation.cpp)
