@@ -1,7 +1,8 @@
 // The WaterSurface surface queries (water/sim/queries.h) against known answers in metres: a
 // tilted planar surface eta = a + b x + c z (exact bilinear height, exact normal), a lake at
 // rest (zero velocity, normal straight up), the domain flags, the periodic wrap, and rays
-// against planar surfaces (analytic hit points within the bisection tolerance) and misses.
+// against planar surfaces and a one-cell ridge (analytic hit points within the bisection
+// tolerance) and misses.
 #include "water/sim/queries.h"
 
 #include <gtest/gtest.h>
@@ -291,6 +292,23 @@ TEST(WaterQueriesRays, ObliqueRayHitsFlatSurface) {
     const RayHit up = cast(sim, ray(2.0, 0.25, 2.0, 0.1, 1.0, -0.2), rs);
     ASSERT_EQ(up.result, RayResult::kHit);
     EXPECT_NEAR(up.point[1], 1.0, rs.tolerance);
+}
+
+// --- A ridge one cell wide (a bilinear tent 0.08 m wide above y = 1.3 m) is found by a
+// horizontal ray marched in half-cell steps; it enters at x_22 + 0.6 dx = 2.31 m.
+TEST(WaterQueriesRays, ThinRidgeIsFound) {
+    const uint32_t nx = 40, ny = 10, ridge = 23;
+    const double dx = 0.1;
+    Simulation<double> sim(settings(nx, ny, dx, walls()));
+    std::vector<double> h(nx * ny, 1.0);
+    for (uint32_t j = 0; j < ny; ++j) h[j * nx + ridge] = 1.5;
+    ASSERT_EQ(sim.set_state(h.data(), nullptr, nullptr), SimulationStatus::kOk);
+    RaySettings rs;
+    const RayHit hit = cast(sim, ray(0.05, 1.3, 0.5, 1.0, 0.0, 0.0), rs);
+    ASSERT_EQ(hit.result, RayResult::kHit);
+    std::printf("thin ridge: hit at x = %.9f m (analytic 2.31)\n", hit.point[0]);
+    EXPECT_NEAR(hit.point[0], (ridge - 0.5) * dx + 0.6 * dx, rs.tolerance);
+    EXPECT_NEAR(hit.t, 2.26, rs.tolerance);
 }
 
 // --- Misses: parallel above the surface, outside the domain, beyond max_distance, invalid.
