@@ -340,14 +340,11 @@ void frame_uniforms(const rhi::FrameView& view, bool host_depth, RenderUniforms*
     *uniforms = RenderUniforms{};
     std::memcpy(uniforms->projection, view.projection.m, sizeof(uniforms->projection));
     std::memcpy(uniforms->inverse_projection, view.inverse_projection.m, sizeof(uniforms->inverse_projection));
-    uniforms->viewport[0] = view.viewport.x;
-    uniforms->viewport[1] = view.viewport.y;
-    uniforms->viewport[2] = view.viewport.width;
-    uniforms->viewport[3] = view.viewport.height;
-    // Window depth -> NDC z: [0, 1] stays, [-1, 1] is 2 d - 1 (glDepthRange(0, 1)).
-    const bool zero_to_one = view.clip_depth == OPAL_CLIP_DEPTH_ZERO_TO_ONE;
-    uniforms->depth_params[0] = zero_to_one ? 1.0f : 2.0f;
-    uniforms->depth_params[1] = zero_to_one ? 0.0f : -1.0f;
+    // The viewport and the window depth -> NDC z mapping, as every screen-space pass uses them.
+    const screen::DepthLinearization depth = screen::depth_linearization(view);
+    std::memcpy(uniforms->viewport, depth.viewport, sizeof(uniforms->viewport));
+    uniforms->depth_params[0] = depth.depth_to_ndc[0];
+    uniforms->depth_params[1] = depth.depth_to_ndc[1];
     uniforms->depth_params[2] = host_depth ? 1.0f : 0.0f;
     uniforms->depth_params[3] = view.near_plane;
 }
