@@ -2,6 +2,8 @@
 // volume-conserving displacement edit.
 #include "water/sim/coupling.h"
 
+#include "water/sim/queries.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -256,10 +258,11 @@ BodyForces body_forces(const Simulation<Real>& sim, const BodyProxy& body, const
 
     const Vec centroid = (1.0 / volume) * moment, arm = centroid - p.centre;
     const Vec buoyancy{0.0, rho * g * volume, 0.0};
-    // The water's velocity in the cell holding the centroid (inside the grid: it has water).
-    const auto cell = [dx](double w, uint32_t n) { return std::min(n - 1, uint32_t(std::max(0.0, std::floor(w / dx)))); };
-    const size_t c = size_t(cell(centroid.z, sim.ny())) * sim.nx() + cell(centroid.x, sim.nx());
-    const Vec water{double(sim.velocity_x()[c]), 0.0, double(sim.velocity_y()[c])};
+    // The water's velocity at the centroid, sampled as every surface query samples it (bilinear
+    // between cell centres, periodic axes wrapping).
+    SurfaceSample at;
+    sample_surface(sim, &centroid.x, &centroid.z, 1, &at);
+    const Vec water{at.velocity_x, 0.0, at.velocity_z};
     const Vec relative = load(body.velocity) + cross(load(body.angular_velocity), arm) - water;
     const double speed = std::sqrt(dot(relative, relative));
     Vec drag;

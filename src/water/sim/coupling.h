@@ -29,8 +29,9 @@
 //   buoyancy  F_b = rho_w g V_sub, upward, applied at the centroid;
 //   drag      F_d = -1/2 rho_w C_d A |v_rel| v_rel, applied at the centroid, where
 //             v_rel = v + omega x (c - p) - u_w, the body's velocity at the centroid c minus the
-//             water's velocity u_w = (u_x, 0, u_y) of the cell holding c (shallow water has no
-//             vertical velocity), and the frontal area is approximated by
+//             water's velocity u_w = (u_x, 0, u_y) at c as sample_surface gives it (queries.h:
+//             bilinear between cell centres; shallow water has no vertical velocity), and the
+//             frontal area is approximated by
 //             A = A_proj(v_rel / |v_rel|) min(1, V_sub / V_body),
 //             the body's exact projected area across the flow scaled by its submerged fraction:
 //             sphere pi r^2; box 4 (b_y b_z |n_x| + b_x b_z |n_y| + b_x b_y |n_z|) with n the flow
